@@ -1,0 +1,82 @@
+cmake_minimum_required(VERSION 3.21)
+project(cablestiff VERSION 0.1.0
+        DESCRIPTION "Dynamics and control of cable-driven mechatronic stiffness"
+        LANGUAGES CXX)
+
+option(CABLESTIFF_WITH_CVODE "Provide cablestiff::cvode (needs SUNDIALS 6.4)" ON)
+option(CABLESTIFF_BUILD_TESTS "Build the tests" ${PROJECT_IS_TOP_LEVEL})
+option(CABLESTIFF_BUILD_EXAMPLES "Build the example programs" ${PROJECT_IS_TOP_LEVEL})
+option(CABLESTIFF_INSTALL "Generate the install rules" ${PROJECT_IS_TOP_LEVEL})
+option(CABLESTIFF_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
+option(CABLESTIFF_SANITIZE "Build tests and examples with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+include(GNUInstallDirs)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+
+configure_file(cmake/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/include/cablestiff/version.hpp @ONLY)
+
+# Core: header-only, needs only Eigen.
+add_library(cablestiff INTERFACE)
+add_library(cablestiff::cablestiff ALIAS cablestiff)
+set_target_properties(cablestiff PROPERTIES EXPORT_NAME cablestiff)
+target_include_directories(cablestiff INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(cablestiff INTERFACE Eigen3::Eigen)
+target_compile_features(cablestiff INTERFACE cxx_std_17)
+
+# CVODE integrator: adds SUNDIALS.
+if(CABLESTIFF_WITH_CVODE)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/cmake/cablestiffSundials.cmake)
+  cablestiff_find_sundials(_cablestiff_sundials)
+  add_library(cablestiff_cvode INTERFACE)
+  add_library(cablestiff::cvode ALIAS cablestiff_cvode)
+  set_target_properties(cablestiff_cvode PROPERTIES EXPORT_NAME cvode)
+  target_link_libraries(cablestiff_cvode INTERFACE cablestiff ${_cablestiff_sundials})
+endif()
+
+# Build settings for this project's own programs (never imposed on consumers).
+add_library(cablestiff_project_options INTERFACE)
+target_compile_options(cablestiff_project_options INTERFACE -Wall -Wextra -Wpedantic
+  $<$<BOOL:${CABLESTIFF_WARNINGS_AS_ERRORS}>:-Werror>)
+if(CABLESTIFF_SANITIZE)
+  target_compile_options(cablestiff_project_options INTERFACE
+    -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  target_link_options(cablestiff_project_options INTERFACE -fsanitize=address,undefined)
+endif()
+
+if(CABLESTIFF_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()
+
+if(CABLESTIFF_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+if(CABLESTIFF_INSTALL)
+  include(CMakePackageConfigHelpers)
+  set(_cablestiff_cmake_dir ${CMAKE_INSTALL_DATADIR}/cmake/cablestiff)
+  install(DIRECTORY include/cablestiff DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/include/cablestiff/version.hpp
+          DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/cablestiff)
+  install(TARGETS cablestiff EXPORT cablestiffTargets)
+  install(EXPORT cablestiffTargets NAMESPACE cablestiff:: DESTINATION ${_cablestiff_cmake_dir})
+  if(CABLESTIFF_WITH_CVODE)
+    install(TARGETS cablestiff_cvode EXPORT cablestiffCvodeTargets)
+    install(EXPORT cablestiffCvodeTargets NAMESPACE cablestiff:: DESTINATION ${_cablestiff_cmake_dir})
+  endif()
+  set(CABLESTIFF_WITH_CVODE_CONFIG ${CABLESTIFF_WITH_CVODE})
+  configure_package_config_file(cmake/cablestiffConfig.cmake.in
+    ${CMAKE_CURRENT_BINARY_DIR}/cablestiffConfig.cmake
+    INSTALL_DESTINATION ${_cablestiff_cmake_dir})
+  write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/cablestiffConfigVersion.cmake
+    COMPATIBILITY SameMinorVersion ARCH_INDEPENDENT)
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/cablestiffConfig.cmake
+                ${CMAKE_CURRENT_BINARY_DIR}/cablestiffConfigVersion.cmake
+                cmake/cablestiffSundials.cmake
+          DESTINATION ${_cablestiff_cmake_dir})
+  install(FILES LICENSE DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/cablestiff)
+endif()

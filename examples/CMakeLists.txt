@@ -1,0 +1,9 @@
+# Example programs. Each writes CSV (and PNG figures where gnuplot is installed).
+function(cablestiff_add_example name)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE cablestiff::cvode cablestiff_project_options)
+endfunction()
+
+if(CABLESTIFF_WITH_CVODE)
+  cablestiff_add_example(free_vibration)
+endif()

@@ -1,0 +1,130 @@
+#pragma once
+/// @file cable.hpp
+/// Cable kinematics and forces (spec section 1; paper eqs. 2-5 with the spec's
+/// corrected wrap term), the beam spring-damper and the drive torques (paper eq. 6).
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "cablestiff/parameters.hpp"
+
+namespace cablestiff {
+
+/// The two cables; cable i runs from the tip pulley to drive i.
+enum class Cable {
+  left = 1,   ///< cable 1, drive 1 at (-dx1, y1): pulls the tip towards -x
+  right = 2,  ///< cable 2, drive 2 at (dx2, y2): pulls the tip towards +x
+};
+
+/// Free length and angle of a cable at one tip position (spec eq. 4).
+template <class Scalar>
+struct CableGeometry {
+  Scalar L;  ///< free cable length L_i [m]
+  Scalar a;  ///< cable angle alpha_i, measured from the x axis [rad]
+};
+
+/// Everything about one cable at one instant.
+template <class Scalar>
+struct CableState {
+  Scalar L, a;      ///< free length [m] and angle [rad] (spec eq. 4)
+  Scalar dL, da;    ///< their time derivatives [m/s], [rad/s]
+  Scalar chi, dchi; ///< stretch from the tip motion alone, chi_i = L_i - L_i0 + (r_i - r)(a_i - a_i0) [m], and its rate
+  Scalar xi, dxi;   ///< extension xi_i = chi_i +- r_i phi_i (eq. 3 corrected) [m] and its rate (eq. 5) [m/s]
+  Scalar force;     ///< cable force F_i after the cable law (eq. 2) [N]
+};
+
+namespace detail {
+
+/// Per-cable constants in one form: horizontal distance h = dx_i + s x_n, vertical offset
+/// v = yn - y_i, radius difference c = r_i - r, drive sign s (+1 cable 1, -1 cable 2:
+/// cable 1 lengthens as the tip moves to +x and as phi1 grows; cable 2 shortens).
+template <class Scalar>
+struct CableConstants {
+  Scalar dx, v, c, ri;
+  double s;
+};
+
+template <class Scalar>
+CableConstants<Scalar> cableConstants(const Parameters<Scalar>& p, Cable cable) {
+  if (cable == Cable::left) return {p.dx1, p.yn - p.y1, p.r1 - p.r, p.r1, 1.0};
+  return {p.dx2, p.yn - p.y2, p.r2 - p.r, p.r2, -1.0};
+}
+
+}  // namespace detail
+
+/// Spec eq. 4: L_i = sqrt(h^2 + v^2 - c^2), a_i = atan(v/h) + atan(c/L_i), with
+/// h = x_n + dx1 (cable 1) or dx2 - x_n (cable 2), v = yn - y_i, c = r_i - r.
+/// @param xn tip position x_n [m]
+/// @throws std::domain_error when the tip is at or beyond drive i (h <= 0) or L_i^2 <= 0.
+template <class Scalar>
+CableGeometry<Scalar> cableGeometry(const Parameters<Scalar>& p, Cable cable, const Scalar& xn) {
+  using std::atan2;
+  using std::sqrt;
+  const auto q = detail::cableConstants(p, cable);
+  const Scalar h = q.dx + q.s * xn;
+  const Scalar L2 = h * h + q.v * q.v - q.c * q.c;
+  if (!(value(h) > 0.0) || !(value(L2) > 0.0)) {
+    std::ostringstream os;
+    os << "cablestiff: impossible cable " << static_cast<int>(cable)
+       << " geometry at tip position x_n = " << value(xn) << " m (horizontal distance "
+       << value(h) << " m, L^2 = " << value(L2) << " m^2)";
+    throw std::domain_error(os.str());
+  }
+  const Scalar L = sqrt(L2);
+  // atan(v/h) = atan2(v, h) for h > 0; atan(c/L) = atan2(c, L) for L > 0.
+  return {L, Scalar(atan2(q.v, h) + atan2(q.c, L))};
+}
+
+/// Cable force of eq. 2, F_i = (kL/L_i) xi_i + (bL/L_i) xi_i', under the cable law
+/// (tension-only: max(0, F_i)).
+template <class Scalar>
+Scalar cableForce(const Parameters<Scalar>& p, const Scalar& L, const Scalar& xi,
+                  const Scalar& dxi) {
+  const Scalar F = (p.kL * xi + p.bL * dxi) / L;
+  if (p.cable_law == CableLaw::tensionOnly && value(F) < 0.0) return Scalar(0);
+  return F;
+}
+
+/// Kinematics and force of one cable (spec eqs. 2-5, corrected wrap term (r_i - r)).
+/// @param xn, dxn   tip position [m] and velocity [m/s]
+/// @param phi, dphi drive i's angle [rad] and rate [rad/s]
+/// @throws std::domain_error for an impossible geometry (see cableGeometry).
+template <class Scalar>
+CableState<Scalar> cableState(const Parameters<Scalar>& p, Cable cable, const Scalar& xn,
+                              const Scalar& dxn, const Scalar& phi, const Scalar& dphi) {
+  const auto q = detail::cableConstants(p, cable);
+  const CableGeometry<Scalar> g0 = cableGeometry(p, cable, Scalar(0));
+  const CableGeometry<Scalar> g = cableGeometry(p, cable, xn);
+  const Scalar h = q.dx + q.s * xn;
+  const Scalar dh = q.s * dxn;
+  CableState<Scalar> c;
+  c.L = g.L;
+  c.a = g.a;
+  c.dL = h * dh / g.L;
+  // d/dt atan(v/h) = -v h' / (h^2 + v^2); d/dt atan(c/L) = -c L' / (L^2 + c^2);
+  // both denominators equal h^2 + v^2.
+  const Scalar D = h * h + q.v * q.v;
+  c.da = -(q.v * dh + q.c * c.dL) / D;
+  c.chi = g.L - g0.L + q.c * (g.a - g0.a);
+  c.dchi = c.dL + q.c * c.da;
+  c.xi = c.chi + q.s * q.ri * phi;
+  c.dxi = c.dchi + q.s * q.ri * dphi;
+  c.force = cableForce(p, c.L, c.xi, c.dxi);
+  return c;
+}
+
+/// Beam spring-damper force of eq. 2, F = k (x_n - x) + b (x_n' - x') [N].
+template <class Scalar>
+Scalar beamForce(const Parameters<Scalar>& p, const Scalar& xn, const Scalar& dxn,
+                 const Scalar& x, const Scalar& dx) {
+  return p.k * (xn - x) + p.b * (dxn - dx);
+}
+
+/// Drive torque of eq. 6, M_i = kt_i i_i [N m] from the armature current [A].
+template <class Scalar>
+Scalar driveTorque(const Parameters<Scalar>& p, Cable drive, const Scalar& current) {
+  return (drive == Cable::left ? p.kt1 : p.kt2) * current;
+}
+
+}  // namespace cablestiff

@@ -1,0 +1,167 @@
+#pragma once
+/// @file parameters.hpp
+/// Parameters of the stand: the paper's identified values (section 2.1) and the spec's
+/// geometry (spec section 1, "Geometry and operating point") as defaults.
+
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+#include "cablestiff/scalar.hpp"
+
+namespace cablestiff {
+
+/// How a cable carries load.
+enum class CableLaw {
+  bilateral,    ///< the paper's equations: the force may become negative (default)
+  tensionOnly,  ///< a cable cannot push: F_i = max(0, F_i)
+};
+
+/// Beam data of paper section 2.1.1 from which eqs. 7-8 give the reduced model.
+struct CantileverData {
+  double length = 0.95;          ///< L_beam [m] (eq. 7)
+  double youngs_modulus = 70e9;  ///< E [Pa] (eq. 7)
+  double second_moment = 1.88e-8;  ///< J [m^4] (eq. 7)
+  double f_undamped = 10.8109;   ///< f_beam, undamped eigenfrequency [Hz] (Fig. 5)
+  double zeta = 4.635e-3;        ///< damping ratio [-] (Fig. 5)
+};
+
+/// Reduced beam model (k, m, b) of a cantilever.
+struct BeamModel {
+  double k;  ///< tip stiffness [N/m]
+  double m;  ///< equivalent tip mass [kg]
+  double b;  ///< damping [N s/m]
+};
+
+/// Paper eqs. 7-8: k = 3 E J / L^3, m = k / (2 pi f)^2, b = 2 zeta (2 pi f) m.
+inline BeamModel beamFromCantilever(const CantileverData& c) {
+  const double pi = 3.14159265358979323846;
+  const double k = 3.0 * c.youngs_modulus * c.second_moment /
+                   (c.length * c.length * c.length);
+  const double w = 2.0 * pi * c.f_undamped;
+  const double m = k / (w * w);
+  return {k, m, 2.0 * c.zeta * w * m};
+}
+
+/// All constants of the plant (spec section 1). SI units throughout.
+/// Defaults: the paper's identified values and the spec's geometry.
+template <class Scalar = double>
+struct Parameters {
+  // Beam, reduced to its first bending mode (paper eqs. 7-8 from CantileverData{}).
+  Scalar m = Scalar(beamFromCantilever({}).m);  ///< equivalent tip mass [kg]
+  Scalar k = Scalar(beamFromCantilever({}).k);  ///< beam stiffness [N/m]
+  Scalar b = Scalar(beamFromCantilever({}).b);  ///< beam damping [N s/m]
+  // Cables (paper 2.1.2): F_i = (kL/L_i) xi_i + (bL/L_i) xi_i'.
+  Scalar kL = Scalar(16432);  ///< cable stiffness, force per unit strain [N]
+  Scalar bL = Scalar(131);    ///< cable damping [N s]
+  // Drives (paper 2.1.3).
+  Scalar I1 = Scalar(7.98e-4);  ///< rotor inertia, drive 1 [kg m^2]
+  Scalar I2 = Scalar(8.74e-4);  ///< rotor inertia, drive 2 [kg m^2]
+  Scalar kt1 = Scalar(0.15);    ///< current constant, drive 1 [N m/A]
+  Scalar kt2 = Scalar(0.20);    ///< current constant, drive 2 [N m/A]
+  Scalar bM1 = Scalar(0.035);   ///< viscous damping, drive 1 [N m s]
+  Scalar bM2 = Scalar(0.005);   ///< viscous damping, drive 2 [N m s]
+  // Geometry (spec, not given in the paper). Drive 1 at (-dx1, y1), drive 2 at (dx2, y2).
+  Scalar dx1 = Scalar(0.60);  ///< horizontal distance tip rest -> drive 1 [m]
+  Scalar dx2 = Scalar(0.60);  ///< horizontal distance tip rest -> drive 2 [m]
+  Scalar y1 = Scalar(0.80);   ///< height of drive 1 [m]
+  Scalar y2 = Scalar(0.80);   ///< height of drive 2 [m]
+  Scalar yn = Scalar(0.95);   ///< height of the tip (constant, small deflection) [m]
+  Scalar r = Scalar(0.005);   ///< tip pulley radius [m]
+  Scalar r1 = Scalar(0.010);  ///< drive 1 pulley radius [m]
+  Scalar r2 = Scalar(0.010);  ///< drive 2 pulley radius [m]
+  CableLaw cable_law = CableLaw::bilateral;
+
+  /// The same parameters in another scalar type (e.g. an automatic-differentiation one).
+  template <class Other>
+  Parameters<Other> cast() const {
+    Parameters<Other> o;
+    o.m = Other(value(m)); o.k = Other(value(k)); o.b = Other(value(b));
+    o.kL = Other(value(kL)); o.bL = Other(value(bL));
+    o.I1 = Other(value(I1)); o.I2 = Other(value(I2));
+    o.kt1 = Other(value(kt1)); o.kt2 = Other(value(kt2));
+    o.bM1 = Other(value(bM1)); o.bM2 = Other(value(bM2));
+    o.dx1 = Other(value(dx1)); o.dx2 = Other(value(dx2));
+    o.y1 = Other(value(y1)); o.y2 = Other(value(y2)); o.yn = Other(value(yn));
+    o.r = Other(value(r)); o.r1 = Other(value(r1)); o.r2 = Other(value(r2));
+    o.cable_law = cable_law;
+    return o;
+  }
+};
+
+namespace detail {
+
+/// Throws std::invalid_argument "parameter <name> (<what>) must be <rule>, got <value>".
+[[noreturn]] inline void throwInvalid(const char* name, const char* what,
+                                      const char* rule, double got) {
+  std::ostringstream os;
+  os << "cablestiff: parameter " << name << " (" << what << ") must be " << rule
+     << ", got " << got;
+  throw std::invalid_argument(os.str());
+}
+
+inline void requireFinite(const char* name, const char* what, double v) {
+  if (!std::isfinite(v)) throwInvalid(name, what, "finite", v);
+}
+
+inline void requirePositive(const char* name, const char* what, double v) {
+  requireFinite(name, what, v);
+  if (!(v > 0.0)) throwInvalid(name, what, "> 0", v);
+}
+
+inline void requireNonNegative(const char* name, const char* what, double v) {
+  requireFinite(name, what, v);
+  if (!(v >= 0.0)) throwInvalid(name, what, ">= 0", v);
+}
+
+/// Cable i's free length at rest, L_i^2 = dx_i^2 + (yn - y_i)^2 - (r_i - r)^2 > 0.
+inline void requireRealCableLength(int i, double dx, double dy, double dr) {
+  const double L2 = dx * dx + dy * dy - dr * dr;
+  if (L2 > 0.0) return;
+  std::ostringstream os;
+  os << "cablestiff: impossible cable " << i << " geometry: L" << i << "^2 = dx" << i
+     << "^2 + (yn - y" << i << ")^2 - (r" << i << " - r)^2 must be > 0, got " << L2
+     << " m^2 (dx" << i << " = " << dx << ", yn - y" << i << " = " << dy << ", r" << i
+     << " - r = " << dr << ")";
+  throw std::invalid_argument(os.str());
+}
+
+}  // namespace detail
+
+/// Checks that the parameters describe a physical stand.
+/// @throws std::invalid_argument naming the first offending parameter and its value:
+///   non-finite values; non-positive m, k, kL, bL, I1, I2, kt1, kt2, r, r1, r2, dx1, dx2;
+///   negative b, bM1, bM2; a cable geometry with L_i^2 <= 0 at the rest position.
+template <class Scalar>
+void validate(const Parameters<Scalar>& p) {
+  using detail::requireFinite;
+  using detail::requireNonNegative;
+  using detail::requirePositive;
+  requirePositive("m", "equivalent beam mass [kg]", value(p.m));
+  requirePositive("k", "beam stiffness [N/m]", value(p.k));
+  requireNonNegative("b", "beam damping [N s/m]", value(p.b));
+  requirePositive("kL", "cable stiffness [N]", value(p.kL));
+  requirePositive("bL", "cable damping [N s]", value(p.bL));
+  requirePositive("I1", "drive 1 rotor inertia [kg m^2]", value(p.I1));
+  requirePositive("I2", "drive 2 rotor inertia [kg m^2]", value(p.I2));
+  requirePositive("kt1", "drive 1 current constant [N m/A]", value(p.kt1));
+  requirePositive("kt2", "drive 2 current constant [N m/A]", value(p.kt2));
+  requireNonNegative("bM1", "drive 1 damping [N m s]", value(p.bM1));
+  requireNonNegative("bM2", "drive 2 damping [N m s]", value(p.bM2));
+  requirePositive("r", "tip pulley radius [m]", value(p.r));
+  requirePositive("r1", "drive 1 pulley radius [m]", value(p.r1));
+  requirePositive("r2", "drive 2 pulley radius [m]", value(p.r2));
+  // The tip at rest (x_n = 0) lies strictly between the drives: -dx1 < 0 < dx2.
+  requirePositive("dx1", "horizontal distance to drive 1 [m]", value(p.dx1));
+  requirePositive("dx2", "horizontal distance to drive 2 [m]", value(p.dx2));
+  requireFinite("y1", "height of drive 1 [m]", value(p.y1));
+  requireFinite("y2", "height of drive 2 [m]", value(p.y2));
+  requireFinite("yn", "height of the tip [m]", value(p.yn));
+  // Spec eq. for L_i: the free cable length at rest must be real and positive.
+  detail::requireRealCableLength(1, value(p.dx1), value(p.yn) - value(p.y1),
+                                 value(p.r1) - value(p.r));
+  detail::requireRealCableLength(2, value(p.dx2), value(p.yn) - value(p.y2),
+                                 value(p.r2) - value(p.r));
+}
+
+}  // namespace cablestiff

@@ -1,0 +1,47 @@
+#pragma once
+/// @file scalar.hpp
+/// Scalar helpers shared by every templated equation: value extraction and finiteness
+/// for plain floating-point types and Eigen's automatic-differentiation scalar, and the
+/// fixed-size automatic-differentiation type the library uses (no heap allocation).
+
+#include <cmath>
+#include <type_traits>
+
+#include <Eigen/Core>
+#include <unsupported/Eigen/AutoDiff>
+
+namespace cablestiff {
+
+/// Forward-mode automatic-differentiation scalar with `N` derivative directions held in
+/// a fixed-size vector, so that arithmetic on it never allocates.
+template <int N>
+using AutoDiff = Eigen::AutoDiffScalar<Eigen::Matrix<double, N, 1>>;
+
+/// The floating-point value of a scalar (identity for arithmetic types).
+template <class Scalar, std::enable_if_t<std::is_arithmetic_v<Scalar>, int> = 0>
+constexpr double value(const Scalar& s) {
+  return static_cast<double>(s);
+}
+
+/// The value part of an automatic-differentiation scalar (recursively for nested ones).
+template <class Derivatives>
+double value(const Eigen::AutoDiffScalar<Derivatives>& s) {
+  return value(s.value());
+}
+
+/// True when the value of `s` is neither NaN nor infinite.
+template <class Scalar>
+bool isFinite(const Scalar& s) {
+  return std::isfinite(value(s));
+}
+
+/// True when every entry of an Eigen vector or matrix has a finite value.
+template <class Derived>
+bool allFinite(const Eigen::MatrixBase<Derived>& m) {
+  for (Eigen::Index j = 0; j < m.cols(); ++j)
+    for (Eigen::Index i = 0; i < m.rows(); ++i)
+      if (!isFinite(m(i, j))) return false;
+  return true;
+}
+
+}  // namespace cablestiff

@@ -1,0 +1,382 @@
+#pragma once
+/// @file sim/cvode.hpp
+/// RAII wrapper of SUNDIALS CVODE (6.x) for any system that offers
+/// `static constexpr int size` and `rhs(double t, const State& x, State& dxdt)`.
+/// If `rhs` is a template on the state's scalar, the dense Jacobian comes from automatic
+/// differentiation; otherwise CVODE forms it by difference quotients.
+/// Needs the cablestiff::cvode target (SUNDIALS cvode, nvecserial, sunmatrixdense,
+/// sunlinsoldense).
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <exception>
+#include <memory>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <type_traits>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+#include <cvode/cvode.h>
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
+
+#include "cablestiff/scalar.hpp"
+
+static_assert(SUNDIALS_VERSION_MAJOR == 6, "cablestiff/sim/cvode.hpp supports SUNDIALS 6.x");
+
+namespace cablestiff {
+
+/// Linear multistep family.
+enum class CvodeMethod {
+  bdf,    ///< backward differentiation formulas, orders 1-5 (stiff systems)
+  adams,  ///< Adams-Moulton, orders 1-12 (non-stiff systems)
+};
+
+/// Where the Newton iteration's Jacobian comes from.
+enum class JacobianSource {
+  automatic,           ///< forward-mode AD of a templated rhs; difference quotients otherwise
+  differenceQuotient,  ///< CVODE's internal difference quotients
+};
+
+/// Integrator settings.
+struct CvodeOptions {
+  CvodeMethod method = CvodeMethod::bdf;
+  double rtol = 1e-8;          ///< relative tolerance
+  double atol = 1e-12;         ///< absolute tolerance (in the state's units)
+  long max_steps = 100000;     ///< internal steps allowed per output interval
+  double max_step = 0.0;       ///< largest step [s]; 0: unlimited
+  double initial_step = 0.0;   ///< first step [s]; 0: CVODE estimates it
+  int max_order = 0;           ///< 0: the method's maximum (BDF 5, Adams 12)
+  JacobianSource jacobian = JacobianSource::automatic;
+};
+
+/// CVODE failed: carries the CVODE flag, its name and the time reached.
+class IntegrationError : public std::runtime_error {
+ public:
+  IntegrationError(int flag, std::string flag_name, double time, const std::string& detail)
+      : std::runtime_error(message(flag_name, time, detail)),
+        flag_(flag), flag_name_(std::move(flag_name)), time_(time) {}
+  int flag() const { return flag_; }
+  const std::string& flagName() const { return flag_name_; }
+  double time() const { return time_; }
+
+ private:
+  static std::string message(const std::string& name, double t, const std::string& detail) {
+    std::ostringstream os;
+    os.precision(10);
+    os << "cablestiff: CVODE failed with " << name << " at t = " << t << " s";
+    if (!detail.empty()) os << ": " << detail;
+    return os.str();
+  }
+  int flag_;
+  std::string flag_name_;
+  double time_;
+};
+
+/// Counters of the integrator's work since construction.
+struct CvodeStatistics {
+  long steps = 0;        ///< internal steps
+  long rhs_evals = 0;    ///< right-hand side evaluations (excluding those for Jacobians)
+  long jac_evals = 0;    ///< Jacobian evaluations
+  long restarts = 0;     ///< reinitialisations at discontinuities
+  long error_test_failures = 0;
+  long nonlinear_failures = 0;
+};
+
+namespace detail {
+
+template <class System, class = void>
+struct HasTemplatedRhs : std::false_type {};
+template <class System>
+struct HasTemplatedRhs<
+    System, std::void_t<decltype(std::declval<const System&>().rhs(
+                0.0, std::declval<const Eigen::Matrix<AutoDiff<System::size>, System::size, 1>&>(),
+                std::declval<Eigen::Matrix<AutoDiff<System::size>, System::size, 1>&>()))>>
+    : std::true_type {};
+
+inline std::string cvodeFlagName(long flag) {
+  char* s = CVodeGetReturnFlagName(flag);  // malloc'd by SUNDIALS
+  std::string name = s ? s : "unknown flag";
+  std::free(s);
+  return name;
+}
+
+struct ContextDeleter {
+  void operator()(SUNContext c) const { SUNContext_Free(&c); }
+};
+struct VectorDeleter {
+  void operator()(N_Vector v) const { N_VDestroy(v); }
+};
+struct MatrixDeleter {
+  void operator()(SUNMatrix m) const { SUNMatDestroy(m); }
+};
+struct SolverDeleter {
+  void operator()(SUNLinearSolver s) const { SUNLinSolFree(s); }
+};
+struct MemoryDeleter {
+  void operator()(void* mem) const { CVodeFree(&mem); }
+};
+
+}  // namespace detail
+
+/// One CVODE integrator for one system, owning every SUNDIALS object it creates (the
+/// context is declared first and destroyed last). Not copyable or movable: CVODE holds a
+/// pointer to it. Exceptions thrown by the system are carried across CVODE's C frames and
+/// rethrown from the call that ran them.
+template <class System>
+class CvodeIntegrator {
+ public:
+  static constexpr int N = System::size;
+  using State = Eigen::Matrix<double, N, 1>;
+
+  /// @throws std::invalid_argument for non-finite x0 or t0, or bad tolerances.
+  CvodeIntegrator(System system, double t0, const State& x0, const CvodeOptions& options = {})
+      : system_(std::move(system)), options_(options) {
+    checkSetup(t0, x0);
+    SUNContext ctx = nullptr;
+    check(SUNContext_Create(nullptr, &ctx), "SUNContext_Create");
+    context_.reset(ctx);
+    y_.reset(N_VNew_Serial(N, context_.get()));
+    if (!y_) throw std::runtime_error("cablestiff: N_VNew_Serial failed");
+    Eigen::Map<State>(N_VGetArrayPointer(y_.get())) = x0;
+    memory_.reset(CVodeCreate(options.method == CvodeMethod::bdf ? CV_BDF : CV_ADAMS,
+                              context_.get()));
+    if (!memory_) throw std::runtime_error("cablestiff: CVodeCreate failed");
+    void* mem = memory_.get();
+    check(CVodeSetErrHandlerFn(mem, &CvodeIntegrator::onError, this), "CVodeSetErrHandlerFn");
+    check(CVodeInit(mem, &CvodeIntegrator::rhsCallback, t0, y_.get()), "CVodeInit");
+    check(CVodeSetUserData(mem, this), "CVodeSetUserData");
+    check(CVodeSStolerances(mem, options.rtol, options.atol), "CVodeSStolerances");
+    check(CVodeSetMaxNumSteps(mem, options.max_steps), "CVodeSetMaxNumSteps");
+    if (options.max_step > 0) check(CVodeSetMaxStep(mem, options.max_step), "CVodeSetMaxStep");
+    if (options.initial_step > 0)
+      check(CVodeSetInitStep(mem, options.initial_step), "CVodeSetInitStep");
+    if (options.max_order > 0) check(CVodeSetMaxOrd(mem, options.max_order), "CVodeSetMaxOrd");
+    matrix_.reset(SUNDenseMatrix(N, N, context_.get()));
+    solver_.reset(SUNLinSol_Dense(y_.get(), matrix_.get(), context_.get()));
+    if (!matrix_ || !solver_) throw std::runtime_error("cablestiff: dense linear solver failed");
+    check(CVodeSetLinearSolver(mem, solver_.get(), matrix_.get()), "CVodeSetLinearSolver");
+    if constexpr (detail::HasTemplatedRhs<System>::value) {
+      if (options.jacobian == JacobianSource::automatic)
+        check(CVodeSetJacFn(mem, &CvodeIntegrator::jacobianCallback), "CVodeSetJacFn");
+    }
+    t_ = t0;
+    x_ = x0;
+  }
+
+  CvodeIntegrator(const CvodeIntegrator&) = delete;
+  CvodeIntegrator& operator=(const CvodeIntegrator&) = delete;
+  CvodeIntegrator(CvodeIntegrator&&) = delete;
+  CvodeIntegrator& operator=(CvodeIntegrator&&) = delete;
+  ~CvodeIntegrator() = default;
+
+  /// Restarts at (t0, x0), keeping the memory and settings: use it at every known
+  /// discontinuity of the inputs so that no step straddles one.
+  void restart(double t0, const State& x0) {
+    checkSetup(t0, x0);
+    Eigen::Map<State>(N_VGetArrayPointer(y_.get())) = x0;
+    check(CVodeReInit(memory_.get(), t0, y_.get()), "CVodeReInit");
+    t_ = t0;
+    x_ = x0;
+    ++restarts_;
+  }
+
+  /// Integrates to exactly `tout` (a stop time there: no step goes past it) and returns
+  /// the state. @throws IntegrationError on a CVODE failure or a non-finite state.
+  const State& advanceTo(double tout) {
+    if (!(tout >= t_) || !std::isfinite(tout)) {
+      std::ostringstream os;
+      os << "cablestiff: advanceTo(" << tout << ") must not go back from t = " << t_;
+      throw std::invalid_argument(os.str());
+    }
+    if (tout == t_) return x_;
+    check(CVodeSetStopTime(memory_.get(), tout), "CVodeSetStopTime");
+    return advance(tout);
+  }
+
+  /// Integrates towards `tout` without passing `tstop` (the next input discontinuity);
+  /// CVODE may step beyond tout (not beyond tstop) and interpolates the output at tout.
+  const State& advanceTo(double tout, double tstop) {
+    if (!(tstop >= tout)) throw std::invalid_argument("cablestiff: tstop must be >= tout");
+    if (tout == t_) return x_;
+    check(CVodeSetStopTime(memory_.get(), tstop), "CVodeSetStopTime");
+    return advance(tout);
+  }
+
+  double time() const { return t_; }
+  const State& state() const { return x_; }
+  const System& system() const { return system_; }
+  /// Mutable access, e.g. to change a held input; restart() after a discontinuous change.
+  System& system() { return system_; }
+
+  CvodeStatistics statistics() const {
+    CvodeStatistics s;
+    void* mem = memory_.get();
+    CVodeGetNumSteps(mem, &s.steps);
+    CVodeGetNumRhsEvals(mem, &s.rhs_evals);
+    CVodeGetNumJacEvals(mem, &s.jac_evals);
+    CVodeGetNumErrTestFails(mem, &s.error_test_failures);
+    CVodeGetNumNonlinSolvConvFails(mem, &s.nonlinear_failures);
+    s.restarts = restarts_;
+    return s;
+  }
+
+ private:
+  const State& advance(double tout) {
+    sunrealtype t_reached = t_;
+    pending_ = nullptr;
+    const int flag = CVode(memory_.get(), tout, y_.get(), &t_reached, CV_NORMAL);
+    if (flag < 0) fail(flag, t_reached);
+    t_ = t_reached;
+    x_ = Eigen::Map<const State>(N_VGetArrayPointer(y_.get()));
+    if (!allFinite(x_)) fail(flag, t_reached, "the state became non-finite");
+    return x_;
+  }
+
+  [[noreturn]] void fail(int flag, double t, const std::string& why = {}) {
+    if (pending_) std::rethrow_exception(std::exchange(pending_, nullptr));
+    sunrealtype tcur = t;
+    CVodeGetCurrentTime(memory_.get(), &tcur);
+    std::string detail = why.empty() ? last_message_ : why;
+    if (!rhs_problem_.empty()) detail += (detail.empty() ? "" : "; ") + rhs_problem_;
+    throw IntegrationError(flag, detail::cvodeFlagName(flag), tcur, detail);
+  }
+
+  void checkSetup(double t0, const State& x0) const {
+    if (!std::isfinite(t0)) throw std::invalid_argument("cablestiff: initial time is not finite");
+    for (int i = 0; i < N; ++i)
+      if (!std::isfinite(x0[i])) {
+        std::ostringstream os;
+        os << "cablestiff: initial state component " << i << " is not finite: " << x0[i];
+        throw std::invalid_argument(os.str());
+      }
+    if (!(options_.rtol > 0) || !(options_.atol > 0) || !std::isfinite(options_.rtol) ||
+        !std::isfinite(options_.atol)) {
+      std::ostringstream os;
+      os << "cablestiff: tolerances must be > 0 and finite, got rtol = " << options_.rtol
+         << ", atol = " << options_.atol;
+      throw std::invalid_argument(os.str());
+    }
+  }
+
+  static void check(int flag, const char* call) {
+    if (flag < 0) {
+      std::ostringstream os;
+      os << "cablestiff: " << call << " failed with " << detail::cvodeFlagName(flag);
+      throw std::runtime_error(os.str());
+    }
+  }
+
+  static void onError(int code, const char* /*module*/, const char* function, char* msg,
+                      void* user) {
+    if (code >= 0) return;  // warnings are not failures
+    auto* self = static_cast<CvodeIntegrator*>(user);
+    self->last_message_ = std::string(function) + ": " + msg;
+  }
+
+  static int rhsCallback(sunrealtype t, N_Vector y, N_Vector ydot, void* user) {
+    auto* self = static_cast<CvodeIntegrator*>(user);
+    try {
+      const Eigen::Map<const State> x(N_VGetArrayPointer(y));
+      Eigen::Map<State> dx(N_VGetArrayPointer(ydot));
+      State x_in = x, dx_out;
+      self->system_.rhs(t, x_in, dx_out);
+      dx = dx_out;
+      if (!allFinite(x_in) || !allFinite(dx_out)) {
+        std::ostringstream os;
+        os << "the right-hand side is not finite at t = " << t;
+        self->rhs_problem_ = os.str();
+        return 1;  // recoverable: CVODE retries with a smaller step
+      }
+      return 0;
+    } catch (...) {
+      self->pending_ = std::current_exception();
+      return -1;
+    }
+  }
+
+  static int jacobianCallback(sunrealtype t, N_Vector y, N_Vector /*fy*/, SUNMatrix J,
+                              void* user, N_Vector, N_Vector, N_Vector) {
+    auto* self = static_cast<CvodeIntegrator*>(user);
+    try {
+      using AD = AutoDiff<N>;
+      using ADState = Eigen::Matrix<AD, N, 1>;
+      const Eigen::Map<const State> x(N_VGetArrayPointer(y));
+      ADState xa, da;
+      for (int i = 0; i < N; ++i) xa[i] = AD(x[i], N, i);
+      self->system_.rhs(t, xa, da);
+      // SUNDenseMatrix storage is contiguous column-major.
+      Eigen::Map<Eigen::Matrix<double, N, N>> Jm(SM_DATA_D(J));
+      for (int i = 0; i < N; ++i) Jm.row(i) = da[i].derivatives().transpose();
+      return allFinite(Jm) ? 0 : 1;
+    } catch (...) {
+      self->pending_ = std::current_exception();
+      return -1;
+    }
+  }
+
+  System system_;
+  CvodeOptions options_;
+  std::unique_ptr<std::remove_pointer_t<SUNContext>, detail::ContextDeleter> context_;
+  std::unique_ptr<std::remove_pointer_t<N_Vector>, detail::VectorDeleter> y_;
+  std::unique_ptr<void, detail::MemoryDeleter> memory_;
+  std::unique_ptr<std::remove_pointer_t<SUNMatrix>, detail::MatrixDeleter> matrix_;
+  std::unique_ptr<std::remove_pointer_t<SUNLinearSolver>, detail::SolverDeleter> solver_;
+  double t_ = 0.0;
+  State x_ = State::Zero();
+  long restarts_ = 0;
+  std::exception_ptr pending_;
+  std::string last_message_;
+  std::string rhs_problem_;
+};
+
+/// States of a system at requested output times.
+template <int N>
+struct StateSeries {
+  std::vector<double> t;
+  std::vector<Eigen::Matrix<double, N, 1>> x;
+};
+
+/// Integrates `system` from (t0, x0) and records the state at each of `times` (increasing,
+/// >= t0). The integrator stops and restarts exactly at every `breakpoint` (known input
+/// discontinuities); between them CVODE steps freely and interpolates the outputs.
+/// @throws std::invalid_argument for non-increasing times; IntegrationError on failure.
+template <class System>
+StateSeries<System::size> integrate(System system, double t0,
+                                    const Eigen::Matrix<double, System::size, 1>& x0,
+                                    const std::vector<double>& times,
+                                    std::vector<double> breakpoints = {},
+                                    const CvodeOptions& options = {}) {
+  for (std::size_t i = 0; i < times.size(); ++i)
+    if (!std::isfinite(times[i]) || times[i] < t0 || (i > 0 && !(times[i] > times[i - 1]))) {
+      std::ostringstream os;
+      os << "cablestiff: output times must be finite, >= t0 and increasing; times[" << i
+         << "] = " << times[i];
+      throw std::invalid_argument(os.str());
+    }
+  std::sort(breakpoints.begin(), breakpoints.end());
+  CvodeIntegrator<System> cv(std::move(system), t0, x0, options);
+  StateSeries<System::size> out;
+  out.t.reserve(times.size());
+  out.x.reserve(times.size());
+  auto next_break = std::upper_bound(breakpoints.begin(), breakpoints.end(), t0);
+  for (double tout : times) {
+    // Cross every breakpoint before tout exactly, restarting there.
+    while (next_break != breakpoints.end() && *next_break <= tout) {
+      const double tb = *next_break++;
+      cv.restart(tb, cv.advanceTo(tb));
+    }
+    const double tstop = next_break != breakpoints.end() ? *next_break : times.back();
+    out.t.push_back(tout);
+    out.x.push_back(cv.advanceTo(tout, tstop));
+  }
+  return out;
+}
+
+}  // namespace cablestiff

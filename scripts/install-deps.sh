@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# Installs the Debian packages cablestiff needs to build, test and run its examples.
+#   core:      cmake, g++, Eigen 3.4 (libeigen3-dev)
+#   cvode:     SUNDIALS 6.4 (libsundials-dev)
+#   tests:     GoogleTest (libgtest-dev)
+#   examples:  gnuplot-nox (PNG figures; the examples still write CSV without it)
+# Usage: scripts/install-deps.sh        (as root, or with sudo available)
+set -euo pipefail
+
+packages=(cmake g++ make libeigen3-dev libsundials-dev libgtest-dev gnuplot-nox)
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ "${#missing[@]}" -eq 0 ]; then
+  echo "install-deps: all packages present"
+  exit 0
+fi
+
+as_root=()
+[ "$(id -u)" -eq 0 ] || as_root=(sudo)
+export DEBIAN_FRONTEND=noninteractive
+"${as_root[@]}" apt-get update -q
+"${as_root[@]}" apt-get install -y -q --no-install-recommends "${missing[@]}"

@@ -1,0 +1,39 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# cablestiff_add_test(<name> LABEL <unit|scenario> [CVODE])
+#   unit:     fast tests, also run under AddressSanitizer + UndefinedBehaviorSanitizer
+#   scenario: long closed-loop and frequency-response runs, left out of the sanitizer pass
+function(cablestiff_add_test name)
+  cmake_parse_arguments(ARG "CVODE" "LABEL" "" ${ARGN})
+  add_executable(${name} ${name}.cpp)
+  if(ARG_CVODE)
+    target_link_libraries(${name} PRIVATE cablestiff::cvode)
+  endif()
+  target_link_libraries(${name} PRIVATE cablestiff::cablestiff GTest::gtest_main
+                                        cablestiff_project_options)
+  gtest_discover_tests(${name} PROPERTIES LABELS ${ARG_LABEL} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+cablestiff_add_test(test_parameters LABEL unit)
+cablestiff_add_test(test_cable LABEL unit)
+cablestiff_add_test(test_plant LABEL unit)
+cablestiff_add_test(test_cvode LABEL unit CVODE)
+
+# The installed package and add_subdirectory both serve a consumer project.
+if(CABLESTIFF_INSTALL AND NOT CABLESTIFF_SANITIZE)
+  add_test(NAME consumer_installed_package
+    COMMAND ${CMAKE_COMMAND}
+      -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBUILD_DIR=${PROJECT_BINARY_DIR}
+      -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer-installed -DMODE=installed
+      -DCONFIG=$<CONFIG>
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
+  add_test(NAME consumer_add_subdirectory
+    COMMAND ${CMAKE_COMMAND}
+      -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBUILD_DIR=${PROJECT_BINARY_DIR}
+      -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer-subdirectory -DMODE=subdirectory
+      -DCONFIG=$<CONFIG>
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
+  set_tests_properties(consumer_installed_package consumer_add_subdirectory
+    PROPERTIES LABELS package TIMEOUT 600)
+endif()

@@ -1,0 +1,175 @@
+// The CVODE integrator: exact solutions, discontinuities, errors carried across C frames.
+#include <cablestiff/cablestiff.hpp>
+#include <cablestiff/sim/cvode.hpp>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+using namespace cablestiff;
+
+namespace {
+
+std::vector<double> grid(double t0, double t1, double dt) {
+  std::vector<double> t;
+  for (int i = 1; t0 + i * dt <= t1 + 1e-12; ++i) t.push_back(t0 + i * dt);
+  return t;
+}
+
+// Free vibration of m x'' + b x' + k x = 0 from (x0, 0): the exact damped oscillator.
+double dampedOscillator(const Parameters<double>& p, double x0, double t) {
+  const double w = std::sqrt(p.k / p.m), z = p.b / (2 * std::sqrt(p.k * p.m));
+  const double wd = w * std::sqrt(1 - z * z);
+  return x0 * std::exp(-z * w * t) * (std::cos(wd * t) + z / std::sqrt(1 - z * z) * std::sin(wd * t));
+}
+
+// x' = u(t) with a unit step of u at t_step; exact x = max(0, t - t_step).
+struct StepInput {
+  static constexpr int size = 1;
+  double t_step = 0.25;
+  void rhs(double t, const Eigen::Matrix<double, 1, 1>&, Eigen::Matrix<double, 1, 1>& dx) const {
+    dx[0] = t >= t_step ? 1.0 : 0.0;
+  }
+};
+
+// Harmonic oscillator with a plain double rhs (no AD): CVODE's difference quotients.
+struct PlainOscillator {
+  static constexpr int size = 2;
+  void rhs(double, const Eigen::Vector2d& x, Eigen::Vector2d& dx) const { dx << x[1], -x[0]; }
+};
+
+struct ThrowsAt {
+  static constexpr int size = 1;
+  double t_fail;
+  void rhs(double t, const Eigen::Matrix<double, 1, 1>& x, Eigen::Matrix<double, 1, 1>& dx) const {
+    if (t > t_fail) throw std::out_of_range("the system gave up");
+    dx = -x;
+  }
+};
+
+struct NaNAfter {
+  static constexpr int size = 1;
+  double t_bad;
+  void rhs(double t, const Eigen::Matrix<double, 1, 1>& x, Eigen::Matrix<double, 1, 1>& dx) const {
+    dx[0] = t > t_bad ? std::numeric_limits<double>::quiet_NaN() : -x[0];
+  }
+};
+
+}  // namespace
+
+class BeamRelease : public ::testing::TestWithParam<CvodeMethod> {};
+
+TEST_P(BeamRelease, MatchesTheExactDampedOscillatorTo1e9m) {
+  // Cart fixed, no cables, released from 1 mm (spec scenario "Free vibration").
+  const BeamAloneSystem<> beam{};
+  CvodeOptions opt;
+  opt.method = GetParam();
+  opt.rtol = 1e-12;
+  opt.atol = 1e-16;
+  opt.max_steps = 1000000;
+  const auto out = integrate(beam, 0.0, Eigen::Vector2d(1e-3, 0.0), grid(0.0, 3.0, 1e-3), {}, opt);
+  ASSERT_EQ(out.t.size(), 3000u);
+  double max_err = 0;
+  for (std::size_t i = 0; i < out.t.size(); ++i)
+    max_err = std::max(max_err, std::abs(out.x[i][0] - dampedOscillator(beam.params, 1e-3, out.t[i])));
+  EXPECT_LT(max_err, 1e-9);
+  RecordProperty("max_error_m", std::to_string(max_err));
+}
+
+INSTANTIATE_TEST_SUITE_P(BothMethods, BeamRelease,
+                         ::testing::Values(CvodeMethod::adams, CvodeMethod::bdf),
+                         [](const auto& info) {
+                           return std::string(info.param == CvodeMethod::adams ? "Adams" : "BDF");
+                         });
+
+TEST(Cvode, StopsExactlyAtBreakpoints) {
+  CvodeOptions opt;
+  opt.rtol = 1e-10;
+  opt.atol = 1e-14;
+  const auto times = grid(0.0, 1.0, 0.01);
+  const auto out = integrate(StepInput{}, 0.0, Eigen::Matrix<double, 1, 1>::Zero(), times, {0.25}, opt);
+  double max_err = 0;
+  for (std::size_t i = 0; i < times.size(); ++i)
+    max_err = std::max(max_err, std::abs(out.x[i][0] - std::max(0.0, times[i] - 0.25)));
+  EXPECT_LT(max_err, 1e-12);
+}
+
+TEST(Cvode, PlainSystemUsesDifferenceQuotientJacobian) {
+  CvodeOptions opt;
+  opt.rtol = 1e-10;
+  opt.atol = 1e-12;
+  CvodeIntegrator<PlainOscillator> cv(PlainOscillator{}, 0.0, Eigen::Vector2d(1.0, 0.0), opt);
+  const Eigen::Vector2d x = cv.advanceTo(2 * M_PI);
+  EXPECT_NEAR(x[0], 1.0, 1e-7);
+  EXPECT_NEAR(x[1], 0.0, 1e-7);
+  EXPECT_DOUBLE_EQ(cv.time(), 2 * M_PI);
+  EXPECT_GT(cv.statistics().steps, 0);
+}
+
+TEST(Cvode, AutomaticAndDifferenceQuotientJacobiansAgree) {
+  // Torque-mode plant released 0.5 mm off the pre-loaded rest, holding currents applied.
+  const Parameters<double> p;
+  const auto rest = preloadedRest(p, 30.0);
+  const auto holding = rest.holding;
+  auto sys = TorqueModeSystem<FixedCart, std::function<DriveCurrents<double>(double)>>{
+      p, FixedCart{}, [holding](double) { return holding; }};
+  PlantState<double> x0 = rest.state;
+  x0[idx::xn] = 5e-4;
+  CvodeOptions opt;
+  opt.rtol = 1e-10;
+  opt.atol = 1e-13;
+  CvodeIntegrator<decltype(sys)> ad(sys, 0.0, x0, opt);
+  opt.jacobian = JacobianSource::differenceQuotient;
+  CvodeIntegrator<decltype(sys)> dq(sys, 0.0, x0, opt);
+  const PlantState<double> xa = ad.advanceTo(0.2), xd = dq.advanceTo(0.2);
+  EXPECT_LT((xa - xd).cwiseAbs().maxCoeff(), 1e-8);
+  EXPECT_GT(ad.statistics().jac_evals, 0);
+  // The cables damp the tip back to the rest position.
+  EXPECT_LT(std::abs(xa[idx::xn]), 5e-5);
+}
+
+TEST(Cvode, ExceptionFromTheSystemCrossesTheCFrames) {
+  CvodeIntegrator<ThrowsAt> cv(ThrowsAt{0.5}, 0.0, Eigen::Matrix<double, 1, 1>::Ones());
+  EXPECT_NO_THROW(cv.advanceTo(0.4));
+  EXPECT_THROW(cv.advanceTo(1.0), std::out_of_range);
+}
+
+TEST(Cvode, NonFiniteRightHandSideStopsWithFlagAndTime) {
+  CvodeIntegrator<NaNAfter> cv(NaNAfter{0.3}, 0.0, Eigen::Matrix<double, 1, 1>::Ones());
+  try {
+    cv.advanceTo(1.0);
+    FAIL() << "no exception";
+  } catch (const IntegrationError& e) {
+    EXPECT_EQ(e.flagName().rfind("CV_", 0), 0u) << e.flagName();
+    EXPECT_LT(e.flag(), 0);
+    EXPECT_NEAR(e.time(), 0.3, 1e-3);
+    const std::string what = e.what();
+    EXPECT_NE(what.find(e.flagName()), std::string::npos) << what;
+    EXPECT_NE(what.find("not finite"), std::string::npos) << what;
+  }
+}
+
+TEST(Cvode, BadArgumentsThrow) {
+  const BeamAloneSystem<> beam{};
+  EXPECT_THROW(integrate(beam, 0.0, Eigen::Vector2d(std::nan(""), 0.0), {1.0}), std::invalid_argument);
+  EXPECT_THROW(integrate(beam, 0.0, Eigen::Vector2d(1e-3, 0.0), {0.2, 0.1}), std::invalid_argument);
+  EXPECT_THROW(integrate(beam, 0.0, Eigen::Vector2d(1e-3, 0.0), {-1.0}), std::invalid_argument);
+  CvodeOptions opt;
+  opt.rtol = -1;
+  EXPECT_THROW(integrate(beam, 0.0, Eigen::Vector2d(1e-3, 0.0), {0.1}, {}, opt), std::invalid_argument);
+  CvodeIntegrator<BeamAloneSystem<>> cv(beam, 0.0, Eigen::Vector2d(1e-3, 0.0));
+  cv.advanceTo(0.1);
+  EXPECT_THROW(cv.advanceTo(0.05), std::invalid_argument);
+}
+
+TEST(Cvode, ImpossibleGeometryDuringARunSurfacesAsDomainError) {
+  // Drives locked at zero and the tip launched far to the left, through drive 1.
+  const LockedCablesSystem<> sys{};
+  Parameters<double> p;
+  CvodeIntegrator<LockedCablesSystem<>> cv(sys, 0.0, Eigen::Vector2d(-0.59, -500.0));
+  EXPECT_THROW(cv.advanceTo(0.01), std::domain_error);
+}
