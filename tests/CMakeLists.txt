@@ -37,3 +37,10 @@ if(CABLESTIFF_INSTALL AND NOT CABLESTIFF_SANITIZE)
   set_tests_properties(consumer_installed_package consumer_add_subdirectory
     PROPERTIES LABELS package TIMEOUT 600)
 endif()
+
+# The README's code example is tests/consumer/main.cpp verbatim, so it is compiled and run.
+add_test(NAME readme_example_is_compiled
+  COMMAND ${CMAKE_COMMAND} -DREADME=${PROJECT_SOURCE_DIR}/README.md
+          -DSNIPPET=${CMAKE_CURRENT_SOURCE_DIR}/consumer/main.cpp
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/readme_snippet.cmake)
+set_tests_properties(readme_example_is_compiled PROPERTIES LABELS unit)

@@ -5,7 +5,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 #include <limits>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -77,7 +79,9 @@ TEST_P(BeamRelease, MatchesTheExactDampedOscillatorTo1e9m) {
   for (std::size_t i = 0; i < out.t.size(); ++i)
     max_err = std::max(max_err, std::abs(out.x[i][0] - dampedOscillator(beam.params, 1e-3, out.t[i])));
   EXPECT_LT(max_err, 1e-9);
-  RecordProperty("max_error_m", std::to_string(max_err));
+  std::ostringstream os;
+  os << std::scientific << max_err;
+  RecordProperty("max_error_m", os.str());
 }
 
 INSTANTIATE_TEST_SUITE_P(BothMethods, BeamRelease,

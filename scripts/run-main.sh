@@ -1,0 +1,13 @@
+#!/usr/bin/env bash
+# Installs the dependencies, builds the examples and runs the main one, writing its CSV
+# and PNG figures into results/ (or the folder given as the first argument).
+# Usage: scripts/run-main.sh [OUT_DIR]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+out=${1:-results}
+
+scripts/install-deps.sh
+
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
+cmake --build build -j "$(nproc)"
+build/examples/free_vibration --out "$out"
