@@ -19,6 +19,7 @@ cablestiff_add_test(test_parameters LABEL unit)
 cablestiff_add_test(test_cable LABEL unit)
 cablestiff_add_test(test_plant LABEL unit)
 cablestiff_add_test(test_cvode LABEL unit CVODE)
+cablestiff_add_test(test_control LABEL unit)
 
 # The installed package and add_subdirectory both serve a consumer project.
 if(CABLESTIFF_INSTALL AND NOT CABLESTIFF_SANITIZE)

@@ -72,20 +72,23 @@ struct Parameters {
   Scalar r2 = Scalar(0.010);  ///< drive 2 pulley radius [m]
   CableLaw cable_law = CableLaw::bilateral;
 
-  /// The same parameters in another scalar type (e.g. an automatic-differentiation one).
-  template <class Other>
-  Parameters<Other> cast() const {
+  /// The parameters with `f` applied to each constant (the cable law is kept).
+  template <class Other, class F>
+  Parameters<Other> map(F&& f) const {
     Parameters<Other> o;
-    o.m = Other(value(m)); o.k = Other(value(k)); o.b = Other(value(b));
-    o.kL = Other(value(kL)); o.bL = Other(value(bL));
-    o.I1 = Other(value(I1)); o.I2 = Other(value(I2));
-    o.kt1 = Other(value(kt1)); o.kt2 = Other(value(kt2));
-    o.bM1 = Other(value(bM1)); o.bM2 = Other(value(bM2));
-    o.dx1 = Other(value(dx1)); o.dx2 = Other(value(dx2));
-    o.y1 = Other(value(y1)); o.y2 = Other(value(y2)); o.yn = Other(value(yn));
-    o.r = Other(value(r)); o.r1 = Other(value(r1)); o.r2 = Other(value(r2));
+    o.m = f(m), o.k = f(k), o.b = f(b), o.kL = f(kL), o.bL = f(bL);
+    o.I1 = f(I1), o.I2 = f(I2), o.kt1 = f(kt1), o.kt2 = f(kt2), o.bM1 = f(bM1), o.bM2 = f(bM2);
+    o.dx1 = f(dx1), o.dx2 = f(dx2), o.y1 = f(y1), o.y2 = f(y2), o.yn = f(yn);
+    o.r = f(r), o.r1 = f(r1), o.r2 = f(r2);
     o.cable_law = cable_law;
     return o;
+  }
+
+  /// The same values in another scalar type (constants: zero derivatives for an
+  /// automatic-differentiation type).
+  template <class Other>
+  Parameters<Other> cast() const {
+    return map<Other>([](const Scalar& v) { return Other(value(v)); });
   }
 };
 

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <exception>
+#include <limits>
 #include <memory>
 #include <sstream>
 #include <stdexcept>
@@ -195,7 +196,7 @@ class CvodeIntegrator {
       os << "cablestiff: advanceTo(" << tout << ") must not go back from t = " << t_;
       throw std::invalid_argument(os.str());
     }
-    if (tout == t_) return x_;
+    if (atCurrentTime(tout)) return x_;
     check(CVodeSetStopTime(memory_.get(), tout), "CVodeSetStopTime");
     return advance(tout);
   }
@@ -204,7 +205,7 @@ class CvodeIntegrator {
   /// CVODE may step beyond tout (not beyond tstop) and interpolates the output at tout.
   const State& advanceTo(double tout, double tstop) {
     if (!(tstop >= tout)) throw std::invalid_argument("cablestiff: tstop must be >= tout");
-    if (tout == t_) return x_;
+    if (atCurrentTime(tout)) return x_;
     check(CVodeSetStopTime(memory_.get(), tstop), "CVodeSetStopTime");
     return advance(tout);
   }
@@ -228,6 +229,13 @@ class CvodeIntegrator {
   }
 
  private:
+  // Times within a few rounding errors of the current time (a breakpoint and an output
+  // instant computed along different paths) count as the current time: CVODE cannot take
+  // a step that short.
+  bool atCurrentTime(double tout) const {
+    return tout - t_ <= 64 * std::numeric_limits<double>::epsilon() * std::max(1.0, std::abs(t_));
+  }
+
   const State& advance(double tout) {
     sunrealtype t_reached = t_;
     pending_ = nullptr;

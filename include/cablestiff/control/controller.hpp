@@ -1,0 +1,290 @@
+#pragma once
+/// @file control/controller.hpp
+/// The sampled-data cascade for a real 1 kHz loop (spec section 2, "The sampled-data
+/// loop"): measurements in, currents (torque mode) or servo commands (position mode) out.
+/// PreloadController (drive 2) and TcpTrackingController (drive 1) hold the filter states;
+/// CascadeController runs them with the observer in the spec's order:
+///   1. observer: RK4 prediction under the held input, correction with q_k;
+///   2. filters: trapezoidal rule from t_{k-1} to t_k (f affine in c: an exact solve);
+///   3. outputs from c_k, m_k and r_k+, with phi_d'' along the model's flow;
+///   4. hold them until t_{k+1}.
+/// step() performs no heap allocation.
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include <Eigen/Core>
+#include <Eigen/LU>
+
+#include "cablestiff/control/cascade.hpp"
+#include "cablestiff/control/observer.hpp"
+
+namespace cablestiff {
+
+/// Drive 2's loop (eqs. 21-29): the pre-load filter state phi2d.
+class PreloadController {
+ public:
+  explicit PreloadController(const CascadeModel<double>& model) : model_(&model) { reset(); }
+  /// phi2d at the pre-loaded rest.
+  void reset() { phi2d_ = preloadedRest(model_->p, model_->F2d).state[idx::phi2]; }
+  double phi2d() const { return phi2d_; }
+  void setPhi2d(double v) { phi2d_ = v; }
+  /// phi2d' = f2(phi2d, m) (eq. 24).
+  double rate(double phi2d, const PlantState<double>& m) const {
+    return preloadFilterRate(model_->p, model_->F2d, phi2d, m);
+  }
+  /// Trapezoidal step to t_k: phi2d_k = phi2d + Ts/2 (f_prev + f2(phi2d_k, m_k)); f2 is
+  /// affine in phi2d, so its slope is exact from two evaluations.
+  void advance(double Ts, double f_prev, const PlantState<double>& m) {
+    const double f0 = rate(phi2d_, m);
+    const double g = rate(phi2d_ + 1.0, m) - f0;
+    phi2d_ += Ts / 2 * (f_prev + f0) / (1 - Ts / 2 * g);
+  }
+
+ private:
+  const CascadeModel<double>* model_;
+  double phi2d_ = 0;
+};
+
+/// Drive 1's loop (eqs. 30-40): the TCP filter state phi1d and the integral of e2.
+class TcpTrackingController {
+ public:
+  explicit TcpTrackingController(const CascadeModel<double>& model) : model_(&model) { reset(); }
+  /// phi1d at the pre-loaded rest, integral 0.
+  void reset() {
+    c_ << preloadedRest(model_->p, model_->F2d).state[idx::phi1], 0.0;
+  }
+  /// (phi1d [rad], integral e2 [m s]).
+  const Eigen::Vector2d& state() const { return c_; }
+  void setState(const Eigen::Vector2d& c) { c_ = c; }
+  /// (phi1d', e2) = f1(c, m, r) (eqs. 33-35).
+  Eigen::Vector2d rates(const Eigen::Vector2d& c, const PlantState<double>& m,
+                        const ReferenceOf<double>& r) const {
+    return tcpFilterRates(model_->p, model_->gains, c[0], c[1], m, r);
+  }
+  /// Trapezoidal step to t_k with f1 affine in c: (I - Ts/2 G) dc = Ts/2 (f_prev + f1(c_{k-1})).
+  void advance(double Ts, const Eigen::Vector2d& f_prev, const PlantState<double>& m,
+               const ReferenceOf<double>& r) {
+    const Eigen::Vector2d f0 = rates(c_, m, r);
+    Eigen::Matrix2d G;
+    G.col(0) = rates(c_ + Eigen::Vector2d(1, 0), m, r) - f0;
+    G.col(1) = rates(c_ + Eigen::Vector2d(0, 1), m, r) - f0;
+    c_ += (Eigen::Matrix2d::Identity() - Ts / 2 * G).inverse() * (Ts / 2 * (f_prev + f0));
+  }
+
+ private:
+  const CascadeModel<double>* model_;
+  Eigen::Vector2d c_ = Eigen::Vector2d::Zero();
+};
+
+/// Settings of the sampled cascade.
+struct CascadeSettings {
+  Parameters<double> model{};   ///< the parameters the controller and observer believe
+  ControlGains gains{};
+  ObserverPoles poles{};
+  double F2d = 30.0;            ///< cable 2 pre-load [N]
+  double sample_period = 1e-3;  ///< Ts [s]
+  bool half_sample_compensation = false;  ///< spec: evaluate at t_k + Ts/2 (torque) / chord slope (position)
+};
+
+/// What the cascade holds until the next sample.
+struct CascadeCommand {
+  DriveCurrents<double> currents;  ///< torque mode [A]
+  DriveMotion<double> servo;       ///< position mode: angle at t_k and ramp slope [rad, rad/s]
+};
+
+/// The sampled cascade with its observer, for a real-time loop or the simulator.
+/// Measurement: torque mode (phi1, phi2, x_n); position mode x_n (the drive angles are
+/// its own commands). @tparam Mode the drive mode
+template <DriveMode Mode>
+class CascadeController {
+ public:
+  static constexpr int NQ = ObserverModel<Mode>::NQ;
+  using Measurement = Eigen::Matrix<double, NQ, 1>;
+
+  /// @throws std::invalid_argument for invalid parameters, gains, poles, pre-load or a
+  ///         sample period that is not positive and finite.
+  explicit CascadeController(const CascadeSettings& s)
+      : settings_(checked(s)), model_(s.model, s.gains, s.F2d),
+        observer_(s.model, s.poles, s.F2d, s.sample_period), preload_(model_), tcp_(model_) {
+    reset();
+  }
+
+  CascadeController(const CascadeController&) = delete;  // the loops point at model_
+  CascadeController& operator=(const CascadeController&) = delete;
+
+  /// Back to the pre-loaded rest at t = 0 with a resting reference.
+  void reset() { start(ReferenceOf<double>{0, 0, 0, 0}, observer_.restState()); }
+
+  /// Bumpless start at the pre-loaded rest at time t0 (reference r0): filters at their rest
+  /// values, estimate = rest state, output = the cascade's output there (the holding
+  /// currents or rest angles for a resting reference).
+  template <class Traj>
+  void initialise(double t0, const Traj& traj) {
+    start(referenceAs<double>(traj.evaluate(t0, Side::right)), observer_.restState());
+  }
+
+  /// One sample at t_k with measurement q_k; `traj` gives the reference (and the cart,
+  /// which follows it). @return the command to hold until t_k + Ts.
+  template <class Traj>
+  const CascadeCommand& step(double t, const Measurement& q, const Traj& traj) {
+    checkMeasurement(q);
+    const IntervalInputs<Mode> in = intervalInputs(t, traj);
+    observer_.step(q, in);
+    return update(t, seenState(observer_.estimate()), traj);
+  }
+
+  /// One sample with the true plant state (ideal measurement): torque mode the 6 states,
+  /// position mode (x_n, x_n').
+  template <class Traj>
+  const CascadeCommand& stepIdeal(double t, const typename Observer<Mode>::State& x, const Traj& traj) {
+    checkMeasurement(x.template head<NQ>());
+    observer_.setEstimate(x);
+    return update(t, seenState(x), traj);
+  }
+
+  const CascadeCommand& command() const { return command_; }
+  const Observer<Mode>& observer() const { return observer_; }
+  Observer<Mode>& observer() { return observer_; }
+  const PreloadController& preload() const { return preload_; }
+  const TcpTrackingController& tcp() const { return tcp_; }
+  /// (phi1d, phi2d, integral e2) at the last sample.
+  FilterState<double> filters() const { return {tcp_.state()[0], preload_.phi2d(), tcp_.state()[1]}; }
+  /// phi_d' and phi_d'' at the last sample (before any half-sample prediction).
+  const CascadeOutput<double>& lastOutput() const { return out_; }
+  const CascadeModel<double>& model() const { return model_; }
+  const CascadeSettings& settings() const { return settings_; }
+
+ private:
+  static const CascadeSettings& checked(const CascadeSettings& s) {
+    if (!std::isfinite(s.sample_period) || !(s.sample_period > 0)) {
+      std::ostringstream os;
+      os << "cablestiff: sample period Ts must be > 0 s and finite, got " << s.sample_period;
+      throw std::invalid_argument(os.str());
+    }
+    return s;
+  }
+
+  void checkMeasurement(const Measurement& q) const {
+    for (int i = 0; i < NQ; ++i)
+      if (!std::isfinite(q[i])) {
+        std::ostringstream os;
+        os << "cablestiff: measurement component " << i << " is not finite: " << q[i];
+        throw std::invalid_argument(os.str());
+      }
+  }
+
+  void start(const ReferenceOf<double>& r0, const typename Observer<Mode>::State& est) {
+    preload_.reset();
+    tcp_.reset();
+    observer_.setEstimate(est);
+    if constexpr (Mode == DriveMode::position) {
+      const DriveMotion<double> rest = observer_.restInput();
+      command_.servo = rest;
+    }
+    output(seenState(est), r0);
+  }
+
+  // The state the laws see: torque mode the estimate; position mode the drives at the end
+  // of the commanded ramp (the servos are ideal; at rest the ramp is flat) with the tip
+  // estimate.
+  PlantState<double> seenState(const typename Observer<Mode>::State& est) const {
+    if constexpr (Mode == DriveMode::torque) {
+      return est;
+    } else {
+      const double h = settings_.sample_period;
+      PlantState<double> m;
+      m << command_.servo.phi1 + command_.servo.dphi1 * h, command_.servo.phi2 + command_.servo.dphi2 * h,
+          est[0], command_.servo.dphi1, command_.servo.dphi2, est[1];
+      return m;
+    }
+  }
+
+  template <class Traj>
+  IntervalInputs<Mode> intervalInputs(double t, const Traj& traj) const {
+    const double Ts = settings_.sample_period, t0 = t - Ts;
+    const Reference r[3] = {traj.evaluate(t0, Side::right), traj.evaluate(t0 + Ts / 2, Side::right),
+                            traj.evaluate(t, Side::left)};
+    IntervalInputs<Mode> in;
+    for (int i = 0; i < 3; ++i) {
+      in.cart[i] = CartInput<double>{r[i].x, r[i].dx, 0.0};
+      if constexpr (Mode == DriveMode::torque) {
+        in.drive[i] = command_.currents;
+      } else {
+        const double tau = 0.5 * Ts * i;
+        in.drive[i] = DriveMotion<double>{command_.servo.phi1 + command_.servo.dphi1 * tau, command_.servo.dphi1,
+                                          command_.servo.phi2 + command_.servo.dphi2 * tau, command_.servo.dphi2};
+      }
+    }
+    return in;
+  }
+
+  template <class Traj>
+  const CascadeCommand& update(double t, const PlantState<double>& m, const Traj& traj) {
+    const double Ts = settings_.sample_period;
+    const ReferenceOf<double> r_left = referenceAs<double>(traj.evaluate(t, Side::left));
+    // 2. Filters from t_{k-1} to t_k (trapezoidal rule, exact for f affine in c).
+    preload_.advance(Ts, out_.rates[1], m);
+    tcp_.advance(Ts, Eigen::Vector2d(out_.rates[0], out_.rates[2]), m, r_left);
+    // 3. Outputs at t_k from the right limit of the reference.
+    output(m, referenceAs<double>(traj.evaluate(t, Side::right)));
+    if (settings_.half_sample_compensation) compensate(t, m, traj);
+    return command_;
+  }
+
+  void output(const PlantState<double>& m, const ReferenceOf<double>& r) {
+    out_ = evaluateCascade(model_, filters(), m, r, Mode, false);
+    if constexpr (Mode == DriveMode::torque) {
+      command_.currents = out_.currents;
+    } else {
+      const FilterState<double> c = filters();
+      double slope1 = out_.rates[0], slope2 = out_.rates[1];
+      if (settings_.half_sample_compensation) {  // chord slope over the sample
+        slope1 += settings_.sample_period / 2 * out_.ddphi1d;
+        slope2 += settings_.sample_period / 2 * out_.ddphi2d;
+      }
+      command_.servo = DriveMotion<double>{c[0], slope1, c[1], slope2};
+    }
+  }
+
+  // Torque mode: the controller evaluated on the state and filters predicted to
+  // t_k + Ts/2 (one RK4 half step of the model under the output just computed).
+  template <class Traj>
+  void compensate(double t, const PlantState<double>& m, const Traj& traj) {
+    if constexpr (Mode == DriveMode::torque) {
+      const double h = settings_.sample_period / 2;
+      const Reference r[3] = {traj.evaluate(t, Side::right), traj.evaluate(t + h / 2, Side::right),
+                              traj.evaluate(t + h, Side::left)};
+      using Joint = Eigen::Matrix<double, 9, 1>;
+      Joint y;
+      y << m, filters();
+      const DriveCurrents<double> u = command_.currents;
+      const auto f = [&](int stage, const Joint& z) {
+        const ReferenceOf<double> rs = referenceAs<double>(r[stage]);
+        PlantState<double> ms = z.head<6>();
+        Joint d;
+        d.head<6>() = torqueModeRhs(model_.p, ms, CartInput<double>{rs.x, rs.dx, 0.0}, u);
+        d.tail<3>() = filterRates(model_, FilterState<double>(z.tail<3>()), ms, rs, false);
+        return d;
+      };
+      const Joint yh = rk4(f, y, h);
+      const CascadeOutput<double> o =
+          evaluateCascade(model_, FilterState<double>(yh.tail<3>()), PlantState<double>(yh.head<6>()),
+                          referenceAs<double>(traj.evaluate(t + h, Side::right)), Mode, false);
+      command_.currents = o.currents;
+    } else {
+      (void)t, (void)m, (void)traj;  // position mode compensates by the chord slope in output()
+    }
+  }
+
+  CascadeSettings settings_;
+  CascadeModel<double> model_;
+  Observer<Mode> observer_;
+  PreloadController preload_;
+  TcpTrackingController tcp_;
+  CascadeCommand command_{};
+  CascadeOutput<double> out_{};
+};
+
+}  // namespace cablestiff

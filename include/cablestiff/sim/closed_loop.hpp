@@ -1,0 +1,437 @@
+#pragma once
+/// @file sim/closed_loop.hpp
+/// Closed-loop simulation of the stand: plant + cascade + observer + cart following the
+/// reference (spec section 2), in both drive modes.
+///   sampled (default): the stand's loop, the controller and observer at 1 kHz with
+///     zero-order hold, the plant continuous; the integrator stops and restarts exactly at
+///     every sample and every trajectory breakpoint;
+///   continuous: controller, filters and observer integrated with the plant (the exact
+///     counterpart of the linearised analysis).
+
+#include <array>
+#include <cmath>
+#include <optional>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "cablestiff/control/controller.hpp"
+#include "cablestiff/io/csv.hpp"
+#include "cablestiff/sim/cvode.hpp"
+#include "cablestiff/systems.hpp"
+
+namespace cablestiff {
+
+/// Settings of a closed-loop run.
+struct ClosedLoopOptions {
+  DriveMode mode = DriveMode::torque;
+  bool continuous = false;          ///< false: the stand's sampled loop (default)
+  CascadeSettings controller{};     ///< the controller's model, gains, poles, F2d, Ts, compensation
+  bool ideal_measurement = false;   ///< the controllers use the true state, no observer
+  double record_period = 1e-3;      ///< output rate [s]
+  double duration = -1;             ///< [s]; < 0: the trajectory's duration
+  bool throw_on_slack = false;      ///< throw SlackCableError at the first non-positive cable force
+  /// Added to the rest estimate at the start (torque mode: all 6 states; position mode the
+  /// first two entries are (x_n, x_n')), to test the observer's convergence.
+  PlantState<double> initial_estimate_offset = PlantState<double>::Zero();
+  CvodeOptions integrator = defaultIntegrator();
+
+  static CvodeOptions defaultIntegrator() {
+    CvodeOptions o;
+    o.rtol = 1e-10;
+    o.atol = 1e-13;
+    return o;
+  }
+};
+
+/// An interval in which a cable's force was not positive (at the record resolution).
+struct SlackInterval {
+  double t_begin, t_end;  ///< first and last recorded instant with F_i <= 0 [s]
+  int cable;              ///< 1 or 2
+};
+
+/// A cable went slack and ClosedLoopOptions::throw_on_slack was set.
+class SlackCableError : public std::runtime_error {
+ public:
+  SlackCableError(double t, int cable, double force)
+      : std::runtime_error(message(t, cable, force)), time_(t), cable_(cable) {}
+  double time() const { return time_; }
+  int cable() const { return cable_; }
+
+ private:
+  static std::string message(double t, int cable, double force) {
+    std::ostringstream os;
+    os << "cablestiff: cable " << cable << " force is not positive (" << force << " N) at t = " << t << " s";
+    return os.str();
+  }
+  double time_;
+  int cable_;
+};
+
+/// The recorded series of a closed-loop run (SI units), one entry per record instant.
+struct ClosedLoopResult {
+  DriveMode mode = DriveMode::torque;
+  bool continuous = false;
+  std::vector<double> t, x, x_nd, x_n, error, phi1, phi2, phi1d, phi2d, F1, F2, i1, i2;
+  /// Estimated (phi1, phi2, x_n, phi1', phi2', x_n'); position mode estimates x_n and x_n'
+  /// and reports the commanded drive motion for the rest.
+  std::array<std::vector<double>, 6> estimate;
+  std::vector<SlackInterval> slack;
+
+  double peakError() const {
+    double e = 0;
+    for (double v : error) e = std::max(e, std::abs(v));
+    return e;
+  }
+  double rmsError() const {
+    double s = 0;
+    for (double v : error) s += v * v;
+    return error.empty() ? 0.0 : std::sqrt(s / error.size());
+  }
+  static double minOf(const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); }
+  static double maxOf(const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); }
+
+  /// The series as a CSV table (header with units).
+  CsvTable table() const {
+    CsvTable tab;
+    tab.add("t [s]", t).add("x [m]", x).add("x_nd [m]", x_nd).add("x_n [m]", x_n)
+        .add("error x_nd-x_n [m]", error).add("phi1 [rad]", phi1).add("phi2 [rad]", phi2)
+        .add("phi1d [rad]", phi1d).add("phi2d [rad]", phi2d).add("F1 [N]", F1).add("F2 [N]", F2)
+        .add("i1 [A]", i1).add("i2 [A]", i2);
+    const char* names[6] = {"phi1_hat [rad]", "phi2_hat [rad]", "x_n_hat [m]",
+                            "dphi1_hat [rad/s]", "dphi2_hat [rad/s]", "dx_n_hat [m/s]"};
+    for (int i = 0; i < 6; ++i) tab.add(names[i], estimate[i]);
+    return tab;
+  }
+};
+
+namespace detail {
+
+/// The cart follows the reference (eq. 20).
+template <class Traj>
+struct CartFollowing {
+  const Traj* traj;
+  CartInput<double> operator()(double t) const {
+    const Reference r = traj->evaluate(t);
+    return {r.x, r.dx, 0.0};
+  }
+};
+
+/// Appends one record; `plant` is the full plant state (position mode: the drive motion
+/// with the tip), `c` the filters, `est` the estimate.
+template <class Traj>
+void record(ClosedLoopResult& res, const Parameters<double>& plant_params, const Traj& traj,
+            double t, const PlantState<double>& plant, const FilterState<double>& c,
+            const PlantState<double>& est, const DriveCurrents<double>& u, bool throw_on_slack) {
+  const Reference r = traj.evaluate(t);
+  const CartInput<double> cart{r.x, r.dx, 0.0};
+  const PlantForces<double> f = plantForces(plant_params, plant, cart);
+  res.t.push_back(t);
+  res.x.push_back(cart.x);
+  res.x_nd.push_back(r.x);
+  res.x_n.push_back(plant[idx::xn]);
+  res.error.push_back(r.x - plant[idx::xn]);
+  res.phi1.push_back(plant[idx::phi1]);
+  res.phi2.push_back(plant[idx::phi2]);
+  res.phi1d.push_back(c[0]);
+  res.phi2d.push_back(c[1]);
+  res.F1.push_back(f.left.force);
+  res.F2.push_back(f.right.force);
+  const bool torque = res.mode == DriveMode::torque;
+  res.i1.push_back(torque ? u.i1 : std::nan(""));  // position mode: ideal servos, no currents
+  res.i2.push_back(torque ? u.i2 : std::nan(""));
+  for (int i = 0; i < 6; ++i) res.estimate[i].push_back(est[i]);
+  const double F[2] = {f.left.force, f.right.force};
+  for (int cable = 1; cable <= 2; ++cable) {
+    if (F[cable - 1] > 0) continue;
+    if (throw_on_slack) throw SlackCableError(t, cable, F[cable - 1]);
+    auto open = std::find_if(res.slack.rbegin(), res.slack.rend(),
+                             [&](const SlackInterval& s) { return s.cable == cable; });
+    const std::size_t n = res.t.size();
+    if (open != res.slack.rend() && n >= 2 && open->t_end == res.t[n - 2])
+      open->t_end = t;
+    else
+      res.slack.push_back({t, t, cable});
+  }
+}
+
+inline std::vector<double> recordTimes(double duration, double period) {
+  if (!std::isfinite(period) || !(period > 0)) {
+    std::ostringstream os;
+    os << "cablestiff: record period must be > 0 s and finite, got " << period;
+    throw std::invalid_argument(os.str());
+  }
+  std::vector<double> t;
+  const long n = static_cast<long>(std::floor(duration / period + 1e-9));
+  t.reserve(n + 1);
+  for (long j = 0; j <= n; ++j) t.push_back(j * period);
+  return t;
+}
+
+/// Continuous closed loop, torque mode: x = (plant 6, filters 3, estimate 6).
+template <class Traj>
+struct ContinuousTorqueLoop {
+  static constexpr int size = 15;
+  Parameters<double> plant;
+  CascadeModel<double> model;
+  Observer<DriveMode::torque> observer;
+  const Traj* traj;
+  bool ideal;
+
+  template <class S>
+  void rhs(double t, const Eigen::Matrix<S, 15, 1>& x, Eigen::Matrix<S, 15, 1>& dx) const {
+    const CascadeModel<S> mS = modelAs<S>();
+    const ReferenceOf<S> r = referenceAs<S>(traj->evaluate(t));
+    const CartInput<S> cart{r.x, r.dx, S(0)};
+    const PlantState<S> xp = x.template head<6>(), est = x.template tail<6>();
+    const CascadeOutput<S> out = evaluateCascade(mS, FilterState<S>(x.template segment<3>(6)),
+                                                 ideal ? xp : est, r, DriveMode::torque, false);
+    dx.template head<6>() = torqueModeRhs(plant.cast<S>(), xp, cart, out.currents);
+    dx.template segment<3>(6) = out.rates;
+    dx.template tail<6>() = observer.rate(mS.p, est, Eigen::Matrix<S, 3, 1>(xp.template head<3>()), cart, out.currents);
+  }
+
+  template <class S>
+  CascadeModel<S> modelAs() const {
+    if constexpr (std::is_same_v<S, double>) {
+      return model;
+    } else {
+      return CascadeModel<S>(model.p.template cast<S>(), model.gains, S(model.F2d));
+    }
+  }
+};
+
+/// Continuous closed loop, position mode: x = (tip 2, filters 3, tip estimate 2); the
+/// drives sit at the filter states.
+template <class Traj>
+struct ContinuousPositionLoop {
+  static constexpr int size = 7;
+  Parameters<double> plant;
+  CascadeModel<double> model;
+  Observer<DriveMode::position> observer;
+  const Traj* traj;
+  bool ideal;
+
+  template <class S>
+  CascadeOutput<S> evaluate(double t, const Eigen::Matrix<S, 7, 1>& x, const CascadeModel<S>& mS) const {
+    const ReferenceOf<S> r = referenceAs<S>(traj->evaluate(t));
+    const Eigen::Matrix<S, 2, 1> tip = ideal ? Eigen::Matrix<S, 2, 1>(x.template head<2>())
+                                             : Eigen::Matrix<S, 2, 1>(x.template tail<2>());
+    PlantState<S> m = PlantState<S>::Zero();
+    m[idx::xn] = tip[0];
+    m[idx::dxn] = tip[1];
+    return evaluateCascade(mS, FilterState<S>(x.template segment<3>(2)), m, r, DriveMode::position, true);
+  }
+
+  template <class S>
+  void rhs(double t, const Eigen::Matrix<S, 7, 1>& x, Eigen::Matrix<S, 7, 1>& dx) const {
+    const CascadeModel<S> mS = modelAs<S>();
+    const Reference rd = traj->evaluate(t);
+    const CartInput<S> cart{S(rd.x), S(rd.dx), S(0)};
+    const CascadeOutput<S> out = evaluate(t, x, mS);
+    const DriveMotion<S> drives{out.seen[idx::phi1], out.seen[idx::dphi1], out.seen[idx::phi2],
+                                out.seen[idx::dphi2]};
+    dx.template head<2>() = positionModeRhs(plant.cast<S>(), TipState<S>(x.template head<2>()), cart, drives);
+    dx.template segment<3>(2) = out.rates;
+    dx.template tail<2>() = observer.rate(mS.p, TipState<S>(x.template tail<2>()),
+                                          Eigen::Matrix<S, 1, 1>(x[0]), cart, drives);
+  }
+
+  template <class S>
+  CascadeModel<S> modelAs() const {
+    if constexpr (std::is_same_v<S, double>) {
+      return model;
+    } else {
+      return CascadeModel<S>(model.p.template cast<S>(), model.gains, S(model.F2d));
+    }
+  }
+};
+
+template <class Traj>
+ClosedLoopResult simulateContinuous(const Parameters<double>& plant, const Traj& traj,
+                                    const ClosedLoopOptions& o, double duration) {
+  const CascadeSettings& s = o.controller;
+  const CascadeModel<double> model(s.model, s.gains, s.F2d);
+  const auto times = recordTimes(duration, o.record_period);
+  ClosedLoopResult res;
+  res.mode = o.mode;
+  res.continuous = true;
+  const auto rest = preloadedRest(plant, s.F2d);
+  if (o.mode == DriveMode::torque) {
+    const Observer<DriveMode::torque> obs(s.model, s.poles, s.F2d);
+    ContinuousTorqueLoop<Traj> sys{plant, model, obs, &traj, o.ideal_measurement};
+    const auto mrest = preloadedRest(s.model, s.F2d);
+    Eigen::Matrix<double, 15, 1> x0;
+    x0 << rest.state, mrest.state[idx::phi1], mrest.state[idx::phi2], 0.0,
+        obs.restState() + o.initial_estimate_offset;
+    const auto out = integrate(sys, 0.0, x0, times, traj.breakpoints(), o.integrator);
+    for (std::size_t j = 0; j < out.t.size(); ++j) {
+      const auto& x = out.x[j];
+      const PlantState<double> xp = x.template head<6>(), est = x.template tail<6>();
+      const FilterState<double> c = x.template segment<3>(6);
+      const auto u = evaluateCascade(model, c, o.ideal_measurement ? xp : est,
+                                     referenceAs<double>(traj.evaluate(out.t[j])), DriveMode::torque, false)
+                         .currents;
+      record(res, plant, traj, out.t[j], xp, c, est, u, o.throw_on_slack);
+    }
+  } else {
+    const Observer<DriveMode::position> obs(s.model, s.poles, s.F2d);
+    ContinuousPositionLoop<Traj> sys{plant, model, obs, &traj, o.ideal_measurement};
+    Eigen::Matrix<double, 7, 1> x0;
+    const auto mrest = preloadedRest(s.model, s.F2d);
+    x0 << 0.0, 0.0, mrest.state[idx::phi1], mrest.state[idx::phi2], 0.0,
+        o.initial_estimate_offset[0], o.initial_estimate_offset[1];
+    const auto out = integrate(sys, 0.0, x0, times, traj.breakpoints(), o.integrator);
+    for (std::size_t j = 0; j < out.t.size(); ++j) {
+      const auto& x = out.x[j];
+      const CascadeOutput<double> e = sys.evaluate(out.t[j], x, model);
+      PlantState<double> xp = e.seen, est = e.seen;
+      xp[idx::xn] = x[0];
+      xp[idx::dxn] = x[1];
+      est[idx::xn] = x[5];
+      est[idx::dxn] = x[6];
+      record(res, plant, traj, out.t[j], xp, FilterState<double>(x.template segment<3>(2)), est,
+             DriveCurrents<double>{}, o.throw_on_slack);
+    }
+  }
+  return res;
+}
+
+/// The plant of the sampled loop with the held command: currents, or the servo ramp
+/// phi_d,k + phi_d,k' (t - t_k).
+struct HeldCurrents {
+  const CascadeCommand* cmd;
+  DriveCurrents<double> operator()(double) const { return cmd->currents; }
+};
+struct ServoRamp {
+  const CascadeCommand* cmd;
+  const double* t_k;
+  DriveMotion<double> operator()(double t) const {
+    const double tau = t - *t_k;
+    const DriveMotion<double>& s = cmd->servo;
+    return {s.phi1 + s.dphi1 * tau, s.dphi1, s.phi2 + s.dphi2 * tau, s.dphi2};
+  }
+};
+
+template <DriveMode Mode, class Traj>
+ClosedLoopResult simulateSampled(const Parameters<double>& plant, const Traj& traj,
+                                 const ClosedLoopOptions& o, double duration) {
+  constexpr bool torque = Mode == DriveMode::torque;
+  const double Ts = o.controller.sample_period;
+  CascadeController<Mode> ctl(o.controller);
+  ctl.initialise(0.0, traj);
+  {
+    auto est = ctl.observer().estimate();
+    est += o.initial_estimate_offset.template head<Observer<Mode>::NX>();
+    ctl.observer().setEstimate(est);
+  }
+  const auto times = recordTimes(duration, o.record_period);
+  const std::vector<double> breaks = traj.breakpoints();
+  double t_k = 0.0;
+  const CascadeCommand& cmd = ctl.command();
+  using Drive = std::conditional_t<torque, HeldCurrents, ServoRamp>;
+  using System = std::conditional_t<torque, TorqueModeSystem<CartFollowing<Traj>, Drive>,
+                                    PositionModeSystem<CartFollowing<Traj>, Drive>>;
+  Drive drive;
+  if constexpr (torque) {
+    drive = HeldCurrents{&cmd};
+  } else {
+    drive = ServoRamp{&cmd, &t_k};
+  }
+  const auto rest = preloadedRest(plant, o.controller.F2d);
+  typename CvodeIntegrator<System>::State x0;
+  if constexpr (torque) {
+    x0 = rest.state;
+  } else {
+    x0 = TipState<double>::Zero();
+  }
+  CvodeIntegrator<System> cv(System{plant, CartFollowing<Traj>{&traj}, drive}, 0.0, x0, o.integrator);
+
+  ClosedLoopResult res;
+  res.mode = Mode;
+  res.continuous = false;
+  res.t.reserve(times.size());
+  // The full plant state (position mode: the servo ramp with the tip) and the estimate.
+  const auto fullState = [&](double t, const typename CvodeIntegrator<System>::State& x) {
+    if constexpr (torque) {
+      return PlantState<double>(x);
+    } else {
+      const DriveMotion<double> d = drive(t);
+      PlantState<double> s;
+      s << d.phi1, d.phi2, x[0], d.dphi1, d.dphi2, x[1];
+      return s;
+    }
+  };
+  const auto estimate = [&](double t) {
+    if constexpr (torque) {
+      (void)t;
+      return PlantState<double>(ctl.observer().estimate());
+    } else {
+      PlantState<double> s = fullState(t, ctl.observer().estimate());
+      return s;
+    }
+  };
+  std::size_t j = 0;
+  auto next_break = breaks.begin();
+  const long n_samples = static_cast<long>(std::ceil(duration / Ts - 1e-9));
+  for (long k = 0; k < n_samples; ++k) {
+    t_k = k * Ts;
+    const double t_next = (k + 1) * Ts;
+    // Record inside [t_k, t_next) under the held command; stop and restart at breakpoints.
+    while (true) {
+      while (next_break != breaks.end() && *next_break <= cv.time()) ++next_break;
+      const double stop = next_break != breaks.end() && *next_break < t_next ? *next_break : t_next;
+      while (j < times.size() && times[j] < t_next && times[j] <= stop) {
+        const auto& x = cv.advanceTo(times[j], stop);
+        record(res, plant, traj, times[j], fullState(times[j], x), ctl.filters(), estimate(times[j]),
+               cmd.currents, o.throw_on_slack);
+        ++j;
+      }
+      const auto x = cv.advanceTo(stop);
+      if (stop == t_next) break;
+      cv.restart(stop, x);
+    }
+    // The sample at t_next: measure, update, hold the new command from here.
+    const auto x = cv.state();
+    if (o.ideal_measurement) {
+      ctl.stepIdeal(t_next, x, traj);
+    } else {
+      if constexpr (torque) {
+        ctl.step(t_next, Eigen::Vector3d(x.template head<3>()), traj);
+      } else {
+        ctl.step(t_next, Eigen::Matrix<double, 1, 1>(x[0]), traj);
+      }
+    }
+    t_k = t_next;
+    cv.restart(t_next, x);
+  }
+  // A final record exactly at the end.
+  while (j < times.size()) {
+    const auto& x = cv.advanceTo(times[j]);
+    record(res, plant, traj, times[j], fullState(times[j], x), ctl.filters(), estimate(times[j]),
+           cmd.currents, o.throw_on_slack);
+    ++j;
+  }
+  return res;
+}
+
+}  // namespace detail
+
+/// Runs the closed loop on `plant` (the true stand) following `traj` (a MoveSequence,
+/// LogChirp or any type with evaluate(t, side), breakpoints(), duration()).
+/// @throws std::invalid_argument for bad options; SlackCableError if requested;
+///         IntegrationError on an integrator failure.
+template <class Traj>
+ClosedLoopResult simulate(const Parameters<double>& plant, const Traj& traj,
+                          const ClosedLoopOptions& options = {}) {
+  validate(plant);
+  const double duration = options.duration < 0 ? traj.duration() : options.duration;
+  if (!std::isfinite(duration)) throw std::invalid_argument("cablestiff: duration must be finite");
+  if (options.continuous) return detail::simulateContinuous(plant, traj, options, duration);
+  if (options.mode == DriveMode::torque)
+    return detail::simulateSampled<DriveMode::torque>(plant, traj, options, duration);
+  return detail::simulateSampled<DriveMode::position>(plant, traj, options, duration);
+}
+
+}  // namespace cablestiff

@@ -1,0 +1,227 @@
+#pragma once
+/// @file trajectory.hpp
+/// Desired TCP motions x_nd(t) with their first three derivatives (the jerk feeds the
+/// exact linearisation, spec section 2): move sequences with C1 (paper), C2 (quintic) or
+/// C3 (septic) moves, and the spec's logarithmic chirp. Each exposes its breakpoints
+/// (where a derivative jumps) so that the integrator stops there.
+
+#include <algorithm>
+#include <cmath>
+#include <iterator>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace cablestiff {
+
+/// x_nd and its derivatives at one instant [m, m/s, m/s^2, m/s^3].
+struct Reference {
+  double x = 0, dx = 0, ddx = 0, dddx = 0;
+};
+
+/// Which one-sided limit to take at a breakpoint.
+enum class Side { left, right };
+
+/// Shape of one point-to-point move, normalised s in [0, 1] -> fraction of the distance.
+enum class MoveProfile {
+  c1,  ///< paper: uniform acceleration for T/2, uniform deceleration for T/2 (acceleration jumps)
+  c2,  ///< quintic 10s^3 - 15s^4 + 6s^5 (jerk jumps at the ends)
+  c3,  ///< septic 35s^4 - 84s^5 + 70s^6 - 20s^7 (jerk continuous)
+};
+
+namespace detail {
+[[noreturn]] inline void badTrajectory(const std::string& what, double got) {
+  std::ostringstream os;
+  os << "cablestiff: trajectory " << what << ", got " << got;
+  throw std::invalid_argument(os.str());
+}
+
+/// Profile value and its first three derivatives with respect to s at s in [0, 1];
+/// for c1 the side picks the acceleration at s = 1/2.
+inline void profile(MoveProfile p, double s, Side side, double d[4]) {
+  switch (p) {
+    case MoveProfile::c1: {
+      const bool first = s < 0.5 || (s == 0.5 && side == Side::left);
+      if (first) {
+        d[0] = 2 * s * s, d[1] = 4 * s, d[2] = 4;
+      } else {
+        const double u = 1 - s;
+        d[0] = 1 - 2 * u * u, d[1] = 4 * u, d[2] = -4;
+      }
+      d[3] = 0;
+      return;
+    }
+    case MoveProfile::c2: {
+      const double s2 = s * s;
+      d[0] = s2 * s * (10 - 15 * s + 6 * s2);
+      d[1] = 30 * s2 * (1 - 2 * s + s2);
+      d[2] = 60 * s * (1 - 3 * s + 2 * s2);
+      d[3] = 60 * (1 - 6 * s + 6 * s2);
+      return;
+    }
+    case MoveProfile::c3: {
+      const double s2 = s * s, s3 = s2 * s;
+      d[0] = s2 * s2 * (35 - 84 * s + 70 * s2 - 20 * s3);
+      d[1] = 140 * s3 * (1 - 3 * s + 3 * s2 - s3);
+      d[2] = 420 * s2 * (1 - 4 * s + 5 * s2 - 2 * s3);
+      d[3] = 840 * s * (1 - 6 * s + 10 * s2 - 5 * s3);
+      return;
+    }
+  }
+}
+}  // namespace detail
+
+/// A sequence of holds and point-to-point moves, starting at rest at `start`.
+/// Built with hold() and move(); evaluate() gives x_nd and its derivatives at any time.
+class MoveSequence {
+ public:
+  /// @throws std::invalid_argument for a non-finite start.
+  explicit MoveSequence(double start = 0.0) : start_(start), end_(start) {
+    if (!std::isfinite(start)) detail::badTrajectory("start position must be finite", start);
+  }
+
+  /// Rests at the current position for `duration` [s] (> 0).
+  MoveSequence& hold(double duration) {
+    checkDuration(duration);
+    segments_.push_back({t_end_, duration, end_, end_, MoveProfile::c1});
+    t_end_ += duration;
+    return *this;
+  }
+
+  /// Moves to `to` [m] in `duration` [s] (> 0) with the given profile.
+  MoveSequence& move(double to, double duration, MoveProfile profile = MoveProfile::c1) {
+    checkDuration(duration);
+    if (!std::isfinite(to)) detail::badTrajectory("move target must be finite", to);
+    segments_.push_back({t_end_, duration, end_, to, profile});
+    t_end_ += duration;
+    end_ = to;
+    return *this;
+  }
+
+  double duration() const { return t_end_; }
+
+  /// The same sequence with every move's profile replaced (e.g. a C3 version of the default).
+  MoveSequence withProfile(MoveProfile profile) const {
+    MoveSequence m = *this;
+    for (auto& s : m.segments_) s.profile = profile;
+    return m;
+  }
+
+  /// x_nd and derivatives at t (at rest before 0 and after the end); at a breakpoint
+  /// `side` picks the left or right limit. A time within rounding (1e-12 relative) of a
+  /// breakpoint counts as the breakpoint, so that a move starting at 0.2 + 0.1 + 0.4 s
+  /// starts at the sample instant 0.7 s and not one rounding error after it.
+  Reference evaluate(double t, Side side = Side::right) const {
+    if (std::isnan(t)) detail::badTrajectory("time must not be NaN", t);
+    const bool left = side == Side::left;
+    const double tol = 1e-12 * std::max(1.0, std::abs(t));
+    if (segments_.empty() || t < -tol || (t <= tol && left)) return {start_, 0, 0, 0};
+    if (t > t_end_ + tol || (t >= t_end_ - tol && !left)) return {end_, 0, 0, 0};
+    // The last segment starting before t (left limit) or at or before t (right limit).
+    auto it = left ? std::lower_bound(segments_.begin(), segments_.end(), t - tol,
+                                      [](const Segment& s, double tt) { return s.t0 < tt; })
+                   : std::upper_bound(segments_.begin(), segments_.end(), t + tol,
+                                      [](double tt, const Segment& s) { return tt < s.t0; });
+    const Segment& s = *std::prev(it);
+    double u = std::clamp((t - s.t0) / s.T, 0.0, 1.0);
+    if (std::abs(u - 0.5) * s.T <= tol) u = 0.5;  // the C1 mid-point
+    if ((1 - u) * s.T <= tol) u = 1.0;
+    if (u * s.T <= tol) u = 0.0;
+    double d[4];
+    detail::profile(s.profile, u, side, d);
+    const double D = s.p1 - s.p0;
+    return {s.p0 + D * d[0], D * d[1] / s.T, D * d[2] / (s.T * s.T), D * d[3] / (s.T * s.T * s.T)};
+  }
+
+  /// Instants where a derivative of x_nd may jump: segment ends, and C1 mid-points.
+  std::vector<double> breakpoints() const {
+    std::vector<double> b;
+    for (const auto& s : segments_) {
+      b.push_back(s.t0);
+      if (s.profile == MoveProfile::c1 && s.p0 != s.p1) b.push_back(s.t0 + s.T / 2);
+    }
+    if (!segments_.empty()) b.push_back(t_end_);
+    return b;
+  }
+
+ private:
+  struct Segment {
+    double t0, T, p0, p1;
+    MoveProfile profile;
+  };
+  static void checkDuration(double d) {
+    if (!std::isfinite(d) || !(d > 0)) detail::badTrajectory("segment duration must be > 0 s and finite", d);
+  }
+  double start_, end_;
+  double t_end_ = 0;
+  std::vector<Segment> segments_;
+};
+
+/// The spec's default scenario (paper Figs. 10, 12), C1 moves from rest at 0: hold 0.2 s;
+/// to +1 mm in 0.1 s; hold 0.4 s; to -1 mm in 0.2 s; hold 0.4 s; to 0 in 0.1 s; hold 0.3 s.
+inline MoveSequence defaultMoves(MoveProfile profile = MoveProfile::c1) {
+  MoveSequence m(0.0);
+  m.hold(0.2).move(1e-3, 0.1, profile).hold(0.4).move(-1e-3, 0.2, profile).hold(0.4)
+      .move(0.0, 0.1, profile).hold(0.3);
+  return m;
+}
+
+/// Logarithmic chirp (spec section 3, scenario "Frequency response"): amplitude A,
+/// frequency f0 e^{beta t} from f0 to f1 over the sweep, raised-cosine fade-in and
+/// fade-out of length `fade` at its ends, then `rest` seconds at 0.
+struct LogChirp {
+  double amplitude = 0.01;  ///< [m]
+  double f0 = 0.1;          ///< start frequency [Hz]
+  double f1 = 50.0;         ///< end frequency [Hz]
+  double sweep = 100.0;     ///< sweep duration including the fades [s]
+  double fade = 0.5;        ///< fade-in and fade-out durations [s]
+  double rest = 20.0;       ///< rest after the sweep [s]
+
+  /// @throws std::invalid_argument for non-finite or inconsistent settings.
+  void validate() const {
+    const double v[] = {amplitude, f0, f1, sweep, fade, rest};
+    for (double x : v)
+      if (!std::isfinite(x)) detail::badTrajectory("chirp settings must be finite", x);
+    if (!(f0 > 0) || !(f1 > f0)) detail::badTrajectory("chirp needs 0 < f0 < f1, f1", f1);
+    if (!(sweep > 0)) detail::badTrajectory("chirp sweep must be > 0 s", sweep);
+    if (!(fade >= 0) || !(2 * fade <= sweep)) detail::badTrajectory("chirp fade must be in [0, sweep/2]", fade);
+    if (!(rest >= 0)) detail::badTrajectory("chirp rest must be >= 0 s", rest);
+  }
+
+  double duration() const { return sweep + rest; }
+
+  Reference evaluate(double t, Side /*side*/ = Side::right) const {
+    if (std::isnan(t)) detail::badTrajectory("time must not be NaN", t);
+    if (t <= 0 || t >= sweep) return {};
+    const double pi = 3.14159265358979323846;
+    // Phase phi = 2 pi f0 (e^{beta t} - 1) / beta, phi' = 2 pi f0 e^{beta t}.
+    const double beta = std::log(f1 / f0) / sweep;
+    const double w = 2 * pi * f0 * std::exp(beta * t);  // phi'
+    const double ph = 2 * pi * f0 * std::expm1(beta * t) / beta;
+    const double w1 = beta * w, w2 = beta * beta * w;   // phi'', phi'''
+    const double s = std::sin(ph), c = std::cos(ph);
+    const double g[4] = {s, c * w, -s * w * w + c * w1, -c * w * w * w - 3 * s * w * w1 + c * w2};
+    // Window: 1, or 0.5 (1 - cos(pi tau / fade)) over a fade, tau from the nearer end.
+    double h[4] = {1, 0, 0, 0};
+    if (fade > 0 && (t < fade || t > sweep - fade)) {
+      const bool in = t < fade;
+      const double tau = in ? t : sweep - t, k = pi / fade, sg = in ? 1.0 : -1.0;
+      h[0] = 0.5 * (1 - std::cos(k * tau));
+      h[1] = sg * 0.5 * k * std::sin(k * tau);
+      h[2] = 0.5 * k * k * std::cos(k * tau);
+      h[3] = -sg * 0.5 * k * k * k * std::sin(k * tau);
+    }
+    // Leibniz rule for A h g.
+    return {amplitude * h[0] * g[0], amplitude * (h[1] * g[0] + h[0] * g[1]),
+            amplitude * (h[2] * g[0] + 2 * h[1] * g[1] + h[0] * g[2]),
+            amplitude * (h[3] * g[0] + 3 * h[2] * g[1] + 3 * h[1] * g[2] + h[0] * g[3])};
+  }
+
+  /// The four fade ends (spec: breakpoints).
+  std::vector<double> breakpoints() const {
+    return {0.0, fade, sweep - fade, sweep};
+  }
+};
+
+}  // namespace cablestiff
