@@ -20,6 +20,9 @@ cablestiff_add_test(test_cable LABEL unit)
 cablestiff_add_test(test_plant LABEL unit)
 cablestiff_add_test(test_cvode LABEL unit CVODE)
 cablestiff_add_test(test_control LABEL unit)
+cablestiff_add_test(test_trajectory LABEL unit)
+cablestiff_add_test(test_closed_loop LABEL unit CVODE)
+cablestiff_add_test(test_scenarios LABEL scenario CVODE)
 
 # The installed package and add_subdirectory both serve a consumer project.
 if(CABLESTIFF_INSTALL AND NOT CABLESTIFF_SANITIZE)

@@ -11,6 +11,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace cablestiff {
@@ -99,6 +100,32 @@ class MoveSequence {
     return *this;
   }
 
+  /// Moves through the points (t_i [s], x_i [m]): rest at x_0 until t_0 (>= 0), then from
+  /// each point to the next in t_{i+1} - t_i with the given profile (a hold where x repeats).
+  /// @throws std::invalid_argument for non-increasing times, a negative t_0 or NaN.
+  static MoveSequence throughPoints(const std::vector<std::pair<double, double>>& points,
+                                    MoveProfile profile = MoveProfile::c1) {
+    if (points.empty()) detail::badTrajectory("needs at least one point, count", 0);
+    const double t0 = points.front().first;
+    if (!std::isfinite(t0) || t0 < 0) detail::badTrajectory("first time must be >= 0 s and finite", t0);
+    MoveSequence m(points.front().second);
+    if (t0 > 0) m.hold(t0);
+    for (std::size_t i = 1; i < points.size(); ++i) {
+      const double dt = points[i].first - points[i - 1].first;
+      if (!std::isfinite(points[i].first) || !(dt > 0)) {
+        std::ostringstream os;
+        os << "times must increase: point " << i << " has t = " << points[i].first
+           << " s after t = " << points[i - 1].first << " s";
+        detail::badTrajectory(os.str(), points[i].first);
+      }
+      if (points[i].second == points[i - 1].second)
+        m.hold(dt);
+      else
+        m.move(points[i].second, dt, profile);
+    }
+    return m;
+  }
+
   double duration() const { return t_end_; }
 
   /// The same sequence with every move's profile replaced (e.g. a C3 version of the default).
@@ -128,7 +155,7 @@ class MoveSequence {
     if (std::abs(u - 0.5) * s.T <= tol) u = 0.5;  // the C1 mid-point
     if ((1 - u) * s.T <= tol) u = 1.0;
     if (u * s.T <= tol) u = 0.0;
-    double d[4];
+    double d[4] = {0, 0, 0, 0};
     detail::profile(s.profile, u, side, d);
     const double D = s.p1 - s.p0;
     return {s.p0 + D * d[0], D * d[1] / s.T, D * d[2] / (s.T * s.T), D * d[3] / (s.T * s.T * s.T)};

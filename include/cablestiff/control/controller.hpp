@@ -125,6 +125,18 @@ class CascadeController {
     start(referenceAs<double>(traj.evaluate(t0, Side::right)), observer_.restState());
   }
 
+  /// Starts from a given estimate and filter state at time t0 (position mode: the drives
+  /// resting at the filter angles), recomputing the output there.
+  template <class Traj>
+  void setState(double t0, const typename Observer<Mode>::State& est, const FilterState<double>& c,
+                const Traj& traj) {
+    observer_.setEstimate(est);
+    preload_.setPhi2d(c[1]);
+    tcp_.setState(Eigen::Vector2d(c[0], c[2]));
+    if constexpr (Mode == DriveMode::position) command_.servo = DriveMotion<double>{c[0], 0.0, c[1], 0.0};
+    output(seenState(est), referenceAs<double>(traj.evaluate(t0, Side::right)));
+  }
+
   /// One sample at t_k with measurement q_k; `traj` gives the reference (and the cart,
   /// which follows it). @return the command to hold until t_k + Ts.
   template <class Traj>

@@ -32,9 +32,10 @@ struct ClosedLoopOptions {
   double record_period = 1e-3;      ///< output rate [s]
   double duration = -1;             ///< [s]; < 0: the trajectory's duration
   bool throw_on_slack = false;      ///< throw SlackCableError at the first non-positive cable force
-  /// Added to the rest estimate at the start (torque mode: all 6 states; position mode the
-  /// first two entries are (x_n, x_n')), to test the observer's convergence.
-  PlantState<double> initial_estimate_offset = PlantState<double>::Zero();
+  /// Initial loop state in the layout of the continuous loop (torque mode: plant 6, filters
+  /// 3, estimate 6; position mode: tip 2, filters 3, tip estimate 2); empty: the
+  /// pre-loaded rest (see initialLoopState()).
+  Eigen::VectorXd initial_state;
   CvodeOptions integrator = defaultIntegrator();
 
   static CvodeOptions defaultIntegrator() {
@@ -106,70 +107,11 @@ struct ClosedLoopResult {
   }
 };
 
-namespace detail {
+/// The state layout of the continuous loop in each mode.
+inline int loopSize(DriveMode mode) { return mode == DriveMode::torque ? 15 : 7; }
 
-/// The cart follows the reference (eq. 20).
-template <class Traj>
-struct CartFollowing {
-  const Traj* traj;
-  CartInput<double> operator()(double t) const {
-    const Reference r = traj->evaluate(t);
-    return {r.x, r.dx, 0.0};
-  }
-};
-
-/// Appends one record; `plant` is the full plant state (position mode: the drive motion
-/// with the tip), `c` the filters, `est` the estimate.
-template <class Traj>
-void record(ClosedLoopResult& res, const Parameters<double>& plant_params, const Traj& traj,
-            double t, const PlantState<double>& plant, const FilterState<double>& c,
-            const PlantState<double>& est, const DriveCurrents<double>& u, bool throw_on_slack) {
-  const Reference r = traj.evaluate(t);
-  const CartInput<double> cart{r.x, r.dx, 0.0};
-  const PlantForces<double> f = plantForces(plant_params, plant, cart);
-  res.t.push_back(t);
-  res.x.push_back(cart.x);
-  res.x_nd.push_back(r.x);
-  res.x_n.push_back(plant[idx::xn]);
-  res.error.push_back(r.x - plant[idx::xn]);
-  res.phi1.push_back(plant[idx::phi1]);
-  res.phi2.push_back(plant[idx::phi2]);
-  res.phi1d.push_back(c[0]);
-  res.phi2d.push_back(c[1]);
-  res.F1.push_back(f.left.force);
-  res.F2.push_back(f.right.force);
-  const bool torque = res.mode == DriveMode::torque;
-  res.i1.push_back(torque ? u.i1 : std::nan(""));  // position mode: ideal servos, no currents
-  res.i2.push_back(torque ? u.i2 : std::nan(""));
-  for (int i = 0; i < 6; ++i) res.estimate[i].push_back(est[i]);
-  const double F[2] = {f.left.force, f.right.force};
-  for (int cable = 1; cable <= 2; ++cable) {
-    if (F[cable - 1] > 0) continue;
-    if (throw_on_slack) throw SlackCableError(t, cable, F[cable - 1]);
-    auto open = std::find_if(res.slack.rbegin(), res.slack.rend(),
-                             [&](const SlackInterval& s) { return s.cable == cable; });
-    const std::size_t n = res.t.size();
-    if (open != res.slack.rend() && n >= 2 && open->t_end == res.t[n - 2])
-      open->t_end = t;
-    else
-      res.slack.push_back({t, t, cable});
-  }
-}
-
-inline std::vector<double> recordTimes(double duration, double period) {
-  if (!std::isfinite(period) || !(period > 0)) {
-    std::ostringstream os;
-    os << "cablestiff: record period must be > 0 s and finite, got " << period;
-    throw std::invalid_argument(os.str());
-  }
-  std::vector<double> t;
-  const long n = static_cast<long>(std::floor(duration / period + 1e-9));
-  t.reserve(n + 1);
-  for (long j = 0; j <= n; ++j) t.push_back(j * period);
-  return t;
-}
-
-/// Continuous closed loop, torque mode: x = (plant 6, filters 3, estimate 6).
+/// Continuous closed loop, torque mode: x = (plant 6, filters 3, estimate 6); a system
+/// for the integrator (rhs templated on the scalar, so its Jacobian is exact).
 template <class Traj>
 struct ContinuousTorqueLoop {
   static constexpr int size = 15;
@@ -248,6 +190,96 @@ struct ContinuousPositionLoop {
   }
 };
 
+/// The pre-loaded rest in the loop layout: the plant at the plant's rest, the filters at
+/// the controller model's rest values (phi1d = phi10, phi2d = phi20, integral 0), the
+/// estimate at the model's rest.
+inline Eigen::VectorXd initialLoopState(const Parameters<double>& plant, const ClosedLoopOptions& o) {
+  const CascadeSettings& s = o.controller;
+  const auto rest = preloadedRest(plant, s.F2d);
+  const auto mrest = preloadedRest(s.model, s.F2d);
+  Eigen::VectorXd x(loopSize(o.mode));
+  if (o.mode == DriveMode::torque)
+    x << rest.state, mrest.state[idx::phi1], mrest.state[idx::phi2], 0.0, mrest.state;
+  else
+    x << 0.0, 0.0, mrest.state[idx::phi1], mrest.state[idx::phi2], 0.0, 0.0, 0.0;
+  return x;
+}
+
+namespace detail {
+
+/// The loop's initial state: the option's, checked, or the pre-loaded rest.
+inline Eigen::VectorXd startState(const Parameters<double>& plant, const ClosedLoopOptions& o) {
+  if (o.initial_state.size() == 0) return initialLoopState(plant, o);
+  if (o.initial_state.size() != loopSize(o.mode)) {
+    std::ostringstream os;
+    os << "cablestiff: initial_state must have " << loopSize(o.mode) << " entries, got "
+       << o.initial_state.size();
+    throw std::invalid_argument(os.str());
+  }
+  return o.initial_state;
+}
+
+/// The cart follows the reference (eq. 20).
+template <class Traj>
+struct CartFollowing {
+  const Traj* traj;
+  CartInput<double> operator()(double t) const {
+    const Reference r = traj->evaluate(t);
+    return {r.x, r.dx, 0.0};
+  }
+};
+
+/// Appends one record; `plant` is the full plant state (position mode: the drive motion
+/// with the tip), `c` the filters, `est` the estimate.
+template <class Traj>
+void record(ClosedLoopResult& res, const Parameters<double>& plant_params, const Traj& traj,
+            double t, const PlantState<double>& plant, const FilterState<double>& c,
+            const PlantState<double>& est, const DriveCurrents<double>& u, bool throw_on_slack) {
+  const Reference r = traj.evaluate(t);
+  const CartInput<double> cart{r.x, r.dx, 0.0};
+  const PlantForces<double> f = plantForces(plant_params, plant, cart);
+  res.t.push_back(t);
+  res.x.push_back(cart.x);
+  res.x_nd.push_back(r.x);
+  res.x_n.push_back(plant[idx::xn]);
+  res.error.push_back(r.x - plant[idx::xn]);
+  res.phi1.push_back(plant[idx::phi1]);
+  res.phi2.push_back(plant[idx::phi2]);
+  res.phi1d.push_back(c[0]);
+  res.phi2d.push_back(c[1]);
+  res.F1.push_back(f.left.force);
+  res.F2.push_back(f.right.force);
+  const bool torque = res.mode == DriveMode::torque;
+  res.i1.push_back(torque ? u.i1 : std::nan(""));  // position mode: ideal servos, no currents
+  res.i2.push_back(torque ? u.i2 : std::nan(""));
+  for (int i = 0; i < 6; ++i) res.estimate[i].push_back(est[i]);
+  const double F[2] = {f.left.force, f.right.force};
+  for (int cable = 1; cable <= 2; ++cable) {
+    if (F[cable - 1] > 0) continue;
+    if (throw_on_slack) throw SlackCableError(t, cable, F[cable - 1]);
+    auto open = std::find_if(res.slack.rbegin(), res.slack.rend(),
+                             [&](const SlackInterval& s) { return s.cable == cable; });
+    const std::size_t n = res.t.size();
+    if (open != res.slack.rend() && n >= 2 && open->t_end == res.t[n - 2])
+      open->t_end = t;
+    else
+      res.slack.push_back({t, t, cable});
+  }
+}
+
+inline std::vector<double> recordTimes(double duration, double period) {
+  if (!std::isfinite(period) || !(period > 0)) {
+    std::ostringstream os;
+    os << "cablestiff: record period must be > 0 s and finite, got " << period;
+    throw std::invalid_argument(os.str());
+  }
+  std::vector<double> t;
+  const long n = static_cast<long>(std::floor(duration / period + 1e-9));
+  t.reserve(n + 1);
+  for (long j = 0; j <= n; ++j) t.push_back(j * period);
+  return t;
+}
+
 template <class Traj>
 ClosedLoopResult simulateContinuous(const Parameters<double>& plant, const Traj& traj,
                                     const ClosedLoopOptions& o, double duration) {
@@ -257,14 +289,11 @@ ClosedLoopResult simulateContinuous(const Parameters<double>& plant, const Traj&
   ClosedLoopResult res;
   res.mode = o.mode;
   res.continuous = true;
-  const auto rest = preloadedRest(plant, s.F2d);
+  const Eigen::VectorXd start = startState(plant, o);
   if (o.mode == DriveMode::torque) {
     const Observer<DriveMode::torque> obs(s.model, s.poles, s.F2d);
     ContinuousTorqueLoop<Traj> sys{plant, model, obs, &traj, o.ideal_measurement};
-    const auto mrest = preloadedRest(s.model, s.F2d);
-    Eigen::Matrix<double, 15, 1> x0;
-    x0 << rest.state, mrest.state[idx::phi1], mrest.state[idx::phi2], 0.0,
-        obs.restState() + o.initial_estimate_offset;
+    const Eigen::Matrix<double, 15, 1> x0 = start;
     const auto out = integrate(sys, 0.0, x0, times, traj.breakpoints(), o.integrator);
     for (std::size_t j = 0; j < out.t.size(); ++j) {
       const auto& x = out.x[j];
@@ -278,10 +307,7 @@ ClosedLoopResult simulateContinuous(const Parameters<double>& plant, const Traj&
   } else {
     const Observer<DriveMode::position> obs(s.model, s.poles, s.F2d);
     ContinuousPositionLoop<Traj> sys{plant, model, obs, &traj, o.ideal_measurement};
-    Eigen::Matrix<double, 7, 1> x0;
-    const auto mrest = preloadedRest(s.model, s.F2d);
-    x0 << 0.0, 0.0, mrest.state[idx::phi1], mrest.state[idx::phi2], 0.0,
-        o.initial_estimate_offset[0], o.initial_estimate_offset[1];
+    const Eigen::Matrix<double, 7, 1> x0 = start;
     const auto out = integrate(sys, 0.0, x0, times, traj.breakpoints(), o.integrator);
     for (std::size_t j = 0; j < out.t.size(); ++j) {
       const auto& x = out.x[j];
@@ -319,13 +345,11 @@ ClosedLoopResult simulateSampled(const Parameters<double>& plant, const Traj& tr
                                  const ClosedLoopOptions& o, double duration) {
   constexpr bool torque = Mode == DriveMode::torque;
   const double Ts = o.controller.sample_period;
+  constexpr int NP = torque ? 6 : 2;
   CascadeController<Mode> ctl(o.controller);
-  ctl.initialise(0.0, traj);
-  {
-    auto est = ctl.observer().estimate();
-    est += o.initial_estimate_offset.template head<Observer<Mode>::NX>();
-    ctl.observer().setEstimate(est);
-  }
+  const Eigen::VectorXd start = startState(plant, o);
+  ctl.setState(0.0, typename Observer<Mode>::State(start.template tail<NP>()),
+               FilterState<double>(start.template segment<3>(NP)), traj);
   const auto times = recordTimes(duration, o.record_period);
   const std::vector<double> breaks = traj.breakpoints();
   double t_k = 0.0;
@@ -339,13 +363,7 @@ ClosedLoopResult simulateSampled(const Parameters<double>& plant, const Traj& tr
   } else {
     drive = ServoRamp{&cmd, &t_k};
   }
-  const auto rest = preloadedRest(plant, o.controller.F2d);
-  typename CvodeIntegrator<System>::State x0;
-  if constexpr (torque) {
-    x0 = rest.state;
-  } else {
-    x0 = TipState<double>::Zero();
-  }
+  const typename CvodeIntegrator<System>::State x0 = start.template head<NP>();
   CvodeIntegrator<System> cv(System{plant, CartFollowing<Traj>{&traj}, drive}, 0.0, x0, o.integrator);
 
   ClosedLoopResult res;
@@ -432,6 +450,67 @@ ClosedLoopResult simulate(const Parameters<double>& plant, const Traj& traj,
   if (options.mode == DriveMode::torque)
     return detail::simulateSampled<DriveMode::torque>(plant, traj, options, duration);
   return detail::simulateSampled<DriveMode::position>(plant, traj, options, duration);
+}
+
+/// A reference resting at x_nd = 0 (for equilibria and linearisation).
+struct RestingReference {
+  Reference evaluate(double /*t*/, Side /*side*/ = Side::right) const { return {}; }
+  std::vector<double> breakpoints() const { return {}; }
+  double duration() const { return 0.0; }
+};
+
+/// Calls fn(loop) with the continuous loop of the options' mode on `traj`.
+template <class Traj, class F>
+decltype(auto) withContinuousLoop(const Parameters<double>& plant, const ClosedLoopOptions& o,
+                                  const Traj& traj, F&& fn) {
+  const CascadeSettings& s = o.controller;
+  const CascadeModel<double> model(s.model, s.gains, s.F2d);
+  if (o.mode == DriveMode::torque)
+    return fn(ContinuousTorqueLoop<Traj>{plant, model, Observer<DriveMode::torque>(s.model, s.poles, s.F2d),
+                                         &traj, o.ideal_measurement});
+  return fn(ContinuousPositionLoop<Traj>{plant, model, Observer<DriveMode::position>(s.model, s.poles, s.F2d),
+                                         &traj, o.ideal_measurement});
+}
+
+/// Jacobian of the continuous closed loop (plant, filters, observer) at loop state x with
+/// the reference resting at 0, exact by automatic differentiation.
+inline Eigen::MatrixXd linearizeLoop(const Parameters<double>& plant, const ClosedLoopOptions& o,
+                                     const Eigen::VectorXd& x) {
+  const RestingReference rest;
+  return withContinuousLoop(plant, o, rest, [&](const auto& loop) -> Eigen::MatrixXd {
+    constexpr int N = std::decay_t<decltype(loop)>::size;
+    return jacobian<N>(
+        [&](const auto& z) {
+          using S = typename std::decay_t<decltype(z)>::Scalar;
+          Eigen::Matrix<S, N, 1> d;
+          loop.rhs(0.0, Eigen::Matrix<S, N, 1>(z), d);
+          return d;
+        },
+        Eigen::Matrix<double, N, 1>(x));
+  });
+}
+
+/// The continuous loop's own equilibrium with the reference resting at 0 (with a controller
+/// model that differs from the plant it differs from the pre-loaded rest): Newton's method
+/// from initialLoopState() with the exact Jacobian.
+/// @throws std::runtime_error if it does not converge.
+inline Eigen::VectorXd loopEquilibrium(const Parameters<double>& plant, const ClosedLoopOptions& o) {
+  const RestingReference rest;
+  return withContinuousLoop(plant, o, rest, [&](const auto& loop) -> Eigen::VectorXd {
+    constexpr int N = std::decay_t<decltype(loop)>::size;
+    using V = Eigen::Matrix<double, N, 1>;
+    V x = initialLoopState(plant, o);
+    for (int it = 0; it < 50; ++it) {
+      V f;
+      loop.rhs(0.0, x, f);
+      const Eigen::Matrix<double, N, N> J = linearizeLoop(plant, o, x);
+      const V dx = J.fullPivLu().solve(-f);
+      x += dx;
+      if (dx.template lpNorm<Eigen::Infinity>() < 1e-14 * std::max(1.0, x.template lpNorm<Eigen::Infinity>()))
+        return Eigen::VectorXd(x);
+    }
+    throw std::runtime_error("cablestiff: the closed-loop equilibrium did not converge in 50 Newton steps");
+  });
 }
 
 }  // namespace cablestiff

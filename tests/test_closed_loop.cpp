@@ -1,0 +1,124 @@
+// Closed loop, fast checks: the derivative chain, the observer's convergence, slack
+// recording and bad input (the long scenario figures are in test_scenarios.cpp).
+#include <cablestiff/sim/closed_loop.hpp>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <string>
+
+using namespace cablestiff;
+
+namespace {
+const Parameters<double> P;
+}
+
+TEST(Cascade, SecondDerivativesAreExactAlongTheFlow) {
+  // Continuous torque loop with exact model and ideal measurement: the model's flow is the
+  // true flow, so phi_d'' must equal the time derivative of phi_d' along the solution.
+  ClosedLoopOptions o;
+  o.continuous = true;
+  o.ideal_measurement = true;
+  const MoveSequence traj = defaultMoves(MoveProfile::c3);
+  const CascadeModel<double> model(P, ControlGains{}, 30.0);
+  const ContinuousTorqueLoop<MoveSequence> loop{P, model, Observer<DriveMode::torque>(P, ObserverPoles{}, 30.0),
+                                                &traj, true};
+  const double h = 1e-5;
+  {
+    for (double t : {0.23, 0.27, 0.75, 0.86}) {
+      const auto out = integrate(loop, 0.0, Eigen::Matrix<double, 15, 1>(initialLoopState(P, o)),
+                                 {t - h, t, t + h}, traj.breakpoints(), o.integrator);
+      const auto at = [&](int j) {
+        const auto& x = out.x[j];
+        return evaluateCascade(model, FilterState<double>(x.template segment<3>(6)),
+                               PlantState<double>(x.template head<6>()),
+                               referenceAs<double>(traj.evaluate(out.t[j])), DriveMode::torque, false);
+      };
+      const auto mid = at(1);
+      const double fd1 = (at(2).rates[0] - at(0).rates[0]) / (2 * h);
+      const double fd2 = (at(2).rates[1] - at(0).rates[1]) / (2 * h);
+      EXPECT_NEAR(mid.ddphi1d, fd1, 1e-5 * std::abs(mid.ddphi1d) + 1e-6) << "t = " << t;
+      EXPECT_NEAR(mid.ddphi2d, fd2, 1e-5 * std::abs(mid.ddphi2d) + 1e-6) << "t = " << t;
+    }
+  }
+}
+
+class ObserverConvergence : public ::testing::TestWithParam<bool> {};
+
+TEST_P(ObserverConvergence, FromAWrongInitialEstimate) {
+  ClosedLoopOptions o;
+  o.continuous = GetParam();
+  o.duration = 0.15;  // the reference rests until 0.2 s
+  Eigen::VectorXd x0 = initialLoopState(P, o);
+  x0[9 + idx::xn] += 2e-4;     // estimate 0.2 mm off
+  x0[9 + idx::phi1] += 5e-3;   // and 5 mrad
+  x0[9 + idx::dxn] -= 0.01;
+  o.initial_state = x0;
+  const ClosedLoopResult r = simulate(P, defaultMoves(), o);
+  const std::size_t n = r.t.size() - 1;
+  EXPECT_GT(std::abs(r.estimate[idx::xn][0] - r.x_n[0]), 1e-4);
+  EXPECT_LT(std::abs(r.estimate[idx::xn][n] - r.x_n[n]), 1e-9);
+  EXPECT_LT(std::abs(r.estimate[idx::phi1][n] - r.phi1[n]), 1e-8);
+  // The tracking error the wrong start causes decays too (slowest loop pole -2.9 rad/s).
+  EXPECT_LT(std::abs(r.error[n]), 0.2 * r.peakError());
+}
+
+INSTANTIATE_TEST_SUITE_P(ContinuousAndSampled, ObserverConvergence, ::testing::Values(true, false),
+                         [](const auto& info) { return std::string(info.param ? "Continuous" : "Sampled"); });
+
+TEST(ClosedLoop, LowPreloadSlackensACableAndIsRecorded) {
+  ClosedLoopOptions o;
+  o.controller.F2d = 0.2;  // [N]: the moves swing the cable forces by about 0.5 N
+  const ClosedLoopResult r = simulate(P, defaultMoves(), o);
+  ASSERT_FALSE(r.slack.empty());
+  for (const auto& s : r.slack) {
+    EXPECT_TRUE(s.cable == 1 || s.cable == 2);
+    EXPECT_LE(s.t_begin, s.t_end);
+    // Every recorded instant inside the interval has that cable's force <= 0.
+    for (std::size_t i = 0; i < r.t.size(); ++i) {
+      if (r.t[i] >= s.t_begin && r.t[i] <= s.t_end) {
+        EXPECT_LE(s.cable == 1 ? r.F1[i] : r.F2[i], 0.0) << "t = " << r.t[i];
+      }
+    }
+  }
+  o.throw_on_slack = true;
+  try {
+    simulate(P, defaultMoves(), o);
+    FAIL() << "no exception";
+  } catch (const SlackCableError& e) {
+    EXPECT_NEAR(e.time(), r.slack.front().t_begin, 1e-12);
+    EXPECT_EQ(e.cable(), r.slack.front().cable);
+  }
+}
+
+TEST(ClosedLoop, BadSamplePeriodAndInitialStateThrow) {
+  ClosedLoopOptions o;
+  for (double Ts : {0.0, -1e-3, std::nan(""), std::numeric_limits<double>::infinity()}) {
+    o.controller.sample_period = Ts;
+    EXPECT_THROW(simulate(P, defaultMoves(), o), std::invalid_argument) << Ts;
+  }
+  o = ClosedLoopOptions{};
+  o.initial_state = Eigen::VectorXd::Zero(4);
+  EXPECT_THROW(simulate(P, defaultMoves(), o), std::invalid_argument);
+  o = ClosedLoopOptions{};
+  o.controller.gains.tcp.omega = -60;
+  EXPECT_THROW(simulate(P, defaultMoves(), o), std::invalid_argument);
+  o = ClosedLoopOptions{};
+  o.record_period = 0;
+  EXPECT_THROW(simulate(P, defaultMoves(), o), std::invalid_argument);
+}
+
+TEST(CascadeController, RealTimeStepAtRestHoldsTheHoldingCurrents) {
+  CascadeSettings s;
+  CascadeController<DriveMode::torque> ctl(s);
+  const RestingReference rest;
+  ctl.initialise(0.0, rest);
+  const auto r = preloadedRest(P, 30.0);
+  for (int k = 1; k <= 5; ++k) {
+    const auto& cmd = ctl.step(k * 1e-3, Eigen::Vector3d(r.state.head<3>()), rest);
+    EXPECT_NEAR(cmd.currents.i1, r.holding.i1, 1e-9);
+    EXPECT_NEAR(cmd.currents.i2, r.holding.i2, 1e-9);
+  }
+  EXPECT_THROW(ctl.step(6e-3, Eigen::Vector3d(std::nan(""), 0, 0), rest), std::invalid_argument);
+}

@@ -1,0 +1,226 @@
+// Closed-loop scenarios (spec sections 2 and 4; paper sections 4.1.2, 4.2.2): tracking
+// figures, convergence of the sampled loop, what the cables buy, robustness.
+#include <cablestiff/sim/closed_loop.hpp>
+
+#include <Eigen/Eigenvalues>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+using namespace cablestiff;
+
+namespace {
+
+const Parameters<double> P;
+
+ClosedLoopResult run(DriveMode mode, bool continuous, const MoveSequence& traj = defaultMoves(),
+                     double Ts = 1e-3, bool compensate = false) {
+  ClosedLoopOptions o;
+  o.mode = mode;
+  o.continuous = continuous;
+  o.controller.sample_period = Ts;
+  o.controller.half_sample_compensation = compensate;
+  return simulate(P, traj, o);
+}
+
+std::string sci(double v) {
+  std::ostringstream os;
+  os << std::scientific << v;
+  return os.str();
+}
+
+double maxDifference(const std::vector<double>& a, const std::vector<double>& b) {
+  double d = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) d = std::max(d, std::abs(a[i] - b[i]));
+  return d;
+}
+
+}  // namespace
+
+TEST(Tracking, SampledTorqueModeWithObserverIsWithinThePapersFigure) {
+  // Paper 4.2.2: peak TCP error about 5e-5 m in torque mode.
+  const ClosedLoopResult torque = run(DriveMode::torque, false);
+  const ClosedLoopResult position = run(DriveMode::position, false);
+  EXPECT_GE(torque.peakError(), 1e-5);
+  EXPECT_LE(torque.peakError(), 5e-5);
+  // Reported (spec section 4: with ideal servos and the consistent sampled controller,
+  // position mode comes out more precise; the paper's ordering is not asserted).
+  RecordProperty("sampled_torque_peak_m", sci(torque.peakError()));
+  RecordProperty("sampled_position_peak_m", sci(position.peakError()));
+  std::printf("sampled peak error: torque %.4e m, position %.4e m\n", torque.peakError(),
+              position.peakError());
+  // The pre-load holds within 0.5 N, neither cable slackens.
+  for (double F : torque.F2) EXPECT_NEAR(F, 30.0, 0.5);
+  EXPECT_TRUE(torque.slack.empty());
+  EXPECT_TRUE(position.slack.empty());
+  EXPECT_GT(ClosedLoopResult::minOf(torque.F1), 0.0);
+}
+
+TEST(Tracking, ContinuousLoopIsExactWhereTheSpecSaysSo) {
+  // Position mode: the inversion is exact.
+  EXPECT_LT(run(DriveMode::position, true).peakError(), 1e-9);
+  // Torque mode on C3 moves: the jerk feed-forward is exact.
+  const ClosedLoopResult c3 = run(DriveMode::torque, true, defaultMoves(MoveProfile::c3));
+  EXPECT_LT(c3.peakError(), 1e-9);
+  // Torque mode on the C1 default: the impulsive jerk cannot be fed forward.
+  const ClosedLoopResult c1 = run(DriveMode::torque, true);
+  EXPECT_LE(c1.peakError(), 5e-5);
+  EXPECT_GT(c1.peakError(), 1e-6);
+  // The pre-load holds exactly in the continuous loop.
+  for (double F : c1.F2) EXPECT_NEAR(F, 30.0, 1e-6);
+  EXPECT_GT(ClosedLoopResult::minOf(c1.F1), 0.0);
+  EXPECT_TRUE(c1.slack.empty());
+}
+
+TEST(Tracking, SampledLoopConvergesToTheContinuousOne) {
+  const ClosedLoopResult cont = run(DriveMode::torque, true);
+  std::vector<double> plain, compensated;
+  for (double Ts : {1e-3, 5e-4, 2e-4, 1e-4}) {
+    plain.push_back(maxDifference(run(DriveMode::torque, false, defaultMoves(), Ts).error, cont.error));
+    compensated.push_back(maxDifference(run(DriveMode::torque, false, defaultMoves(), Ts, true).error, cont.error));
+    std::printf("Ts = %.0e s: max |e_sampled - e_continuous| = %.4e m, with half-sample compensation %.4e m\n",
+                Ts, plain.back(), compensated.back());
+  }
+  for (std::size_t i = 1; i < plain.size(); ++i) {
+    EXPECT_LT(plain[i], plain[i - 1]);
+    EXPECT_LT(compensated[i], compensated[i - 1]);
+  }
+  // In proportion to Ts: 10x smaller at 10 kHz (at least 5x); as Ts^2 with the
+  // compensation: 100x (at least 50x, i.e. clearly faster than the 10x of first order).
+  EXPECT_GE(plain[0] / plain[3], 5.0);
+  EXPECT_LE(plain[0] / plain[3], 20.0);
+  EXPECT_GE(compensated[0] / compensated[3], 50.0);
+  RecordProperty("ratio_1kHz_10kHz", sci(plain[0] / plain[3]));
+  RecordProperty("ratio_1kHz_10kHz_compensated", sci(compensated[0] / compensated[3]));
+}
+
+TEST(Tracking, TheCablesBuyAnOrderOfMagnitude) {
+  // The beam alone with its cart on the same trajectory: x_n lags and rings.
+  const MoveSequence traj = defaultMoves();
+  const BeamAloneSystem<detail::CartFollowing<MoveSequence>> beam{P, {&traj}};
+  std::vector<double> times;
+  for (int i = 0; i <= 1700; ++i) times.push_back(i * 1e-3);
+  const auto out = integrate(beam, 0.0, Eigen::Vector2d::Zero(), times, traj.breakpoints(),
+                             ClosedLoopOptions::defaultIntegrator());
+  double beam_peak = 0;
+  for (std::size_t i = 0; i < times.size(); ++i)
+    beam_peak = std::max(beam_peak, std::abs(traj.evaluate(times[i]).x - out.x[i][0]));
+  const double torque_peak = run(DriveMode::torque, false).peakError();
+  std::printf("beam alone peak error %.4e m, sampled torque mode %.4e m (%.1fx)\n", beam_peak,
+              torque_peak, beam_peak / torque_peak);
+  EXPECT_GE(beam_peak, 10 * torque_peak);
+}
+
+namespace {
+
+// The sampled torque loop's one-sample map z_k -> z_{k+1} at rest (plant, filters and
+// estimate right after the step at t_k; the held currents follow from them).
+Eigen::Matrix<double, 15, 1> oneSample(const Parameters<double>& plant, const CascadeSettings& s,
+                                       const Eigen::Matrix<double, 15, 1>& z) {
+  const RestingReference rest;
+  CascadeController<DriveMode::torque> ctl(s);
+  ctl.setState(0.0, PlantState<double>(z.tail<6>()), FilterState<double>(z.segment<3>(6)), rest);
+  CvodeOptions opt;
+  opt.rtol = 1e-13;
+  opt.atol = 1e-16;
+  const auto sys = TorqueModeSystem<FixedCart, detail::HeldCurrents>{plant, FixedCart{}, {&ctl.command()}};
+  CvodeIntegrator<decltype(sys)> cv(sys, 0.0, PlantState<double>(z.head<6>()), opt);
+  const PlantState<double> x1 = cv.advanceTo(s.sample_period);
+  ctl.step(s.sample_period, Eigen::Vector3d(x1.head<3>()), rest);
+  Eigen::Matrix<double, 15, 1> next;
+  next << x1, ctl.filters(), ctl.observer().estimate();
+  return next;
+}
+
+Eigen::Matrix<double, 15, 15> mapJacobian(const Parameters<double>& plant, const CascadeSettings& s,
+                                          const Eigen::Matrix<double, 15, 1>& z) {
+  Eigen::Matrix<double, 15, 15> J;
+  for (int j = 0; j < 15; ++j) {
+    const double h = 1e-7 * std::max(1e-2, std::abs(z[j]));
+    Eigen::Matrix<double, 15, 1> zp = z, zm = z;
+    zp[j] += h;
+    zm[j] -= h;
+    J.col(j) = (oneSample(plant, s, zp) - oneSample(plant, s, zm)) / (2 * h);
+  }
+  return J;
+}
+
+struct Robustness {
+  double continuous_peak, sampled_peak, max_real, max_modulus, min_force;
+};
+
+// Controller and observer on `model`, plant nominal, everything started from the loop's
+// own rest.
+Robustness robustness(const Parameters<double>& model) {
+  ClosedLoopOptions o;
+  o.controller.model = model;
+  const Eigen::VectorXd rest = loopEquilibrium(P, o);
+  Robustness r{};
+  const Eigen::VectorXcd ev = linearizeLoop(P, o, rest).eigenvalues();
+  r.max_real = ev.real().maxCoeff();
+  // Sampled map: its fixed point by Newton from the continuous rest, then its spectrum.
+  Eigen::Matrix<double, 15, 1> z = rest;
+  for (int it = 0; it < 4; ++it) {
+    const Eigen::Matrix<double, 15, 15> J = mapJacobian(P, o.controller, z);
+    z -= (J - Eigen::Matrix<double, 15, 15>::Identity()).fullPivLu().solve(oneSample(P, o.controller, z) - z);
+  }
+  r.max_modulus = mapJacobian(P, o.controller, z).eigenvalues().cwiseAbs().maxCoeff();
+  o.continuous = true;
+  o.initial_state = rest;
+  const ClosedLoopResult c = simulate(P, defaultMoves(), o);
+  o.continuous = false;
+  o.initial_state = z;
+  const ClosedLoopResult d = simulate(P, defaultMoves(), o);
+  r.continuous_peak = c.peakError();
+  r.sampled_peak = d.peakError();
+  r.min_force = std::min({ClosedLoopResult::minOf(c.F1), ClosedLoopResult::minOf(c.F2),
+                          ClosedLoopResult::minOf(d.F1), ClosedLoopResult::minOf(d.F2)});
+  EXPECT_TRUE(c.slack.empty() && d.slack.empty());
+  return r;
+}
+
+double Parameters<double>::*const kModelParameters[11] = {
+    &Parameters<double>::m,  &Parameters<double>::k,   &Parameters<double>::b,
+    &Parameters<double>::kL, &Parameters<double>::bL,  &Parameters<double>::I1,
+    &Parameters<double>::I2, &Parameters<double>::kt1, &Parameters<double>::kt2,
+    &Parameters<double>::bM1, &Parameters<double>::bM2};
+const char* const kNames[11] = {"m", "k", "b", "kL", "bL", "I1", "I2", "kt1", "kt2", "bM1", "bM2"};
+
+void expectRobust(const std::string& label, const Robustness& r, double nominal_peak) {
+  std::printf("%-28s continuous peak %.4e m  sampled peak %.4e m  max Re %.4f  max |z| %.6f  min F %.3f N\n",
+              label.c_str(), r.continuous_peak, r.sampled_peak, r.max_real, r.max_modulus, r.min_force);
+  EXPECT_LT(r.max_real, 0.0) << label;
+  EXPECT_LT(r.max_modulus, 1.0) << label;
+  EXPECT_GT(r.min_force, 0.0) << label;
+  EXPECT_LE(r.continuous_peak, 2 * nominal_peak) << label;
+}
+
+}  // namespace
+
+TEST(Robustness, EachParameterOffByTenPercentAlone) {
+  const Robustness nominal = robustness(P);
+  expectRobust("nominal", nominal, nominal.continuous_peak);
+  for (int i = 0; i < 11; ++i)
+    for (double f : {1.1, 0.9}) {
+      Parameters<double> model = P;
+      model.*kModelParameters[i] *= f;
+      expectRobust(std::string(kNames[i]) + (f > 1 ? " +10%" : " -10%"), robustness(model),
+                   nominal.continuous_peak);
+    }
+}
+
+TEST(Robustness, TwentySeededRandomCombinationsWithinTenPercent) {
+  const double nominal = robustness(P).continuous_peak;
+  std::mt19937 rng(20261214);
+  std::uniform_real_distribution<double> u(-0.1, 0.1);
+  for (int c = 0; c < 20; ++c) {
+    Parameters<double> model = P;
+    for (auto field : kModelParameters) model.*field *= 1 + u(rng);
+    expectRobust("random combination " + std::to_string(c), robustness(model), nominal);
+  }
+}
