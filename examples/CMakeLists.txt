@@ -6,4 +6,5 @@ endfunction()
 
 if(CABLESTIFF_WITH_CVODE)
   cablestiff_add_example(free_vibration)
+  cablestiff_add_example(tracking)
 endif()

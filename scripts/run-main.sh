@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Installs the dependencies, builds the examples and runs the main one, writing its CSV
-# and PNG figures into results/ (or the folder given as the first argument).
+# Installs the dependencies, builds the examples and runs the main ones (tracking, paper
+# Figs. 10 and 12; free_vibration, Fig. 5), writing their CSV and PNG figures into
+# results/ (or the folder given as the first argument).
 # Usage: scripts/run-main.sh [OUT_DIR]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -10,4 +11,5 @@ scripts/install-deps.sh
 
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
 cmake --build build -j "$(nproc)"
+build/examples/tracking --out "$out"
 build/examples/free_vibration --out "$out"

@@ -1,0 +1,97 @@
+// Trajectory tracking (paper Figs. 10 and 12, spec scenario "Trajectory tracking"): the
+// default C1 moves in position mode and torque mode, the stand's sampled 1 kHz loop with
+// the observer. Writes tracking_<mode>.csv and tracking_<mode>.png into --out (default
+// results/) and prints a summary table, with the continuous loop and the beam alone
+// beside it.
+#include <cablestiff/sim/closed_loop.hpp>
+
+#include <cstdio>
+#include <string>
+
+#include "support/cli.hpp"
+#include "support/gnuplot.hpp"
+
+namespace {
+
+using namespace cablestiff;
+
+double peakAbs(const std::vector<double>& v) {
+  double p = 0;
+  for (double x : v)
+    if (std::isfinite(x)) p = std::max(p, std::abs(x));
+  return p;
+}
+
+void row(const char* name, const ClosedLoopResult& r) {
+  const bool torque = r.mode == DriveMode::torque;
+  std::printf("%-26s %12.4e %12.4e %9.3f %9.3f %9.3f %9.3f", name, r.peakError(), r.rmsError(),
+              ClosedLoopResult::minOf(r.F1), ClosedLoopResult::maxOf(r.F1), ClosedLoopResult::minOf(r.F2),
+              ClosedLoopResult::maxOf(r.F2));
+  if (torque)
+    std::printf(" %9.3f %9.3f\n", peakAbs(r.i1), peakAbs(r.i2));
+  else
+    std::printf(" %9s %9s\n", "-", "-");
+}
+
+void figure(const std::string& out, const std::string& name, const std::string& title) {
+  const std::string csv = out + "/" + name + ".csv", png = out + "/" + name + ".png";
+  const std::string script =
+      "set terminal pngcairo size 1000,700 font ',10'\n"
+      "set output '" + png + "'\n"
+      "set datafile separator ','\n"
+      "set multiplot layout 2,1 title '" + title + "'\n"
+      "set grid\nset ylabel 'x [mm]'\nset key top right\n"
+      "plot '" + csv + "' using 1:($4*1e3) skip 1 with lines lw 1.5 title 'TCP x_n', "
+      "'' using 1:($3*1e3) skip 1 with lines dt 2 lw 1.5 title 'desired x_{nd}'\n"
+      "set xlabel 't [s]'\nset ylabel 'x_{nd} - x_n [{/Symbol m}m]'\n"
+      "plot '" + csv + "' using 1:($5*1e6) skip 1 with lines lw 1.2 title 'tracking error'\n"
+      "unset multiplot\n";
+  if (examples::plot(out + "/" + name + ".gp", script)) std::printf("wrote %s\n", png.c_str());
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const auto opt = examples::parseOptions(
+      argc, argv, "usage: tracking [--out DIR]   (writes tracking_{torque,position}.csv/.png)");
+  const Parameters<double> plant;
+  const MoveSequence traj = defaultMoves();
+
+  ClosedLoopOptions o;
+  o.mode = DriveMode::torque;
+  const ClosedLoopResult torque = simulate(plant, traj, o);
+  o.mode = DriveMode::position;
+  const ClosedLoopResult position = simulate(plant, traj, o);
+  o.continuous = true;
+  const ClosedLoopResult position_c = simulate(plant, traj, o);
+  o.mode = DriveMode::torque;
+  const ClosedLoopResult torque_c = simulate(plant, traj, o);
+
+  // The beam alone, its cart following the same trajectory.
+  const BeamAloneSystem<detail::CartFollowing<MoveSequence>> beam{plant, {&traj}};
+  const auto out = integrate(beam, 0.0, Eigen::Vector2d::Zero(), torque.t, traj.breakpoints(),
+                             ClosedLoopOptions::defaultIntegrator());
+  double beam_peak = 0;
+  for (std::size_t i = 0; i < out.t.size(); ++i)
+    beam_peak = std::max(beam_peak, std::abs(traj.evaluate(out.t[i]).x - out.x[i][0]));
+
+  for (const auto* r : {&torque, &position}) {
+    const std::string name = r->mode == DriveMode::torque ? "tracking_torque" : "tracking_position";
+    r->table().write(opt.out + "/" + name + ".csv");
+    std::printf("wrote %s/%s.csv\n", opt.out.c_str(), name.c_str());
+    figure(opt.out, name,
+           std::string("Tracking, drives in ") + (r->mode == DriveMode::torque ? "torque" : "position") +
+               " mode (sampled 1 kHz loop with observer)");
+  }
+
+  std::printf("\nDefault C1 trajectory (spec section 3), F2d = 30 N\n");
+  std::printf("%-26s %12s %12s %9s %9s %9s %9s %9s %9s\n", "loop", "peak err [m]", "rms err [m]",
+              "F1 min", "F1 max", "F2 min", "F2 max", "|i1| max", "|i2| max");
+  row("sampled, torque mode", torque);
+  row("sampled, position mode", position);
+  row("continuous, torque mode", torque_c);
+  row("continuous, position mode", position_c);
+  std::printf("%-26s %12.4e\n", "beam alone (no cables)", beam_peak);
+  std::printf("paper (section 4.2.2): torque mode peak error about 5e-5 m\n");
+  return 0;
+}
