@@ -22,6 +22,10 @@ cablestiff_add_test(test_cvode LABEL unit CVODE)
 cablestiff_add_test(test_control LABEL unit)
 cablestiff_add_test(test_trajectory LABEL unit)
 cablestiff_add_test(test_closed_loop LABEL unit CVODE)
+# Replaces the global operator new: not under the sanitizers, which replace it too.
+if(NOT CABLESTIFF_SANITIZE)
+  cablestiff_add_test(test_allocation LABEL unit)
+endif()
 cablestiff_add_test(test_scenarios LABEL scenario CVODE)
 
 # The installed package and add_subdirectory both serve a consumer project.
