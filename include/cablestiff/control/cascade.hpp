@@ -121,12 +121,25 @@ S tcpCurrent(const Parameters<S>& p, const ControlGains& g, const S& phi1d, cons
           F1 * p.r1) / p.kt1;
 }
 
+/// Signals added to the cascade's actuator signals (all zero in normal operation): the
+/// entry points for breaking a loop at its actuator in a linear analysis (margins) and
+/// for injecting a test signal. Torque mode: the currents, and the desired angle phi1d
+/// (with its derivatives) where loop 2 hands it to loop 3; position mode: the servo
+/// commands (angle, rate and acceleration).
+template <class S>
+struct ActuatorInjection {
+  S i1 = S(0), i2 = S(0);                           ///< [A]
+  S phi1d = S(0), dphi1d = S(0), ddphi1d = S(0);    ///< [rad, rad/s, rad/s^2]
+  S phi2d = S(0), dphi2d = S(0), ddphi2d = S(0);    ///< position mode only
+};
+
 /// Everything the cascade computes at one instant.
 template <class S>
 struct CascadeOutput {
   FilterState<S> rates;      ///< f(c, m, r) = (phi1d', phi2d', e2)
   S ddphi1d, ddphi2d;        ///< phi_d'' along the model's flow [rad/s^2]
-  DriveCurrents<S> currents; ///< torque mode: (i1, i2) [A]; position mode: not set (zero)
+  DriveCurrents<S> currents; ///< torque mode: applied (i1, i2) [A]; position mode: zero
+  DriveCurrents<S> computed; ///< the currents the laws computed, before any injection
   PlantState<S> seen;        ///< the state the laws used (drives replaced in servo mode)
 };
 
@@ -135,18 +148,19 @@ struct CascadeOutput {
 /// filter states, phi_i = phi_id, phi_i' = phi_id', and `m`'s drive entries are replaced.
 template <class S>
 FilterState<S> filterRates(const CascadeModel<S>& model, const FilterState<S>& c,
-                           PlantState<S>& m, const ReferenceOf<S>& r, bool servos_at_filters) {
+                           PlantState<S>& m, const ReferenceOf<S>& r, bool servos_at_filters,
+                           const ActuatorInjection<S>& inj = {}) {
   FilterState<S> f;
   f[1] = preloadFilterRate(model.p, model.F2d, c[1], m);
   if (servos_at_filters) {
-    m[idx::phi1] = c[0];
-    m[idx::phi2] = c[1];
-    m[idx::dphi2] = f[1];
+    m[idx::phi1] = c[0] + inj.phi1d;
+    m[idx::phi2] = c[1] + inj.phi2d;
+    m[idx::dphi2] = f[1] + inj.dphi2d;
   }
   const Eigen::Matrix<S, 2, 1> t = tcpFilterRates(model.p, model.gains, c[0], c[2], m, r);
   f[0] = t[0];
   f[2] = t[1];
-  if (servos_at_filters) m[idx::dphi1] = f[0];
+  if (servos_at_filters) m[idx::dphi1] = f[0] + inj.dphi1d;
   return f;
 }
 
@@ -154,17 +168,19 @@ FilterState<S> filterRates(const CascadeModel<S>& model, const FilterState<S>& c
 /// the flow (it needs x_n'' from the model), i2, then phi2'' from the model with i2 and
 /// phi1d'' (it needs F2', hence phi2''), then i1. No algebraic loop.
 /// @param mode torque: currents out; position: rates and phi_d'' only (phi2'' = phi2d'')
+/// @param inj  signals added at the actuators (zero: normal operation)
 template <class S>
 CascadeOutput<S> evaluateCascade(const CascadeModel<S>& model, const FilterState<S>& c,
                                  const PlantState<S>& measured, const ReferenceOf<S>& r,
-                                 DriveMode mode, bool servos_at_filters) {
+                                 DriveMode mode, bool servos_at_filters,
+                                 const ActuatorInjection<S>& inj = {}) {
   using Dual = typename CascadeModel<S>::Dual;
   const auto D = &CascadeModel<S>::dual;
   const Parameters<S>& p = model.p;
   CascadeOutput<S> out;
   out.seen = measured;
   PlantState<S>& m = out.seen;
-  out.rates = filterRates(model, c, m, r, servos_at_filters);
+  out.rates = filterRates(model, c, m, r, servos_at_filters, inj);
   const CartInput<S> cart{r.x, r.dx, S(0)};
   const PlantForces<S> f = plantForces(p, m, cart);
   const S xdd = tipAcceleration(p, f, cart);
@@ -184,16 +200,20 @@ CascadeOutput<S> evaluateCascade(const CascadeModel<S>& model, const FilterState
                     .derivatives()[0];
   S ddphi2;  // drive 2's acceleration
   if (mode == DriveMode::torque) {
-    out.currents.i2 = preloadCurrent(p, model.gains, c[1], out.rates[1], out.ddphi2d, m, f.right.force);
+    out.computed.i2 = preloadCurrent(p, model.gains, c[1], out.rates[1], out.ddphi2d, m, f.right.force);
+    out.currents.i2 = out.computed.i2 + inj.i2;
     ddphi2 = (p.kt2 * out.currents.i2 + f.right.force * p.r2 - p.bM2 * m[idx::dphi2]) / p.I2;
   } else {
-    ddphi2 = out.ddphi2d;  // the servo follows phi2d exactly
+    ddphi2 = out.ddphi2d + inj.ddphi2d;  // the servo follows its command exactly
   }
   md[idx::dphi2] = D(m[idx::dphi2], ddphi2);
   out.ddphi1d = tcpFilterRates(model.pd, model.gains, D(c[0], out.rates[0]), D(c[2], out.rates[2]),
                                md, rd)[0].derivatives()[0];
-  if (mode == DriveMode::torque)
-    out.currents.i1 = tcpCurrent(p, model.gains, c[0], out.rates[0], out.ddphi1d, m, f.left.force);
+  if (mode == DriveMode::torque) {
+    out.computed.i1 = tcpCurrent(p, model.gains, S(c[0] + inj.phi1d), S(out.rates[0] + inj.dphi1d),
+                                 S(out.ddphi1d + inj.ddphi1d), m, f.left.force);
+    out.currents.i1 = out.computed.i1 + inj.i1;
+  }
   return out;
 }
 

@@ -110,11 +110,22 @@ struct ClosedLoopResult {
 /// The state layout of the continuous loop in each mode.
 inline int loopSize(DriveMode mode) { return mode == DriveMode::torque ? 15 : 7; }
 
+/// A cascade model in scalar S (the same one for S = double).
+template <class S>
+CascadeModel<S> modelAs(const CascadeModel<double>& model) {
+  if constexpr (std::is_same_v<S, double>) {
+    return model;
+  } else {
+    return CascadeModel<S>(model.p.template cast<S>(), model.gains, S(model.F2d));
+  }
+}
+
 /// Continuous closed loop, torque mode: x = (plant 6, filters 3, estimate 6); a system
 /// for the integrator (rhs templated on the scalar, so its Jacobian is exact).
 template <class Traj>
 struct ContinuousTorqueLoop {
   static constexpr int size = 15;
+  static constexpr DriveMode mode = DriveMode::torque;
   Parameters<double> plant;
   CascadeModel<double> model;
   Observer<DriveMode::torque> observer;
@@ -123,32 +134,32 @@ struct ContinuousTorqueLoop {
 
   template <class S>
   void rhs(double t, const Eigen::Matrix<S, 15, 1>& x, Eigen::Matrix<S, 15, 1>& dx) const {
-    const CascadeModel<S> mS = modelAs<S>();
-    const ReferenceOf<S> r = referenceAs<S>(traj->evaluate(t));
+    dynamics(modelAs<S>(model), x, referenceAs<S>(traj->evaluate(t)), ActuatorInjection<S>{}, dx);
+  }
+
+  /// The loop's right-hand side for a given reference and actuator injection; returns the
+  /// cascade's output.
+  template <class S>
+  CascadeOutput<S> dynamics(const CascadeModel<S>& mS, const Eigen::Matrix<S, 15, 1>& x,
+                            const ReferenceOf<S>& r, const ActuatorInjection<S>& inj,
+                            Eigen::Matrix<S, 15, 1>& dx) const {
     const CartInput<S> cart{r.x, r.dx, S(0)};
     const PlantState<S> xp = x.template head<6>(), est = x.template tail<6>();
     const CascadeOutput<S> out = evaluateCascade(mS, FilterState<S>(x.template segment<3>(6)),
-                                                 ideal ? xp : est, r, DriveMode::torque, false);
+                                                 ideal ? xp : est, r, DriveMode::torque, false, inj);
     dx.template head<6>() = torqueModeRhs(plant.cast<S>(), xp, cart, out.currents);
     dx.template segment<3>(6) = out.rates;
     dx.template tail<6>() = observer.rate(mS.p, est, Eigen::Matrix<S, 3, 1>(xp.template head<3>()), cart, out.currents);
-  }
-
-  template <class S>
-  CascadeModel<S> modelAs() const {
-    if constexpr (std::is_same_v<S, double>) {
-      return model;
-    } else {
-      return CascadeModel<S>(model.p.template cast<S>(), model.gains, S(model.F2d));
-    }
+    return out;
   }
 };
 
 /// Continuous closed loop, position mode: x = (tip 2, filters 3, tip estimate 2); the
-/// drives sit at the filter states.
+/// drives sit at the filter states (their commands).
 template <class Traj>
 struct ContinuousPositionLoop {
   static constexpr int size = 7;
+  static constexpr DriveMode mode = DriveMode::position;
   Parameters<double> plant;
   CascadeModel<double> model;
   Observer<DriveMode::position> observer;
@@ -156,37 +167,27 @@ struct ContinuousPositionLoop {
   bool ideal;
 
   template <class S>
-  CascadeOutput<S> evaluate(double t, const Eigen::Matrix<S, 7, 1>& x, const CascadeModel<S>& mS) const {
-    const ReferenceOf<S> r = referenceAs<S>(traj->evaluate(t));
-    const Eigen::Matrix<S, 2, 1> tip = ideal ? Eigen::Matrix<S, 2, 1>(x.template head<2>())
-                                             : Eigen::Matrix<S, 2, 1>(x.template tail<2>());
-    PlantState<S> m = PlantState<S>::Zero();
-    m[idx::xn] = tip[0];
-    m[idx::dxn] = tip[1];
-    return evaluateCascade(mS, FilterState<S>(x.template segment<3>(2)), m, r, DriveMode::position, true);
+  void rhs(double t, const Eigen::Matrix<S, 7, 1>& x, Eigen::Matrix<S, 7, 1>& dx) const {
+    dynamics(modelAs<S>(model), x, referenceAs<S>(traj->evaluate(t)), ActuatorInjection<S>{}, dx);
   }
 
   template <class S>
-  void rhs(double t, const Eigen::Matrix<S, 7, 1>& x, Eigen::Matrix<S, 7, 1>& dx) const {
-    const CascadeModel<S> mS = modelAs<S>();
-    const Reference rd = traj->evaluate(t);
-    const CartInput<S> cart{S(rd.x), S(rd.dx), S(0)};
-    const CascadeOutput<S> out = evaluate(t, x, mS);
+  CascadeOutput<S> dynamics(const CascadeModel<S>& mS, const Eigen::Matrix<S, 7, 1>& x,
+                            const ReferenceOf<S>& r, const ActuatorInjection<S>& inj,
+                            Eigen::Matrix<S, 7, 1>& dx) const {
+    const CartInput<S> cart{r.x, r.dx, S(0)};
+    PlantState<S> m = PlantState<S>::Zero();
+    m[idx::xn] = ideal ? x[0] : x[5];
+    m[idx::dxn] = ideal ? x[1] : x[6];
+    const CascadeOutput<S> out =
+        evaluateCascade(mS, FilterState<S>(x.template segment<3>(2)), m, r, DriveMode::position, true, inj);
     const DriveMotion<S> drives{out.seen[idx::phi1], out.seen[idx::dphi1], out.seen[idx::phi2],
                                 out.seen[idx::dphi2]};
     dx.template head<2>() = positionModeRhs(plant.cast<S>(), TipState<S>(x.template head<2>()), cart, drives);
     dx.template segment<3>(2) = out.rates;
     dx.template tail<2>() = observer.rate(mS.p, TipState<S>(x.template tail<2>()),
                                           Eigen::Matrix<S, 1, 1>(x[0]), cart, drives);
-  }
-
-  template <class S>
-  CascadeModel<S> modelAs() const {
-    if constexpr (std::is_same_v<S, double>) {
-      return model;
-    } else {
-      return CascadeModel<S>(model.p.template cast<S>(), model.gains, S(model.F2d));
-    }
+    return out;
   }
 };
 
@@ -299,8 +300,9 @@ ClosedLoopResult simulateContinuous(const Parameters<double>& plant, const Traj&
       const auto& x = out.x[j];
       const PlantState<double> xp = x.template head<6>(), est = x.template tail<6>();
       const FilterState<double> c = x.template segment<3>(6);
-      const auto u = evaluateCascade(model, c, o.ideal_measurement ? xp : est,
-                                     referenceAs<double>(traj.evaluate(out.t[j])), DriveMode::torque, false)
+      Eigen::Matrix<double, 15, 1> unused;
+      const auto u = sys.dynamics(model, x, referenceAs<double>(traj.evaluate(out.t[j])),
+                                  ActuatorInjection<double>{}, unused)
                          .currents;
       record(res, plant, traj, out.t[j], xp, c, est, u, o.throw_on_slack);
     }
@@ -311,7 +313,9 @@ ClosedLoopResult simulateContinuous(const Parameters<double>& plant, const Traj&
     const auto out = integrate(sys, 0.0, x0, times, traj.breakpoints(), o.integrator);
     for (std::size_t j = 0; j < out.t.size(); ++j) {
       const auto& x = out.x[j];
-      const CascadeOutput<double> e = sys.evaluate(out.t[j], x, model);
+      Eigen::Matrix<double, 7, 1> unused;
+      const CascadeOutput<double> e = sys.dynamics(model, x, referenceAs<double>(traj.evaluate(out.t[j])),
+                                                   ActuatorInjection<double>{}, unused);
       PlantState<double> xp = e.seen, est = e.seen;
       xp[idx::xn] = x[0];
       xp[idx::dxn] = x[1];
