@@ -27,6 +27,7 @@ if(NOT CABLESTIFF_SANITIZE)
   cablestiff_add_test(test_allocation LABEL unit)
 endif()
 cablestiff_add_test(test_scenarios LABEL scenario CVODE)
+cablestiff_add_test(test_frf LABEL unit CVODE)
 
 # The installed package and add_subdirectory both serve a consumer project.
 if(CABLESTIFF_INSTALL AND NOT CABLESTIFF_SANITIZE)

@@ -1,0 +1,186 @@
+#pragma once
+/// @file analysis/frf.hpp
+/// Frequency-response estimation from recorded input/output series (paper 4.1.1: "FFT
+/// signal analysis for obtaining transfer function"): the whole-record ratio Y/X and the
+/// Welch-averaged H1 = Sxy/Sxx with the magnitude-squared coherence
+/// |Sxy|^2 / (Sxx Syy). FFTs through Eigen's FFT module.
+
+#include <cmath>
+#include <complex>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <unsupported/Eigen/FFT>
+
+namespace cablestiff {
+
+/// A frequency response on a frequency grid.
+struct FrequencyResponse {
+  std::vector<double> f;                  ///< frequency [Hz]
+  std::vector<std::complex<double>> H;    ///< output / input
+  std::vector<double> coherence;          ///< magnitude-squared coherence (Welch); empty otherwise
+
+  static double db(std::complex<double> h) { return 20 * std::log10(std::abs(h)); }
+  static double degrees(std::complex<double> h) { return std::arg(h) * 180 / 3.14159265358979323846; }
+  std::vector<double> magnitudeDb() const {
+    std::vector<double> m;
+    for (auto h : H) m.push_back(db(h));
+    return m;
+  }
+  std::vector<double> phaseDeg() const {
+    std::vector<double> p;
+    for (auto h : H) p.push_back(degrees(h));
+    return p;
+  }
+};
+
+/// Welch settings (defaults: the issue's 20 s Hann segments with 50 % overlap).
+struct WelchOptions {
+  double segment = 20.0;  ///< segment length [s]
+  double overlap = 0.5;   ///< fraction of a segment shared with the next, in [0, 1)
+};
+
+namespace detail {
+
+[[noreturn]] inline void badRecord(const std::string& what) {
+  throw std::invalid_argument("cablestiff: frequency response: " + what);
+}
+
+/// Checks the record and returns its sample period.
+inline double checkRecord(const std::vector<double>& t, const std::vector<double>& x,
+                          const std::vector<double>& y) {
+  if (x.size() != t.size() || y.size() != t.size()) {
+    std::ostringstream os;
+    os << "records of unequal length: t " << t.size() << ", input " << x.size() << ", output " << y.size();
+    badRecord(os.str());
+  }
+  if (t.size() < 4) badRecord("a record needs at least 4 samples, got " + std::to_string(t.size()));
+  const double dt = (t.back() - t.front()) / (t.size() - 1);
+  if (!(dt > 0) || !std::isfinite(dt)) badRecord("time must increase");
+  for (std::size_t i = 1; i < t.size(); ++i) {
+    const double d = t[i] - t[i - 1];
+    if (std::abs(d - dt) > 1e-6 * dt) {
+      std::ostringstream os;
+      os << "non-uniform sampling: step " << d << " s at sample " << i << " (t = " << t[i]
+         << " s), the mean step is " << dt << " s";
+      badRecord(os.str());
+    }
+  }
+  for (std::size_t i = 0; i < t.size(); ++i)
+    if (!std::isfinite(x[i]) || !std::isfinite(y[i])) {
+      std::ostringstream os;
+      os << "non-finite sample " << i << " at t = " << t[i] << " s";
+      badRecord(os.str());
+    }
+  return dt;
+}
+
+inline void checkBand(double fmin, double fmax, double resolution, double nyquist, const char* what) {
+  if (!(fmin > 0) || !(fmax > fmin)) {
+    std::ostringstream os;
+    os << "band must satisfy 0 < fmin < fmax, got " << fmin << " to " << fmax << " Hz";
+    badRecord(os.str());
+  }
+  if (fmax > nyquist) {
+    std::ostringstream os;
+    os << "fmax " << fmax << " Hz is above the Nyquist frequency " << nyquist << " Hz";
+    badRecord(os.str());
+  }
+  if (resolution > fmin) {
+    std::ostringstream os;
+    os << what << " too short for the band: its resolution " << resolution << " Hz is coarser than fmin "
+       << fmin << " Hz";
+    badRecord(os.str());
+  }
+}
+
+}  // namespace detail
+
+/// Whole-record estimate H(f) = Y(f) / X(f) at every FFT bin in [fmin, fmax].
+/// @throws std::invalid_argument for unequal lengths, non-uniform sampling, a record too
+///   short for fmin (resolution 1/T > fmin), fmax above Nyquist, or a zero input spectrum
+///   at a bin of the band.
+inline FrequencyResponse estimateFrfWholeRecord(const std::vector<double>& t, const std::vector<double>& x,
+                                                const std::vector<double>& y, double fmin, double fmax) {
+  const double dt = detail::checkRecord(t, x, y);
+  const std::size_t n = t.size();
+  detail::checkBand(fmin, fmax, 1.0 / (n * dt), 0.5 / dt, "the record is");
+  Eigen::FFT<double> fft;
+  std::vector<std::complex<double>> X, Y;
+  fft.fwd(X, x);
+  fft.fwd(Y, y);
+  FrequencyResponse r;
+  double xmax = 0;
+  for (std::size_t k = 1; k <= n / 2; ++k) xmax = std::max(xmax, std::abs(X[k]));
+  for (std::size_t k = 1; k <= n / 2; ++k) {
+    const double f = k / (n * dt);
+    if (f < fmin || f > fmax) continue;
+    if (!(std::abs(X[k]) > 1e-12 * xmax)) {
+      std::ostringstream os;
+      os << "the input spectrum is zero at " << f << " Hz: the input does not excite the band";
+      detail::badRecord(os.str());
+    }
+    r.f.push_back(f);
+    r.H.push_back(Y[k] / X[k]);
+  }
+  return r;
+}
+
+/// Welch-averaged H1 = Sxy / Sxx with coherence |Sxy|^2 / (Sxx Syy), Hann segments.
+/// @throws std::invalid_argument as estimateFrfWholeRecord, for a segment longer than the
+///   record or too short for fmin, or a bad overlap.
+inline FrequencyResponse estimateFrfWelch(const std::vector<double>& t, const std::vector<double>& x,
+                                          const std::vector<double>& y, double fmin, double fmax,
+                                          const WelchOptions& w = {}) {
+  const double dt = detail::checkRecord(t, x, y);
+  if (!(w.overlap >= 0 && w.overlap < 1)) detail::badRecord("overlap must be in [0, 1)");
+  const std::size_t L = static_cast<std::size_t>(std::llround(w.segment / dt));
+  if (!(w.segment > 0) || L < 4 || L > t.size()) {
+    std::ostringstream os;
+    os << "Welch segment of " << w.segment << " s does not fit the record of " << t.size() * dt << " s";
+    detail::badRecord(os.str());
+  }
+  detail::checkBand(fmin, fmax, 1.0 / (L * dt), 0.5 / dt, "the Welch segment is");
+  const std::size_t step = std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(L * (1 - w.overlap))));
+  std::vector<double> window(L);
+  for (std::size_t i = 0; i < L; ++i) window[i] = 0.5 - 0.5 * std::cos(2 * 3.14159265358979323846 * i / L);
+  const std::size_t bins = L / 2 + 1;
+  std::vector<double> Sxx(bins, 0.0), Syy(bins, 0.0);
+  std::vector<std::complex<double>> Sxy(bins, 0.0);
+  Eigen::FFT<double> fft;
+  std::vector<double> xs(L), ys(L);
+  std::vector<std::complex<double>> X, Y;
+  for (std::size_t s = 0; s + L <= t.size(); s += step) {
+    for (std::size_t i = 0; i < L; ++i) {
+      xs[i] = window[i] * x[s + i];
+      ys[i] = window[i] * y[s + i];
+    }
+    fft.fwd(X, xs);
+    fft.fwd(Y, ys);
+    for (std::size_t k = 0; k < bins; ++k) {
+      Sxx[k] += std::norm(X[k]);
+      Syy[k] += std::norm(Y[k]);
+      Sxy[k] += std::conj(X[k]) * Y[k];
+    }
+  }
+  double smax = 0;
+  for (double v : Sxx) smax = std::max(smax, v);
+  FrequencyResponse r;
+  for (std::size_t k = 1; k < bins; ++k) {
+    const double f = k / (L * dt);
+    if (f < fmin || f > fmax) continue;
+    if (!(Sxx[k] > 1e-24 * smax)) {
+      std::ostringstream os;
+      os << "the input spectrum is zero at " << f << " Hz: the input does not excite the band";
+      detail::badRecord(os.str());
+    }
+    r.f.push_back(f);
+    r.H.push_back(Sxy[k] / Sxx[k]);
+    r.coherence.push_back(Syy[k] > 0 ? std::norm(Sxy[k]) / (Sxx[k] * Syy[k]) : 0.0);
+  }
+  return r;
+}
+
+}  // namespace cablestiff
