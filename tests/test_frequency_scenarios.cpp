@@ -1,0 +1,98 @@
+// Frequency responses on the nonlinear loops (paper Figs. 9 and 11): chirp records
+// against the linearised responses at the same operating point.
+#include <cablestiff/analysis/linear.hpp>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+using namespace cablestiff;
+
+namespace {
+const Parameters<double> P;
+}
+
+TEST(FrequencyResponse, BeamAloneChirpMatchesTheLinearisedCurve) {
+  // The spec's chirp drives the cart (x = x_nd); record at 1 kHz.
+  const LogChirp chirp;
+  const BeamAloneSystem<detail::CartFollowing<LogChirp>> beam{P, {&chirp}};
+  std::vector<double> t;
+  for (int i = 0; i < 120000; ++i) t.push_back(i * 1e-3);
+  CvodeOptions o;
+  o.method = CvodeMethod::adams;
+  o.rtol = 1e-11;
+  o.atol = 1e-15;
+  o.max_steps = 1000000;
+  const auto out = integrate(beam, 0.0, Eigen::Vector2d::Zero(), t, chirp.breakpoints(), o);
+  std::vector<double> x, y;
+  for (std::size_t i = 0; i < t.size(); ++i) x.push_back(chirp.evaluate(t[i]).x), y.push_back(out.x[i][0]);
+  const FrequencyResponse est = estimateFrfWholeRecord(t, x, y, 0.5, 40);
+  const LinearModel lin = beamAloneModel(P);
+  double peak = -1e9, f_peak = 0;
+  for (std::size_t i = 0; i < est.f.size(); ++i) {
+    const std::complex<double> h = lin.at(est.f[i]);
+    EXPECT_NEAR(FrequencyResponse::db(est.H[i]), FrequencyResponse::db(h), 0.05) << est.f[i] << " Hz";
+    EXPECT_NEAR(FrequencyResponse::degrees(est.H[i] / h), 0.0, 0.5) << est.f[i] << " Hz";
+    if (FrequencyResponse::db(est.H[i]) > peak) peak = FrequencyResponse::db(est.H[i]), f_peak = est.f[i];
+  }
+  std::printf("beam alone chirp estimate: peak %.4f dB at %.4f Hz\n", peak, f_peak);
+  EXPECT_NEAR(f_peak, 10.81, 0.02);
+}
+
+TEST(FrequencyResponse, PrestressedCablesHoldTheTip) {
+  const LinearModel locked = lockedCablesModel(P);
+  const auto rest = preloadedRest(P, 30.0);
+  const auto beam = linearizeBeamAlone(P, TipState<double>::Zero());
+  const auto lk = linearizeLockedCables(P, TipState<double>::Zero(), rest.state[idx::phi1], rest.state[idx::phi2]);
+  const double K_cables = -P.m * (lk.A(1, 0) - beam.A(1, 0));
+  EXPECT_NEAR(std::abs(locked.at(0.01)), P.k / (P.k + K_cables), 1e-6 * P.k / (P.k + K_cables));
+  // The beam's 10.81 Hz resonance is gone: nowhere in the band above the static level.
+  double max_db = -1e9;
+  for (double f : logGrid(0.1, 50, 2000)) max_db = std::max(max_db, FrequencyResponse::db(locked.at(f)));
+  std::printf("pre-stressed cables: |H(0.01 Hz)| = %.3f dB, max over 0.1-50 Hz %.3f dB\n",
+              FrequencyResponse::db(locked.at(0.01)), max_db);
+  EXPECT_LT(max_db, FrequencyResponse::db(locked.at(0.01)) + 1e-6);
+}
+
+TEST(FrequencyResponse, ControlledLoopIsBalancedAndTheChirpAgrees) {
+  for (DriveMode mode : {DriveMode::torque, DriveMode::position}) {
+    ClosedLoopOptions o;
+    o.mode = mode;
+    o.continuous = true;
+    const LinearModel cl = closedLoopModel(P, o, loopEquilibrium(P, o));
+    double worst = 0;
+    for (double f : logGrid(0.1, 50, 1000)) worst = std::max(worst, std::abs(FrequencyResponse::db(cl.at(f))));
+    EXPECT_LT(worst, 0.01) << (mode == DriveMode::torque ? "torque" : "position");
+  }
+  // Torque mode: the chirp on the nonlinear continuous loop against the linearised loop.
+  ClosedLoopOptions o;
+  o.continuous = true;
+  const LinearModel cl = closedLoopModel(P, o, loopEquilibrium(P, o));
+  const ClosedLoopResult r = simulate(P, LogChirp{}, o);
+  const FrequencyResponse est = estimateFrfWelch(r.t, r.x_nd, r.x_n, 0.1, 50);
+  int compared = 0;
+  double worst = 0;
+  for (std::size_t i = 0; i < est.f.size(); ++i) {
+    if (est.coherence[i] <= 0.99) continue;
+    ++compared;
+    worst = std::max(worst, std::abs(FrequencyResponse::db(est.H[i]) - FrequencyResponse::db(cl.at(est.f[i]))));
+  }
+  std::printf("continuous torque chirp: %d bins with coherence > 0.99, worst difference %.2e dB\n", compared, worst);
+  EXPECT_GT(compared, 900);
+  EXPECT_LT(worst, 0.05);
+
+  // The sampled 1 kHz loop, reported beside it with where the two part by more than 1 dB.
+  o.continuous = false;
+  const ClosedLoopResult s = simulate(P, LogChirp{}, o);
+  const FrequencyResponse es = estimateFrfWelch(s.t, s.x_nd, s.x_n, 0.1, 50);
+  double part = NAN, max_diff = 0;
+  for (std::size_t i = 0; i < es.f.size(); ++i) {
+    const double d = std::abs(FrequencyResponse::db(es.H[i]) - FrequencyResponse::db(est.H[i]));
+    max_diff = std::max(max_diff, d);
+    if (std::isnan(part) && d > 1) part = es.f[i];
+  }
+  std::printf("sampled torque chirp: largest difference to the continuous %.3f dB; parts by > 1 dB at %g Hz "
+              "(nan: nowhere below 50 Hz)\n", max_diff, part);
+  RecordProperty("sampled_vs_continuous_max_db", std::to_string(max_diff));
+}
