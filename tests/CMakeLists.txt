@@ -32,19 +32,15 @@ cablestiff_add_test(test_frequency_scenarios LABEL scenario CVODE)
 
 # The installed package and add_subdirectory both serve a consumer project.
 if(CABLESTIFF_INSTALL AND NOT CABLESTIFF_SANITIZE)
-  add_test(NAME consumer_installed_package
-    COMMAND ${CMAKE_COMMAND}
-      -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBUILD_DIR=${PROJECT_BINARY_DIR}
-      -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer-installed -DMODE=installed
-      -DCONFIG=$<CONFIG>
-      -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
-  add_test(NAME consumer_add_subdirectory
-    COMMAND ${CMAKE_COMMAND}
-      -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBUILD_DIR=${PROJECT_BINARY_DIR}
-      -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer-subdirectory -DMODE=subdirectory
-      -DCONFIG=$<CONFIG>
-      -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
-  set_tests_properties(consumer_installed_package consumer_add_subdirectory
+  foreach(mode installed subdirectory)
+    add_test(NAME consumer_${mode}
+      COMMAND ${CMAKE_COMMAND}
+        -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBUILD_DIR=${PROJECT_BINARY_DIR}
+        -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer-${mode} -DMODE=${mode}
+        -DCONFIG=$<CONFIG>
+        -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
+  endforeach()
+  set_tests_properties(consumer_installed consumer_subdirectory
     PROPERTIES LABELS package TIMEOUT 600)
 endif()
 

@@ -123,7 +123,7 @@ inline LoopJacobians loopJacobians(const Parameters<double>& plant, const Closed
           inj.phi2d = za[N + 9], inj.dphi2d = za[N + 10], inj.ddphi2d = za[N + 11];
           Eigen::Matrix<S, N, 1> dx;
           const CascadeOutput<S> out = loop.dynamics(modelAs<S>(loop.model), xs, r, inj, dx);
-          const int c0 = N == 15 ? 6 : 2;  // filter states in the layout
+          constexpr int c0 = std::decay_t<decltype(loop)>::filters;
           Eigen::Matrix<S, N + 8, 1> y;
           y << dx, out.computed.i1, out.computed.i2, xs[c0], out.rates[0], out.ddphi1d, xs[c0 + 1],
               out.rates[1], out.ddphi2d;
@@ -135,7 +135,7 @@ inline LoopJacobians loopJacobians(const Parameters<double>& plant, const Closed
     L.Bref = J.template block<N, 4>(0, N);
     L.Binj = J.template block<N, 8>(0, N + 4);
     L.K = J.template bottomLeftCorner<8, N>();
-    L.xn_index = N == 15 ? idx::xn : 0;
+    L.xn_index = std::decay_t<decltype(loop)>::mode == DriveMode::torque ? idx::xn : 0;
     return L;
   });
 }

@@ -120,76 +120,90 @@ CascadeModel<S> modelAs(const CascadeModel<double>& model) {
   }
 }
 
-/// Continuous closed loop, torque mode: x = (plant 6, filters 3, estimate 6); a system
-/// for the integrator (rhs templated on the scalar, so its Jacobian is exact).
-template <class Traj>
-struct ContinuousTorqueLoop {
-  static constexpr int size = 15;
-  static constexpr DriveMode mode = DriveMode::torque;
+/// The continuous closed loop (controller, filters and observer integrated with the
+/// plant), a system for the integrator whose rhs is templated on the scalar, so that its
+/// Jacobian is exact. State layout: torque mode (plant 6, filters 3, estimate 6);
+/// position mode (tip 2, filters 3, tip estimate 2), the drives sitting at the filter
+/// states (their commands).
+template <DriveMode Mode, class Traj>
+struct ContinuousLoop {
+  static constexpr DriveMode mode = Mode;
+  static constexpr int NP = Mode == DriveMode::torque ? 6 : 2;  ///< plant (and estimate) states
+  static constexpr int size = 2 * NP + 3;
+  static constexpr int filters = NP;  ///< index of the first filter state
+  using State = Eigen::Matrix<double, size, 1>;
   Parameters<double> plant;
   CascadeModel<double> model;
-  Observer<DriveMode::torque> observer;
+  Observer<Mode> observer;
   const Traj* traj;
   bool ideal;
 
   template <class S>
-  void rhs(double t, const Eigen::Matrix<S, 15, 1>& x, Eigen::Matrix<S, 15, 1>& dx) const {
+  void rhs(double t, const Eigen::Matrix<S, size, 1>& x, Eigen::Matrix<S, size, 1>& dx) const {
     dynamics(modelAs<S>(model), x, referenceAs<S>(traj->evaluate(t)), ActuatorInjection<S>{}, dx);
   }
 
   /// The loop's right-hand side for a given reference and actuator injection; returns the
   /// cascade's output.
   template <class S>
-  CascadeOutput<S> dynamics(const CascadeModel<S>& mS, const Eigen::Matrix<S, 15, 1>& x,
+  CascadeOutput<S> dynamics(const CascadeModel<S>& mS, const Eigen::Matrix<S, size, 1>& x,
                             const ReferenceOf<S>& r, const ActuatorInjection<S>& inj,
-                            Eigen::Matrix<S, 15, 1>& dx) const {
+                            Eigen::Matrix<S, size, 1>& dx) const {
     const CartInput<S> cart{r.x, r.dx, S(0)};
-    const PlantState<S> xp = x.template head<6>(), est = x.template tail<6>();
-    const CascadeOutput<S> out = evaluateCascade(mS, FilterState<S>(x.template segment<3>(6)),
-                                                 ideal ? xp : est, r, DriveMode::torque, false, inj);
-    dx.template head<6>() = torqueModeRhs(plant.cast<S>(), xp, cart, out.currents);
-    dx.template segment<3>(6) = out.rates;
-    dx.template tail<6>() = observer.rate(mS.p, est, Eigen::Matrix<S, 3, 1>(xp.template head<3>()), cart, out.currents);
-    return out;
+    const Eigen::Matrix<S, NP, 1> xp = x.template head<NP>(), est = x.template tail<NP>();
+    const FilterState<S> c = x.template segment<3>(NP);
+    dx.template segment<3>(NP) = FilterState<S>::Zero();
+    if constexpr (Mode == DriveMode::torque) {
+      const CascadeOutput<S> out = evaluateCascade(mS, c, ideal ? xp : est, r, Mode, false, inj);
+      dx.template head<6>() = torqueModeRhs(plant.cast<S>(), PlantState<S>(xp), cart, out.currents);
+      dx.template segment<3>(NP) = out.rates;
+      dx.template tail<6>() = observer.rate(mS.p, est, Eigen::Matrix<S, 3, 1>(xp.template head<3>()), cart, out.currents);
+      return out;
+    } else {
+      PlantState<S> m = PlantState<S>::Zero();
+      m[idx::xn] = ideal ? xp[0] : est[0];
+      m[idx::dxn] = ideal ? xp[1] : est[1];
+      const CascadeOutput<S> out = evaluateCascade(mS, c, m, r, Mode, true, inj);
+      const DriveMotion<S> drives{out.seen[idx::phi1], out.seen[idx::dphi1], out.seen[idx::phi2],
+                                  out.seen[idx::dphi2]};
+      dx.template head<2>() = positionModeRhs(plant.cast<S>(), TipState<S>(xp), cart, drives);
+      dx.template segment<3>(NP) = out.rates;
+      dx.template tail<2>() = observer.rate(mS.p, est, Eigen::Matrix<S, 1, 1>(xp[0]), cart, drives);
+      return out;
+    }
+  }
+
+  /// The cascade's output at loop state x and time t.
+  CascadeOutput<double> output(double t, const State& x) const {
+    State unused;
+    return dynamics(model, x, referenceAs<double>(traj->evaluate(t)), ActuatorInjection<double>{}, unused);
   }
 };
 
-/// Continuous closed loop, position mode: x = (tip 2, filters 3, tip estimate 2); the
-/// drives sit at the filter states (their commands).
 template <class Traj>
-struct ContinuousPositionLoop {
-  static constexpr int size = 7;
-  static constexpr DriveMode mode = DriveMode::position;
-  Parameters<double> plant;
-  CascadeModel<double> model;
-  Observer<DriveMode::position> observer;
-  const Traj* traj;
-  bool ideal;
+using ContinuousTorqueLoop = ContinuousLoop<DriveMode::torque, Traj>;
+template <class Traj>
+using ContinuousPositionLoop = ContinuousLoop<DriveMode::position, Traj>;
 
-  template <class S>
-  void rhs(double t, const Eigen::Matrix<S, 7, 1>& x, Eigen::Matrix<S, 7, 1>& dx) const {
-    dynamics(modelAs<S>(model), x, referenceAs<S>(traj->evaluate(t)), ActuatorInjection<S>{}, dx);
-  }
-
-  template <class S>
-  CascadeOutput<S> dynamics(const CascadeModel<S>& mS, const Eigen::Matrix<S, 7, 1>& x,
-                            const ReferenceOf<S>& r, const ActuatorInjection<S>& inj,
-                            Eigen::Matrix<S, 7, 1>& dx) const {
-    const CartInput<S> cart{r.x, r.dx, S(0)};
-    PlantState<S> m = PlantState<S>::Zero();
-    m[idx::xn] = ideal ? x[0] : x[5];
-    m[idx::dxn] = ideal ? x[1] : x[6];
-    const CascadeOutput<S> out =
-        evaluateCascade(mS, FilterState<S>(x.template segment<3>(2)), m, r, DriveMode::position, true, inj);
-    const DriveMotion<S> drives{out.seen[idx::phi1], out.seen[idx::dphi1], out.seen[idx::phi2],
-                                out.seen[idx::dphi2]};
-    dx.template head<2>() = positionModeRhs(plant.cast<S>(), TipState<S>(x.template head<2>()), cart, drives);
-    dx.template segment<3>(2) = out.rates;
-    dx.template tail<2>() = observer.rate(mS.p, TipState<S>(x.template tail<2>()),
-                                          Eigen::Matrix<S, 1, 1>(x[0]), cart, drives);
-    return out;
-  }
+/// A reference resting at x_nd = 0 (for equilibria and linearisation).
+struct RestingReference {
+  Reference evaluate(double /*t*/, Side /*side*/ = Side::right) const { return {}; }
+  std::vector<double> breakpoints() const { return {}; }
+  double duration() const { return 0.0; }
 };
+
+/// Calls fn(loop) with the continuous loop of the options' mode on `traj`.
+template <class Traj, class F>
+decltype(auto) withContinuousLoop(const Parameters<double>& plant, const ClosedLoopOptions& o,
+                                  const Traj& traj, F&& fn) {
+  const CascadeSettings& s = o.controller;
+  const CascadeModel<double> model(s.model, s.gains, s.F2d);
+  if (o.mode == DriveMode::torque)
+    return fn(ContinuousTorqueLoop<Traj>{plant, model, Observer<DriveMode::torque>(s.model, s.poles, s.F2d),
+                                         &traj, o.ideal_measurement});
+  return fn(ContinuousPositionLoop<Traj>{plant, model, Observer<DriveMode::position>(s.model, s.poles, s.F2d),
+                                         &traj, o.ideal_measurement});
+}
 
 /// The pre-loaded rest in the loop layout: the plant at the plant's rest, the filters at
 /// the controller model's rest values (phi1d = phi10, phi2d = phi20, integral 0), the
@@ -284,47 +298,30 @@ inline std::vector<double> recordTimes(double duration, double period) {
 template <class Traj>
 ClosedLoopResult simulateContinuous(const Parameters<double>& plant, const Traj& traj,
                                     const ClosedLoopOptions& o, double duration) {
-  const CascadeSettings& s = o.controller;
-  const CascadeModel<double> model(s.model, s.gains, s.F2d);
   const auto times = recordTimes(duration, o.record_period);
   ClosedLoopResult res;
   res.mode = o.mode;
   res.continuous = true;
   const Eigen::VectorXd start = startState(plant, o);
-  if (o.mode == DriveMode::torque) {
-    const Observer<DriveMode::torque> obs(s.model, s.poles, s.F2d);
-    ContinuousTorqueLoop<Traj> sys{plant, model, obs, &traj, o.ideal_measurement};
-    const Eigen::Matrix<double, 15, 1> x0 = start;
-    const auto out = integrate(sys, 0.0, x0, times, traj.breakpoints(), o.integrator);
+  withContinuousLoop(plant, o, traj, [&](const auto& sys) {
+    using Loop = std::decay_t<decltype(sys)>;
+    const auto out = integrate(sys, 0.0, typename Loop::State(start), times, traj.breakpoints(), o.integrator);
     for (std::size_t j = 0; j < out.t.size(); ++j) {
       const auto& x = out.x[j];
-      const PlantState<double> xp = x.template head<6>(), est = x.template tail<6>();
-      const FilterState<double> c = x.template segment<3>(6);
-      Eigen::Matrix<double, 15, 1> unused;
-      const auto u = sys.dynamics(model, x, referenceAs<double>(traj.evaluate(out.t[j])),
-                                  ActuatorInjection<double>{}, unused)
-                         .currents;
-      record(res, plant, traj, out.t[j], xp, c, est, u, o.throw_on_slack);
+      const CascadeOutput<double> e = sys.output(out.t[j], x);
+      const FilterState<double> c = x.template segment<3>(Loop::filters);
+      if constexpr (Loop::mode == DriveMode::torque) {
+        record(res, plant, traj, out.t[j], PlantState<double>(x.template head<6>()), c,
+               PlantState<double>(x.template tail<6>()), e.currents, o.throw_on_slack);
+      } else {  // the drives at their commands, with the tip and its estimate
+        PlantState<double> xp = e.seen, est = e.seen;
+        xp[idx::xn] = x[0], xp[idx::dxn] = x[1];
+        est[idx::xn] = x[5], est[idx::dxn] = x[6];
+        record(res, plant, traj, out.t[j], xp, c, est, DriveCurrents<double>{}, o.throw_on_slack);
+      }
     }
-  } else {
-    const Observer<DriveMode::position> obs(s.model, s.poles, s.F2d);
-    ContinuousPositionLoop<Traj> sys{plant, model, obs, &traj, o.ideal_measurement};
-    const Eigen::Matrix<double, 7, 1> x0 = start;
-    const auto out = integrate(sys, 0.0, x0, times, traj.breakpoints(), o.integrator);
-    for (std::size_t j = 0; j < out.t.size(); ++j) {
-      const auto& x = out.x[j];
-      Eigen::Matrix<double, 7, 1> unused;
-      const CascadeOutput<double> e = sys.dynamics(model, x, referenceAs<double>(traj.evaluate(out.t[j])),
-                                                   ActuatorInjection<double>{}, unused);
-      PlantState<double> xp = e.seen, est = e.seen;
-      xp[idx::xn] = x[0];
-      xp[idx::dxn] = x[1];
-      est[idx::xn] = x[5];
-      est[idx::dxn] = x[6];
-      record(res, plant, traj, out.t[j], xp, FilterState<double>(x.template segment<3>(2)), est,
-             DriveCurrents<double>{}, o.throw_on_slack);
-    }
-  }
+    return 0;
+  });
   return res;
 }
 
@@ -454,26 +451,6 @@ ClosedLoopResult simulate(const Parameters<double>& plant, const Traj& traj,
   if (options.mode == DriveMode::torque)
     return detail::simulateSampled<DriveMode::torque>(plant, traj, options, duration);
   return detail::simulateSampled<DriveMode::position>(plant, traj, options, duration);
-}
-
-/// A reference resting at x_nd = 0 (for equilibria and linearisation).
-struct RestingReference {
-  Reference evaluate(double /*t*/, Side /*side*/ = Side::right) const { return {}; }
-  std::vector<double> breakpoints() const { return {}; }
-  double duration() const { return 0.0; }
-};
-
-/// Calls fn(loop) with the continuous loop of the options' mode on `traj`.
-template <class Traj, class F>
-decltype(auto) withContinuousLoop(const Parameters<double>& plant, const ClosedLoopOptions& o,
-                                  const Traj& traj, F&& fn) {
-  const CascadeSettings& s = o.controller;
-  const CascadeModel<double> model(s.model, s.gains, s.F2d);
-  if (o.mode == DriveMode::torque)
-    return fn(ContinuousTorqueLoop<Traj>{plant, model, Observer<DriveMode::torque>(s.model, s.poles, s.F2d),
-                                         &traj, o.ideal_measurement});
-  return fn(ContinuousPositionLoop<Traj>{plant, model, Observer<DriveMode::position>(s.model, s.poles, s.F2d),
-                                         &traj, o.ideal_measurement});
 }
 
 /// Jacobian of the continuous closed loop (plant, filters, observer) at loop state x with
