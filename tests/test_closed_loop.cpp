@@ -113,8 +113,10 @@ TEST(CascadeController, RealTimeStepAtRestHoldsTheHoldingCurrents) {
   CascadeSettings s;
   CascadeController<DriveMode::torque> ctl(s);
   const RestingReference rest;
-  ctl.initialise(0.0, rest);
   const auto r = preloadedRest(P, 30.0);
+  ctl.initialise(0.0, Eigen::Vector3d(r.state.head<3>()), rest);
+  EXPECT_NEAR(ctl.command().currents.i1, r.holding.i1, 1e-9);  // bumpless: holding currents at once
+  EXPECT_NEAR(ctl.command().currents.i2, r.holding.i2, 1e-9);
   for (int k = 1; k <= 5; ++k) {
     const auto& cmd = ctl.step(k * 1e-3, Eigen::Vector3d(r.state.head<3>()), rest);
     EXPECT_NEAR(cmd.currents.i1, r.holding.i1, 1e-9);

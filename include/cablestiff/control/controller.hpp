@@ -125,6 +125,18 @@ class CascadeController {
     start(referenceAs<double>(traj.evaluate(t0, Side::right)), observer_.restState());
   }
 
+  /// Bumpless start from a first measurement q at time t0: the filters at their rest
+  /// values, the estimate at the rest state with its measured coordinates set to q (rates
+  /// zero), the output computed there.
+  template <class Traj>
+  void initialise(double t0, const Measurement& q, const Traj& traj) {
+    checkMeasurement(q);
+    typename Observer<Mode>::State est = observer_.restState();
+    est.template head<NQ>() = q;
+    est.template tail<NQ>().setZero();
+    start(referenceAs<double>(traj.evaluate(t0, Side::right)), est);
+  }
+
   /// Starts from a given estimate and filter state at time t0 (position mode: the drives
   /// resting at the filter angles), recomputing the output there.
   template <class Traj>
