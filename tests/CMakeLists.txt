@@ -15,6 +15,7 @@ function(cablestiff_add_test name)
   gtest_discover_tests(${name} PROPERTIES LABELS ${ARG_LABEL} DISCOVERY_TIMEOUT 60)
 endfunction()
 
+cablestiff_add_test(test_jet LABEL unit)
 cablestiff_add_test(test_parameters LABEL unit)
 cablestiff_add_test(test_cable LABEL unit)
 cablestiff_add_test(test_plant LABEL unit)

@@ -55,7 +55,7 @@ TEST(CableKinematics, WrapTermMakesStretchGradientEqualCosine) {
   const Parameters<double> p;
   const auto pa = p.cast<AutoDiff<1>>();
   for (double xn : {-0.05, -0.001, 0.0, 0.002, 0.08}) {
-    const AutoDiff<1> x(xn, 1, 0), zero(0.0), phi(0.2);
+    const AutoDiff<1> x = AutoDiff<1>::variable(xn, 0), zero(0.0), phi(0.2);
     const auto c1 = cablestiff::cableState(pa, Cable::left, x, zero, phi, zero);
     const auto c2 = cablestiff::cableState(pa, Cable::right, x, zero, phi, zero);
     EXPECT_NEAR(c1.xi.derivatives()[0], std::cos(c1.a.value()), 1e-12) << "x_n = " << xn;
@@ -79,8 +79,8 @@ TEST(CableKinematics, FloatAndAutoDiffAgreeWithDouble) {
   const auto d = cablestiff::cableState(p, Cable::left, 0.003, 0.02, -0.4, 1.5);
   const auto f = cablestiff::cableState(p.cast<float>(), Cable::left, 0.003f, 0.02f, -0.4f, 1.5f);
   using AD = AutoDiff<2>;
-  const auto a = cablestiff::cableState(p.cast<AD>(), Cable::left, AD(0.003, 2, 0), AD(0.02),
-                                        AD(-0.4, 2, 1), AD(1.5));
+  const auto a = cablestiff::cableState(p.cast<AD>(), Cable::left, AD::variable(0.003, 0), AD(0.02),
+                                        AD::variable(-0.4, 1), AD(1.5));
   EXPECT_NEAR(f.force, d.force, 1e-4 * std::abs(d.force));
   EXPECT_NEAR(f.a, d.a, 1e-6);
   EXPECT_DOUBLE_EQ(a.force.value(), d.force);

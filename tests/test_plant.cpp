@@ -157,7 +157,7 @@ TEST(Plant, FloatAndAutoDiffInstantiationsAgreeWithDouble) {
   for (int i = 0; i < 6; ++i) EXPECT_NEAR(df[i], d[i], 2e-3 * d.cwiseAbs().maxCoeff()) << i;
   using AD = AutoDiff<6>;
   PlantState<AD> sa;
-  for (int i = 0; i < 6; ++i) sa[i] = AD(s[i], 6, i);
+  for (int i = 0; i < 6; ++i) sa[i] = AD::variable(s[i], i);
   const auto da = torqueModeRhs(P.cast<AD>(), sa, CartInput<AD>{AD(1e-4), AD(0), AD(0)},
                                 DriveCurrents<AD>{AD(rest.holding.i1), AD(rest.holding.i2)});
   for (int i = 0; i < 6; ++i) EXPECT_DOUBLE_EQ(da[i].value(), d[i]);

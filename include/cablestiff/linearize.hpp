@@ -17,7 +17,7 @@ template <int N, class F>
 auto jacobian(F&& f, const Eigen::Matrix<double, N, 1>& x) {
   using AD = AutoDiff<N>;
   Eigen::Matrix<AD, N, 1> xa;
-  for (int i = 0; i < N; ++i) xa[i] = AD(x[i], N, i);
+  for (int i = 0; i < N; ++i) xa[i] = AD::variable(x[i], i);
   const auto ya = f(xa);
   constexpr int M = decltype(ya)::RowsAtCompileTime;
   Eigen::Matrix<double, M, N> J;

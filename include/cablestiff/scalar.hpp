@@ -1,21 +1,22 @@
 #pragma once
 /// @file scalar.hpp
 /// Scalar helpers shared by every templated equation: value extraction and finiteness
-/// for plain floating-point types and Eigen's automatic-differentiation scalar, and the
-/// fixed-size automatic-differentiation type the library uses (no heap allocation).
+/// for plain floating-point types and automatic-differentiation jets, and the fixed-size
+/// automatic-differentiation type the library uses (no heap allocation).
 
 #include <cmath>
 #include <type_traits>
 
 #include <Eigen/Core>
-#include <unsupported/Eigen/AutoDiff>
+
+#include "cablestiff/jet.hpp"
 
 namespace cablestiff {
 
 /// Forward-mode automatic-differentiation scalar with `N` derivative directions held in
 /// a fixed-size vector, so that arithmetic on it never allocates.
 template <int N>
-using AutoDiff = Eigen::AutoDiffScalar<Eigen::Matrix<double, N, 1>>;
+using AutoDiff = Jet<double, N>;
 
 /// The floating-point value of a scalar (identity for arithmetic types).
 template <class Scalar, std::enable_if_t<std::is_arithmetic_v<Scalar>, int> = 0>
@@ -24,8 +25,8 @@ constexpr double value(const Scalar& s) {
 }
 
 /// The value part of an automatic-differentiation scalar (recursively for nested ones).
-template <class Derivatives>
-double value(const Eigen::AutoDiffScalar<Derivatives>& s) {
+template <class T, int N>
+double value(const Jet<T, N>& s) {
   return value(s.value());
 }
 

@@ -48,7 +48,7 @@ ReferenceOf<Scalar> referenceAs(const Reference& r) {
 /// the laws then allocates nothing.
 template <class Scalar = double>
 struct CascadeModel {
-  using Dual = Eigen::AutoDiffScalar<Eigen::Matrix<Scalar, 1, 1>>;
+  using Dual = Jet<Scalar, 1>;
   Parameters<Scalar> p;
   Parameters<Dual> pd;
   ControlGains gains;

@@ -317,7 +317,7 @@ class CvodeIntegrator {
       using ADState = Eigen::Matrix<AD, N, 1>;
       const Eigen::Map<const State> x(N_VGetArrayPointer(y));
       ADState xa, da;
-      for (int i = 0; i < N; ++i) xa[i] = AD(x[i], N, i);
+      for (int i = 0; i < N; ++i) xa[i] = AD::variable(x[i], i);
       self->system_.rhs(t, xa, da);
       // SUNDenseMatrix storage is contiguous column-major.
       Eigen::Map<Eigen::Matrix<double, N, N>> Jm(SM_DATA_D(J));
