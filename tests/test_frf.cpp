@@ -16,10 +16,11 @@ namespace {
 const Parameters<double> P;
 
 // m x'' + b x' + k x = b u' + k u (base excitation), integrated exactly enough by CVODE.
+template <class Excitation>
 struct Sdof {
   static constexpr int size = 2;
   double m, b, k;
-  LogChirp u;
+  Excitation u;
   template <class S>
   void rhs(double t, const Eigen::Matrix<S, 2, 1>& x, Eigen::Matrix<S, 2, 1>& dx) const {
     const Reference r = u.evaluate(t);
@@ -35,7 +36,8 @@ struct Record {
   std::vector<double> t, u, y;
 };
 
-Record simulateSdof(const Sdof& sys) {
+template <class Excitation>
+Record simulateSdof(const Sdof<Excitation>& sys) {
   Record r;
   const int n = static_cast<int>(std::llround(sys.u.duration() * 1000));
   for (int i = 0; i < n; ++i) r.t.push_back(i * 1e-3);
@@ -76,18 +78,41 @@ TEST(LinearResponse, BeamAloneIsTheBaseExcitationTransferFunction) {
 TEST(Estimator, WholeRecordRecoversAKnownSystemUnderAChirp) {
   // A record that starts and ends at rest: Y/X of the whole record is exact for a linear
   // system, whatever the sweep.
-  Sdof sys{1.0, 2 * 0.05 * 2 * M_PI * 10, std::pow(2 * M_PI * 10, 2), LogChirp{}};
-  sys.u.amplitude = 1e-3;
-  sys.u.sweep = 60;
-  sys.u.rest = 10;
+  // The spec's log chirp and a linear chirp over the same band.
+  const auto check = [](auto sys) {
+    sys.u.amplitude = 1e-3;
+    sys.u.sweep = 60;
+    sys.u.rest = 10;
+    const Record r = simulateSdof(sys);
+    const FrequencyResponse est = estimateFrfWholeRecord(r.t, r.u, r.y, 0.5, 40);
+    ASSERT_GT(est.f.size(), 2000u);
+    for (std::size_t i = 0; i < est.f.size(); ++i) {
+      const std::complex<double> h = sys.exact(est.f[i]);
+      EXPECT_NEAR(FrequencyResponse::db(est.H[i]), FrequencyResponse::db(h), 0.05) << est.f[i] << " Hz";
+      EXPECT_NEAR(FrequencyResponse::degrees(est.H[i] / h), 0.0, 0.5) << est.f[i] << " Hz";
+    }
+  };
+  const double b = 2 * 0.05 * 2 * M_PI * 10, k = std::pow(2 * M_PI * 10, 2);
+  check(Sdof<LogChirp>{1.0, b, k, LogChirp{}});
+  check(Sdof<LinearChirp>{1.0, b, k, LinearChirp{}});
+}
+
+TEST(Estimator, SteppedSineRecoversAKnownSystem) {
+  // zeta = 0.05 at 10 Hz: transients decay with 1/(zeta wn) = 0.32 s, gone after the
+  // 2 s settling (e^-6).
+  const SteppedSine u = SteppedSine::logarithmic(0.5, 40, 12, SteppedSineSettings{1e-3});
+  const Sdof<SteppedSine> sys{1.0, 2 * 0.05 * 2 * M_PI * 10, std::pow(2 * M_PI * 10, 2), u};
   const Record r = simulateSdof(sys);
-  const FrequencyResponse est = estimateFrfWholeRecord(r.t, r.u, r.y, 0.5, 40);
-  ASSERT_GT(est.f.size(), 2000u);
+  const FrequencyResponse est = estimateFrfSteppedSine(r.t, r.u, r.y, u);
+  ASSERT_EQ(est.f.size(), 12u);
   for (std::size_t i = 0; i < est.f.size(); ++i) {
     const std::complex<double> h = sys.exact(est.f[i]);
-    EXPECT_NEAR(FrequencyResponse::db(est.H[i]), FrequencyResponse::db(h), 0.05) << est.f[i] << " Hz";
-    EXPECT_NEAR(FrequencyResponse::degrees(est.H[i] / h), 0.0, 0.5) << est.f[i] << " Hz";
+    EXPECT_NEAR(FrequencyResponse::db(est.H[i]), FrequencyResponse::db(h), 0.01) << est.f[i] << " Hz";
+    EXPECT_NEAR(FrequencyResponse::degrees(est.H[i] / h), 0.0, 0.1) << est.f[i] << " Hz";
   }
+  // A record that stops before the last step is measured.
+  std::vector<double> t(r.t.begin(), r.t.end() - 2000), x(r.u.begin(), r.u.end() - 2000);
+  EXPECT_THROW(estimateFrfSteppedSine(t, x, x, u), std::invalid_argument);
 }
 
 namespace {

@@ -1,5 +1,5 @@
 // Trajectories: C1/C2/C3 moves and the log chirp, their derivatives and breakpoints.
-#include <cablestiff/trajectory.hpp>
+#include <cablestiff/excitation.hpp>
 
 #include <gtest/gtest.h>
 
@@ -118,4 +118,48 @@ TEST(LogChirp, DerivativesFadesAndFrequency) {
   bad = LogChirp{};
   bad.fade = 60;
   EXPECT_THROW(bad.validate(), std::invalid_argument);
+}
+
+TEST(LinearChirp, DerivativesAndFrequency) {
+  LinearChirp c;
+  c.f0 = 1, c.f1 = 21, c.sweep = 20;
+  EXPECT_NO_THROW(c.validate());
+  expectDerivativesConsistent(c, {0.2, 0.37, 5.0, 13.0, 19.7}, 1e-5);
+  // Instantaneous frequency 1 + t Hz: successive zero crossings are 1 / (2 f) apart.
+  std::vector<double> cross;
+  for (double t = 10; cross.size() < 2; t += 1e-7)
+    if (c.evaluate(t).x * c.evaluate(t + 1e-7).x <= 0) cross.push_back(t);
+  EXPECT_NEAR(1 / (2 * (cross[1] - cross[0])), 1 + 0.5 * (cross[0] + cross[1]), 1e-3);
+}
+
+TEST(SteppedSine, StepsAreWholePeriodsAndTheSignalIsSmooth) {
+  SteppedSineSettings s;
+  s.amplitude = 2e-3;
+  const SteppedSine u({2.0, 7.5}, s);
+  ASSERT_EQ(u.steps().size(), 2u);
+  for (const auto& st : u.steps()) {
+    const double periods = (st.measure_end - st.measure_begin) * st.f;
+    EXPECT_NEAR(periods, std::round(periods), 1e-9) << st.f;
+    EXPECT_GE(periods, s.measure_periods);
+    EXPECT_GE(st.measure_end - st.measure_begin, s.measure_time - 1e-12);
+    EXPECT_GE(st.measure_begin - st.begin, s.settle_time + s.fade_periods / st.f - 1e-12);
+  }
+  EXPECT_DOUBLE_EQ(u.steps()[1].begin, u.steps()[0].end);
+  EXPECT_DOUBLE_EQ(u.duration(), u.steps()[1].end);
+  // Full amplitude while measured, rest at the step boundary.
+  const auto& st = u.steps()[1];
+  double peak = 0;
+  for (double t = st.measure_begin; t < st.measure_end; t += 1e-4) peak = std::max(peak, std::abs(u.evaluate(t).x));
+  EXPECT_NEAR(peak, 2e-3, 1e-8);
+  const Reference b = u.evaluate(st.begin);
+  EXPECT_EQ(b.x, 0.0);
+  EXPECT_NEAR(u.evaluate(st.begin + 1e-7).dx, 0.0, 1e-9);
+  expectDerivativesConsistent(u, {0.1, 1.0, st.begin + 0.05, st.measure_begin + 0.33, st.end - 0.1}, 1e-5);
+  EXPECT_EQ(u.breakpoints().size(), 7u);
+  EXPECT_THROW(SteppedSine({}), std::invalid_argument);
+  EXPECT_THROW(SteppedSine({1.0, -2.0}), std::invalid_argument);
+  SteppedSineSettings bad;
+  bad.measure_periods = 0.5;
+  EXPECT_THROW(SteppedSine({1.0}, bad), std::invalid_argument);
+  EXPECT_THROW(SteppedSine::logarithmic(1.0, 0.5, 4), std::invalid_argument);
 }

@@ -2,8 +2,8 @@
 /// @file trajectory.hpp
 /// Desired TCP motions x_nd(t) with their first three derivatives (the jerk feeds the
 /// exact linearisation, spec section 2): move sequences with C1 (paper), C2 (quintic) or
-/// C3 (septic) moves, and the spec's logarithmic chirp. Each exposes its breakpoints
-/// (where a derivative jumps) so that the integrator stops there.
+/// C3 (septic) moves (excitation signals for frequency responses: excitation.hpp). Each
+/// exposes its breakpoints (where a derivative jumps) so that the integrator stops there.
 
 #include <algorithm>
 #include <cmath>
@@ -11,6 +11,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -194,61 +195,27 @@ inline MoveSequence defaultMoves(MoveProfile profile = MoveProfile::c1) {
   return m;
 }
 
-/// Logarithmic chirp (spec section 3, scenario "Frequency response"): amplitude A,
-/// frequency f0 e^{beta t} from f0 to f1 over the sweep, raised-cosine fade-in and
-/// fade-out of length `fade` at its ends, then `rest` seconds at 0.
-struct LogChirp {
-  double amplitude = 0.01;  ///< [m]
-  double f0 = 0.1;          ///< start frequency [Hz]
-  double f1 = 50.0;         ///< end frequency [Hz]
-  double sweep = 100.0;     ///< sweep duration including the fades [s]
-  double fade = 0.5;        ///< fade-in and fade-out durations [s]
-  double rest = 20.0;       ///< rest after the sweep [s]
+/// A non-owning, type-erased view of any trajectory (a type with evaluate(t, side),
+/// breakpoints() and duration()): the simulation code is compiled once for all of them.
+/// The viewed trajectory must outlive the view.
+class TrajectoryRef {
+ public:
+  template <class Traj, std::enable_if_t<!std::is_same_v<Traj, TrajectoryRef>, int> = 0>
+  TrajectoryRef(const Traj& traj)  // NOLINT: implicit, a view of the argument
+      : object_(&traj),
+        evaluate_([](const void* o, double t, Side s) { return static_cast<const Traj*>(o)->evaluate(t, s); }),
+        breakpoints_([](const void* o) { return static_cast<const Traj*>(o)->breakpoints(); }),
+        duration_([](const void* o) { return static_cast<const Traj*>(o)->duration(); }) {}
 
-  /// @throws std::invalid_argument for non-finite or inconsistent settings.
-  void validate() const {
-    const double v[] = {amplitude, f0, f1, sweep, fade, rest};
-    for (double x : v)
-      if (!std::isfinite(x)) detail::badTrajectory("chirp settings must be finite", x);
-    if (!(f0 > 0) || !(f1 > f0)) detail::badTrajectory("chirp needs 0 < f0 < f1, f1", f1);
-    if (!(sweep > 0)) detail::badTrajectory("chirp sweep must be > 0 s", sweep);
-    if (!(fade >= 0) || !(2 * fade <= sweep)) detail::badTrajectory("chirp fade must be in [0, sweep/2]", fade);
-    if (!(rest >= 0)) detail::badTrajectory("chirp rest must be >= 0 s", rest);
-  }
+  Reference evaluate(double t, Side side = Side::right) const { return evaluate_(object_, t, side); }
+  std::vector<double> breakpoints() const { return breakpoints_(object_); }
+  double duration() const { return duration_(object_); }
 
-  double duration() const { return sweep + rest; }
-
-  Reference evaluate(double t, Side /*side*/ = Side::right) const {
-    if (std::isnan(t)) detail::badTrajectory("time must not be NaN", t);
-    if (t <= 0 || t >= sweep) return {};
-    const double pi = 3.14159265358979323846;
-    // Phase phi = 2 pi f0 (e^{beta t} - 1) / beta, phi' = 2 pi f0 e^{beta t}.
-    const double beta = std::log(f1 / f0) / sweep;
-    const double w = 2 * pi * f0 * std::exp(beta * t);  // phi'
-    const double ph = 2 * pi * f0 * std::expm1(beta * t) / beta;
-    const double w1 = beta * w, w2 = beta * beta * w;   // phi'', phi'''
-    const double s = std::sin(ph), c = std::cos(ph);
-    const double g[4] = {s, c * w, -s * w * w + c * w1, -c * w * w * w - 3 * s * w * w1 + c * w2};
-    // Window: 1, or 0.5 (1 - cos(pi tau / fade)) over a fade, tau from the nearer end.
-    double h[4] = {1, 0, 0, 0};
-    if (fade > 0 && (t < fade || t > sweep - fade)) {
-      const bool in = t < fade;
-      const double tau = in ? t : sweep - t, k = pi / fade, sg = in ? 1.0 : -1.0;
-      h[0] = 0.5 * (1 - std::cos(k * tau));
-      h[1] = sg * 0.5 * k * std::sin(k * tau);
-      h[2] = 0.5 * k * k * std::cos(k * tau);
-      h[3] = -sg * 0.5 * k * k * k * std::sin(k * tau);
-    }
-    // Leibniz rule for A h g.
-    return {amplitude * h[0] * g[0], amplitude * (h[1] * g[0] + h[0] * g[1]),
-            amplitude * (h[2] * g[0] + 2 * h[1] * g[1] + h[0] * g[2]),
-            amplitude * (h[3] * g[0] + 3 * h[2] * g[1] + 3 * h[1] * g[2] + h[0] * g[3])};
-  }
-
-  /// The four fade ends (spec: breakpoints).
-  std::vector<double> breakpoints() const {
-    return {0.0, fade, sweep - fade, sweep};
-  }
+ private:
+  const void* object_;
+  Reference (*evaluate_)(const void*, double, Side);
+  std::vector<double> (*breakpoints_)(const void*);
+  double (*duration_)(const void*);
 };
 
 }  // namespace cablestiff

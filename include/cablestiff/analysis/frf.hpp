@@ -3,7 +3,7 @@
 /// Frequency-response estimation from recorded input/output series (paper 4.1.1: "FFT
 /// signal analysis for obtaining transfer function"): the whole-record ratio Y/X and the
 /// Welch-averaged H1 = Sxy/Sxx with the magnitude-squared coherence
-/// |Sxy|^2 / (Sxx Syy). FFTs through Eigen's FFT module.
+/// |Sxy|^2 / (Sxx Syy), and the stepped-sine estimate. FFTs through Eigen's FFT module.
 
 #include <cmath>
 #include <complex>
@@ -13,6 +13,8 @@
 #include <vector>
 
 #include <unsupported/Eigen/FFT>
+
+#include "cablestiff/excitation.hpp"
 
 namespace cablestiff {
 
@@ -179,6 +181,44 @@ inline FrequencyResponse estimateFrfWelch(const std::vector<double>& t, const st
     r.f.push_back(f);
     r.H.push_back(Sxy[k] / Sxx[k]);
     r.coherence.push_back(Syy[k] > 0 ? std::norm(Sxy[k]) / (Sxx[k] * Syy[k]) : 0.0);
+  }
+  return r;
+}
+
+/// Stepped-sine estimate: at each step's frequency f, H = Y / X of the Hann-weighted
+/// Fourier coefficients at f over the step's measured whole periods (the weighting
+/// suppresses the leakage of a window that is not a whole number of samples).
+/// @throws std::invalid_argument as estimateFrfWholeRecord, or if the record does not
+///   cover a step's measured periods with at least 8 samples per period.
+inline FrequencyResponse estimateFrfSteppedSine(const std::vector<double>& t, const std::vector<double>& x,
+                                                const std::vector<double>& y, const SteppedSine& excitation) {
+  const double dt = detail::checkRecord(t, x, y);
+  FrequencyResponse r;
+  for (const SteppedSine::Step& s : excitation.steps()) {
+    if (s.measure_begin < t.front() - 1e-9 * dt || s.measure_end > t.back() + 1e-9 * dt || s.f * 8 * dt > 1) {
+      std::ostringstream os;
+      os << "the record (" << t.front() << " to " << t.back() << " s, step " << dt
+         << " s) does not cover the step at " << s.f << " Hz (" << s.measure_begin << " to " << s.measure_end
+         << " s) with 8 samples per period";
+      detail::badRecord(os.str());
+    }
+    const auto i0 = static_cast<std::size_t>(std::ceil((s.measure_begin - t.front()) / dt - 1e-9));
+    const auto i1 = static_cast<std::size_t>(std::floor((s.measure_end - t.front()) / dt + 1e-9));
+    const double w = 2 * detail::kPi * s.f, span = s.measure_end - s.measure_begin;
+    std::complex<double> X = 0, Y = 0;
+    for (std::size_t i = i0; i <= i1; ++i) {
+      const double hann = 0.5 - 0.5 * std::cos(2 * detail::kPi * (t[i] - s.measure_begin) / span);
+      const std::complex<double> e = std::polar(hann, -w * t[i]);
+      X += x[i] * e;
+      Y += y[i] * e;
+    }
+    if (!(std::abs(X) > 0)) {
+      std::ostringstream os;
+      os << "the input is zero at " << s.f << " Hz";
+      detail::badRecord(os.str());
+    }
+    r.f.push_back(s.f);
+    r.H.push_back(Y / X);
   }
   return r;
 }

@@ -106,13 +106,16 @@ struct LoopJacobians {
 
 inline LoopJacobians loopJacobians(const Parameters<double>& plant, const ClosedLoopOptions& o,
                                    const Eigen::VectorXd& x) {
-  const RestingReference rest;
+  const RestingReference resting;
+  const TrajectoryRef rest(resting);
   return withContinuousLoop(plant, o, rest, [&](const auto& loop) -> LoopJacobians {
     constexpr int N = std::decay_t<decltype(loop)>::size;
     constexpr int M = N + 12;
     Eigen::Matrix<double, M, 1> z = Eigen::Matrix<double, M, 1>::Zero();
     z.template head<N>() = x;
-    const Eigen::Matrix<double, N + 8, M> J = jacobian<M>(
+    // In passes of N directions: the loop is then differentiated with the scalar its
+    // integrator's Jacobian uses.
+    const Eigen::Matrix<double, N + 8, M> J = jacobianInPasses<N>(
         [&](const auto& za) {
           using S = typename std::decay_t<decltype(za)>::Scalar;
           const Eigen::Matrix<S, N, 1> xs = za.template head<N>();

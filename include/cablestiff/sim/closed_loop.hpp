@@ -8,6 +8,7 @@
 ///   continuous: controller, filters and observer integrated with the plant (the exact
 ///     counterpart of the linearised analysis).
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <optional>
@@ -37,6 +38,7 @@ struct ClosedLoopOptions {
   /// pre-loaded rest (see initialLoopState()).
   Eigen::VectorXd initial_state;
   CvodeOptions integrator = defaultIntegrator();
+  Progress progress;                ///< told the simulated time after each record (optional)
 
   static CvodeOptions defaultIntegrator() {
     CvodeOptions o;
@@ -246,8 +248,7 @@ struct CartFollowing {
 
 /// Appends one record; `plant` is the full plant state (position mode: the drive motion
 /// with the tip), `c` the filters, `est` the estimate.
-template <class Traj>
-void record(ClosedLoopResult& res, const Parameters<double>& plant_params, const Traj& traj,
+inline void record(ClosedLoopResult& res, const Parameters<double>& plant_params, const TrajectoryRef& traj,
             double t, const PlantState<double>& plant, const FilterState<double>& c,
             const PlantState<double>& est, const DriveCurrents<double>& u, bool throw_on_slack) {
   const Reference r = traj.evaluate(t);
@@ -295,9 +296,8 @@ inline std::vector<double> recordTimes(double duration, double period) {
   return t;
 }
 
-template <class Traj>
-ClosedLoopResult simulateContinuous(const Parameters<double>& plant, const Traj& traj,
-                                    const ClosedLoopOptions& o, double duration) {
+inline ClosedLoopResult simulateContinuous(const Parameters<double>& plant, const TrajectoryRef& traj,
+                                           const ClosedLoopOptions& o, double duration) {
   const auto times = recordTimes(duration, o.record_period);
   ClosedLoopResult res;
   res.mode = o.mode;
@@ -305,7 +305,8 @@ ClosedLoopResult simulateContinuous(const Parameters<double>& plant, const Traj&
   const Eigen::VectorXd start = startState(plant, o);
   withContinuousLoop(plant, o, traj, [&](const auto& sys) {
     using Loop = std::decay_t<decltype(sys)>;
-    const auto out = integrate(sys, 0.0, typename Loop::State(start), times, traj.breakpoints(), o.integrator);
+    const auto out =
+        integrate(sys, 0.0, typename Loop::State(start), times, traj.breakpoints(), o.integrator, o.progress);
     for (std::size_t j = 0; j < out.t.size(); ++j) {
       const auto& x = out.x[j];
       const CascadeOutput<double> e = sys.output(out.t[j], x);
@@ -341,8 +342,8 @@ struct ServoRamp {
   }
 };
 
-template <DriveMode Mode, class Traj>
-ClosedLoopResult simulateSampled(const Parameters<double>& plant, const Traj& traj,
+template <DriveMode Mode>
+ClosedLoopResult simulateSampled(const Parameters<double>& plant, const TrajectoryRef& traj,
                                  const ClosedLoopOptions& o, double duration) {
   constexpr bool torque = Mode == DriveMode::torque;
   const double Ts = o.controller.sample_period;
@@ -356,8 +357,8 @@ ClosedLoopResult simulateSampled(const Parameters<double>& plant, const Traj& tr
   double t_k = 0.0;
   const CascadeCommand& cmd = ctl.command();
   using Drive = std::conditional_t<torque, HeldCurrents, ServoRamp>;
-  using System = std::conditional_t<torque, TorqueModeSystem<CartFollowing<Traj>, Drive>,
-                                    PositionModeSystem<CartFollowing<Traj>, Drive>>;
+  using System = std::conditional_t<torque, TorqueModeSystem<CartFollowing<TrajectoryRef>, Drive>,
+                                    PositionModeSystem<CartFollowing<TrajectoryRef>, Drive>>;
   Drive drive;
   if constexpr (torque) {
     drive = HeldCurrents{&cmd};
@@ -365,7 +366,7 @@ ClosedLoopResult simulateSampled(const Parameters<double>& plant, const Traj& tr
     drive = ServoRamp{&cmd, &t_k};
   }
   const typename CvodeIntegrator<System>::State x0 = start.template head<NP>();
-  CvodeIntegrator<System> cv(System{plant, CartFollowing<Traj>{&traj}, drive}, 0.0, x0, o.integrator);
+  CvodeIntegrator<System> cv(System{plant, CartFollowing<TrajectoryRef>{&traj}, drive}, 0.0, x0, o.integrator);
 
   ClosedLoopResult res;
   res.mode = Mode;
@@ -405,6 +406,7 @@ ClosedLoopResult simulateSampled(const Parameters<double>& plant, const Traj& tr
         const auto& x = cv.advanceTo(times[j], stop);
         record(res, plant, traj, times[j], fullState(times[j], x), ctl.filters(), estimate(times[j]),
                cmd.currents, o.throw_on_slack);
+        if (o.progress) o.progress(times[j]);
         ++j;
       }
       const auto x = cv.advanceTo(stop);
@@ -438,12 +440,12 @@ ClosedLoopResult simulateSampled(const Parameters<double>& plant, const Traj& tr
 }  // namespace detail
 
 /// Runs the closed loop on `plant` (the true stand) following `traj` (a MoveSequence,
-/// LogChirp or any type with evaluate(t, side), breakpoints(), duration()).
+/// an excitation of excitation.hpp or any type with evaluate(t, side), breakpoints(),
+/// duration()).
 /// @throws std::invalid_argument for bad options; SlackCableError if requested;
 ///         IntegrationError on an integrator failure.
-template <class Traj>
-ClosedLoopResult simulate(const Parameters<double>& plant, const Traj& traj,
-                          const ClosedLoopOptions& options = {}) {
+inline ClosedLoopResult simulate(const Parameters<double>& plant, const TrajectoryRef& traj,
+                                 const ClosedLoopOptions& options = {}) {
   validate(plant);
   const double duration = options.duration < 0 ? traj.duration() : options.duration;
   if (!std::isfinite(duration)) throw std::invalid_argument("cablestiff: duration must be finite");
@@ -457,7 +459,8 @@ ClosedLoopResult simulate(const Parameters<double>& plant, const Traj& traj,
 /// the reference resting at 0, exact by automatic differentiation.
 inline Eigen::MatrixXd linearizeLoop(const Parameters<double>& plant, const ClosedLoopOptions& o,
                                      const Eigen::VectorXd& x) {
-  const RestingReference rest;
+  const RestingReference resting;
+  const TrajectoryRef rest(resting);
   return withContinuousLoop(plant, o, rest, [&](const auto& loop) -> Eigen::MatrixXd {
     constexpr int N = std::decay_t<decltype(loop)>::size;
     return jacobian<N>(
@@ -476,7 +479,8 @@ inline Eigen::MatrixXd linearizeLoop(const Parameters<double>& plant, const Clos
 /// from initialLoopState() with the exact Jacobian.
 /// @throws std::runtime_error if it does not converge.
 inline Eigen::VectorXd loopEquilibrium(const Parameters<double>& plant, const ClosedLoopOptions& o) {
-  const RestingReference rest;
+  const RestingReference resting;
+  const TrajectoryRef rest(resting);
   return withContinuousLoop(plant, o, rest, [&](const auto& loop) -> Eigen::VectorXd {
     constexpr int N = std::decay_t<decltype(loop)>::size;
     using V = Eigen::Matrix<double, N, 1>;

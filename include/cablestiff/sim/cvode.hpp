@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <exception>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <sstream>
@@ -344,6 +345,9 @@ class CvodeIntegrator {
   std::string rhs_problem_;
 };
 
+/// Told the simulated time [s] after each recorded output (progress of long runs).
+using Progress = std::function<void(double t)>;
+
 /// States of a system at requested output times.
 template <int N>
 struct StateSeries {
@@ -354,13 +358,14 @@ struct StateSeries {
 /// Integrates `system` from (t0, x0) and records the state at each of `times` (increasing,
 /// >= t0). The integrator stops and restarts exactly at every `breakpoint` (known input
 /// discontinuities); between them CVODE steps freely and interpolates the outputs.
+/// `progress`, if set, is called after each output.
 /// @throws std::invalid_argument for non-increasing times; IntegrationError on failure.
 template <class System>
 StateSeries<System::size> integrate(System system, double t0,
                                     const Eigen::Matrix<double, System::size, 1>& x0,
                                     const std::vector<double>& times,
                                     std::vector<double> breakpoints = {},
-                                    const CvodeOptions& options = {}) {
+                                    const CvodeOptions& options = {}, const Progress& progress = {}) {
   for (std::size_t i = 0; i < times.size(); ++i)
     if (!std::isfinite(times[i]) || times[i] < t0 || (i > 0 && !(times[i] > times[i - 1]))) {
       std::ostringstream os;
@@ -383,6 +388,7 @@ StateSeries<System::size> integrate(System system, double t0,
     const double tstop = next_break != breakpoints.end() ? *next_break : times.back();
     out.t.push_back(tout);
     out.x.push_back(cv.advanceTo(tout, tstop));
+    if (progress) progress(tout);
   }
   return out;
 }

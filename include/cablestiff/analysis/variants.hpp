@@ -1,0 +1,115 @@
+#pragma once
+/// @file analysis/variants.hpp
+/// The four variants whose frequency responses the paper compares (Figs. 9 and 11, spec
+/// section 3 "Frequency response"): the beam alone, the beam with pre-stressed cables and
+/// the drives locked, and the beam with the cables under control in position or torque
+/// mode. Each can be excited by any desired TCP motion and linearised at its rest.
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "cablestiff/analysis/linear.hpp"
+#include "cablestiff/sim/closed_loop.hpp"
+
+namespace cablestiff {
+
+enum class Variant {
+  beam_alone,     ///< no cables; the cart follows x_nd
+  prestressed,    ///< cables pre-stressed to F2d, drives locked at their rest angles; the cart follows x_nd
+  position_mode,  ///< cables under control, drives in position mode
+  torque_mode,    ///< cables under control, drives in torque mode
+};
+
+inline const char* variantName(Variant v) {
+  switch (v) {
+    case Variant::beam_alone: return "beam_alone";
+    case Variant::prestressed: return "prestressed";
+    case Variant::position_mode: return "position";
+    case Variant::torque_mode: return "torque";
+  }
+  return "?";
+}
+
+inline bool isControlled(Variant v) { return v == Variant::position_mode || v == Variant::torque_mode; }
+
+/// The record of an excitation: the TCP's desired and actual position and what the stand
+/// had to deliver (SI units). Currents are NaN where the variant has none (no cables,
+/// locked drives, ideal position servos).
+struct ExcitationRecord {
+  std::vector<double> t, x_nd, x_n, F1, F2, i1, i2;
+};
+
+/// The options' mode for a controlled variant.
+inline ClosedLoopOptions variantOptions(Variant v, ClosedLoopOptions o) {
+  if (isControlled(v)) o.mode = v == Variant::torque_mode ? DriveMode::torque : DriveMode::position;
+  return o;
+}
+
+/// Linearised response x_nd -> x_n of a variant at its rest; controlled variants: the
+/// continuous loop (of the variant's mode, with the options' controller) at its equilibrium.
+inline LinearModel linearModel(Variant v, const Parameters<double>& plant, const ClosedLoopOptions& o = {}) {
+  switch (v) {
+    case Variant::beam_alone: return beamAloneModel(plant);
+    case Variant::prestressed: return lockedCablesModel(plant, o.controller.F2d);
+    default: {
+      const ClosedLoopOptions vo = variantOptions(v, o);
+      return closedLoopModel(plant, vo, loopEquilibrium(plant, vo));
+    }
+  }
+}
+
+/// Excites variant v with the desired TCP motion `u` (any trajectory or excitation) and
+/// records at o.record_period over u.duration(). Controlled variants run simulate() with
+/// the options (o.continuous picks the loop, the variant the mode); the others integrate
+/// the plant with o.integrator and o.progress.
+template <class Excitation>
+ExcitationRecord excite(Variant v, const Parameters<double>& plant, const Excitation& u,
+                        const ClosedLoopOptions& o = {}) {
+  ExcitationRecord rec;
+  if (isControlled(v)) {
+    ClosedLoopResult r = simulate(plant, u, variantOptions(v, o));
+    rec.t = std::move(r.t), rec.x_nd = std::move(r.x_nd), rec.x_n = std::move(r.x_n);
+    rec.F1 = std::move(r.F1), rec.F2 = std::move(r.F2), rec.i1 = std::move(r.i1), rec.i2 = std::move(r.i2);
+    return rec;
+  }
+  validate(plant);
+  const std::vector<double> times = detail::recordTimes(u.duration(), o.record_period);
+  const detail::CartFollowing<Excitation> cart{&u};
+  const auto fill = [&](const auto& series, double phi1, double phi2, bool cables) {
+    const double nan = std::nan("");
+    for (std::size_t j = 0; j < series.t.size(); ++j) {
+      const double t = series.t[j];
+      rec.t.push_back(t);
+      rec.x_nd.push_back(u.evaluate(t).x);
+      rec.x_n.push_back(series.x[j][0]);
+      if (cables) {
+        PlantState<double> s;
+        s << phi1, phi2, series.x[j][0], 0.0, 0.0, series.x[j][1];
+        const PlantForces<double> f = plantForces(plant, s, cart(t));
+        rec.F1.push_back(f.left.force);
+        rec.F2.push_back(f.right.force);
+      } else {
+        rec.F1.push_back(nan);
+        rec.F2.push_back(nan);
+      }
+      rec.i1.push_back(nan);
+      rec.i2.push_back(nan);
+    }
+  };
+  if (v == Variant::beam_alone) {
+    const BeamAloneSystem<detail::CartFollowing<Excitation>> sys{plant, cart};
+    fill(integrate(sys, 0.0, Eigen::Vector2d::Zero(), times, u.breakpoints(), o.integrator, o.progress), 0.0,
+         0.0, false);
+  } else {
+    const auto rest = preloadedRest(plant, o.controller.F2d);
+    const double phi1 = rest.state[idx::phi1], phi2 = rest.state[idx::phi2];
+    const LockedCablesSystem<detail::CartFollowing<Excitation>> sys{plant, phi1, phi2, cart};
+    fill(integrate(sys, 0.0, Eigen::Vector2d::Zero(), times, u.breakpoints(), o.integrator, o.progress), phi1,
+         phi2, true);
+  }
+  return rec;
+}
+
+}  // namespace cablestiff
