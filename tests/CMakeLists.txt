@@ -6,6 +6,9 @@ include(GoogleTest)
 #   scenario: long closed-loop and frequency-response runs, left out of the sanitizer pass
 function(cablestiff_add_test name)
   cmake_parse_arguments(ARG "CVODE" "LABEL" "" ${ARGN})
+  if(CABLESTIFF_SANITIZE AND ARG_LABEL STREQUAL "scenario")
+    return()  # the sanitizer pass runs the unit tests only: do not build the others
+  endif()
   add_executable(${name} ${name}.cpp)
   if(ARG_CVODE)
     target_link_libraries(${name} PRIVATE cablestiff::cvode)
@@ -51,3 +54,16 @@ add_test(NAME readme_example_is_compiled
           -DSNIPPET=${CMAKE_CURRENT_SOURCE_DIR}/consumer/main.cpp
           -P ${CMAKE_CURRENT_SOURCE_DIR}/readme_snippet.cmake)
 set_tests_properties(readme_example_is_compiled PROPERTIES LABELS unit)
+
+# The frequency-response example on a shortened chirp writes its tables and figures.
+if(TARGET frequency_response)
+  set(variants beam_alone prestressed position_continuous position_sampled torque_continuous torque_sampled)
+  list(TRANSFORM variants PREPEND "frf_" OUTPUT_VARIABLE csv)
+  list(TRANSFORM csv APPEND ".csv")
+  add_test(NAME example_frequency_response
+    COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:frequency_response>
+            -DOUT=${CMAKE_CURRENT_BINARY_DIR}/example-frequency-response "-DARGS=--sweep;10;--rest;5"
+            "-DFILES=${csv};frf_beam_alone_stepped.csv" "-DFIGURES=fig9_bode.png;fig11_bode.png"
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/run_example.cmake)
+  set_tests_properties(example_frequency_response PROPERTIES LABELS scenario TIMEOUT 600)
+endif()

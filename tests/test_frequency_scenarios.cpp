@@ -1,9 +1,10 @@
 // Frequency responses on the nonlinear loops (paper Figs. 9 and 11): chirp records
 // against the linearised responses at the same operating point.
-#include <cablestiff/analysis/linear.hpp>
+#include <cablestiff/analysis/variants.hpp>
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -15,19 +16,9 @@ const Parameters<double> P;
 
 TEST(FrequencyResponse, BeamAloneChirpMatchesTheLinearisedCurve) {
   // The spec's chirp drives the cart (x = x_nd); record at 1 kHz.
-  const LogChirp chirp;
-  const BeamAloneSystem<detail::CartFollowing<LogChirp>> beam{P, {&chirp}};
-  std::vector<double> t;
-  for (int i = 0; i < 120000; ++i) t.push_back(i * 1e-3);
-  CvodeOptions o;
-  o.method = CvodeMethod::adams;
-  o.rtol = 1e-11;
-  o.atol = 1e-15;
-  o.max_steps = 1000000;
-  const auto out = integrate(beam, 0.0, Eigen::Vector2d::Zero(), t, chirp.breakpoints(), o);
-  std::vector<double> x, y;
-  for (std::size_t i = 0; i < t.size(); ++i) x.push_back(chirp.evaluate(t[i]).x), y.push_back(out.x[i][0]);
-  const FrequencyResponse est = estimateFrfWholeRecord(t, x, y, 0.5, 40);
+  const ExcitationRecord r = excite(Variant::beam_alone, P, LogChirp{});
+  ASSERT_EQ(r.t.size(), 120001u);
+  const FrequencyResponse est = estimateFrfWholeRecord(r.t, r.x_nd, r.x_n, 0.5, 40);
   const LinearModel lin = beamAloneModel(P);
   double peak = -1e9, f_peak = 0;
   for (std::size_t i = 0; i < est.f.size(); ++i) {
@@ -53,6 +44,17 @@ TEST(FrequencyResponse, PrestressedCablesHoldTheTip) {
   std::printf("pre-stressed cables: |H(0.01 Hz)| = %.3f dB, max over 0.1-50 Hz %.3f dB\n",
               FrequencyResponse::db(locked.at(0.01)), max_db);
   EXPECT_LT(max_db, FrequencyResponse::db(locked.at(0.01)) + 1e-6);
+
+  // The chirp on the nonlinear plant (cable geometry, 0.85 mm tip motion) against it.
+  const ExcitationRecord r = excite(Variant::prestressed, P, LogChirp{});
+  const FrequencyResponse est = estimateFrfWholeRecord(r.t, r.x_nd, r.x_n, 0.1, 50);
+  double worst = 0;
+  for (std::size_t i = 0; i < est.f.size(); ++i)
+    worst = std::max(worst, std::abs(FrequencyResponse::db(est.H[i]) - FrequencyResponse::db(locked.at(est.f[i]))));
+  std::printf("pre-stressed cables, chirp against linearised: worst %.2e dB; F1 min %.3f N\n", worst,
+              *std::min_element(r.F1.begin(), r.F1.end()));
+  EXPECT_LT(worst, 0.05);
+  EXPECT_GT(*std::min_element(r.F1.begin(), r.F1.end()), 0.0);  // the 0.01 m chirp keeps both cables taut
 }
 
 TEST(FrequencyResponse, ControlledLoopIsBalancedAndTheChirpAgrees) {

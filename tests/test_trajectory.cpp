@@ -101,7 +101,10 @@ TEST(LogChirp, DerivativesFadesAndFrequency) {
   EXPECT_NO_THROW(c.validate());
   EXPECT_DOUBLE_EQ(c.duration(), 120.0);
   expectDerivativesConsistent(c, {0.2, 0.37, 5.0, 50.0, 99.7}, 1e-5);
-  // Instantaneous frequency f0 e^{beta t}: 50 Hz at the end of the sweep.
+  // Instantaneous frequency f0 e^{beta t}: 50 Hz at the end of the sweep, the geometric
+  // mean halfway.
+  EXPECT_NEAR(c.frequency(100.0), 50.0, 1e-12);
+  EXPECT_NEAR(c.frequency(50.0), std::sqrt(0.1 * 50.0), 1e-12);
   EXPECT_EQ(c.evaluate(0.0).x, 0.0);
   EXPECT_EQ(c.evaluate(110.0).x, 0.0);
   const auto b = c.breakpoints();
@@ -129,7 +132,8 @@ TEST(LinearChirp, DerivativesAndFrequency) {
   std::vector<double> cross;
   for (double t = 10; cross.size() < 2; t += 1e-7)
     if (c.evaluate(t).x * c.evaluate(t + 1e-7).x <= 0) cross.push_back(t);
-  EXPECT_NEAR(1 / (2 * (cross[1] - cross[0])), 1 + 0.5 * (cross[0] + cross[1]), 1e-3);
+  EXPECT_NEAR(1 / (2 * (cross[1] - cross[0])), c.frequency(0.5 * (cross[0] + cross[1])), 1e-3);
+  EXPECT_NEAR(c.frequency(10), 11, 1e-12);
 }
 
 TEST(SteppedSine, StepsAreWholePeriodsAndTheSignalIsSmooth) {

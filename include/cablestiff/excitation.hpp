@@ -83,6 +83,8 @@ struct LogChirp : SweepSettings {
     const double ph = 2 * detail::kPi * f0 * std::expm1(beta * t) / beta;
     return detail::fadedSine(amplitude, t, sweep, fade, ph, w, beta * w, beta * beta * w);
   }
+  /// Instantaneous frequency at t within the sweep [Hz].
+  double frequency(double t) const { return f0 * std::exp(std::log(f1 / f0) * t / sweep); }
 };
 
 /// Linear chirp: frequency f0 + (f1 - f0) t / sweep, the same time for every hertz.
@@ -96,6 +98,8 @@ struct LinearChirp : SweepSettings {
     return detail::fadedSine(amplitude, t, sweep, fade, ph, 2 * detail::kPi * (f0 + rate * t),
                              2 * detail::kPi * rate, 0.0);
   }
+  /// Instantaneous frequency at t within the sweep [Hz].
+  double frequency(double t) const { return f0 + (f1 - f0) * t / sweep; }
 };
 
 /// Settings of a stepped sine. Each step is a sine of its frequency under a

@@ -1,0 +1,22 @@
+# Runs an example program and checks that it wrote the files it promises.
+#   -DEXE=<program> -DOUT=<dir> -DARGS="<args;...>" -DFILES="<file;...>" [-DFIGURES="<png;...>"]
+# FIGURES are checked only when gnuplot is installed (without it the examples write CSV only).
+file(REMOVE_RECURSE "${OUT}")
+execute_process(COMMAND "${EXE}" --out "${OUT}" ${ARGS} RESULT_VARIABLE rc)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "${EXE} exited with ${rc}")
+endif()
+find_program(GNUPLOT gnuplot)
+set(expected ${FILES})
+if(GNUPLOT)
+  list(APPEND expected ${FIGURES})
+endif()
+foreach(f IN LISTS expected)
+  if(NOT EXISTS "${OUT}/${f}")
+    message(FATAL_ERROR "${EXE} did not write ${OUT}/${f}")
+  endif()
+  file(SIZE "${OUT}/${f}" size)
+  if(size EQUAL 0)
+    message(FATAL_ERROR "${OUT}/${f} is empty")
+  endif()
+endforeach()
