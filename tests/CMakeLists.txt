@@ -32,6 +32,7 @@ if(NOT CABLESTIFF_SANITIZE)
 endif()
 cablestiff_add_test(test_scenarios LABEL scenario CVODE)
 cablestiff_add_test(test_frf LABEL unit CVODE)
+cablestiff_add_test(test_identification LABEL unit CVODE)
 cablestiff_add_test(test_frequency_scenarios LABEL scenario CVODE)
 
 # The installed package and add_subdirectory both serve a consumer project.

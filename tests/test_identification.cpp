@@ -1,0 +1,117 @@
+// Identification (paper section 2.1): the signal tools against known signals, the beam
+// identification on the library's own records of the paper's beam.
+#include <cablestiff/identification/beam.hpp>
+#include <cablestiff/identification/experiments.hpp>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <random>
+
+using namespace cablestiff;
+
+namespace {
+const double kPi = 3.14159265358979323846;
+
+std::vector<double> sampled(double f, double dt, int n, double phase = 0.3) {
+  std::vector<double> x;
+  for (int i = 0; i < n; ++i) x.push_back(std::sin(2 * kPi * f * i * dt + phase));
+  return x;
+}
+}  // namespace
+
+TEST(Signal, ButterworthHasItsCutOffAndZeroPhaseForwardBackward) {
+  const ButterworthLowPass lp(4, 40.0, 1000.0);
+  EXPECT_NEAR(lp.gain(40.0), 1 / std::sqrt(2.0), 1e-12);  // -3 dB at the designed cut-off
+  EXPECT_NEAR(lp.gain(0.0), 1.0, 1e-12);
+  // Butterworth: |H|^2 = 1 / (1 + (tan(pi f/fs) / tan(pi fc/fs))^(2 n)) after the bilinear map.
+  for (double f : {10.0, 25.0, 80.0, 200.0}) {
+    const double r = std::tan(kPi * f / 1000) / std::tan(kPi * 40.0 / 1000);
+    EXPECT_NEAR(lp.gain(f), 1 / std::sqrt(1 + std::pow(r, 8)), 1e-12) << f;
+  }
+  // A 15 Hz sine through filtfilt: scaled by |H|^2 and not delayed at all, edges included.
+  const std::vector<double> x = sampled(15.0, 1e-3, 3000);
+  const std::vector<double> y = filtfilt(lp, x);
+  const double g2 = lp.gain(15.0) * lp.gain(15.0);
+  double worst_inside = 0, worst_edge = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    const double e = std::abs(y[i] - g2 * x[i]);
+    double& worst = i < 200 || i + 200 >= x.size() ? worst_edge : worst_inside;
+    worst = std::max(worst, e);
+  }
+  // Without the reflection (steady-state start only) the edges are worse.
+  const std::vector<double> y0 = filtfilt(lp, x, 0);
+  double worst_unpadded = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) worst_unpadded = std::max(worst_unpadded, std::abs(y0[i] - g2 * x[i]));
+  std::printf("filtfilt of a 15 Hz sine: worst error inside %.2e, within 0.2 s of the ends %.2e (unpadded %.2e)\n",
+              worst_inside, worst_edge, worst_unpadded);
+  EXPECT_LT(worst_inside, 1e-6);
+  EXPECT_LT(worst_edge, 0.02);
+  EXPECT_LT(worst_edge, 0.5 * worst_unpadded);
+  // At the cut-off the forward-backward gain is |H|^2 = 1/2.
+  const std::vector<double> yc = filtfilt(lp, sampled(40.0, 1e-3, 4000));
+  double peak = 0;
+  for (std::size_t i = 1000; i < 3000; ++i) peak = std::max(peak, std::abs(yc[i]));
+  EXPECT_NEAR(peak, 0.5, 2e-3);
+  EXPECT_THROW(ButterworthLowPass(3, 40, 1000), std::invalid_argument);
+  EXPECT_THROW(ButterworthLowPass(4, 600, 1000), std::invalid_argument);
+}
+
+TEST(Signal, DerivativeErrorWithinItsBound) {
+  // sin(w t): fourth-order stencils, error <= dt^4 w^5 / 30 inside, <= dt^4 w^5 / 5 at the ends.
+  const double f = 10.0, w = 2 * kPi * f, dt = 1e-3;
+  const std::vector<double> x = sampled(f, dt, 1000, 0.0);
+  const std::vector<double> d = derivative(x, dt);
+  const double bound = std::pow(dt, 4) * std::pow(w, 5) / 30;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    const double exact = w * std::cos(w * i * dt);
+    EXPECT_NEAR(d[i], exact, (i < 2 || i + 2 >= x.size() ? 6 : 1) * bound) << i;
+  }
+  const std::vector<double> dd = derivative(d, dt);
+  for (std::size_t i = 4; i + 4 < x.size(); ++i) EXPECT_NEAR(dd[i], -w * w * x[i], 2 * w * bound) << i;
+  EXPECT_THROW(derivative({1, 2, 3}, dt), std::invalid_argument);
+}
+
+TEST(BeamIdentification, PaperBeamToThePrintedDigits) {
+  const Parameters<double> P;
+  const FreeVibrationRecord rec = beamRelease(P);
+  for (bool accel : {false, true}) {
+    const BeamIdentification id = identifyBeam(accel ? rec.a_n : rec.x_n, 1e-3);
+    std::printf("%s: f_d %.6f Hz, zeta %.6e (spread %.2e over %d periods), f %.6f Hz, k %.3f, m %.6f, b %.6f\n",
+                accel ? "acceleration" : "displacement", id.f_damped, id.zeta, id.zeta_spread, id.periods,
+                id.f_undamped, id.beam.k, id.beam.m, id.beam.b);
+    EXPECT_NEAR(id.f_damped, 10.8108, 5e-5);
+    EXPECT_NEAR(id.zeta, 4.635e-3, 5e-7);
+    EXPECT_NEAR(id.f_undamped, 10.8109, 5e-5);
+    EXPECT_NEAR(id.beam.k, 4604.75, 5e-3);
+    EXPECT_NEAR(id.beam.m, 0.998, 5e-4);
+    EXPECT_NEAR(id.beam.b, 0.63, 5e-3);
+    EXPECT_GT(id.periods, 50);
+  }
+}
+
+TEST(BeamIdentification, NoiseOfOnePercentOfTheAmplitude) {
+  const Parameters<double> P;
+  for (unsigned seed = 1; seed <= 5; ++seed) {
+    const FreeVibrationRecord rec = beamRelease(P, 1e-3, 10.0, 1e-3, 1e-5, seed);
+    const BeamIdentification id = identifyBeam(rec.x_n, 1e-3);
+    EXPECT_NEAR(id.f_damped, 10.8108, 1e-3) << seed;
+    EXPECT_NEAR(id.zeta, 4.635e-3, 0.02 * 4.635e-3) << seed;
+    std::printf("seed %u: f_d %.5f Hz, zeta %.5e (%+.2f %%)\n", seed, id.f_damped, id.zeta,
+                100 * (id.zeta / 4.635e-3 - 1));
+  }
+}
+
+TEST(BeamIdentification, BadRecordsGiveClearErrors) {
+  EXPECT_THROW(identifyBeam(std::vector<double>(100, 0.0), 1e-3), std::invalid_argument);
+  std::vector<double> x = sampled(10, 1e-3, 2000);
+  x[700] = std::nan("");
+  try {
+    identifyBeam(x, 1e-3);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("sample 700"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(identifyBeam(sampled(10, 1e-3, 2000), 0.0), std::invalid_argument);
+}
