@@ -8,6 +8,7 @@
 #include <random>
 #include <vector>
 
+#include "cablestiff/excitation.hpp"
 #include "cablestiff/sim/cvode.hpp"
 #include "cablestiff/systems.hpp"
 
@@ -46,6 +47,79 @@ inline FreeVibrationRecord beamRelease(const Parameters<double>& p, double x0 = 
   for (const auto& x : out.x) {
     r.x_n.push_back(x[0] + noise * g(rng));
     r.a_n.push_back(-(p.k * x[0] + p.b * x[1]) / p.m + w2 * noise * g(rng));
+  }
+  return r;
+}
+
+/// The record of a drive experiment (what the paper's 2.1.2 and 2.1.3 record), SI units.
+struct DriveSweepRecord {
+  std::vector<double> t;     ///< [s]
+  std::vector<double> x;     ///< cart position [m]
+  std::vector<double> x_n;   ///< tip position [m]
+  std::vector<double> phi1;  ///< drive 1 angle, from its encoder's zero [rad]
+  std::vector<double> phi2;  ///< drive 2 angle, from its encoder's zero [rad]
+  std::vector<double> i1;    ///< drive 1 current [A]
+  std::vector<double> i2;    ///< drive 2 current [A]
+};
+
+/// The paper's sweep-cosine experiment: drive `drive` gets its holding current plus a
+/// log sweep of `amplitude` from f0 to f1 over `duration` (0.5 s fades), the other drive
+/// its constant holding current, cart fixed, from the pre-loaded rest at F2d.
+struct CurrentSweep {
+  int drive = 1;            ///< 1 or 2
+  double amplitude = 0.5;   ///< [A]
+  double f0 = 0.5;          ///< [Hz]
+  double f1 = 30.0;         ///< [Hz]
+  double duration = 30.0;   ///< [s]
+  double F2d = 30.0;        ///< pre-load [N]
+};
+
+/// How the stand's sensors see the motion.
+struct SensorModel {
+  double position_noise = 0.0;  ///< standard deviation of the x_n sensor's white noise [m]
+  double encoder_counts = 0.0;  ///< encoder counts per revolution (0: exact angles)
+  double encoder_zero1 = 0.0;   ///< angle of drive 1 at which its encoder reads 0 [rad]
+  double encoder_zero2 = 0.0;   ///< the same for drive 2 [rad]
+  unsigned seed = 1;
+};
+
+/// Simulates a current sweep on the torque-mode plant and samples it every dt.
+/// @throws std::invalid_argument for a drive other than 1 or 2 or bad sweep settings.
+inline DriveSweepRecord currentSweep(const Parameters<double>& p, const CurrentSweep& s = {},
+                                     const SensorModel& sensors = {}, double dt = 1e-3) {
+  validate(p);
+  if (s.drive != 1 && s.drive != 2)
+    throw std::invalid_argument("cablestiff: current sweep drive must be 1 or 2, got " + std::to_string(s.drive));
+  LogChirp shape;
+  shape.amplitude = s.amplitude, shape.f0 = s.f0, shape.f1 = s.f1, shape.sweep = s.duration, shape.rest = 0;
+  shape.validate();
+  const auto rest = preloadedRest(p, s.F2d);
+  const DriveCurrents<double> hold = rest.holding;
+  const auto currents = [shape, hold, drive = s.drive](double t) {
+    const double di = shape.evaluate(t).x;
+    return DriveCurrents<double>{hold.i1 + (drive == 1 ? di : 0.0), hold.i2 + (drive == 2 ? di : 0.0)};
+  };
+  DriveSweepRecord r;
+  const long n = std::lround(s.duration / dt);
+  for (long i = 0; i <= n; ++i) r.t.push_back(i * dt);
+  CvodeOptions o;
+  o.rtol = 1e-10;
+  o.atol = 1e-13;
+  const TorqueModeSystem<FixedCart, decltype(currents)> sys{p, FixedCart{}, currents};
+  const auto out = integrate(sys, 0.0, rest.state, r.t, shape.breakpoints(), o);
+  std::mt19937 rng(sensors.seed);
+  std::normal_distribution<double> g(0.0, 1.0);
+  const double q = sensors.encoder_counts > 0 ? 2 * 3.14159265358979323846 / sensors.encoder_counts : 0.0;
+  const auto encoder = [q](double angle) { return q > 0 ? q * std::floor(angle / q) : angle; };
+  for (std::size_t j = 0; j < r.t.size(); ++j) {
+    const auto& x = out.x[j];
+    const DriveCurrents<double> i = currents(r.t[j]);
+    r.x.push_back(0.0);
+    r.x_n.push_back(x[idx::xn] + sensors.position_noise * g(rng));
+    r.phi1.push_back(encoder(x[idx::phi1] - sensors.encoder_zero1));
+    r.phi2.push_back(encoder(x[idx::phi2] - sensors.encoder_zero2));
+    r.i1.push_back(i.i1);
+    r.i2.push_back(i.i2);
   }
   return r;
 }

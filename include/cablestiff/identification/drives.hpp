@@ -1,0 +1,206 @@
+#pragma once
+/// @file identification/drives.hpp
+/// Cable (paper 2.1.2, eq. 9) and drive (2.1.3, eq. 10) identification by linear least
+/// squares from the sweep-cosine records: the measured positions are low-pass filtered
+/// without phase (filtfilt) and differentiated, the equations of motion are written as
+/// rows linear in the unknowns, and the offsets a stand does not know (encoder zeros,
+/// unstretched cable lengths) are extra unknowns. Uncertainty: a moving-block bootstrap
+/// (residuals of filtered data are correlated, so plain least-squares errors are too small).
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "cablestiff/cable.hpp"
+#include "cablestiff/identification/experiments.hpp"
+#include "cablestiff/identification/signal.hpp"
+
+namespace cablestiff {
+
+/// Settings of the regressions.
+struct RegressionOptions {
+  double cutoff = 10.0;   ///< zero-phase low-pass cut-off [Hz], applied to every signal alike
+  int filter_order = 4;
+  double trim = 0.5;      ///< seconds dropped at each end of a record (filter edges)
+  double block = 0.5;     ///< bootstrap block length [s], longer than the residuals' correlation
+  int replicates = 500;   ///< bootstrap replicates
+  unsigned seed = 7;
+};
+
+/// One estimated unknown.
+struct Estimate {
+  std::string name;
+  double value;
+  double ls_std_error;    ///< plain least squares (white-residual assumption)
+  double ci_low, ci_high; ///< 95 % bootstrap percentile interval
+};
+
+/// A solved regression y = A theta.
+struct Regression {
+  std::vector<Estimate> unknowns;
+  double residual_rms;    ///< of y - A theta
+  double y_rms;           ///< of y
+  double condition;       ///< of A with unit-norm columns
+  long rows;
+  const Estimate& operator[](const std::string& name) const {
+    for (const Estimate& e : unknowns)
+      if (e.name == name) return e;
+    throw std::out_of_range("cablestiff: regression has no unknown '" + name + "'");
+  }
+};
+
+/// Least squares with column scaling and a moving-block bootstrap over the rows (blocks
+/// of `block_rows` consecutive rows drawn with replacement).
+inline Regression solveRegression(const Eigen::MatrixXd& A, const Eigen::VectorXd& y,
+                                  const std::vector<std::string>& names, long block_rows, int replicates,
+                                  unsigned seed) {
+  const long n = A.rows(), p = A.cols();
+  if (n <= p) throw std::invalid_argument("cablestiff: regression needs more rows than unknowns, got " + std::to_string(n));
+  const Eigen::VectorXd scale = A.colwise().norm().transpose();
+  for (long j = 0; j < p; ++j)
+    if (!(scale[j] > 0)) throw std::invalid_argument("cablestiff: regression column '" + names[j] + "' is zero: the record does not excite it");
+  const Eigen::MatrixXd As = A * scale.cwiseInverse().asDiagonal();
+  const Eigen::VectorXd theta_s = As.colPivHouseholderQr().solve(y);
+  const Eigen::VectorXd theta = theta_s.cwiseQuotient(scale);
+  const Eigen::VectorXd res = y - A * theta;
+  const Eigen::MatrixXd G = As.transpose() * As;
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(G);
+  Regression r;
+  r.rows = n;
+  r.residual_rms = std::sqrt(res.squaredNorm() / n);
+  r.y_rms = std::sqrt(y.squaredNorm() / n);
+  r.condition = std::sqrt(eig.eigenvalues().maxCoeff() / eig.eigenvalues().minCoeff());
+  const Eigen::MatrixXd cov = res.squaredNorm() / (n - p) * G.inverse();
+  // Bootstrap from per-block normal equations.
+  const long nb = std::max<long>(2, n / std::max<long>(1, block_rows));
+  std::vector<Eigen::MatrixXd> Gb(nb);
+  std::vector<Eigen::VectorXd> hb(nb);
+  for (long b = 0; b < nb; ++b) {
+    const long i0 = b * n / nb, i1 = (b + 1) * n / nb;
+    const auto Ab = As.middleRows(i0, i1 - i0);
+    Gb[b] = Ab.transpose() * Ab;
+    hb[b] = Ab.transpose() * y.segment(i0, i1 - i0);
+  }
+  std::mt19937 rng(seed);
+  std::uniform_int_distribution<long> pick(0, nb - 1);
+  std::vector<std::vector<double>> draws(p);
+  for (int k = 0; k < replicates; ++k) {
+    Eigen::MatrixXd Gs = Eigen::MatrixXd::Zero(p, p);
+    Eigen::VectorXd hs = Eigen::VectorXd::Zero(p);
+    for (long b = 0; b < nb; ++b) {
+      const long c = pick(rng);
+      Gs += Gb[c];
+      hs += hb[c];
+    }
+    const Eigen::VectorXd t = Gs.ldlt().solve(hs).cwiseQuotient(scale);
+    for (long j = 0; j < p; ++j) draws[j].push_back(t[j]);
+  }
+  for (long j = 0; j < p; ++j) {
+    std::sort(draws[j].begin(), draws[j].end());
+    const auto q = [&](double f) { return draws[j][static_cast<std::size_t>(f * (draws[j].size() - 1))]; };
+    r.unknowns.push_back({names[j], theta[j], std::sqrt(cov(j, j)) / scale[j], q(0.025), q(0.975)});
+  }
+  return r;
+}
+
+/// A record filtered and differentiated: positions, velocities, accelerations.
+struct ProcessedRecord {
+  double dt;
+  long first, last;  ///< rows used: [first, last)
+  std::vector<double> x, dx, xn, dxn, ddxn, phi1, dphi1, ddphi1, phi2, dphi2, ddphi2;
+  std::vector<double> i1, i2;  ///< filtered like the positions, so that no regressor lags another
+};
+
+/// @throws std::invalid_argument for unequal columns, non-uniform time or a record too short.
+inline ProcessedRecord processRecord(const DriveSweepRecord& r, const RegressionOptions& o) {
+  const std::size_t n = r.t.size();
+  for (const auto* c : {&r.x, &r.x_n, &r.phi1, &r.phi2, &r.i1, &r.i2})
+    if (c->size() != n)
+      throw std::invalid_argument("cablestiff: record columns of unequal length: t has " + std::to_string(n) +
+                                  " rows, another column " + std::to_string(c->size()));
+  if (n < 100) throw std::invalid_argument("cablestiff: record too short for identification: " + std::to_string(n) + " rows");
+  const double dt = (r.t.back() - r.t.front()) / (n - 1);
+  for (std::size_t i = 1; i < n; ++i)
+    if (std::abs(r.t[i] - r.t[i - 1] - dt) > 1e-6 * dt)
+      throw std::invalid_argument("cablestiff: record sampling is not uniform at row " + std::to_string(i) +
+                                  " (t = " + std::to_string(r.t[i]) + " s)");
+  const ButterworthLowPass lp(o.filter_order, o.cutoff, 1 / dt);
+  ProcessedRecord p;
+  p.dt = dt;
+  const auto smooth = [&](const std::vector<double>& v, std::vector<double>& x, std::vector<double>& dx,
+                          std::vector<double>* ddx) {
+    x = filtfilt(lp, v);
+    dx = derivative(x, dt);
+    if (ddx) *ddx = derivative(dx, dt);
+  };
+  smooth(r.x, p.x, p.dx, nullptr);
+  smooth(r.x_n, p.xn, p.dxn, &p.ddxn);
+  smooth(r.phi1, p.phi1, p.dphi1, &p.ddphi1);
+  smooth(r.phi2, p.phi2, p.dphi2, &p.ddphi2);
+  p.i1 = filtfilt(lp, r.i1);
+  p.i2 = filtfilt(lp, r.i2);
+  p.first = std::lround(o.trim / dt);
+  p.last = static_cast<long>(n) - p.first;
+  if (p.last - p.first < 100) throw std::invalid_argument("cablestiff: record too short for the trim of " + std::to_string(o.trim) + " s");
+  return p;
+}
+
+/// Result of the cable and drive identification.
+struct CableDriveIdentification {
+  /// kL, bL, the offset forces kL*c1, kL*c2 (c_i: the stretch the model's zero misses,
+  /// from encoder zeros and unstretched lengths), I1, bM1, kt1, I2, bM2, kt2.
+  Regression regression;
+  Parameters<double> parameters;  ///< `known` with the identified values
+};
+
+/// Identifies the cable (eq. 9) and both drives (eq. 10) in one regression over both
+/// records: per sample, the tip equation (9) and both drive equations (10), the latter
+/// divided by r_i so that every row is a force [N]. With the offsets written out, the
+/// drives' static balance kt_i i_i = -/+ F_i r_i fixes the offset forces, which the tip
+/// equation alone barely separates from kL (they differ there only by the geometry's
+/// small variation). `known` supplies the beam (m, k, b: section 2.1.1) and the geometry;
+/// its cable and drive values are not used.
+inline CableDriveIdentification identifyCableAndDrives(const Parameters<double>& known,
+                                                       const DriveSweepRecord& sweep1,
+                                                       const DriveSweepRecord& sweep2,
+                                                       const RegressionOptions& o = {}) {
+  validate(known);
+  const ProcessedRecord rec[2] = {processRecord(sweep1, o), processRecord(sweep2, o)};
+  long samples = 0;
+  for (const auto& r : rec) samples += r.last - r.first;
+  // Unknowns: kL, bL, kL*c1, kL*c2, I1, bM1, kt1, I2, bM2, kt2.
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(3 * samples, 10);
+  Eigen::VectorXd y = Eigen::VectorXd::Zero(3 * samples);
+  long k = 0;
+  for (const auto& r : rec)
+    for (long i = r.first; i < r.last; ++i, k += 3) {
+      const CableState<double> c1 = cableState(known, Cable::left, r.xn[i], r.dxn[i], r.phi1[i], r.dphi1[i]);
+      const CableState<double> c2 = cableState(known, Cable::right, r.xn[i], r.dxn[i], r.phi2[i], r.dphi2[i]);
+      const double g1 = std::cos(c1.a) / c1.L, g2 = std::cos(c2.a) / c2.L;
+      // Eq. 9: m xn'' + b (xn' - x') + k (xn - x) = F2 cos a2 - F1 cos a1, F_i = (kL (xi_i + c_i) + bL xi_i') / L_i.
+      y[k] = known.m * r.ddxn[i] + known.b * (r.dxn[i] - r.dx[i]) + known.k * (r.xn[i] - r.x[i]);
+      A.row(k).head<4>() << c2.xi * g2 - c1.xi * g1, c2.dxi * g2 - c1.dxi * g1, -g1, g2;
+      // Eq. 10 / r1: (I1 phi1'' + bM1 phi1' - kt1 i1) / r1 + F1 = 0.
+      A.row(k + 1).head<3>() << c1.xi / c1.L, c1.dxi / c1.L, 1 / c1.L;
+      A.row(k + 1).segment<3>(4) << r.ddphi1[i] / known.r1, r.dphi1[i] / known.r1, -r.i1[i] / known.r1;
+      // Eq. 10 / r2: (I2 phi2'' + bM2 phi2' - kt2 i2) / r2 - F2 = 0.
+      A.row(k + 2) << -c2.xi / c2.L, -c2.dxi / c2.L, 0, -1 / c2.L, 0, 0, 0, r.ddphi2[i] / known.r2,
+          r.dphi2[i] / known.r2, -r.i2[i] / known.r2;
+    }
+  CableDriveIdentification id;
+  id.regression = solveRegression(A, y, {"kL", "bL", "kL*c1", "kL*c2", "I1", "bM1", "kt1", "I2", "bM2", "kt2"},
+                                  3 * std::lround(o.block / rec[0].dt), o.replicates, o.seed);
+  Parameters<double> p = known;
+  const Regression& g = id.regression;
+  p.kL = g["kL"].value, p.bL = g["bL"].value;
+  p.I1 = g["I1"].value, p.bM1 = g["bM1"].value, p.kt1 = g["kt1"].value;
+  p.I2 = g["I2"].value, p.bM2 = g["bM2"].value, p.kt2 = g["kt2"].value;
+  id.parameters = p;
+  return id;
+}
+
+}  // namespace cablestiff
