@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Installs the dependencies, builds the examples and runs the main ones (tracking, paper
-# Figs. 10 and 12; free_vibration, Fig. 5), writing their CSV and PNG figures into
-# results/ (or the folder given as the first argument).
+# Figs. 10 and 12; frequency_response, Figs. 9 and 11; free_vibration, Fig. 5), writing
+# their CSV and PNG figures into results/ (or the folder given as the first argument).
 # Usage: scripts/run-main.sh [OUT_DIR]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -12,4 +12,5 @@ scripts/install-deps.sh
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
 cmake --build build -j "$(nproc)"
 build/examples/tracking --out "$out"
+build/examples/frequency_response --out "$out"
 build/examples/free_vibration --out "$out"
