@@ -8,6 +8,8 @@
 // prints the resonance table and what each run demanded of the stand.
 #include <cablestiff/analysis/variants.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -106,10 +108,10 @@ void bode(const std::string& out, const std::string& file, const std::string& ti
 int main(int argc, char** argv) {
   const auto opt = examples::parseOptions(
       argc, argv,
-      "usage: frequency_response [--out DIR] [--sweep S] [--rest S]\n"
+      "usage: frequency_response [--out DIR] [--params FILE] [--sweep S] [--rest S]\n"
       "  the spec's log chirp 0.1-50 Hz, 0.01 m; --sweep and --rest shorten it (defaults 100 s, 20 s)",
       {{"--sweep", 100.0}, {"--rest", 20.0}});
-  const Parameters<double> plant;
+  const Parameters<double> plant = opt.params;
   LogChirp chirp;
   chirp.sweep = opt.number("--sweep");
   chirp.rest = opt.number("--rest");
@@ -131,6 +133,7 @@ int main(int argc, char** argv) {
   for (Run& r : runs) {
     examples::ProgressLine bar(r.name, chirp.duration());
     ClosedLoopOptions o;
+    o.controller.model = plant;  // the controller and observer know the stand they run on
     o.continuous = !r.sampled;
     o.progress = [&bar](double t) { bar(t); };
     const ExcitationRecord rec = excite(r.variant, plant, chirp, o);

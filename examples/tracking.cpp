@@ -53,11 +53,12 @@ void figure(const std::string& out, const std::string& name, const std::string& 
 
 int main(int argc, char** argv) {
   const auto opt = examples::parseOptions(
-      argc, argv, "usage: tracking [--out DIR]   (writes tracking_{torque,position}.csv/.png)");
-  const Parameters<double> plant;
+      argc, argv, "usage: tracking [--out DIR] [--params FILE]   (writes tracking_{torque,position}.csv/.png)");
+  const Parameters<double> plant = opt.params;
   const MoveSequence traj = defaultMoves();
 
   ClosedLoopOptions o;
+  o.controller.model = plant;  // the controller and observer know the stand they run on
   o.mode = DriveMode::torque;
   const ClosedLoopResult torque = simulate(plant, traj, o);
   o.mode = DriveMode::position;

@@ -20,6 +20,7 @@ endfunction()
 
 cablestiff_add_test(test_jet LABEL unit)
 cablestiff_add_test(test_parameters LABEL unit)
+cablestiff_add_test(test_io LABEL unit)
 cablestiff_add_test(test_cable LABEL unit)
 cablestiff_add_test(test_plant LABEL unit)
 cablestiff_add_test(test_cvode LABEL unit CVODE)
@@ -67,4 +68,19 @@ if(TARGET frequency_response)
             "-DFILES=${csv};frf_beam_alone_stepped.csv" "-DFIGURES=fig9_bode.png;fig11_bode.png"
             -P ${CMAKE_CURRENT_SOURCE_DIR}/run_example.cmake)
   set_tests_properties(example_frequency_response PROPERTIES LABELS scenario TIMEOUT 600)
+endif()
+
+# identify on the library's own records writes the parameters file; an example loads it.
+if(TARGET identify AND TARGET free_vibration)
+  set(identify_out ${CMAKE_CURRENT_BINARY_DIR}/example-identify)
+  add_test(NAME example_identify
+    COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:identify> -DOUT=${identify_out}
+            "-DFILES=identified.json;record_beam_release.csv;record_sweep_drive1.csv;identify_verification_drive1.csv;identify_verification_drive2.csv"
+            "-DFIGURES=identify_verification.png" -P ${CMAKE_CURRENT_SOURCE_DIR}/run_example.cmake)
+  add_test(NAME example_params_from_identify
+    COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:free_vibration> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/example-params
+            "-DARGS=--params;${identify_out}/identified.json" "-DFILES=free_vibration.csv"
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/run_example.cmake)
+  set_tests_properties(example_identify PROPERTIES LABELS scenario TIMEOUT 600 FIXTURES_SETUP identified)
+  set_tests_properties(example_params_from_identify PROPERTIES LABELS scenario TIMEOUT 600 FIXTURES_REQUIRED identified)
 endif()

@@ -10,13 +10,14 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include <Eigen/Dense>
 
 #include "cablestiff/cable.hpp"
-#include "cablestiff/identification/experiments.hpp"
+#include "cablestiff/identification/records.hpp"
 #include "cablestiff/identification/signal.hpp"
 
 namespace cablestiff {
@@ -59,6 +60,10 @@ inline Regression solveRegression(const Eigen::MatrixXd& A, const Eigen::VectorX
                                   const std::vector<std::string>& names, long block_rows, int replicates,
                                   unsigned seed) {
   const long n = A.rows(), p = A.cols();
+  if (static_cast<long>(names.size()) != p || y.size() != n)
+    throw std::invalid_argument("cablestiff: regression with " + std::to_string(p) + " columns, " +
+                                std::to_string(names.size()) + " names and " + std::to_string(y.size()) +
+                                " values for " + std::to_string(n) + " rows");
   if (n <= p) throw std::invalid_argument("cablestiff: regression needs more rows than unknowns, got " + std::to_string(n));
   const Eigen::VectorXd scale = A.colwise().norm().transpose();
   for (long j = 0; j < p; ++j)

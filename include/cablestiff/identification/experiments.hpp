@@ -6,20 +6,16 @@
 
 #include <cmath>
 #include <random>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "cablestiff/excitation.hpp"
+#include "cablestiff/identification/records.hpp"
 #include "cablestiff/sim/cvode.hpp"
 #include "cablestiff/systems.hpp"
 
 namespace cablestiff {
-
-/// A free-vibration record: tip position and acceleration.
-struct FreeVibrationRecord {
-  std::vector<double> t;    ///< [s]
-  std::vector<double> x_n;  ///< tip position [m]
-  std::vector<double> a_n;  ///< tip acceleration [m/s^2] (an accelerometer, paper Fig. 5)
-};
 
 /// The beam released from x_n = x0 [m] at rest, cart fixed (paper 2.1.1, spec scenario
 /// "Free vibration"), sampled every dt for `duration` seconds. `noise` adds seeded
@@ -50,17 +46,6 @@ inline FreeVibrationRecord beamRelease(const Parameters<double>& p, double x0 = 
   }
   return r;
 }
-
-/// The record of a drive experiment (what the paper's 2.1.2 and 2.1.3 record), SI units.
-struct DriveSweepRecord {
-  std::vector<double> t;     ///< [s]
-  std::vector<double> x;     ///< cart position [m]
-  std::vector<double> x_n;   ///< tip position [m]
-  std::vector<double> phi1;  ///< drive 1 angle, from its encoder's zero [rad]
-  std::vector<double> phi2;  ///< drive 2 angle, from its encoder's zero [rad]
-  std::vector<double> i1;    ///< drive 1 current [A]
-  std::vector<double> i2;    ///< drive 2 current [A]
-};
 
 /// The paper's sweep-cosine experiment: drive `drive` gets its holding current plus a
 /// log sweep of `amplitude` from f0 to f1 over `duration` (0.5 s fades), the other drive

@@ -1,0 +1,227 @@
+// Parameter identification (paper section 2.1) from recorded CSV data:
+//   --beam FILE    free vibration, columns "t [s]" and "x_n [m]" (or "a_n [m/s^2]")
+//   --sweep1 FILE  current sweep on drive 1, columns t [s], x [m], x_n [m], phi1 [rad],
+//   --sweep2 FILE  phi2 [rad], i1 [A], i2 [A] (current sweep on drive 2); 1 kHz or any
+//                  uniform rate, encoders from any zero
+// Without record files it first writes the library's own records of the paper's stand,
+// with realistic sensor noise (10 um on x_n, 17-bit encoders, unknown encoder zeros), and
+// identifies from those. --params gives the stand's geometry; --length, --youngs-modulus
+// and --second-moment the cantilever for k (eq. 7). Prints the parameters with their
+// 95 % bootstrap intervals, writes identified.json (load it with --params in any
+// example) and the verification plot identify_verification.png: measured against
+// re-simulated spectra with the identified parameters and the measured currents (the
+// paper's Figs. 6 and 7).
+#include <cablestiff/identification/beam.hpp>
+#include <cablestiff/identification/drives.hpp>
+#include <cablestiff/identification/experiments.hpp>
+#include <cablestiff/io/csv.hpp>
+#include <cablestiff/io/json.hpp>
+
+#include <unsupported/Eigen/FFT>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "support/cli.hpp"
+#include "support/gnuplot.hpp"
+
+namespace {
+
+using namespace cablestiff;
+
+void writeBeamCsv(const std::string& path, const FreeVibrationRecord& r) {
+  CsvTable t;
+  t.add("t [s]", r.t).add("x_n [m]", r.x_n).add("a_n [m/s^2]", r.a_n);
+  t.write(path);
+}
+
+void writeSweepCsv(const std::string& path, const DriveSweepRecord& r) {
+  CsvTable t;
+  t.add("t [s]", r.t).add("x [m]", r.x).add("x_n [m]", r.x_n).add("phi1 [rad]", r.phi1).add("phi2 [rad]", r.phi2)
+      .add("i1 [A]", r.i1).add("i2 [A]", r.i2);
+  t.write(path);
+}
+
+DriveSweepRecord readSweepCsv(const std::string& path) {
+  const CsvTable t = CsvTable::read(path);
+  return {t.column("t"), t.column("x"), t.column("x_n"), t.column("phi1"), t.column("phi2"), t.column("i1"),
+          t.column("i2")};
+}
+
+/// The measured currents, linearly interpolated, as the plant's input.
+struct RecordedCurrents {
+  const DriveSweepRecord* r;
+  double dt;
+  DriveCurrents<double> operator()(double t) const {
+    const double s = std::clamp((t - r->t.front()) / dt, 0.0, double(r->t.size() - 1));
+    const auto i = std::min<std::size_t>(static_cast<std::size_t>(s), r->t.size() - 2);
+    const double w = s - i;
+    return {(1 - w) * r->i1[i] + w * r->i1[i + 1], (1 - w) * r->i2[i] + w * r->i2[i + 1]};
+  }
+};
+
+/// Amplitude spectrum |FFT| / n of a record (mean removed) at bins in [f0, f1].
+void spectrum(const std::vector<double>& x, double dt, double f0, double f1, std::vector<double>& f,
+              std::vector<double>& a) {
+  std::vector<double> v = x;
+  double mean = 0;
+  for (double s : v) mean += s;
+  mean /= v.size();
+  for (double& s : v) s -= mean;
+  Eigen::FFT<double> fft;
+  std::vector<std::complex<double>> X;
+  fft.fwd(X, v);
+  f.clear(), a.clear();
+  for (std::size_t k = 1; k <= v.size() / 2; ++k) {
+    const double fk = k / (v.size() * dt);
+    if (fk < f0 || fk > f1) continue;
+    f.push_back(fk);
+    a.push_back(2 * std::abs(X[k]) / v.size());
+  }
+}
+
+/// Re-simulates a sweep with the identified parameters and the measured currents, from
+/// the identified model's rest under the measured initial currents; writes the spectra.
+void verify(const std::string& out, const std::string& name, const Parameters<double>& p, const DriveSweepRecord& r,
+            int drive) {
+  const double dt = (r.t.back() - r.t.front()) / (r.t.size() - 1);
+  const double F2 = -p.kt2 * r.i2.front() / p.r2;  // at rest kt2 i2 = -F2 r2
+  const auto rest = preloadedRest(p, F2);
+  const TorqueModeSystem<FixedCart, RecordedCurrents> sys{p, FixedCart{}, RecordedCurrents{&r, dt}};
+  std::vector<double> times;
+  for (double t : r.t) times.push_back(t - r.t.front());
+  CvodeOptions o;
+  o.rtol = 1e-9;
+  o.atol = 1e-12;
+  o.max_step = dt;  // the input is piecewise linear between the samples
+  const auto sim = integrate(sys, 0.0, rest.state, times, {}, o);
+  std::vector<double> xs, ps;
+  for (const auto& x : sim.x) xs.push_back(x[idx::xn]), ps.push_back(x[drive == 1 ? idx::phi1 : idx::phi2]);
+  std::vector<double> f, am, as, pm, pa;
+  spectrum(r.x_n, dt, 0.3, 40, f, am);
+  spectrum(xs, dt, 0.3, 40, f, as);
+  spectrum(drive == 1 ? r.phi1 : r.phi2, dt, 0.3, 40, f, pm);
+  spectrum(ps, dt, 0.3, 40, f, pa);
+  CsvTable t;
+  t.add("f [Hz]", f).add("x_n measured [m]", am).add("x_n simulated [m]", as).add("phi measured [rad]", pm)
+      .add("phi simulated [rad]", pa);
+  t.write(out + "/" + name + ".csv");
+}
+
+void printEstimate(const Estimate& e, double paper) {
+  std::printf("  %-8s %14.6g   95%% [%.6g, %.6g]   ls se %.3g", e.name.c_str(), e.value, e.ci_low, e.ci_high,
+              e.ls_std_error);
+  if (std::isfinite(paper)) std::printf("   paper %g", paper);
+  std::printf("\n");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const auto opt = examples::parseOptions(
+      argc, argv,
+      "usage: identify [--out DIR] [--params FILE] [--beam FILE] [--sweep1 FILE] [--sweep2 FILE]\n"
+      "                [--length M] [--youngs-modulus PA] [--second-moment M4]\n"
+      "  without record files: writes and identifies the library's own noisy records of the paper's stand",
+      {{"--length", 0.95}, {"--youngs-modulus", 70e9}, {"--second-moment", 1.88e-8}},
+      {{"--beam", ""}, {"--sweep1", ""}, {"--sweep2", ""}});
+  std::string beam_csv = opt.text("--beam"), s1_csv = opt.text("--sweep1"), s2_csv = opt.text("--sweep2");
+  if (beam_csv.empty() != s1_csv.empty() || s1_csv.empty() != s2_csv.empty()) {
+    std::fprintf(stderr, "identify: give all of --beam, --sweep1, --sweep2, or none\n");
+    return 2;
+  }
+  try {
+    if (beam_csv.empty()) {
+      const Parameters<double> paper;
+      beam_csv = opt.out + "/record_beam_release.csv";
+      s1_csv = opt.out + "/record_sweep_drive1.csv";
+      s2_csv = opt.out + "/record_sweep_drive2.csv";
+      writeBeamCsv(beam_csv, beamRelease(paper, 1e-3, 10.0, 1e-3, 10e-6, 1));
+      SensorModel s;
+      s.position_noise = 10e-6, s.encoder_counts = 131072, s.encoder_zero1 = 0.7, s.encoder_zero2 = -1.3;
+      CurrentSweep c;
+      s.seed = 2, c.drive = 1;
+      writeSweepCsv(s1_csv, currentSweep(paper, c, s));
+      s.seed = 3, c.drive = 2;
+      writeSweepCsv(s2_csv, currentSweep(paper, c, s));
+      std::printf("wrote the paper stand's records (10 um x_n noise, 17-bit encoders, encoder zeros 0.7 and -1.3 rad):\n"
+                  "  %s\n  %s\n  %s\n", beam_csv.c_str(), s1_csv.c_str(), s2_csv.c_str());
+    }
+    // 2.1.1: the beam.
+    const CsvTable bt = CsvTable::read(beam_csv);
+    const std::vector<double>& t = bt.column("t");
+    if (t.size() < 2) throw std::invalid_argument(beam_csv + ": fewer than 2 rows");
+    BeamIdentificationOptions bo;
+    bo.cantilever.length = opt.number("--length");
+    bo.cantilever.youngs_modulus = opt.number("--youngs-modulus");
+    bo.cantilever.second_moment = opt.number("--second-moment");
+    const BeamIdentification beam =
+        identifyBeam(bt.has("x_n") ? bt.column("x_n") : bt.column("a_n"), (t.back() - t.front()) / (t.size() - 1), bo);
+    Parameters<double> known = opt.params;
+    known.k = beam.beam.k, known.m = beam.beam.m, known.b = beam.beam.b;
+    // 2.1.2-2.1.3: cables and drives.
+    const DriveSweepRecord s1 = readSweepCsv(s1_csv), s2 = readSweepCsv(s2_csv);
+    const CableDriveIdentification id = identifyCableAndDrives(known, s1, s2);
+
+    const Parameters<double> paper;
+    std::printf("\nBeam (2.1.1), %d periods:\n", beam.periods);
+    std::printf("  f_beam_d %.6f Hz (paper 10.8108)\n  zeta     %.6e, spread %.2e (paper 4.635e-3)\n"
+                "  f_beam   %.6f Hz (paper 10.8109)\n  k %.3f N/m (4604.75), m %.6f kg (0.998), b %.6f N s/m (0.63)\n",
+                beam.f_damped, beam.zeta, beam.zeta_spread, beam.f_undamped, beam.beam.k, beam.beam.m, beam.beam.b);
+    const Regression& g = id.regression;
+    std::printf("\nCables and drives (2.1.2-2.1.3): %ld rows, condition %.3g, residual rms %.3g N of %.3g N\n", g.rows,
+                g.condition, g.residual_rms, g.y_rms);
+    const double paper_values[] = {paper.kL, paper.bL, NAN, NAN, paper.I1, paper.bM1, paper.kt1,
+                                   paper.I2, paper.bM2, paper.kt2};
+    for (std::size_t j = 0; j < g.unknowns.size(); ++j) printEstimate(g.unknowns[j], paper_values[j]);
+    std::printf("  (95 %% intervals: moving-block bootstrap, 0.5 s blocks, %d replicates)\n", RegressionOptions{}.replicates);
+
+    const std::string json = opt.out + "/identified.json";
+    {
+      std::ofstream f(json);
+      f << "{\n  \"parameters\": ";
+      writeParametersJson(f, id.parameters, "  ");
+      f << ",\n  \"beam\": {\"f_damped_hz\": " << beam.f_damped << ", \"zeta\": " << beam.zeta
+        << ", \"zeta_spread\": " << beam.zeta_spread << ", \"f_undamped_hz\": " << beam.f_undamped
+        << ", \"periods\": " << beam.periods << "},\n  \"regression\": {\"rows\": " << g.rows
+        << ", \"condition\": " << g.condition << ", \"residual_rms_n\": " << g.residual_rms
+        << ", \"interval\": \"95 % moving-block bootstrap\", \"estimates\": {";
+      for (std::size_t j = 0; j < g.unknowns.size(); ++j) {
+        const Estimate& e = g.unknowns[j];
+        f << (j ? ", " : "") << "\"" << e.name << "\": {\"value\": " << e.value << ", \"ls_std_error\": "
+          << e.ls_std_error << ", \"ci95\": [" << e.ci_low << ", " << e.ci_high << "]}";
+      }
+      f << "}}\n}\n";
+      if (!f) throw std::runtime_error("cannot write " + json);
+    }
+    readParametersJson(json);  // what the examples will load
+    std::printf("\nwrote %s (use it with --params in any example)\n", json.c_str());
+
+    verify(opt.out, "identify_verification_drive1", id.parameters, s1, 1);
+    verify(opt.out, "identify_verification_drive2", id.parameters, s2, 2);
+    const std::string png = opt.out + "/identify_verification.png";
+    std::string script = "set terminal pngcairo size 1000,760 font ',10'\nset output '" + png +
+                         "'\nset datafile separator ','\nset multiplot layout 2,2 title 'Identified model against "
+                         "the record: amplitude spectra, measured currents as input (paper Figs. 6, 7)'\n"
+                         "set logscale xy\nset grid\nset xlabel 'f [Hz]'\n";
+    for (int d = 1; d <= 2; ++d) {
+      const std::string csv = "'" + opt.out + "/identify_verification_drive" + std::to_string(d) + ".csv'";
+      script += "set ylabel '|x_n| [m]'\nset title 'sweep on drive " + std::to_string(d) + ": tip'\nplot " + csv +
+                " using 1:2 skip 1 with lines title 'measured', '' using 1:3 skip 1 with lines dt 2 lw 1.5 title "
+                "'simulated'\nset ylabel '|phi" + std::to_string(d) + "| [rad]'\nset title 'sweep on drive " +
+                std::to_string(d) + ": its angle'\nplot " + csv +
+                " using 1:4 skip 1 with lines title 'measured', '' using 1:5 skip 1 with lines dt 2 lw 1.5 title "
+                "'simulated'\n";
+    }
+    script += "unset multiplot\n";
+    if (examples::plot(opt.out + "/identify_verification.gp", script)) std::printf("wrote %s\n", png.c_str());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "identify: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
