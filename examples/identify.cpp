@@ -178,7 +178,9 @@ int main(int argc, char** argv) {
     const double paper_values[] = {paper.kL, paper.bL, NAN, NAN, paper.I1, paper.bM1, paper.kt1,
                                    paper.I2, paper.bM2, paper.kt2};
     for (std::size_t j = 0; j < g.unknowns.size(); ++j) printEstimate(g.unknowns[j], paper_values[j]);
-    std::printf("  (95 %% intervals: moving-block bootstrap, 0.5 s blocks, %d replicates)\n", RegressionOptions{}.replicates);
+    std::printf("  (95 %% intervals: moving-block bootstrap, 0.5 s blocks, %d replicates; estimates and intervals\n"
+                "   corrected by SIMEX for the x_n noise, estimated at %.3g m and %.3g m in the two records)\n",
+                RegressionOptions{}.replicates, id.x_n_noise[0], id.x_n_noise[1]);
 
     const std::string json = opt.out + "/identified.json";
     {
@@ -189,11 +191,13 @@ int main(int argc, char** argv) {
         << ", \"zeta_spread\": " << beam.zeta_spread << ", \"f_undamped_hz\": " << beam.f_undamped
         << ", \"periods\": " << beam.periods << "},\n  \"regression\": {\"rows\": " << g.rows
         << ", \"condition\": " << g.condition << ", \"residual_rms_n\": " << g.residual_rms
-        << ", \"interval\": \"95 % moving-block bootstrap\", \"estimates\": {";
+        << ", \"interval\": \"95 % moving-block bootstrap, SIMEX noise-bias correction\", \"x_n_noise_m\": ["
+        << id.x_n_noise[0] << ", " << id.x_n_noise[1] << "], \"estimates\": {";
       for (std::size_t j = 0; j < g.unknowns.size(); ++j) {
         const Estimate& e = g.unknowns[j];
         f << (j ? ", " : "") << "\"" << e.name << "\": {\"value\": " << e.value << ", \"ls_std_error\": "
-          << e.ls_std_error << ", \"ci95\": [" << e.ci_low << ", " << e.ci_high << "]}";
+          << e.ls_std_error << ", \"ci95\": [" << e.ci_low << ", " << e.ci_high << "], \"noise_bias\": " << e.noise_bias
+          << "}";
       }
       f << "}}\n}\n";
       if (!f) throw std::runtime_error("cannot write " + json);

@@ -165,9 +165,9 @@ TEST(CableDriveIdentification, NoiseFreeRecordsWithUnknownEncoderZeros) {
 
 TEST(CableDriveIdentification, RealisticNoiseWithinFivePercentAndCoveredByTheIntervals) {
   // Laser tracker 10 um white noise on x_n, 17-bit encoders (4.8e-5 rad), unknown zeros.
-  // Over seeds 10-17 the errors stay below 0.35 %; the block-bootstrap intervals missed
-  // 10 of 64 true values (the noise's small errors-in-variables bias is not in them),
-  // the plain least-squares +-1.96 se intervals 45 of 64.
+  // Over seeds 10-17 the errors stay below 0.41 %; the SIMEX-corrected block-bootstrap
+  // intervals missed 5 of 64 true values (10 of 64 without the correction), the plain
+  // least-squares +-1.96 se intervals 48 of 64.
   SensorModel s1;
   s1.position_noise = 10e-6, s1.encoder_counts = 131072, s1.encoder_zero1 = 0.7, s1.encoder_zero2 = -1.3, s1.seed = 3;
   SensorModel s2 = s1;
@@ -175,6 +175,9 @@ TEST(CableDriveIdentification, RealisticNoiseWithinFivePercentAndCoveredByTheInt
   const Sweeps s = sweeps(s1, s2);
   const CableDriveIdentification id = identifyCableAndDrives(Parameters<double>{}, s.one, s.two);
   report("cable and drives", id.regression);
+  // The noise level is found from the records' content above the sweep.
+  EXPECT_NEAR(id.x_n_noise[0], 10e-6, 0.5e-6);
+  EXPECT_NEAR(id.x_n_noise[1], 10e-6, 0.5e-6);
   for (const auto& [name, value] : truth()) {
     const Estimate& e = find(id, name);
     EXPECT_NEAR(e.value, value, 0.05 * value) << name;

@@ -8,10 +8,12 @@
 /// (residuals of filtered data are correlated, so plain least-squares errors are too small).
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <random>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Dense>
@@ -29,6 +31,15 @@ struct RegressionOptions {
   double trim = 0.5;      ///< seconds dropped at each end of a record (filter edges)
   double block = 0.5;     ///< bootstrap block length [s], longer than the residuals' correlation
   int replicates = 500;   ///< bootstrap replicates
+  /// Simulation-extrapolation (SIMEX) of the bias that the x_n sensor's noise causes
+  /// (errors in the regressors: the estimates shrink by a share that grows with the noise
+  /// variance): the record's noise level is estimated from its content above
+  /// `noise_band` Hz, the identification is repeated with that much and twice that much
+  /// noise added, and the estimates are extrapolated quadratically to zero noise. The
+  /// bootstrap interval moves with its estimate.
+  bool correct_noise_bias = true;
+  double noise_band = 100.0;  ///< [Hz]; above the sweep's content
+  int simex_replicates = 4;   ///< noisy copies per added level
   unsigned seed = 7;
 };
 
@@ -38,6 +49,7 @@ struct Estimate {
   double value;
   double ls_std_error;    ///< plain least squares (white-residual assumption)
   double ci_low, ci_high; ///< 95 % bootstrap percentile interval
+  double noise_bias = 0;  ///< the SIMEX correction added to the plain estimate (0: none)
 };
 
 /// A solved regression y = A theta.
@@ -160,21 +172,14 @@ struct CableDriveIdentification {
   /// from encoder zeros and unstretched lengths), I1, bM1, kt1, I2, bM2, kt2.
   Regression regression;
   Parameters<double> parameters;  ///< `known` with the identified values
+  std::array<double, 2> x_n_noise{};  ///< the records' estimated x_n noise [m] (with the SIMEX correction)
 };
 
-/// Identifies the cable (eq. 9) and both drives (eq. 10) in one regression over both
-/// records: per sample, the tip equation (9) and both drive equations (10), the latter
-/// divided by r_i so that every row is a force [N]. With the offsets written out, the
-/// drives' static balance kt_i i_i = -/+ F_i r_i fixes the offset forces, which the tip
-/// equation alone barely separates from kL (they differ there only by the geometry's
-/// small variation). `known` supplies the beam (m, k, b: section 2.1.1) and the geometry;
-/// its cable and drive values are not used.
-inline CableDriveIdentification identifyCableAndDrives(const Parameters<double>& known,
-                                                       const DriveSweepRecord& sweep1,
-                                                       const DriveSweepRecord& sweep2,
-                                                       const RegressionOptions& o = {}) {
-  validate(known);
-  const ProcessedRecord rec[2] = {processRecord(sweep1, o), processRecord(sweep2, o)};
+namespace detail {
+
+/// The joint regression of both records (see identifyCableAndDrives).
+inline std::pair<Eigen::MatrixXd, Eigen::VectorXd> cableDriveRegression(const Parameters<double>& known,
+                                                                        const ProcessedRecord (&rec)[2]) {
   long samples = 0;
   for (const auto& r : rec) samples += r.last - r.first;
   // Unknowns: kL, bL, kL*c1, kL*c2, I1, bM1, kt1, I2, bM2, kt2.
@@ -196,9 +201,65 @@ inline CableDriveIdentification identifyCableAndDrives(const Parameters<double>&
       A.row(k + 2) << -c2.xi / c2.L, -c2.dxi / c2.L, 0, -1 / c2.L, 0, 0, 0, r.ddphi2[i] / known.r2,
           r.dphi2[i] / known.r2, -r.i2[i] / known.r2;
     }
+  return {std::move(A), std::move(y)};
+}
+
+/// Standard deviation of white noise on x from its content above `band` Hz: the residual
+/// of a zero-phase low-pass holds the share (1 - 2 band / fs) of the noise's variance.
+inline double whiteNoiseLevel(const std::vector<double>& x, double dt, double band) {
+  const ButterworthLowPass lp(8, band, 1 / dt);
+  const std::vector<double> s = filtfilt(lp, x);
+  double sum = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) sum += (x[i] - s[i]) * (x[i] - s[i]);
+  return std::sqrt(sum / x.size() / (1 - 2 * band * dt));
+}
+
+}  // namespace detail
+
+/// Identifies the cable (eq. 9) and both drives (eq. 10) in one regression over both
+/// records: per sample, the tip equation (9) and both drive equations (10), the latter
+/// divided by r_i so that every row is a force [N]. With the offsets written out, the
+/// drives' static balance kt_i i_i = -/+ F_i r_i fixes the offset forces, which the tip
+/// equation alone barely separates from kL (they differ there only by the geometry's
+/// small variation). `known` supplies the beam (m, k, b: section 2.1.1) and the geometry;
+/// its cable and drive values are not used.
+inline CableDriveIdentification identifyCableAndDrives(const Parameters<double>& known,
+                                                       const DriveSweepRecord& sweep1,
+                                                       const DriveSweepRecord& sweep2,
+                                                       const RegressionOptions& o = {}) {
+  validate(known);
+  const ProcessedRecord rec[2] = {processRecord(sweep1, o), processRecord(sweep2, o)};
+  const std::vector<std::string> names = {"kL", "bL", "kL*c1", "kL*c2", "I1", "bM1", "kt1", "I2", "bM2", "kt2"};
+  const auto [A, y] = detail::cableDriveRegression(known, rec);
   CableDriveIdentification id;
-  id.regression = solveRegression(A, y, {"kL", "bL", "kL*c1", "kL*c2", "I1", "bM1", "kt1", "I2", "bM2", "kt2"},
-                                  3 * std::lround(o.block / rec[0].dt), o.replicates, o.seed);
+  id.regression = solveRegression(A, y, names, 3 * std::lround(o.block / rec[0].dt), o.replicates, o.seed);
+  if (o.correct_noise_bias && o.noise_band < 0.5 / rec[0].dt) {
+    // SIMEX: estimates with lambda = 1 and 2 times the noise variance added, then the
+    // quadratic through lambda = 0, 1, 2 evaluated at -1: 3 t0 - 3 t1 + t2.
+    const DriveSweepRecord* raw[2] = {&sweep1, &sweep2};
+    double sigma[2];
+    for (int j = 0; j < 2; ++j) sigma[j] = detail::whiteNoiseLevel(raw[j]->x_n, rec[j].dt, o.noise_band);
+    std::mt19937 rng(o.seed + 1);
+    std::normal_distribution<double> g(0.0, 1.0);
+    Eigen::VectorXd mean[2] = {Eigen::VectorXd::Zero(10), Eigen::VectorXd::Zero(10)};
+    for (int level = 1; level <= 2; ++level)
+      for (int b = 0; b < o.simex_replicates; ++b) {
+        DriveSweepRecord noisy[2] = {sweep1, sweep2};
+        for (int j = 0; j < 2; ++j)
+          for (double& v : noisy[j].x_n) v += std::sqrt(double(level)) * sigma[j] * g(rng);
+        const ProcessedRecord pr[2] = {processRecord(noisy[0], o), processRecord(noisy[1], o)};
+        const auto [An, yn] = detail::cableDriveRegression(known, pr);
+        const Eigen::VectorXd scale = An.colwise().norm().transpose();
+        mean[level - 1] += (An * scale.cwiseInverse().asDiagonal()).colPivHouseholderQr().solve(yn).cwiseQuotient(scale) /
+                           o.simex_replicates;
+      }
+    id.x_n_noise = {sigma[0], sigma[1]};
+    for (int j = 0; j < 10; ++j) {
+      Estimate& e = id.regression.unknowns[j];
+      e.noise_bias = 2 * e.value - 3 * mean[0][j] + mean[1][j];  // (3 t0 - 3 t1 + t2) - t0
+      e.value += e.noise_bias, e.ci_low += e.noise_bias, e.ci_high += e.noise_bias;
+    }
+  }
   Parameters<double> p = known;
   const Regression& g = id.regression;
   p.kL = g["kL"].value, p.bL = g["bL"].value;
