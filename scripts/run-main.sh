@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Installs the dependencies, builds the examples and runs the main ones (tracking, paper
 # Figs. 10 and 12; frequency_response, Figs. 9 and 11; free_vibration, Fig. 5; identify,
-# section 2.1), writing
-# their CSV and PNG figures into results/ (or the folder given as the first argument).
+# section 2.1), writing their CSV and PNG figures into results/ (or the folder given as
+# the first argument).
 # Usage: scripts/run-main.sh [OUT_DIR]
 set -euo pipefail
 cd "$(dirname "$0")/.."
