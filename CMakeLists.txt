@@ -6,6 +6,7 @@ project(cablestiff VERSION 0.1.0
 option(CABLESTIFF_WITH_CVODE "Provide cablestiff::cvode (needs SUNDIALS 6.4)" ON)
 option(CABLESTIFF_BUILD_TESTS "Build the tests" ${PROJECT_IS_TOP_LEVEL})
 option(CABLESTIFF_BUILD_EXAMPLES "Build the example programs" ${PROJECT_IS_TOP_LEVEL})
+option(CABLESTIFF_BUILD_BENCHMARKS "Build the benchmarks (needs Google Benchmark)" ${PROJECT_IS_TOP_LEVEL})
 option(CABLESTIFF_INSTALL "Generate the install rules" ${PROJECT_IS_TOP_LEVEL})
 option(CABLESTIFF_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
 option(CABLESTIFF_SANITIZE "Build tests and examples with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
@@ -49,6 +50,15 @@ endif()
 
 if(CABLESTIFF_BUILD_EXAMPLES)
   add_subdirectory(examples)
+endif()
+
+if(CABLESTIFF_BUILD_BENCHMARKS AND CABLESTIFF_WITH_CVODE AND NOT CABLESTIFF_SANITIZE)
+  find_package(benchmark QUIET)
+  if(benchmark_FOUND)
+    add_subdirectory(bench)
+  else()
+    message(STATUS "cablestiff: Google Benchmark not found (Debian: libbenchmark-dev), no benchmarks")
+  endif()
 endif()
 
 if(CABLESTIFF_BUILD_TESTS)

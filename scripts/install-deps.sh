@@ -4,10 +4,11 @@
 #   cvode:     SUNDIALS 6.4 (libsundials-dev)
 #   tests:     GoogleTest (libgtest-dev)
 #   examples:  gnuplot-nox (PNG figures; the examples still write CSV without it)
+#   bench/:    libbenchmark-dev (Google Benchmark)
 # Usage: scripts/install-deps.sh        (as root, or with sudo available)
 set -euo pipefail
 
-packages=(cmake g++ make libeigen3-dev libsundials-dev libgtest-dev gnuplot-nox)
+packages=(cmake g++ make libeigen3-dev libsundials-dev libgtest-dev gnuplot-nox libbenchmark-dev)
 
 missing=()
 for p in "${packages[@]}"; do

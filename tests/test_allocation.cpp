@@ -4,27 +4,7 @@
 
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
-
-namespace {
-std::atomic<long> g_allocations{0};
-std::atomic<bool> g_counting{false};
-}  // namespace
-
-void* operator new(std::size_t n) {
-  if (g_counting) ++g_allocations;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-// GCC sees free() of a pointer that came from operator new and warns, although the
-// replaced operator new above obtained it from malloc.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-#pragma GCC diagnostic pop
+#include "support/allocation_counter.hpp"
 
 using namespace cablestiff;
 
@@ -36,8 +16,8 @@ long allocationsInSteps(bool compensate) {
   const MoveSequence traj = defaultMoves();
   ctl.initialise(0.0, traj);
   const auto rest = preloadedRest(Parameters<double>{}, 30.0);
-  g_allocations = 0;
-  g_counting = true;
+  allocation_counter::allocations = 0;
+  allocation_counter::counting = true;
   for (int k = 1; k <= 1700; ++k) {
     const double t = k * 1e-3;
     const double xn = traj.evaluate(t).x;  // a plausible measurement
@@ -47,8 +27,8 @@ long allocationsInSteps(bool compensate) {
       ctl.step(t, Eigen::Matrix<double, 1, 1>(xn), traj);
     }
   }
-  g_counting = false;
-  return g_allocations;
+  allocation_counter::counting = false;
+  return allocation_counter::allocations;
 }
 
 TEST(RealTime, TorqueModeStepDoesNotAllocate) {
@@ -62,10 +42,10 @@ TEST(RealTime, PositionModeStepDoesNotAllocate) {
 }
 
 TEST(RealTime, TheCounterSeesAnAllocation) {
-  g_allocations = 0;
-  g_counting = true;
+  allocation_counter::allocations = 0;
+  allocation_counter::counting = true;
   void* p = ::operator new(32);  // a direct call, which the compiler may not elide
-  g_counting = false;
+  allocation_counter::counting = false;
   ::operator delete(p);
-  EXPECT_GE(g_allocations, 1);
+  EXPECT_GE(allocation_counter::allocations, 1);
 }

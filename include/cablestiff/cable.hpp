@@ -6,6 +6,7 @@
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
 
 #include "cablestiff/parameters.hpp"
 
@@ -20,14 +21,17 @@ enum class Cable {
 /// Free length and angle of a cable at one tip position (spec eq. 4).
 template <class Scalar>
 struct CableGeometry {
-  Scalar L;  ///< free cable length L_i [m]
-  Scalar a;  ///< cable angle alpha_i, measured from the x axis [rad]
+  Scalar L;      ///< free cable length L_i [m]
+  Scalar a;      ///< cable angle alpha_i, measured from the x axis [rad]
+  Scalar cos_a;  ///< cos alpha_i (algebraic, see cableGeometry)
+  Scalar sin_a;  ///< sin alpha_i
 };
 
 /// Everything about one cable at one instant.
 template <class Scalar>
 struct CableState {
   Scalar L, a;      ///< free length [m] and angle [rad] (spec eq. 4)
+  Scalar cos_a;     ///< cos a_i, which the forces' x components need
   Scalar dL, da;    ///< their time derivatives [m/s], [rad/s]
   Scalar chi, dchi; ///< stretch from the tip motion alone, chi_i = L_i - L_i0 + (r_i - r)(a_i - a_i0) [m], and its rate
   Scalar xi, dxi;   ///< extension xi_i = chi_i +- r_i phi_i (eq. 3 corrected) [m] and its rate (eq. 5) [m/s]
@@ -53,6 +57,17 @@ CableConstants<Scalar> cableConstants(const Parameters<Scalar>& p, Cable cable) 
 
 }  // namespace detail
 
+namespace detail {
+/// cos and sin of a = atan(v/h) + atan(c/L) without trigonometry: with h, L > 0 the two
+/// angles have (cos, sin) = (h, v)/R and (L, c)/R, R^2 = h^2 + v^2 = L^2 + c^2, so
+/// cos a = (h L - v c)/R^2 and sin a = (v L + h c)/R^2.
+template <class Scalar>
+std::pair<Scalar, Scalar> cableDirection(const Scalar& h, const Scalar& v, const Scalar& c, const Scalar& L) {
+  const Scalar R2 = h * h + v * v;
+  return {(h * L - v * c) / R2, (v * L + h * c) / R2};
+}
+}  // namespace detail
+
 /// Spec eq. 4: L_i = sqrt(h^2 + v^2 - c^2), a_i = atan(v/h) + atan(c/L_i), with
 /// h = x_n + dx1 (cable 1) or dx2 - x_n (cable 2), v = yn - y_i, c = r_i - r.
 /// @param xn tip position x_n [m]
@@ -72,8 +87,9 @@ CableGeometry<Scalar> cableGeometry(const Parameters<Scalar>& p, Cable cable, co
     throw std::domain_error(os.str());
   }
   const Scalar L = sqrt(L2);
-  // atan(v/h) = atan2(v, h) for h > 0; atan(c/L) = atan2(c, L) for L > 0.
-  return {L, Scalar(atan2(q.v, h) + atan2(q.c, L))};
+  const auto [ca, sa] = detail::cableDirection(h, q.v, q.c, L);
+  // a in (-pi, pi): both angles lie in (-pi/2, pi/2) for h, L > 0.
+  return {L, Scalar(atan2(sa, ca)), ca, sa};
 }
 
 /// Cable force of eq. 2, F_i = (kL/L_i) xi_i + (bL/L_i) xi_i', under the cable law
@@ -93,20 +109,27 @@ Scalar cableForce(const Parameters<Scalar>& p, const Scalar& L, const Scalar& xi
 template <class Scalar>
 CableState<Scalar> cableState(const Parameters<Scalar>& p, Cable cable, const Scalar& xn,
                               const Scalar& dxn, const Scalar& phi, const Scalar& dphi) {
+  using std::atan2;
+  using std::sqrt;
   const auto q = detail::cableConstants(p, cable);
-  const CableGeometry<Scalar> g0 = cableGeometry(p, cable, Scalar(0));
   const CableGeometry<Scalar> g = cableGeometry(p, cable, xn);
+  // The rest geometry (x_n = 0; validate() guarantees L_i0^2 > 0), without its angle:
+  // a - a0 = atan2(sin(a - a0), cos(a - a0)), one atan2.
+  const Scalar L0 = sqrt(q.dx * q.dx + q.v * q.v - q.c * q.c);
+  const auto [ca0, sa0] = detail::cableDirection(q.dx, q.v, q.c, L0);
+  const Scalar da0 = atan2(g.sin_a * ca0 - g.cos_a * sa0, g.cos_a * ca0 + g.sin_a * sa0);
   const Scalar h = q.dx + q.s * xn;
   const Scalar dh = q.s * dxn;
   CableState<Scalar> c;
   c.L = g.L;
   c.a = g.a;
+  c.cos_a = g.cos_a;
   c.dL = h * dh / g.L;
   // d/dt atan(v/h) = -v h' / (h^2 + v^2); d/dt atan(c/L) = -c L' / (L^2 + c^2);
   // both denominators equal h^2 + v^2.
   const Scalar D = h * h + q.v * q.v;
   c.da = -(q.v * dh + q.c * c.dL) / D;
-  c.chi = g.L - g0.L + q.c * (g.a - g0.a);
+  c.chi = g.L - L0 + q.c * da0;
   c.dchi = c.dL + q.c * c.da;
   c.xi = c.chi + q.s * q.ri * phi;
   c.dxi = c.dchi + q.s * q.ri * dphi;

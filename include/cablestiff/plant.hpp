@@ -80,8 +80,7 @@ PlantForces<Scalar> plantForces(const Parameters<Scalar>& p, const PlantState<Sc
 template <class Scalar>
 Scalar tipAcceleration(const Parameters<Scalar>& p, const PlantForces<Scalar>& f,
                        const CartInput<Scalar>& cart) {
-  using std::cos;
-  return (-f.beam + f.right.force * cos(f.right.a) - f.left.force * cos(f.left.a) +
+  return (-f.beam + f.right.force * f.right.cos_a - f.left.force * f.left.cos_a +
           cart.f_tip) / p.m;
 }
 
@@ -152,7 +151,6 @@ struct PreloadedRest {
 template <class Scalar>
 PreloadedRest<Scalar> preloadedRest(const Parameters<Scalar>& p, const Scalar& F2d = Scalar(30),
                                     const Scalar& xn = Scalar(0)) {
-  using std::cos;
   validate(p);
   if (!isFinite(F2d) || !(value(F2d) > 0.0)) {
     std::ostringstream os;
@@ -162,7 +160,7 @@ PreloadedRest<Scalar> preloadedRest(const Parameters<Scalar>& p, const Scalar& F
   const Scalar zero(0);
   const CableState<Scalar> c1 = cableState(p, Cable::left, xn, zero, zero, zero);
   const CableState<Scalar> c2 = cableState(p, Cable::right, xn, zero, zero, zero);
-  const Scalar F1 = F2d * cos(c2.a) / cos(c1.a);
+  const Scalar F1 = F2d * c2.cos_a / c1.cos_a;
   PreloadedRest<Scalar> rest;
   rest.state.setZero();
   rest.state[idx::phi2] = (c2.chi - F2d * c2.L / p.kL) / p.r2;

@@ -91,13 +91,12 @@ template <class S>
 Eigen::Matrix<S, 2, 1> tcpFilterRates(const Parameters<S>& p, const ControlGains& g,
                                       const S& phi1d, const S& z, const PlantState<S>& m,
                                       const ReferenceOf<S>& r) {
-  using std::cos;
   const CartInput<S> cart{r.x, r.dx, S(0)};
   const PlantForces<S> f = plantForces(p, m, cart);
   const S e2 = r.x - m[idx::xn];
   const S de2 = r.dx - m[idx::dxn];
   const S A = r.ddx + g.tcp.kp() * e2 + g.tcp.kd() * de2 + g.ki * z;
-  const S demand = f.left.L * (f.right.force * cos(f.right.a) - f.beam - p.m * A) / cos(f.left.a);
+  const S demand = f.left.L * (f.right.force * f.right.cos_a - f.beam - p.m * A) / f.left.cos_a;
   Eigen::Matrix<S, 2, 1> out;
   out << ((demand - p.kL * f.left.chi - p.bL * f.left.dchi) / p.r1 - p.kL * phi1d) / p.bL, e2;
   return out;

@@ -190,7 +190,7 @@ inline std::pair<Eigen::MatrixXd, Eigen::VectorXd> cableDriveRegression(const Pa
     for (long i = r.first; i < r.last; ++i, k += 3) {
       const CableState<double> c1 = cableState(known, Cable::left, r.xn[i], r.dxn[i], r.phi1[i], r.dphi1[i]);
       const CableState<double> c2 = cableState(known, Cable::right, r.xn[i], r.dxn[i], r.phi2[i], r.dphi2[i]);
-      const double g1 = std::cos(c1.a) / c1.L, g2 = std::cos(c2.a) / c2.L;
+      const double g1 = c1.cos_a / c1.L, g2 = c2.cos_a / c2.L;
       // Eq. 9: m xn'' + b (xn' - x') + k (xn - x) = F2 cos a2 - F1 cos a1, F_i = (kL (xi_i + c_i) + bL xi_i') / L_i.
       y[k] = known.m * r.ddxn[i] + known.b * (r.dxn[i] - r.dx[i]) + known.k * (r.xn[i] - r.x[i]);
       A.row(k).head<4>() << c2.xi * g2 - c1.xi * g1, c2.dxi * g2 - c1.dxi * g1, -g1, g2;
