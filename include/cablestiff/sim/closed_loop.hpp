@@ -40,8 +40,12 @@ struct ClosedLoopOptions {
   CvodeOptions integrator = defaultIntegrator();
   Progress progress;                ///< told the simulated time after each record (optional)
 
+  /// Adams: the loops are not stiff, and between the sampled loop's 1 ms restarts Adams
+  /// needs fewer LU factorisations than BDF (default trajectory: 50 ms against 73 ms,
+  /// within 8e-13 m of an rtol 1e-12 run; docs/performance.md).
   static CvodeOptions defaultIntegrator() {
     CvodeOptions o;
+    o.method = CvodeMethod::adams;
     o.rtol = 1e-10;
     o.atol = 1e-13;
     return o;
