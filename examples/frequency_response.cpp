@@ -17,6 +17,7 @@
 #include "support/cli.hpp"
 #include "support/gnuplot.hpp"
 #include "support/progress.hpp"
+#include "support/series.hpp"
 
 namespace {
 
@@ -26,8 +27,9 @@ struct Run {
   Variant variant;
   bool sampled;
   std::string name, title;
-  FrequencyResponse chirp, welch, linear;
-  double f1_min, f2_min, i1_peak, i2_peak, first_slack_hz;
+  FrequencyResponse chirp{}, welch{}, linear{};
+  double f1_min = NAN, f2_min = NAN, i1_peak = NAN, i2_peak = NAN;
+  double first_slack_hz = NAN;  ///< chirp frequency at the first non-positive cable force
 };
 
 /// Peak magnitude [dB] and its frequency over a response.
@@ -41,20 +43,6 @@ std::pair<double, double> peak(const FrequencyResponse& r) {
 double maxAbsDb(const FrequencyResponse& r) {
   double m = 0;
   for (auto h : r.H) m = std::max(m, std::abs(FrequencyResponse::db(h)));
-  return m;
-}
-
-// Over the finite entries; NaN if there are none (a variant without cables or currents).
-double peakAbs(const std::vector<double>& v) {
-  double p = NAN;
-  for (double x : v)
-    if (std::isfinite(x)) p = std::isnan(p) ? std::abs(x) : std::max(p, std::abs(x));
-  return p;
-}
-double minOf(const std::vector<double>& v) {
-  double m = NAN;
-  for (double x : v)
-    if (std::isfinite(x)) m = std::isnan(m) ? x : std::min(m, x);
   return m;
 }
 
@@ -121,12 +109,12 @@ int main(int argc, char** argv) {
   welch.segment = std::min(welch.segment, chirp.duration() / 3);
 
   std::vector<Run> runs = {
-      {Variant::beam_alone, false, "beam_alone", "beam alone", {}, {}, {}, 0, 0, 0, 0, 0},
-      {Variant::prestressed, false, "prestressed", "pre-stressed cables, drives locked", {}, {}, {}, 0, 0, 0, 0, 0},
-      {Variant::position_mode, false, "position_continuous", "position mode, continuous", {}, {}, {}, 0, 0, 0, 0, 0},
-      {Variant::position_mode, true, "position_sampled", "position mode, sampled 1 kHz", {}, {}, {}, 0, 0, 0, 0, 0},
-      {Variant::torque_mode, false, "torque_continuous", "torque mode, continuous", {}, {}, {}, 0, 0, 0, 0, 0},
-      {Variant::torque_mode, true, "torque_sampled", "torque mode, sampled 1 kHz", {}, {}, {}, 0, 0, 0, 0, 0},
+      {Variant::beam_alone, false, "beam_alone", "beam alone"},
+      {Variant::prestressed, false, "prestressed", "pre-stressed cables, drives locked"},
+      {Variant::position_mode, false, "position_continuous", "position mode, continuous"},
+      {Variant::position_mode, true, "position_sampled", "position mode, sampled 1 kHz"},
+      {Variant::torque_mode, false, "torque_continuous", "torque mode, continuous"},
+      {Variant::torque_mode, true, "torque_sampled", "torque mode, sampled 1 kHz"},
   };
   std::printf("log chirp %.1f-%.0f Hz, %.3f m, %.0f s sweep + %.0f s rest, recorded at 1 kHz\n", chirp.f0,
               chirp.f1, chirp.amplitude, chirp.sweep, chirp.rest);
@@ -140,9 +128,8 @@ int main(int argc, char** argv) {
     r.chirp = estimateFrfWholeRecord(rec.t, rec.x_nd, rec.x_n, fmin, fmax);
     r.welch = estimateFrfWelch(rec.t, rec.x_nd, rec.x_n, std::max(fmin, 1 / welch.segment), fmax, welch);
     r.linear = linearModel(r.variant, plant, o).on(r.chirp.f);
-    r.f1_min = minOf(rec.F1), r.f2_min = minOf(rec.F2);
-    r.i1_peak = peakAbs(rec.i1), r.i2_peak = peakAbs(rec.i2);
-    r.first_slack_hz = NAN;
+    r.f1_min = examples::minFinite(rec.F1), r.f2_min = examples::minFinite(rec.F2);
+    r.i1_peak = examples::peakAbs(rec.i1), r.i2_peak = examples::peakAbs(rec.i2);
     for (std::size_t j = 0; j < rec.t.size(); ++j)
       if (rec.F1[j] <= 0 || rec.F2[j] <= 0) {
         r.first_slack_hz = chirp.frequency(rec.t[j]);

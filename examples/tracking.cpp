@@ -10,17 +10,11 @@
 
 #include "support/cli.hpp"
 #include "support/gnuplot.hpp"
+#include "support/series.hpp"
 
 namespace {
 
 using namespace cablestiff;
-
-double peakAbs(const std::vector<double>& v) {
-  double p = 0;
-  for (double x : v)
-    if (std::isfinite(x)) p = std::max(p, std::abs(x));
-  return p;
-}
 
 void row(const char* name, const ClosedLoopResult& r) {
   const bool torque = r.mode == DriveMode::torque;
@@ -28,7 +22,7 @@ void row(const char* name, const ClosedLoopResult& r) {
               ClosedLoopResult::minOf(r.F1), ClosedLoopResult::maxOf(r.F1), ClosedLoopResult::minOf(r.F2),
               ClosedLoopResult::maxOf(r.F2));
   if (torque)
-    std::printf(" %9.3f %9.3f\n", peakAbs(r.i1), peakAbs(r.i2));
+    std::printf(" %9.3f %9.3f\n", examples::peakAbs(r.i1), examples::peakAbs(r.i2));
   else
     std::printf(" %9s %9s\n", "-", "-");
 }

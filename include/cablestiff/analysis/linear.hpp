@@ -106,8 +106,7 @@ struct LoopJacobians {
 
 inline LoopJacobians loopJacobians(const Parameters<double>& plant, const ClosedLoopOptions& o,
                                    const Eigen::VectorXd& x) {
-  const RestingReference resting;
-  const TrajectoryRef rest(resting);
+  const TrajectoryRef rest = restingReference();
   return withContinuousLoop(plant, o, rest, [&](const auto& loop) -> LoopJacobians {
     constexpr int N = std::decay_t<decltype(loop)>::size;
     constexpr int M = N + 12;

@@ -76,7 +76,7 @@ ExcitationRecord excite(Variant v, const Parameters<double>& plant, const Excita
     return rec;
   }
   validate(plant);
-  const std::vector<double> times = detail::recordTimes(u.duration(), o.record_period);
+  const std::vector<double> times = sampleTimes(u.duration(), o.record_period);
   const detail::CartFollowing<Excitation> cart{&u};
   const auto fill = [&](const auto& series, double phi1, double phi2, bool cables) {
     const double nan = std::nan("");

@@ -30,8 +30,7 @@ inline FreeVibrationRecord beamRelease(const Parameters<double>& p, double x0 = 
   if (!std::isfinite(noise) || noise < 0)
     throw std::invalid_argument("cablestiff: noise level must be >= 0, got " + std::to_string(noise));
   FreeVibrationRecord r;
-  const long n = std::lround(duration / dt);
-  for (long i = 0; i <= n; ++i) r.t.push_back(i * dt);
+  r.t = sampleTimes(duration, dt);
   CvodeOptions o;
   o.method = CvodeMethod::adams;
   o.rtol = 1e-11;
@@ -85,8 +84,7 @@ inline DriveSweepRecord currentSweep(const Parameters<double>& p, const CurrentS
     return DriveCurrents<double>{hold.i1 + (drive == 1 ? di : 0.0), hold.i2 + (drive == 2 ? di : 0.0)};
   };
   DriveSweepRecord r;
-  const long n = std::lround(s.duration / dt);
-  for (long i = 0; i <= n; ++i) r.t.push_back(i * dt);
+  r.t = sampleTimes(s.duration, dt);
   CvodeOptions o;
   o.rtol = 1e-10;
   o.atol = 1e-13;

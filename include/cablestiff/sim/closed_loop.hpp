@@ -198,6 +198,12 @@ struct RestingReference {
   double duration() const { return 0.0; }
 };
 
+/// A view of the reference resting at 0, for equilibria and linearisation.
+inline TrajectoryRef restingReference() {
+  static const RestingReference resting;
+  return resting;
+}
+
 /// Calls fn(loop) with the continuous loop of the options' mode on `traj`.
 template <class Traj, class F>
 decltype(auto) withContinuousLoop(const Parameters<double>& plant, const ClosedLoopOptions& o,
@@ -287,22 +293,9 @@ inline void record(ClosedLoopResult& res, const Parameters<double>& plant_params
   }
 }
 
-inline std::vector<double> recordTimes(double duration, double period) {
-  if (!std::isfinite(period) || !(period > 0)) {
-    std::ostringstream os;
-    os << "cablestiff: record period must be > 0 s and finite, got " << period;
-    throw std::invalid_argument(os.str());
-  }
-  std::vector<double> t;
-  const long n = static_cast<long>(std::floor(duration / period + 1e-9));
-  t.reserve(n + 1);
-  for (long j = 0; j <= n; ++j) t.push_back(j * period);
-  return t;
-}
-
 inline ClosedLoopResult simulateContinuous(const Parameters<double>& plant, const TrajectoryRef& traj,
                                            const ClosedLoopOptions& o, double duration) {
-  const auto times = recordTimes(duration, o.record_period);
+  const auto times = sampleTimes(duration, o.record_period);
   ClosedLoopResult res;
   res.mode = o.mode;
   res.continuous = true;
@@ -356,7 +349,7 @@ ClosedLoopResult simulateSampled(const Parameters<double>& plant, const Trajecto
   const Eigen::VectorXd start = startState(plant, o);
   ctl.setState(0.0, typename Observer<Mode>::State(start.template tail<NP>()),
                FilterState<double>(start.template segment<3>(NP)), traj);
-  const auto times = recordTimes(duration, o.record_period);
+  const auto times = sampleTimes(duration, o.record_period);
   const std::vector<double> breaks = traj.breakpoints();
   double t_k = 0.0;
   const CascadeCommand& cmd = ctl.command();
@@ -463,8 +456,7 @@ inline ClosedLoopResult simulate(const Parameters<double>& plant, const Trajecto
 /// the reference resting at 0, exact by automatic differentiation.
 inline Eigen::MatrixXd linearizeLoop(const Parameters<double>& plant, const ClosedLoopOptions& o,
                                      const Eigen::VectorXd& x) {
-  const RestingReference resting;
-  const TrajectoryRef rest(resting);
+  const TrajectoryRef rest = restingReference();
   return withContinuousLoop(plant, o, rest, [&](const auto& loop) -> Eigen::MatrixXd {
     constexpr int N = std::decay_t<decltype(loop)>::size;
     return jacobian<N>(
@@ -483,8 +475,7 @@ inline Eigen::MatrixXd linearizeLoop(const Parameters<double>& plant, const Clos
 /// from initialLoopState() with the exact Jacobian.
 /// @throws std::runtime_error if it does not converge.
 inline Eigen::VectorXd loopEquilibrium(const Parameters<double>& plant, const ClosedLoopOptions& o) {
-  const RestingReference resting;
-  const TrajectoryRef rest(resting);
+  const TrajectoryRef rest = restingReference();
   return withContinuousLoop(plant, o, rest, [&](const auto& loop) -> Eigen::VectorXd {
     constexpr int N = std::decay_t<decltype(loop)>::size;
     using V = Eigen::Matrix<double, N, 1>;

@@ -345,6 +345,21 @@ class CvodeIntegrator {
   std::string rhs_problem_;
 };
 
+/// Uniform sample instants 0, period, 2 period, ... up to `duration` [s].
+/// @throws std::invalid_argument for a non-positive or non-finite period.
+inline std::vector<double> sampleTimes(double duration, double period) {
+  if (!std::isfinite(period) || !(period > 0)) {
+    std::ostringstream os;
+    os << "cablestiff: record period must be > 0 s and finite, got " << period;
+    throw std::invalid_argument(os.str());
+  }
+  std::vector<double> t;
+  const long n = static_cast<long>(std::floor(duration / period + 1e-9));
+  t.reserve(n + 1);
+  for (long j = 0; j <= n; ++j) t.push_back(j * period);
+  return t;
+}
+
 /// Told the simulated time [s] after each recorded output (progress of long runs).
 using Progress = std::function<void(double t)>;
 
