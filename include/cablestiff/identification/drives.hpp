@@ -132,6 +132,16 @@ struct ProcessedRecord {
   std::vector<double> i1, i2;  ///< filtered like the positions, so that no regressor lags another
 };
 
+/// `p` with the tip position x_n (same length and step) filtered and differentiated
+/// (SIMEX changes only the tip's record, the rest is not filtered again).
+inline ProcessedRecord withTip(ProcessedRecord p, const std::vector<double>& x_n, const RegressionOptions& o) {
+  const ButterworthLowPass lp(o.filter_order, o.cutoff, 1 / p.dt);
+  p.xn = filtfilt(lp, x_n);
+  p.dxn = derivative(p.xn, p.dt);
+  p.ddxn = derivative(p.dxn, p.dt);
+  return p;
+}
+
 /// @throws std::invalid_argument for unequal columns, non-uniform time or a record too short.
 inline ProcessedRecord processRecord(const DriveSweepRecord& r, const RegressionOptions& o) {
   const std::size_t n = r.t.size();
@@ -155,7 +165,7 @@ inline ProcessedRecord processRecord(const DriveSweepRecord& r, const Regression
     if (ddx) *ddx = derivative(dx, dt);
   };
   smooth(r.x, p.x, p.dx, nullptr);
-  smooth(r.x_n, p.xn, p.dxn, &p.ddxn);
+  p = withTip(std::move(p), r.x_n, o);
   smooth(r.phi1, p.phi1, p.dphi1, &p.ddphi1);
   smooth(r.phi2, p.phi2, p.dphi2, &p.ddphi2);
   p.i1 = filtfilt(lp, r.i1);
@@ -236,18 +246,17 @@ inline CableDriveIdentification identifyCableAndDrives(const Parameters<double>&
   if (o.correct_noise_bias && o.noise_band < 0.5 / rec[0].dt) {
     // SIMEX: estimates with lambda = 1 and 2 times the noise variance added, then the
     // quadratic through lambda = 0, 1, 2 evaluated at -1: 3 t0 - 3 t1 + t2.
-    const DriveSweepRecord* raw[2] = {&sweep1, &sweep2};
-    double sigma[2];
-    for (int j = 0; j < 2; ++j) sigma[j] = detail::whiteNoiseLevel(raw[j]->x_n, rec[j].dt, o.noise_band);
+    const double sigma[2] = {detail::whiteNoiseLevel(sweep1.x_n, rec[0].dt, o.noise_band),
+                             detail::whiteNoiseLevel(sweep2.x_n, rec[1].dt, o.noise_band)};
     std::mt19937 rng(o.seed + 1);
     std::normal_distribution<double> g(0.0, 1.0);
     Eigen::VectorXd mean[2] = {Eigen::VectorXd::Zero(10), Eigen::VectorXd::Zero(10)};
     for (int level = 1; level <= 2; ++level)
       for (int b = 0; b < o.simex_replicates; ++b) {
-        DriveSweepRecord noisy[2] = {sweep1, sweep2};
+        std::vector<double> noisy[2] = {sweep1.x_n, sweep2.x_n};
         for (int j = 0; j < 2; ++j)
-          for (double& v : noisy[j].x_n) v += std::sqrt(double(level)) * sigma[j] * g(rng);
-        const ProcessedRecord pr[2] = {processRecord(noisy[0], o), processRecord(noisy[1], o)};
+          for (double& v : noisy[j]) v += std::sqrt(double(level)) * sigma[j] * g(rng);
+        const ProcessedRecord pr[2] = {withTip(rec[0], noisy[0], o), withTip(rec[1], noisy[1], o)};
         const auto [An, yn] = detail::cableDriveRegression(known, pr);
         const Eigen::VectorXd scale = An.colwise().norm().transpose();
         mean[level - 1] += (An * scale.cwiseInverse().asDiagonal()).colPivHouseholderQr().solve(yn).cwiseQuotient(scale) /
