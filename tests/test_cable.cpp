@@ -43,7 +43,10 @@ TEST(CableKinematics, RatesEqualFiniteDifferencesAlongAMotion) {
       const auto sp = stateAt(p, c, t + h);
       const auto sm = stateAt(p, c, t - h);
       expectRelNear((sp.L - sm.L) / (2 * h), s.dL, 1e-7, "L'");
-      expectRelNear((sp.a - sm.a) / (2 * h), s.da, 1e-7, "a'");
+      const Motion m;
+      const double ap = cablestiff::cableGeometry(p, c, m.xn(t + h)).a;
+      const double am = cablestiff::cableGeometry(p, c, m.xn(t - h)).a;
+      expectRelNear((ap - am) / (2 * h), s.da, 1e-7, "a'");
       expectRelNear((sp.xi - sm.xi) / (2 * h), s.dxi, 1e-7, "xi'");
       expectRelNear((sp.chi - sm.chi) / (2 * h), s.dchi, 1e-7, "chi'");
     }
@@ -58,9 +61,26 @@ TEST(CableKinematics, WrapTermMakesStretchGradientEqualCosine) {
     const AutoDiff<1> x = AutoDiff<1>::variable(xn, 0), zero(0.0), phi(0.2);
     const auto c1 = cablestiff::cableState(pa, Cable::left, x, zero, phi, zero);
     const auto c2 = cablestiff::cableState(pa, Cable::right, x, zero, phi, zero);
-    EXPECT_NEAR(c1.xi.derivatives()[0], std::cos(c1.a.value()), 1e-12) << "x_n = " << xn;
-    EXPECT_NEAR(c2.xi.derivatives()[0], -std::cos(c2.a.value()), 1e-12) << "x_n = " << xn;
+    // cos a from the angle itself (atan of eq. 4), not from the algebraic direction.
+    EXPECT_NEAR(c1.xi.derivatives()[0], std::cos(cablestiff::cableGeometry(p, Cable::left, xn).a), 1e-12)
+        << "x_n = " << xn;
+    EXPECT_NEAR(c2.xi.derivatives()[0], -std::cos(cablestiff::cableGeometry(p, Cable::right, xn).a), 1e-12)
+        << "x_n = " << xn;
   }
+}
+
+TEST(CableKinematics, AlgebraicDirectionEqualsTheTrigonometricAngle) {
+  // cableState's (cos a, sin a) come without trigonometry; cableGeometry's angle from atan2.
+  const Parameters<double> p;
+  for (Cable c : {Cable::left, Cable::right})
+    for (double xn : {-0.3, -0.02, 0.0, 0.004, 0.25}) {
+      const double a = cablestiff::cableGeometry(p, c, xn).a;
+      const double ref = std::atan(0.15 / (c == Cable::left ? 0.6 + xn : 0.6 - xn));
+      const auto s = cablestiff::cableState(p, c, xn, 0.0, 0.0, 0.0);
+      EXPECT_NEAR(a - ref, std::atan(0.005 / s.L), 1e-15) << "x_n = " << xn;  // eq. 4
+      EXPECT_NEAR(s.cos_a, std::cos(a), 1e-15) << "x_n = " << xn;
+      EXPECT_NEAR(s.sin_a, std::sin(a), 1e-15) << "x_n = " << xn;
+    }
 }
 
 TEST(CableKinematics, RestGeometryMatchesTheSpecsFormulas) {
@@ -82,7 +102,8 @@ TEST(CableKinematics, FloatAndAutoDiffAgreeWithDouble) {
   const auto a = cablestiff::cableState(p.cast<AD>(), Cable::left, AD::variable(0.003, 0), AD(0.02),
                                         AD::variable(-0.4, 1), AD(1.5));
   EXPECT_NEAR(f.force, d.force, 1e-4 * std::abs(d.force));
-  EXPECT_NEAR(f.a, d.a, 1e-6);
+  EXPECT_NEAR(f.cos_a, d.cos_a, 1e-6);
+  EXPECT_NEAR(f.sin_a, d.sin_a, 1e-6);
   EXPECT_DOUBLE_EQ(a.force.value(), d.force);
   // dF1/dphi1 = kL r1 / L1 at zero rates.
   EXPECT_NEAR(a.force.derivatives()[1], p.kL * p.r1 / d.L, 1e-9);

@@ -95,6 +95,35 @@ TEST(Cascade, AtThePreloadedRestCommandsTheHoldingCurrents) {
   EXPECT_NEAR(out.ddphi2d, 0.0, 1e-10);
 }
 
+TEST(Cascade, FilterSlopesEqualTheDerivativesOfTheFilterLaws) {
+  // The sampled filters' trapezoidal step solves with these slopes; compare them with
+  // automatic differentiation of the filter laws at a state away from the rest.
+  using AD = AutoDiff<3>;
+  const ControlGains g;
+  const auto rest = preloadedRest(P, 30.0);
+  PlantState<double> m = rest.state;
+  m[idx::xn] = 2e-3, m[idx::dxn] = -0.04, m[idx::phi1] += 0.3, m[idx::dphi2] = 1.5;
+  const ReferenceOf<double> r{1e-3, 0.02, -0.5, 3.0};
+  const Parameters<AD> pa = P.cast<AD>();
+  const PlantState<AD> ma = m.cast<AD>();
+  const ReferenceOf<AD> ra{AD(r.x), AD(r.dx), AD(r.ddx), AD(r.dddx)};
+  const AD phi1d = AD::variable(rest.state[idx::phi1] + 0.1, 0), z = AD::variable(-2e-4, 1);
+  const AD phi2d = AD::variable(rest.state[idx::phi2] - 0.05, 2);
+  const Eigen::Matrix<AD, 2, 1> f1 = tcpFilterRates(pa, g, phi1d, z, ma, ra);
+  const AD f2 = preloadFilterRate(pa, AD(30.0), phi2d, ma);
+  const CableState<double> c1 = cableState(P, Cable::left, m[idx::xn], m[idx::dxn], m[idx::phi1], m[idx::dphi1]);
+  const Eigen::Matrix2d G = tcpFilterJacobian(P, g, c1);
+  for (int i = 0; i < 2; ++i)
+    for (int j = 0; j < 2; ++j)
+      EXPECT_NEAR(G(i, j), f1[i].derivatives()[j], 1e-9 * std::max(1.0, std::abs(G(i, j)))) << i << "," << j;
+  EXPECT_NEAR(preloadFilterSlope(P), f2.derivatives()[2], 1e-12 * std::abs(preloadFilterSlope(P)));
+  // Affine: the rates at a shifted state are the rates plus the slopes times the shift.
+  const Eigen::Vector2d c0(phi1d.value(), z.value()), dc(0.7, -3e-3);
+  const Eigen::Vector2d lhs = tcpFilterRates(P, g, c0[0] + dc[0], c0[1] + dc[1], m, r);
+  const Eigen::Vector2d rhs = tcpFilterRates(P, g, c0[0], c0[1], m, r) + G * dc;
+  EXPECT_LT((lhs - rhs).norm(), 1e-9 * lhs.norm());
+}
+
 TEST(Observer, ContinuousTorqueModeErrorPolesAreTheSpecified) {
   const Observer<DriveMode::torque> obs(P, ObserverPoles{}, 30.0);
   expectPolesAt(sortedEigenvalues(obs.errorDynamics()), specifiedPoles({378, 454, 529}, 0.5, 0), 1e-6);

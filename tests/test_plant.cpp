@@ -135,7 +135,7 @@ TEST(Linearisation, LockedCablesStiffenTheTipByTheCablesContribution) {
   double K_string = 0;
   for (Cable c : {Cable::left, Cable::right}) {
     const auto s = cableState(P, c, 0.0, 0.0, c == Cable::left ? phi1 : phi2, 0.0);
-    K_string += (P.kL * std::pow(std::cos(s.a), 2) + s.force * std::pow(std::sin(s.a), 2)) / s.L;
+    K_string += (P.kL * s.cos_a * s.cos_a + s.force * s.sin_a * s.sin_a) / s.L;
   }
   EXPECT_NEAR(K_cables, K_string, 5e-3 * K_string);
   EXPECT_GT(K_cables, 10 * P.k);  // the frame is far stiffer than the quill

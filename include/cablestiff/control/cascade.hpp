@@ -74,25 +74,36 @@ struct CascadeModel {
   static Dual constant(const Scalar& v) { return dual(v, Scalar(0)); }
 };
 
-/// Pre-load filter of drive 2 (eqs. 23-24): r2 (bL phi2d' + kL phi2d) = kL chi2 + bL chi2' - F2d L2.
+/// Pre-load filter of drive 2 (eqs. 23-24): r2 (bL phi2d' + kL phi2d) = kL chi2 + bL chi2' - F2d L2,
+/// with cable 2's state `c2` at the measured state.
 /// @return phi2d' [rad/s]
 template <class S>
-S preloadFilterRate(const Parameters<S>& p, const S& F2d, const S& phi2d, const PlantState<S>& m) {
-  const CableState<S> c2 =
-      cableState(p, Cable::right, m[idx::xn], m[idx::dxn], m[idx::phi2], m[idx::dphi2]);
+S preloadFilterRate(const Parameters<S>& p, const S& F2d, const S& phi2d, const CableState<S>& c2) {
   return ((p.kL * c2.chi + p.bL * c2.dchi - F2d * c2.L) / p.r2 - p.kL * phi2d) / p.bL;
+}
+
+/// The same at the measured state m.
+template <class S>
+S preloadFilterRate(const Parameters<S>& p, const S& F2d, const S& phi2d, const PlantState<S>& m) {
+  return preloadFilterRate(
+      p, F2d, phi2d, cableState(p, Cable::right, m[idx::xn], m[idx::dxn], m[idx::phi2], m[idx::dphi2]));
+}
+
+/// d phi2d' / d phi2d = -kL / bL [1/s]: the pre-load filter is affine in its state.
+template <class S>
+S preloadFilterSlope(const Parameters<S>& p) {
+  return -p.kL / p.bL;
 }
 
 /// TCP filter of drive 1 (eqs. 30-35, sign of eq. 34 corrected) and the integral of e2:
 ///   A = x_nd'' + Kp2 e2 + Kd2 e2' + KI integral(e2),  e2 = x_nd - x_n,
-///   r1 (bL phi1d' + kL phi1d) = L1 (F2 cos a2 - F - m A) / cos a1 - (kL chi1 + bL chi1').
+///   r1 (bL phi1d' + kL phi1d) = L1 (F2 cos a2 - F - m A) / cos a1 - (kL chi1 + bL chi1'),
+/// with the forces `f` at the measured state m and the cart at the reference (eq. 20).
 /// @return (phi1d' [rad/s], e2 [m])
 template <class S>
 Eigen::Matrix<S, 2, 1> tcpFilterRates(const Parameters<S>& p, const ControlGains& g,
                                       const S& phi1d, const S& z, const PlantState<S>& m,
-                                      const ReferenceOf<S>& r) {
-  const CartInput<S> cart{r.x, r.dx, S(0)};
-  const PlantForces<S> f = plantForces(p, m, cart);
+                                      const ReferenceOf<S>& r, const PlantForces<S>& f) {
   const S e2 = r.x - m[idx::xn];
   const S de2 = r.dx - m[idx::dxn];
   const S A = r.ddx + g.tcp.kp() * e2 + g.tcp.kd() * de2 + g.ki * z;
@@ -100,6 +111,24 @@ Eigen::Matrix<S, 2, 1> tcpFilterRates(const Parameters<S>& p, const ControlGains
   Eigen::Matrix<S, 2, 1> out;
   out << ((demand - p.kL * f.left.chi - p.bL * f.left.dchi) / p.r1 - p.kL * phi1d) / p.bL, e2;
   return out;
+}
+
+/// The same, the forces computed at m.
+template <class S>
+Eigen::Matrix<S, 2, 1> tcpFilterRates(const Parameters<S>& p, const ControlGains& g,
+                                      const S& phi1d, const S& z, const PlantState<S>& m,
+                                      const ReferenceOf<S>& r) {
+  return tcpFilterRates(p, g, phi1d, z, m, r, plantForces(p, m, CartInput<S>{r.x, r.dx, S(0)}));
+}
+
+/// d(phi1d', e2) / d(phi1d, integral e2) with cable 1's state `c1` at the measured state:
+/// the TCP filter is affine in its state, with slopes -kL/bL and -m KI L1 / (cos a1 r1 bL).
+template <class S>
+Eigen::Matrix<S, 2, 2> tcpFilterJacobian(const Parameters<S>& p, const ControlGains& g,
+                                         const CableState<S>& c1) {
+  Eigen::Matrix<S, 2, 2> G;
+  G << -p.kL / p.bL, -p.m * g.ki * c1.L / (c1.cos_a * p.r1 * p.bL), S(0), S(0);
+  return G;
 }
 
 /// Current of drive 2 (eq. 29): i2 = [I2 (phi2d'' + Kp1 e1 + Kd1 e1') + bM2 phi2' - F2 r2] / kt2.
@@ -142,6 +171,41 @@ struct CascadeOutput {
   PlantState<S> seen;        ///< the state the laws used (drives replaced in servo mode)
 };
 
+namespace detail {
+/// The filter rates and the forces at the state the laws saw (see filterRates).
+template <class S>
+struct FilterEvaluation {
+  FilterState<S> rates;
+  PlantForces<S> forces;
+};
+
+template <class S>
+FilterEvaluation<S> evaluateFilters(const CascadeModel<S>& model, const FilterState<S>& c,
+                                    PlantState<S>& m, const ReferenceOf<S>& r, bool servos_at_filters,
+                                    const ActuatorInjection<S>& inj) {
+  const CartInput<S> cart{r.x, r.dx, S(0)};
+  FilterEvaluation<S> e;
+  if (!servos_at_filters) {
+    e.forces = plantForces(model.p, m, cart);
+    e.rates[1] = preloadFilterRate(model.p, model.F2d, c[1], e.forces.right);
+  } else {
+    e.rates[1] = preloadFilterRate(model.p, model.F2d, c[1], m);
+    m[idx::phi1] = c[0] + inj.phi1d;
+    m[idx::phi2] = c[1] + inj.phi2d;
+    m[idx::dphi2] = e.rates[1] + inj.dphi2d;
+    e.forces = plantForces(model.p, m, cart);
+  }
+  const Eigen::Matrix<S, 2, 1> t = tcpFilterRates(model.p, model.gains, c[0], c[2], m, r, e.forces);
+  e.rates[0] = t[0];
+  e.rates[2] = t[1];
+  if (servos_at_filters) {
+    m[idx::dphi1] = e.rates[0] + inj.dphi1d;
+    e.forces = plantForces(model.p, m, cart);
+  }
+  return e;
+}
+}  // namespace detail
+
 /// Filter right-hand side f(c, m, r) = (phi1d', phi2d', e2). With `servos_at_filters`
 /// (the continuous position-mode loop) the drives are taken to sit exactly at the
 /// filter states, phi_i = phi_id, phi_i' = phi_id', and `m`'s drive entries are replaced.
@@ -149,18 +213,7 @@ template <class S>
 FilterState<S> filterRates(const CascadeModel<S>& model, const FilterState<S>& c,
                            PlantState<S>& m, const ReferenceOf<S>& r, bool servos_at_filters,
                            const ActuatorInjection<S>& inj = {}) {
-  FilterState<S> f;
-  f[1] = preloadFilterRate(model.p, model.F2d, c[1], m);
-  if (servos_at_filters) {
-    m[idx::phi1] = c[0] + inj.phi1d;
-    m[idx::phi2] = c[1] + inj.phi2d;
-    m[idx::dphi2] = f[1] + inj.dphi2d;
-  }
-  const Eigen::Matrix<S, 2, 1> t = tcpFilterRates(model.p, model.gains, c[0], c[2], m, r);
-  f[0] = t[0];
-  f[2] = t[1];
-  if (servos_at_filters) m[idx::dphi1] = f[0] + inj.dphi1d;
-  return f;
+  return detail::evaluateFilters(model, c, m, r, servos_at_filters, inj).rates;
 }
 
 /// Evaluates the cascade at one instant (spec section 2): the filter rates, phi2d'' along
@@ -179,10 +232,10 @@ CascadeOutput<S> evaluateCascade(const CascadeModel<S>& model, const FilterState
   CascadeOutput<S> out;
   out.seen = measured;
   PlantState<S>& m = out.seen;
-  out.rates = filterRates(model, c, m, r, servos_at_filters, inj);
-  const CartInput<S> cart{r.x, r.dx, S(0)};
-  const PlantForces<S> f = plantForces(p, m, cart);
-  const S xdd = tipAcceleration(p, f, cart);
+  const detail::FilterEvaluation<S> fe = detail::evaluateFilters(model, c, m, r, servos_at_filters, inj);
+  out.rates = fe.rates;
+  const PlantForces<S>& f = fe.forces;
+  const S xdd = tipAcceleration(p, f, CartInput<S>{r.x, r.dx, S(0)});
 
   // State and reference as dual numbers along the flow; the drive accelerations are
   // filled in as they become known (f2 depends on neither, f1 on phi2'' only).

@@ -30,16 +30,15 @@ class PreloadController {
   void reset() { phi2d_ = preloadedRest(model_->p, model_->F2d).state[idx::phi2]; }
   double phi2d() const { return phi2d_; }
   void setPhi2d(double v) { phi2d_ = v; }
-  /// phi2d' = f2(phi2d, m) (eq. 24).
-  double rate(double phi2d, const PlantState<double>& m) const {
-    return preloadFilterRate(model_->p, model_->F2d, phi2d, m);
+  /// phi2d' = f2(phi2d, m) (eq. 24), cable 2's state `c2` at the measured state.
+  double rate(double phi2d, const CableState<double>& c2) const {
+    return preloadFilterRate(model_->p, model_->F2d, phi2d, c2);
   }
-  /// Trapezoidal step to t_k: phi2d_k = phi2d + Ts/2 (f_prev + f2(phi2d_k, m_k)); f2 is
-  /// affine in phi2d, so its slope is exact from two evaluations.
-  void advance(double Ts, double f_prev, const PlantState<double>& m) {
-    const double f0 = rate(phi2d_, m);
-    const double g = rate(phi2d_ + 1.0, m) - f0;
-    phi2d_ += Ts / 2 * (f_prev + f0) / (1 - Ts / 2 * g);
+  /// Trapezoidal step to t_k: phi2d_k = phi2d + Ts/2 (f_prev + f2(phi2d_k, m_k)), solved
+  /// exactly since f2 is affine in phi2d with slope preloadFilterSlope.
+  void advance(double Ts, double f_prev, const CableState<double>& c2) {
+    const double f0 = rate(phi2d_, c2);
+    phi2d_ += Ts / 2 * (f_prev + f0) / (1 - Ts / 2 * preloadFilterSlope(model_->p));
   }
 
  private:
@@ -58,19 +57,17 @@ class TcpTrackingController {
   /// (phi1d [rad], integral e2 [m s]).
   const Eigen::Vector2d& state() const { return c_; }
   void setState(const Eigen::Vector2d& c) { c_ = c; }
-  /// (phi1d', e2) = f1(c, m, r) (eqs. 33-35).
-  Eigen::Vector2d rates(const Eigen::Vector2d& c, const PlantState<double>& m,
-                        const ReferenceOf<double>& r) const {
-    return tcpFilterRates(model_->p, model_->gains, c[0], c[1], m, r);
+  /// (phi1d', e2) = f1(c, m, r) (eqs. 33-35), the forces `f` at the measured state.
+  Eigen::Vector2d rates(const Eigen::Vector2d& c, const PlantState<double>& m, const ReferenceOf<double>& r,
+                        const PlantForces<double>& f) const {
+    return tcpFilterRates(model_->p, model_->gains, c[0], c[1], m, r, f);
   }
-  /// Trapezoidal step to t_k with f1 affine in c: (I - Ts/2 G) dc = Ts/2 (f_prev + f1(c_{k-1})).
+  /// Trapezoidal step to t_k, exact since f1 is affine in c with the slopes G of
+  /// tcpFilterJacobian: (I - Ts/2 G) dc = Ts/2 (f_prev + f1(c_{k-1})).
   void advance(double Ts, const Eigen::Vector2d& f_prev, const PlantState<double>& m,
-               const ReferenceOf<double>& r) {
-    const Eigen::Vector2d f0 = rates(c_, m, r);
-    Eigen::Matrix2d G;
-    G.col(0) = rates(c_ + Eigen::Vector2d(1, 0), m, r) - f0;
-    G.col(1) = rates(c_ + Eigen::Vector2d(0, 1), m, r) - f0;
-    c_ += (Eigen::Matrix2d::Identity() - Ts / 2 * G).inverse() * (Ts / 2 * (f_prev + f0));
+               const ReferenceOf<double>& r, const PlantForces<double>& f) {
+    const Eigen::Matrix2d G = tcpFilterJacobian(model_->p, model_->gains, f.left);
+    c_ += (Eigen::Matrix2d::Identity() - Ts / 2 * G).inverse() * (Ts / 2 * (f_prev + rates(c_, m, r, f)));
   }
 
  private:
@@ -249,8 +246,9 @@ class CascadeController {
     const double Ts = settings_.sample_period;
     const ReferenceOf<double> r_left = referenceAs<double>(traj.evaluate(t, Side::left));
     // 2. Filters from t_{k-1} to t_k (trapezoidal rule, exact for f affine in c).
-    preload_.advance(Ts, out_.rates[1], m);
-    tcp_.advance(Ts, Eigen::Vector2d(out_.rates[0], out_.rates[2]), m, r_left);
+    const PlantForces<double> f = plantForces(model_.p, m, CartInput<double>{r_left.x, r_left.dx, 0.0});
+    preload_.advance(Ts, out_.rates[1], f.right);
+    tcp_.advance(Ts, Eigen::Vector2d(out_.rates[0], out_.rates[2]), m, r_left, f);
     // 3. Outputs at t_k from the right limit of the reference.
     output(m, referenceAs<double>(traj.evaluate(t, Side::right)));
     if (settings_.half_sample_compensation) compensate(t, m, traj);
