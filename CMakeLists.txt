@@ -3,7 +3,7 @@ project(cablestiff VERSION 0.1.0
         DESCRIPTION "Dynamics and control of cable-driven mechatronic stiffness"
         LANGUAGES CXX)
 
-option(CABLESTIFF_WITH_CVODE "Provide cablestiff::cvode (needs SUNDIALS 6.4)" ON)
+option(CABLESTIFF_WITH_SUNDIALS "Provide cablestiff::sundials, the CVODE/ARKODE integrators (needs SUNDIALS 6.4)" ON)
 option(CABLESTIFF_BUILD_TESTS "Build the tests" ${PROJECT_IS_TOP_LEVEL})
 option(CABLESTIFF_BUILD_EXAMPLES "Build the example programs" ${PROJECT_IS_TOP_LEVEL})
 option(CABLESTIFF_BUILD_BENCHMARKS "Build the benchmarks (needs Google Benchmark)" ${PROJECT_IS_TOP_LEVEL})
@@ -28,14 +28,14 @@ target_include_directories(cablestiff INTERFACE
 target_link_libraries(cablestiff INTERFACE Eigen3::Eigen)
 target_compile_features(cablestiff INTERFACE cxx_std_17)
 
-# CVODE integrator: adds SUNDIALS.
-if(CABLESTIFF_WITH_CVODE)
+# The integrators (CVODE, ARKODE ERKStep): adds SUNDIALS.
+if(CABLESTIFF_WITH_SUNDIALS)
   include(${CMAKE_CURRENT_SOURCE_DIR}/cmake/cablestiffSundials.cmake)
   cablestiff_find_sundials(_cablestiff_sundials)
-  add_library(cablestiff_cvode INTERFACE)
-  add_library(cablestiff::cvode ALIAS cablestiff_cvode)
-  set_target_properties(cablestiff_cvode PROPERTIES EXPORT_NAME cvode)
-  target_link_libraries(cablestiff_cvode INTERFACE cablestiff ${_cablestiff_sundials})
+  add_library(cablestiff_sundials INTERFACE)
+  add_library(cablestiff::sundials ALIAS cablestiff_sundials)
+  set_target_properties(cablestiff_sundials PROPERTIES EXPORT_NAME sundials)
+  target_link_libraries(cablestiff_sundials INTERFACE cablestiff ${_cablestiff_sundials})
 endif()
 
 # Build settings for this project's own programs (never imposed on consumers).
@@ -52,7 +52,7 @@ if(CABLESTIFF_BUILD_EXAMPLES)
   add_subdirectory(examples)
 endif()
 
-if(CABLESTIFF_BUILD_BENCHMARKS AND CABLESTIFF_WITH_CVODE AND NOT CABLESTIFF_SANITIZE)
+if(CABLESTIFF_BUILD_BENCHMARKS AND CABLESTIFF_WITH_SUNDIALS AND NOT CABLESTIFF_SANITIZE)
   find_package(benchmark QUIET)
   if(benchmark_FOUND)
     add_subdirectory(bench)
@@ -74,11 +74,11 @@ if(CABLESTIFF_INSTALL)
           DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/cablestiff)
   install(TARGETS cablestiff EXPORT cablestiffTargets)
   install(EXPORT cablestiffTargets NAMESPACE cablestiff:: DESTINATION ${_cablestiff_cmake_dir})
-  if(CABLESTIFF_WITH_CVODE)
-    install(TARGETS cablestiff_cvode EXPORT cablestiffCvodeTargets)
-    install(EXPORT cablestiffCvodeTargets NAMESPACE cablestiff:: DESTINATION ${_cablestiff_cmake_dir})
+  if(CABLESTIFF_WITH_SUNDIALS)
+    install(TARGETS cablestiff_sundials EXPORT cablestiffSundialsTargets)
+    install(EXPORT cablestiffSundialsTargets NAMESPACE cablestiff:: DESTINATION ${_cablestiff_cmake_dir})
   endif()
-  set(CABLESTIFF_WITH_CVODE_CONFIG ${CABLESTIFF_WITH_CVODE})
+  set(CABLESTIFF_WITH_SUNDIALS_CONFIG ${CABLESTIFF_WITH_SUNDIALS})
   configure_package_config_file(cmake/cablestiffConfig.cmake.in
     ${CMAKE_CURRENT_BINARY_DIR}/cablestiffConfig.cmake
     INSTALL_DESTINATION ${_cablestiff_cmake_dir})

@@ -2,13 +2,18 @@
 // right-hand side, one controller + observer step (with its heap allocations counted),
 // the Jacobian by automatic differentiation and by central differences, the default
 // trajectory's closed loop and the spec's 120 s chirp sweep with its FFT estimate,
-// continuous and sampled. Run: build/bench/bench_cablestiff (see docs/performance.md).
+// continuous and sampled, and the integrator choice: time and error against a tight run
+// for each method and tolerance. Run: build/bench/bench_cablestiff (see docs/performance.md).
 #include <cablestiff/analysis/frf.hpp>
 #include <cablestiff/excitation.hpp>
 #include <cablestiff/linearize.hpp>
 #include <cablestiff/sim/closed_loop.hpp>
 
 #include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <map>
+#include <utility>
 
 #include "support/allocation_counter.hpp"
 
@@ -115,6 +120,53 @@ void BM_ChirpSweepWithFft(benchmark::State& state) {
   state.SetLabel(state.range(0) == 0 ? "120 s, continuous, torque + FFT" : "120 s, sampled 1 kHz, torque + FFT");
 }
 BENCHMARK(BM_ChirpSweepWithFft)->Arg(0)->Arg(1)->Unit(benchmark::kSecond)->Iterations(1);
+
+// The tracking error series of the default trajectory (torque mode, observer) against a
+// CVODE BDF run at rtol 1e-12, atol 1e-15: the largest difference over the 1 ms records.
+double errorAgainstTightRun(const MoveSequence& traj, bool continuous, const ClosedLoopResult& r) {
+  static std::map<bool, ClosedLoopResult> tight;
+  if (!tight.count(continuous)) {
+    ClosedLoopOptions o;
+    o.continuous = continuous;
+    o.integrator.method = IntegratorMethod::bdf;
+    o.integrator.rtol = 1e-12;
+    o.integrator.atol = 1e-15;
+    o.integrator.max_steps = 1000000;
+    tight.emplace(continuous, simulate(P, traj, o));
+  }
+  const ClosedLoopResult& ref = tight.at(continuous);
+  double d = 0;
+  for (std::size_t i = 0; i < ref.error.size(); ++i) d = std::max(d, std::abs(r.error[i] - ref.error[i]));
+  return d;
+}
+
+const char* methodName(IntegratorMethod m) {
+  return m == IntegratorMethod::bdf ? "BDF" : m == IntegratorMethod::adams ? "Adams" : "Runge-Kutta 5(4)";
+}
+
+// Arguments: loop (0 continuous, 1 sampled), method (IntegratorMethod), -log10(rtol).
+// atol = rtol / 1000 (the tip moves by millimetres).
+void BM_IntegratorChoice(benchmark::State& state) {
+  const MoveSequence traj = defaultMoves();
+  ClosedLoopOptions o;
+  o.continuous = state.range(0) == 0;
+  o.integrator.method = static_cast<IntegratorMethod>(state.range(1));
+  o.integrator.rtol = std::pow(10.0, -static_cast<double>(state.range(2)));
+  o.integrator.atol = 1e-3 * o.integrator.rtol;
+  ClosedLoopResult r;
+  for (auto _ : state) {
+    r = simulate(P, traj, o);
+    benchmark::DoNotOptimize(r.x_n.data());
+  }
+  state.counters["error_vs_rtol1e-12_m"] = errorAgainstTightRun(traj, o.continuous, r);
+  state.SetLabel(std::string(o.continuous ? "continuous, " : "sampled, ") + methodName(o.integrator.method));
+}
+BENCHMARK(BM_IntegratorChoice)
+    ->ArgsProduct({{0, 1},
+                   {static_cast<long>(IntegratorMethod::bdf), static_cast<long>(IntegratorMethod::adams),
+                    static_cast<long>(IntegratorMethod::rungeKutta)},
+                   {6, 7, 8, 10, 12}})
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

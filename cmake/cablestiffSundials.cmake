@@ -1,5 +1,5 @@
 # Finds SUNDIALS (6.4 or newer 6.x) and returns in <out> the imported targets that
-# cablestiff::cvode links: cvode, nvecserial, sunmatrixdense, sunlinsoldense.
+# cablestiff::sundials links: cvode, arkode, nvecserial, sunmatrixdense, sunlinsoldense.
 # SUNDIALS 6 exports them as SUNDIALS::<name>_shared / _static, later versions as
 # SUNDIALS::<name>; the shared form is preferred.
 macro(cablestiff_find_sundials out)
@@ -7,7 +7,7 @@ macro(cablestiff_find_sundials out)
     find_package(SUNDIALS 6.4 REQUIRED CONFIG)
   endif()
   set(${out})
-  foreach(_c cvode nvecserial sunmatrixdense sunlinsoldense)
+  foreach(_c cvode arkode nvecserial sunmatrixdense sunlinsoldense)
     if(TARGET SUNDIALS::${_c})
       list(APPEND ${out} SUNDIALS::${_c})
     elseif(TARGET SUNDIALS::${_c}_shared)

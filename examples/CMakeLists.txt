@@ -1,10 +1,10 @@
 # Example programs. Each writes CSV (and PNG figures where gnuplot is installed).
 function(cablestiff_add_example name)
   add_executable(${name} ${name}.cpp)
-  target_link_libraries(${name} PRIVATE cablestiff::cvode cablestiff_project_options)
+  target_link_libraries(${name} PRIVATE cablestiff::sundials cablestiff_project_options)
 endfunction()
 
-if(CABLESTIFF_WITH_CVODE)
+if(CABLESTIFF_WITH_SUNDIALS)
   cablestiff_add_example(free_vibration)
   cablestiff_add_example(tracking)
   cablestiff_add_example(frequency_response)

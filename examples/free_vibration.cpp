@@ -4,7 +4,7 @@
 // locked. Writes free_vibration.csv and free_vibration.png into --out (default results/).
 #include <cablestiff/cablestiff.hpp>
 #include <cablestiff/io/csv.hpp>
-#include <cablestiff/sim/cvode.hpp>
+#include <cablestiff/sim/integrator.hpp>
 
 #include <Eigen/Eigenvalues>
 
@@ -38,8 +38,8 @@ int main(int argc, char** argv) {
   std::vector<double> times;
   for (int i = 0; i <= 3000; ++i) times.push_back(i * 1e-3);  // 3 s at 1 kHz
 
-  CvodeOptions cv;
-  cv.method = CvodeMethod::adams;
+  IntegratorOptions cv;
+  cv.method = IntegratorMethod::adams;
   cv.rtol = 1e-10;
   cv.atol = 1e-14;
   const auto beam = integrate(BeamAloneSystem<>{p}, 0.0, Eigen::Vector2d(x0, 0.0), times, {}, cv);

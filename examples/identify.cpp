@@ -94,7 +94,7 @@ void verify(const std::string& out, const std::string& name, const Parameters<do
   const TorqueModeSystem<FixedCart, RecordedCurrents> sys{p, FixedCart{}, RecordedCurrents{&r, dt}};
   std::vector<double> times;
   for (double t : r.t) times.push_back(t - r.t.front());
-  CvodeOptions o;
+  IntegratorOptions o;
   o.rtol = 1e-9;
   o.atol = 1e-12;
   o.max_step = dt;  // the input is piecewise linear between the samples

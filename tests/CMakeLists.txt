@@ -1,17 +1,17 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# cablestiff_add_test(<name> LABEL <unit|scenario> [CVODE])
+# cablestiff_add_test(<name> LABEL <unit|scenario> [SUNDIALS])
 #   unit:     fast tests, also run under AddressSanitizer + UndefinedBehaviorSanitizer
 #   scenario: long closed-loop and frequency-response runs, left out of the sanitizer pass
 function(cablestiff_add_test name)
-  cmake_parse_arguments(ARG "CVODE" "LABEL" "" ${ARGN})
+  cmake_parse_arguments(ARG "SUNDIALS" "LABEL" "" ${ARGN})
   if(CABLESTIFF_SANITIZE AND ARG_LABEL STREQUAL "scenario")
     return()  # the sanitizer pass runs the unit tests only: do not build the others
   endif()
   add_executable(${name} ${name}.cpp)
-  if(ARG_CVODE)
-    target_link_libraries(${name} PRIVATE cablestiff::cvode)
+  if(ARG_SUNDIALS)
+    target_link_libraries(${name} PRIVATE cablestiff::sundials)
   endif()
   target_link_libraries(${name} PRIVATE cablestiff::cablestiff GTest::gtest_main
                                         cablestiff_project_options)
@@ -23,18 +23,18 @@ cablestiff_add_test(test_parameters LABEL unit)
 cablestiff_add_test(test_io LABEL unit)
 cablestiff_add_test(test_cable LABEL unit)
 cablestiff_add_test(test_plant LABEL unit)
-cablestiff_add_test(test_cvode LABEL unit CVODE)
+cablestiff_add_test(test_integrator LABEL unit SUNDIALS)
 cablestiff_add_test(test_control LABEL unit)
 cablestiff_add_test(test_trajectory LABEL unit)
-cablestiff_add_test(test_closed_loop LABEL unit CVODE)
+cablestiff_add_test(test_closed_loop LABEL unit SUNDIALS)
 # Replaces the global operator new: not under the sanitizers, which replace it too.
 if(NOT CABLESTIFF_SANITIZE)
   cablestiff_add_test(test_allocation LABEL unit)
 endif()
-cablestiff_add_test(test_scenarios LABEL scenario CVODE)
-cablestiff_add_test(test_frf LABEL unit CVODE)
-cablestiff_add_test(test_identification LABEL unit CVODE)
-cablestiff_add_test(test_frequency_scenarios LABEL scenario CVODE)
+cablestiff_add_test(test_scenarios LABEL scenario SUNDIALS)
+cablestiff_add_test(test_frf LABEL unit SUNDIALS)
+cablestiff_add_test(test_identification LABEL unit SUNDIALS)
+cablestiff_add_test(test_frequency_scenarios LABEL scenario SUNDIALS)
 
 # The installed package and add_subdirectory both serve a consumer project.
 if(CABLESTIFF_INSTALL AND NOT CABLESTIFF_SANITIZE)

@@ -41,8 +41,8 @@ Record simulateSdof(const Sdof<Excitation>& sys) {
   Record r;
   const int n = static_cast<int>(std::llround(sys.u.duration() * 1000));
   for (int i = 0; i < n; ++i) r.t.push_back(i * 1e-3);
-  CvodeOptions o;
-  o.method = CvodeMethod::adams;
+  IntegratorOptions o;
+  o.method = IntegratorMethod::adams;
   o.rtol = 1e-11;
   o.atol = 1e-14;
   const auto out = integrate(sys, 0.0, Eigen::Vector2d::Zero(), r.t, sys.u.breakpoints(), o);

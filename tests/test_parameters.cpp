@@ -33,6 +33,8 @@ TEST(Parameters, CastKeepsValuesForFloatAndAutoDiff) {
   EXPECT_EQ(pa.I2.derivatives(), Eigen::Vector3d::Zero());
   EXPECT_NO_THROW(validate(pf));
   EXPECT_NO_THROW(validate(pa));
+  // In its own scalar type, cast is the parameters themselves (no copy per rhs call).
+  EXPECT_EQ(&p.cast<double>(), &p);
 }
 
 namespace {

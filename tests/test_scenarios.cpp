@@ -99,6 +99,33 @@ TEST(Tracking, SampledLoopConvergesToTheContinuousOne) {
   RecordProperty("ratio_1kHz_10kHz_compensated", sci(compensated[0] / compensated[3]));
 }
 
+TEST(Tracking, DefaultIntegratorEqualsATightToleranceRunTo1e9m) {
+  // Speed is not bought with accuracy: the default integrator (explicit Runge-Kutta,
+  // rtol 1e-7) against CVODE BDF at rtol 1e-12, the tracking error series of the default
+  // trajectory, torque and position mode, sampled and continuous.
+  const MoveSequence traj = defaultMoves();
+  for (DriveMode mode : {DriveMode::torque, DriveMode::position})
+    for (bool continuous : {false, true}) {
+      ClosedLoopOptions o;
+      o.mode = mode;
+      o.continuous = continuous;
+      const ClosedLoopResult fast = simulate(P, traj, o);
+      o.integrator.method = IntegratorMethod::bdf;
+      o.integrator.rtol = 1e-12;
+      o.integrator.atol = 1e-15;
+      o.integrator.max_steps = 1000000;
+      const ClosedLoopResult tight = simulate(P, traj, o);
+      ASSERT_EQ(fast.error.size(), tight.error.size());
+      const double d = maxDifference(fast.error, tight.error);
+      const std::string name = std::string(mode == DriveMode::torque ? "torque" : "position") +
+                               (continuous ? "_continuous" : "_sampled");
+      std::printf("%s: default integrator vs rtol 1e-12: max difference %.3e m (peak error %.3e m)\n",
+                  name.c_str(), d, tight.peakError());
+      RecordProperty(name + "_difference_m", sci(d));
+      EXPECT_LT(d, 1e-9) << name;
+    }
+}
+
 TEST(Tracking, TheCablesBuyAnOrderOfMagnitude) {
   // The beam alone with its cart on the same trajectory: x_n lags and rings.
   const MoveSequence traj = defaultMoves();
@@ -125,11 +152,11 @@ Eigen::Matrix<double, 15, 1> oneSample(const Parameters<double>& plant, const Ca
   const RestingReference rest;
   CascadeController<DriveMode::torque> ctl(s);
   ctl.setState(0.0, PlantState<double>(z.tail<6>()), FilterState<double>(z.segment<3>(6)), rest);
-  CvodeOptions opt;
+  IntegratorOptions opt;
   opt.rtol = 1e-13;
   opt.atol = 1e-16;
   const auto sys = TorqueModeSystem<FixedCart, detail::HeldCurrents>{plant, FixedCart{}, {&ctl.command()}};
-  CvodeIntegrator<decltype(sys)> cv(sys, 0.0, PlantState<double>(z.head<6>()), opt);
+  Integrator<decltype(sys)> cv(sys, 0.0, PlantState<double>(z.head<6>()), opt);
   const PlantState<double> x1 = cv.advanceTo(s.sample_period);
   ctl.step(s.sample_period, Eigen::Vector3d(x1.head<3>()), rest);
   Eigen::Matrix<double, 15, 1> next;

@@ -60,8 +60,8 @@ CableConstants<Scalar> cableConstants(const Parameters<Scalar>& p, Cable cable) 
 /// cos a = (h L - v c)/R^2 and sin a = (v L + h c)/R^2.
 template <class Scalar>
 std::pair<Scalar, Scalar> cableDirection(const Scalar& h, const Scalar& v, const Scalar& c, const Scalar& L) {
-  const Scalar R2 = h * h + v * v;
-  return {(h * L - v * c) / R2, (v * L + h * c) / R2};
+  const Scalar inv_R2 = Scalar(1) / (h * h + v * v);
+  return {(h * L - v * c) * inv_R2, (v * L + h * c) * inv_R2};
 }
 
 /// Free length and direction of a cable (spec eq. 4), without the angle itself.

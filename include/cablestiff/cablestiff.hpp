@@ -1,7 +1,7 @@
 #pragma once
 /// @file cablestiff.hpp
-/// Umbrella header of the core library (needs only Eigen). The CVODE integrator is in
-/// `cablestiff/sim/cvode.hpp` and needs SUNDIALS (target cablestiff::cvode).
+/// Umbrella header of the core library (needs only Eigen). The integrators (CVODE, ARKODE) are in
+/// `cablestiff/sim/integrator.hpp` and needs SUNDIALS (target cablestiff::sundials).
 
 #include "cablestiff/cable.hpp"
 #include "cablestiff/linearize.hpp"

@@ -6,6 +6,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 
 #include "cablestiff/scalar.hpp"
 
@@ -85,10 +86,15 @@ struct Parameters {
   }
 
   /// The same values in another scalar type (constants: zero derivatives for an
-  /// automatic-differentiation type).
+  /// automatic-differentiation type); in the same type, these parameters themselves
+  /// (no copy in a double right-hand side).
   template <class Other>
-  Parameters<Other> cast() const {
-    return map<Other>([](const Scalar& v) { return Other(value(v)); });
+  decltype(auto) cast() const {
+    if constexpr (std::is_same_v<Other, Scalar>) {
+      return (*this);
+    } else {
+      return map<Other>([](const Scalar& v) { return Other(value(v)); });
+    }
   }
 };
 

@@ -112,15 +112,15 @@ TipState<Scalar> lockedCablesRhs(const Parameters<Scalar>& p, const TipState<Sca
   return positionModeRhs(p, s, cart, DriveMotion<Scalar>{phi1, Scalar(0), phi2, Scalar(0)});
 }
 
-/// Torque-mode plant (paper 4.2): the full model of eq. 1, currents as inputs.
+/// Torque-mode plant (paper 4.2): the full model of eq. 1, currents as inputs, with the
+/// forces `f` = plantForces(p, s, cart) already evaluated.
 ///   I1 phi1'' = kt1 i1 - F1 r1 - bM1 phi1'
 ///   I2 phi2'' = kt2 i2 + F2 r2 - bM2 phi2'
 ///   m  x_n''  = -F + F2 cos a2 - F1 cos a1 (+ f_tip)
 template <class Scalar>
 PlantState<Scalar> torqueModeRhs(const Parameters<Scalar>& p, const PlantState<Scalar>& s,
-                                 const CartInput<Scalar>& cart,
+                                 const PlantForces<Scalar>& f, const CartInput<Scalar>& cart,
                                  const DriveCurrents<Scalar>& u) {
-  const PlantForces<Scalar> f = plantForces(p, s, cart);
   PlantState<Scalar> d;
   d[idx::phi1] = s[idx::dphi1];
   d[idx::phi2] = s[idx::dphi2];
@@ -131,6 +131,14 @@ PlantState<Scalar> torqueModeRhs(const Parameters<Scalar>& p, const PlantState<S
                    p.bM2 * s[idx::dphi2]) / p.I2;
   d[idx::dxn] = tipAcceleration(p, f, cart);
   return d;
+}
+
+/// Torque-mode plant (paper 4.2, eq. 1).
+template <class Scalar>
+PlantState<Scalar> torqueModeRhs(const Parameters<Scalar>& p, const PlantState<Scalar>& s,
+                                 const CartInput<Scalar>& cart,
+                                 const DriveCurrents<Scalar>& u) {
+  return torqueModeRhs(p, s, plantForces(p, s, cart), cart, u);
 }
 
 /// The pre-loaded rest: tip and cart at x_n, drives at rest and the cables tensioned so

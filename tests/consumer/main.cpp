@@ -1,6 +1,6 @@
 // Releases the beam from 1 mm with the cart fixed and prints x_n after one damped period.
 #include <cablestiff/cablestiff.hpp>
-#include <cablestiff/sim/cvode.hpp>
+#include <cablestiff/sim/integrator.hpp>
 
 #include <cmath>
 #include <cstdio>

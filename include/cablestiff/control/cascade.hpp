@@ -165,10 +165,11 @@ struct ActuatorInjection {
 template <class S>
 struct CascadeOutput {
   FilterState<S> rates;      ///< f(c, m, r) = (phi1d', phi2d', e2)
-  S ddphi1d, ddphi2d;        ///< phi_d'' along the model's flow [rad/s^2]
+  S ddphi1d = S(0), ddphi2d = S(0);  ///< phi_d'' along the model's flow [rad/s^2]
   DriveCurrents<S> currents; ///< torque mode: applied (i1, i2) [A]; position mode: zero
   DriveCurrents<S> computed; ///< the currents the laws computed, before any injection
   PlantState<S> seen;        ///< the state the laws used (drives replaced in servo mode)
+  PlantForces<S> forces;     ///< the model's forces at `seen` with the cart at the reference
 };
 
 namespace detail {
@@ -179,6 +180,14 @@ struct FilterEvaluation {
   PlantForces<S> forces;
 };
 
+/// The filter rates at m with the model's forces `f` there (the drives not replaced).
+template <class S>
+FilterState<S> filterRatesAt(const CascadeModel<S>& model, const FilterState<S>& c, const PlantState<S>& m,
+                             const ReferenceOf<S>& r, const PlantForces<S>& f) {
+  const Eigen::Matrix<S, 2, 1> t = tcpFilterRates(model.p, model.gains, c[0], c[2], m, r, f);
+  return {t[0], preloadFilterRate(model.p, model.F2d, c[1], f.right), t[1]};
+}
+
 template <class S>
 FilterEvaluation<S> evaluateFilters(const CascadeModel<S>& model, const FilterState<S>& c,
                                     PlantState<S>& m, const ReferenceOf<S>& r, bool servos_at_filters,
@@ -187,21 +196,19 @@ FilterEvaluation<S> evaluateFilters(const CascadeModel<S>& model, const FilterSt
   FilterEvaluation<S> e;
   if (!servos_at_filters) {
     e.forces = plantForces(model.p, m, cart);
-    e.rates[1] = preloadFilterRate(model.p, model.F2d, c[1], e.forces.right);
-  } else {
-    e.rates[1] = preloadFilterRate(model.p, model.F2d, c[1], m);
-    m[idx::phi1] = c[0] + inj.phi1d;
-    m[idx::phi2] = c[1] + inj.phi2d;
-    m[idx::dphi2] = e.rates[1] + inj.dphi2d;
-    e.forces = plantForces(model.p, m, cart);
+    e.rates = filterRatesAt(model, c, m, r, e.forces);
+    return e;
   }
+  e.rates[1] = preloadFilterRate(model.p, model.F2d, c[1], m);
+  m[idx::phi1] = c[0] + inj.phi1d;
+  m[idx::phi2] = c[1] + inj.phi2d;
+  m[idx::dphi2] = e.rates[1] + inj.dphi2d;
+  e.forces = plantForces(model.p, m, cart);
   const Eigen::Matrix<S, 2, 1> t = tcpFilterRates(model.p, model.gains, c[0], c[2], m, r, e.forces);
   e.rates[0] = t[0];
   e.rates[2] = t[1];
-  if (servos_at_filters) {
-    m[idx::dphi1] = e.rates[0] + inj.dphi1d;
-    e.forces = plantForces(model.p, m, cart);
-  }
+  m[idx::dphi1] = e.rates[0] + inj.dphi1d;
+  e.forces = plantForces(model.p, m, cart);
   return e;
 }
 }  // namespace detail
@@ -216,25 +223,17 @@ FilterState<S> filterRates(const CascadeModel<S>& model, const FilterState<S>& c
   return detail::evaluateFilters(model, c, m, r, servos_at_filters, inj).rates;
 }
 
-/// Evaluates the cascade at one instant (spec section 2): the filter rates, phi2d'' along
-/// the flow (it needs x_n'' from the model), i2, then phi2'' from the model with i2 and
-/// phi1d'' (it needs F2', hence phi2''), then i1. No algebraic loop.
-/// @param mode torque: currents out; position: rates and phi_d'' only (phi2'' = phi2d'')
-/// @param inj  signals added at the actuators (zero: normal operation)
+namespace detail {
+/// The rest of the cascade once out.seen, out.rates and out.forces are known.
 template <class S>
-CascadeOutput<S> evaluateCascade(const CascadeModel<S>& model, const FilterState<S>& c,
-                                 const PlantState<S>& measured, const ReferenceOf<S>& r,
-                                 DriveMode mode, bool servos_at_filters,
-                                 const ActuatorInjection<S>& inj = {}) {
+CascadeOutput<S> completeCascade(const CascadeModel<S>& model, const FilterState<S>& c,
+                                 const ReferenceOf<S>& r, DriveMode mode, const ActuatorInjection<S>& inj,
+                                 CascadeOutput<S> out) {
   using Dual = typename CascadeModel<S>::Dual;
   const auto D = &CascadeModel<S>::dual;
   const Parameters<S>& p = model.p;
-  CascadeOutput<S> out;
-  out.seen = measured;
-  PlantState<S>& m = out.seen;
-  const detail::FilterEvaluation<S> fe = detail::evaluateFilters(model, c, m, r, servos_at_filters, inj);
-  out.rates = fe.rates;
-  const PlantForces<S>& f = fe.forces;
+  const PlantState<S>& m = out.seen;
+  const PlantForces<S>& f = out.forces;
   const S xdd = tipAcceleration(p, f, CartInput<S>{r.x, r.dx, S(0)});
 
   // State and reference as dual numbers along the flow; the drive accelerations are
@@ -267,6 +266,39 @@ CascadeOutput<S> evaluateCascade(const CascadeModel<S>& model, const FilterState
     out.currents.i1 = out.computed.i1 + inj.i1;
   }
   return out;
+}
+}  // namespace detail
+
+/// Evaluates the cascade at one instant (spec section 2): the filter rates, phi2d'' along
+/// the flow (it needs x_n'' from the model), i2, then phi2'' from the model with i2 and
+/// phi1d'' (it needs F2', hence phi2''), then i1. No algebraic loop.
+/// @param mode torque: currents out; position: rates and phi_d'' only (phi2'' = phi2d'')
+/// @param inj  signals added at the actuators (zero: normal operation)
+template <class S>
+CascadeOutput<S> evaluateCascade(const CascadeModel<S>& model, const FilterState<S>& c,
+                                 const PlantState<S>& measured, const ReferenceOf<S>& r,
+                                 DriveMode mode, bool servos_at_filters,
+                                 const ActuatorInjection<S>& inj = {}) {
+  CascadeOutput<S> out;
+  out.seen = measured;
+  const detail::FilterEvaluation<S> fe = detail::evaluateFilters(model, c, out.seen, r, servos_at_filters, inj);
+  out.rates = fe.rates;
+  out.forces = fe.forces;
+  return detail::completeCascade(model, c, r, mode, inj, out);
+}
+
+/// The same for a caller that has the model's forces `f` at `measured` with the cart at
+/// the reference, plantForces(model.p, measured, {r.x, r.dx}) (the drives not replaced):
+/// a sampled controller evaluating the laws twice at one measurement.
+template <class S>
+CascadeOutput<S> evaluateCascade(const CascadeModel<S>& model, const FilterState<S>& c,
+                                 const PlantState<S>& measured, const PlantForces<S>& f,
+                                 const ReferenceOf<S>& r, DriveMode mode, const ActuatorInjection<S>& inj = {}) {
+  CascadeOutput<S> out;
+  out.seen = measured;
+  out.forces = f;
+  out.rates = detail::filterRatesAt(model, c, measured, r, f);
+  return detail::completeCascade(model, c, r, mode, inj, out);
 }
 
 }  // namespace cablestiff

@@ -249,14 +249,23 @@ class CascadeController {
     const PlantForces<double> f = plantForces(model_.p, m, CartInput<double>{r_left.x, r_left.dx, 0.0});
     preload_.advance(Ts, out_.rates[1], f.right);
     tcp_.advance(Ts, Eigen::Vector2d(out_.rates[0], out_.rates[2]), m, r_left, f);
-    // 3. Outputs at t_k from the right limit of the reference.
-    output(m, referenceAs<double>(traj.evaluate(t, Side::right)));
+    // 3. Outputs at t_k from the right limit of the reference: the same cable forces, the
+    //    beam's with the cart there.
+    const ReferenceOf<double> r_right = referenceAs<double>(traj.evaluate(t, Side::right));
+    PlantForces<double> f_right = f;
+    f_right.beam = beamForce(model_.p, m[idx::xn], m[idx::dxn], r_right.x, r_right.dx);
+    emit(evaluateCascade(model_, filters(), m, f_right, r_right, Mode));
     if (settings_.half_sample_compensation) compensate(t, m, traj);
     return command_;
   }
 
   void output(const PlantState<double>& m, const ReferenceOf<double>& r) {
-    out_ = evaluateCascade(model_, filters(), m, r, Mode, false);
+    emit(evaluateCascade(model_, filters(), m, r, Mode, false));
+  }
+
+  // Keeps the cascade's output and forms the command from it.
+  void emit(const CascadeOutput<double>& out) {
+    out_ = out;
     if constexpr (Mode == DriveMode::torque) {
       command_.currents = out_.currents;
     } else {

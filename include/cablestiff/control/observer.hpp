@@ -139,7 +139,13 @@ class Observer {
   Eigen::Matrix<S, NX, 1> rate(const Parameters<S>& p, const Eigen::Matrix<S, NX, 1>& xhat,
                                const Eigen::Matrix<S, NQ, 1>& q, const CartInput<S>& cart,
                                const typename M::template Input<S>& u) const {
-    return M::rhs(p, xhat, cart, u) + L_.template cast<S>() * (q - xhat.template head<NQ>());
+    return M::rhs(p, xhat, cart, u) + injection(xhat, q);
+  }
+
+  /// The output injection L (q - C x_hat) alone, for a caller that has f(x_hat, u).
+  template <class S>
+  Eigen::Matrix<S, NX, 1> injection(const Eigen::Matrix<S, NX, 1>& xhat, const Eigen::Matrix<S, NQ, 1>& q) const {
+    return L_.template cast<S>() * (q - xhat.template head<NQ>());
   }
 
   /// Sampled observer, one step: predict over Ts from the last estimate with the stage

@@ -2,7 +2,7 @@
 /// @file identification/experiments.hpp
 /// Identification experiments simulated with the library's own plant (cart fixed, 1 kHz
 /// sampling), with optional seeded sensor noise: records in the form a user's logger
-/// provides them. Needs the cablestiff::cvode target.
+/// provides them. Needs the cablestiff::sundials target.
 
 #include <cmath>
 #include <random>
@@ -12,7 +12,7 @@
 
 #include "cablestiff/excitation.hpp"
 #include "cablestiff/identification/records.hpp"
-#include "cablestiff/sim/cvode.hpp"
+#include "cablestiff/sim/integrator.hpp"
 #include "cablestiff/systems.hpp"
 
 namespace cablestiff {
@@ -31,8 +31,8 @@ inline FreeVibrationRecord beamRelease(const Parameters<double>& p, double x0 = 
     throw std::invalid_argument("cablestiff: noise level must be >= 0, got " + std::to_string(noise));
   FreeVibrationRecord r;
   r.t = sampleTimes(duration, dt);
-  CvodeOptions o;
-  o.method = CvodeMethod::adams;
+  IntegratorOptions o;
+  o.method = IntegratorMethod::adams;
   o.rtol = 1e-11;
   o.atol = 1e-15;
   const auto out = integrate(BeamAloneSystem<>{p, {}}, 0.0, Eigen::Vector2d(x0, 0.0), r.t, {}, o);
@@ -85,7 +85,7 @@ inline DriveSweepRecord currentSweep(const Parameters<double>& p, const CurrentS
   };
   DriveSweepRecord r;
   r.t = sampleTimes(s.duration, dt);
-  CvodeOptions o;
+  IntegratorOptions o;
   o.rtol = 1e-10;
   o.atol = 1e-13;
   const TorqueModeSystem<FixedCart, decltype(currents)> sys{p, FixedCart{}, currents};

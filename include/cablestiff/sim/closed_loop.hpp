@@ -19,7 +19,7 @@
 
 #include "cablestiff/control/controller.hpp"
 #include "cablestiff/io/csv.hpp"
-#include "cablestiff/sim/cvode.hpp"
+#include "cablestiff/sim/integrator.hpp"
 #include "cablestiff/systems.hpp"
 
 namespace cablestiff {
@@ -37,17 +37,19 @@ struct ClosedLoopOptions {
   /// 3, estimate 6; position mode: tip 2, filters 3, tip estimate 2); empty: the
   /// pre-loaded rest (see initialLoopState()).
   Eigen::VectorXd initial_state;
-  CvodeOptions integrator = defaultIntegrator();
+  IntegratorOptions integrator = defaultIntegrator();
   Progress progress;                ///< told the simulated time after each record (optional)
 
-  /// Adams: the loops are not stiff, and between the sampled loop's 1 ms restarts Adams
-  /// needs fewer LU factorisations than BDF (default trajectory: 50 ms against 73 ms,
-  /// within 8e-13 m of an rtol 1e-12 run; docs/performance.md).
-  static CvodeOptions defaultIntegrator() {
-    CvodeOptions o;
-    o.method = CvodeMethod::adams;
-    o.rtol = 1e-10;
-    o.atol = 1e-13;
+  /// ARKODE's explicit Runge-Kutta (Cash-Karp 5(4)) at rtol 1e-7: the loops are not
+  /// stiff, and unlike a multistep method it keeps its step size across the sampled
+  /// loop's 1 ms restarts. Default trajectory, torque mode: within 1.3e-10 m (continuous)
+  /// and 5e-12 m (sampled) of an rtol 1e-12 run, the sampled loop 8x faster than CVODE
+  /// Adams at rtol 1e-10 (docs/performance.md).
+  static IntegratorOptions defaultIntegrator() {
+    IntegratorOptions o;
+    o.method = IntegratorMethod::rungeKutta;
+    o.rtol = 1e-7;
+    o.atol = 1e-10;
     return o;
   }
 };
@@ -116,11 +118,11 @@ struct ClosedLoopResult {
 /// The state layout of the continuous loop in each mode.
 inline int loopSize(DriveMode mode) { return mode == DriveMode::torque ? 15 : 7; }
 
-/// A cascade model in scalar S (the same one for S = double).
+/// A cascade model in scalar S (the model itself for S = double).
 template <class S>
-CascadeModel<S> modelAs(const CascadeModel<double>& model) {
+decltype(auto) modelAs(const CascadeModel<double>& model) {
   if constexpr (std::is_same_v<S, double>) {
-    return model;
+    return (model);
   } else {
     return CascadeModel<S>(model.p.template cast<S>(), model.gains, S(model.F2d));
   }
@@ -163,7 +165,13 @@ struct ContinuousLoop {
       const CascadeOutput<S> out = evaluateCascade(mS, c, ideal ? xp : est, r, Mode, false, inj);
       dx.template head<6>() = torqueModeRhs(plant.cast<S>(), PlantState<S>(xp), cart, out.currents);
       dx.template segment<3>(NP) = out.rates;
-      dx.template tail<6>() = observer.rate(mS.p, est, Eigen::Matrix<S, 3, 1>(xp.template head<3>()), cart, out.currents);
+      const Eigen::Matrix<S, 3, 1> q = xp.template head<3>();
+      if (ideal) {
+        dx.template tail<6>() = observer.rate(mS.p, est, q, cart, out.currents);
+      } else {  // the laws saw the estimate: their forces are the observer model's
+        dx.template tail<6>() = torqueModeRhs(mS.p, PlantState<S>(est), out.forces, cart, out.currents) +
+                                observer.injection(est, q);
+      }
       return out;
     } else {
       PlantState<S> m = PlantState<S>::Zero();
@@ -362,15 +370,15 @@ ClosedLoopResult simulateSampled(const Parameters<double>& plant, const Trajecto
   } else {
     drive = ServoRamp{&cmd, &t_k};
   }
-  const typename CvodeIntegrator<System>::State x0 = start.template head<NP>();
-  CvodeIntegrator<System> cv(System{plant, CartFollowing<TrajectoryRef>{&traj}, drive}, 0.0, x0, o.integrator);
+  const typename Integrator<System>::State x0 = start.template head<NP>();
+  Integrator<System> cv(System{plant, CartFollowing<TrajectoryRef>{&traj}, drive}, 0.0, x0, o.integrator);
 
   ClosedLoopResult res;
   res.mode = Mode;
   res.continuous = false;
   res.t.reserve(times.size());
   // The full plant state (position mode: the servo ramp with the tip) and the estimate.
-  const auto fullState = [&](double t, const typename CvodeIntegrator<System>::State& x) {
+  const auto fullState = [&](double t, const typename Integrator<System>::State& x) {
     if constexpr (torque) {
       return PlantState<double>(x);
     } else {

@@ -1,11 +1,14 @@
 #pragma once
-/// @file sim/cvode.hpp
-/// RAII wrapper of SUNDIALS CVODE (6.x) for any system that offers
-/// `static constexpr int size` and `rhs(double t, const State& x, State& dxdt)`.
-/// If `rhs` is a template on the state's scalar, the dense Jacobian comes from automatic
-/// differentiation; otherwise CVODE forms it by difference quotients.
-/// Needs the cablestiff::cvode target (SUNDIALS cvode, nvecserial, sunmatrixdense,
-/// sunlinsoldense).
+/// @file sim/integrator.hpp
+/// RAII wrapper of the SUNDIALS 6.x integrators for any system that offers
+/// `static constexpr int size` and `rhs(double t, const State& x, State& dxdt)`:
+///   CVODE (BDF or Adams multistep; if `rhs` is a template on the state's scalar, the
+///   Newton iteration's dense Jacobian comes from automatic differentiation, otherwise
+///   from CVODE's difference quotients), or
+///   ARKODE's ERKStep (explicit embedded Runge-Kutta), which keeps its step size across
+///   restarts: the cheap choice for the sampled loop's 1 ms restarts.
+/// Needs the cablestiff::sundials target (SUNDIALS cvode, arkode, nvecserial,
+/// sunmatrixdense, sunlinsoldense).
 
 #include <algorithm>
 #include <cmath>
@@ -22,6 +25,7 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <arkode/arkode_erkstep.h>
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
@@ -30,35 +34,44 @@
 
 #include "cablestiff/scalar.hpp"
 
-static_assert(SUNDIALS_VERSION_MAJOR == 6, "cablestiff/sim/cvode.hpp supports SUNDIALS 6.x");
+static_assert(SUNDIALS_VERSION_MAJOR == 6, "cablestiff/sim/integrator.hpp supports SUNDIALS 6.x");
 
 namespace cablestiff {
 
-/// Linear multistep family.
-enum class CvodeMethod {
-  bdf,    ///< backward differentiation formulas, orders 1-5 (stiff systems)
-  adams,  ///< Adams-Moulton, orders 1-12 (non-stiff systems)
+/// Integration method.
+enum class IntegratorMethod {
+  bdf,         ///< CVODE, backward differentiation formulas, orders 1-5 (stiff systems)
+  adams,       ///< CVODE, Adams-Moulton, orders 1-12 (non-stiff systems)
+  rungeKutta,  ///< ARKODE ERKStep, explicit embedded Runge-Kutta (non-stiff systems)
 };
 
-/// Where the Newton iteration's Jacobian comes from.
+/// Embedded explicit Runge-Kutta pairs of ERKStep (order of the solution, of the embedding).
+enum class RungeKuttaTable {
+  cashKarp45,       ///< 6 stages, order 5(4)
+  dormandPrince45,  ///< 7 stages, order 5(4)
+  verner65,         ///< 8 stages, order 6(5)
+};
+
+/// Where CVODE's Newton iteration's Jacobian comes from.
 enum class JacobianSource {
   automatic,           ///< forward-mode AD of a templated rhs; difference quotients otherwise
   differenceQuotient,  ///< CVODE's internal difference quotients
 };
 
 /// Integrator settings.
-struct CvodeOptions {
-  CvodeMethod method = CvodeMethod::bdf;
+struct IntegratorOptions {
+  IntegratorMethod method = IntegratorMethod::bdf;
   double rtol = 1e-8;          ///< relative tolerance
   double atol = 1e-12;         ///< absolute tolerance (in the state's units)
   long max_steps = 100000;     ///< internal steps allowed per output interval
   double max_step = 0.0;       ///< largest step [s]; 0: unlimited
-  double initial_step = 0.0;   ///< first step [s]; 0: CVODE estimates it
-  int max_order = 0;           ///< 0: the method's maximum (BDF 5, Adams 12)
-  JacobianSource jacobian = JacobianSource::automatic;
+  double initial_step = 0.0;   ///< first step [s]; 0: estimated
+  int max_order = 0;           ///< CVODE: 0 is the method's maximum (BDF 5, Adams 12)
+  JacobianSource jacobian = JacobianSource::automatic;           ///< CVODE only
+  RungeKuttaTable table = RungeKuttaTable::cashKarp45;          ///< ERKStep only
 };
 
-/// CVODE failed: carries the CVODE flag, its name and the time reached.
+/// The integrator failed: carries its flag, the flag's name and the time reached.
 class IntegrationError : public std::runtime_error {
  public:
   IntegrationError(int flag, std::string flag_name, double time, const std::string& detail)
@@ -72,7 +85,8 @@ class IntegrationError : public std::runtime_error {
   static std::string message(const std::string& name, double t, const std::string& detail) {
     std::ostringstream os;
     os.precision(10);
-    os << "cablestiff: CVODE failed with " << name << " at t = " << t << " s";
+    os << "cablestiff: " << (name.rfind("ARK_", 0) == 0 ? "ARKODE" : "CVODE") << " failed with " << name
+       << " at t = " << t << " s";
     if (!detail.empty()) os << ": " << detail;
     return os.str();
   }
@@ -82,10 +96,10 @@ class IntegrationError : public std::runtime_error {
 };
 
 /// Counters of the integrator's work since construction.
-struct CvodeStatistics {
+struct IntegratorStatistics {
   long steps = 0;        ///< internal steps
   long rhs_evals = 0;    ///< right-hand side evaluations (excluding those for Jacobians)
-  long jac_evals = 0;    ///< Jacobian evaluations
+  long jac_evals = 0;    ///< Jacobian evaluations (CVODE)
   long restarts = 0;     ///< reinitialisations at discontinuities
   long error_test_failures = 0;
   long nonlinear_failures = 0;
@@ -102,11 +116,21 @@ struct HasTemplatedRhs<
                 std::declval<Eigen::Matrix<AutoDiff<System::size>, System::size, 1>&>()))>>
     : std::true_type {};
 
-inline std::string cvodeFlagName(long flag) {
-  char* s = CVodeGetReturnFlagName(flag);  // malloc'd by SUNDIALS
+inline std::string flagName(IntegratorMethod method, long flag) {
+  // malloc'd by SUNDIALS
+  char* s = method == IntegratorMethod::rungeKutta ? ERKStepGetReturnFlagName(flag) : CVodeGetReturnFlagName(flag);
   std::string name = s ? s : "unknown flag";
   std::free(s);
   return name;
+}
+
+inline ARKODE_ERKTableID erkTable(RungeKuttaTable t) {
+  switch (t) {
+    case RungeKuttaTable::cashKarp45: return ARKODE_CASH_KARP_6_4_5;
+    case RungeKuttaTable::dormandPrince45: return ARKODE_DORMAND_PRINCE_7_4_5;
+    case RungeKuttaTable::verner65: return ARKODE_VERNER_8_5_6;
+  }
+  throw std::invalid_argument("cablestiff: unknown Runge-Kutta table");
 }
 
 struct ContextDeleter {
@@ -122,24 +146,31 @@ struct SolverDeleter {
   void operator()(SUNLinearSolver s) const { SUNLinSolFree(s); }
 };
 struct MemoryDeleter {
-  void operator()(void* mem) const { CVodeFree(&mem); }
+  IntegratorMethod method;
+  void operator()(void* mem) const {
+    if (method == IntegratorMethod::rungeKutta)
+      ERKStepFree(&mem);
+    else
+      CVodeFree(&mem);
+  }
 };
 
 }  // namespace detail
 
-/// One CVODE integrator for one system, owning every SUNDIALS object it creates (the
-/// context is declared first and destroyed last). Not copyable or movable: CVODE holds a
+/// One integrator (CVODE or ARKODE's ERKStep, by IntegratorOptions::method) for one
+/// system, owning every SUNDIALS object it creates (the context is declared first and
+/// destroyed last). Not copyable or movable: CVODE holds a
 /// pointer to it. Exceptions thrown by the system are carried across CVODE's C frames and
 /// rethrown from the call that ran them.
 template <class System>
-class CvodeIntegrator {
+class Integrator {
  public:
   static constexpr int N = System::size;
   using State = Eigen::Matrix<double, N, 1>;
 
   /// @throws std::invalid_argument for non-finite x0 or t0, or bad tolerances.
-  CvodeIntegrator(System system, double t0, const State& x0, const CvodeOptions& options = {})
-      : system_(std::move(system)), options_(options) {
+  Integrator(System system, double t0, const State& x0, const IntegratorOptions& options = {})
+      : system_(std::move(system)), options_(options), memory_(nullptr, detail::MemoryDeleter{options.method}) {
     checkSetup(t0, x0);
     SUNContext ctx = nullptr;
     check(SUNContext_Create(nullptr, &ctx), "SUNContext_Create");
@@ -147,50 +178,38 @@ class CvodeIntegrator {
     y_.reset(N_VNew_Serial(N, context_.get()));
     if (!y_) throw std::runtime_error("cablestiff: N_VNew_Serial failed");
     Eigen::Map<State>(N_VGetArrayPointer(y_.get())) = x0;
-    memory_.reset(CVodeCreate(options.method == CvodeMethod::bdf ? CV_BDF : CV_ADAMS,
-                              context_.get()));
-    if (!memory_) throw std::runtime_error("cablestiff: CVodeCreate failed");
-    void* mem = memory_.get();
-    check(CVodeSetErrHandlerFn(mem, &CvodeIntegrator::onError, this), "CVodeSetErrHandlerFn");
-    check(CVodeInit(mem, &CvodeIntegrator::rhsCallback, t0, y_.get()), "CVodeInit");
-    check(CVodeSetUserData(mem, this), "CVodeSetUserData");
-    check(CVodeSStolerances(mem, options.rtol, options.atol), "CVodeSStolerances");
-    check(CVodeSetMaxNumSteps(mem, options.max_steps), "CVodeSetMaxNumSteps");
-    if (options.max_step > 0) check(CVodeSetMaxStep(mem, options.max_step), "CVodeSetMaxStep");
-    if (options.initial_step > 0)
-      check(CVodeSetInitStep(mem, options.initial_step), "CVodeSetInitStep");
-    if (options.max_order > 0) check(CVodeSetMaxOrd(mem, options.max_order), "CVodeSetMaxOrd");
-    matrix_.reset(SUNDenseMatrix(N, N, context_.get()));
-    solver_.reset(SUNLinSol_Dense(y_.get(), matrix_.get(), context_.get()));
-    if (!matrix_ || !solver_) throw std::runtime_error("cablestiff: dense linear solver failed");
-    check(CVodeSetLinearSolver(mem, solver_.get(), matrix_.get()), "CVodeSetLinearSolver");
-    if constexpr (detail::HasTemplatedRhs<System>::value) {
-      if (options.jacobian == JacobianSource::automatic)
-        check(CVodeSetJacFn(mem, &CvodeIntegrator::jacobianCallback), "CVodeSetJacFn");
+    if (rungeKutta()) {
+      createErk(t0);
+    } else {
+      createCvode(t0);
     }
     t_ = t0;
     x_ = x0;
   }
 
-  CvodeIntegrator(const CvodeIntegrator&) = delete;
-  CvodeIntegrator& operator=(const CvodeIntegrator&) = delete;
-  CvodeIntegrator(CvodeIntegrator&&) = delete;
-  CvodeIntegrator& operator=(CvodeIntegrator&&) = delete;
-  ~CvodeIntegrator() = default;
+  Integrator(const Integrator&) = delete;
+  Integrator& operator=(const Integrator&) = delete;
+  Integrator(Integrator&&) = delete;
+  Integrator& operator=(Integrator&&) = delete;
+  ~Integrator() = default;
 
   /// Restarts at (t0, x0), keeping the memory and settings: use it at every known
-  /// discontinuity of the inputs so that no step straddles one.
+  /// discontinuity of the inputs so that no step straddles one. CVODE starts again at
+  /// order 1 with a new step estimate; ERKStep keeps its last step size.
   void restart(double t0, const State& x0) {
     checkSetup(t0, x0);
     Eigen::Map<State>(N_VGetArrayPointer(y_.get())) = x0;
-    check(CVodeReInit(memory_.get(), t0, y_.get()), "CVodeReInit");
+    if (rungeKutta())
+      check(ERKStepReset(memory_.get(), t0, y_.get()), "ERKStepReset");
+    else
+      check(CVodeReInit(memory_.get(), t0, y_.get()), "CVodeReInit");
     t_ = t0;
     x_ = x0;
     ++restarts_;
   }
 
   /// Integrates to exactly `tout` (a stop time there: no step goes past it) and returns
-  /// the state. @throws IntegrationError on a CVODE failure or a non-finite state.
+  /// the state. @throws IntegrationError on an integrator failure or a non-finite state.
   const State& advanceTo(double tout) {
     if (!(tout >= t_) || !std::isfinite(tout)) {
       std::ostringstream os;
@@ -198,16 +217,16 @@ class CvodeIntegrator {
       throw std::invalid_argument(os.str());
     }
     if (atCurrentTime(tout)) return x_;
-    check(CVodeSetStopTime(memory_.get(), tout), "CVodeSetStopTime");
+    setStopTime(tout);
     return advance(tout);
   }
 
   /// Integrates towards `tout` without passing `tstop` (the next input discontinuity);
-  /// CVODE may step beyond tout (not beyond tstop) and interpolates the output at tout.
+  /// the integrator may step beyond tout (not beyond tstop) and interpolates the output at tout.
   const State& advanceTo(double tout, double tstop) {
     if (!(tstop >= tout)) throw std::invalid_argument("cablestiff: tstop must be >= tout");
     if (atCurrentTime(tout)) return x_;
-    check(CVodeSetStopTime(memory_.get(), tstop), "CVodeSetStopTime");
+    setStopTime(tstop);
     return advance(tout);
   }
 
@@ -217,14 +236,20 @@ class CvodeIntegrator {
   /// Mutable access, e.g. to change a held input; restart() after a discontinuous change.
   System& system() { return system_; }
 
-  CvodeStatistics statistics() const {
-    CvodeStatistics s;
+  IntegratorStatistics statistics() const {
+    IntegratorStatistics s;
     void* mem = memory_.get();
-    CVodeGetNumSteps(mem, &s.steps);
-    CVodeGetNumRhsEvals(mem, &s.rhs_evals);
-    CVodeGetNumJacEvals(mem, &s.jac_evals);
-    CVodeGetNumErrTestFails(mem, &s.error_test_failures);
-    CVodeGetNumNonlinSolvConvFails(mem, &s.nonlinear_failures);
+    if (rungeKutta()) {
+      ERKStepGetNumSteps(mem, &s.steps);
+      ERKStepGetNumRhsEvals(mem, &s.rhs_evals);
+      ERKStepGetNumErrTestFails(mem, &s.error_test_failures);
+    } else {
+      CVodeGetNumSteps(mem, &s.steps);
+      CVodeGetNumRhsEvals(mem, &s.rhs_evals);
+      CVodeGetNumJacEvals(mem, &s.jac_evals);
+      CVodeGetNumErrTestFails(mem, &s.error_test_failures);
+      CVodeGetNumNonlinSolvConvFails(mem, &s.nonlinear_failures);
+    }
     s.restarts = restarts_;
     return s;
   }
@@ -237,10 +262,62 @@ class CvodeIntegrator {
     return tout - t_ <= 64 * std::numeric_limits<double>::epsilon() * std::max(1.0, std::abs(t_));
   }
 
+  bool rungeKutta() const { return options_.method == IntegratorMethod::rungeKutta; }
+
+  void createCvode(double t0) {
+    const IntegratorOptions& o = options_;
+    memory_.reset(CVodeCreate(o.method == IntegratorMethod::bdf ? CV_BDF : CV_ADAMS, context_.get()));
+    if (!memory_) throw std::runtime_error("cablestiff: CVodeCreate failed");
+    void* mem = memory_.get();
+    check(CVodeSetErrHandlerFn(mem, &Integrator::onError, this), "CVodeSetErrHandlerFn");
+    check(CVodeInit(mem, &Integrator::rhsCallback, t0, y_.get()), "CVodeInit");
+    check(CVodeSetUserData(mem, this), "CVodeSetUserData");
+    check(CVodeSStolerances(mem, o.rtol, o.atol), "CVodeSStolerances");
+    check(CVodeSetMaxNumSteps(mem, o.max_steps), "CVodeSetMaxNumSteps");
+    if (o.max_step > 0) check(CVodeSetMaxStep(mem, o.max_step), "CVodeSetMaxStep");
+    if (o.initial_step > 0) check(CVodeSetInitStep(mem, o.initial_step), "CVodeSetInitStep");
+    if (o.max_order > 0) check(CVodeSetMaxOrd(mem, o.max_order), "CVodeSetMaxOrd");
+    matrix_.reset(SUNDenseMatrix(N, N, context_.get()));
+    solver_.reset(SUNLinSol_Dense(y_.get(), matrix_.get(), context_.get()));
+    if (!matrix_ || !solver_) throw std::runtime_error("cablestiff: dense linear solver failed");
+    check(CVodeSetLinearSolver(mem, solver_.get(), matrix_.get()), "CVodeSetLinearSolver");
+    if constexpr (detail::HasTemplatedRhs<System>::value) {
+      if (o.jacobian == JacobianSource::automatic)
+        check(CVodeSetJacFn(mem, &Integrator::jacobianCallback), "CVodeSetJacFn");
+    }
+  }
+
+  void createErk(double t0) {
+    const IntegratorOptions& o = options_;
+    memory_.reset(ERKStepCreate(&Integrator::rhsCallback, t0, y_.get(), context_.get()));
+    if (!memory_) throw std::runtime_error("cablestiff: ERKStepCreate failed");
+    void* mem = memory_.get();
+    check(ERKStepSetErrHandlerFn(mem, &Integrator::onError, this), "ERKStepSetErrHandlerFn");
+    check(ERKStepSetUserData(mem, this), "ERKStepSetUserData");
+    check(ERKStepSStolerances(mem, o.rtol, o.atol), "ERKStepSStolerances");
+    check(ERKStepSetTableNum(mem, detail::erkTable(o.table)), "ERKStepSetTableNum");
+    check(ERKStepSetMaxNumSteps(mem, o.max_steps), "ERKStepSetMaxNumSteps");
+    // PID step controller (ARKODE's method 0, default parameters): where the closed loops'
+    // fastest poles bound the explicit step, it rejects half as many steps as the PI
+    // default (continuous default trajectory: 172 against 335 rejections, 25 % faster).
+    check(ERKStepSetAdaptivityMethod(mem, 0, SUNTRUE, SUNFALSE, nullptr), "ERKStepSetAdaptivityMethod");
+    if (o.max_step > 0) check(ERKStepSetMaxStep(mem, o.max_step), "ERKStepSetMaxStep");
+    if (o.initial_step > 0) check(ERKStepSetInitStep(mem, o.initial_step), "ERKStepSetInitStep");
+  }
+
+  void setStopTime(double tstop) {
+    stop_time_ = tstop;
+    if (rungeKutta())
+      check(ERKStepSetStopTime(memory_.get(), tstop), "ERKStepSetStopTime");
+    else
+      check(CVodeSetStopTime(memory_.get(), tstop), "CVodeSetStopTime");
+  }
+
   const State& advance(double tout) {
     sunrealtype t_reached = t_;
     pending_ = nullptr;
-    const int flag = CVode(memory_.get(), tout, y_.get(), &t_reached, CV_NORMAL);
+    const int flag = rungeKutta() ? ERKStepEvolve(memory_.get(), tout, y_.get(), &t_reached, ARK_NORMAL)
+                                  : CVode(memory_.get(), tout, y_.get(), &t_reached, CV_NORMAL);
     if (flag < 0) fail(flag, t_reached);
     t_ = t_reached;
     x_ = Eigen::Map<const State>(N_VGetArrayPointer(y_.get()));
@@ -251,10 +328,13 @@ class CvodeIntegrator {
   [[noreturn]] void fail(int flag, double t, const std::string& why = {}) {
     if (pending_) std::rethrow_exception(std::exchange(pending_, nullptr));
     sunrealtype tcur = t;
-    CVodeGetCurrentTime(memory_.get(), &tcur);
+    if (rungeKutta())
+      ERKStepGetCurrentTime(memory_.get(), &tcur);
+    else
+      CVodeGetCurrentTime(memory_.get(), &tcur);
     std::string detail = why.empty() ? last_message_ : why;
     if (!rhs_problem_.empty()) detail += (detail.empty() ? "" : "; ") + rhs_problem_;
-    throw IntegrationError(flag, detail::cvodeFlagName(flag), tcur, detail);
+    throw IntegrationError(flag, detail::flagName(options_.method, flag), tcur, detail);
   }
 
   void checkSetup(double t0, const State& x0) const {
@@ -274,10 +354,10 @@ class CvodeIntegrator {
     }
   }
 
-  static void check(int flag, const char* call) {
+  void check(int flag, const char* call) const {
     if (flag < 0) {
       std::ostringstream os;
-      os << "cablestiff: " << call << " failed with " << detail::cvodeFlagName(flag);
+      os << "cablestiff: " << call << " failed with " << detail::flagName(options_.method, flag);
       throw std::runtime_error(os.str());
     }
   }
@@ -285,17 +365,24 @@ class CvodeIntegrator {
   static void onError(int code, const char* /*module*/, const char* function, char* msg,
                       void* user) {
     if (code >= 0) return;  // warnings are not failures
-    auto* self = static_cast<CvodeIntegrator*>(user);
+    auto* self = static_cast<Integrator*>(user);
     self->last_message_ = std::string(function) + ": " + msg;
   }
 
+  // The step that ends at a stop time (an input discontinuity) sees the inputs' left
+  // limit there: ERKStep evaluates f at the step's end for its interpolant, which must not
+  // take the value from beyond the discontinuity.
+  double evaluationTime(double t) const {
+    return t == stop_time_ ? std::nextafter(t, -std::numeric_limits<double>::infinity()) : t;
+  }
+
   static int rhsCallback(sunrealtype t, N_Vector y, N_Vector ydot, void* user) {
-    auto* self = static_cast<CvodeIntegrator*>(user);
+    auto* self = static_cast<Integrator*>(user);
     try {
       const Eigen::Map<const State> x(N_VGetArrayPointer(y));
       Eigen::Map<State> dx(N_VGetArrayPointer(ydot));
       State x_in = x, dx_out;
-      self->system_.rhs(t, x_in, dx_out);
+      self->system_.rhs(self->evaluationTime(t), x_in, dx_out);
       dx = dx_out;
       if (!allFinite(x_in) || !allFinite(dx_out)) {
         std::ostringstream os;
@@ -312,14 +399,14 @@ class CvodeIntegrator {
 
   static int jacobianCallback(sunrealtype t, N_Vector y, N_Vector /*fy*/, SUNMatrix J,
                               void* user, N_Vector, N_Vector, N_Vector) {
-    auto* self = static_cast<CvodeIntegrator*>(user);
+    auto* self = static_cast<Integrator*>(user);
     try {
       using AD = AutoDiff<N>;
       using ADState = Eigen::Matrix<AD, N, 1>;
       const Eigen::Map<const State> x(N_VGetArrayPointer(y));
       ADState xa, da;
       for (int i = 0; i < N; ++i) xa[i] = AD::variable(x[i], i);
-      self->system_.rhs(t, xa, da);
+      self->system_.rhs(self->evaluationTime(t), xa, da);
       // SUNDenseMatrix storage is contiguous column-major.
       Eigen::Map<Eigen::Matrix<double, N, N>> Jm(SM_DATA_D(J));
       for (int i = 0; i < N; ++i) Jm.row(i) = da[i].derivatives().transpose();
@@ -331,13 +418,14 @@ class CvodeIntegrator {
   }
 
   System system_;
-  CvodeOptions options_;
+  IntegratorOptions options_;
   std::unique_ptr<std::remove_pointer_t<SUNContext>, detail::ContextDeleter> context_;
   std::unique_ptr<std::remove_pointer_t<N_Vector>, detail::VectorDeleter> y_;
   std::unique_ptr<void, detail::MemoryDeleter> memory_;
   std::unique_ptr<std::remove_pointer_t<SUNMatrix>, detail::MatrixDeleter> matrix_;
   std::unique_ptr<std::remove_pointer_t<SUNLinearSolver>, detail::SolverDeleter> solver_;
   double t_ = 0.0;
+  double stop_time_ = std::numeric_limits<double>::infinity();
   State x_ = State::Zero();
   long restarts_ = 0;
   std::exception_ptr pending_;
@@ -380,7 +468,7 @@ StateSeries<System::size> integrate(System system, double t0,
                                     const Eigen::Matrix<double, System::size, 1>& x0,
                                     const std::vector<double>& times,
                                     std::vector<double> breakpoints = {},
-                                    const CvodeOptions& options = {}, const Progress& progress = {}) {
+                                    const IntegratorOptions& options = {}, const Progress& progress = {}) {
   for (std::size_t i = 0; i < times.size(); ++i)
     if (!std::isfinite(times[i]) || times[i] < t0 || (i > 0 && !(times[i] > times[i - 1]))) {
       std::ostringstream os;
@@ -389,7 +477,7 @@ StateSeries<System::size> integrate(System system, double t0,
       throw std::invalid_argument(os.str());
     }
   std::sort(breakpoints.begin(), breakpoints.end());
-  CvodeIntegrator<System> cv(std::move(system), t0, x0, options);
+  Integrator<System> cv(std::move(system), t0, x0, options);
   StateSeries<System::size> out;
   out.t.reserve(times.size());
   out.x.reserve(times.size());

@@ -1,6 +1,7 @@
-// The CVODE integrator: exact solutions, discontinuities, errors carried across C frames.
+// The integrators (CVODE BDF and Adams, ARKODE ERKStep): exact solutions, discontinuities,
+// errors carried across C frames.
 #include <cablestiff/cablestiff.hpp>
-#include <cablestiff/sim/cvode.hpp>
+#include <cablestiff/sim/integrator.hpp>
 
 #include <gtest/gtest.h>
 
@@ -61,15 +62,35 @@ struct NaNAfter {
   }
 };
 
+std::string methodName(IntegratorMethod m) {
+  switch (m) {
+    case IntegratorMethod::adams: return "Adams";
+    case IntegratorMethod::bdf: return "BDF";
+    case IntegratorMethod::rungeKutta: return "RungeKutta";
+  }
+  return "unknown";
+}
+
 }  // namespace
 
-class BeamRelease : public ::testing::TestWithParam<CvodeMethod> {};
+class EveryMethod : public ::testing::TestWithParam<IntegratorMethod> {
+ protected:
+  IntegratorOptions options() const {
+    IntegratorOptions o;
+    o.method = GetParam();
+    return o;
+  }
+};
 
-TEST_P(BeamRelease, MatchesTheExactDampedOscillatorTo1e9m) {
+INSTANTIATE_TEST_SUITE_P(Integrator, EveryMethod,
+                         ::testing::Values(IntegratorMethod::adams, IntegratorMethod::bdf,
+                                           IntegratorMethod::rungeKutta),
+                         [](const auto& info) { return methodName(info.param); });
+
+TEST_P(EveryMethod, BeamReleaseMatchesTheExactDampedOscillatorTo1e9m) {
   // Cart fixed, no cables, released from 1 mm (spec scenario "Free vibration").
   const BeamAloneSystem<> beam{};
-  CvodeOptions opt;
-  opt.method = GetParam();
+  IntegratorOptions opt = options();
   opt.rtol = 1e-12;
   opt.atol = 1e-16;
   opt.max_steps = 1000000;
@@ -84,14 +105,25 @@ TEST_P(BeamRelease, MatchesTheExactDampedOscillatorTo1e9m) {
   RecordProperty("max_error_m", os.str());
 }
 
-INSTANTIATE_TEST_SUITE_P(BothMethods, BeamRelease,
-                         ::testing::Values(CvodeMethod::adams, CvodeMethod::bdf),
-                         [](const auto& info) {
-                           return std::string(info.param == CvodeMethod::adams ? "Adams" : "BDF");
-                         });
+TEST(RungeKutta, EveryTableMatchesTheExactDampedOscillator) {
+  const BeamAloneSystem<> beam{};
+  for (RungeKuttaTable table :
+       {RungeKuttaTable::cashKarp45, RungeKuttaTable::dormandPrince45, RungeKuttaTable::verner65}) {
+    IntegratorOptions opt;
+    opt.method = IntegratorMethod::rungeKutta;
+    opt.table = table;
+    opt.rtol = 1e-11;
+    opt.atol = 1e-15;
+    const auto out = integrate(beam, 0.0, Eigen::Vector2d(1e-3, 0.0), grid(0.0, 1.0, 1e-3), {}, opt);
+    double max_err = 0;
+    for (std::size_t i = 0; i < out.t.size(); ++i)
+      max_err = std::max(max_err, std::abs(out.x[i][0] - dampedOscillator(beam.params, 1e-3, out.t[i])));
+    EXPECT_LT(max_err, 1e-10) << "table " << static_cast<int>(table);
+  }
+}
 
-TEST(Cvode, StopsExactlyAtBreakpoints) {
-  CvodeOptions opt;
+TEST_P(EveryMethod, StopsExactlyAtBreakpoints) {
+  IntegratorOptions opt = options();
   opt.rtol = 1e-10;
   opt.atol = 1e-14;
   const auto times = grid(0.0, 1.0, 0.01);
@@ -103,10 +135,10 @@ TEST(Cvode, StopsExactlyAtBreakpoints) {
 }
 
 TEST(Cvode, PlainSystemUsesDifferenceQuotientJacobian) {
-  CvodeOptions opt;
+  IntegratorOptions opt;
   opt.rtol = 1e-10;
   opt.atol = 1e-12;
-  CvodeIntegrator<PlainOscillator> cv(PlainOscillator{}, 0.0, Eigen::Vector2d(1.0, 0.0), opt);
+  Integrator<PlainOscillator> cv(PlainOscillator{}, 0.0, Eigen::Vector2d(1.0, 0.0), opt);
   const Eigen::Vector2d x = cv.advanceTo(2 * M_PI);
   EXPECT_NEAR(x[0], 1.0, 1e-7);
   EXPECT_NEAR(x[1], 0.0, 1e-7);
@@ -123,12 +155,12 @@ TEST(Cvode, AutomaticAndDifferenceQuotientJacobiansAgree) {
       p, FixedCart{}, [holding](double) { return holding; }};
   PlantState<double> x0 = rest.state;
   x0[idx::xn] = 5e-4;
-  CvodeOptions opt;
+  IntegratorOptions opt;
   opt.rtol = 1e-10;
   opt.atol = 1e-13;
-  CvodeIntegrator<decltype(sys)> ad(sys, 0.0, x0, opt);
+  Integrator<decltype(sys)> ad(sys, 0.0, x0, opt);
   opt.jacobian = JacobianSource::differenceQuotient;
-  CvodeIntegrator<decltype(sys)> dq(sys, 0.0, x0, opt);
+  Integrator<decltype(sys)> dq(sys, 0.0, x0, opt);
   const PlantState<double> xa = ad.advanceTo(0.2), xd = dq.advanceTo(0.2);
   EXPECT_LT((xa - xd).cwiseAbs().maxCoeff(), 1e-8);
   EXPECT_GT(ad.statistics().jac_evals, 0);
@@ -136,21 +168,45 @@ TEST(Cvode, AutomaticAndDifferenceQuotientJacobiansAgree) {
   EXPECT_LT(std::abs(xa[idx::xn]), 5e-5);
 }
 
-TEST(Cvode, ExceptionFromTheSystemCrossesTheCFrames) {
-  CvodeIntegrator<ThrowsAt> cv(ThrowsAt{0.5}, 0.0, Eigen::Matrix<double, 1, 1>::Ones());
+TEST_P(EveryMethod, RestartAtADiscontinuityContinuesTheExactSolution) {
+  // Harmonic oscillator, velocity reversed at t = 1: then x(t) = cos(2 - t) exactly.
+  IntegratorOptions opt = options();
+  opt.rtol = 1e-11;
+  opt.atol = 1e-13;
+  Integrator<PlainOscillator> cv(PlainOscillator{}, 0.0, Eigen::Vector2d(1.0, 0.0), opt);
+  Eigen::Vector2d x = cv.advanceTo(1.0);
+  cv.restart(1.0, Eigen::Vector2d(x[0], -x[1]));
+  for (double t : {1.001, 1.5, 2.0, 3.7}) {
+    x = cv.advanceTo(t);
+    EXPECT_NEAR(x[0], std::cos(2.0 - t), 1e-9) << "t = " << t;
+  }
+  EXPECT_EQ(cv.statistics().restarts, 1);
+}
+
+TEST_P(EveryMethod, ExceptionFromTheSystemCrossesTheCFrames) {
+  Integrator<ThrowsAt> cv(ThrowsAt{0.5}, 0.0, Eigen::Matrix<double, 1, 1>::Ones(), options());
   EXPECT_NO_THROW(cv.advanceTo(0.4));
   EXPECT_THROW(cv.advanceTo(1.0), std::out_of_range);
 }
 
-TEST(Cvode, NonFiniteRightHandSideStopsWithFlagAndTime) {
-  CvodeIntegrator<NaNAfter> cv(NaNAfter{0.3}, 0.0, Eigen::Matrix<double, 1, 1>::Ones());
+TEST_P(EveryMethod, NonFiniteRightHandSideStopsWithFlagAndTime) {
+  Integrator<NaNAfter> cv(NaNAfter{0.3}, 0.0, Eigen::Matrix<double, 1, 1>::Ones(), options());
   try {
     cv.advanceTo(1.0);
     FAIL() << "no exception";
   } catch (const IntegrationError& e) {
-    EXPECT_EQ(e.flagName().rfind("CV_", 0), 0u) << e.flagName();
+    const char* prefix = GetParam() == IntegratorMethod::rungeKutta ? "ARK_" : "CV_";
+    EXPECT_EQ(e.flagName().rfind(prefix, 0), 0u) << e.flagName();
     EXPECT_LT(e.flag(), 0);
-    EXPECT_NEAR(e.time(), 0.3, 1e-3);
+    if (GetParam() == IntegratorMethod::rungeKutta) {
+      // ERKStep cannot retry a failed stage (ARK_UNREC_RHSFUNC_ERR): the time is the
+      // failing stage's, within the step after 0.3 s (a few ms here).
+      EXPECT_EQ(e.flagName(), "ARK_UNREC_RHSFUNC_ERR");
+      EXPECT_GT(e.time(), 0.3);
+      EXPECT_LT(e.time(), 0.32);
+    } else {  // CVODE shrinks the step onto the first non-finite value
+      EXPECT_NEAR(e.time(), 0.3, 1e-3);
+    }
     const std::string what = e.what();
     EXPECT_NE(what.find(e.flagName()), std::string::npos) << what;
     EXPECT_NE(what.find("not finite"), std::string::npos) << what;
@@ -162,18 +218,17 @@ TEST(Cvode, BadArgumentsThrow) {
   EXPECT_THROW(integrate(beam, 0.0, Eigen::Vector2d(std::nan(""), 0.0), {1.0}), std::invalid_argument);
   EXPECT_THROW(integrate(beam, 0.0, Eigen::Vector2d(1e-3, 0.0), {0.2, 0.1}), std::invalid_argument);
   EXPECT_THROW(integrate(beam, 0.0, Eigen::Vector2d(1e-3, 0.0), {-1.0}), std::invalid_argument);
-  CvodeOptions opt;
+  IntegratorOptions opt;
   opt.rtol = -1;
   EXPECT_THROW(integrate(beam, 0.0, Eigen::Vector2d(1e-3, 0.0), {0.1}, {}, opt), std::invalid_argument);
-  CvodeIntegrator<BeamAloneSystem<>> cv(beam, 0.0, Eigen::Vector2d(1e-3, 0.0));
+  Integrator<BeamAloneSystem<>> cv(beam, 0.0, Eigen::Vector2d(1e-3, 0.0));
   cv.advanceTo(0.1);
   EXPECT_THROW(cv.advanceTo(0.05), std::invalid_argument);
 }
 
-TEST(Cvode, ImpossibleGeometryDuringARunSurfacesAsDomainError) {
+TEST_P(EveryMethod, ImpossibleGeometryDuringARunSurfacesAsDomainError) {
   // Drives locked at zero and the tip launched far to the left, through drive 1.
   const LockedCablesSystem<> sys{};
-  Parameters<double> p;
-  CvodeIntegrator<LockedCablesSystem<>> cv(sys, 0.0, Eigen::Vector2d(-0.59, -500.0));
+  Integrator<LockedCablesSystem<>> cv(sys, 0.0, Eigen::Vector2d(-0.59, -500.0), options());
   EXPECT_THROW(cv.advanceTo(0.01), std::domain_error);
 }
