@@ -75,6 +75,30 @@ TEST(LinearResponse, BeamAloneIsTheBaseExcitationTransferFunction) {
   EXPECT_NEAR(md[0].zeta, 4.635e-3, 1e-9);
 }
 
+TEST(Estimator, DftEqualsTheDefinitionForLargePrimeFactors) {
+  // Bluestein (N with a prime factor above 7) and kissfft (7-smooth N) against the sum.
+  std::mt19937 gen(3);
+  std::normal_distribution<double> noise;
+  for (std::size_t N : {1009u, 2 * 3 * 167u, 7 * 7 * 31u, 1000u, 5u}) {
+    std::vector<double> x(N);
+    for (double& v : x) v = noise(gen);
+    const std::vector<std::complex<double>> X = detail::dft(x);
+    ASSERT_EQ(X.size(), N);
+    double err = 0, scale = 0;
+    for (std::size_t k = 0; k < N; ++k) {
+      std::complex<double> sum = 0;
+      for (std::size_t n = 0; n < N; ++n)
+        sum += x[n] * std::polar(1.0, -2 * M_PI * static_cast<double>((n * k) % N) / static_cast<double>(N));
+      err = std::max(err, std::abs(X[k] - sum));
+      scale = std::max(scale, std::abs(sum));
+    }
+    EXPECT_LT(err, 1e-12 * scale) << "N = " << N;
+  }
+  EXPECT_EQ(detail::largestPrimeFactor(120001), 79u);
+  EXPECT_EQ(detail::largestPrimeFactor(120000), 5u);
+  EXPECT_EQ(detail::largestPrimeFactor(1), 1u);
+}
+
 TEST(Estimator, WholeRecordRecoversAKnownSystemUnderAChirp) {
   // A record that starts and ends at rest: Y/X of the whole record is exact for a linear
   // system, whatever the sweep.

@@ -3,7 +3,8 @@
 /// Frequency-response estimation from recorded input/output series (paper 4.1.1: "FFT
 /// signal analysis for obtaining transfer function"): the whole-record ratio Y/X and the
 /// Welch-averaged H1 = Sxy/Sxx with the magnitude-squared coherence
-/// |Sxy|^2 / (Sxx Syy), and the stepped-sine estimate. FFTs through Eigen's FFT module.
+/// |Sxy|^2 / (Sxx Syy), and the stepped-sine estimate. FFTs through Eigen's FFT module
+/// (Bluestein's algorithm on top of it for record lengths with a large prime factor).
 
 #include <cmath>
 #include <complex>
@@ -79,6 +80,46 @@ inline double checkRecord(const std::vector<double>& t, const std::vector<double
   return dt;
 }
 
+/// Largest prime factor of n >= 1 (1 for n = 1).
+inline std::size_t largestPrimeFactor(std::size_t n) {
+  std::size_t p = 1;
+  for (std::size_t d = 2; d * d <= n; ++d)
+    while (n % d == 0) n /= d, p = d;
+  return n > 1 ? n : p;
+}
+
+/// The DFT X_k = sum_n x_n exp(-2 pi i n k / N), k = 0..N-1, of a real series. Eigen's
+/// FFT (kissfft) costs O(N p) for a prime factor p of N (a 120 001-sample record,
+/// 7^2 * 31 * 79: 150 ms); for a factor above 7 the DFT is Bluestein's: with
+/// b_m = exp(i pi m^2 / N), X_k = conj(b_k) sum_n (x_n conj(b_n)) b_(k-n), a convolution
+/// done by power-of-two FFTs, O(N log N).
+inline std::vector<std::complex<double>> dft(const std::vector<double>& x) {
+  Eigen::FFT<double> fft;
+  std::vector<std::complex<double>> X;
+  const std::size_t N = x.size();
+  if (largestPrimeFactor(N) <= 7) {
+    fft.fwd(X, x);
+    return X;
+  }
+  std::size_t M = 1;
+  while (M < 2 * N - 1) M <<= 1;
+  std::vector<std::complex<double>> b(N), a(M, 0.0), c(M, 0.0), A, C, conv;
+  for (std::size_t m = 0; m < N; ++m) {
+    const std::size_t q = static_cast<std::size_t>((static_cast<unsigned long long>(m) * m) % (2 * N));
+    b[m] = std::polar(1.0, kPi * static_cast<double>(q) / static_cast<double>(N));  // m^2 mod 2N: exact phase
+    a[m] = x[m] * std::conj(b[m]);
+    c[m] = b[m];
+    if (m > 0) c[M - m] = b[m];
+  }
+  fft.fwd(A, a);
+  fft.fwd(C, c);
+  for (std::size_t k = 0; k < M; ++k) A[k] *= C[k];
+  fft.inv(conv, A);  // scaled by 1/M
+  X.resize(N);
+  for (std::size_t k = 0; k < N; ++k) X[k] = std::conj(b[k]) * conv[k];
+  return X;
+}
+
 inline void checkBand(double fmin, double fmax, double resolution, double nyquist, const char* what) {
   if (!(fmin > 0) || !(fmax > fmin)) {
     std::ostringstream os;
@@ -109,10 +150,7 @@ inline FrequencyResponse estimateFrfWholeRecord(const std::vector<double>& t, co
   const double dt = detail::checkRecord(t, x, y);
   const std::size_t n = t.size();
   detail::checkBand(fmin, fmax, 1.0 / (n * dt), 0.5 / dt, "the record is");
-  Eigen::FFT<double> fft;
-  std::vector<std::complex<double>> X, Y;
-  fft.fwd(X, x);
-  fft.fwd(Y, y);
+  const std::vector<std::complex<double>> X = detail::dft(x), Y = detail::dft(y);
   FrequencyResponse r;
   double xmax = 0;
   for (std::size_t k = 1; k <= n / 2; ++k) xmax = std::max(xmax, std::abs(X[k]));
