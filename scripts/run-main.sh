@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Installs the dependencies, builds the examples and runs the main ones (tracking, paper
 # Figs. 10 and 12; frequency_response, Figs. 9 and 11; free_vibration, Fig. 5; identify,
-# section 2.1), writing their CSV and PNG figures into results/ (or the folder given as
+# section 2.1; stiffness, the compliance at the TCP), writing their CSV and PNG figures into results/ (or the folder given as
 # the first argument).
 # Usage: scripts/run-main.sh [OUT_DIR]
 set -euo pipefail
@@ -16,3 +16,4 @@ build/examples/tracking --out "$out"
 build/examples/frequency_response --out "$out"
 build/examples/free_vibration --out "$out"
 build/examples/identify --out "$out"
+build/examples/stiffness --out "$out"

@@ -33,6 +33,7 @@ if(NOT CABLESTIFF_SANITIZE)
 endif()
 cablestiff_add_test(test_scenarios LABEL scenario SUNDIALS)
 cablestiff_add_test(test_frf LABEL unit SUNDIALS)
+cablestiff_add_test(test_stiffness LABEL unit SUNDIALS)
 cablestiff_add_test(test_identification LABEL unit SUNDIALS)
 cablestiff_add_test(test_frequency_scenarios LABEL scenario SUNDIALS)
 
@@ -83,4 +84,13 @@ if(TARGET identify AND TARGET free_vibration)
             -P ${CMAKE_CURRENT_SOURCE_DIR}/run_example.cmake)
   set_tests_properties(example_identify PROPERTIES LABELS scenario TIMEOUT 600 FIXTURES_SETUP identified)
   set_tests_properties(example_params_from_identify PROPERTIES LABELS scenario TIMEOUT 600 FIXTURES_REQUIRED identified)
+endif()
+
+# The stiffness example on a shortened force chirp writes its tables and figure.
+if(TARGET stiffness)
+  add_test(NAME example_stiffness
+    COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:stiffness> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/example-stiffness
+            "-DARGS=--sweep;20" "-DFILES=compliance_linear.csv;compliance_simulated.csv;stiffness.csv"
+            "-DFIGURES=compliance.png" -P ${CMAKE_CURRENT_SOURCE_DIR}/run_example.cmake)
+  set_tests_properties(example_stiffness PROPERTIES LABELS scenario TIMEOUT 600)
 endif()

@@ -40,6 +40,14 @@ struct LinearModel {
     return (C.cast<std::complex<double>>() * M.partialPivLu().solve(b))(0);
   }
 
+  /// H(0) = -C A^-1 B_0 (the derivative terms vanish at s = 0); infinite when A is
+  /// singular (a pole at the origin).
+  double dcGain() const {
+    const Eigen::FullPivLU<Eigen::MatrixXd> lu(A);
+    if (!lu.isInvertible()) return INFINITY;
+    return -(C * lu.solve(B.front()))(0);
+  }
+
   FrequencyResponse on(const std::vector<double>& f) const {
     FrequencyResponse r;
     r.f = f;
@@ -85,6 +93,19 @@ inline LinearModel lockedCablesModel(const Parameters<double>& p, double F2d = 3
   return {lin.A, {lin.B.col(0), lin.B.col(1)}, Eigen::RowVector2d(1.0, 0.0)};
 }
 
+/// Beam alone, from the tip force to x_n [m/N]: 1 / (m s^2 + b s + k).
+inline LinearModel beamAloneComplianceModel(const Parameters<double>& p) {
+  const auto lin = linearizeBeamAlone(p, TipState<double>::Zero());
+  return {lin.A, {lin.B.col(2)}, Eigen::RowVector2d(1.0, 0.0)};
+}
+
+/// Beam with pre-stressed cables and locked drives, from the tip force to x_n [m/N].
+inline LinearModel lockedCablesComplianceModel(const Parameters<double>& p, double F2d = 30.0) {
+  const auto rest = preloadedRest(p, F2d);
+  const auto lin = linearizeLockedCables(p, TipState<double>::Zero(), rest.state[idx::phi1], rest.state[idx::phi2]);
+  return {lin.A, {lin.B.col(2)}, Eigen::RowVector2d(1.0, 0.0)};
+}
+
 /// The actuators at which a loop can be broken.
 enum class Actuator {
   current2,  ///< torque mode, loop 1: i2
@@ -95,11 +116,13 @@ enum class Actuator {
 };
 
 /// Jacobians of the continuous loop at state x with respect to the state, the reference
-/// (x_nd and three derivatives), the actuator injections and the computed actuator signals.
+/// (x_nd and three derivatives), the actuator injections, the tip force and the computed
+/// actuator signals.
 struct LoopJacobians {
   Eigen::MatrixXd A;     ///< df/dx
   Eigen::MatrixXd Bref;  ///< df/d(x_nd, x_nd', x_nd'', x_nd''')
   Eigen::MatrixXd Binj;  ///< df/d(inj i1, i2, phi1d, dphi1d, ddphi1d, phi2d, dphi2d, ddphi2d)
+  Eigen::VectorXd Bforce;  ///< df/d(tip force) [per N]
   Eigen::MatrixXd K;     ///< d(computed i1, i2, phi1d, phi1d', phi1d'', phi2d, phi2d', phi2d'')/dx
   int xn_index;          ///< where x_n sits in the loop state
 };
@@ -109,7 +132,7 @@ inline LoopJacobians loopJacobians(const Parameters<double>& plant, const Closed
   const TrajectoryRef rest = restingReference();
   return withContinuousLoop(plant, o, rest, [&](const auto& loop) -> LoopJacobians {
     constexpr int N = std::decay_t<decltype(loop)>::size;
-    constexpr int M = N + 12;
+    constexpr int M = N + 13;
     Eigen::Matrix<double, M, 1> z = Eigen::Matrix<double, M, 1>::Zero();
     z.template head<N>() = x;
     // In passes of N directions: the loop is then differentiated with the scalar its
@@ -124,7 +147,7 @@ inline LoopJacobians loopJacobians(const Parameters<double>& plant, const Closed
           inj.phi1d = za[N + 6], inj.dphi1d = za[N + 7], inj.ddphi1d = za[N + 8];
           inj.phi2d = za[N + 9], inj.dphi2d = za[N + 10], inj.ddphi2d = za[N + 11];
           Eigen::Matrix<S, N, 1> dx;
-          const CascadeOutput<S> out = loop.dynamics(modelAs<S>(loop.model), xs, r, inj, dx);
+          const CascadeOutput<S> out = loop.dynamics(modelAs<S>(loop.model), xs, r, inj, dx, za[N + 12]);
           constexpr int c0 = std::decay_t<decltype(loop)>::filters;
           Eigen::Matrix<S, N + 8, 1> y;
           y << dx, out.computed.i1, out.computed.i2, xs[c0], out.rates[0], out.ddphi1d, xs[c0 + 1],
@@ -136,6 +159,7 @@ inline LoopJacobians loopJacobians(const Parameters<double>& plant, const Closed
     L.A = J.template topLeftCorner<N, N>();
     L.Bref = J.template block<N, 4>(0, N);
     L.Binj = J.template block<N, 8>(0, N + 4);
+    L.Bforce = J.template block<N, 1>(0, N + 12);
     L.K = J.template bottomLeftCorner<8, N>();
     L.xn_index = std::decay_t<decltype(loop)>::mode == DriveMode::torque ? idx::xn : 0;
     return L;
@@ -150,6 +174,19 @@ inline LinearModel closedLoopModel(const Parameters<double>& plant, const Closed
   LinearModel m;
   m.A = L.A;
   for (int k = 0; k < 4; ++k) m.B.push_back(L.Bref.col(k));
+  m.C = Eigen::RowVectorXd::Zero(L.A.rows());
+  m.C[L.xn_index] = 1.0;
+  return m;
+}
+
+/// The linearised closed loop from the tip force to x_n [m/N] (the dynamic compliance at
+/// the TCP) at loop state x, the reference at rest.
+inline LinearModel closedLoopComplianceModel(const Parameters<double>& plant, const ClosedLoopOptions& o,
+                                             const Eigen::VectorXd& x) {
+  const LoopJacobians L = loopJacobians(plant, o, x);
+  LinearModel m;
+  m.A = L.A;
+  m.B.push_back(L.Bforce);
   m.C = Eigen::RowVectorXd::Zero(L.A.rows());
   m.C[L.xn_index] = 1.0;
   return m;

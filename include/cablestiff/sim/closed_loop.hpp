@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "cablestiff/control/controller.hpp"
+#include "cablestiff/disturbance.hpp"
 #include "cablestiff/io/csv.hpp"
 #include "cablestiff/sim/integrator.hpp"
 #include "cablestiff/systems.hpp"
@@ -33,6 +34,7 @@ struct ClosedLoopOptions {
   double record_period = 1e-3;      ///< output rate [s]
   double duration = -1;             ///< [s]; < 0: the trajectory's duration
   bool throw_on_slack = false;      ///< throw SlackCableError at the first non-positive cable force
+  TipForce tip_force;               ///< external force on the tip [N], acting on the plant only
   /// Initial loop state in the layout of the continuous loop (torque mode: plant 6, filters
   /// 3, estimate 6; position mode: tip 2, filters 3, tip estimate 2); empty: the
   /// pre-loaded rest (see initialLoopState()).
@@ -83,6 +85,7 @@ struct ClosedLoopResult {
   DriveMode mode = DriveMode::torque;
   bool continuous = false;
   std::vector<double> t, x, x_nd, x_n, error, phi1, phi2, phi1d, phi2d, F1, F2, i1, i2;
+  std::vector<double> f_tip;  ///< the external force on the tip [N]
   /// Estimated (phi1, phi2, x_n, phi1', phi2', x_n'); position mode estimates x_n and x_n'
   /// and reports the commanded drive motion for the rest.
   std::array<std::vector<double>, 6> estimate;
@@ -107,7 +110,7 @@ struct ClosedLoopResult {
     tab.add("t [s]", t).add("x [m]", x).add("x_nd [m]", x_nd).add("x_n [m]", x_n)
         .add("error x_nd-x_n [m]", error).add("phi1 [rad]", phi1).add("phi2 [rad]", phi2)
         .add("phi1d [rad]", phi1d).add("phi2d [rad]", phi2d).add("F1 [N]", F1).add("F2 [N]", F2)
-        .add("i1 [A]", i1).add("i2 [A]", i2);
+        .add("i1 [A]", i1).add("i2 [A]", i2).add("f_tip [N]", f_tip);
     const char* names[6] = {"phi1_hat [rad]", "phi2_hat [rad]", "x_n_hat [m]",
                             "dphi1_hat [rad/s]", "dphi2_hat [rad/s]", "dx_n_hat [m/s]"};
     for (int i = 0; i < 6; ++i) tab.add(names[i], estimate[i]);
@@ -145,25 +148,30 @@ struct ContinuousLoop {
   Observer<Mode> observer;
   const Traj* traj;
   bool ideal;
+  const TipForce* tip = nullptr;  ///< external force on the plant's tip (none: null)
 
   template <class S>
   void rhs(double t, const Eigen::Matrix<S, size, 1>& x, Eigen::Matrix<S, size, 1>& dx) const {
-    dynamics(modelAs<S>(model), x, referenceAs<S>(traj->evaluate(t)), ActuatorInjection<S>{}, dx);
+    dynamics(modelAs<S>(model), x, referenceAs<S>(traj->evaluate(t)), ActuatorInjection<S>{}, dx,
+             S(tipForce(t)));
   }
 
-  /// The loop's right-hand side for a given reference and actuator injection; returns the
+  double tipForce(double t) const { return tip ? (*tip)(t) : 0.0; }
+
+  /// The loop's right-hand side for a given reference, actuator injection and tip force
+  /// (on the plant; the controller's model and the observer do not see it); returns the
   /// cascade's output.
   template <class S>
   CascadeOutput<S> dynamics(const CascadeModel<S>& mS, const Eigen::Matrix<S, size, 1>& x,
                             const ReferenceOf<S>& r, const ActuatorInjection<S>& inj,
-                            Eigen::Matrix<S, size, 1>& dx) const {
-    const CartInput<S> cart{r.x, r.dx, S(0)};
+                            Eigen::Matrix<S, size, 1>& dx, const S& f_tip = S(0)) const {
+    const CartInput<S> cart{r.x, r.dx, S(0)}, plant_cart{r.x, r.dx, f_tip};
     const Eigen::Matrix<S, NP, 1> xp = x.template head<NP>(), est = x.template tail<NP>();
     const FilterState<S> c = x.template segment<3>(NP);
     dx.template segment<3>(NP) = FilterState<S>::Zero();
     if constexpr (Mode == DriveMode::torque) {
       const CascadeOutput<S> out = evaluateCascade(mS, c, ideal ? xp : est, r, Mode, false, inj);
-      dx.template head<6>() = torqueModeRhs(plant.cast<S>(), PlantState<S>(xp), cart, out.currents);
+      dx.template head<6>() = torqueModeRhs(plant.cast<S>(), PlantState<S>(xp), plant_cart, out.currents);
       dx.template segment<3>(NP) = out.rates;
       const Eigen::Matrix<S, 3, 1> q = xp.template head<3>();
       if (ideal) {
@@ -180,7 +188,7 @@ struct ContinuousLoop {
       const CascadeOutput<S> out = evaluateCascade(mS, c, m, r, Mode, true, inj);
       const DriveMotion<S> drives{out.seen[idx::phi1], out.seen[idx::dphi1], out.seen[idx::phi2],
                                   out.seen[idx::dphi2]};
-      dx.template head<2>() = positionModeRhs(plant.cast<S>(), TipState<S>(xp), cart, drives);
+      dx.template head<2>() = positionModeRhs(plant.cast<S>(), TipState<S>(xp), plant_cart, drives);
       dx.template segment<3>(NP) = out.rates;
       dx.template tail<2>() = observer.rate(mS.p, est, Eigen::Matrix<S, 1, 1>(xp[0]), cart, drives);
       return out;
@@ -190,7 +198,8 @@ struct ContinuousLoop {
   /// The cascade's output at loop state x and time t.
   CascadeOutput<double> output(double t, const State& x) const {
     State unused;
-    return dynamics(model, x, referenceAs<double>(traj->evaluate(t)), ActuatorInjection<double>{}, unused);
+    return dynamics(model, x, referenceAs<double>(traj->evaluate(t)), ActuatorInjection<double>{}, unused,
+                    tipForce(t));
   }
 };
 
@@ -218,11 +227,12 @@ decltype(auto) withContinuousLoop(const Parameters<double>& plant, const ClosedL
                                   const Traj& traj, F&& fn) {
   const CascadeSettings& s = o.controller;
   const CascadeModel<double> model(s.model, s.gains, s.F2d);
+  const TipForce* tip = o.tip_force.active() ? &o.tip_force : nullptr;
   if (o.mode == DriveMode::torque)
     return fn(ContinuousTorqueLoop<Traj>{plant, model, Observer<DriveMode::torque>(s.model, s.poles, s.F2d),
-                                         &traj, o.ideal_measurement});
+                                         &traj, o.ideal_measurement, tip});
   return fn(ContinuousPositionLoop<Traj>{plant, model, Observer<DriveMode::position>(s.model, s.poles, s.F2d),
-                                         &traj, o.ideal_measurement});
+                                         &traj, o.ideal_measurement, tip});
 }
 
 /// The pre-loaded rest in the loop layout: the plant at the plant's rest, the filters at
@@ -254,23 +264,33 @@ inline Eigen::VectorXd startState(const Parameters<double>& plant, const ClosedL
   return o.initial_state;
 }
 
-/// The cart follows the reference (eq. 20).
+/// The cart follows the reference (eq. 20); the tip force, if any, acts on the tip.
 template <class Traj>
 struct CartFollowing {
   const Traj* traj;
+  const TipForce* tip = nullptr;
   CartInput<double> operator()(double t) const {
     const Reference r = traj->evaluate(t);
-    return {r.x, r.dx, 0.0};
+    return {r.x, r.dx, tip ? (*tip)(t) : 0.0};
   }
 };
+
+/// The instants where the reference or the tip force jump, sorted.
+inline std::vector<double> inputBreakpoints(const TrajectoryRef& traj, const ClosedLoopOptions& o) {
+  std::vector<double> b = traj.breakpoints();
+  const std::vector<double>& f = o.tip_force.breakpoints();
+  b.insert(b.end(), f.begin(), f.end());
+  std::sort(b.begin(), b.end());
+  return b;
+}
 
 /// Appends one record; `plant` is the full plant state (position mode: the drive motion
 /// with the tip), `c` the filters, `est` the estimate.
 inline void record(ClosedLoopResult& res, const Parameters<double>& plant_params, const TrajectoryRef& traj,
-            double t, const PlantState<double>& plant, const FilterState<double>& c,
-            const PlantState<double>& est, const DriveCurrents<double>& u, bool throw_on_slack) {
+            const ClosedLoopOptions& o, double t, const PlantState<double>& plant, const FilterState<double>& c,
+            const PlantState<double>& est, const DriveCurrents<double>& u) {
+  const CartInput<double> cart = CartFollowing<TrajectoryRef>{&traj, &o.tip_force}(t);
   const Reference r = traj.evaluate(t);
-  const CartInput<double> cart{r.x, r.dx, 0.0};
   const PlantForces<double> f = plantForces(plant_params, plant, cart);
   res.t.push_back(t);
   res.x.push_back(cart.x);
@@ -286,11 +306,12 @@ inline void record(ClosedLoopResult& res, const Parameters<double>& plant_params
   const bool torque = res.mode == DriveMode::torque;
   res.i1.push_back(torque ? u.i1 : std::nan(""));  // position mode: ideal servos, no currents
   res.i2.push_back(torque ? u.i2 : std::nan(""));
+  res.f_tip.push_back(cart.f_tip);
   for (int i = 0; i < 6; ++i) res.estimate[i].push_back(est[i]);
   const double F[2] = {f.left.force, f.right.force};
   for (int cable = 1; cable <= 2; ++cable) {
     if (F[cable - 1] > 0) continue;
-    if (throw_on_slack) throw SlackCableError(t, cable, F[cable - 1]);
+    if (o.throw_on_slack) throw SlackCableError(t, cable, F[cable - 1]);
     auto open = std::find_if(res.slack.rbegin(), res.slack.rend(),
                              [&](const SlackInterval& s) { return s.cable == cable; });
     const std::size_t n = res.t.size();
@@ -311,19 +332,19 @@ inline ClosedLoopResult simulateContinuous(const Parameters<double>& plant, cons
   withContinuousLoop(plant, o, traj, [&](const auto& sys) {
     using Loop = std::decay_t<decltype(sys)>;
     const auto out =
-        integrate(sys, 0.0, typename Loop::State(start), times, traj.breakpoints(), o.integrator, o.progress);
+        integrate(sys, 0.0, typename Loop::State(start), times, inputBreakpoints(traj, o), o.integrator, o.progress);
     for (std::size_t j = 0; j < out.t.size(); ++j) {
       const auto& x = out.x[j];
       const CascadeOutput<double> e = sys.output(out.t[j], x);
       const FilterState<double> c = x.template segment<3>(Loop::filters);
       if constexpr (Loop::mode == DriveMode::torque) {
-        record(res, plant, traj, out.t[j], PlantState<double>(x.template head<6>()), c,
-               PlantState<double>(x.template tail<6>()), e.currents, o.throw_on_slack);
+        record(res, plant, traj, o, out.t[j], PlantState<double>(x.template head<6>()), c,
+               PlantState<double>(x.template tail<6>()), e.currents);
       } else {  // the drives at their commands, with the tip and its estimate
         PlantState<double> xp = e.seen, est = e.seen;
         xp[idx::xn] = x[0], xp[idx::dxn] = x[1];
         est[idx::xn] = x[5], est[idx::dxn] = x[6];
-        record(res, plant, traj, out.t[j], xp, c, est, DriveCurrents<double>{}, o.throw_on_slack);
+        record(res, plant, traj, o, out.t[j], xp, c, est, DriveCurrents<double>{});
       }
     }
     return 0;
@@ -358,7 +379,7 @@ ClosedLoopResult simulateSampled(const Parameters<double>& plant, const Trajecto
   ctl.setState(0.0, typename Observer<Mode>::State(start.template tail<NP>()),
                FilterState<double>(start.template segment<3>(NP)), traj);
   const auto times = sampleTimes(duration, o.record_period);
-  const std::vector<double> breaks = traj.breakpoints();
+  const std::vector<double> breaks = inputBreakpoints(traj, o);
   double t_k = 0.0;
   const CascadeCommand& cmd = ctl.command();
   using Drive = std::conditional_t<torque, HeldCurrents, ServoRamp>;
@@ -371,7 +392,8 @@ ClosedLoopResult simulateSampled(const Parameters<double>& plant, const Trajecto
     drive = ServoRamp{&cmd, &t_k};
   }
   const typename Integrator<System>::State x0 = start.template head<NP>();
-  Integrator<System> cv(System{plant, CartFollowing<TrajectoryRef>{&traj}, drive}, 0.0, x0, o.integrator);
+  Integrator<System> cv(System{plant, CartFollowing<TrajectoryRef>{&traj, &o.tip_force}, drive}, 0.0, x0,
+                        o.integrator);
 
   ClosedLoopResult res;
   res.mode = Mode;
@@ -409,8 +431,8 @@ ClosedLoopResult simulateSampled(const Parameters<double>& plant, const Trajecto
       const double stop = next_break != breaks.end() && *next_break < t_next ? *next_break : t_next;
       while (j < times.size() && times[j] < t_next && times[j] <= stop) {
         const auto& x = cv.advanceTo(times[j], stop);
-        record(res, plant, traj, times[j], fullState(times[j], x), ctl.filters(), estimate(times[j]),
-               cmd.currents, o.throw_on_slack);
+        record(res, plant, traj, o, times[j], fullState(times[j], x), ctl.filters(), estimate(times[j]),
+               cmd.currents);
         if (o.progress) o.progress(times[j]);
         ++j;
       }
@@ -435,8 +457,8 @@ ClosedLoopResult simulateSampled(const Parameters<double>& plant, const Trajecto
   // A final record exactly at the end.
   while (j < times.size()) {
     const auto& x = cv.advanceTo(times[j]);
-    record(res, plant, traj, times[j], fullState(times[j], x), ctl.filters(), estimate(times[j]),
-           cmd.currents, o.throw_on_slack);
+    record(res, plant, traj, o, times[j], fullState(times[j], x), ctl.filters(), estimate(times[j]),
+           cmd.currents);
     ++j;
   }
   return res;

@@ -1,0 +1,127 @@
+// Dynamic stiffness at the TCP (issue "Beyond the paper"): the compliance x_n / f_tip of
+// the beam alone, the pre-stressed cables and the controlled cables (position and torque
+// mode, with the observer and with ideal measurement), linearised at the rest and, for
+// the beam alone and the sampled torque loop, by simulation with a tip-force chirp.
+// Writes compliance_linear.csv, compliance_simulated.csv, stiffness.csv and
+// compliance.png (log-log) into --out (default results/) and prints the table.
+#include <cablestiff/analysis/stiffness.hpp>
+
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "support/cli.hpp"
+#include "support/gnuplot.hpp"
+
+namespace {
+
+using namespace cablestiff;
+
+struct Case {
+  Variant variant;
+  bool ideal;
+  std::string name, title;
+  LinearModel model{};
+  StiffnessFigures figures{};
+};
+
+std::vector<double> magnitudes(const FrequencyResponse& r) {
+  std::vector<double> m;
+  for (auto h : r.H) m.push_back(std::abs(h));
+  return m;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const auto opt = examples::parseOptions(
+      argc, argv,
+      "usage: stiffness [--out DIR] [--params FILE] [--force N] [--sweep S]\n"
+      "  (compliance x_n/f_tip of every variant; --force: chirp amplitude [N], --sweep: its length [s])",
+      {{"--force", 10.0}, {"--sweep", 100.0}});
+  const Parameters<double> plant = opt.params;
+  ClosedLoopOptions o;
+  o.controller.model = plant;
+
+  std::vector<Case> cases = {
+      {Variant::beam_alone, false, "beam_alone", "beam alone"},
+      {Variant::prestressed, false, "prestressed", "pre-stressed cables, drives locked"},
+      {Variant::position_mode, false, "position", "position mode, observer"},
+      {Variant::position_mode, true, "position_ideal", "position mode, ideal measurement"},
+      {Variant::torque_mode, false, "torque", "torque mode, observer"},
+      {Variant::torque_mode, true, "torque_ideal", "torque mode, ideal measurement"},
+  };
+  const std::vector<double> f = logGrid(0.01, 200.0, 800);
+  CsvTable lin;
+  lin.add("f [Hz]", f);
+  for (Case& c : cases) {
+    ClosedLoopOptions co = o;
+    co.ideal_measurement = c.ideal;
+    c.model = complianceModel(c.variant, plant, co);
+    c.figures = stiffnessFigures(c.model);
+    lin.add("|x_n/f_tip| " + c.name + " [m/N]", magnitudes(c.model.on(f)));
+  }
+  lin.write(opt.out + "/compliance_linear.csv");
+  std::printf("wrote %s/compliance_linear.csv\n", opt.out.c_str());
+
+  // Simulation: a tip-force log chirp (0.1-50 Hz) on the beam alone and the sampled torque loop.
+  SweepSettings s;
+  s.amplitude = opt.number("--force");
+  s.sweep = opt.number("--sweep");
+  const LogChirp chirp{s};
+  const TipForce force = TipForce::following(chirp);
+  const ForceResponseRecord beam = exciteByForce(Variant::beam_alone, plant, force, chirp.duration(), o);
+  const ForceResponseRecord torque = exciteByForce(Variant::torque_mode, plant, force, chirp.duration(), o);
+  const FrequencyResponse hb = estimateFrfWholeRecord(beam.t, beam.f_tip, beam.x_n, 0.2, 50.0);
+  const FrequencyResponse ht = estimateFrfWholeRecord(torque.t, torque.f_tip, torque.x_n, 0.2, 50.0);
+  CsvTable sim;
+  sim.add("f [Hz]", hb.f).add("|x_n/f_tip| beam_alone chirp [m/N]", magnitudes(hb));
+  sim.add("|x_n/f_tip| torque sampled chirp [m/N]", magnitudes(ht));
+  sim.write(opt.out + "/compliance_simulated.csv");
+  std::printf("wrote %s/compliance_simulated.csv\n", opt.out.c_str());
+
+  const double k_beam = cases.front().figures.min_dynamic_stiffness;
+  std::vector<double> st, qs, dm, at, gain;
+  std::printf("\nStiffness at the TCP (linearised at the rest; k = %.2f N/m)\n", plant.k);
+  std::printf("%-38s %14s %14s %14s %9s %10s\n", "variant", "static [N/m]", "0.01 Hz [N/m]", "min dyn [N/m]",
+              "at [Hz]", "min/beam");
+  for (const Case& c : cases) {
+    const StiffnessFigures& fg = c.figures;
+    // Above 1e9 k the static compliance is round-off: the integral holds the true tip.
+    char stat[32] = "inf";
+    if (fg.static_stiffness <= 1e9 * plant.k) std::snprintf(stat, sizeof stat, "%.5g", fg.static_stiffness);
+    std::printf("%-38s %14s %14.5g %14.5g %9.3f %10.1f\n", c.title.c_str(), stat,
+                fg.quasi_static_stiffness, fg.min_dynamic_stiffness, fg.min_at_hz, fg.min_dynamic_stiffness / k_beam);
+    st.push_back(fg.static_stiffness), qs.push_back(fg.quasi_static_stiffness);
+    dm.push_back(fg.min_dynamic_stiffness), at.push_back(fg.min_at_hz), gain.push_back(fg.min_dynamic_stiffness / k_beam);
+  }
+  std::printf("(static: 1/|H(0)|, infinite where the integral holds the true tip; with the observer the\n"
+              " estimate error F/(m w_xn^2) caps it at m w_xn^2 = %.4g N/m)\n", plant.m * 529.0 * 529.0);
+  const StiffnessFigures sb = stiffnessFigures(hb), stq = stiffnessFigures(ht);
+  std::printf("simulated (%.3g N chirp): beam alone min %.5g N/m at %.3f Hz; sampled torque loop min %.5g N/m at %.3f Hz\n",
+              s.amplitude, sb.min_dynamic_stiffness, sb.min_at_hz, stq.min_dynamic_stiffness, stq.min_at_hz);
+  CsvTable tab;
+  std::vector<double> index;
+  for (std::size_t i = 0; i < cases.size(); ++i) index.push_back(static_cast<double>(i));
+  tab.add("case (compliance_linear.csv column order)", index).add("static [N/m]", st).add("0.01 Hz [N/m]", qs);
+  tab.add("min dynamic [N/m]", dm).add("min at [Hz]", at).add("min / beam alone", gain);
+  tab.write(opt.out + "/stiffness.csv");
+  std::printf("wrote %s/stiffness.csv\n", opt.out.c_str());
+
+  std::string plots;
+  const char* colours[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#98df8a", "#d62728", "#ff9896"};
+  const std::string lcsv = "'" + opt.out + "/compliance_linear.csv'", scsv = "'" + opt.out + "/compliance_simulated.csv'";
+  for (std::size_t i = 0; i < cases.size(); ++i)
+    plots += (i ? ", " : "") + lcsv + " using 1:" + std::to_string(i + 2) + " skip 1 with lines lw 1.6 lc rgb '" +
+             colours[i] + "' title '" + cases[i].title + "'";
+  plots += ", " + scsv + " using 1:2 skip 1 every 4 with points pt 7 ps 0.3 lc rgb '#1f77b4' title 'beam alone, force chirp'";
+  plots += ", " + scsv + " using 1:3 skip 1 every 4 with points pt 7 ps 0.3 lc rgb '#d62728' title 'torque mode sampled, force chirp'";
+  const std::string png = opt.out + "/compliance.png";
+  const std::string script =
+      "set terminal pngcairo size 1000,700 font ',10'\nset output '" + png + "'\n"
+      "set datafile separator ','\nset logscale xy\nset grid xtics mxtics ytics\n"
+      "set format y '10^{%L}'\nset xlabel 'f [Hz]'\nset ylabel '|x_n / f_{tip}| [m/N]'\n"
+      "set xrange [0.01:200]\nset key top right\nset title 'Dynamic compliance at the TCP'\nplot " + plots + "\n";
+  if (examples::plot(opt.out + "/compliance.gp", script)) std::printf("wrote %s\n", png.c_str());
+  return 0;
+}

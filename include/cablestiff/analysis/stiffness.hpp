@@ -1,0 +1,110 @@
+#pragma once
+/// @file analysis/stiffness.hpp
+/// Dynamic compliance and stiffness at the TCP: the response of x_n to an external tip
+/// force, linearised at each variant's rest and by simulation with a force excitation,
+/// and the figures a machine-tool engineer reads from it (static stiffness, the minimum
+/// dynamic stiffness and where it occurs).
+
+#include <cmath>
+#include <stdexcept>
+#include <utility>
+#include <vector>
+
+#include "cablestiff/analysis/variants.hpp"
+#include "cablestiff/disturbance.hpp"
+
+namespace cablestiff {
+
+/// Linearised dynamic compliance x_n / f_tip [m/N] of a variant at its rest, the
+/// reference at rest; controlled variants: the continuous loop at its equilibrium.
+inline LinearModel complianceModel(Variant v, const Parameters<double>& plant, const ClosedLoopOptions& o = {}) {
+  switch (v) {
+    case Variant::beam_alone: return beamAloneComplianceModel(plant);
+    case Variant::prestressed: return lockedCablesComplianceModel(plant, o.controller.F2d);
+    default: {
+      const ClosedLoopOptions vo = variantOptions(v, o);
+      return closedLoopComplianceModel(plant, vo, loopEquilibrium(plant, vo));
+    }
+  }
+}
+
+/// What a compliance curve says about the TCP.
+struct StiffnessFigures {
+  double static_stiffness = 0;         ///< |f_tip / x_n| at 0 Hz [N/m] (infinite with integral action on the true tip)
+  double quasi_static_hz = 0.01;       ///< where the quasi-static stiffness is read [Hz]
+  double quasi_static_stiffness = 0;   ///< |f_tip / x_n| there [N/m]
+  double min_dynamic_stiffness = 0;    ///< the smallest |f_tip / x_n| on the grid [N/m]
+  double min_at_hz = 0;                ///< where it occurs [Hz]
+};
+
+/// The quasi-static and minimum dynamic stiffness of a compliance response on a
+/// frequency grid (its first point is the quasi-static one); static_stiffness is left 0
+/// (unknown from a measured response).
+/// @throws std::invalid_argument for an empty response.
+inline StiffnessFigures stiffnessFigures(const FrequencyResponse& compliance) {
+  if (compliance.f.empty()) throw std::invalid_argument("cablestiff: stiffness of an empty compliance response");
+  StiffnessFigures s;
+  s.quasi_static_hz = compliance.f.front();
+  s.quasi_static_stiffness = 1 / std::abs(compliance.H.front());
+  s.min_dynamic_stiffness = s.quasi_static_stiffness;
+  s.min_at_hz = s.quasi_static_hz;
+  for (std::size_t i = 0; i < compliance.f.size(); ++i) {
+    const double k = 1 / std::abs(compliance.H[i]);
+    if (k < s.min_dynamic_stiffness) s.min_dynamic_stiffness = k, s.min_at_hz = compliance.f[i];
+  }
+  return s;
+}
+
+/// The figures of a linearised compliance: the exact static stiffness 1/|H(0)|, and the
+/// others on a logarithmic grid from 0.01 Hz (the quasi-static point) to f_max [Hz].
+inline StiffnessFigures stiffnessFigures(const LinearModel& compliance, double f_max = 200.0, int n = 4000) {
+  StiffnessFigures s = stiffnessFigures(compliance.on(logGrid(0.01, f_max, n)));
+  s.static_stiffness = 1 / std::abs(compliance.dcGain());
+  return s;
+}
+
+/// The record of a force excitation: the tip force and the TCP's response, with the
+/// reference at rest (SI units).
+struct ForceResponseRecord {
+  std::vector<double> t, f_tip, x_n;
+};
+
+/// Excites variant v at rest with the tip force `force` for `duration` seconds and
+/// records at o.record_period. Controlled variants run simulate() with the options
+/// (o.continuous picks the loop, the variant the mode, o.tip_force is replaced); the
+/// others integrate the plant with o.integrator.
+inline ForceResponseRecord exciteByForce(Variant v, const Parameters<double>& plant, const TipForce& force,
+                                         double duration, const ClosedLoopOptions& o = {}) {
+  ForceResponseRecord rec;
+  const TrajectoryRef rest = restingReference();
+  if (isControlled(v)) {
+    ClosedLoopOptions vo = variantOptions(v, o);
+    vo.tip_force = force;
+    vo.duration = duration;
+    ClosedLoopResult r = simulate(plant, rest, vo);
+    rec.t = std::move(r.t), rec.f_tip = std::move(r.f_tip), rec.x_n = std::move(r.x_n);
+    return rec;
+  }
+  validate(plant);
+  const std::vector<double> times = sampleTimes(duration, o.record_period);
+  const detail::CartFollowing<TrajectoryRef> cart{&rest, &force};
+  const auto fill = [&](const auto& series) {
+    for (std::size_t j = 0; j < series.t.size(); ++j) {
+      rec.t.push_back(series.t[j]);
+      rec.f_tip.push_back(force(series.t[j]));
+      rec.x_n.push_back(series.x[j][0]);
+    }
+  };
+  if (v == Variant::beam_alone) {
+    const BeamAloneSystem<detail::CartFollowing<TrajectoryRef>> sys{plant, cart};
+    fill(integrate(sys, 0.0, Eigen::Vector2d::Zero(), times, force.breakpoints(), o.integrator, o.progress));
+  } else {
+    const auto r = preloadedRest(plant, o.controller.F2d);
+    const LockedCablesSystem<detail::CartFollowing<TrajectoryRef>> sys{plant, r.state[idx::phi1],
+                                                                       r.state[idx::phi2], cart};
+    fill(integrate(sys, 0.0, Eigen::Vector2d::Zero(), times, force.breakpoints(), o.integrator, o.progress));
+  }
+  return rec;
+}
+
+}  // namespace cablestiff
