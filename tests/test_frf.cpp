@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <complex>
 #include <random>
@@ -80,17 +81,21 @@ TEST(Estimator, DftEqualsTheDefinitionForLargePrimeFactors) {
   std::mt19937 gen(3);
   std::normal_distribution<double> noise;
   for (std::size_t N : {1009u, 2 * 3 * 167u, 7 * 7 * 31u, 1000u, 5u}) {
-    std::vector<double> x(N);
+    std::vector<double> x(N), y(N);
     for (double& v : x) v = noise(gen);
-    const std::vector<std::complex<double>> X = detail::dft(x);
+    for (double& v : y) v = noise(gen);
+    const auto [X, Y] = detail::dft(x, y);  // both from one complex DFT
     ASSERT_EQ(X.size(), N);
     double err = 0, scale = 0;
     for (std::size_t k = 0; k < N; ++k) {
-      std::complex<double> sum = 0;
-      for (std::size_t n = 0; n < N; ++n)
-        sum += x[n] * std::polar(1.0, -2 * M_PI * static_cast<double>((n * k) % N) / static_cast<double>(N));
-      err = std::max(err, std::abs(X[k] - sum));
-      scale = std::max(scale, std::abs(sum));
+      std::complex<double> sx = 0, sy = 0;
+      for (std::size_t n = 0; n < N; ++n) {
+        const std::complex<double> w = std::polar(1.0, -2 * M_PI * static_cast<double>((n * k) % N) / static_cast<double>(N));
+        sx += x[n] * w;
+        sy += y[n] * w;
+      }
+      err = std::max({err, std::abs(X[k] - sx), std::abs(Y[k] - sy)});
+      scale = std::max({scale, std::abs(sx), std::abs(sy)});
     }
     EXPECT_LT(err, 1e-12 * scale) << "N = " << N;
   }

@@ -61,7 +61,7 @@ TEST(TipForce, RandomForceHasItsRmsBandAndSeed) {
   EXPECT_NEAR(std::sqrt(sum2 / n), 4.0, 0.02);
   EXPECT_NEAR(f(1.234), f(1.234 + s.period), 1e-9);  // periodic
   // Band: spectral power above 1.2 x bandwidth is interpolation residue only.
-  const std::vector<std::complex<double>> X = detail::dft(v);
+  const std::vector<std::complex<double>> X = detail::dft(std::vector<std::complex<double>>(v.begin(), v.end()));
   double in = 0, out = 0;
   for (int k = 1; k < n / 2; ++k) (k / s.period <= s.bandwidth ? in : k / s.period > 1.2 * s.bandwidth ? out : in) += std::norm(X[k]);
   EXPECT_LT(out, 1e-4 * in);

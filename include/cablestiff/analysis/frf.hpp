@@ -11,6 +11,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <unsupported/Eigen/FFT>
@@ -88,18 +89,18 @@ inline std::size_t largestPrimeFactor(std::size_t n) {
   return n > 1 ? n : p;
 }
 
-/// The DFT X_k = sum_n x_n exp(-2 pi i n k / N), k = 0..N-1, of a real series. Eigen's
-/// FFT (kissfft) costs O(N p) for a prime factor p of N (a 120 001-sample record,
-/// 7^2 * 31 * 79: 150 ms); for a factor above 7 the DFT is Bluestein's: with
-/// b_m = exp(i pi m^2 / N), X_k = conj(b_k) sum_n (x_n conj(b_n)) b_(k-n), a convolution
-/// done by power-of-two FFTs, O(N log N).
-inline std::vector<std::complex<double>> dft(const std::vector<double>& x) {
+/// The DFT Z_k = sum_n z_n exp(-2 pi i n k / N), k = 0..N-1. Eigen's FFT (kissfft)
+/// costs O(N p) for a prime factor p of N (a 120 001-sample record, 7^2 * 31 * 79:
+/// 150 ms); for a factor above 7 the DFT is Bluestein's: with b_m = exp(i pi m^2 / N),
+/// Z_k = conj(b_k) sum_n (z_n conj(b_n)) b_(k-n), a convolution done by power-of-two
+/// FFTs, O(N log N).
+inline std::vector<std::complex<double>> dft(const std::vector<std::complex<double>>& z) {
   Eigen::FFT<double> fft;
-  std::vector<std::complex<double>> X;
-  const std::size_t N = x.size();
+  std::vector<std::complex<double>> Z;
+  const std::size_t N = z.size();
   if (largestPrimeFactor(N) <= 7) {
-    fft.fwd(X, x);
-    return X;
+    fft.fwd(Z, z);
+    return Z;
   }
   std::size_t M = 1;
   while (M < 2 * N - 1) M <<= 1;
@@ -107,7 +108,7 @@ inline std::vector<std::complex<double>> dft(const std::vector<double>& x) {
   for (std::size_t m = 0; m < N; ++m) {
     const std::size_t q = static_cast<std::size_t>((static_cast<unsigned long long>(m) * m) % (2 * N));
     b[m] = std::polar(1.0, kPi * static_cast<double>(q) / static_cast<double>(N));  // m^2 mod 2N: exact phase
-    a[m] = x[m] * std::conj(b[m]);
+    a[m] = z[m] * std::conj(b[m]);
     c[m] = b[m];
     if (m > 0) c[M - m] = b[m];
   }
@@ -115,9 +116,26 @@ inline std::vector<std::complex<double>> dft(const std::vector<double>& x) {
   fft.fwd(C, c);
   for (std::size_t k = 0; k < M; ++k) A[k] *= C[k];
   fft.inv(conv, A);  // scaled by 1/M
-  X.resize(N);
-  for (std::size_t k = 0; k < N; ++k) X[k] = std::conj(b[k]) * conv[k];
-  return X;
+  Z.resize(N);
+  for (std::size_t k = 0; k < N; ++k) Z[k] = std::conj(b[k]) * conv[k];
+  return Z;
+}
+
+/// The DFTs of two real series of one length from one complex DFT of z = x + i y:
+/// X_k = (Z_k + conj Z_(N-k)) / 2, Y_k = (Z_k - conj Z_(N-k)) / 2i.
+inline std::pair<std::vector<std::complex<double>>, std::vector<std::complex<double>>> dft(
+    const std::vector<double>& x, const std::vector<double>& y) {
+  const std::size_t N = x.size();
+  std::vector<std::complex<double>> z(N);
+  for (std::size_t n = 0; n < N; ++n) z[n] = {x[n], y[n]};
+  const std::vector<std::complex<double>> Z = dft(z);
+  std::vector<std::complex<double>> X(N), Y(N);
+  for (std::size_t k = 0; k < N; ++k) {
+    const std::complex<double> zc = std::conj(Z[k == 0 ? 0 : N - k]);
+    X[k] = 0.5 * (Z[k] + zc);
+    Y[k] = std::complex<double>(0.0, -0.5) * (Z[k] - zc);
+  }
+  return {std::move(X), std::move(Y)};
 }
 
 inline void checkBand(double fmin, double fmax, double resolution, double nyquist, const char* what) {
@@ -150,7 +168,7 @@ inline FrequencyResponse estimateFrfWholeRecord(const std::vector<double>& t, co
   const double dt = detail::checkRecord(t, x, y);
   const std::size_t n = t.size();
   detail::checkBand(fmin, fmax, 1.0 / (n * dt), 0.5 / dt, "the record is");
-  const std::vector<std::complex<double>> X = detail::dft(x), Y = detail::dft(y);
+  const auto [X, Y] = detail::dft(x, y);
   FrequencyResponse r;
   double xmax = 0;
   for (std::size_t k = 1; k <= n / 2; ++k) xmax = std::max(xmax, std::abs(X[k]));

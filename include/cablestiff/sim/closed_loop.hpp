@@ -91,6 +91,13 @@ struct ClosedLoopResult {
   std::array<std::vector<double>, 6> estimate;
   std::vector<SlackInterval> slack;
 
+  /// Reserves room for n records in every series (one allocation per series).
+  void reserve(std::size_t n) {
+    for (auto* v : {&t, &x, &x_nd, &x_n, &error, &phi1, &phi2, &phi1d, &phi2d, &F1, &F2, &i1, &i2, &f_tip})
+      v->reserve(n);
+    for (auto& v : estimate) v.reserve(n);
+  }
+
   double peakError() const {
     double e = 0;
     for (double v : error) e = std::max(e, std::abs(v));
@@ -328,6 +335,7 @@ inline ClosedLoopResult simulateContinuous(const Parameters<double>& plant, cons
   ClosedLoopResult res;
   res.mode = o.mode;
   res.continuous = true;
+  res.reserve(times.size());
   const Eigen::VectorXd start = startState(plant, o);
   withContinuousLoop(plant, o, traj, [&](const auto& sys) {
     using Loop = std::decay_t<decltype(sys)>;
@@ -398,7 +406,7 @@ ClosedLoopResult simulateSampled(const Parameters<double>& plant, const Trajecto
   ClosedLoopResult res;
   res.mode = Mode;
   res.continuous = false;
-  res.t.reserve(times.size());
+  res.reserve(times.size());
   // The full plant state (position mode: the servo ramp with the tip) and the estimate.
   const auto fullState = [&](double t, const typename Integrator<System>::State& x) {
     if constexpr (torque) {
