@@ -2,8 +2,10 @@
 // the beam alone, the pre-stressed cables and the controlled cables (position and torque
 // mode, with the observer and with ideal measurement), linearised at the rest and, for
 // the beam alone and the sampled torque loop, by simulation with a tip-force chirp.
-// Writes compliance_linear.csv, compliance_simulated.csv, stiffness.csv and
-// compliance.png (log-log) into --out (default results/) and prints the table.
+// Then the RMS and peak TCP deviation under a seeded random tip force, with and without
+// control. Writes compliance_linear.csv, compliance_simulated.csv, stiffness.csv,
+// disturbance_rejection.csv and compliance.png (log-log) into --out (default results/)
+// and prints the tables.
 #include <cablestiff/analysis/stiffness.hpp>
 
 #include <cstdio>
@@ -36,9 +38,10 @@ std::vector<double> magnitudes(const FrequencyResponse& r) {
 int main(int argc, char** argv) {
   const auto opt = examples::parseOptions(
       argc, argv,
-      "usage: stiffness [--out DIR] [--params FILE] [--force N] [--sweep S]\n"
-      "  (compliance x_n/f_tip of every variant; --force: chirp amplitude [N], --sweep: its length [s])",
-      {{"--force", 10.0}, {"--sweep", 100.0}});
+      "usage: stiffness [--out DIR] [--params FILE] [--force N] [--sweep S] [--random-rms N]\n"
+      "  (compliance x_n/f_tip of every variant; --force: chirp amplitude [N], --sweep: its length [s];\n"
+      "   --random-rms: the random force of the disturbance-rejection table [N])",
+      {{"--force", 10.0}, {"--sweep", 100.0}, {"--random-rms", 5.0}});
   const Parameters<double> plant = opt.params;
   ClosedLoopOptions o;
   o.controller.model = plant;
@@ -79,6 +82,40 @@ int main(int argc, char** argv) {
   sim.add("|x_n/f_tip| torque sampled chirp [m/N]", magnitudes(ht));
   sim.write(opt.out + "/compliance_simulated.csv");
   std::printf("wrote %s/compliance_simulated.csv\n", opt.out.c_str());
+
+  // Disturbance rejection: a seeded band-limited random force (10 s period), one period
+  // after 10 s of settling.
+  RandomForceSettings rs;
+  rs.rms = opt.number("--random-rms");
+  rs.bandwidth = 40.0;
+  rs.period = 10.0;
+  const TipForce random = randomForce(rs);
+  std::printf("\nRandom tip force, %.3g N RMS, equal power 0.1-%.0f Hz (seed %llu)\n", rs.rms, rs.bandwidth,
+              static_cast<unsigned long long>(rs.seed));
+  std::printf("%-38s %14s %14s\n", "variant", "RMS x_n [m]", "peak x_n [m]");
+  double rms_beam = 0;
+  std::vector<double> d_case, d_sampled, d_rms, d_peak;
+  for (std::size_t ci = 0; ci < cases.size(); ++ci) {
+    const Case& c = cases[ci];
+    if (c.ideal) continue;
+    for (bool sampled : {false, true}) {
+      if (sampled && !isControlled(c.variant)) continue;
+      ClosedLoopOptions co = o;
+      co.continuous = !sampled;
+      const DisturbanceResponse d = disturbanceResponse(exciteByForce(c.variant, plant, random, 20.0, co), 10.0);
+      if (c.variant == Variant::beam_alone) rms_beam = d.rms_deviation;
+      const std::string name = c.title + (isControlled(c.variant) ? (sampled ? ", sampled" : ", continuous") : "");
+      std::printf("%-38s %14.4e %14.4e   (%.1fx less than the beam alone)\n", name.c_str(), d.rms_deviation,
+                  d.peak_deviation, rms_beam / d.rms_deviation);
+      d_case.push_back(static_cast<double>(ci)), d_sampled.push_back(sampled);
+      d_rms.push_back(d.rms_deviation), d_peak.push_back(d.peak_deviation);
+    }
+  }
+  CsvTable dr;
+  dr.add("case (compliance_linear.csv column order)", d_case).add("sampled (0: continuous)", d_sampled);
+  dr.add("RMS x_n [m]", d_rms).add("peak x_n [m]", d_peak);
+  dr.write(opt.out + "/disturbance_rejection.csv");
+  std::printf("wrote %s/disturbance_rejection.csv\n", opt.out.c_str());
 
   const double k_beam = cases.front().figures.min_dynamic_stiffness;
   std::vector<double> st, qs, dm, at, gain;

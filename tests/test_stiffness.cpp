@@ -160,3 +160,34 @@ TEST(Compliance, ContinuousTorqueLoopBySimulationMatchesItsLinearisation) {
   std::printf("torque loop, force chirp: largest difference to the linearised compliance %.2e dB\n", worst);
   EXPECT_LT(worst, 0.05);
 }
+
+TEST(DisturbanceRejection, RandomForceDeviationFollowsTheCompliance) {
+  // A seeded 5 N RMS random force, equal power on every line from 0.1 to 40 Hz: the TCP's
+  // RMS deviation is the force spectrum through the compliance (Parseval), for the beam
+  // alone and the continuous torque loop; control cuts it by the reported factor.
+  RandomForceSettings rs;
+  rs.rms = 5.0;
+  rs.bandwidth = 40.0;
+  rs.period = 10.0;
+  const TipForce force = randomForce(rs);
+  ClosedLoopOptions o;
+  o.continuous = true;
+  double rms[2];
+  int i = 0;
+  for (Variant v : {Variant::beam_alone, Variant::torque_mode}) {
+    const ForceResponseRecord rec = exciteByForce(v, P, force, 30.0, o);
+    // One period after 20 s (transients decayed): compare with the linear prediction.
+    const DisturbanceResponse d = disturbanceResponse(rec, 20.0);
+    const LinearModel lin = complianceModel(v, P, o);
+    double var = 0;
+    const double a2 = rs.rms * rs.rms / (rs.bandwidth * rs.period);  // power per line
+    for (int k = 1; k <= static_cast<int>(rs.bandwidth * rs.period); ++k) var += a2 * std::norm(lin.at(k / rs.period));
+    std::printf("%s: random force %.3f N RMS -> x_n %.4e m RMS (linear prediction %.4e), peak %.4e m\n",
+                variantName(v), d.rms_force, d.rms_deviation, std::sqrt(var), d.peak_deviation);
+    EXPECT_NEAR(d.rms_force, rs.rms, 0.02 * rs.rms);
+    EXPECT_NEAR(d.rms_deviation, std::sqrt(var), 0.02 * std::sqrt(var)) << variantName(v);
+    rms[i++] = d.rms_deviation;
+  }
+  std::printf("control reduces the RMS deviation %.1fx\n", rms[0] / rms[1]);
+  EXPECT_GT(rms[0] / rms[1], 10.0);
+}

@@ -5,6 +5,7 @@
 /// and the figures a machine-tool engineer reads from it (static stiffness, the minimum
 /// dynamic stiffness and where it occurs).
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <utility>
@@ -105,6 +106,32 @@ inline ForceResponseRecord exciteByForce(Variant v, const Parameters<double>& pl
     fill(integrate(sys, 0.0, Eigen::Vector2d::Zero(), times, force.breakpoints(), o.integrator, o.progress));
   }
   return rec;
+}
+
+/// How far the TCP strays under a force (the reference at rest), over a record.
+struct DisturbanceResponse {
+  double rms_deviation = 0;   ///< RMS of x_n [m]
+  double peak_deviation = 0;  ///< largest |x_n| [m]
+  double rms_force = 0;       ///< RMS of the force [N]
+};
+
+/// RMS and peak TCP deviation of a force response, over the samples from t_from [s] on
+/// (to leave out a start-up transient).
+/// @throws std::invalid_argument if no sample is left.
+inline DisturbanceResponse disturbanceResponse(const ForceResponseRecord& r, double t_from = 0.0) {
+  DisturbanceResponse d;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < r.t.size(); ++i) {
+    if (r.t[i] < t_from) continue;
+    d.rms_deviation += r.x_n[i] * r.x_n[i];
+    d.rms_force += r.f_tip[i] * r.f_tip[i];
+    d.peak_deviation = std::max(d.peak_deviation, std::abs(r.x_n[i]));
+    ++n;
+  }
+  if (n == 0) throw std::invalid_argument("cablestiff: disturbance response: no sample after t_from");
+  d.rms_deviation = std::sqrt(d.rms_deviation / static_cast<double>(n));
+  d.rms_force = std::sqrt(d.rms_force / static_cast<double>(n));
+  return d;
 }
 
 }  // namespace cablestiff
