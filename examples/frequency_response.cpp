@@ -6,6 +6,7 @@
 // chirp estimate by a second method. Writes frf_<variant>.csv (estimate and linearised
 // curve), frf_<variant>_welch.csv (H1 with coherence), fig9_bode.png, fig11_bode.png and
 // prints the resonance table and what each run demanded of the stand.
+#include <cablestiff/analysis/feasibility.hpp>
 #include <cablestiff/analysis/variants.hpp>
 
 #include <algorithm>
@@ -17,7 +18,6 @@
 #include "support/cli.hpp"
 #include "support/gnuplot.hpp"
 #include "support/progress.hpp"
-#include "support/series.hpp"
 
 namespace {
 
@@ -28,7 +28,7 @@ struct Run {
   bool sampled;
   std::string name, title;
   FrequencyResponse chirp{}, welch{}, linear{};
-  double f1_min = NAN, f2_min = NAN, i1_peak = NAN, i2_peak = NAN;
+  Feasibility demand{};          ///< what the chirp demanded of the stand
   double first_slack_hz = NAN;  ///< chirp frequency at the first non-positive cable force
 };
 
@@ -128,13 +128,8 @@ int main(int argc, char** argv) {
     r.chirp = estimateFrfWholeRecord(rec.t, rec.x_nd, rec.x_n, fmin, fmax);
     r.welch = estimateFrfWelch(rec.t, rec.x_nd, rec.x_n, std::max(fmin, 1 / welch.segment), fmax, welch);
     r.linear = linearModel(r.variant, plant, o).on(r.chirp.f);
-    r.f1_min = examples::minFinite(rec.F1), r.f2_min = examples::minFinite(rec.F2);
-    r.i1_peak = examples::peakAbs(rec.i1), r.i2_peak = examples::peakAbs(rec.i2);
-    for (std::size_t j = 0; j < rec.t.size(); ++j)
-      if (rec.F1[j] <= 0 || rec.F2[j] <= 0) {
-        r.first_slack_hz = chirp.frequency(rec.t[j]);
-        break;
-      }
+    r.demand = feasibility(rec);
+    if (!r.demand.cablesStayTaut()) r.first_slack_hz = chirp.frequency(r.demand.first_slack_t);
     writeCsv(opt.out, r);
     std::printf("  %-22s %6.1f s wall; wrote frf_%s.csv, frf_%s_welch.csv\n", r.name.c_str(), bar.elapsed(),
                 r.name.c_str(), r.name.c_str());
@@ -199,8 +194,8 @@ int main(int argc, char** argv) {
   std::printf("%-22s %10s %10s %10s %10s %16s\n", "variant", "F1 min [N]", "F2 min [N]", "|i1| [A]", "|i2| [A]",
               "slack from [Hz]");
   for (const Run& r : runs)
-    std::printf("%-22s %10.2f %10.2f %10.2f %10.2f %16.3f\n", r.name.c_str(), r.f1_min, r.f2_min, r.i1_peak,
-                r.i2_peak, r.first_slack_hz);
+    std::printf("%-22s %10.2f %10.2f %10.2f %10.2f %16.3f\n", r.name.c_str(), r.demand.F1_min.value,
+                r.demand.F2_min.value, r.demand.i1_peak.value, r.demand.i2_peak.value, r.first_slack_hz);
   std::printf("paper (4.1.1, 4.2.1): beam peak at 10.81 Hz, about 40.7 dB; controlled loop balanced (0 dB)\n");
   return 0;
 }

@@ -3,6 +3,7 @@
 // the observer. Writes tracking_<mode>.csv and tracking_<mode>.png into --out (default
 // results/) and prints a summary table, with the continuous loop and the beam alone
 // beside it.
+#include <cablestiff/analysis/feasibility.hpp>
 #include <cablestiff/sim/closed_loop.hpp>
 
 #include <cstdio>
@@ -10,7 +11,6 @@
 
 #include "support/cli.hpp"
 #include "support/gnuplot.hpp"
-#include "support/series.hpp"
 
 namespace {
 
@@ -22,7 +22,7 @@ void row(const char* name, const ClosedLoopResult& r) {
               ClosedLoopResult::minOf(r.F1), ClosedLoopResult::maxOf(r.F1), ClosedLoopResult::minOf(r.F2),
               ClosedLoopResult::maxOf(r.F2));
   if (torque)
-    std::printf(" %9.3f %9.3f\n", examples::peakAbs(r.i1), examples::peakAbs(r.i2));
+    std::printf(" %9.3f %9.3f\n", feasibility(r).i1_peak.value, feasibility(r).i2_peak.value);
   else
     std::printf(" %9s %9s\n", "-", "-");
 }

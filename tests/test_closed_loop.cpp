@@ -1,12 +1,16 @@
 // Closed loop, fast checks: the derivative chain, the observer's convergence, slack
 // recording and bad input (the long scenario figures are in test_scenarios.cpp).
+#include <cablestiff/analysis/feasibility.hpp>
 #include <cablestiff/sim/closed_loop.hpp>
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 #include <string>
+#include <vector>
 
 using namespace cablestiff;
 
@@ -82,6 +86,12 @@ TEST(ClosedLoop, LowPreloadSlackensACableAndIsRecorded) {
       }
     }
   }
+  // The feasibility report names the same first slack instant and cable.
+  const Feasibility f = feasibility(r);
+  EXPECT_FALSE(f.cablesStayTaut());
+  EXPECT_EQ(f.first_slack_t, r.slack.front().t_begin);
+  EXPECT_EQ(f.first_slack_cable, r.slack.front().cable);
+  EXPECT_LE(std::min(f.F1_min.value, f.F2_min.value), 0.0);
   o.throw_on_slack = true;
   try {
     simulate(P, defaultMoves(), o);
@@ -123,4 +133,24 @@ TEST(CascadeController, RealTimeStepAtRestHoldsTheHoldingCurrents) {
     EXPECT_NEAR(cmd.currents.i2, r.holding.i2, 1e-9);
   }
   EXPECT_THROW(ctl.step(6e-3, Eigen::Vector3d(std::nan(""), 0, 0), rest), std::invalid_argument);
+}
+
+TEST(Feasibility, ExtremaWithTheirTimesOverTheFiniteEntries) {
+  const std::vector<double> t{0.0, 0.1, 0.2, 0.3, 0.4};
+  const std::vector<double> F1{3.0, 2.0, 2.5, -1.0, 4.0}, F2{5.0, 5.0, 4.0, 6.0, 7.0};
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const std::vector<double> i1{1.0, -7.0, 2.0, nan, 3.0}, i2(5, nan);
+  const Feasibility f = feasibility(t, F1, F2, i1, i2);
+  EXPECT_EQ(f.F1_min.value, -1.0);
+  EXPECT_EQ(f.F1_min.t, 0.3);
+  EXPECT_EQ(f.F2_min.value, 4.0);
+  EXPECT_EQ(f.F2_min.t, 0.2);
+  EXPECT_EQ(f.i1_peak.value, 7.0);
+  EXPECT_EQ(f.i1_peak.t, 0.1);
+  EXPECT_TRUE(std::isnan(f.i2_peak.value));  // no currents (ideal servos)
+  EXPECT_EQ(f.first_slack_t, 0.3);
+  EXPECT_EQ(f.first_slack_cable, 1);
+  EXPECT_TRUE(f.withinCurrents(7.0, 1.0));
+  EXPECT_FALSE(f.withinCurrents(6.9, 1.0));
+  EXPECT_THROW(feasibility(t, F1, F2, i1, std::vector<double>(4, 0.0)), std::invalid_argument);
 }
