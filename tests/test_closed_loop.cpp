@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -153,4 +154,44 @@ TEST(Feasibility, ExtremaWithTheirTimesOverTheFiniteEntries) {
   EXPECT_TRUE(f.withinCurrents(7.0, 1.0));
   EXPECT_FALSE(f.withinCurrents(6.9, 1.0));
   EXPECT_THROW(feasibility(t, F1, F2, i1, std::vector<double>(4, 0.0)), std::invalid_argument);
+}
+
+TEST(ClosedLoop, SensorNoiseAddsBoundedErrorAndTheObserverStaysStable) {
+  // 17-bit encoders and white x_n noise of 1 um and 10 um, sampled loop, default moves.
+  // Stable and linear: the estimate error stays below the noise level and the tracking
+  // error's mean square grows in proportion to the noise variance.
+  for (DriveMode mode : {DriveMode::torque, DriveMode::position}) {
+    double ms[3] = {0, 0, 0};
+    const double sigma[3] = {0.0, 1e-6, 1e-5};
+    for (int k = 0; k < 3; ++k) {
+      ClosedLoopOptions o;
+      o.mode = mode;
+      o.sensors.position_noise = sigma[k];
+      o.sensors.encoder_counts = k ? 131072.0 : 0.0;
+      const ClosedLoopResult r = simulate(P, defaultMoves(), o);
+      double e2 = 0, peak = 0;
+      for (std::size_t i = 0; i < r.t.size(); ++i) {
+        const double d = r.estimate[2][i] - r.x_n[i];
+        e2 += d * d;
+        peak = std::max(peak, std::abs(d));
+      }
+      ms[k] = r.rmsError() * r.rmsError();
+      std::printf("%s, x_n noise %.0e m: peak error %.4e m, RMS %.4e m; x_n estimate error RMS %.3e m, peak %.3e m\n",
+                  mode == DriveMode::torque ? "torque" : "position", sigma[k], r.peakError(), r.rmsError(),
+                  std::sqrt(e2 / r.t.size()), peak);
+      if (k) {
+        EXPECT_LT(std::sqrt(e2 / r.t.size()), sigma[k]);
+        EXPECT_LT(peak, 3 * sigma[k]);
+      }
+    }
+    const double growth_ratio = (ms[2] - ms[0]) / (ms[1] - ms[0]);
+    EXPECT_NEAR(growth_ratio, 100.0, 20.0) << "mean-square growth for 10x the noise";
+  }
+  ClosedLoopOptions c;
+  c.continuous = true;
+  c.sensors.position_noise = 1e-6;
+  EXPECT_THROW(simulate(P, defaultMoves(), c), std::invalid_argument);
+  c.continuous = false;
+  c.sensors.position_noise = -1;
+  EXPECT_THROW(simulate(P, defaultMoves(), c), std::invalid_argument);
 }

@@ -12,6 +12,7 @@
 
 #include "cablestiff/excitation.hpp"
 #include "cablestiff/identification/records.hpp"
+#include "cablestiff/sensors.hpp"
 #include "cablestiff/sim/integrator.hpp"
 #include "cablestiff/systems.hpp"
 
@@ -58,15 +59,6 @@ struct CurrentSweep {
   double F2d = 30.0;        ///< pre-load [N]
 };
 
-/// How the stand's sensors see the motion.
-struct SensorModel {
-  double position_noise = 0.0;  ///< standard deviation of the x_n sensor's white noise [m]
-  double encoder_counts = 0.0;  ///< encoder counts per revolution (0: exact angles)
-  double encoder_zero1 = 0.0;   ///< angle of drive 1 at which its encoder reads 0 [rad]
-  double encoder_zero2 = 0.0;   ///< the same for drive 2 [rad]
-  unsigned seed = 1;
-};
-
 /// Simulates a current sweep on the torque-mode plant and samples it every dt.
 /// @throws std::invalid_argument for a drive other than 1 or 2 or bad sweep settings.
 inline DriveSweepRecord currentSweep(const Parameters<double>& p, const CurrentSweep& s = {},
@@ -90,17 +82,14 @@ inline DriveSweepRecord currentSweep(const Parameters<double>& p, const CurrentS
   o.atol = 1e-13;
   const TorqueModeSystem<FixedCart, decltype(currents)> sys{p, FixedCart{}, currents};
   const auto out = integrate(sys, 0.0, rest.state, r.t, shape.breakpoints(), o);
-  std::mt19937 rng(sensors.seed);
-  std::normal_distribution<double> g(0.0, 1.0);
-  const double q = sensors.encoder_counts > 0 ? 2 * 3.14159265358979323846 / sensors.encoder_counts : 0.0;
-  const auto encoder = [q](double angle) { return q > 0 ? q * std::floor(angle / q) : angle; };
+  Sensors read(sensors);
   for (std::size_t j = 0; j < r.t.size(); ++j) {
     const auto& x = out.x[j];
     const DriveCurrents<double> i = currents(r.t[j]);
     r.x.push_back(0.0);
-    r.x_n.push_back(x[idx::xn] + sensors.position_noise * g(rng));
-    r.phi1.push_back(encoder(x[idx::phi1] - sensors.encoder_zero1));
-    r.phi2.push_back(encoder(x[idx::phi2] - sensors.encoder_zero2));
+    r.x_n.push_back(read.position(x[idx::xn]));
+    r.phi1.push_back(read.angle(1, x[idx::phi1]));
+    r.phi2.push_back(read.angle(2, x[idx::phi2]));
     r.i1.push_back(i.i1);
     r.i2.push_back(i.i2);
   }

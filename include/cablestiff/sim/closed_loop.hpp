@@ -20,6 +20,7 @@
 #include "cablestiff/control/controller.hpp"
 #include "cablestiff/disturbance.hpp"
 #include "cablestiff/io/csv.hpp"
+#include "cablestiff/sensors.hpp"
 #include "cablestiff/sim/integrator.hpp"
 #include "cablestiff/systems.hpp"
 
@@ -35,6 +36,9 @@ struct ClosedLoopOptions {
   double duration = -1;             ///< [s]; < 0: the trajectory's duration
   bool throw_on_slack = false;      ///< throw SlackCableError at the first non-positive cable force
   TipForce tip_force;               ///< external force on the tip [N], acting on the plant only
+  /// What the sampled controller's sensors read (noise, encoder counts and zeros; exact by
+  /// default). The continuous loop measures exactly: it rejects a non-exact model.
+  SensorModel sensors{};
   /// Initial loop state in the layout of the continuous loop (torque mode: plant 6, filters
   /// 3, estimate 6; position mode: tip 2, filters 3, tip estimate 2); empty: the
   /// pre-loaded rest (see initialLoopState()).
@@ -383,6 +387,7 @@ ClosedLoopResult simulateSampled(const Parameters<double>& plant, const Trajecto
   const double Ts = o.controller.sample_period;
   constexpr int NP = torque ? 6 : 2;
   CascadeController<Mode> ctl(o.controller);
+  Sensors sensors(o.sensors);
   const Eigen::VectorXd start = startState(plant, o);
   ctl.setState(0.0, typename Observer<Mode>::State(start.template tail<NP>()),
                FilterState<double>(start.template segment<3>(NP)), traj);
@@ -454,9 +459,9 @@ ClosedLoopResult simulateSampled(const Parameters<double>& plant, const Trajecto
       ctl.stepIdeal(t_next, x, traj);
     } else {
       if constexpr (torque) {
-        ctl.step(t_next, Eigen::Vector3d(x.template head<3>()), traj);
+        ctl.step(t_next, sensors.measure(PlantState<double>(x)), traj);
       } else {
-        ctl.step(t_next, Eigen::Matrix<double, 1, 1>(x[0]), traj);
+        ctl.step(t_next, Eigen::Matrix<double, 1, 1>(sensors.position(x[0])), traj);
       }
     }
     t_k = t_next;
@@ -484,6 +489,9 @@ inline ClosedLoopResult simulate(const Parameters<double>& plant, const Trajecto
   validate(plant);
   const double duration = options.duration < 0 ? traj.duration() : options.duration;
   if (!std::isfinite(duration)) throw std::invalid_argument("cablestiff: duration must be finite");
+  if (options.continuous && !options.sensors.exact())
+    throw std::invalid_argument("cablestiff: the continuous loop measures exactly: sensor noise and encoders "
+                                "apply to the sampled loop only");
   if (options.continuous) return detail::simulateContinuous(plant, traj, options, duration);
   if (options.mode == DriveMode::torque)
     return detail::simulateSampled<DriveMode::torque>(plant, traj, options, duration);
