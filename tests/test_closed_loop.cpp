@@ -195,3 +195,36 @@ TEST(ClosedLoop, SensorNoiseAddsBoundedErrorAndTheObserverStaysStable) {
   c.sensors.position_noise = -1;
   EXPECT_THROW(simulate(P, defaultMoves(), c), std::invalid_argument);
 }
+
+TEST(ClosedLoop, CurrentLimitSaturatesIsReportedAndTheIntegralDoesNotWindUp) {
+  // Drive 1 holds the pre-load with 2.0 A and needs 2.57 A on the default moves; limit it
+  // to 2.2 A. After the last saturation (1.399 s) the loop with anti-windup recovers.
+  const auto lateError = [](const ClosedLoopResult& r) {
+    double e = 0;
+    for (std::size_t i = 0; i < r.t.size(); ++i)
+      if (r.t[i] > 1.45) e = std::max(e, std::abs(r.error[i]));
+    return e;
+  };
+  ClosedLoopOptions o;
+  o.controller.current_limit1 = 2.2;
+  const ClosedLoopResult held = simulate(P, defaultMoves(), o);
+  o.controller.anti_windup = false;
+  const ClosedLoopResult wound = simulate(P, defaultMoves(), o);
+  ASSERT_FALSE(held.saturation.empty());
+  for (const SaturationInterval& s : held.saturation) EXPECT_EQ(s.drive, 1);
+  for (double i : held.i1) EXPECT_LE(std::abs(i), 2.2);
+  EXPECT_NEAR(feasibility(held).i1_peak.value, 2.2, 1e-12);
+  std::printf("i1 limited to 2.2 A: %zu saturation intervals, the first %.3f-%.3f s; error after 1.45 s %.3e m "
+              "with anti-windup, %.3e m without; peak %.3e m\n", held.saturation.size(), held.saturation.front().t_begin,
+              held.saturation.front().t_end, lateError(held), lateError(wound), held.peakError());
+  EXPECT_LT(2 * lateError(held), lateError(wound));
+  ClosedLoopOptions bad;
+  bad.controller.current_limit2 = 0.0;
+  EXPECT_THROW(simulate(P, defaultMoves(), bad), std::invalid_argument);
+  bad.controller.current_limit2 = std::nan("");
+  EXPECT_THROW(simulate(P, defaultMoves(), bad), std::invalid_argument);
+  ClosedLoopOptions c;
+  c.continuous = true;
+  c.controller.current_limit1 = 3.0;
+  EXPECT_THROW(simulate(P, defaultMoves(), c), std::invalid_argument);
+}

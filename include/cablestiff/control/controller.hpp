@@ -10,6 +10,7 @@
 ///   4. hold them until t_{k+1}.
 /// step() performs no heap allocation.
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -63,11 +64,16 @@ class TcpTrackingController {
     return tcpFilterRates(model_->p, model_->gains, c[0], c[1], m, r, f);
   }
   /// Trapezoidal step to t_k, exact since f1 is affine in c with the slopes G of
-  /// tcpFilterJacobian: (I - Ts/2 G) dc = Ts/2 (f_prev + f1(c_{k-1})).
+  /// tcpFilterJacobian: (I - Ts/2 G) dc = Ts/2 (f_prev + f1(c_{k-1})). With
+  /// `hold_integral` (anti-windup) the integral of e2 stays and phi1d alone steps.
   void advance(double Ts, const Eigen::Vector2d& f_prev, const PlantState<double>& m,
-               const ReferenceOf<double>& r, const PlantForces<double>& f) {
+               const ReferenceOf<double>& r, const PlantForces<double>& f, bool hold_integral = false) {
     const Eigen::Matrix2d G = tcpFilterJacobian(model_->p, model_->gains, f.left);
-    c_ += (Eigen::Matrix2d::Identity() - Ts / 2 * G).inverse() * (Ts / 2 * (f_prev + rates(c_, m, r, f)));
+    const Eigen::Vector2d rhs = Ts / 2 * (f_prev + rates(c_, m, r, f));
+    if (hold_integral)
+      c_[0] += rhs[0] / (1 - Ts / 2 * G(0, 0));
+    else
+      c_ += (Eigen::Matrix2d::Identity() - Ts / 2 * G).inverse() * rhs;
   }
 
  private:
@@ -83,12 +89,19 @@ struct CascadeSettings {
   double F2d = 30.0;            ///< cable 2 pre-load [N]
   double sample_period = 1e-3;  ///< Ts [s]
   bool half_sample_compensation = false;  ///< spec: evaluate at t_k + Ts/2 (torque) / chord slope (position)
+  /// Torque mode: the amplifiers' current limits |i1|, |i2| [A] (infinite: none); the
+  /// commands are saturated there.
+  double current_limit1 = INFINITY, current_limit2 = INFINITY;
+  /// While drive 1's current is saturated the TCP loop's integral of e2 is held
+  /// (conditional integration), so that it does not wind up.
+  bool anti_windup = true;
 };
 
 /// What the cascade holds until the next sample.
 struct CascadeCommand {
-  DriveCurrents<double> currents;  ///< torque mode [A]
+  DriveCurrents<double> currents;  ///< torque mode: the applied currents, after the limits [A]
   DriveMotion<double> servo;       ///< position mode: angle at t_k and ramp slope [rad, rad/s]
+  bool saturated1 = false, saturated2 = false;  ///< torque mode: a limit cut the computed current
 };
 
 /// The sampled cascade with its observer, for a real-time loop or the simulator.
@@ -184,7 +197,23 @@ class CascadeController {
       os << "cablestiff: sample period Ts must be > 0 s and finite, got " << s.sample_period;
       throw std::invalid_argument(os.str());
     }
+    for (double limit : {s.current_limit1, s.current_limit2})
+      if (!(limit > 0)) {
+        std::ostringstream os;
+        os << "cablestiff: current limits must be > 0 A (infinite: none), got " << limit;
+        throw std::invalid_argument(os.str());
+      }
     return s;
+  }
+
+  // Saturates the torque-mode currents at the limits and flags it.
+  void limitCurrents() {
+    DriveCurrents<double>& i = command_.currents;
+    const double l1 = settings_.current_limit1, l2 = settings_.current_limit2;
+    command_.saturated1 = std::abs(i.i1) > l1;
+    command_.saturated2 = std::abs(i.i2) > l2;
+    i.i1 = std::clamp(i.i1, -l1, l1);
+    i.i2 = std::clamp(i.i2, -l2, l2);
   }
 
   void checkMeasurement(const Measurement& q) const {
@@ -248,7 +277,8 @@ class CascadeController {
     // 2. Filters from t_{k-1} to t_k (trapezoidal rule, exact for f affine in c).
     const PlantForces<double> f = plantForces(model_.p, m, CartInput<double>{r_left.x, r_left.dx, 0.0});
     preload_.advance(Ts, out_.rates[1], f.right);
-    tcp_.advance(Ts, Eigen::Vector2d(out_.rates[0], out_.rates[2]), m, r_left, f);
+    tcp_.advance(Ts, Eigen::Vector2d(out_.rates[0], out_.rates[2]), m, r_left, f,
+                 settings_.anti_windup && command_.saturated1);
     // 3. Outputs at t_k from the right limit of the reference: the same cable forces, the
     //    beam's with the cart there.
     const ReferenceOf<double> r_right = referenceAs<double>(traj.evaluate(t, Side::right));
@@ -268,6 +298,7 @@ class CascadeController {
     out_ = out;
     if constexpr (Mode == DriveMode::torque) {
       command_.currents = out_.currents;
+      limitCurrents();
     } else {
       const FilterState<double> c = filters();
       double slope1 = out_.rates[0], slope2 = out_.rates[1];
@@ -304,6 +335,7 @@ class CascadeController {
           evaluateCascade(model_, FilterState<double>(yh.tail<3>()), PlantState<double>(yh.head<6>()),
                           referenceAs<double>(traj.evaluate(t + h, Side::right)), Mode, false);
       command_.currents = o.currents;
+      limitCurrents();
     } else {
       (void)t, (void)m, (void)traj;  // position mode compensates by the chord slope in output()
     }

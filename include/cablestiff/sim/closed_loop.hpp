@@ -66,6 +66,13 @@ struct SlackInterval {
   int cable;              ///< 1 or 2
 };
 
+/// An interval in which a drive's current was at its limit (sampled loop, at the record
+/// resolution).
+struct SaturationInterval {
+  double t_begin, t_end;  ///< first and last recorded instant with the command saturated [s]
+  int drive;              ///< 1 or 2
+};
+
 /// A cable went slack and ClosedLoopOptions::throw_on_slack was set.
 class SlackCableError : public std::runtime_error {
  public:
@@ -94,6 +101,7 @@ struct ClosedLoopResult {
   /// and reports the commanded drive motion for the rest.
   std::array<std::vector<double>, 6> estimate;
   std::vector<SlackInterval> slack;
+  std::vector<SaturationInterval> saturation;
 
   /// Reserves room for n records in every series (one allocation per series).
   void reserve(std::size_t n) {
@@ -295,11 +303,25 @@ inline std::vector<double> inputBreakpoints(const TrajectoryRef& traj, const Clo
   return b;
 }
 
+/// Extends the interval of `id` (member `which`) that ended at the previous record to t,
+/// or opens a new one.
+template <class Interval>
+void extendInterval(std::vector<Interval>& intervals, int Interval::*which, int id, double t,
+                    const std::vector<double>& times) {
+  auto open = std::find_if(intervals.rbegin(), intervals.rend(), [&](const Interval& s) { return s.*which == id; });
+  const std::size_t n = times.size();
+  if (open != intervals.rend() && n >= 2 && open->t_end == times[n - 2])
+    open->t_end = t;
+  else
+    intervals.push_back(Interval{t, t, id});
+}
+
 /// Appends one record; `plant` is the full plant state (position mode: the drive motion
-/// with the tip), `c` the filters, `est` the estimate.
+/// with the tip), `c` the filters, `est` the estimate, `cmd` the sampled loop's command
+/// (null for the continuous loop).
 inline void record(ClosedLoopResult& res, const Parameters<double>& plant_params, const TrajectoryRef& traj,
             const ClosedLoopOptions& o, double t, const PlantState<double>& plant, const FilterState<double>& c,
-            const PlantState<double>& est, const DriveCurrents<double>& u) {
+            const PlantState<double>& est, const DriveCurrents<double>& u, const CascadeCommand* cmd = nullptr) {
   const CartInput<double> cart = CartFollowing<TrajectoryRef>{&traj, &o.tip_force}(t);
   const Reference r = traj.evaluate(t);
   const PlantForces<double> f = plantForces(plant_params, plant, cart);
@@ -323,14 +345,10 @@ inline void record(ClosedLoopResult& res, const Parameters<double>& plant_params
   for (int cable = 1; cable <= 2; ++cable) {
     if (F[cable - 1] > 0) continue;
     if (o.throw_on_slack) throw SlackCableError(t, cable, F[cable - 1]);
-    auto open = std::find_if(res.slack.rbegin(), res.slack.rend(),
-                             [&](const SlackInterval& s) { return s.cable == cable; });
-    const std::size_t n = res.t.size();
-    if (open != res.slack.rend() && n >= 2 && open->t_end == res.t[n - 2])
-      open->t_end = t;
-    else
-      res.slack.push_back({t, t, cable});
+    extendInterval(res.slack, &SlackInterval::cable, cable, t, res.t);
   }
+  if (cmd && cmd->saturated1) extendInterval(res.saturation, &SaturationInterval::drive, 1, t, res.t);
+  if (cmd && cmd->saturated2) extendInterval(res.saturation, &SaturationInterval::drive, 2, t, res.t);
 }
 
 inline ClosedLoopResult simulateContinuous(const Parameters<double>& plant, const TrajectoryRef& traj,
@@ -445,7 +463,7 @@ ClosedLoopResult simulateSampled(const Parameters<double>& plant, const Trajecto
       while (j < times.size() && times[j] < t_next && times[j] <= stop) {
         const auto& x = cv.advanceTo(times[j], stop);
         record(res, plant, traj, o, times[j], fullState(times[j], x), ctl.filters(), estimate(times[j]),
-               cmd.currents);
+               cmd.currents, &cmd);
         if (o.progress) o.progress(times[j]);
         ++j;
       }
@@ -471,7 +489,7 @@ ClosedLoopResult simulateSampled(const Parameters<double>& plant, const Trajecto
   while (j < times.size()) {
     const auto& x = cv.advanceTo(times[j]);
     record(res, plant, traj, o, times[j], fullState(times[j], x), ctl.filters(), estimate(times[j]),
-           cmd.currents);
+           cmd.currents, &cmd);
     ++j;
   }
   return res;
@@ -489,6 +507,9 @@ inline ClosedLoopResult simulate(const Parameters<double>& plant, const Trajecto
   validate(plant);
   const double duration = options.duration < 0 ? traj.duration() : options.duration;
   if (!std::isfinite(duration)) throw std::invalid_argument("cablestiff: duration must be finite");
+  if (options.continuous && (std::isfinite(options.controller.current_limit1) ||
+                             std::isfinite(options.controller.current_limit2)))
+    throw std::invalid_argument("cablestiff: current limits apply to the sampled loop only");
   if (options.continuous && !options.sensors.exact())
     throw std::invalid_argument("cablestiff: the continuous loop measures exactly: sensor noise and encoders "
                                 "apply to the sampled loop only");
