@@ -228,3 +228,26 @@ TEST(ClosedLoop, CurrentLimitSaturatesIsReportedAndTheIntegralDoesNotWindUp) {
   c.controller.current_limit1 = 3.0;
   EXPECT_THROW(simulate(P, defaultMoves(), c), std::invalid_argument);
 }
+
+TEST(ClosedLoop, OneSampleComputationDelayIsKnownToTheObserver) {
+  // The stand's bus delays the currents by one sample. The observer predicts with what the
+  // drives got, so with the exact model its estimate stays exact; the tracking error grows.
+  ClosedLoopOptions o;
+  const ClosedLoopResult direct = simulate(P, defaultMoves(), o);
+  o.controller.computation_delay = true;
+  const ClosedLoopResult delayed = simulate(P, defaultMoves(), o);
+  double est = 0;
+  for (std::size_t i = 0; i < delayed.t.size(); ++i) est = std::max(est, std::abs(delayed.estimate[2][i] - delayed.x_n[i]));
+  std::printf("one-sample delay: peak error %.4e m (without %.4e m), RMS %.4e m; x_n estimate error %.2e m\n",
+              delayed.peakError(), direct.peakError(), delayed.rmsError(), est);
+  EXPECT_LT(est, 1e-9);
+  EXPECT_GT(delayed.peakError(), direct.peakError());
+  EXPECT_LT(delayed.peakError(), 10 * direct.peakError());
+  ClosedLoopOptions bad;
+  bad.controller.computation_delay = true;
+  bad.mode = DriveMode::position;
+  EXPECT_THROW(simulate(P, defaultMoves(), bad), std::invalid_argument);
+  bad.mode = DriveMode::torque;
+  bad.continuous = true;
+  EXPECT_THROW(simulate(P, defaultMoves(), bad), std::invalid_argument);
+}

@@ -7,7 +7,7 @@
 ///   1. observer: RK4 prediction under the held input, correction with q_k;
 ///   2. filters: trapezoidal rule from t_{k-1} to t_k (f affine in c: an exact solve);
 ///   3. outputs from c_k, m_k and r_k+, with phi_d'' along the model's flow;
-///   4. hold them until t_{k+1}.
+///   4. hold them until t_{k+1} (or, with the computation delay, from t_{k+1} to t_{k+2}).
 /// step() performs no heap allocation.
 
 #include <algorithm>
@@ -95,6 +95,9 @@ struct CascadeSettings {
   /// While drive 1's current is saturated the TCP loop's integral of e2 is held
   /// (conditional integration), so that it does not wind up.
   bool anti_windup = true;
+  /// Torque mode: the currents computed at t_k reach the drives at t_k+1 (a real stand's
+  /// one-sample computation and bus delay); the observer predicts with what the drives got.
+  bool computation_delay = false;
 };
 
 /// What the cascade holds until the next sample.
@@ -157,10 +160,12 @@ class CascadeController {
     tcp_.setState(Eigen::Vector2d(c[0], c[2]));
     if constexpr (Mode == DriveMode::position) command_.servo = DriveMotion<double>{c[0], 0.0, c[1], 0.0};
     output(seenState(est), referenceAs<double>(traj.evaluate(t0, Side::right)));
+    applied_ = command_;
   }
 
   /// One sample at t_k with measurement q_k; `traj` gives the reference (and the cart,
-  /// which follows it). @return the command to hold until t_k + Ts.
+  /// which follows it). @return the command the drives hold until t_k + Ts (with the
+  /// computation delay: the one computed at t_k-1).
   template <class Traj>
   const CascadeCommand& step(double t, const Measurement& q, const Traj& traj) {
     checkMeasurement(q);
@@ -178,7 +183,10 @@ class CascadeController {
     return update(t, seenState(x), traj);
   }
 
-  const CascadeCommand& command() const { return command_; }
+  /// What the drives hold until the next sample.
+  const CascadeCommand& command() const { return applied_; }
+  /// The command computed at the last sample (the same as command() without the delay).
+  const CascadeCommand& computed() const { return command_; }
   const Observer<Mode>& observer() const { return observer_; }
   Observer<Mode>& observer() { return observer_; }
   const PreloadController& preload() const { return preload_; }
@@ -197,6 +205,9 @@ class CascadeController {
       os << "cablestiff: sample period Ts must be > 0 s and finite, got " << s.sample_period;
       throw std::invalid_argument(os.str());
     }
+    if (s.computation_delay && (Mode == DriveMode::position || s.half_sample_compensation))
+      throw std::invalid_argument(
+          "cablestiff: the computation delay is modelled in torque mode without half-sample compensation");
     for (double limit : {s.current_limit1, s.current_limit2})
       if (!(limit > 0)) {
         std::ostringstream os;
@@ -234,6 +245,7 @@ class CascadeController {
       command_.servo = rest;
     }
     output(seenState(est), r0);
+    applied_ = command_;
   }
 
   // The state the laws see: torque mode the estimate; position mode the drives at the end
@@ -260,7 +272,7 @@ class CascadeController {
     for (int i = 0; i < 3; ++i) {
       in.cart[i] = CartInput<double>{r[i].x, r[i].dx, 0.0};
       if constexpr (Mode == DriveMode::torque) {
-        in.drive[i] = command_.currents;
+        in.drive[i] = applied_.currents;
       } else {
         const double tau = 0.5 * Ts * i;
         in.drive[i] = DriveMotion<double>{command_.servo.phi1 + command_.servo.dphi1 * tau, command_.servo.dphi1,
@@ -284,9 +296,12 @@ class CascadeController {
     const ReferenceOf<double> r_right = referenceAs<double>(traj.evaluate(t, Side::right));
     PlantForces<double> f_right = f;
     f_right.beam = beamForce(model_.p, m[idx::xn], m[idx::dxn], r_right.x, r_right.dx);
+    const CascadeCommand previous = command_;
     emit(evaluateCascade(model_, filters(), m, f_right, r_right, Mode));
     if (settings_.half_sample_compensation) compensate(t, m, traj);
-    return command_;
+    // 4. Hold: the new command, or with the delay the one computed a sample ago.
+    applied_ = settings_.computation_delay ? previous : command_;
+    return applied_;
   }
 
   void output(const PlantState<double>& m, const ReferenceOf<double>& r) {
@@ -346,7 +361,8 @@ class CascadeController {
   Observer<Mode> observer_;
   PreloadController preload_;
   TcpTrackingController tcp_;
-  CascadeCommand command_{};
+  CascadeCommand command_{};  // computed at the last sample
+  CascadeCommand applied_{};  // held by the drives until the next sample
   CascadeOutput<double> out_{};
 };
 

@@ -510,6 +510,8 @@ inline ClosedLoopResult simulate(const Parameters<double>& plant, const Trajecto
   if (options.continuous && (std::isfinite(options.controller.current_limit1) ||
                              std::isfinite(options.controller.current_limit2)))
     throw std::invalid_argument("cablestiff: current limits apply to the sampled loop only");
+  if (options.continuous && options.controller.computation_delay)
+    throw std::invalid_argument("cablestiff: the computation delay applies to the sampled loop only");
   if (options.continuous && !options.sensors.exact())
     throw std::invalid_argument("cablestiff: the continuous loop measures exactly: sensor noise and encoders "
                                 "apply to the sampled loop only");
