@@ -71,41 +71,15 @@ struct ForceResponseRecord {
 };
 
 /// Excites variant v at rest with the tip force `force` for `duration` seconds and
-/// records at o.record_period. Controlled variants run simulate() with the options
-/// (o.continuous picks the loop, the variant the mode, o.tip_force is replaced); the
-/// others integrate the plant with o.integrator.
+/// records at o.record_period: excite() with the reference at rest (o.tip_force and
+/// o.duration replaced).
 inline ForceResponseRecord exciteByForce(Variant v, const Parameters<double>& plant, const TipForce& force,
                                          double duration, const ClosedLoopOptions& o = {}) {
-  ForceResponseRecord rec;
-  const TrajectoryRef rest = restingReference();
-  if (isControlled(v)) {
-    ClosedLoopOptions vo = variantOptions(v, o);
-    vo.tip_force = force;
-    vo.duration = duration;
-    ClosedLoopResult r = simulate(plant, rest, vo);
-    rec.t = std::move(r.t), rec.f_tip = std::move(r.f_tip), rec.x_n = std::move(r.x_n);
-    return rec;
-  }
-  validate(plant);
-  const std::vector<double> times = sampleTimes(duration, o.record_period);
-  const detail::CartFollowing<TrajectoryRef> cart{&rest, &force};
-  const auto fill = [&](const auto& series) {
-    for (std::size_t j = 0; j < series.t.size(); ++j) {
-      rec.t.push_back(series.t[j]);
-      rec.f_tip.push_back(force(series.t[j]));
-      rec.x_n.push_back(series.x[j][0]);
-    }
-  };
-  if (v == Variant::beam_alone) {
-    const BeamAloneSystem<detail::CartFollowing<TrajectoryRef>> sys{plant, cart};
-    fill(integrate(sys, 0.0, Eigen::Vector2d::Zero(), times, force.breakpoints(), o.integrator, o.progress));
-  } else {
-    const auto r = preloadedRest(plant, o.controller.F2d);
-    const LockedCablesSystem<detail::CartFollowing<TrajectoryRef>> sys{plant, r.state[idx::phi1],
-                                                                       r.state[idx::phi2], cart};
-    fill(integrate(sys, 0.0, Eigen::Vector2d::Zero(), times, force.breakpoints(), o.integrator, o.progress));
-  }
-  return rec;
+  ClosedLoopOptions fo = o;
+  fo.tip_force = force;
+  fo.duration = duration;
+  ExcitationRecord r = excite(v, plant, restingReference(), fo);
+  return {std::move(r.t), std::move(r.f_tip), std::move(r.x_n)};
 }
 
 /// How far the TCP strays under a force (the reference at rest), over a record.

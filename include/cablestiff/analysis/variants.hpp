@@ -40,6 +40,7 @@ inline bool isControlled(Variant v) { return v == Variant::position_mode || v ==
 /// locked drives, ideal position servos).
 struct ExcitationRecord {
   std::vector<double> t, x_nd, x_n, F1, F2, i1, i2;
+  std::vector<double> f_tip;  ///< the external force on the tip (o.tip_force) [N]
 };
 
 /// The options' mode for a controlled variant.
@@ -62,9 +63,10 @@ inline LinearModel linearModel(Variant v, const Parameters<double>& plant, const
 }
 
 /// Excites variant v with the desired TCP motion `u` (any trajectory or excitation) and
-/// records at o.record_period over u.duration(). Controlled variants run simulate() with
-/// the options (o.continuous picks the loop, the variant the mode); the others integrate
-/// the plant with o.integrator and o.progress.
+/// the tip force o.tip_force, and records at o.record_period over o.duration (< 0:
+/// u.duration()). Controlled variants run simulate() with the options (o.continuous
+/// picks the loop, the variant the mode); the others integrate the plant with
+/// o.integrator and o.progress.
 template <class Excitation>
 ExcitationRecord excite(Variant v, const Parameters<double>& plant, const Excitation& u,
                         const ClosedLoopOptions& o = {}) {
@@ -73,11 +75,13 @@ ExcitationRecord excite(Variant v, const Parameters<double>& plant, const Excita
     ClosedLoopResult r = simulate(plant, u, variantOptions(v, o));
     rec.t = std::move(r.t), rec.x_nd = std::move(r.x_nd), rec.x_n = std::move(r.x_n);
     rec.F1 = std::move(r.F1), rec.F2 = std::move(r.F2), rec.i1 = std::move(r.i1), rec.i2 = std::move(r.i2);
+    rec.f_tip = std::move(r.f_tip);
     return rec;
   }
   validate(plant);
-  const std::vector<double> times = sampleTimes(u.duration(), o.record_period);
-  const detail::CartFollowing<Excitation> cart{&u};
+  const std::vector<double> times = sampleTimes(o.duration < 0 ? u.duration() : o.duration, o.record_period);
+  const std::vector<double> breaks = detail::inputBreakpoints(u, o);
+  const detail::CartFollowing<Excitation> cart{&u, &o.tip_force};
   const auto fill = [&](const auto& series, double phi1, double phi2, bool cables) {
     const double nan = std::nan("");
     for (std::size_t j = 0; j < series.t.size(); ++j) {
@@ -85,6 +89,7 @@ ExcitationRecord excite(Variant v, const Parameters<double>& plant, const Excita
       rec.t.push_back(t);
       rec.x_nd.push_back(u.evaluate(t).x);
       rec.x_n.push_back(series.x[j][0]);
+      rec.f_tip.push_back(cart(t).f_tip);
       if (cables) {
         PlantState<double> s;
         s << phi1, phi2, series.x[j][0], 0.0, 0.0, series.x[j][1];
@@ -101,13 +106,13 @@ ExcitationRecord excite(Variant v, const Parameters<double>& plant, const Excita
   };
   if (v == Variant::beam_alone) {
     const BeamAloneSystem<detail::CartFollowing<Excitation>> sys{plant, cart};
-    fill(integrate(sys, 0.0, Eigen::Vector2d::Zero(), times, u.breakpoints(), o.integrator, o.progress), 0.0,
+    fill(integrate(sys, 0.0, Eigen::Vector2d::Zero(), times, breaks, o.integrator, o.progress), 0.0,
          0.0, false);
   } else {
     const auto rest = preloadedRest(plant, o.controller.F2d);
     const double phi1 = rest.state[idx::phi1], phi2 = rest.state[idx::phi2];
     const LockedCablesSystem<detail::CartFollowing<Excitation>> sys{plant, phi1, phi2, cart};
-    fill(integrate(sys, 0.0, Eigen::Vector2d::Zero(), times, u.breakpoints(), o.integrator, o.progress), phi1,
+    fill(integrate(sys, 0.0, Eigen::Vector2d::Zero(), times, breaks, o.integrator, o.progress), phi1,
          phi2, true);
   }
   return rec;
