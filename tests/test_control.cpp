@@ -3,9 +3,11 @@
 #include <cablestiff/control/observer.hpp>
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/LU>
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <complex>
 #include <string>
 #include <vector>
@@ -142,10 +144,92 @@ TEST(Observer, SampledErrorPolesAreTheImagesOfTheContinuous) {
   expectPolesAt(sortedEigenvalues(pos.errorDynamics()), specifiedPoles({529}, 0.5, Ts), 1e-6);
 }
 
+// The disturbance observer's error poles: the spec's and the tip-force pole -w_force
+// (sampled: their images exp(s Ts)).
+std::vector<std::complex<double>> disturbancePoles(const std::vector<double>& w, double w_force, double Ts) {
+  std::vector<std::complex<double>> v = specifiedPoles(w, 0.5, Ts);
+  v.push_back(Ts > 0 ? std::exp(-w_force * Ts) : -w_force);
+  std::sort(v.begin(), v.end(), [](auto a, auto b) {
+    return a.imag() != b.imag() ? a.imag() < b.imag() : a.real() < b.real();
+  });
+  return v;
+}
+
+TEST(Observer, DisturbanceObserverErrorPolesAddTheForcePole) {
+  ObserverPoles poles;
+  for (double w_force : {300.0, 80.0}) {
+    poles.w_force = w_force;
+    for (double Ts : {0.0, 1e-3}) {
+      const Observer<DriveMode::torque, ObserverKind::disturbance> obs(P, poles, 30.0, Ts);
+      expectPolesAt(sortedEigenvalues(obs.errorDynamics()), disturbancePoles({378, 454, 529}, w_force, Ts), 1e-6);
+      const Observer<DriveMode::position, ObserverKind::disturbance> pos(P, poles, 30.0, Ts);
+      expectPolesAt(sortedEigenvalues(pos.errorDynamics()), disturbancePoles({529}, w_force, Ts), 1e-6);
+    }
+  }
+}
+
+TEST(Observer, DisturbanceObserverEstimatesAConstantTipForce) {
+  // The sampled observer fed the measurements of the plant held at rest under a tip force
+  // F by constant currents: the estimate converges to the force and to the true state.
+  // The plain observer, fed the same, keeps the x_n error F / (m w^2) of its static gain.
+  const double F = 5.0, Ts = 1e-3;
+  const auto rest = preloadedRest(P, 30.0);
+  // The equilibrium under F: unknowns (x_n, i1, i2) with phi1'' = phi2'' = x_n'' = 0.
+  const auto accelerations = [&](const auto& y) {
+    using S = typename std::decay_t<decltype(y)>::Scalar;
+    PlantState<S> s = rest.state.cast<S>();
+    s[idx::xn] = y[0];
+    const PlantState<S> d = torqueModeRhs(P.cast<S>(), s, CartInput<S>{S(0), S(0), S(F)}, DriveCurrents<S>{y[1], y[2]});
+    return Eigen::Matrix<S, 3, 1>(d[idx::dphi1], d[idx::dphi2], d[idx::dxn]);
+  };
+  Eigen::Vector3d y(0.0, rest.holding.i1, rest.holding.i2);
+  for (int it = 0; it < 20; ++it) y -= jacobian<3>(accelerations, y).lu().solve(accelerations(y));
+  ASSERT_LT(accelerations(y).norm(), 1e-9);
+  PlantState<double> held = rest.state;
+  held[idx::xn] = y[0];
+  const DriveCurrents<double> holding{y[1], y[2]};
+  IntervalInputs<DriveMode::torque> in;
+  for (int i = 0; i < 3; ++i) in.cart[i] = CartInput<double>{}, in.drive[i] = holding;
+  const Eigen::Vector3d q = held.head<3>();
+  Observer<DriveMode::torque, ObserverKind::disturbance> dob(P, ObserverPoles{}, 30.0, Ts);
+  Observer<DriveMode::torque> plain(P, ObserverPoles{}, 30.0, Ts);
+  for (int k = 0; k < 300; ++k) dob.step(q, in), plain.step(q, in);
+  EXPECT_NEAR(dob.estimate()[6], F, 1e-9 * F);
+  EXPECT_NEAR(dob.estimate()[idx::xn], held[idx::xn], 1e-12);
+  const double bias = plain.estimate()[idx::xn] - held[idx::xn];
+  // The continuous observers' steady state under the same measurement: rate = 0.
+  const Observer<DriveMode::torque> plain_c(P, ObserverPoles{}, 30.0);
+  const Observer<DriveMode::torque, ObserverKind::disturbance> dob_c(P, ObserverPoles{}, 30.0);
+  const auto steady = [&](const auto& obs, auto x) {
+    const auto rate = [&](const auto& z) {
+      using S = typename std::decay_t<decltype(z)>::Scalar;
+      using V = Eigen::Matrix<S, std::decay_t<decltype(x)>::RowsAtCompileTime, 1>;
+      return obs.rate(P.cast<S>(), V(z), Eigen::Matrix<S, 3, 1>(q.cast<S>()), CartInput<S>{},
+                      DriveCurrents<S>{S(holding.i1), S(holding.i2)});
+    };
+    for (int it = 0; it < 20; ++it) x -= jacobian<decltype(x)::RowsAtCompileTime>(rate, x).lu().solve(rate(x));
+    return x;
+  };
+  const Eigen::Matrix<double, 6, 1> xs_plain = steady(plain_c, plain_c.restState());
+  const Eigen::Matrix<double, 7, 1> xs_dob = steady(dob_c, dob_c.restState());
+  const double bias_c = xs_plain[idx::xn] - held[idx::xn], expected = F / (P.m * 529.0 * 529.0);
+  std::printf("x_n estimate error under %g N: plain continuous %.6e m, sampled %.6e m (F/(m w^2) = %.6e); "
+              "disturbance sampled %.3e m, continuous %.3e m, force estimate %.12f N\n",
+              F, bias_c, bias, expected, dob.estimate()[idx::xn] - held[idx::xn], xs_dob[idx::xn] - held[idx::xn],
+              xs_dob[6]);
+  EXPECT_NEAR(std::abs(bias_c), expected, 1e-3 * expected);
+  EXPECT_NEAR(xs_dob[6], F, 1e-9 * F);
+  EXPECT_NEAR(xs_dob[idx::xn], held[idx::xn], 1e-12);
+  EXPECT_GT(std::abs(bias), 0.5 * expected);  // the sampled plain observer is biased as well
+}
+
 TEST(Observer, BadArgumentsThrow) {
   ObserverPoles w;
   w.w_xn = -1;
   EXPECT_THROW(Observer<DriveMode::torque>(P, w, 30.0), std::invalid_argument);
   EXPECT_THROW(Observer<DriveMode::torque>(P, ObserverPoles{}, 30.0, -1e-3), std::invalid_argument);
   EXPECT_THROW(Observer<DriveMode::torque>(P, ObserverPoles{}, 30.0, std::nan("")), std::invalid_argument);
+  ObserverPoles f;
+  f.w_force = 0;
+  EXPECT_THROW((Observer<DriveMode::torque, ObserverKind::disturbance>(P, f, 30.0)), std::invalid_argument);
 }

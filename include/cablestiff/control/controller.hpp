@@ -109,12 +109,14 @@ struct CascadeCommand {
 
 /// The sampled cascade with its observer, for a real-time loop or the simulator.
 /// Measurement: torque mode (phi1, phi2, x_n); position mode x_n (the drive angles are
-/// its own commands). @tparam Mode the drive mode
-template <DriveMode Mode>
+/// its own commands). @tparam Mode the drive mode, @tparam Kind the observer's
+template <DriveMode Mode, ObserverKind Kind = ObserverKind::plain>
 class CascadeController {
  public:
-  static constexpr int NQ = ObserverModel<Mode>::NQ;
-  using Measurement = Eigen::Matrix<double, NQ, 1>;
+  using ObserverType = Observer<Mode, Kind>;
+  static constexpr int NQ = ObserverType::NQ;
+  using Measurement = typename ObserverType::Measurement;
+  using Estimate = typename ObserverType::State;
 
   /// @throws std::invalid_argument for invalid parameters, gains, poles, pre-load or a
   ///         sample period that is not positive and finite.
@@ -144,16 +146,16 @@ class CascadeController {
   template <class Traj>
   void initialise(double t0, const Measurement& q, const Traj& traj) {
     checkMeasurement(q);
-    typename Observer<Mode>::State est = observer_.restState();
+    Estimate est = observer_.restState();
     est.template head<NQ>() = q;
-    est.template tail<NQ>().setZero();
+    est.template segment<NQ>(NQ).setZero();
     start(referenceAs<double>(traj.evaluate(t0, Side::right)), est);
   }
 
   /// Starts from a given estimate and filter state at time t0 (position mode: the drives
   /// resting at the filter angles), recomputing the output there.
   template <class Traj>
-  void setState(double t0, const typename Observer<Mode>::State& est, const FilterState<double>& c,
+  void setState(double t0, const Estimate& est, const FilterState<double>& c,
                 const Traj& traj) {
     observer_.setEstimate(est);
     preload_.setPhi2d(c[1]);
@@ -175,20 +177,22 @@ class CascadeController {
   }
 
   /// One sample with the true plant state (ideal measurement): torque mode the 6 states,
-  /// position mode (x_n, x_n').
+  /// position mode (x_n, x_n'); a disturbance observer's force estimate is set to zero.
   template <class Traj>
-  const CascadeCommand& stepIdeal(double t, const typename Observer<Mode>::State& x, const Traj& traj) {
+  const CascadeCommand& stepIdeal(double t, const typename ObserverType::ModelState& x, const Traj& traj) {
     checkMeasurement(x.template head<NQ>());
-    observer_.setEstimate(x);
-    return update(t, seenState(x), traj);
+    Estimate est = Estimate::Zero();
+    est.template head<ObserverType::NS>() = x;
+    observer_.setEstimate(est);
+    return update(t, seenState(est), traj);
   }
 
   /// What the drives hold until the next sample.
   const CascadeCommand& command() const { return applied_; }
   /// The command computed at the last sample (the same as command() without the delay).
   const CascadeCommand& computed() const { return command_; }
-  const Observer<Mode>& observer() const { return observer_; }
-  Observer<Mode>& observer() { return observer_; }
+  const ObserverType& observer() const { return observer_; }
+  ObserverType& observer() { return observer_; }
   const PreloadController& preload() const { return preload_; }
   const TcpTrackingController& tcp() const { return tcp_; }
   /// (phi1d, phi2d, integral e2) at the last sample.
@@ -236,7 +240,7 @@ class CascadeController {
       }
   }
 
-  void start(const ReferenceOf<double>& r0, const typename Observer<Mode>::State& est) {
+  void start(const ReferenceOf<double>& r0, const Estimate& est) {
     preload_.reset();
     tcp_.reset();
     observer_.setEstimate(est);
@@ -251,9 +255,9 @@ class CascadeController {
   // The state the laws see: torque mode the estimate; position mode the drives at the end
   // of the commanded ramp (the servos are ideal; at rest the ramp is flat) with the tip
   // estimate.
-  PlantState<double> seenState(const typename Observer<Mode>::State& est) const {
+  PlantState<double> seenState(const Estimate& est) const {
     if constexpr (Mode == DriveMode::torque) {
-      return est;
+      return est.template head<6>();
     } else {
       const double h = settings_.sample_period;
       PlantState<double> m;
@@ -358,7 +362,7 @@ class CascadeController {
 
   CascadeSettings settings_;
   CascadeModel<double> model_;
-  Observer<Mode> observer_;
+  ObserverType observer_;
   PreloadController preload_;
   TcpTrackingController tcp_;
   CascadeCommand command_{};  // computed at the last sample

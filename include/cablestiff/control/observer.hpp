@@ -9,6 +9,13 @@
 /// Lv = diag(w^2) - M^-1 K - M^-1 D Lq; sampled (a current estimator: one RK4 step of the
 /// model under the held input, then the correction), the same decoupled construction on
 /// the RK4 step's Jacobian with the poles at exp(s Ts).
+///
+/// The disturbance observer (ObserverKind::disturbance) adds a constant tip force f_tip
+/// [N] to the state (f_tip' = 0, entering m x_n'' like the external force of plant.hpp):
+/// an unmodelled constant tip force then leaves no estimate error, so the integral action
+/// holds the true tip. Its gains place the error poles of the phi_i channels as above and
+/// those of the x_n channel at (s^2 + 2 zeta w s + w^2)(s + w_force) (sampled: their
+/// images), by Luenberger's Sylvester equation T A - F T = G C, L = T^-1 G.
 
 #include <cmath>
 #include <complex>
@@ -28,6 +35,15 @@ namespace cablestiff {
 struct ObserverPoles {
   double w_phi1 = 378.0, w_phi2 = 454.0, w_xn = 529.0;
   double zeta = 0.5;
+  /// The disturbance observer's tip-force pole s = -w_force [rad/s] (not in the spec: a
+  /// force estimate settling in about 4 / w_force = 13 ms, below the x_n poles).
+  double w_force = 300.0;
+};
+
+/// What the observer estimates besides the model's state.
+enum class ObserverKind {
+  plain,        ///< the spec's observer: the model's state
+  disturbance,  ///< the model's state and a constant tip force [N]
 };
 
 /// Model of the observer in each drive mode (NQ measured coordinates, 2 NQ states).
@@ -81,31 +97,24 @@ State rk4(F&& f, const State& x, double h) {
   return x + (h / 6) * (k1 + 2 * k2 + 2 * k3 + k4);
 }
 
-/// One RK4 step of the observer model over h with the given stage inputs.
-template <DriveMode Mode, class S>
-Eigen::Matrix<S, 2 * ObserverModel<Mode>::NQ, 1> rk4Step(
-    const Parameters<S>& p, const Eigen::Matrix<S, 2 * ObserverModel<Mode>::NQ, 1>& x, double h,
-    const IntervalInputs<Mode>& in) {
-  using M = ObserverModel<Mode>;
-  return rk4(
-      [&](int stage, const Eigen::Matrix<S, 2 * M::NQ, 1>& y) {
-        return M::rhs(p, y, detail::castInput<S>(in.cart[stage]), detail::castInput<S>(in.drive[stage]));
-      },
-      x, h);
-}
-
 /// Luenberger observer. Continuous: rate() is the estimate's right-hand side for the
 /// integrator. Sampled: step() predicts over one sample and corrects.
-template <DriveMode Mode>
+/// @tparam Kind plain (the model's 2 NQ states) or disturbance (and the tip force, last)
+template <DriveMode Mode, ObserverKind Kind = ObserverKind::plain>
 class Observer {
  public:
   using M = ObserverModel<Mode>;
-  static constexpr int NQ = M::NQ, NX = 2 * NQ;
+  static constexpr int NQ = M::NQ;
+  static constexpr int NS = 2 * NQ;                                  ///< the model's states
+  static constexpr int NX = NS + (Kind == ObserverKind::disturbance);  ///< estimated states
+  static constexpr int XN = NQ - 1;  ///< index of x_n among the measured coordinates
   using State = Eigen::Matrix<double, NX, 1>;
+  using ModelState = Eigen::Matrix<double, NS, 1>;
   using Measurement = Eigen::Matrix<double, NQ, 1>;
   using Gain = Eigen::Matrix<double, NX, NQ>;
 
-  /// Designs the gains at the model's pre-loaded rest (cart at 0, holding input).
+  /// Designs the gains at the model's pre-loaded rest (cart at 0, holding input, no tip
+  /// force).
   /// @param sample_period 0 for the continuous observer, else Ts [s] (> 0)
   /// @throws std::invalid_argument for non-positive poles or a bad sample period.
   Observer(const Parameters<double>& model, const ObserverPoles& poles, double F2d,
@@ -113,15 +122,20 @@ class Observer {
       : p_(model), Ts_(sample_period) {
     const Eigen::Matrix<double, NQ, 1> w = M::omegas(poles);
     for (int i = 0; i < NQ; ++i)
-      if (!std::isfinite(w[i]) || !(w[i] > 0)) badArgument("observer pole frequency w", w[i]);
+      if (!std::isfinite(w[i]) || !(w[i] > 0)) badArgument("pole frequency w", w[i]);
     if (!std::isfinite(poles.zeta) || !(poles.zeta >= 0) || !(poles.zeta < 1))
-      badArgument("observer damping zeta (0 <= zeta < 1)", poles.zeta);
+      badArgument("damping zeta (0 <= zeta < 1)", poles.zeta);
+    if (Kind == ObserverKind::disturbance && (!std::isfinite(poles.w_force) || !(poles.w_force > 0)))
+      badArgument("tip-force pole w_force", poles.w_force);
     if (!std::isfinite(sample_period) || sample_period < 0) badArgument("sample period", sample_period);
     const auto rest = preloadedRest(model, F2d);
     rest_input_ = restInput(rest);
     rest_state_ = restState(rest);
     x_ = rest_state_;
-    L_ = Ts_ > 0 ? discreteGains(w, poles.zeta) : continuousGains(w, poles.zeta);
+    if constexpr (Kind == ObserverKind::plain)
+      L_ = Ts_ > 0 ? discreteGains(w, poles.zeta) : continuousGains(w, poles.zeta);
+    else
+      L_ = disturbanceGains(w, poles.zeta, poles.w_force);
   }
 
   const Gain& gain() const { return L_; }
@@ -130,19 +144,52 @@ class Observer {
   void setEstimate(const State& x) { x_ = x; }
   /// Back to the pre-loaded rest.
   void reset() { x_ = rest_state_; }
-  /// The pre-loaded rest the gains were designed at.
+  /// The pre-loaded rest the gains were designed at (no tip force).
   const State& restState() const { return rest_state_; }
   const typename M::template Input<double>& restInput() const { return rest_input_; }
+
+  /// The model's part of an estimate.
+  template <class S>
+  static Eigen::Matrix<S, NS, 1> modelState(const Eigen::Matrix<S, NX, 1>& xhat) {
+    return xhat.template head<NS>();
+  }
+  /// The estimated tip force [N] (the plain observer assumes none).
+  template <class S>
+  static S tipForce(const Eigen::Matrix<S, NX, 1>& xhat) {
+    if constexpr (Kind == ObserverKind::disturbance) {
+      return xhat[NS];
+    } else {
+      (void)xhat;
+      return S(0);
+    }
+  }
+  /// The cart input with the estimated tip force added, for the observer's model.
+  template <class S>
+  static CartInput<S> withTipForce(CartInput<S> cart, const Eigen::Matrix<S, NX, 1>& xhat) {
+    cart.f_tip += tipForce(xhat);
+    return cart;
+  }
 
   /// Continuous observer: d(x_hat)/dt = f(x_hat, u) + L (q - C x_hat).
   template <class S>
   Eigen::Matrix<S, NX, 1> rate(const Parameters<S>& p, const Eigen::Matrix<S, NX, 1>& xhat,
                                const Eigen::Matrix<S, NQ, 1>& q, const CartInput<S>& cart,
                                const typename M::template Input<S>& u) const {
-    return M::rhs(p, xhat, cart, u) + injection(xhat, q);
+    return modelRate(p, xhat, cart, u) + injection(xhat, q);
   }
 
-  /// The output injection L (q - C x_hat) alone, for a caller that has f(x_hat, u).
+  /// The same for a caller that has the model's rates f(x_hat, u) (with the estimated tip
+  /// force, see withTipForce).
+  template <class S>
+  Eigen::Matrix<S, NX, 1> rate(const Eigen::Matrix<S, NS, 1>& model_rates, const Eigen::Matrix<S, NX, 1>& xhat,
+                               const Eigen::Matrix<S, NQ, 1>& q) const {
+    Eigen::Matrix<S, NX, 1> d;
+    d.template head<NS>() = model_rates;
+    if constexpr (Kind == ObserverKind::disturbance) d[NS] = S(0);  // f_tip' = 0
+    return d + injection(xhat, q);
+  }
+
+  /// The output injection L (q - C x_hat).
   template <class S>
   Eigen::Matrix<S, NX, 1> injection(const Eigen::Matrix<S, NX, 1>& xhat, const Eigen::Matrix<S, NQ, 1>& q) const {
     return L_.template cast<S>() * (q - xhat.template head<NQ>());
@@ -151,18 +198,16 @@ class Observer {
   /// Sampled observer, one step: predict over Ts from the last estimate with the stage
   /// inputs, then correct with the measurement q_k.
   const State& step(const Measurement& q, const IntervalInputs<Mode>& in) {
-    const State pred = rk4Step<Mode>(p_, x_, Ts_, in);
+    const State pred = predict(p_, x_, in);
     x_ = pred + L_ * (q - pred.template head<NQ>());
     return x_;
   }
 
   /// The error dynamics linearised at the rest: A - L C (continuous) or (I - L C) Phi (sampled).
   Eigen::Matrix<double, NX, NX> errorDynamics() const {
-    Eigen::Matrix<double, NQ, NX> Cq = Eigen::Matrix<double, NQ, NX>::Zero();
-    Cq.template leftCols<NQ>().setIdentity();
     const Eigen::Matrix<double, NX, NX> J = Ts_ > 0 ? stepJacobian() : modelJacobian();
-    if (Ts_ > 0) return (Eigen::Matrix<double, NX, NX>::Identity() - L_ * Cq) * J;
-    return J - L_ * Cq;
+    if (Ts_ > 0) return (Eigen::Matrix<double, NX, NX>::Identity() - L_ * measuredRows()) * J;
+    return J - L_ * measuredRows();
   }
 
  private:
@@ -180,11 +225,36 @@ class Observer {
     }
   }
   static State restState(const PreloadedRest<double>& r) {
-    if constexpr (Mode == DriveMode::torque) {
-      return r.state;
-    } else {
-      return State::Zero();
-    }
+    State x = State::Zero();
+    if constexpr (Mode == DriveMode::torque) x.template head<NS>() = r.state;
+    return x;
+  }
+
+  static Eigen::Matrix<double, NQ, NX> measuredRows() {
+    Eigen::Matrix<double, NQ, NX> C = Eigen::Matrix<double, NQ, NX>::Zero();
+    C.template leftCols<NQ>().setIdentity();
+    return C;
+  }
+
+  // The observer's model: the plant model with the estimated tip force, f_tip' = 0.
+  template <class S>
+  static Eigen::Matrix<S, NX, 1> modelRate(const Parameters<S>& p, const Eigen::Matrix<S, NX, 1>& x,
+                                           const CartInput<S>& cart, const typename M::template Input<S>& u) {
+    Eigen::Matrix<S, NX, 1> d;
+    d.template head<NS>() = M::rhs(p, modelState(x), withTipForce(cart, x), u);
+    if constexpr (Kind == ObserverKind::disturbance) d[NS] = S(0);
+    return d;
+  }
+
+  // One RK4 step of the observer's model over Ts with the stage inputs.
+  template <class S>
+  Eigen::Matrix<S, NX, 1> predict(const Parameters<S>& p, const Eigen::Matrix<S, NX, 1>& x,
+                                  const IntervalInputs<Mode>& in) const {
+    return rk4(
+        [&](int stage, const Eigen::Matrix<S, NX, 1>& y) {
+          return modelRate(p, y, detail::castInput<S>(in.cart[stage]), detail::castInput<S>(in.drive[stage]));
+        },
+        x, Ts_);
   }
 
   IntervalInputs<Mode> restInterval() const {
@@ -200,8 +270,8 @@ class Observer {
     return jacobian<NX>(
         [&](const auto& x) {
           using S = typename std::decay_t<decltype(x)>::Scalar;
-          return M::rhs(p_.cast<S>(), Eigen::Matrix<S, NX, 1>(x), CartInput<S>{},
-                        detail::castInput<S>(rest_input_));
+          return modelRate(p_.cast<S>(), Eigen::Matrix<S, NX, 1>(x), CartInput<S>{},
+                           detail::castInput<S>(rest_input_));
         },
         rest_state_);
   }
@@ -211,7 +281,7 @@ class Observer {
     return jacobian<NX>(
         [&](const auto& x) {
           using S = typename std::decay_t<decltype(x)>::Scalar;
-          return rk4Step<Mode>(p_.cast<S>(), Eigen::Matrix<S, NX, 1>(x), Ts_, in);
+          return predict(p_.cast<S>(), Eigen::Matrix<S, NX, 1>(x), in);
         },
         rest_state_);
   }
@@ -237,12 +307,17 @@ class Observer {
     return stack(Lq, Lv);
   }
 
+  // The pole s of a coordinate's error, as used: s itself or, sampled, z = exp(s Ts).
+  std::complex<double> image(std::complex<double> s) const { return Ts_ > 0 ? std::exp(s * Ts_) : s; }
+  static std::complex<double> pole(double w, double zeta) {
+    return {-zeta * w, w * std::sqrt(1 - zeta * zeta)};
+  }
+
   Gain discreteGains(const Eigen::Matrix<double, NQ, 1>& w, double zeta) const {
     // Poles z = exp(s Ts) for s = w (-zeta +- j sqrt(1 - zeta^2)): z^2 - a z + b.
     Eigen::Matrix<double, NQ, 1> a, b;
     for (int i = 0; i < NQ; ++i) {
-      const std::complex<double> s(-zeta * w[i], w[i] * std::sqrt(1 - zeta * zeta));
-      const std::complex<double> z = std::exp(s * Ts_);
+      const std::complex<double> z = image(pole(w[i], zeta));
       a[i] = 2 * z.real();
       b[i] = std::norm(z);
     }
@@ -255,6 +330,60 @@ class Observer {
     const Block Ltq = Pqq + Pqv * Pvv * PqvInv - Block(a.asDiagonal());
     const Block Ltv = Pvq - Pvv * PqvInv * (Pqq - Ltq) + PqvInv * Block(b.asDiagonal());
     return Phi.inverse() * stack(Ltq, Ltv);
+  }
+
+  // Disturbance observer: Luenberger's construction. F is block diagonal, one companion
+  // block per measured coordinate with its error polynomial (x_n's third order with the
+  // force pole), G feeds each block's last row from its coordinate. T solves
+  // T A - F T = G C (A: the model's Jacobian, or sampled the RK4 step's); then
+  // A - T^-1 G C = T^-1 F T has F's eigenvalues. Solved in scaled states (rates over w_i,
+  // the force over m w_xn^2; continuous: time in units of 1 / w_xn), which keeps T well
+  // conditioned. Sampled, the current estimator's gain is Phi^-1 times the predictor's
+  // (see discreteGains).
+  Gain disturbanceGains(const Eigen::Matrix<double, NQ, 1>& w, double zeta, double w_force) const {
+    using Square = Eigen::Matrix<double, NX, NX>;
+    const bool sampled = Ts_ > 0;
+    const double w0 = sampled ? 1.0 : w[XN];  // time scale
+    Square F = Square::Zero();
+    Gain G = Gain::Zero();
+    int row = 0;
+    for (int i = 0; i < NQ; ++i) {
+      const std::complex<double> z = image(pole(w[i], zeta)) / w0;
+      // Characteristic polynomial coefficients, lowest first: (x^2 - 2 Re z x + |z|^2)(x - r).
+      Eigen::Vector4d c(std::norm(z), -2 * z.real(), 1.0, 0.0);
+      int n = 2;
+      if (i == XN) {
+        const double r = image(std::complex<double>(-w_force, 0.0)).real() / w0;
+        c = Eigen::Vector4d(-r * c[0], c[0] - r * c[1], c[1] - r, 1.0);
+        n = 3;
+      }
+      for (int k = 0; k + 1 < n; ++k) F(row + k, row + k + 1) = 1.0;
+      for (int k = 0; k < n; ++k) F(row + n - 1, row + k) = -c[k];
+      G(row + n - 1, i) = 1.0;
+      row += n;
+    }
+    const Square A = sampled ? stepJacobian() : modelJacobian();
+    Eigen::Matrix<double, NX, 1> d;  // scaled state = d .* state
+    for (int i = 0; i < NQ; ++i) d[i] = 1.0, d[NQ + i] = 1.0 / w[i];
+    d[NS] = 1.0 / (p_.m * w[XN] * w[XN]);
+    const Square As = d.asDiagonal() * A * d.cwiseInverse().asDiagonal() / w0;
+    const Eigen::Matrix<double, NQ, NX> C = measuredRows();  // unchanged by the scaling
+    // vec(T As - F T) = (As^T (x) I - I (x) F) vec(T), column-major vec.
+    using Big = Eigen::Matrix<double, NX * NX, NX * NX>;
+    Big K = Big::Zero();
+    for (int i = 0; i < NX; ++i)
+      for (int j = 0; j < NX; ++j) {
+        K.block(i * NX, j * NX, NX, NX).diagonal().setConstant(As(j, i));
+        if (i == j) K.block(i * NX, j * NX, NX, NX) -= F;
+      }
+    const Square GC = G * C;
+    const Eigen::Matrix<double, NX * NX, 1> t =
+        K.fullPivLu().solve(Eigen::Map<const Eigen::Matrix<double, NX * NX, 1>>(GC.data()));
+    const Eigen::FullPivLU<Square> T(Eigen::Map<const Square>(t.data()));
+    if (!T.isInvertible())
+      throw std::invalid_argument("cablestiff: disturbance observer: the tip force is not observable at these poles");
+    const Gain Lt = w0 * d.cwiseInverse().asDiagonal() * T.solve(G);
+    return sampled ? Gain(A.inverse() * Lt) : Lt;
   }
 
   Parameters<double> p_;

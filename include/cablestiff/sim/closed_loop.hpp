@@ -32,6 +32,9 @@ struct ClosedLoopOptions {
   bool continuous = false;          ///< false: the stand's sampled loop (default)
   CascadeSettings controller{};     ///< the controller's model, gains, poles, F2d, Ts, compensation
   bool ideal_measurement = false;   ///< the controllers use the true state, no observer
+  /// plain: the spec's observer; disturbance: it also estimates a constant tip force, so
+  /// that the integral action holds the true tip under a steady force (observer.hpp).
+  ObserverKind observer = ObserverKind::plain;
   double record_period = 1e-3;      ///< output rate [s]
   double duration = -1;             ///< [s]; < 0: the trajectory's duration
   bool throw_on_slack = false;      ///< throw SlackCableError at the first non-positive cable force
@@ -40,8 +43,8 @@ struct ClosedLoopOptions {
   /// default). The continuous loop measures exactly: it rejects a non-exact model.
   SensorModel sensors{};
   /// Initial loop state in the layout of the continuous loop (torque mode: plant 6, filters
-  /// 3, estimate 6; position mode: tip 2, filters 3, tip estimate 2); empty: the
-  /// pre-loaded rest (see initialLoopState()).
+  /// 3, estimate 6; position mode: tip 2, filters 3, tip estimate 2; the disturbance
+  /// observer's tip-force estimate last); empty: the pre-loaded rest (initialLoopState()).
   Eigen::VectorXd initial_state;
   IntegratorOptions integrator = defaultIntegrator();
   Progress progress;                ///< told the simulated time after each record (optional)
@@ -97,6 +100,7 @@ struct ClosedLoopResult {
   bool continuous = false;
   std::vector<double> t, x, x_nd, x_n, error, phi1, phi2, phi1d, phi2d, F1, F2, i1, i2;
   std::vector<double> f_tip;  ///< the external force on the tip [N]
+  std::vector<double> f_tip_estimate;  ///< the disturbance observer's estimate of it [N] (else NaN)
   /// Estimated (phi1, phi2, x_n, phi1', phi2', x_n'); position mode estimates x_n and x_n'
   /// and reports the commanded drive motion for the rest.
   std::array<std::vector<double>, 6> estimate;
@@ -105,7 +109,7 @@ struct ClosedLoopResult {
 
   /// Reserves room for n records in every series (one allocation per series).
   void reserve(std::size_t n) {
-    for (auto* v : {&t, &x, &x_nd, &x_n, &error, &phi1, &phi2, &phi1d, &phi2d, &F1, &F2, &i1, &i2, &f_tip})
+    for (auto* v : {&t, &x, &x_nd, &x_n, &error, &phi1, &phi2, &phi1d, &phi2d, &F1, &F2, &i1, &i2, &f_tip, &f_tip_estimate})
       v->reserve(n);
     for (auto& v : estimate) v.reserve(n);
   }
@@ -129,7 +133,8 @@ struct ClosedLoopResult {
     tab.add("t [s]", t).add("x [m]", x).add("x_nd [m]", x_nd).add("x_n [m]", x_n)
         .add("error x_nd-x_n [m]", error).add("phi1 [rad]", phi1).add("phi2 [rad]", phi2)
         .add("phi1d [rad]", phi1d).add("phi2d [rad]", phi2d).add("F1 [N]", F1).add("F2 [N]", F2)
-        .add("i1 [A]", i1).add("i2 [A]", i2).add("f_tip [N]", f_tip);
+        .add("i1 [A]", i1).add("i2 [A]", i2).add("f_tip [N]", f_tip)
+        .add("f_tip_hat [N]", f_tip_estimate);
     const char* names[6] = {"phi1_hat [rad]", "phi2_hat [rad]", "x_n_hat [m]",
                             "dphi1_hat [rad/s]", "dphi2_hat [rad/s]", "dx_n_hat [m/s]"};
     for (int i = 0; i < 6; ++i) tab.add(names[i], estimate[i]);
@@ -137,8 +142,10 @@ struct ClosedLoopResult {
   }
 };
 
-/// The state layout of the continuous loop in each mode.
-inline int loopSize(DriveMode mode) { return mode == DriveMode::torque ? 15 : 7; }
+/// The size of the continuous loop's state for a drive mode and observer.
+inline int loopSize(DriveMode mode, ObserverKind kind = ObserverKind::plain) {
+  return (mode == DriveMode::torque ? 15 : 7) + (kind == ObserverKind::disturbance);
+}
 
 /// A cascade model in scalar S (the model itself for S = double).
 template <class S>
@@ -154,17 +161,19 @@ decltype(auto) modelAs(const CascadeModel<double>& model) {
 /// plant), a system for the integrator whose rhs is templated on the scalar, so that its
 /// Jacobian is exact. State layout: torque mode (plant 6, filters 3, estimate 6);
 /// position mode (tip 2, filters 3, tip estimate 2), the drives sitting at the filter
-/// states (their commands).
-template <DriveMode Mode, class Traj>
+/// states (their commands); the disturbance observer's tip-force estimate last.
+template <DriveMode Mode, class Traj, ObserverKind Kind = ObserverKind::plain>
 struct ContinuousLoop {
+  using ObserverType = Observer<Mode, Kind>;
   static constexpr DriveMode mode = Mode;
-  static constexpr int NP = Mode == DriveMode::torque ? 6 : 2;  ///< plant (and estimate) states
-  static constexpr int size = 2 * NP + 3;
+  static constexpr int NP = Mode == DriveMode::torque ? 6 : 2;  ///< plant (and model estimate) states
+  static constexpr int NE = ObserverType::NX;                    ///< estimated states
+  static constexpr int size = NP + 3 + NE;
   static constexpr int filters = NP;  ///< index of the first filter state
   using State = Eigen::Matrix<double, size, 1>;
   Parameters<double> plant;
   CascadeModel<double> model;
-  Observer<Mode> observer;
+  ObserverType observer;
   const Traj* traj;
   bool ideal;
   const TipForce* tip = nullptr;  ///< external force on the plant's tip (none: null)
@@ -185,31 +194,34 @@ struct ContinuousLoop {
                             const ReferenceOf<S>& r, const ActuatorInjection<S>& inj,
                             Eigen::Matrix<S, size, 1>& dx, const S& f_tip = S(0)) const {
     const CartInput<S> cart{r.x, r.dx, S(0)}, plant_cart{r.x, r.dx, f_tip};
-    const Eigen::Matrix<S, NP, 1> xp = x.template head<NP>(), est = x.template tail<NP>();
+    const Eigen::Matrix<S, NP, 1> xp = x.template head<NP>();
+    const Eigen::Matrix<S, NE, 1> est = x.template tail<NE>();
+    const Eigen::Matrix<S, NP, 1> xm = ObserverType::modelState(est);
     const FilterState<S> c = x.template segment<3>(NP);
     dx.template segment<3>(NP) = FilterState<S>::Zero();
     if constexpr (Mode == DriveMode::torque) {
-      const CascadeOutput<S> out = evaluateCascade(mS, c, ideal ? xp : est, r, Mode, false, inj);
+      const CascadeOutput<S> out = evaluateCascade(mS, c, ideal ? xp : xm, r, Mode, false, inj);
       dx.template head<6>() = torqueModeRhs(plant.cast<S>(), PlantState<S>(xp), plant_cart, out.currents);
       dx.template segment<3>(NP) = out.rates;
       const Eigen::Matrix<S, 3, 1> q = xp.template head<3>();
       if (ideal) {
-        dx.template tail<6>() = observer.rate(mS.p, est, q, cart, out.currents);
+        dx.template tail<NE>() = observer.rate(mS.p, est, q, cart, out.currents);
       } else {  // the laws saw the estimate: their forces are the observer model's
-        dx.template tail<6>() = torqueModeRhs(mS.p, PlantState<S>(est), out.forces, cart, out.currents) +
-                                observer.injection(est, q);
+        const PlantState<S> model_rates = torqueModeRhs(mS.p, PlantState<S>(xm), out.forces,
+                                                        ObserverType::withTipForce(cart, est), out.currents);
+        dx.template tail<NE>() = observer.rate(Eigen::Matrix<S, NP, 1>(model_rates), est, q);
       }
       return out;
     } else {
       PlantState<S> m = PlantState<S>::Zero();
-      m[idx::xn] = ideal ? xp[0] : est[0];
-      m[idx::dxn] = ideal ? xp[1] : est[1];
+      m[idx::xn] = ideal ? xp[0] : xm[0];
+      m[idx::dxn] = ideal ? xp[1] : xm[1];
       const CascadeOutput<S> out = evaluateCascade(mS, c, m, r, Mode, true, inj);
       const DriveMotion<S> drives{out.seen[idx::phi1], out.seen[idx::dphi1], out.seen[idx::phi2],
                                   out.seen[idx::dphi2]};
       dx.template head<2>() = positionModeRhs(plant.cast<S>(), TipState<S>(xp), plant_cart, drives);
       dx.template segment<3>(NP) = out.rates;
-      dx.template tail<2>() = observer.rate(mS.p, est, Eigen::Matrix<S, 1, 1>(xp[0]), cart, drives);
+      dx.template tail<NE>() = observer.rate(mS.p, est, Eigen::Matrix<S, 1, 1>(xp[0]), cart, drives);
       return out;
     }
   }
@@ -222,10 +234,10 @@ struct ContinuousLoop {
   }
 };
 
-template <class Traj>
-using ContinuousTorqueLoop = ContinuousLoop<DriveMode::torque, Traj>;
-template <class Traj>
-using ContinuousPositionLoop = ContinuousLoop<DriveMode::position, Traj>;
+template <class Traj, ObserverKind Kind = ObserverKind::plain>
+using ContinuousTorqueLoop = ContinuousLoop<DriveMode::torque, Traj, Kind>;
+template <class Traj, ObserverKind Kind = ObserverKind::plain>
+using ContinuousPositionLoop = ContinuousLoop<DriveMode::position, Traj, Kind>;
 
 /// A reference resting at x_nd = 0 (for equilibria and linearisation).
 struct RestingReference {
@@ -240,18 +252,25 @@ inline TrajectoryRef restingReference() {
   return resting;
 }
 
-/// Calls fn(loop) with the continuous loop of the options' mode on `traj`.
+/// Calls fn(loop) with the continuous loop of the options' mode and observer on `traj`.
 template <class Traj, class F>
 decltype(auto) withContinuousLoop(const Parameters<double>& plant, const ClosedLoopOptions& o,
                                   const Traj& traj, F&& fn) {
   const CascadeSettings& s = o.controller;
   const CascadeModel<double> model(s.model, s.gains, s.F2d);
   const TipForce* tip = o.tip_force.active() ? &o.tip_force : nullptr;
-  if (o.mode == DriveMode::torque)
-    return fn(ContinuousTorqueLoop<Traj>{plant, model, Observer<DriveMode::torque>(s.model, s.poles, s.F2d),
-                                         &traj, o.ideal_measurement, tip});
-  return fn(ContinuousPositionLoop<Traj>{plant, model, Observer<DriveMode::position>(s.model, s.poles, s.F2d),
-                                         &traj, o.ideal_measurement, tip});
+  const auto call = [&](auto mode, auto kind) {
+    using Loop = ContinuousLoop<decltype(mode)::value, Traj, decltype(kind)::value>;
+    return fn(Loop{plant, model, typename Loop::ObserverType(s.model, s.poles, s.F2d), &traj,
+                   o.ideal_measurement, tip});
+  };
+  using Torque = std::integral_constant<DriveMode, DriveMode::torque>;
+  using Position = std::integral_constant<DriveMode, DriveMode::position>;
+  using Plain = std::integral_constant<ObserverKind, ObserverKind::plain>;
+  using Disturbance = std::integral_constant<ObserverKind, ObserverKind::disturbance>;
+  const bool dob = o.observer == ObserverKind::disturbance;
+  if (o.mode == DriveMode::torque) return dob ? call(Torque{}, Disturbance{}) : call(Torque{}, Plain{});
+  return dob ? call(Position{}, Disturbance{}) : call(Position{}, Plain{});
 }
 
 /// The pre-loaded rest in the loop layout: the plant at the plant's rest, the filters at
@@ -261,11 +280,11 @@ inline Eigen::VectorXd initialLoopState(const Parameters<double>& plant, const C
   const CascadeSettings& s = o.controller;
   const auto rest = preloadedRest(plant, s.F2d);
   const auto mrest = preloadedRest(s.model, s.F2d);
-  Eigen::VectorXd x(loopSize(o.mode));
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(loopSize(o.mode, o.observer));  // no tip-force estimate
   if (o.mode == DriveMode::torque)
-    x << rest.state, mrest.state[idx::phi1], mrest.state[idx::phi2], 0.0, mrest.state;
+    x.head<15>() << rest.state, mrest.state[idx::phi1], mrest.state[idx::phi2], 0.0, mrest.state;
   else
-    x << 0.0, 0.0, mrest.state[idx::phi1], mrest.state[idx::phi2], 0.0, 0.0, 0.0;
+    x.head<7>() << 0.0, 0.0, mrest.state[idx::phi1], mrest.state[idx::phi2], 0.0, 0.0, 0.0;
   return x;
 }
 
@@ -274,9 +293,9 @@ namespace detail {
 /// The loop's initial state: the option's, checked, or the pre-loaded rest.
 inline Eigen::VectorXd startState(const Parameters<double>& plant, const ClosedLoopOptions& o) {
   if (o.initial_state.size() == 0) return initialLoopState(plant, o);
-  if (o.initial_state.size() != loopSize(o.mode)) {
+  if (o.initial_state.size() != loopSize(o.mode, o.observer)) {
     std::ostringstream os;
-    os << "cablestiff: initial_state must have " << loopSize(o.mode) << " entries, got "
+    os << "cablestiff: initial_state must have " << loopSize(o.mode, o.observer) << " entries, got "
        << o.initial_state.size();
     throw std::invalid_argument(os.str());
   }
@@ -317,11 +336,12 @@ void extendInterval(std::vector<Interval>& intervals, int Interval::*which, int 
 }
 
 /// Appends one record; `plant` is the full plant state (position mode: the drive motion
-/// with the tip), `c` the filters, `est` the estimate, `cmd` the sampled loop's command
-/// (null for the continuous loop).
+/// with the tip), `c` the filters, `est` the estimate and `f_hat` the tip-force estimate
+/// (NaN: none), `cmd` the sampled loop's command (null for the continuous loop).
 inline void record(ClosedLoopResult& res, const Parameters<double>& plant_params, const TrajectoryRef& traj,
             const ClosedLoopOptions& o, double t, const PlantState<double>& plant, const FilterState<double>& c,
-            const PlantState<double>& est, const DriveCurrents<double>& u, const CascadeCommand* cmd = nullptr) {
+            const PlantState<double>& est, double f_hat, const DriveCurrents<double>& u,
+            const CascadeCommand* cmd = nullptr) {
   const CartInput<double> cart = CartFollowing<TrajectoryRef>{&traj, &o.tip_force}(t);
   const Reference r = traj.evaluate(t);
   const PlantForces<double> f = plantForces(plant_params, plant, cart);
@@ -340,6 +360,7 @@ inline void record(ClosedLoopResult& res, const Parameters<double>& plant_params
   res.i1.push_back(torque ? u.i1 : std::nan(""));  // position mode: ideal servos, no currents
   res.i2.push_back(torque ? u.i2 : std::nan(""));
   res.f_tip.push_back(cart.f_tip);
+  res.f_tip_estimate.push_back(f_hat);
   for (int i = 0; i < 6; ++i) res.estimate[i].push_back(est[i]);
   const double F[2] = {f.left.force, f.right.force};
   for (int cable = 1; cable <= 2; ++cable) {
@@ -349,6 +370,12 @@ inline void record(ClosedLoopResult& res, const Parameters<double>& plant_params
   }
   if (cmd && cmd->saturated1) extendInterval(res.saturation, &SaturationInterval::drive, 1, t, res.t);
   if (cmd && cmd->saturated2) extendInterval(res.saturation, &SaturationInterval::drive, 2, t, res.t);
+}
+
+/// The tip-force estimate for the record: NaN for the plain observer.
+template <class ObserverType>
+double estimatedTipForce(const typename ObserverType::State& est) {
+  return ObserverType::NX > ObserverType::NS ? ObserverType::tipForce(est) : std::nan("");
 }
 
 inline ClosedLoopResult simulateContinuous(const Parameters<double>& plant, const TrajectoryRef& traj,
@@ -367,14 +394,16 @@ inline ClosedLoopResult simulateContinuous(const Parameters<double>& plant, cons
       const auto& x = out.x[j];
       const CascadeOutput<double> e = sys.output(out.t[j], x);
       const FilterState<double> c = x.template segment<3>(Loop::filters);
+      const Eigen::Matrix<double, Loop::NE, 1> est = x.template tail<Loop::NE>();
+      const double f_hat = estimatedTipForce<typename Loop::ObserverType>(est);
       if constexpr (Loop::mode == DriveMode::torque) {
         record(res, plant, traj, o, out.t[j], PlantState<double>(x.template head<6>()), c,
-               PlantState<double>(x.template tail<6>()), e.currents);
+               PlantState<double>(est.template head<6>()), f_hat, e.currents);
       } else {  // the drives at their commands, with the tip and its estimate
-        PlantState<double> xp = e.seen, est = e.seen;
+        PlantState<double> xp = e.seen, xe = e.seen;
         xp[idx::xn] = x[0], xp[idx::dxn] = x[1];
-        est[idx::xn] = x[5], est[idx::dxn] = x[6];
-        record(res, plant, traj, o, out.t[j], xp, c, est, DriveCurrents<double>{});
+        xe[idx::xn] = est[0], xe[idx::dxn] = est[1];
+        record(res, plant, traj, o, out.t[j], xp, c, xe, f_hat, DriveCurrents<double>{});
       }
     }
     return 0;
@@ -398,16 +427,18 @@ struct ServoRamp {
   }
 };
 
-template <DriveMode Mode>
+template <DriveMode Mode, ObserverKind Kind>
 ClosedLoopResult simulateSampled(const Parameters<double>& plant, const TrajectoryRef& traj,
                                  const ClosedLoopOptions& o, double duration) {
   constexpr bool torque = Mode == DriveMode::torque;
   const double Ts = o.controller.sample_period;
   constexpr int NP = torque ? 6 : 2;
-  CascadeController<Mode> ctl(o.controller);
+  using Controller = CascadeController<Mode, Kind>;
+  using ObserverType = typename Controller::ObserverType;
+  Controller ctl(o.controller);
   Sensors sensors(o.sensors);
   const Eigen::VectorXd start = startState(plant, o);
-  ctl.setState(0.0, typename Observer<Mode>::State(start.template tail<NP>()),
+  ctl.setState(0.0, typename ObserverType::State(start.template tail<ObserverType::NX>()),
                FilterState<double>(start.template segment<3>(NP)), traj);
   const auto times = sampleTimes(duration, o.record_period);
   const std::vector<double> breaks = inputBreakpoints(traj, o);
@@ -442,14 +473,10 @@ ClosedLoopResult simulateSampled(const Parameters<double>& plant, const Trajecto
     }
   };
   const auto estimate = [&](double t) {
-    if constexpr (torque) {
-      (void)t;
-      return PlantState<double>(ctl.observer().estimate());
-    } else {
-      PlantState<double> s = fullState(t, ctl.observer().estimate());
-      return s;
-    }
+    const typename Integrator<System>::State xm = ObserverType::modelState(ctl.observer().estimate());
+    return fullState(t, xm);
   };
+  const auto f_hat = [&] { return estimatedTipForce<ObserverType>(ctl.observer().estimate()); };
   std::size_t j = 0;
   auto next_break = breaks.begin();
   const long n_samples = static_cast<long>(std::ceil(duration / Ts - 1e-9));
@@ -463,7 +490,7 @@ ClosedLoopResult simulateSampled(const Parameters<double>& plant, const Trajecto
       while (j < times.size() && times[j] < t_next && times[j] <= stop) {
         const auto& x = cv.advanceTo(times[j], stop);
         record(res, plant, traj, o, times[j], fullState(times[j], x), ctl.filters(), estimate(times[j]),
-               cmd.currents, &cmd);
+               f_hat(), cmd.currents, &cmd);
         if (o.progress) o.progress(times[j]);
         ++j;
       }
@@ -489,7 +516,7 @@ ClosedLoopResult simulateSampled(const Parameters<double>& plant, const Trajecto
   while (j < times.size()) {
     const auto& x = cv.advanceTo(times[j]);
     record(res, plant, traj, o, times[j], fullState(times[j], x), ctl.filters(), estimate(times[j]),
-           cmd.currents, &cmd);
+           f_hat(), cmd.currents, &cmd);
     ++j;
   }
   return res;
@@ -516,9 +543,12 @@ inline ClosedLoopResult simulate(const Parameters<double>& plant, const Trajecto
     throw std::invalid_argument("cablestiff: the continuous loop measures exactly: sensor noise and encoders "
                                 "apply to the sampled loop only");
   if (options.continuous) return detail::simulateContinuous(plant, traj, options, duration);
+  const bool dob = options.observer == ObserverKind::disturbance;
   if (options.mode == DriveMode::torque)
-    return detail::simulateSampled<DriveMode::torque>(plant, traj, options, duration);
-  return detail::simulateSampled<DriveMode::position>(plant, traj, options, duration);
+    return dob ? detail::simulateSampled<DriveMode::torque, ObserverKind::disturbance>(plant, traj, options, duration)
+               : detail::simulateSampled<DriveMode::torque, ObserverKind::plain>(plant, traj, options, duration);
+  return dob ? detail::simulateSampled<DriveMode::position, ObserverKind::disturbance>(plant, traj, options, duration)
+             : detail::simulateSampled<DriveMode::position, ObserverKind::plain>(plant, traj, options, duration);
 }
 
 /// Jacobian of the continuous closed loop (plant, filters, observer) at loop state x with
