@@ -1,6 +1,6 @@
 // Dynamic stiffness at the TCP (issue "Beyond the paper"): the compliance x_n / f_tip of
 // the beam alone, the pre-stressed cables and the controlled cables (position and torque
-// mode, with the observer and with ideal measurement), linearised at the rest and, for
+// mode, with the plain observer, the disturbance observer and ideal measurement), linearised at the rest and, for
 // the beam alone and the sampled torque loop, by simulation with a tip-force chirp.
 // Then the RMS and peak TCP deviation under a seeded random tip force, with and without
 // control. Writes compliance_linear.csv, compliance_simulated.csv, stiffness.csv,
@@ -22,6 +22,7 @@ using namespace cablestiff;
 struct Case {
   Variant variant;
   bool ideal;
+  ObserverKind observer;
   std::string name, title;
   LinearModel model{};
   StiffnessFigures figures{};
@@ -47,12 +48,14 @@ int main(int argc, char** argv) {
   o.controller.model = plant;
 
   std::vector<Case> cases = {
-      {Variant::beam_alone, false, "beam_alone", "beam alone"},
-      {Variant::prestressed, false, "prestressed", "pre-stressed cables, drives locked"},
-      {Variant::position_mode, false, "position", "position mode, observer"},
-      {Variant::position_mode, true, "position_ideal", "position mode, ideal measurement"},
-      {Variant::torque_mode, false, "torque", "torque mode, observer"},
-      {Variant::torque_mode, true, "torque_ideal", "torque mode, ideal measurement"},
+      {Variant::beam_alone, false, ObserverKind::plain, "beam_alone", "beam alone"},
+      {Variant::prestressed, false, ObserverKind::plain, "prestressed", "pre-stressed cables, drives locked"},
+      {Variant::position_mode, false, ObserverKind::plain, "position", "position mode, observer"},
+      {Variant::position_mode, false, ObserverKind::disturbance, "position_dob", "position mode, disturbance obs."},
+      {Variant::position_mode, true, ObserverKind::plain, "position_ideal", "position mode, ideal measurement"},
+      {Variant::torque_mode, false, ObserverKind::plain, "torque", "torque mode, observer"},
+      {Variant::torque_mode, false, ObserverKind::disturbance, "torque_dob", "torque mode, disturbance obs."},
+      {Variant::torque_mode, true, ObserverKind::plain, "torque_ideal", "torque mode, ideal measurement"},
   };
   const std::vector<double> f = logGrid(0.01, 200.0, 800);
   CsvTable lin;
@@ -60,6 +63,7 @@ int main(int argc, char** argv) {
   for (Case& c : cases) {
     ClosedLoopOptions co = o;
     co.ideal_measurement = c.ideal;
+    co.observer = c.observer;
     c.model = complianceModel(c.variant, plant, co);
     c.figures = stiffnessFigures(c.model);
     lin.add("|x_n/f_tip| " + c.name + " [m/N]", magnitudes(c.model.on(f)));
@@ -92,7 +96,7 @@ int main(int argc, char** argv) {
   const TipForce random = randomForce(rs);
   std::printf("\nRandom tip force, %.3g N RMS, equal power 0.1-%.0f Hz (seed %llu)\n", rs.rms, rs.bandwidth,
               static_cast<unsigned long long>(rs.seed));
-  std::printf("%-38s %14s %14s\n", "variant", "RMS x_n [m]", "peak x_n [m]");
+  std::printf("%-44s %14s %14s\n", "variant", "RMS x_n [m]", "peak x_n [m]");
   double rms_beam = 0;
   std::vector<double> d_case, d_sampled, d_rms, d_peak;
   for (std::size_t ci = 0; ci < cases.size(); ++ci) {
@@ -102,10 +106,11 @@ int main(int argc, char** argv) {
       if (sampled && !isControlled(c.variant)) continue;
       ClosedLoopOptions co = o;
       co.continuous = !sampled;
+      co.observer = c.observer;
       const DisturbanceResponse d = disturbanceResponse(exciteByForce(c.variant, plant, random, 20.0, co), 10.0);
       if (c.variant == Variant::beam_alone) rms_beam = d.rms_deviation;
       const std::string name = c.title + (isControlled(c.variant) ? (sampled ? ", sampled" : ", continuous") : "");
-      std::printf("%-38s %14.4e %14.4e   (%.1fx less than the beam alone)\n", name.c_str(), d.rms_deviation,
+      std::printf("%-44s %14.4e %14.4e   (%.1fx less than the beam alone)\n", name.c_str(), d.rms_deviation,
                   d.peak_deviation, rms_beam / d.rms_deviation);
       d_case.push_back(static_cast<double>(ci)), d_sampled.push_back(sampled);
       d_rms.push_back(d.rms_deviation), d_peak.push_back(d.peak_deviation);
@@ -120,20 +125,21 @@ int main(int argc, char** argv) {
   const double k_beam = cases.front().figures.min_dynamic_stiffness;
   std::vector<double> st, qs, dm, at, gain;
   std::printf("\nStiffness at the TCP (linearised at the rest; k = %.2f N/m)\n", plant.k);
-  std::printf("%-38s %14s %14s %14s %9s %10s\n", "variant", "static [N/m]", "0.01 Hz [N/m]", "min dyn [N/m]",
+  std::printf("%-44s %14s %14s %14s %9s %10s\n", "variant", "static [N/m]", "0.01 Hz [N/m]", "min dyn [N/m]",
               "at [Hz]", "min/beam");
   for (const Case& c : cases) {
     const StiffnessFigures& fg = c.figures;
     // Above 1e9 k the static compliance is round-off: the integral holds the true tip.
     char stat[32] = "inf";
     if (fg.static_stiffness <= 1e9 * plant.k) std::snprintf(stat, sizeof stat, "%.5g", fg.static_stiffness);
-    std::printf("%-38s %14s %14.5g %14.5g %9.3f %10.1f\n", c.title.c_str(), stat,
+    std::printf("%-44s %14s %14.5g %14.5g %9.3f %10.1f\n", c.title.c_str(), stat,
                 fg.quasi_static_stiffness, fg.min_dynamic_stiffness, fg.min_at_hz, fg.min_dynamic_stiffness / k_beam);
     st.push_back(fg.static_stiffness), qs.push_back(fg.quasi_static_stiffness);
     dm.push_back(fg.min_dynamic_stiffness), at.push_back(fg.min_at_hz), gain.push_back(fg.min_dynamic_stiffness / k_beam);
   }
-  std::printf("(static: 1/|H(0)|, infinite where the integral holds the true tip; with the observer the\n"
-              " estimate error F/(m w_xn^2) caps it at m w_xn^2 = %.4g N/m)\n", plant.m * 529.0 * 529.0);
+  std::printf("(static: 1/|H(0)|, infinite where the integral holds the true tip; with the plain observer\n"
+              " the estimate error F/(m w_xn^2) caps it at m w_xn^2 = %.4g N/m; the disturbance observer\n"
+              " estimates the force and removes the cap)\n", plant.m * 529.0 * 529.0);
   const StiffnessFigures sb = stiffnessFigures(hb), stq = stiffnessFigures(ht);
   std::printf("simulated (%.3g N chirp): beam alone min %.5g N/m at %.3f Hz; sampled torque loop min %.5g N/m at %.3f Hz\n",
               s.amplitude, sb.min_dynamic_stiffness, sb.min_at_hz, stq.min_dynamic_stiffness, stq.min_at_hz);
@@ -146,7 +152,7 @@ int main(int argc, char** argv) {
   std::printf("wrote %s/stiffness.csv\n", opt.out.c_str());
 
   std::string plots;
-  const char* colours[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#98df8a", "#d62728", "#ff9896"};
+  const char* colours[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#17becf", "#98df8a", "#d62728", "#9467bd", "#ff9896"};
   const std::string lcsv = "'" + opt.out + "/compliance_linear.csv'", scsv = "'" + opt.out + "/compliance_simulated.csv'";
   for (std::size_t i = 0; i < cases.size(); ++i)
     plots += (i ? ", " : "") + lcsv + " using 1:" + std::to_string(i + 2) + " skip 1 with lines lw 1.6 lc rgb '" +

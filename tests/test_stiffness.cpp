@@ -129,6 +129,38 @@ TEST(Compliance, ControlledStaticStiffnessIsTheObserversLimit) {
                 ideal.static_stiffness / P.k, plain.quasi_static_stiffness / P.k, ideal.quasi_static_stiffness / P.k);
     EXPECT_NEAR(plain.static_stiffness, mw2, 1e-3 * mw2) << variantName(v);
     EXPECT_GT(ideal.static_stiffness, 1e6 * P.k) << variantName(v);  // integral action: unbounded
+    o.ideal_measurement = false;
+    o.observer = ObserverKind::disturbance;
+    const StiffnessFigures dob = stiffnessFigures(complianceModel(v, P, o));
+    std::printf("%s: disturbance observer: static stiffness / k %.3g, at 0.01 Hz %.2f; minimum dynamic "
+                "stiffness %.4g N/m at %.2f Hz (plain observer %.4g N/m at %.2f Hz)\n", variantName(v),
+                dob.static_stiffness / P.k, dob.quasi_static_stiffness / P.k, dob.min_dynamic_stiffness,
+                dob.min_at_hz, plain.min_dynamic_stiffness, plain.min_at_hz);
+    EXPECT_GT(dob.static_stiffness, 1e6 * P.k) << variantName(v);  // the integral holds the true tip
+  }
+}
+
+TEST(Compliance, DisturbanceObserverHoldsTheTrueTipUnderAStepForce) {
+  // The sampled loops at rest, a 5 N step force at 0.1 s: after 10 s the plain observer
+  // leaves the tip at its estimate error, about F / (m w^2) (the sampled observer's static
+  // gain is 5 % below the continuous one's, test_control), the disturbance observer
+  // returns it to the reference and estimates the force.
+  const double F = 5.0, offset = F / (P.m * 529.0 * 529.0);
+  for (DriveMode mode : {DriveMode::torque, DriveMode::position}) {
+    ClosedLoopOptions o;
+    o.mode = mode;
+    o.tip_force = stepForce(F, 0.1);
+    o.duration = 10.0;
+    const ClosedLoopResult plain = simulate(P, restingReference(), o);
+    o.observer = ObserverKind::disturbance;
+    const ClosedLoopResult dob = simulate(P, restingReference(), o);
+    std::printf("%s: x_n after 10 s under %g N: plain %.5e m (F/(m w^2) %.5e), disturbance observer %.3e m, "
+                "force estimate %.9f N\n", mode == DriveMode::torque ? "torque" : "position", F,
+                plain.x_n.back(), offset, dob.x_n.back(), dob.f_tip_estimate.back());
+    EXPECT_NEAR(plain.x_n.back(), offset, 0.06 * offset);
+    EXPECT_LT(std::abs(dob.x_n.back()), 1e-12);
+    EXPECT_NEAR(dob.f_tip_estimate.back(), F, 1e-6 * F);
+    EXPECT_TRUE(std::isnan(plain.f_tip_estimate.back()));
   }
 }
 
