@@ -72,36 +72,87 @@ TEST_P(ObserverConvergence, FromAWrongInitialEstimate) {
 INSTANTIATE_TEST_SUITE_P(ContinuousAndSampled, ObserverConvergence, ::testing::Values(true, false),
                          [](const auto& info) { return std::string(info.param ? "Continuous" : "Sampled"); });
 
-TEST(ClosedLoop, LowPreloadSlackensACableAndIsRecorded) {
+// The zero crossing of a recorded force between records i-1 and i, linearly interpolated.
+double interpolatedCrossing(const std::vector<double>& t, const std::vector<double>& F, std::size_t i) {
+  return t[i - 1] + (t[i] - t[i - 1]) * F[i - 1] / (F[i - 1] - F[i]);
+}
+
+class SlackEvents : public ::testing::TestWithParam<bool> {};
+
+TEST_P(SlackEvents, LowPreloadSlackensACableAtTheRootOfItsForce) {
+  // F2d = 0.2 N: the moves swing the cable forces by about 0.5 N. The slack intervals come
+  // from root finding on the elastic forces; records every 0.1 ms bracket each end, and
+  // the linear interpolation of the recorded force puts the crossing within 2 us of it.
   ClosedLoopOptions o;
-  o.controller.F2d = 0.2;  // [N]: the moves swing the cable forces by about 0.5 N
+  o.continuous = GetParam();
+  o.controller.F2d = 0.2;
+  o.record_period = 1e-4;
   const ClosedLoopResult r = simulate(P, defaultMoves(), o);
   ASSERT_FALSE(r.slack.empty());
-  for (const auto& s : r.slack) {
-    EXPECT_TRUE(s.cable == 1 || s.cable == 2);
-    EXPECT_LE(s.t_begin, s.t_end);
-    // Every recorded instant inside the interval has that cable's force <= 0.
-    for (std::size_t i = 0; i < r.t.size(); ++i) {
-      if (r.t[i] >= s.t_begin && r.t[i] <= s.t_end) {
-        EXPECT_LE(s.cable == 1 ? r.F1[i] : r.F2[i], 0.0) << "t = " << r.t[i];
-      }
+  for (std::size_t k = 0; k < r.slack.size(); ++k) {
+    const SlackInterval& s = r.slack[k];
+    ASSERT_TRUE(s.cable == 1 || s.cable == 2);
+    EXPECT_LT(s.t_begin, s.t_end);
+    if (k) {
+      EXPECT_LE(r.slack[k - 1].t_begin, s.t_begin);
     }
+    const std::vector<double>& F = s.cable == 1 ? r.F1 : r.F2;
+    for (double edge : {s.t_begin, s.t_end}) {
+      if (edge >= r.t.back()) continue;
+      const std::size_t i = std::upper_bound(r.t.begin(), r.t.end(), edge) - r.t.begin();
+      ASSERT_GT(i, 0u);
+      EXPECT_NE(F[i - 1] > 0, F[i] > 0) << "cable " << s.cable << " at " << edge;
+      EXPECT_NEAR(interpolatedCrossing(r.t, F, i), edge, 2e-6) << "cable " << s.cable;
+    }
+    for (std::size_t i = 0; i < r.t.size(); ++i)
+      if (r.t[i] > s.t_begin && r.t[i] < s.t_end) {
+        EXPECT_LE(F[i], 0.0) << "t = " << r.t[i];
+      }
   }
-  // The feasibility report names the same first slack instant and cable.
+  std::printf("%s loop, F2d = 0.2 N: %zu slack intervals, the first cable %d %.7f-%.7f s\n",
+              o.continuous ? "continuous" : "sampled", r.slack.size(), r.slack.front().cable,
+              r.slack.front().t_begin, r.slack.front().t_end);
+  // The feasibility report finds the first slack record right after the event.
   const Feasibility f = feasibility(r);
   EXPECT_FALSE(f.cablesStayTaut());
-  EXPECT_EQ(f.first_slack_t, r.slack.front().t_begin);
   EXPECT_EQ(f.first_slack_cable, r.slack.front().cable);
-  EXPECT_LE(std::min(f.F1_min.value, f.F2_min.value), 0.0);
+  EXPECT_GE(f.first_slack_t, r.slack.front().t_begin);
+  EXPECT_LE(f.first_slack_t, r.slack.front().t_begin + o.record_period);
   o.throw_on_slack = true;
   try {
     simulate(P, defaultMoves(), o);
     FAIL() << "no exception";
   } catch (const SlackCableError& e) {
-    EXPECT_NEAR(e.time(), r.slack.front().t_begin, 1e-12);
+    EXPECT_EQ(e.time(), r.slack.front().t_begin);
     EXPECT_EQ(e.cable(), r.slack.front().cable);
   }
 }
+
+TEST_P(SlackEvents, TensionOnlyCablesNeverPushAndReportTheirSlack) {
+  Parameters<double> plant = P;
+  plant.cable_law = CableLaw::tensionOnly;
+  ClosedLoopOptions o;
+  o.continuous = GetParam();
+  o.controller.F2d = 0.2;
+  const ClosedLoopResult r = simulate(plant, defaultMoves(), o);
+  ASSERT_FALSE(r.slack.empty());
+  EXPECT_GE(ClosedLoopResult::minOf(r.F1), 0.0);
+  EXPECT_GE(ClosedLoopResult::minOf(r.F2), 0.0);
+  std::size_t slack_records = 0;
+  for (const SlackInterval& s : r.slack)
+    for (std::size_t i = 0; i < r.t.size(); ++i)
+      if (r.t[i] > s.t_begin && r.t[i] < s.t_end) {
+        EXPECT_EQ(s.cable == 1 ? r.F1[i] : r.F2[i], 0.0) << "t = " << r.t[i];
+        ++slack_records;
+      }
+  EXPECT_GT(slack_records, 0u);
+  std::printf("tension-only, %s loop: %zu slack intervals (%zu records slack), min F1 %.3g N, min F2 %.3g N\n",
+              o.continuous ? "continuous" : "sampled", r.slack.size(), slack_records,
+              ClosedLoopResult::minOf(r.F1), ClosedLoopResult::minOf(r.F2));
+}
+
+INSTANTIATE_TEST_SUITE_P(ContinuousAndSampled, SlackEvents, ::testing::Values(true, false),
+                         [](const auto& info) { return std::string(info.param ? "Continuous" : "Sampled"); });
 
 TEST(ClosedLoop, BadSamplePeriodAndInitialStateThrow) {
   ClosedLoopOptions o;

@@ -105,12 +105,19 @@ CableGeometry<Scalar> cableGeometry(const Parameters<Scalar>& p, Cable cable, co
   return {g.L, Scalar(atan2(g.sin_a, g.cos_a)), g.cos_a, g.sin_a};
 }
 
-/// Cable force of eq. 2, F_i = (kL/L_i) xi_i + (bL/L_i) xi_i', under the cable law
-/// (tension-only: max(0, F_i)).
+/// The elastic force of eq. 2, F_i = (kL/L_i) xi_i + (bL/L_i) xi_i' [N], whatever the
+/// cable law: negative where a tension-only cable is slack (the root function of the
+/// slack events).
+template <class Scalar>
+Scalar elasticForce(const Parameters<Scalar>& p, const Scalar& L, const Scalar& xi, const Scalar& dxi) {
+  return (p.kL * xi + p.bL * dxi) / L;
+}
+
+/// Cable force of eq. 2 under the cable law (tension-only: max(0, F_i)).
 template <class Scalar>
 Scalar cableForce(const Parameters<Scalar>& p, const Scalar& L, const Scalar& xi,
                   const Scalar& dxi) {
-  const Scalar F = (p.kL * xi + p.bL * dxi) / L;
+  const Scalar F = elasticForce(p, L, xi, dxi);
   if (p.cable_law == CableLaw::tensionOnly && value(F) < 0.0) return Scalar(0);
   return F;
 }

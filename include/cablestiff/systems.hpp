@@ -3,7 +3,9 @@
 /// The plant variants as time-dependent systems for an integrator: each offers
 /// `static constexpr int size` and `rhs(t, x, dxdt)`, templated on the state's scalar so
 /// that an integrator can take its Jacobian by automatic differentiation. Inputs come
-/// from callables of time (the cart's motion, the drives' motion or currents).
+/// from callables of time (the cart's motion, the drives' motion or currents). The
+/// controlled plants also offer a root function, the two cables' elastic forces, whose
+/// zeros are where a cable goes slack (or would push) and is taut again.
 
 #include "cablestiff/plant.hpp"
 
@@ -15,6 +17,14 @@ struct FixedCart {
 };
 
 namespace detail {
+/// The cables' elastic forces (eq. 2 before the cable law) at a full plant state [N].
+inline void cableRoots(const Parameters<double>& p, const PlantState<double>& s, double* g) {
+  const CableState<double> c1 = cableState(p, Cable::left, s[idx::xn], s[idx::dxn], s[idx::phi1], s[idx::dphi1]);
+  const CableState<double> c2 = cableState(p, Cable::right, s[idx::xn], s[idx::dxn], s[idx::phi2], s[idx::dphi2]);
+  g[0] = elasticForce(p, c1.L, c1.xi, c1.dxi);
+  g[1] = elasticForce(p, c2.L, c2.xi, c2.dxi);
+}
+
 template <class S>
 CartInput<S> castInput(const CartInput<double>& c) {
   return {S(c.x), S(c.dx), S(c.f_tip)};
@@ -60,6 +70,7 @@ struct LockedCablesSystem {
 template <class CartFn, class DriveFn>
 struct PositionModeSystem {
   static constexpr int size = 2;
+  static constexpr int root_count = 2;
   Parameters<double> params;
   CartFn cart;
   DriveFn drives;
@@ -69,6 +80,13 @@ struct PositionModeSystem {
     dxdt = positionModeRhs(params.cast<S>(), x, detail::castInput<S>(cart(t)),
                            detail::castInput<S>(drives(t)));
   }
+  /// g = (F1, F2) before the cable law [N].
+  void roots(double t, const TipState<double>& x, double* g) const {
+    const DriveMotion<double> d = drives(t);
+    PlantState<double> s;
+    s << d.phi1, d.phi2, x[0], d.dphi1, d.dphi2, x[1];
+    detail::cableRoots(params, s, g);
+  }
 };
 
 /// Torque-mode plant; state (phi1, phi2, x_n, phi1', phi2', x_n');
@@ -76,6 +94,7 @@ struct PositionModeSystem {
 template <class CartFn, class CurrentFn>
 struct TorqueModeSystem {
   static constexpr int size = 6;
+  static constexpr int root_count = 2;
   Parameters<double> params;
   CartFn cart;
   CurrentFn currents;
@@ -85,6 +104,8 @@ struct TorqueModeSystem {
     dxdt = torqueModeRhs(params.cast<S>(), x, detail::castInput<S>(cart(t)),
                          detail::castInput<S>(currents(t)));
   }
+  /// g = (F1, F2) before the cable law [N].
+  void roots(double /*t*/, const PlantState<double>& x, double* g) const { detail::cableRoots(params, x, g); }
 };
 
 }  // namespace cablestiff

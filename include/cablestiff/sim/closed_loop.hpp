@@ -37,7 +37,7 @@ struct ClosedLoopOptions {
   ObserverKind observer = ObserverKind::plain;
   double record_period = 1e-3;      ///< output rate [s]
   double duration = -1;             ///< [s]; < 0: the trajectory's duration
-  bool throw_on_slack = false;      ///< throw SlackCableError at the first non-positive cable force
+  bool throw_on_slack = false;      ///< throw SlackCableError at the first slack event
   TipForce tip_force;               ///< external force on the tip [N], acting on the plant only
   /// What the sampled controller's sensors read (noise, encoder counts and zeros; exact by
   /// default). The continuous loop measures exactly: it rejects a non-exact model.
@@ -63,9 +63,11 @@ struct ClosedLoopOptions {
   }
 };
 
-/// An interval in which a cable's force was not positive (at the record resolution).
+/// An interval in which a cable's elastic force (eq. 2) was not positive: a tension-only
+/// cable is slack, a bilateral one would push. Its ends are located by the integrator's
+/// root finding on F_i, not at the record resolution.
 struct SlackInterval {
-  double t_begin, t_end;  ///< first and last recorded instant with F_i <= 0 [s]
+  double t_begin, t_end;  ///< F_i falls through zero / rises again (the run's end if it does not) [s]
   int cable;              ///< 1 or 2
 };
 
@@ -232,6 +234,29 @@ struct ContinuousLoop {
     return dynamics(model, x, referenceAs<double>(traj->evaluate(t)), ActuatorInjection<double>{}, unused,
                     tipForce(t));
   }
+
+  /// The full plant state at loop state x (position mode: the drives at their commands,
+  /// from the cascade's output e at x).
+  PlantState<double> plantState(const State& x, const CascadeOutput<double>& e) const {
+    if constexpr (Mode == DriveMode::torque) {
+      (void)e;
+      return x.template head<6>();
+    } else {
+      PlantState<double> s = e.seen;
+      s[idx::xn] = x[0], s[idx::dxn] = x[1];
+      return s;
+    }
+  }
+
+  /// Root function: the cables' elastic forces (eq. 2 before the cable law) [N].
+  static constexpr int root_count = 2;
+  void roots(double t, const State& x, double* g) const {
+    if constexpr (Mode == DriveMode::torque) {
+      detail::cableRoots(plant, plantState(x, CascadeOutput<double>{}), g);
+    } else {
+      detail::cableRoots(plant, plantState(x, output(t, x)), g);
+    }
+  }
 };
 
 template <class Traj, ObserverKind Kind = ObserverKind::plain>
@@ -362,12 +387,6 @@ inline void record(ClosedLoopResult& res, const Parameters<double>& plant_params
   res.f_tip.push_back(cart.f_tip);
   res.f_tip_estimate.push_back(f_hat);
   for (int i = 0; i < 6; ++i) res.estimate[i].push_back(est[i]);
-  const double F[2] = {f.left.force, f.right.force};
-  for (int cable = 1; cable <= 2; ++cable) {
-    if (F[cable - 1] > 0) continue;
-    if (o.throw_on_slack) throw SlackCableError(t, cable, F[cable - 1]);
-    extendInterval(res.slack, &SlackInterval::cable, cable, t, res.t);
-  }
   if (cmd && cmd->saturated1) extendInterval(res.saturation, &SaturationInterval::drive, 1, t, res.t);
   if (cmd && cmd->saturated2) extendInterval(res.saturation, &SaturationInterval::drive, 2, t, res.t);
 }
@@ -377,6 +396,49 @@ template <class ObserverType>
 double estimatedTipForce(const typename ObserverType::State& est) {
   return ObserverType::NX > ObserverType::NS ? ObserverType::tipForce(est) : std::nan("");
 }
+
+/// The slack intervals from the root events of the cables' elastic forces (root index i:
+/// cable i + 1), for a run that starts at t0 with the forces g0.
+/// @throws SlackCableError at the first slack event if `o.throw_on_slack`.
+class SlackTracker {
+ public:
+  SlackTracker(const ClosedLoopOptions& o, double t0, const double g0[2]) : throw_(o.throw_on_slack) {
+    for (int i = 0; i < 2; ++i)
+      if (!(g0[i] > 0)) begin(t0, i);
+  }
+  /// Takes the events not taken yet (the integrator's list only grows).
+  void take(const std::vector<RootEvent>& events) {
+    for (; taken_ < events.size(); ++taken_) {
+      const RootEvent& e = events[taken_];
+      if (e.direction < 0 && !open_[e.index]) begin(e.t, e.index);
+      if (e.direction > 0 && open_[e.index]) end(e.t, e.index);
+    }
+  }
+  /// Closes the open intervals at the run's end t_end and hands them over, by start time.
+  void finish(double t_end, ClosedLoopResult& res) {
+    for (int i = 0; i < 2; ++i)
+      if (open_[i]) end(t_end, i);
+    std::stable_sort(done_.begin(), done_.end(),
+                     [](const SlackInterval& a, const SlackInterval& b) { return a.t_begin < b.t_begin; });
+    res.slack = std::move(done_);
+  }
+
+ private:
+  void begin(double t, int i) {
+    if (throw_) throw SlackCableError(t, i + 1, 0.0);
+    start_[i] = t;
+    open_[i] = true;
+  }
+  void end(double t, int i) {
+    done_.push_back(SlackInterval{start_[i], t, i + 1});
+    open_[i] = false;
+  }
+  bool throw_;
+  std::size_t taken_ = 0;
+  bool open_[2] = {false, false};
+  double start_[2] = {0, 0};
+  std::vector<SlackInterval> done_;
+};
 
 inline ClosedLoopResult simulateContinuous(const Parameters<double>& plant, const TrajectoryRef& traj,
                                            const ClosedLoopOptions& o, double duration) {
@@ -388,24 +450,28 @@ inline ClosedLoopResult simulateContinuous(const Parameters<double>& plant, cons
   const Eigen::VectorXd start = startState(plant, o);
   withContinuousLoop(plant, o, traj, [&](const auto& sys) {
     using Loop = std::decay_t<decltype(sys)>;
-    const auto out =
-        integrate(sys, 0.0, typename Loop::State(start), times, inputBreakpoints(traj, o), o.integrator, o.progress);
+    const typename Loop::State x0(start);
+    double g0[2];
+    sys.roots(0.0, x0, g0);
+    SlackTracker slack(o, 0.0, g0);
+    const auto out = integrate(sys, 0.0, x0, times, inputBreakpoints(traj, o), o.integrator, o.progress);
+    slack.take(out.events);
     for (std::size_t j = 0; j < out.t.size(); ++j) {
       const auto& x = out.x[j];
       const CascadeOutput<double> e = sys.output(out.t[j], x);
       const FilterState<double> c = x.template segment<3>(Loop::filters);
       const Eigen::Matrix<double, Loop::NE, 1> est = x.template tail<Loop::NE>();
       const double f_hat = estimatedTipForce<typename Loop::ObserverType>(est);
+      PlantState<double> xe = e.seen;  // position mode: the drives at their commands, with the tip estimate
       if constexpr (Loop::mode == DriveMode::torque) {
-        record(res, plant, traj, o, out.t[j], PlantState<double>(x.template head<6>()), c,
-               PlantState<double>(est.template head<6>()), f_hat, e.currents);
-      } else {  // the drives at their commands, with the tip and its estimate
-        PlantState<double> xp = e.seen, xe = e.seen;
-        xp[idx::xn] = x[0], xp[idx::dxn] = x[1];
+        xe = est.template head<6>();
+      } else {
         xe[idx::xn] = est[0], xe[idx::dxn] = est[1];
-        record(res, plant, traj, o, out.t[j], xp, c, xe, f_hat, DriveCurrents<double>{});
       }
+      record(res, plant, traj, o, out.t[j], sys.plantState(x, e), c, xe, f_hat,
+             Loop::mode == DriveMode::torque ? e.currents : DriveCurrents<double>{});
     }
+    slack.finish(duration, res);
     return 0;
   });
   return res;
@@ -456,6 +522,9 @@ ClosedLoopResult simulateSampled(const Parameters<double>& plant, const Trajecto
   const typename Integrator<System>::State x0 = start.template head<NP>();
   Integrator<System> cv(System{plant, CartFollowing<TrajectoryRef>{&traj, &o.tip_force}, drive}, 0.0, x0,
                         o.integrator);
+  double g0[2];
+  cv.system().roots(0.0, x0, g0);
+  SlackTracker slack(o, 0.0, g0);
 
   ClosedLoopResult res;
   res.mode = Mode;
@@ -499,6 +568,7 @@ ClosedLoopResult simulateSampled(const Parameters<double>& plant, const Trajecto
       cv.restart(stop, x);
     }
     // The sample at t_next: measure, update, hold the new command from here.
+    slack.take(cv.events());
     const auto x = cv.state();
     if (o.ideal_measurement) {
       ctl.stepIdeal(t_next, x, traj);
@@ -519,6 +589,8 @@ ClosedLoopResult simulateSampled(const Parameters<double>& plant, const Trajecto
            f_hat(), cmd.currents, &cmd);
     ++j;
   }
+  slack.take(cv.events());
+  slack.finish(duration, res);
   return res;
 }
 

@@ -11,6 +11,7 @@
 /// sunmatrixdense, sunlinsoldense).
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdlib>
 #include <exception>
@@ -107,6 +108,13 @@ struct IntegratorStatistics {
 
 namespace detail {
 
+/// A system with a root function: `static constexpr int root_count` and
+/// `roots(t, x, g)` filling g[0 .. root_count).
+template <class System, class = void>
+struct HasRoots : std::false_type {};
+template <class System>
+struct HasRoots<System, std::void_t<decltype(System::root_count)>> : std::true_type {};
+
 template <class System, class = void>
 struct HasTemplatedRhs : std::false_type {};
 template <class System>
@@ -157,11 +165,21 @@ struct MemoryDeleter {
 
 }  // namespace detail
 
+/// A zero crossing of a system's root function, located by the integrator's root finding
+/// (to a few rounding errors of the step's time scale).
+struct RootEvent {
+  double t;       ///< [s]
+  int index;      ///< which component of the root function
+  int direction;  ///< +1: rising through zero, -1: falling
+};
+
 /// One integrator (CVODE or ARKODE's ERKStep, by IntegratorOptions::method) for one
 /// system, owning every SUNDIALS object it creates (the context is declared first and
 /// destroyed last). Not copyable or movable: CVODE holds a
 /// pointer to it. Exceptions thrown by the system are carried across CVODE's C frames and
-/// rethrown from the call that ran them.
+/// rethrown from the call that ran them. A system with a root function (`root_count`,
+/// `roots(t, x, g)`) has its zero crossings located and collected in events(); the
+/// integration goes on through them.
 template <class System>
 class Integrator {
  public:
@@ -236,6 +254,9 @@ class Integrator {
   /// Mutable access, e.g. to change a held input; restart() after a discontinuous change.
   System& system() { return system_; }
 
+  /// The root function's zero crossings so far, in time order.
+  const std::vector<RootEvent>& events() const { return events_; }
+
   IntegratorStatistics statistics() const {
     IntegratorStatistics s;
     void* mem = memory_.get();
@@ -285,6 +306,10 @@ class Integrator {
       if (o.jacobian == JacobianSource::automatic)
         check(CVodeSetJacFn(mem, &Integrator::jacobianCallback), "CVodeSetJacFn");
     }
+    if constexpr (detail::HasRoots<System>::value) {
+      check(CVodeRootInit(mem, System::root_count, &Integrator::rootCallback), "CVodeRootInit");
+      check(CVodeSetNoInactiveRootWarn(mem), "CVodeSetNoInactiveRootWarn");
+    }
   }
 
   void createErk(double t0) {
@@ -303,6 +328,10 @@ class Integrator {
     check(ERKStepSetAdaptivityMethod(mem, 0, SUNTRUE, SUNFALSE, nullptr), "ERKStepSetAdaptivityMethod");
     if (o.max_step > 0) check(ERKStepSetMaxStep(mem, o.max_step), "ERKStepSetMaxStep");
     if (o.initial_step > 0) check(ERKStepSetInitStep(mem, o.initial_step), "ERKStepSetInitStep");
+    if constexpr (detail::HasRoots<System>::value) {
+      check(ERKStepRootInit(mem, System::root_count, &Integrator::rootCallback), "ERKStepRootInit");
+      check(ERKStepSetNoInactiveRootWarn(mem), "ERKStepSetNoInactiveRootWarn");
+    }
   }
 
   void setStopTime(double tstop) {
@@ -316,13 +345,28 @@ class Integrator {
   const State& advance(double tout) {
     sunrealtype t_reached = t_;
     pending_ = nullptr;
-    const int flag = rungeKutta() ? ERKStepEvolve(memory_.get(), tout, y_.get(), &t_reached, ARK_NORMAL)
-                                  : CVode(memory_.get(), tout, y_.get(), &t_reached, CV_NORMAL);
-    if (flag < 0) fail(flag, t_reached);
+    int flag;
+    while (true) {
+      flag = rungeKutta() ? ERKStepEvolve(memory_.get(), tout, y_.get(), &t_reached, ARK_NORMAL)
+                          : CVode(memory_.get(), tout, y_.get(), &t_reached, CV_NORMAL);
+      if (flag < 0) fail(flag, t_reached);
+      if (flag != CV_ROOT_RETURN) break;  // CV_ROOT_RETURN == ARK_ROOT_RETURN: note it, go on
+      if constexpr (detail::HasRoots<System>::value) noteRoots(t_reached);
+    }
     t_ = t_reached;
     x_ = Eigen::Map<const State>(N_VGetArrayPointer(y_.get()));
     if (!allFinite(x_)) fail(flag, t_reached, "the state became non-finite");
     return x_;
+  }
+
+  void noteRoots(double t) {
+    std::array<int, detail::HasRoots<System>::value ? System::root_count : 1> found{};
+    if (rungeKutta())
+      check(ERKStepGetRootInfo(memory_.get(), found.data()), "ERKStepGetRootInfo");
+    else
+      check(CVodeGetRootInfo(memory_.get(), found.data()), "CVodeGetRootInfo");
+    for (int i = 0; i < static_cast<int>(found.size()); ++i)
+      if (found[i] != 0) events_.push_back(RootEvent{t, i, found[i]});
   }
 
   [[noreturn]] void fail(int flag, double t, const std::string& why = {}) {
@@ -397,6 +441,18 @@ class Integrator {
     }
   }
 
+  static int rootCallback(sunrealtype t, N_Vector y, sunrealtype* g, void* user) {
+    auto* self = static_cast<Integrator*>(user);
+    try {
+      const State x = Eigen::Map<const State>(N_VGetArrayPointer(y));
+      self->system_.roots(self->evaluationTime(t), x, g);
+      return 0;
+    } catch (...) {
+      self->pending_ = std::current_exception();
+      return -1;
+    }
+  }
+
   static int jacobianCallback(sunrealtype t, N_Vector y, N_Vector /*fy*/, SUNMatrix J,
                               void* user, N_Vector, N_Vector, N_Vector) {
     auto* self = static_cast<Integrator*>(user);
@@ -431,6 +487,7 @@ class Integrator {
   std::exception_ptr pending_;
   std::string last_message_;
   std::string rhs_problem_;
+  std::vector<RootEvent> events_;
 };
 
 /// Uniform sample instants 0, period, 2 period, ... up to `duration` [s].
@@ -456,6 +513,7 @@ template <int N>
 struct StateSeries {
   std::vector<double> t;
   std::vector<Eigen::Matrix<double, N, 1>> x;
+  std::vector<RootEvent> events;  ///< the system's root crossings, if it has a root function
 };
 
 /// Integrates `system` from (t0, x0) and records the state at each of `times` (increasing,
@@ -493,6 +551,7 @@ StateSeries<System::size> integrate(System system, double t0,
     out.x.push_back(cv.advanceTo(tout, tstop));
     if (progress) progress(tout);
   }
+  out.events = cv.events();
   return out;
 }
 
