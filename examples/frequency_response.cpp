@@ -5,7 +5,11 @@
 // the linearised response at the same rest. A stepped sine on the beam alone checks the
 // chirp estimate by a second method. Writes frf_<variant>.csv (estimate and linearised
 // curve), frf_<variant>_welch.csv (H1 with coherence), fig9_bode.png, fig11_bode.png and
-// prints the resonance table and what each run demanded of the stand.
+// prints the resonance table and what each run demanded of the stand. Then what the
+// stand can deliver: the sampled loops again, a stepped sine with tension-only cables (and
+// the current limit of --current-limit, if given), frf_<variant>_tension_only.csv and
+// deliverable_bode.png, and the largest chirp amplitude whose full band keeps both
+// cables taut (and the currents within the limit).
 #include <cablestiff/analysis/feasibility.hpp>
 #include <cablestiff/analysis/variants.hpp>
 
@@ -27,7 +31,8 @@ struct Run {
   Variant variant;
   bool sampled;
   std::string name, title;
-  FrequencyResponse chirp{}, welch{}, linear{};
+  FrequencyResponse chirp{}, welch{}, linear{};  ///< `chirp`: the run's estimate (see `estimate`)
+  std::string estimate = "chirp";               ///< how `chirp` was measured
   Feasibility demand{};          ///< what the chirp demanded of the stand
   double first_slack_hz = NAN;  ///< chirp frequency at the first non-positive cable force
 };
@@ -74,7 +79,7 @@ void bode(const std::string& out, const std::string& file, const std::string& ti
     const std::string c = colours[k % 5];
     const std::string sep = k ? ", " : "";
     mag += sep + csv + " using 1:2 skip 1 with lines lw 1.6 lc rgb '" + c + "' title '" + runs[k]->title +
-           ", chirp', " + csv + " using 1:4 skip 1 with lines dt 2 lw 1.6 lc rgb 'black' notitle";
+           ", " + runs[k]->estimate + "', " + csv + " using 1:4 skip 1 with lines dt 2 lw 1.6 lc rgb 'black' notitle";
     ph += sep + csv + " using 1:3 skip 1 with lines lw 1.6 lc rgb '" + c + "' notitle, " + csv +
           " using 1:5 skip 1 with lines dt 2 lw 1.6 lc rgb 'black' notitle";
   }
@@ -91,14 +96,106 @@ void bode(const std::string& out, const std::string& file, const std::string& ti
   if (examples::plot(out + "/" + file + ".gp", script)) std::printf("wrote %s\n", png.c_str());
 }
 
+/// Where a response first parts from the linearised one by more than 1 dB [Hz] (NaN:
+/// nowhere on its grid).
+double firstParting(const FrequencyResponse& r, const FrequencyResponse& linear) {
+  for (std::size_t i = 0; i < r.f.size(); ++i)
+    if (std::abs(FrequencyResponse::db(r.H[i]) - FrequencyResponse::db(linear.H[i])) > 1) return r.f[i];
+  return NAN;
+}
+
+/// What the stand can deliver, for the sampled runs given (bilateral cables, no limit):
+/// a stepped sine at the chirp's amplitude with tension-only cables in the plant (the
+/// controller's model keeps the bilateral law it was designed with) and the current limit
+/// (0: none; torque mode), estimated per step: the first-harmonic response, which is
+/// what a slackening stand delivers (a whole-record chirp estimate of a nonlinear run
+/// spreads the distortion over the band). Then the largest chirp amplitude whose full
+/// band is feasible with the bilateral model.
+void deliverable(const std::string& out, const Parameters<double>& plant, const LogChirp& chirp, double limit,
+                 const std::vector<const Run*>& bilateral) {
+  Parameters<double> stand = plant;
+  stand.cable_law = CableLaw::tensionOnly;
+  const double i_max = limit > 0 ? limit : INFINITY;
+  SteppedSineSettings ss;
+  ss.amplitude = chirp.amplitude;
+  const SteppedSine stepped = SteppedSine::logarithmic(std::max(0.2, chirp.f0), chirp.f1, 30, ss);
+  char limited[64] = "";
+  if (limit > 0) std::snprintf(limited, sizeof limited, ", currents limited to %.4g A", limit);
+  std::printf("\nWhat the stand can deliver at %.3f m: tension-only cables%s; stepped sine, 30 steps %.1f-%.0f Hz\n",
+              chirp.amplitude, limited, std::max(0.2, chirp.f0), chirp.f1);
+  std::printf("%-30s %10s %12s %12s %18s\n", "variant", "intervals", "slack [s]", "max|dB|", "parts by 1 dB at");
+  std::vector<Run> runs;
+  for (const Run* b : bilateral) {
+    Run r = *b;
+    r.name += "_tension_only";
+    r.title += ", tension-only";
+    r.estimate = "stepped sine";
+    ClosedLoopOptions o;
+    o.controller.model = plant;
+    o.controller.current_limit1 = o.controller.current_limit2 = i_max;
+    const ClosedLoopOptions vo = variantOptions(r.variant, o);
+    const ClosedLoopResult res = simulate(stand, stepped, vo);
+    r.chirp = estimateFrfSteppedSine(res.t, res.x_nd, res.x_n, stepped);
+    r.welch = r.chirp;
+    r.welch.coherence.assign(r.chirp.f.size(), NAN);
+    r.linear = linearModel(r.variant, plant, vo).on(r.chirp.f);
+    r.demand = feasibility(res);
+    double slack_s = 0;
+    for (const SlackInterval& sl : res.slack) slack_s += sl.t_end - sl.t_begin;
+    writeCsv(out, r);
+    std::printf("%-30s %10zu %12.3f %12.3f %15.3f Hz\n", r.name.c_str(), res.slack.size(), slack_s,
+                maxAbsDb(r.chirp), firstParting(r.chirp, r.linear));
+    runs.push_back(r);
+  }
+  std::vector<const Run*> plotted;
+  for (std::size_t k = 0; k < runs.size(); ++k) plotted.push_back(bilateral[k]), plotted.push_back(&runs[k]);
+  bode(out, "deliverable_bode", "Sampled loops at 0.01 m: bilateral (chirp) against tension-only cables (stepped sine)",
+       plotted);
+
+  // The largest feasible amplitude: the demands scale about linearly with the amplitude
+  // from the rest values (F_i at the pre-load, the holding currents); checked by a run
+  // at the scaled amplitude (bilateral model) and lowered by 5 % until it passes.
+  const auto rest = preloadedRest(plant, ClosedLoopOptions{}.controller.F2d);
+  const PlantForces<double> f0 = plantForces(plant, rest.state, CartInput<double>{});
+  std::printf("\nLargest chirp amplitude with the full band feasible (bilateral model: both cables taut%s)\n",
+              limit > 0 ? ", currents within the limit" : "");
+  for (const Run* b : bilateral) {
+    const Feasibility& d = b->demand;
+    double scale = std::min(f0.left.force / (f0.left.force - d.F1_min.value),
+                            f0.right.force / (f0.right.force - d.F2_min.value));
+    if (limit > 0 && b->variant == Variant::torque_mode)
+      scale = std::min({scale, (limit - std::abs(rest.holding.i1)) / (d.i1_peak.value - std::abs(rest.holding.i1)),
+                        (limit - std::abs(rest.holding.i2)) / (d.i2_peak.value - std::abs(rest.holding.i2))});
+    LogChirp c = chirp;
+    c.amplitude = chirp.amplitude * scale;
+    Feasibility check;
+    bool ok = false;
+    for (int tries = 0; tries < 10 && !ok; ++tries) {
+      if (tries) c.amplitude *= 0.95;
+      ClosedLoopOptions o;
+      o.controller.model = plant;
+      check = feasibility(simulate(plant, c, variantOptions(b->variant, o)));
+      ok = check.cablesStayTaut() && check.withinCurrents(i_max, i_max);
+    }
+    if (!ok) {
+      std::printf("%-22s no feasible amplitude found down to %.4g m\n", b->name.c_str(), c.amplitude);
+      continue;
+    }
+    std::printf("%-22s %.4g m (%.3g %% of %.3f m): F1 min %.3f N, F2 min %.3f N, |i1| %.3f A, |i2| %.3f A\n",
+                b->name.c_str(), c.amplitude, 100 * c.amplitude / chirp.amplitude, chirp.amplitude,
+                check.F1_min.value, check.F2_min.value, check.i1_peak.value, check.i2_peak.value);
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   const auto opt = examples::parseOptions(
       argc, argv,
-      "usage: frequency_response [--out DIR] [--params FILE] [--sweep S] [--rest S]\n"
-      "  the spec's log chirp 0.1-50 Hz, 0.01 m; --sweep and --rest shorten it (defaults 100 s, 20 s)",
-      {{"--sweep", 100.0}, {"--rest", 20.0}});
+      "usage: frequency_response [--out DIR] [--params FILE] [--sweep S] [--rest S] [--current-limit A]\n"
+      "  the spec's log chirp 0.1-50 Hz, 0.01 m; --sweep and --rest shorten it (defaults 100 s, 20 s);\n"
+      "  --current-limit: the drives' limit [A] for what the stand can deliver (default 0: none)",
+      {{"--sweep", 100.0}, {"--rest", 20.0}, {"--current-limit", 0.0}});
   const Parameters<double> plant = opt.params;
   LogChirp chirp;
   chirp.sweep = opt.number("--sweep");
@@ -126,7 +223,7 @@ int main(int argc, char** argv) {
     o.progress = [&bar](double t) { bar(t); };
     const ExcitationRecord rec = excite(r.variant, plant, chirp, o);
     r.chirp = estimateFrfWholeRecord(rec.t, rec.x_nd, rec.x_n, fmin, fmax);
-    r.welch = estimateFrfWelch(rec.t, rec.x_nd, rec.x_n, std::max(fmin, 1 / welch.segment), fmax, welch);
+    r.welch = estimateFrfWelch(rec.t, rec.x_nd, rec.x_n, std::max(fmin, 1.001 / welch.segment), fmax, welch);
     r.linear = linearModel(r.variant, plant, o).on(r.chirp.f);
     r.demand = feasibility(rec);
     if (!r.demand.cablesStayTaut()) r.first_slack_hz = chirp.frequency(r.demand.first_slack_t);
@@ -197,5 +294,7 @@ int main(int argc, char** argv) {
     std::printf("%-22s %10.2f %10.2f %10.2f %10.2f %16.3f\n", r.name.c_str(), r.demand.F1_min.value,
                 r.demand.F2_min.value, r.demand.i1_peak.value, r.demand.i2_peak.value, r.first_slack_hz);
   std::printf("paper (4.1.1, 4.2.1): beam peak at 10.81 Hz, about 40.7 dB; controlled loop balanced (0 dB)\n");
+
+  deliverable(opt.out, plant, chirp, opt.number("--current-limit"), {&runs[3], &runs[5]});
   return 0;
 }

@@ -66,7 +66,8 @@ if(TARGET frequency_response)
   add_test(NAME example_frequency_response
     COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:frequency_response>
             -DOUT=${CMAKE_CURRENT_BINARY_DIR}/example-frequency-response "-DARGS=--sweep;10;--rest;5"
-            "-DFILES=${csv};frf_beam_alone_stepped.csv" "-DFIGURES=fig9_bode.png;fig11_bode.png"
+            "-DFILES=${csv};frf_beam_alone_stepped.csv;frf_position_sampled_tension_only.csv;frf_torque_sampled_tension_only.csv"
+            "-DFIGURES=fig9_bode.png;fig11_bode.png;deliverable_bode.png"
             -P ${CMAKE_CURRENT_SOURCE_DIR}/run_example.cmake)
   set_tests_properties(example_frequency_response PROPERTIES LABELS scenario TIMEOUT 600)
 endif()
