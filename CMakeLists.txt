@@ -35,7 +35,8 @@ if(CABLESTIFF_WITH_SUNDIALS)
   add_library(cablestiff_sundials INTERFACE)
   add_library(cablestiff::sundials ALIAS cablestiff_sundials)
   set_target_properties(cablestiff_sundials PROPERTIES EXPORT_NAME sundials)
-  target_link_libraries(cablestiff_sundials INTERFACE cablestiff ${_cablestiff_sundials})
+  find_package(Threads REQUIRED)  # the design study's threads (analysis/design_study.hpp)
+  target_link_libraries(cablestiff_sundials INTERFACE cablestiff ${_cablestiff_sundials} Threads::Threads)
 endif()
 
 # Build settings for this project's own programs (never imposed on consumers).

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Installs the dependencies, builds the examples and runs the main ones (tracking, paper
 # Figs. 10 and 12; frequency_response, Figs. 9 and 11; free_vibration, Fig. 5; identify,
-# section 2.1; stiffness, the compliance at the TCP), writing their CSV and PNG figures into results/ (or the folder given as
-# the first argument).
+# section 2.1; stiffness, the compliance at the TCP; design_study, sweeps and Monte Carlo),
+# writing their CSV and PNG figures into results/ (or the folder given as the first
+# argument).
 # Usage: scripts/run-main.sh [OUT_DIR]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -17,3 +18,4 @@ build/examples/frequency_response --out "$out"
 build/examples/free_vibration --out "$out"
 build/examples/identify --out "$out"
 build/examples/stiffness --out "$out"
+build/examples/design_study --out "$out"

@@ -34,6 +34,7 @@ endif()
 cablestiff_add_test(test_scenarios LABEL scenario SUNDIALS)
 cablestiff_add_test(test_frf LABEL unit SUNDIALS)
 cablestiff_add_test(test_stiffness LABEL unit SUNDIALS)
+cablestiff_add_test(test_design_study LABEL unit SUNDIALS)
 cablestiff_add_test(test_identification LABEL unit SUNDIALS)
 cablestiff_add_test(test_frequency_scenarios LABEL scenario SUNDIALS)
 
@@ -94,4 +95,13 @@ if(TARGET stiffness)
             "-DARGS=--sweep;20" "-DFILES=compliance_linear.csv;compliance_simulated.csv;stiffness.csv;disturbance_rejection.csv"
             "-DFIGURES=compliance.png" -P ${CMAKE_CURRENT_SOURCE_DIR}/run_example.cmake)
   set_tests_properties(example_stiffness PROPERTIES LABELS scenario TIMEOUT 600)
+endif()
+
+# The design study example on a small Monte Carlo sample writes its tables and figures.
+if(TARGET design_study)
+  add_test(NAME example_design_study
+    COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:design_study> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/example-design-study
+            "-DARGS=--samples;20" "-DFILES=design_sweep.csv;monte_carlo.csv"
+            "-DFIGURES=design_study.png;monte_carlo.png" -P ${CMAKE_CURRENT_SOURCE_DIR}/run_example.cmake)
+  set_tests_properties(example_design_study PROPERTIES LABELS scenario TIMEOUT 600)
 endif()
