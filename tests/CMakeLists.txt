@@ -105,3 +105,11 @@ if(TARGET design_study)
             "-DFIGURES=design_study.png;monte_carlo.png" -P ${CMAKE_CURRENT_SOURCE_DIR}/run_example.cmake)
   set_tests_properties(example_design_study PROPERTIES LABELS scenario TIMEOUT 600)
 endif()
+
+# The README's main job on a shortened chirp: summary.json against the paper's values.
+if(TARGET reproduce)
+  add_test(NAME reproduce_summary
+    COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:reproduce> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/reproduce
+            "-DARGS=--quick;1" -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
+  set_tests_properties(reproduce_summary PROPERTIES LABELS scenario TIMEOUT 900)
+endif()

@@ -1,0 +1,284 @@
+// Reproduces the paper (issue "One command reproduces the paper"): the beam, cable and
+// drive identification from generated records (section 2.1), tracking in both modes
+// (Figs. 10, 12), the frequency responses of every variant (Figs. 9, 11) and the
+// stiffness study, into one folder (--out, default results/): summary.json (SI units;
+// "sampled" is the stand's 1 kHz loop, "continuous" the continuous-time loop; paper.*
+// the paper's values), the CSV series and PNG figures behind every number, and report.md,
+// a table paper against library with the figures. --quick shortens the chirp (20 s
+// sweep) for tests.
+#include <cablestiff/analysis/stiffness.hpp>
+#include <cablestiff/identification/beam.hpp>
+#include <cablestiff/identification/drives.hpp>
+#include <cablestiff/identification/experiments.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "support/cli.hpp"
+#include "support/gnuplot.hpp"
+
+namespace {
+
+using namespace cablestiff;
+
+/// Flat keys "a.b.c" with their values, written as nested JSON objects (in key order,
+/// which keeps every object's members together).
+class Summary {
+ public:
+  void set(const std::string& key, double v) {
+    if (!std::isfinite(v)) throw std::runtime_error("reproduce: summary value " + key + " is not finite");
+    if (!values_.emplace(key, v).second) throw std::runtime_error("reproduce: summary value " + key + " set twice");
+  }
+  double operator[](const std::string& key) const {
+    const auto it = values_.find(key);
+    if (it == values_.end()) throw std::runtime_error("reproduce: no summary value " + key);
+    return it->second;
+  }
+  void write(const std::string& path) const {
+    std::ofstream f(path);
+    f.precision(10);
+    std::vector<std::string> open;  // the object path currently open
+    f << "{";
+    bool first = true;
+    for (const auto& [key, v] : values_) {
+      std::vector<std::string> parts;
+      std::stringstream ks(key);
+      for (std::string p; std::getline(ks, p, '.');) parts.push_back(p);
+      std::size_t common = 0;
+      while (common < open.size() && common + 1 < parts.size() && open[common] == parts[common]) ++common;
+      for (std::size_t k = open.size(); k > common; --k) f << "\n" << std::string(2 * k, ' ') << "}";
+      open.resize(common);
+      for (std::size_t k = common; k + 1 < parts.size(); ++k) {
+        f << (first ? "" : ",") << "\n" << std::string(2 * (k + 1), ' ') << "\"" << parts[k] << "\": {";
+        open.push_back(parts[k]);
+        first = true;
+      }
+      f << (first ? "" : ",") << "\n" << std::string(2 * (open.size() + 1), ' ') << "\"" << parts.back()
+        << "\": " << v;
+      first = false;
+    }
+    for (std::size_t k = open.size(); k > 0; --k) f << "\n" << std::string(2 * k, ' ') << "}";
+    f << "\n}\n";
+    if (!f) throw std::runtime_error("reproduce: cannot write " + path);
+  }
+
+ private:
+  std::map<std::string, double> values_;
+};
+
+double maxAbsDb(const FrequencyResponse& r) {
+  double m = 0;
+  for (auto h : r.H) m = std::max(m, std::abs(FrequencyResponse::db(h)));
+  return m;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const auto opt = examples::parseOptions(
+      argc, argv,
+      "usage: reproduce [--out DIR] [--quick 1]\n"
+      "  every result of the paper the library reproduces, with summary.json and report.md in DIR",
+      {{"--quick", 0.0}});
+  try {
+    const std::string out = opt.out;
+    const bool quick = opt.number("--quick") != 0;
+    const Parameters<double> paper;  // the paper's identified values, the spec's geometry
+    Summary s;
+
+    // 2.1: identification from the stand's generated records (10 um x_n noise, 17-bit
+    // encoders with unknown zeros).
+    const FreeVibrationRecord release = beamRelease(paper, 1e-3, 10.0, 1e-3, 10e-6, 1);
+    const BeamIdentification beam = identifyBeam(release.x_n, 1e-3);
+    Parameters<double> known = paper;
+    known.k = beam.beam.k, known.m = beam.beam.m, known.b = beam.beam.b;
+    SensorModel sm;
+    sm.position_noise = 10e-6, sm.encoder_counts = 131072, sm.encoder_zero1 = 0.7, sm.encoder_zero2 = -1.3;
+    CurrentSweep sweep;
+    sm.seed = 2, sweep.drive = 1;
+    const DriveSweepRecord s1 = currentSweep(paper, sweep, sm);
+    sm.seed = 3, sweep.drive = 2;
+    const DriveSweepRecord s2 = currentSweep(paper, sweep, sm);
+    const Parameters<double> id = identifyCableAndDrives(known, s1, s2).parameters;
+    s.set("beam.f_damped_hz", beam.f_damped);
+    s.set("beam.zeta", beam.zeta);
+    s.set("beam.f_undamped_hz", beam.f_undamped);
+    s.set("beam.k", beam.beam.k);
+    s.set("beam.m", beam.beam.m);
+    s.set("beam.b", beam.beam.b);
+    s.set("cable.kL", id.kL);
+    s.set("cable.bL", id.bL);
+    s.set("drives.I1", id.I1), s.set("drives.I2", id.I2);
+    s.set("drives.kt1", id.kt1), s.set("drives.kt2", id.kt2);
+    s.set("drives.bM1", id.bM1), s.set("drives.bM2", id.bM2);
+    CsvTable rel;
+    rel.add("t [s]", release.t).add("x_n [m]", release.x_n);
+    rel.write(out + "/reproduce_beam_release.csv");
+    std::printf("identified: f_d %.4f Hz, zeta %.4e, kL %.0f N, I1 %.3e kg m^2\n", beam.f_damped, beam.zeta, id.kL,
+                id.I1);
+
+    // Figs. 10, 12: the default moves. The controller knows the stand (paper values).
+    const MoveSequence moves = defaultMoves();
+    const auto track = [&](DriveMode mode, bool continuous) {
+      ClosedLoopOptions o;
+      o.mode = mode;
+      o.continuous = continuous;
+      return simulate(paper, moves, o);
+    };
+    const ClosedLoopResult ts = track(DriveMode::torque, false), ps = track(DriveMode::position, false);
+    const ClosedLoopResult tc = track(DriveMode::torque, true), pc = track(DriveMode::position, true);
+    const ExcitationRecord ba = excite(Variant::beam_alone, paper, moves);
+    double beam_peak = 0;
+    for (std::size_t i = 0; i < ba.t.size(); ++i) beam_peak = std::max(beam_peak, std::abs(ba.x_nd[i] - ba.x_n[i]));
+    s.set("tracking.sampled.torque.peak_error_m", ts.peakError());
+    s.set("tracking.sampled.torque.rms_error_m", ts.rmsError());
+    s.set("tracking.sampled.torque.F2_min_n", ClosedLoopResult::minOf(ts.F2));
+    s.set("tracking.sampled.torque.F2_max_n", ClosedLoopResult::maxOf(ts.F2));
+    s.set("tracking.sampled.position.peak_error_m", ps.peakError());
+    s.set("tracking.sampled.position.rms_error_m", ps.rmsError());
+    s.set("tracking.continuous.torque.peak_error_m", tc.peakError());
+    s.set("tracking.continuous.position.peak_error_m", pc.peakError());
+    s.set("tracking.beam_alone.peak_error_m", beam_peak);
+    ts.table().write(out + "/tracking_sampled_torque.csv");
+    ps.table().write(out + "/tracking_sampled_position.csv");
+    const std::string tcsv = "'" + out + "/tracking_sampled_torque.csv'", pcsv = "'" + out + "/tracking_sampled_position.csv'";
+    examples::plot(out + "/tracking.gp",
+                   "set terminal pngcairo size 1000,600 font ',10'\nset output '" + out + "/tracking.png'\n"
+                   "set datafile separator ','\nset grid\nset xlabel 't [s]'\nset ylabel 'x_{nd} - x_n [m]'\n"
+                   "set title 'Tracking error on the default moves, sampled 1 kHz loop (paper Figs. 10, 12)'\n"
+                   "plot " + tcsv + " using 1:5 skip 1 with lines lw 1.4 title 'torque mode', " + pcsv +
+                   " using 1:5 skip 1 with lines lw 1.4 title 'position mode'\n");
+
+    // Figs. 9, 11: the spec's log chirp on the variants.
+    LogChirp chirp;
+    if (quick) chirp.sweep = 20, chirp.rest = 5;
+    const double fmin = std::max(chirp.f0, 1.0 / chirp.duration()), fmax = chirp.f1;
+    const auto frf = [&](Variant v, bool continuous) {
+      ClosedLoopOptions o;
+      o.continuous = continuous;
+      const ExcitationRecord r = excite(v, paper, chirp, o);
+      return estimateFrfWholeRecord(r.t, r.x_nd, r.x_n, fmin, fmax);
+    };
+    const FrequencyResponse hb = frf(Variant::beam_alone, false), hp = frf(Variant::prestressed, false);
+    const FrequencyResponse htc = frf(Variant::torque_mode, true), hpc = frf(Variant::position_mode, true);
+    const FrequencyResponse hts = frf(Variant::torque_mode, false);
+    std::size_t ip = 0;
+    for (std::size_t i = 0; i < hb.f.size(); ++i)
+      if (std::abs(hb.H[i]) > std::abs(hb.H[ip])) ip = i;
+    s.set("frf.beam_alone.peak_hz", hb.f[ip]);
+    s.set("frf.beam_alone.peak_db", FrequencyResponse::db(hb.H[ip]));
+    s.set("frf.prestressed.low_frequency_db", FrequencyResponse::db(hp.H.front()));
+    s.set("frf.continuous.torque.max_abs_db", maxAbsDb(htc));
+    s.set("frf.continuous.position.max_abs_db", maxAbsDb(hpc));
+    const FrequencyResponse lin = linearModel(Variant::torque_mode, paper, ClosedLoopOptions{}).on(htc.f);
+    double diff = 0;
+    for (std::size_t i = 0; i < htc.f.size(); ++i)
+      diff = std::max(diff, std::abs(FrequencyResponse::db(htc.H[i]) - FrequencyResponse::db(lin.H[i])));
+    s.set("frf.continuous.torque.chirp_max_abs_db_diff", diff);
+    CsvTable ft;
+    ft.add("f [Hz]", hb.f).add("beam alone [dB]", hb.magnitudeDb()).add("pre-stressed [dB]", hp.magnitudeDb());
+    ft.add("torque continuous [dB]", htc.magnitudeDb()).add("torque sampled [dB]", hts.magnitudeDb());
+    ft.add("position continuous [dB]", hpc.magnitudeDb());
+    ft.write(out + "/frf.csv");
+    const std::string fcsv = "'" + out + "/frf.csv'";
+    examples::plot(out + "/frf.gp",
+                   "set terminal pngcairo size 1000,600 font ',10'\nset output '" + out + "/frf.png'\n"
+                   "set datafile separator ','\nset grid\nset logscale x\nset xrange [0.1:50]\n"
+                   "set xlabel 'f [Hz]'\nset ylabel '|x_n / x_{nd}| [dB]'\nset key top left\n"
+                   "set title 'Frequency responses, 0.01 m log chirp (paper Figs. 9, 11)'\nplot " + fcsv +
+                   " using 1:2 skip 1 with lines lw 1.4 title 'beam alone', " + fcsv +
+                   " using 1:3 skip 1 with lines lw 1.4 title 'pre-stressed cables', " + fcsv +
+                   " using 1:4 skip 1 with lines lw 1.4 title 'torque mode, continuous', " + fcsv +
+                   " using 1:5 skip 1 with lines lw 1.4 title 'torque mode, sampled', " + fcsv +
+                   " using 1:6 skip 1 with lines lw 1.4 title 'position mode, continuous'\n");
+
+    // Stiffness: the controlled static stiffness over the beam's k. Where the integral
+    // holds the true tip (ideal measurement, disturbance observer) it is unbounded; the
+    // summary then gives the value at 0.01 Hz and says so in static_unbounded.
+    const double k = paper.k;
+    const auto gain = [&](bool ideal, ObserverKind kind, const std::string& name) {
+      ClosedLoopOptions o;
+      o.ideal_measurement = ideal;
+      o.observer = kind;
+      const StiffnessFigures f = stiffnessFigures(complianceModel(Variant::torque_mode, paper, o));
+      const bool unbounded = f.static_stiffness > 1e9 * k;
+      s.set("stiffness.static_gain." + name, (unbounded ? f.quasi_static_stiffness : f.static_stiffness) / k);
+      s.set("stiffness.static_unbounded." + name, unbounded ? 1.0 : 0.0);
+      s.set("stiffness.gain_at_0_01_hz." + name, f.quasi_static_stiffness / k);
+      s.set("stiffness.min_dynamic_n_per_m." + name, f.min_dynamic_stiffness);
+    };
+    gain(true, ObserverKind::plain, "ideal");
+    gain(false, ObserverKind::plain, "observer");
+    gain(false, ObserverKind::disturbance, "disturbance_observer");
+    s.set("stiffness.beam_alone.min_dynamic_n_per_m",
+          stiffnessFigures(complianceModel(Variant::beam_alone, paper)).min_dynamic_stiffness);
+
+    // The paper's own values (section 2.1, 4.1.1, 4.2.1; spec section 4).
+    const double paper_values[][2] = {{10.8108, 0}, {4.635e-3, 0}, {10.8109, 0}, {4604.75, 0}, {0.998, 0}, {0.63, 0},
+                                      {16432, 0}, {131, 0}, {7.98e-4, 0}, {8.74e-4, 0}, {0.15, 0}, {0.20, 0},
+                                      {0.035, 0}, {0.005, 0}};
+    const char* paper_keys[] = {"beam.f_damped_hz", "beam.zeta", "beam.f_undamped_hz", "beam.k", "beam.m", "beam.b",
+                                "cable.kL", "cable.bL", "drives.I1", "drives.I2", "drives.kt1", "drives.kt2",
+                                "drives.bM1", "drives.bM2"};
+    for (std::size_t i = 0; i < sizeof paper_keys / sizeof paper_keys[0]; ++i)
+      s.set(std::string("paper.") + paper_keys[i], paper_values[i][0]);
+    s.set("paper.tracking.torque.peak_error_m", 5e-5);
+    s.set("paper.frf.beam_alone.peak_hz", 10.81);
+    s.set("paper.frf.beam_alone.peak_db", 20 * std::log10(1 / (2 * 4.635e-3)));
+    s.set("paper.frf.controlled.max_abs_db", 0.0);
+    s.write(out + "/summary.json");
+
+    // report.md: paper against library.
+    std::ofstream md(out + "/report.md");
+    md << "# cablestiff: the paper reproduced\n\nGenerated by `reproduce`" << (quick ? " (quick: 20 s chirp)" : "")
+       << ". All values SI; `summary.json` holds them. \"sampled\": the stand's 1 kHz loop; \"continuous\": "
+          "the continuous-time loop.\n\n| figure | paper | library |\n|---|---|---|\n";
+    const auto line = [&](const std::string& what, const std::string& paper_text, double v) {
+      char b[64];
+      std::snprintf(b, sizeof b, "%.6g", v);
+      md << "| " << what << " | " << paper_text << " | " << b << " |\n";
+    };
+    for (std::size_t i = 0; i < sizeof paper_keys / sizeof paper_keys[0]; ++i) {
+      char p[32];
+      std::snprintf(p, sizeof p, "%.6g", paper_values[i][0]);
+      line(std::string(paper_keys[i]) + " (identified)", p, s[paper_keys[i]]);
+    }
+    line("torque mode, sampled: peak tracking error [m]", "about 5e-5", s["tracking.sampled.torque.peak_error_m"]);
+    line("position mode, sampled: peak tracking error [m]", "larger than torque mode (see note)",
+         s["tracking.sampled.position.peak_error_m"]);
+    line("torque mode, continuous: peak tracking error [m]", "-", s["tracking.continuous.torque.peak_error_m"]);
+    line("beam alone: peak tracking error [m]", "-", s["tracking.beam_alone.peak_error_m"]);
+    line("torque mode, sampled: F2 min [N] (pre-load 30 N)", "-", s["tracking.sampled.torque.F2_min_n"]);
+    line("torque mode, sampled: F2 max [N]", "-", s["tracking.sampled.torque.F2_max_n"]);
+    line("beam alone FRF peak [Hz]", "10.81", s["frf.beam_alone.peak_hz"]);
+    line("beam alone FRF peak [dB]", "about 40.7", s["frf.beam_alone.peak_db"]);
+    line("pre-stressed cables at 0.1 Hz [dB]", "-", s["frf.prestressed.low_frequency_db"]);
+    line("controlled FRF, torque, continuous: max abs [dB]", "0 (balanced)", s["frf.continuous.torque.max_abs_db"]);
+    line("controlled FRF, position, continuous: max abs [dB]", "0 (balanced)", s["frf.continuous.position.max_abs_db"]);
+    line("torque chirp against linearised: max diff [dB]", "-", s["frf.continuous.torque.chirp_max_abs_db_diff"]);
+    line("static stiffness / k, plain observer", "- (not in the paper)", s["stiffness.static_gain.observer"]);
+    line("stiffness / k at 0.01 Hz, ideal measurement (static: unbounded)", "-", s["stiffness.static_gain.ideal"]);
+    line("stiffness / k at 0.01 Hz, disturbance observer (static: unbounded)", "-",
+         s["stiffness.static_gain.disturbance_observer"]);
+    md << "\nWhat differs from the paper and why: the geometry (drive positions, pulley radii) is not given in "
+          "the paper; the spec's is used, so cable forces and currents are the spec's stand's. The controller "
+          "runs at 1 kHz with zero-order hold as on the stand; the continuous loop is its exact twin for "
+          "analysis. The paper's typos are corrected as the spec lists (docs/model.md). Position mode with "
+          "ideal servos comes out more precise than torque mode (the spec's section 4 explains why); the "
+          "paper's ordering is not asserted. The identification runs on the library's own records of the "
+          "paper's stand with sensor noise.\n\n"
+          "![tracking](tracking.png)\n\n![frequency responses](frf.png)\n";
+    if (!md) throw std::runtime_error("reproduce: cannot write report.md");
+    std::printf("wrote %s/summary.json, %s/report.md, tracking.png, frf.png and their CSV\n", out.c_str(), out.c_str());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "reproduce: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
