@@ -264,3 +264,15 @@ TEST(Margins, RaisingALoopByItsGainMarginPutsAnEigenvalueOnTheImaginaryAxis) {
     EXPECT_GE(finite, 1);
   }
 }
+
+TEST(FrequencyResponse, LevelsAndDifferencesInDecibels) {
+  FrequencyResponse a, b;
+  a.f = b.f = {1.0, 2.0, 3.0};
+  a.H = {1.0, std::complex<double>(0.0, 10.0), 0.5};  // 0, +20, -6.02 dB
+  b.H = {2.0, std::complex<double>(0.0, 10.0), 0.5};  // +6.02 dB at 1 Hz
+  EXPECT_NEAR(a.maxAbsDb(), 20.0, 1e-12);
+  EXPECT_NEAR(a.maxDbDifference(b), 20 * std::log10(2.0), 1e-12);
+  EXPECT_EQ(a.maxDbDifference(a), 0.0);
+  b.H.pop_back();
+  EXPECT_THROW(a.maxDbDifference(b), std::invalid_argument);
+}

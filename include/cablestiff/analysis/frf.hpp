@@ -6,6 +6,7 @@
 /// |Sxy|^2 / (Sxx Syy), and the stepped-sine estimate. FFTs through Eigen's FFT module
 /// (Bluestein's algorithm on top of it for record lengths with a large prime factor).
 
+#include <algorithm>
 #include <cmath>
 #include <complex>
 #include <sstream>
@@ -37,6 +38,21 @@ struct FrequencyResponse {
     std::vector<double> p;
     for (auto h : H) p.push_back(degrees(h));
     return p;
+  }
+  /// The largest |20 log10 |H|| on the grid [dB] (0 dB: balanced).
+  double maxAbsDb() const {
+    double m = 0;
+    for (auto h : H) m = std::max(m, std::abs(db(h)));
+    return m;
+  }
+  /// The largest magnitude difference to `other` on the same grid [dB].
+  /// @throws std::invalid_argument for responses of different lengths.
+  double maxDbDifference(const FrequencyResponse& other) const {
+    if (other.H.size() != H.size())
+      throw std::invalid_argument("cablestiff: comparing frequency responses of different lengths");
+    double m = 0;
+    for (std::size_t i = 0; i < H.size(); ++i) m = std::max(m, std::abs(db(H[i]) - db(other.H[i])));
+    return m;
   }
 };
 
