@@ -45,12 +45,6 @@ std::pair<double, double> peak(const FrequencyResponse& r) {
   return {f, p};
 }
 
-double maxAbsDb(const FrequencyResponse& r) {
-  double m = 0;
-  for (auto h : r.H) m = std::max(m, std::abs(FrequencyResponse::db(h)));
-  return m;
-}
-
 void writeCsv(const std::string& out, const Run& r) {
   std::vector<double> cd, cp, ld, lp, wd, wp;
   for (std::size_t i = 0; i < r.chirp.f.size(); ++i) {
@@ -144,7 +138,7 @@ void deliverable(const std::string& out, const Parameters<double>& plant, const 
     for (const SlackInterval& sl : res.slack) slack_s += sl.t_end - sl.t_begin;
     writeCsv(out, r);
     std::printf("%-30s %10zu %12.3f %12.3f %15.3f Hz\n", r.name.c_str(), res.slack.size(), slack_s,
-                maxAbsDb(r.chirp), firstParting(r.chirp, r.linear));
+                r.chirp.maxAbsDb(), firstParting(r.chirp, r.linear));
     runs.push_back(r);
   }
   std::vector<const Run*> plotted;
@@ -262,11 +256,8 @@ int main(int argc, char** argv) {
               "max|dB| lin", "chirp-lin");
   for (const Run& r : runs) {
     const auto pc = peak(r.chirp), pl = peak(r.linear);
-    double diff = 0;
-    for (std::size_t i = 0; i < r.chirp.f.size(); ++i)
-      diff = std::max(diff, std::abs(FrequencyResponse::db(r.chirp.H[i]) - FrequencyResponse::db(r.linear.H[i])));
     std::printf("%-22s %10.3f %10.3f %10.3f %10.3f %11.4f %11.4f\n", r.name.c_str(), pc.second, pc.first,
-                pl.second, pl.first, maxAbsDb(r.linear), diff);
+                pl.second, pl.first, r.linear.maxAbsDb(), r.chirp.maxDbDifference(r.linear));
   }
   std::printf("(the linearised curve is the continuous loop's; the sampled rows differ from it by the sampling)\n");
   std::printf("pre-stressed cables at %.3f Hz: %.3f dB\n", runs[1].linear.f.front(),

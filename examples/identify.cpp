@@ -28,6 +28,7 @@
 
 #include "support/cli.hpp"
 #include "support/gnuplot.hpp"
+#include "support/paper_records.hpp"
 
 namespace {
 
@@ -140,14 +141,10 @@ int main(int argc, char** argv) {
       beam_csv = opt.out + "/record_beam_release.csv";
       s1_csv = opt.out + "/record_sweep_drive1.csv";
       s2_csv = opt.out + "/record_sweep_drive2.csv";
-      writeBeamCsv(beam_csv, beamRelease(paper, 1e-3, 10.0, 1e-3, 10e-6, 1));
-      SensorModel s;
-      s.position_noise = 10e-6, s.encoder_counts = 131072, s.encoder_zero1 = 0.7, s.encoder_zero2 = -1.3;
-      CurrentSweep c;
-      s.seed = 2, c.drive = 1;
-      writeSweepCsv(s1_csv, currentSweep(paper, c, s));
-      s.seed = 3, c.drive = 2;
-      writeSweepCsv(s2_csv, currentSweep(paper, c, s));
+      const examples::PaperStandRecords rec = examples::paperStandRecords(paper);
+      writeBeamCsv(beam_csv, rec.release);
+      writeSweepCsv(s1_csv, rec.sweep1);
+      writeSweepCsv(s2_csv, rec.sweep2);
       std::printf("wrote the paper stand's records (10 um x_n noise, 17-bit encoders, encoder zeros 0.7 and -1.3 rad):\n"
                   "  %s\n  %s\n  %s\n", beam_csv.c_str(), s1_csv.c_str(), s2_csv.c_str());
     }

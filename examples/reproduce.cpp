@@ -22,6 +22,7 @@
 
 #include "support/cli.hpp"
 #include "support/gnuplot.hpp"
+#include "support/paper_records.hpp"
 
 namespace {
 
@@ -72,12 +73,6 @@ class Summary {
   std::map<std::string, double> values_;
 };
 
-double maxAbsDb(const FrequencyResponse& r) {
-  double m = 0;
-  for (auto h : r.H) m = std::max(m, std::abs(FrequencyResponse::db(h)));
-  return m;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -92,20 +87,13 @@ int main(int argc, char** argv) {
     const Parameters<double> paper;  // the paper's identified values, the spec's geometry
     Summary s;
 
-    // 2.1: identification from the stand's generated records (10 um x_n noise, 17-bit
-    // encoders with unknown zeros).
-    const FreeVibrationRecord release = beamRelease(paper, 1e-3, 10.0, 1e-3, 10e-6, 1);
+    // 2.1: identification from the stand's generated records (the identify example's).
+    const examples::PaperStandRecords records = examples::paperStandRecords(paper);
+    const FreeVibrationRecord& release = records.release;
     const BeamIdentification beam = identifyBeam(release.x_n, 1e-3);
     Parameters<double> known = paper;
     known.k = beam.beam.k, known.m = beam.beam.m, known.b = beam.beam.b;
-    SensorModel sm;
-    sm.position_noise = 10e-6, sm.encoder_counts = 131072, sm.encoder_zero1 = 0.7, sm.encoder_zero2 = -1.3;
-    CurrentSweep sweep;
-    sm.seed = 2, sweep.drive = 1;
-    const DriveSweepRecord s1 = currentSweep(paper, sweep, sm);
-    sm.seed = 3, sweep.drive = 2;
-    const DriveSweepRecord s2 = currentSweep(paper, sweep, sm);
-    const Parameters<double> id = identifyCableAndDrives(known, s1, s2).parameters;
+    const Parameters<double> id = identifyCableAndDrives(known, records.sweep1, records.sweep2).parameters;
     s.set("beam.f_damped_hz", beam.f_damped);
     s.set("beam.zeta", beam.zeta);
     s.set("beam.f_undamped_hz", beam.f_undamped);
@@ -174,13 +162,10 @@ int main(int argc, char** argv) {
     s.set("frf.beam_alone.peak_hz", hb.f[ip]);
     s.set("frf.beam_alone.peak_db", FrequencyResponse::db(hb.H[ip]));
     s.set("frf.prestressed.low_frequency_db", FrequencyResponse::db(hp.H.front()));
-    s.set("frf.continuous.torque.max_abs_db", maxAbsDb(htc));
-    s.set("frf.continuous.position.max_abs_db", maxAbsDb(hpc));
+    s.set("frf.continuous.torque.max_abs_db", htc.maxAbsDb());
+    s.set("frf.continuous.position.max_abs_db", hpc.maxAbsDb());
     const FrequencyResponse lin = linearModel(Variant::torque_mode, paper, ClosedLoopOptions{}).on(htc.f);
-    double diff = 0;
-    for (std::size_t i = 0; i < htc.f.size(); ++i)
-      diff = std::max(diff, std::abs(FrequencyResponse::db(htc.H[i]) - FrequencyResponse::db(lin.H[i])));
-    s.set("frf.continuous.torque.chirp_max_abs_db_diff", diff);
+    s.set("frf.continuous.torque.chirp_max_abs_db_diff", htc.maxDbDifference(lin));
     CsvTable ft;
     ft.add("f [Hz]", hb.f).add("beam alone [dB]", hb.magnitudeDb()).add("pre-stressed [dB]", hp.magnitudeDb());
     ft.add("torque continuous [dB]", htc.magnitudeDb()).add("torque sampled [dB]", hts.magnitudeDb());
