@@ -4,6 +4,7 @@
 // results/) and prints a summary table, with the continuous loop and the beam alone
 // beside it.
 #include <cablestiff/analysis/feasibility.hpp>
+#include <cablestiff/analysis/variants.hpp>
 #include <cablestiff/sim/closed_loop.hpp>
 
 #include <cstdio>
@@ -63,12 +64,9 @@ int main(int argc, char** argv) {
   const ClosedLoopResult torque_c = simulate(plant, traj, o);
 
   // The beam alone, its cart following the same trajectory.
-  const BeamAloneSystem<detail::CartFollowing<MoveSequence>> beam{plant, {&traj}};
-  const auto out = integrate(beam, 0.0, Eigen::Vector2d::Zero(), torque.t, traj.breakpoints(),
-                             ClosedLoopOptions::defaultIntegrator());
+  const ExcitationRecord beam = excite(Variant::beam_alone, plant, traj);
   double beam_peak = 0;
-  for (std::size_t i = 0; i < out.t.size(); ++i)
-    beam_peak = std::max(beam_peak, std::abs(traj.evaluate(out.t[i]).x - out.x[i][0]));
+  for (std::size_t i = 0; i < beam.t.size(); ++i) beam_peak = std::max(beam_peak, std::abs(beam.x_nd[i] - beam.x_n[i]));
 
   for (const auto* r : {&torque, &position}) {
     const std::string name = r->mode == DriveMode::torque ? "tracking_torque" : "tracking_position";

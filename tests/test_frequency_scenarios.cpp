@@ -1,6 +1,7 @@
 // Frequency responses on the nonlinear loops (paper Figs. 9 and 11): chirp records
 // against the linearised responses at the same operating point.
 #include <cablestiff/analysis/variants.hpp>
+#include <cablestiff/linearize.hpp>
 
 #include <gtest/gtest.h>
 

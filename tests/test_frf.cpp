@@ -1,6 +1,7 @@
 // Frequency-response estimation and the linearised responses (analysis/frf.hpp, linear.hpp).
 #include <cablestiff/analysis/linear.hpp>
 
+#include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
 
 #include <algorithm>

@@ -1,5 +1,6 @@
 // Closed-loop scenarios (spec sections 2 and 4; paper sections 4.1.2, 4.2.2): tracking
 // figures, convergence of the sampled loop, what the cables buy, robustness.
+#include <cablestiff/analysis/loop_linearization.hpp>
 #include <cablestiff/sim/closed_loop.hpp>
 
 #include <Eigen/Eigenvalues>

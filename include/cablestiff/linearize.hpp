@@ -1,53 +1,16 @@
 #pragma once
 /// @file linearize.hpp
-/// Linearisation by forward-mode automatic differentiation with fixed-size derivative
-/// vectors (exact to round-off, no heap allocation), and the plant variants' Jacobians.
+/// Linearisation dx/dt = A dx + B du of a function of state and input by automatic
+/// differentiation (jacobian.hpp), and the plant variants linearised.
 
-#include <algorithm>
-#include <utility>
+#include <type_traits>
 
 #include <Eigen/Core>
 
+#include "cablestiff/jacobian.hpp"
 #include "cablestiff/plant.hpp"
-#include "cablestiff/scalar.hpp"
 
 namespace cablestiff {
-
-/// Jacobian df/dx at x of a vector function written for any scalar.
-/// @param f  callable `f(const Eigen::Matrix<S, N, 1>&) -> Eigen::Matrix<S, M, 1>` for
-///           S = AutoDiff<N> (a generic lambda is the usual form)
-template <int N, class F>
-auto jacobian(F&& f, const Eigen::Matrix<double, N, 1>& x) {
-  using AD = AutoDiff<N>;
-  Eigen::Matrix<AD, N, 1> xa;
-  for (int i = 0; i < N; ++i) xa[i] = AD::variable(x[i], i);
-  const auto ya = f(xa);
-  constexpr int M = decltype(ya)::RowsAtCompileTime;
-  Eigen::Matrix<double, M, N> J;
-  for (int i = 0; i < M; ++i) J.row(i) = ya[i].derivatives().transpose();
-  return J;
-}
-
-/// Jacobian df/dx at x (M entries) from passes of K derivative directions each, so that a
-/// function already differentiated with AutoDiff<K> elsewhere (an integrator's Jacobian)
-/// is not compiled again for another size.
-/// @param f  callable `f(const Eigen::Matrix<AutoDiff<K>, M, 1>&) -> Eigen::Matrix<AutoDiff<K>, R, 1>`
-template <int K, int M, class F>
-auto jacobianInPasses(F&& f, const Eigen::Matrix<double, M, 1>& x) {
-  using AD = AutoDiff<K>;
-  using Out = decltype(f(std::declval<const Eigen::Matrix<AD, M, 1>&>()));
-  constexpr int R = Out::RowsAtCompileTime;
-  Eigen::Matrix<double, R, M> J;
-  for (int first = 0; first < M; first += K) {
-    Eigen::Matrix<AD, M, 1> xa;
-    for (int i = 0; i < M; ++i)
-      xa[i] = i >= first && i < first + K ? AD::variable(x[i], i - first) : AD(x[i]);
-    const Out ya = f(xa);
-    for (int j = first; j < std::min(M, first + K); ++j)
-      for (int i = 0; i < R; ++i) J(i, j) = ya[i].derivatives()[j - first];
-  }
-  return J;
-}
 
 /// A linear model dx/dt = A dx + B du about an operating point.
 template <int N, int M>

@@ -19,8 +19,6 @@
 #include <thread>
 #include <vector>
 
-#include <Eigen/Eigenvalues>
-
 #include "cablestiff/analysis/feasibility.hpp"
 #include "cablestiff/analysis/stiffness.hpp"
 
@@ -71,7 +69,8 @@ inline DesignResult evaluateDesign(const Design& d, const DesignStudySettings& s
     o.controller.F2d = d.F2d;
     const Variant v = s.mode == DriveMode::torque ? Variant::torque_mode : Variant::position_mode;
     const LinearModel c = complianceModel(v, d.plant, o);
-    r.max_real_pole = Eigen::EigenSolver<Eigen::MatrixXd>(c.A, false).eigenvalues().real().maxCoeff();
+    r.max_real_pole = -INFINITY;
+    for (const ModalData& m : modes(c.A)) r.max_real_pole = std::max(r.max_real_pole, m.pole.real());
     r.stiffness = stiffnessFigures(c, s.f_max, s.grid_points);
     const ClosedLoopResult run = simulate(d.plant, s.trajectory, o);
     r.peak_error = run.peakError();

@@ -14,10 +14,11 @@
 #include <stdexcept>
 #include <vector>
 
-#include <Eigen/Dense>
+#include <Eigen/Core>
 
 #include "cablestiff/analysis/frf.hpp"
-#include "cablestiff/sim/closed_loop.hpp"
+#include "cablestiff/analysis/loop_linearization.hpp"
+#include "cablestiff/compiled.hpp"
 
 namespace cablestiff {
 
@@ -28,32 +29,11 @@ struct LinearModel {
   Eigen::RowVectorXd C;
 
   /// H(j 2 pi f).
-  std::complex<double> at(double f_hz) const {
-    const std::complex<double> s(0.0, 2 * 3.14159265358979323846 * f_hz);
-    Eigen::VectorXcd b = Eigen::VectorXcd::Zero(A.rows());
-    std::complex<double> sk(1.0, 0.0);
-    for (const auto& Bk : B) {
-      b += sk * Bk.cast<std::complex<double>>();
-      sk *= s;
-    }
-    const Eigen::MatrixXcd M = s * Eigen::MatrixXcd::Identity(A.rows(), A.cols()) - A.cast<std::complex<double>>();
-    return (C.cast<std::complex<double>>() * M.partialPivLu().solve(b))(0);
-  }
-
+  CABLESTIFF_INLINE std::complex<double> at(double f_hz) const;
   /// H(0) = -C A^-1 B_0 (the derivative terms vanish at s = 0); infinite when A is
   /// singular (a pole at the origin).
-  double dcGain() const {
-    const Eigen::FullPivLU<Eigen::MatrixXd> lu(A);
-    if (!lu.isInvertible()) return INFINITY;
-    return -(C * lu.solve(B.front()))(0);
-  }
-
-  FrequencyResponse on(const std::vector<double>& f) const {
-    FrequencyResponse r;
-    r.f = f;
-    for (double fi : f) r.H.push_back(at(fi));
-    return r;
-  }
+  CABLESTIFF_INLINE double dcGain() const;
+  CABLESTIFF_INLINE FrequencyResponse on(const std::vector<double>& f) const;
 };
 
 /// One mode of A: pole, eigenfrequency |s| / 2 pi [Hz] and damping ratio -Re s / |s|.
@@ -63,15 +43,7 @@ struct ModalData {
   double zeta;
 };
 
-inline std::vector<ModalData> modes(const Eigen::MatrixXd& A) {
-  const Eigen::VectorXcd ev = A.eigenvalues();
-  std::vector<ModalData> m;
-  for (Eigen::Index i = 0; i < ev.size(); ++i) {
-    const double w = std::abs(ev[i]);
-    m.push_back({ev[i], w / (2 * 3.14159265358979323846), w > 0 ? -ev[i].real() / w : 1.0});
-  }
-  return m;
-}
+CABLESTIFF_INLINE std::vector<ModalData> modes(const Eigen::MatrixXd& A);
 
 /// A logarithmic frequency grid of n points from f0 to f1 [Hz].
 inline std::vector<double> logGrid(double f0, double f1, int n) {
@@ -81,30 +53,16 @@ inline std::vector<double> logGrid(double f0, double f1, int n) {
 }
 
 /// Beam alone, from the cart position x (= x_nd) to x_n: (b s + k) / (m s^2 + b s + k).
-inline LinearModel beamAloneModel(const Parameters<double>& p) {
-  const auto lin = linearizeBeamAlone(p, TipState<double>::Zero());
-  return {lin.A, {lin.B.col(0), lin.B.col(1)}, Eigen::RowVector2d(1.0, 0.0)};
-}
+CABLESTIFF_INLINE LinearModel beamAloneModel(const Parameters<double>& p);
 
 /// Beam with the cables pre-stressed to F2d and the drives locked, from x to x_n.
-inline LinearModel lockedCablesModel(const Parameters<double>& p, double F2d = 30.0) {
-  const auto rest = preloadedRest(p, F2d);
-  const auto lin = linearizeLockedCables(p, TipState<double>::Zero(), rest.state[idx::phi1], rest.state[idx::phi2]);
-  return {lin.A, {lin.B.col(0), lin.B.col(1)}, Eigen::RowVector2d(1.0, 0.0)};
-}
+CABLESTIFF_INLINE LinearModel lockedCablesModel(const Parameters<double>& p, double F2d = 30.0);
 
 /// Beam alone, from the tip force to x_n [m/N]: 1 / (m s^2 + b s + k).
-inline LinearModel beamAloneComplianceModel(const Parameters<double>& p) {
-  const auto lin = linearizeBeamAlone(p, TipState<double>::Zero());
-  return {lin.A, {lin.B.col(2)}, Eigen::RowVector2d(1.0, 0.0)};
-}
+CABLESTIFF_INLINE LinearModel beamAloneComplianceModel(const Parameters<double>& p);
 
 /// Beam with pre-stressed cables and locked drives, from the tip force to x_n [m/N].
-inline LinearModel lockedCablesComplianceModel(const Parameters<double>& p, double F2d = 30.0) {
-  const auto rest = preloadedRest(p, F2d);
-  const auto lin = linearizeLockedCables(p, TipState<double>::Zero(), rest.state[idx::phi1], rest.state[idx::phi2]);
-  return {lin.A, {lin.B.col(2)}, Eigen::RowVector2d(1.0, 0.0)};
-}
+CABLESTIFF_INLINE LinearModel lockedCablesComplianceModel(const Parameters<double>& p, double F2d = 30.0);
 
 /// The actuators at which a loop can be broken.
 enum class Actuator {
@@ -114,57 +72,6 @@ enum class Actuator {
   servo2,    ///< position mode, loop 1: drive 2's command
   servo1,    ///< position mode, loop 2: drive 1's command
 };
-
-/// Jacobians of the continuous loop at state x with respect to the state, the reference
-/// (x_nd and three derivatives), the actuator injections, the tip force and the computed
-/// actuator signals.
-struct LoopJacobians {
-  Eigen::MatrixXd A;     ///< df/dx
-  Eigen::MatrixXd Bref;  ///< df/d(x_nd, x_nd', x_nd'', x_nd''')
-  Eigen::MatrixXd Binj;  ///< df/d(inj i1, i2, phi1d, dphi1d, ddphi1d, phi2d, dphi2d, ddphi2d)
-  Eigen::VectorXd Bforce;  ///< df/d(tip force) [per N]
-  Eigen::MatrixXd K;     ///< d(computed i1, i2, phi1d, phi1d', phi1d'', phi2d, phi2d', phi2d'')/dx
-  int xn_index;          ///< where x_n sits in the loop state
-};
-
-inline LoopJacobians loopJacobians(const Parameters<double>& plant, const ClosedLoopOptions& o,
-                                   const Eigen::VectorXd& x) {
-  const TrajectoryRef rest = restingReference();
-  return withContinuousLoop(plant, o, rest, [&](const auto& loop) -> LoopJacobians {
-    constexpr int N = std::decay_t<decltype(loop)>::size;
-    constexpr int M = N + 13;
-    Eigen::Matrix<double, M, 1> z = Eigen::Matrix<double, M, 1>::Zero();
-    z.template head<N>() = x;
-    // In passes of N directions: the loop is then differentiated with the scalar its
-    // integrator's Jacobian uses.
-    const Eigen::Matrix<double, N + 8, M> J = jacobianInPasses<N>(
-        [&](const auto& za) {
-          using S = typename std::decay_t<decltype(za)>::Scalar;
-          const Eigen::Matrix<S, N, 1> xs = za.template head<N>();
-          const ReferenceOf<S> r{za[N], za[N + 1], za[N + 2], za[N + 3]};
-          ActuatorInjection<S> inj;
-          inj.i1 = za[N + 4], inj.i2 = za[N + 5];
-          inj.phi1d = za[N + 6], inj.dphi1d = za[N + 7], inj.ddphi1d = za[N + 8];
-          inj.phi2d = za[N + 9], inj.dphi2d = za[N + 10], inj.ddphi2d = za[N + 11];
-          Eigen::Matrix<S, N, 1> dx;
-          const CascadeOutput<S> out = loop.dynamics(modelAs<S>(loop.model), xs, r, inj, dx, za[N + 12]);
-          constexpr int c0 = std::decay_t<decltype(loop)>::filters;
-          Eigen::Matrix<S, N + 8, 1> y;
-          y << dx, out.computed.i1, out.computed.i2, xs[c0], out.rates[0], out.ddphi1d, xs[c0 + 1],
-              out.rates[1], out.ddphi2d;
-          return y;
-        },
-        z);
-    LoopJacobians L;
-    L.A = J.template topLeftCorner<N, N>();
-    L.Bref = J.template block<N, 4>(0, N);
-    L.Binj = J.template block<N, 8>(0, N + 4);
-    L.Bforce = J.template block<N, 1>(0, N + 12);
-    L.K = J.template bottomLeftCorner<8, N>();
-    L.xn_index = std::decay_t<decltype(loop)>::mode == DriveMode::torque ? idx::xn : 0;
-    return L;
-  });
-}
 
 /// The linearised closed loop from the reference x_nd to x_n at loop state x (e.g. the
 /// loop's equilibrium), with the reference's derivatives fed forward as the loop does.
@@ -249,42 +156,10 @@ struct Margins {
 
 /// Margins of L from a logarithmic scan of [f0, f1] refined by bisection; the smallest over
 /// all crossings.
-inline Margins margins(const LinearModel& L, double f0 = 1e-3, double f1 = 5e3, int n = 4000) {
-  const auto f = logGrid(f0, f1, n);
-  Margins m;
-  const auto refine = [&](double a, double b, auto&& g) {
-    for (int i = 0; i < 60; ++i) {
-      const double c = std::sqrt(a * b);
-      (g(a) > 0) == (g(c) > 0) ? a = c : b = c;
-    }
-    return std::sqrt(a * b);
-  };
-  // At 0 Hz L is real: L(0) < 0 is a phase crossover at DC (unless L has a pole there).
-  const Eigen::VectorXcd poles = L.A.eigenvalues();
-  const bool pole_at_zero = poles.cwiseAbs().minCoeff() <= 1e-8 * std::max(1.0, poles.cwiseAbs().maxCoeff());
-  const std::complex<double> l0 = pole_at_zero ? std::complex<double>(0.0) : L.at(0.0);
-  if (l0.real() < 0 && std::abs(l0.imag()) <= 1e-12 * std::abs(l0)) {
-    m.gain_margin = 1 / std::abs(l0);
-    m.phase_crossover_hz = 0.0;
-  }
-  const auto mag = [&](double fr) { return std::abs(L.at(fr)) - 1.0; };
-  const auto im = [&](double fr) { return L.at(fr).imag(); };
-  for (int i = 1; i < n; ++i) {
-    const std::complex<double> la = L.at(f[i - 1]), lb = L.at(f[i]);
-    if ((std::abs(la) > 1) != (std::abs(lb) > 1)) {
-      const double fc = refine(f[i - 1], f[i], mag);
-      const double pm = 180 + FrequencyResponse::degrees(L.at(fc));
-      const double pmw = pm > 180 ? pm - 360 : pm;
-      if (std::abs(pmw) < std::abs(m.phase_margin_deg)) m.phase_margin_deg = pmw, m.gain_crossover_hz = fc;
-    }
-    // Phase crossover: L crosses the negative real axis.
-    if ((la.imag() > 0) != (lb.imag() > 0) && la.real() + lb.real() < 0) {
-      const double fc = refine(f[i - 1], f[i], im);
-      const std::complex<double> lc = L.at(fc);
-      if (lc.real() < 0 && 1 / std::abs(lc) < m.gain_margin) m.gain_margin = 1 / std::abs(lc), m.phase_crossover_hz = fc;
-    }
-  }
-  return m;
-}
+CABLESTIFF_INLINE Margins margins(const LinearModel& L, double f0 = 1e-3, double f1 = 5e3, int n = 4000);
 
 }  // namespace cablestiff
+
+#ifndef CABLESTIFF_COMPILED
+#include "cablestiff/analysis/linear-inl.hpp"
+#endif

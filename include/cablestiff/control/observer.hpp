@@ -17,6 +17,7 @@
 /// those of the x_n channel at (s^2 + 2 zeta w s + w^2)(s + w_force) (sampled: their
 /// images), by Luenberger's Sylvester equation T A - F T = G C, L = T^-1 G.
 
+#include <array>
 #include <cmath>
 #include <complex>
 #include <sstream>
@@ -26,7 +27,8 @@
 #include <Eigen/LU>
 
 #include "cablestiff/control/cascade.hpp"
-#include "cablestiff/linearize.hpp"
+#include "cablestiff/control/observer_design.hpp"
+#include "cablestiff/jacobian.hpp"
 #include "cablestiff/systems.hpp"
 
 namespace cablestiff {
@@ -87,14 +89,23 @@ struct IntervalInputs {
 };
 
 /// One classical RK4 step over h of dy/dt = f(stage, y), where stage 0, 1, 2 selects the
-/// inputs at the step's start, middle and end.
+/// inputs at the step's start, middle and end. The stages are combined element by
+/// element: with an automatic-differentiation scalar, Eigen's expression templates cost
+/// far more to compile than the loops (docs/performance.md, "Build cost").
 template <class F, class State>
 State rk4(F&& f, const State& x, double h) {
+  const auto along = [&](const State& k, double c) {  // x + c k
+    State y = x;
+    for (Eigen::Index i = 0; i < x.size(); ++i) y[i] += c * k[i];
+    return y;
+  };
   const State k1 = f(0, x);
-  const State k2 = f(1, State(x + (h / 2) * k1));
-  const State k3 = f(1, State(x + (h / 2) * k2));
-  const State k4 = f(2, State(x + h * k3));
-  return x + (h / 6) * (k1 + 2 * k2 + 2 * k3 + k4);
+  const State k2 = f(1, along(k1, h / 2));
+  const State k3 = f(1, along(k2, h / 2));
+  const State k4 = f(2, along(k3, h));
+  State y = x;
+  for (Eigen::Index i = 0; i < x.size(); ++i) y[i] += (h / 6) * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
+  return y;
 }
 
 /// Luenberger observer. Continuous: rate() is the estimate's right-hand side for the
@@ -120,7 +131,7 @@ class Observer {
   Observer(const Parameters<double>& model, const ObserverPoles& poles, double F2d,
            double sample_period = 0.0)
       : p_(model), Ts_(sample_period) {
-    const Eigen::Matrix<double, NQ, 1> w = M::omegas(poles);
+    const Eigen::VectorXd w = M::omegas(poles);
     for (int i = 0; i < NQ; ++i)
       if (!std::isfinite(w[i]) || !(w[i] > 0)) badArgument("pole frequency w", w[i]);
     if (!std::isfinite(poles.zeta) || !(poles.zeta >= 0) || !(poles.zeta < 1))
@@ -132,10 +143,7 @@ class Observer {
     rest_input_ = restInput(rest);
     rest_state_ = restState(rest);
     x_ = rest_state_;
-    if constexpr (Kind == ObserverKind::plain)
-      L_ = Ts_ > 0 ? discreteGains(w, poles.zeta) : continuousGains(w, poles.zeta);
-    else
-      L_ = disturbanceGains(w, poles.zeta, poles.w_force);
+    L_ = designGains(w, poles);
   }
 
   const Gain& gain() const { return L_; }
@@ -175,7 +183,9 @@ class Observer {
   Eigen::Matrix<S, NX, 1> rate(const Parameters<S>& p, const Eigen::Matrix<S, NX, 1>& xhat,
                                const Eigen::Matrix<S, NQ, 1>& q, const CartInput<S>& cart,
                                const typename M::template Input<S>& u) const {
-    return modelRate(p, xhat, cart, u) + injection(xhat, q);
+    Eigen::Matrix<S, NX, 1> d = modelRate(p, xhat, cart, u);
+    addInjection(xhat, q, d);
+    return d;
   }
 
   /// The same for a caller that has the model's rates f(x_hat, u) (with the estimated tip
@@ -186,28 +196,25 @@ class Observer {
     Eigen::Matrix<S, NX, 1> d;
     d.template head<NS>() = model_rates;
     if constexpr (Kind == ObserverKind::disturbance) d[NS] = S(0);  // f_tip' = 0
-    return d + injection(xhat, q);
-  }
-
-  /// The output injection L (q - C x_hat).
-  template <class S>
-  Eigen::Matrix<S, NX, 1> injection(const Eigen::Matrix<S, NX, 1>& xhat, const Eigen::Matrix<S, NQ, 1>& q) const {
-    return L_.template cast<S>() * (q - xhat.template head<NQ>());
+    addInjection(xhat, q, d);
+    return d;
   }
 
   /// Sampled observer, one step: predict over Ts from the last estimate with the stage
   /// inputs, then correct with the measurement q_k.
   const State& step(const Measurement& q, const IntervalInputs<Mode>& in) {
     const State pred = predict(p_, x_, in);
-    x_ = pred + L_ * (q - pred.template head<NQ>());
+    x_ = pred;
+    addInjection(pred, q, x_);
     return x_;
   }
 
   /// The error dynamics linearised at the rest: A - L C (continuous) or (I - L C) Phi (sampled).
   Eigen::Matrix<double, NX, NX> errorDynamics() const {
-    const Eigen::Matrix<double, NX, NX> J = Ts_ > 0 ? stepJacobian() : modelJacobian();
-    if (Ts_ > 0) return (Eigen::Matrix<double, NX, NX>::Identity() - L_ * measuredRows()) * J;
-    return J - L_ * measuredRows();
+    const Eigen::MatrixXd J = Ts_ > 0 ? stepJacobian() : modelJacobian();
+    const Eigen::MatrixXd LC = detail::product(Eigen::MatrixXd(L_), measuredCoordinates(NQ, NX));
+    if (Ts_ > 0) return detail::product(Eigen::MatrixXd(Eigen::MatrixXd::Identity(NX, NX) - LC), J);
+    return J - LC;
   }
 
  private:
@@ -230,10 +237,18 @@ class Observer {
     return x;
   }
 
-  static Eigen::Matrix<double, NQ, NX> measuredRows() {
-    Eigen::Matrix<double, NQ, NX> C = Eigen::Matrix<double, NQ, NX>::Zero();
-    C.template leftCols<NQ>().setIdentity();
-    return C;
+  // Adds the output injection L (q - C x_hat) to d, element by element (an Eigen product
+  // with an automatic-differentiation scalar costs far more to compile).
+  template <class S>
+  void addInjection(const Eigen::Matrix<S, NX, 1>& xhat, const Eigen::Matrix<S, NQ, 1>& q,
+                    Eigen::Matrix<S, NX, 1>& d) const {
+    std::array<S, NQ> e;
+    for (int j = 0; j < NQ; ++j) e[j] = q[j] - xhat[j];
+    for (int i = 0; i < NX; ++i) {
+      S s = L_(i, 0) * e[0];
+      for (int j = 1; j < NQ; ++j) s += L_(i, j) * e[j];
+      d[i] += s;
+    }
   }
 
   // The observer's model: the plant model with the estimated tip force, f_tip' = 0.
@@ -266,7 +281,7 @@ class Observer {
     return in;
   }
 
-  Eigen::Matrix<double, NX, NX> modelJacobian() const {
+  Eigen::MatrixXd modelJacobian() const {
     return jacobian<NX>(
         [&](const auto& x) {
           using S = typename std::decay_t<decltype(x)>::Scalar;
@@ -276,7 +291,7 @@ class Observer {
         rest_state_);
   }
 
-  Eigen::Matrix<double, NX, NX> stepJacobian() const {
+  Eigen::MatrixXd stepJacobian() const {
     const IntervalInputs<Mode> in = restInterval();
     return jacobian<NX>(
         [&](const auto& x) {
@@ -286,104 +301,49 @@ class Observer {
         rest_state_);
   }
 
-  using Block = Eigen::Matrix<double, NQ, NQ>;
-
-  static Gain stack(const Block& top, const Block& bottom) {
-    Gain L;
-    for (int i = 0; i < NQ; ++i)
-      for (int j = 0; j < NQ; ++j) {
-        L(i, j) = top(i, j);
-        L(NQ + i, j) = bottom(i, j);
-      }
-    return L;
-  }
-
-  Gain continuousGains(const Eigen::Matrix<double, NQ, 1>& w, double zeta) const {
-    const Eigen::Matrix<double, NX, NX> A = modelJacobian();
-    const Block Aq = A.template bottomLeftCorner<NQ, NQ>();   // -M^-1 K
-    const Block Av = A.template bottomRightCorner<NQ, NQ>();  // -M^-1 D
-    const Block Lq = Block((2 * zeta * w).asDiagonal()) + Av;
-    const Block Lv = Block(w.cwiseAbs2().asDiagonal()) + Aq + Av * Lq;
-    return stack(Lq, Lv);
+  Gain designGains(const Eigen::VectorXd& w, const ObserverPoles& poles) const {
+    if constexpr (Kind == ObserverKind::plain) {
+      if (Ts_ > 0) return sampledDecoupledObserverGain(stepJacobian(), w, poles.zeta, Ts_);
+      return decoupledObserverGain(modelJacobian(), w, poles.zeta);
+    } else {
+      return disturbanceGains(w, poles.zeta, poles.w_force);
+    }
   }
 
   // The pole s of a coordinate's error, as used: s itself or, sampled, z = exp(s Ts).
   std::complex<double> image(std::complex<double> s) const { return Ts_ > 0 ? std::exp(s * Ts_) : s; }
-  static std::complex<double> pole(double w, double zeta) {
-    return {-zeta * w, w * std::sqrt(1 - zeta * zeta)};
-  }
 
-  Gain discreteGains(const Eigen::Matrix<double, NQ, 1>& w, double zeta) const {
-    // Poles z = exp(s Ts) for s = w (-zeta +- j sqrt(1 - zeta^2)): z^2 - a z + b.
-    Eigen::Matrix<double, NQ, 1> a, b;
-    for (int i = 0; i < NQ; ++i) {
-      const std::complex<double> z = image(pole(w[i], zeta));
-      a[i] = 2 * z.real();
-      b[i] = std::norm(z);
-    }
-    const Eigen::Matrix<double, NX, NX> Phi = stepJacobian();
-    const Block Pqq = Phi.template topLeftCorner<NQ, NQ>(), Pqv = Phi.template topRightCorner<NQ, NQ>();
-    const Block Pvq = Phi.template bottomLeftCorner<NQ, NQ>(), Pvv = Phi.template bottomRightCorner<NQ, NQ>();
-    const Block PqvInv = Pqv.inverse();
-    // Predictor gains Lt for Phi - Lt C with the decoupled companion form; then L = Phi^-1 Lt,
-    // since (I - L C) Phi and Phi - Phi L C share their eigenvalues.
-    const Block Ltq = Pqq + Pqv * Pvv * PqvInv - Block(a.asDiagonal());
-    const Block Ltv = Pvq - Pvv * PqvInv * (Pqq - Ltq) + PqvInv * Block(b.asDiagonal());
-    return Phi.inverse() * stack(Ltq, Ltv);
-  }
-
-  // Disturbance observer: Luenberger's construction. F is block diagonal, one companion
-  // block per measured coordinate with its error polynomial (x_n's third order with the
-  // force pole), G feeds each block's last row from its coordinate. T solves
-  // T A - F T = G C (A: the model's Jacobian, or sampled the RK4 step's); then
-  // A - T^-1 G C = T^-1 F T has F's eigenvalues. Solved in scaled states (rates over w_i,
-  // the force over m w_xn^2; continuous: time in units of 1 / w_xn), which keeps T well
-  // conditioned. Sampled, the current estimator's gain is Phi^-1 times the predictor's
-  // (see discreteGains).
-  Gain disturbanceGains(const Eigen::Matrix<double, NQ, 1>& w, double zeta, double w_force) const {
-    using Square = Eigen::Matrix<double, NX, NX>;
+  // The disturbance observer's gains (luenbergerObserverGain): the phi_i errors at
+  // s^2 + 2 zeta w_i s + w_i^2, x_n's at that times (s + w_force) (sampled: their images),
+  // solved in scaled states (rates over w_i, the force over m w_xn^2; continuous: time in
+  // units of 1 / w_xn), which keeps T well conditioned. Sampled, the current estimator's
+  // gain is Phi^-1 times the predictor's.
+  Gain disturbanceGains(const Eigen::VectorXd& w, double zeta, double w_force) const {
     const bool sampled = Ts_ > 0;
     const double w0 = sampled ? 1.0 : w[XN];  // time scale
-    Square F = Square::Zero();
-    Gain G = Gain::Zero();
-    int row = 0;
+    Eigen::MatrixXd poly = Eigen::MatrixXd::Zero(NQ, 3);  // lowest coefficient first
+    Eigen::VectorXi degree = Eigen::VectorXi::Constant(NQ, 2);
     for (int i = 0; i < NQ; ++i) {
-      const std::complex<double> z = image(pole(w[i], zeta)) / w0;
-      // Characteristic polynomial coefficients, lowest first: (x^2 - 2 Re z x + |z|^2)(x - r).
-      Eigen::Vector4d c(std::norm(z), -2 * z.real(), 1.0, 0.0);
-      int n = 2;
-      if (i == XN) {
+      const std::complex<double> z = image(secondOrderPole(w[i], zeta)) / w0;
+      const double c0 = std::norm(z), c1 = -2 * z.real();  // x^2 + c1 x + c0
+      poly(i, 0) = c0, poly(i, 1) = c1;
+      if (i == XN) {  // times (x - r)
         const double r = image(std::complex<double>(-w_force, 0.0)).real() / w0;
-        c = Eigen::Vector4d(-r * c[0], c[0] - r * c[1], c[1] - r, 1.0);
-        n = 3;
+        poly.row(i) << -r * c0, c0 - r * c1, c1 - r;
+        degree[i] = 3;
       }
-      for (int k = 0; k + 1 < n; ++k) F(row + k, row + k + 1) = 1.0;
-      for (int k = 0; k < n; ++k) F(row + n - 1, row + k) = -c[k];
-      G(row + n - 1, i) = 1.0;
-      row += n;
     }
-    const Square A = sampled ? stepJacobian() : modelJacobian();
-    Eigen::Matrix<double, NX, 1> d;  // scaled state = d .* state
+    Eigen::MatrixXd F, G;
+    companionErrorDynamics(poly, degree, F, G);
+    const Eigen::MatrixXd A = sampled ? stepJacobian() : modelJacobian();
+    Eigen::VectorXd d(NX);  // scaled state = d .* state
     for (int i = 0; i < NQ; ++i) d[i] = 1.0, d[NQ + i] = 1.0 / w[i];
     d[NS] = 1.0 / (p_.m * w[XN] * w[XN]);
-    const Square As = d.asDiagonal() * A * d.cwiseInverse().asDiagonal() / w0;
-    const Eigen::Matrix<double, NQ, NX> C = measuredRows();  // unchanged by the scaling
-    // vec(T As - F T) = (As^T (x) I - I (x) F) vec(T), column-major vec.
-    using Big = Eigen::Matrix<double, NX * NX, NX * NX>;
-    Big K = Big::Zero();
-    for (int i = 0; i < NX; ++i)
-      for (int j = 0; j < NX; ++j) {
-        K.block(i * NX, j * NX, NX, NX).diagonal().setConstant(As(j, i));
-        if (i == j) K.block(i * NX, j * NX, NX, NX) -= F;
-      }
-    const Square GC = G * C;
-    const Eigen::Matrix<double, NX * NX, 1> t =
-        K.fullPivLu().solve(Eigen::Map<const Eigen::Matrix<double, NX * NX, 1>>(GC.data()));
-    const Eigen::FullPivLU<Square> T(Eigen::Map<const Square>(t.data()));
-    if (!T.isInvertible())
-      throw std::invalid_argument("cablestiff: disturbance observer: the tip force is not observable at these poles");
-    const Gain Lt = w0 * d.cwiseInverse().asDiagonal() * T.solve(G);
-    return sampled ? Gain(A.inverse() * Lt) : Lt;
+    const Eigen::MatrixXd As = d.asDiagonal() * A * d.cwiseInverse().asDiagonal() / w0;
+    const Eigen::MatrixXd Lt =
+        w0 * d.cwiseInverse().asDiagonal() * luenbergerObserverGain(As, measuredCoordinates(NQ, NX), F, G);
+    if (sampled) return detail::solve(Eigen::FullPivLU<Eigen::MatrixXd>(A), Lt);
+    return Lt;
   }
 
   Parameters<double> p_;

@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "cablestiff/compiled.hpp"
 #include "cablestiff/control/controller.hpp"
 #include "cablestiff/disturbance.hpp"
 #include "cablestiff/io/csv.hpp"
@@ -160,8 +161,12 @@ decltype(auto) modelAs(const CascadeModel<double>& model) {
 }
 
 /// The continuous closed loop (controller, filters and observer integrated with the
-/// plant), a system for the integrator whose rhs is templated on the scalar, so that its
-/// Jacobian is exact. State layout: torque mode (plant 6, filters 3, estimate 6);
+/// plant), a system for the integrator. Its equations are templated on the scalar
+/// (rate(), dynamics()), so that the linearisation is exact; the integrator's rhs() is
+/// the double one, and CVODE's multistep methods, if chosen, take difference quotients
+/// for their Newton iteration (the loop is not stiff; the default explicit Runge-Kutta
+/// needs no Jacobian, and an AD Jacobian here would be compiled with every simulation,
+/// docs/performance.md "Build cost"). State layout: torque mode (plant 6, filters 3, estimate 6);
 /// position mode (tip 2, filters 3, tip estimate 2), the drives sitting at the filter
 /// states (their commands); the disturbance observer's tip-force estimate last.
 template <DriveMode Mode, class Traj, ObserverKind Kind = ObserverKind::plain>
@@ -180,8 +185,11 @@ struct ContinuousLoop {
   bool ideal;
   const TipForce* tip = nullptr;  ///< external force on the plant's tip (none: null)
 
+  void rhs(double t, const State& x, State& dx) const { rate(t, x, dx); }
+
+  /// The right-hand side in any scalar.
   template <class S>
-  void rhs(double t, const Eigen::Matrix<S, size, 1>& x, Eigen::Matrix<S, size, 1>& dx) const {
+  void rate(double t, const Eigen::Matrix<S, size, 1>& x, Eigen::Matrix<S, size, 1>& dx) const {
     dynamics(modelAs<S>(model), x, referenceAs<S>(traj->evaluate(t)), ActuatorInjection<S>{}, dx,
              S(tipForce(t)));
   }
@@ -277,25 +285,34 @@ inline TrajectoryRef restingReference() {
   return resting;
 }
 
-/// Calls fn(loop) with the continuous loop of the options' mode and observer on `traj`.
-template <class Traj, class F>
-decltype(auto) withContinuousLoop(const Parameters<double>& plant, const ClosedLoopOptions& o,
-                                  const Traj& traj, F&& fn) {
-  const CascadeSettings& s = o.controller;
-  const CascadeModel<double> model(s.model, s.gains, s.F2d);
-  const TipForce* tip = o.tip_force.active() ? &o.tip_force : nullptr;
-  const auto call = [&](auto mode, auto kind) {
-    using Loop = ContinuousLoop<decltype(mode)::value, Traj, decltype(kind)::value>;
-    return fn(Loop{plant, model, typename Loop::ObserverType(s.model, s.poles, s.F2d), &traj,
-                   o.ideal_measurement, tip});
-  };
+namespace detail {
+/// Calls fn(mode, kind) with the options' drive mode and observer kind as
+/// std::integral_constant: the loops are compiled per mode and observer, chosen at run time.
+template <class F>
+decltype(auto) dispatchLoop(const ClosedLoopOptions& o, F&& fn) {
   using Torque = std::integral_constant<DriveMode, DriveMode::torque>;
   using Position = std::integral_constant<DriveMode, DriveMode::position>;
   using Plain = std::integral_constant<ObserverKind, ObserverKind::plain>;
   using Disturbance = std::integral_constant<ObserverKind, ObserverKind::disturbance>;
   const bool dob = o.observer == ObserverKind::disturbance;
-  if (o.mode == DriveMode::torque) return dob ? call(Torque{}, Disturbance{}) : call(Torque{}, Plain{});
-  return dob ? call(Position{}, Disturbance{}) : call(Position{}, Plain{});
+  if (o.mode == DriveMode::torque) return dob ? fn(Torque{}, Disturbance{}) : fn(Torque{}, Plain{});
+  return dob ? fn(Position{}, Disturbance{}) : fn(Position{}, Plain{});
+}
+}  // namespace detail
+
+/// The continuous loop of drive mode Mode and observer Kind with the options' controller,
+/// measurement and tip force on `traj` (which must outlive it).
+template <DriveMode Mode, ObserverKind Kind, class Traj>
+ContinuousLoop<Mode, Traj, Kind> makeContinuousLoop(const Parameters<double>& plant, const ClosedLoopOptions& o,
+                                                    const Traj& traj) {
+  using Loop = ContinuousLoop<Mode, Traj, Kind>;
+  const CascadeSettings& s = o.controller;
+  return Loop{plant,
+              CascadeModel<double>(s.model, s.gains, s.F2d),
+              typename Loop::ObserverType(s.model, s.poles, s.F2d),
+              &traj,
+              o.ideal_measurement,
+              o.tip_force.active() ? &o.tip_force : nullptr};
 }
 
 /// The pre-loaded rest in the loop layout: the plant at the plant's rest, the filters at
@@ -440,40 +457,38 @@ class SlackTracker {
   std::vector<SlackInterval> done_;
 };
 
-inline ClosedLoopResult simulateContinuous(const Parameters<double>& plant, const TrajectoryRef& traj,
-                                           const ClosedLoopOptions& o, double duration) {
+template <DriveMode Mode, ObserverKind Kind>
+ClosedLoopResult simulateContinuous(const Parameters<double>& plant, const TrajectoryRef& traj,
+                                    const ClosedLoopOptions& o, double duration) {
+  using Loop = ContinuousLoop<Mode, TrajectoryRef, Kind>;
   const auto times = sampleTimes(duration, o.record_period);
   ClosedLoopResult res;
-  res.mode = o.mode;
+  res.mode = Mode;
   res.continuous = true;
   res.reserve(times.size());
-  const Eigen::VectorXd start = startState(plant, o);
-  withContinuousLoop(plant, o, traj, [&](const auto& sys) {
-    using Loop = std::decay_t<decltype(sys)>;
-    const typename Loop::State x0(start);
-    double g0[2];
-    sys.roots(0.0, x0, g0);
-    SlackTracker slack(o, 0.0, g0);
-    const auto out = integrate(sys, 0.0, x0, times, inputBreakpoints(traj, o), o.integrator, o.progress);
-    slack.take(out.events);
-    for (std::size_t j = 0; j < out.t.size(); ++j) {
-      const auto& x = out.x[j];
-      const CascadeOutput<double> e = sys.output(out.t[j], x);
-      const FilterState<double> c = x.template segment<3>(Loop::filters);
-      const Eigen::Matrix<double, Loop::NE, 1> est = x.template tail<Loop::NE>();
-      const double f_hat = estimatedTipForce<typename Loop::ObserverType>(est);
-      PlantState<double> xe = e.seen;  // position mode: the drives at their commands, with the tip estimate
-      if constexpr (Loop::mode == DriveMode::torque) {
-        xe = est.template head<6>();
-      } else {
-        xe[idx::xn] = est[0], xe[idx::dxn] = est[1];
-      }
-      record(res, plant, traj, o, out.t[j], sys.plantState(x, e), c, xe, f_hat,
-             Loop::mode == DriveMode::torque ? e.currents : DriveCurrents<double>{});
+  const Loop sys = makeContinuousLoop<Mode, Kind>(plant, o, traj);
+  const typename Loop::State x0(startState(plant, o));
+  double g0[2];
+  sys.roots(0.0, x0, g0);
+  SlackTracker slack(o, 0.0, g0);
+  const auto out = integrate(sys, 0.0, x0, times, inputBreakpoints(traj, o), o.integrator, o.progress);
+  slack.take(out.events);
+  for (std::size_t j = 0; j < out.t.size(); ++j) {
+    const auto& x = out.x[j];
+    const CascadeOutput<double> e = sys.output(out.t[j], x);
+    const FilterState<double> c = x.template segment<3>(Loop::filters);
+    const Eigen::Matrix<double, Loop::NE, 1> est = x.template tail<Loop::NE>();
+    const double f_hat = estimatedTipForce<typename Loop::ObserverType>(est);
+    PlantState<double> xe = e.seen;  // position mode: the drives at their commands, with the tip estimate
+    if constexpr (Mode == DriveMode::torque) {
+      xe = est.template head<6>();
+    } else {
+      xe[idx::xn] = est[0], xe[idx::dxn] = est[1];
     }
-    slack.finish(duration, res);
-    return 0;
-  });
+    record(res, plant, traj, o, out.t[j], sys.plantState(x, e), c, xe, f_hat,
+           Mode == DriveMode::torque ? e.currents : DriveCurrents<double>{});
+  }
+  slack.finish(duration, res);
   return res;
 }
 
@@ -614,54 +629,22 @@ inline ClosedLoopResult simulate(const Parameters<double>& plant, const Trajecto
   if (options.continuous && !options.sensors.exact())
     throw std::invalid_argument("cablestiff: the continuous loop measures exactly: sensor noise and encoders "
                                 "apply to the sampled loop only");
-  if (options.continuous) return detail::simulateContinuous(plant, traj, options, duration);
-  const bool dob = options.observer == ObserverKind::disturbance;
-  if (options.mode == DriveMode::torque)
-    return dob ? detail::simulateSampled<DriveMode::torque, ObserverKind::disturbance>(plant, traj, options, duration)
-               : detail::simulateSampled<DriveMode::torque, ObserverKind::plain>(plant, traj, options, duration);
-  return dob ? detail::simulateSampled<DriveMode::position, ObserverKind::disturbance>(plant, traj, options, duration)
-             : detail::simulateSampled<DriveMode::position, ObserverKind::plain>(plant, traj, options, duration);
-}
-
-/// Jacobian of the continuous closed loop (plant, filters, observer) at loop state x with
-/// the reference resting at 0, exact by automatic differentiation.
-inline Eigen::MatrixXd linearizeLoop(const Parameters<double>& plant, const ClosedLoopOptions& o,
-                                     const Eigen::VectorXd& x) {
-  const TrajectoryRef rest = restingReference();
-  return withContinuousLoop(plant, o, rest, [&](const auto& loop) -> Eigen::MatrixXd {
-    constexpr int N = std::decay_t<decltype(loop)>::size;
-    return jacobian<N>(
-        [&](const auto& z) {
-          using S = typename std::decay_t<decltype(z)>::Scalar;
-          Eigen::Matrix<S, N, 1> d;
-          loop.rhs(0.0, Eigen::Matrix<S, N, 1>(z), d);
-          return d;
-        },
-        Eigen::Matrix<double, N, 1>(x));
+  return detail::dispatchLoop(options, [&](auto mode, auto kind) {
+    constexpr DriveMode M = decltype(mode)::value;
+    constexpr ObserverKind K = decltype(kind)::value;
+    return options.continuous ? detail::simulateContinuous<M, K>(plant, traj, options, duration)
+                              : detail::simulateSampled<M, K>(plant, traj, options, duration);
   });
 }
 
-/// The continuous loop's own equilibrium with the reference resting at 0 (with a controller
-/// model that differs from the plant it differs from the pre-loaded rest): Newton's method
-/// from initialLoopState() with the exact Jacobian.
-/// @throws std::runtime_error if it does not converge.
-inline Eigen::VectorXd loopEquilibrium(const Parameters<double>& plant, const ClosedLoopOptions& o) {
-  const TrajectoryRef rest = restingReference();
-  return withContinuousLoop(plant, o, rest, [&](const auto& loop) -> Eigen::VectorXd {
-    constexpr int N = std::decay_t<decltype(loop)>::size;
-    using V = Eigen::Matrix<double, N, 1>;
-    V x = initialLoopState(plant, o);
-    for (int it = 0; it < 50; ++it) {
-      V f;
-      loop.rhs(0.0, x, f);
-      const Eigen::Matrix<double, N, N> J = linearizeLoop(plant, o, x);
-      const V dx = J.fullPivLu().solve(-f);
-      x += dx;
-      if (dx.template lpNorm<Eigen::Infinity>() < 1e-14 * std::max(1.0, x.template lpNorm<Eigen::Infinity>()))
-        return Eigen::VectorXd(x);
-    }
-    throw std::runtime_error("cablestiff: the closed-loop equilibrium did not converge in 50 Newton steps");
-  });
-}
+/// The closed loops of one drive mode and observer kind (compiled.hpp).
+#define CABLESTIFF_CLOSED_LOOP_INSTANCES(EXTERN, MODE, KIND)                                                    \
+  EXTERN template ClosedLoopResult detail::simulateSampled<MODE, KIND>(                                         \
+      const Parameters<double>&, const TrajectoryRef&, const ClosedLoopOptions&, double);                       \
+  EXTERN template ClosedLoopResult detail::simulateContinuous<MODE, KIND>(                                      \
+      const Parameters<double>&, const TrajectoryRef&, const ClosedLoopOptions&, double);
+#ifdef CABLESTIFF_COMPILED
+CABLESTIFF_FOR_EACH_LOOP(CABLESTIFF_CLOSED_LOOP_INSTANCES, extern)
+#endif
 
 }  // namespace cablestiff

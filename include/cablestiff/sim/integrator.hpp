@@ -3,15 +3,14 @@
 /// RAII wrapper of the SUNDIALS 6.x integrators for any system that offers
 /// `static constexpr int size` and `rhs(double t, const State& x, State& dxdt)`:
 ///   CVODE (BDF or Adams multistep; if `rhs` is a template on the state's scalar, the
-///   Newton iteration's dense Jacobian comes from automatic differentiation, otherwise
-///   from CVODE's difference quotients), or
+///   Newton iteration's dense Jacobian comes from automatic differentiation with
+///   JacobianScalar, otherwise from CVODE's difference quotients), or
 ///   ARKODE's ERKStep (explicit embedded Runge-Kutta), which keeps its step size across
 ///   restarts: the cheap choice for the sampled loop's 1 ms restarts.
 /// Needs the cablestiff::sundials target (SUNDIALS cvode, arkode, nvecserial,
 /// sunmatrixdense, sunlinsoldense).
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <cstdlib>
 #include <exception>
@@ -33,6 +32,7 @@
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
+#include "cablestiff/jacobian.hpp"
 #include "cablestiff/scalar.hpp"
 
 static_assert(SUNDIALS_VERSION_MAJOR == 6, "cablestiff/sim/integrator.hpp supports SUNDIALS 6.x");
@@ -120,8 +120,8 @@ struct HasTemplatedRhs : std::false_type {};
 template <class System>
 struct HasTemplatedRhs<
     System, std::void_t<decltype(std::declval<const System&>().rhs(
-                0.0, std::declval<const Eigen::Matrix<AutoDiff<System::size>, System::size, 1>&>(),
-                std::declval<Eigen::Matrix<AutoDiff<System::size>, System::size, 1>&>()))>>
+                0.0, std::declval<const Eigen::Matrix<JacobianScalar, System::size, 1>&>(),
+                std::declval<Eigen::Matrix<JacobianScalar, System::size, 1>&>()))>>
     : std::true_type {};
 
 inline std::string flagName(IntegratorMethod method, long flag) {
@@ -163,6 +163,16 @@ struct MemoryDeleter {
   }
 };
 
+/// The system's side of an integration: C callbacks that receive `user` as their user
+/// data (CVODE's and ERKStep's right-hand side and root functions share one signature).
+struct SystemCallbacks {
+  CVRhsFn rhs;          ///< f(t, y, ydot, user)
+  CVLsJacFn jacobian;   ///< CVODE's dense Jacobian; null: difference quotients
+  CVRootFn roots;       ///< g(t, y, gout, user); null: no root function
+  int root_count;       ///< components of the root function
+  void* user;
+};
+
 }  // namespace detail
 
 /// A zero crossing of a system's root function, located by the integrator's root finding
@@ -173,88 +183,75 @@ struct RootEvent {
   int direction;  ///< +1: rising through zero, -1: falling
 };
 
-/// One integrator (CVODE or ARKODE's ERKStep, by IntegratorOptions::method) for one
-/// system, owning every SUNDIALS object it creates (the context is declared first and
-/// destroyed last). Not copyable or movable: CVODE holds a
-/// pointer to it. Exceptions thrown by the system are carried across CVODE's C frames and
-/// rethrown from the call that ran them. A system with a root function (`root_count`,
-/// `roots(t, x, g)`) has its zero crossings located and collected in events(); the
-/// integration goes on through them.
-template <class System>
-class Integrator {
- public:
-  static constexpr int N = System::size;
-  using State = Eigen::Matrix<double, N, 1>;
+namespace detail {
 
+/// The SUNDIALS objects of one integration (context, state vector, CVODE or ERKStep
+/// memory, CVODE's dense matrix and solver, each owned; the context is declared first and
+/// destroyed last) and every call on them, for a system of `size` states whose callbacks
+/// are given: one class for all systems, so that only the callbacks are compiled per
+/// system (Integrator<System>). Not copyable or movable: SUNDIALS holds a pointer to it.
+class SundialsIntegrator {
+ public:
   /// @throws std::invalid_argument for non-finite x0 or t0, or bad tolerances.
-  Integrator(System system, double t0, const State& x0, const IntegratorOptions& options = {})
-      : system_(std::move(system)), options_(options), memory_(nullptr, detail::MemoryDeleter{options.method}) {
+  SundialsIntegrator(int size, double t0, const double* x0, const IntegratorOptions& options,
+                     const SystemCallbacks& callbacks)
+      : n_(size), options_(options), callbacks_(callbacks), memory_(nullptr, MemoryDeleter{options.method}),
+        x_(x0, x0 + size), roots_found_(static_cast<std::size_t>(std::max(callbacks.root_count, 1))) {
     checkSetup(t0, x0);
     SUNContext ctx = nullptr;
     check(SUNContext_Create(nullptr, &ctx), "SUNContext_Create");
     context_.reset(ctx);
-    y_.reset(N_VNew_Serial(N, context_.get()));
+    y_.reset(N_VNew_Serial(n_, context_.get()));
     if (!y_) throw std::runtime_error("cablestiff: N_VNew_Serial failed");
-    Eigen::Map<State>(N_VGetArrayPointer(y_.get())) = x0;
+    std::copy(x0, x0 + n_, N_VGetArrayPointer(y_.get()));
     if (rungeKutta()) {
       createErk(t0);
     } else {
       createCvode(t0);
     }
     t_ = t0;
-    x_ = x0;
   }
 
-  Integrator(const Integrator&) = delete;
-  Integrator& operator=(const Integrator&) = delete;
-  Integrator(Integrator&&) = delete;
-  Integrator& operator=(Integrator&&) = delete;
-  ~Integrator() = default;
+  SundialsIntegrator(const SundialsIntegrator&) = delete;
+  SundialsIntegrator& operator=(const SundialsIntegrator&) = delete;
 
-  /// Restarts at (t0, x0), keeping the memory and settings: use it at every known
-  /// discontinuity of the inputs so that no step straddles one. CVODE starts again at
-  /// order 1 with a new step estimate; ERKStep keeps its last step size.
-  void restart(double t0, const State& x0) {
+  /// Restarts at (t0, x0), keeping the memory and settings.
+  void restart(double t0, const double* x0) {
     checkSetup(t0, x0);
-    Eigen::Map<State>(N_VGetArrayPointer(y_.get())) = x0;
+    std::copy(x0, x0 + n_, N_VGetArrayPointer(y_.get()));
     if (rungeKutta())
       check(ERKStepReset(memory_.get(), t0, y_.get()), "ERKStepReset");
     else
       check(CVodeReInit(memory_.get(), t0, y_.get()), "CVodeReInit");
     t_ = t0;
-    x_ = x0;
+    std::copy(x0, x0 + n_, x_.begin());
     ++restarts_;
   }
 
-  /// Integrates to exactly `tout` (a stop time there: no step goes past it) and returns
-  /// the state. @throws IntegrationError on an integrator failure or a non-finite state.
-  const State& advanceTo(double tout) {
+  /// Integrates to exactly `tout` (no step goes past it); see Integrator::advanceTo.
+  void advanceTo(double tout) {
     if (!(tout >= t_) || !std::isfinite(tout)) {
       std::ostringstream os;
       os << "cablestiff: advanceTo(" << tout << ") must not go back from t = " << t_;
       throw std::invalid_argument(os.str());
     }
-    if (atCurrentTime(tout)) return x_;
+    if (atCurrentTime(tout)) return;
     setStopTime(tout);
-    return advance(tout);
+    advance(tout);
   }
 
-  /// Integrates towards `tout` without passing `tstop` (the next input discontinuity);
-  /// the integrator may step beyond tout (not beyond tstop) and interpolates the output at tout.
-  const State& advanceTo(double tout, double tstop) {
+  /// Integrates towards `tout` without passing `tstop`, interpolating at tout.
+  void advanceTo(double tout, double tstop) {
     if (!(tstop >= tout)) throw std::invalid_argument("cablestiff: tstop must be >= tout");
-    if (atCurrentTime(tout)) return x_;
+    if (atCurrentTime(tout)) return;
     setStopTime(tstop);
-    return advance(tout);
+    advance(tout);
   }
 
   double time() const { return t_; }
-  const State& state() const { return x_; }
-  const System& system() const { return system_; }
-  /// Mutable access, e.g. to change a held input; restart() after a discontinuous change.
-  System& system() { return system_; }
-
-  /// The root function's zero crossings so far, in time order.
+  /// The state at time() (size() entries).
+  const double* state() const { return x_.data(); }
+  int size() const { return n_; }
   const std::vector<RootEvent>& events() const { return events_; }
 
   IntegratorStatistics statistics() const {
@@ -275,6 +272,22 @@ class Integrator {
     return s;
   }
 
+  // The step that ends at a stop time (an input discontinuity) sees the inputs' left
+  // limit there: ERKStep evaluates f at the step's end for its interpolant, which must not
+  // take the value from beyond the discontinuity.
+  double evaluationTime(double t) const {
+    return t == stop_time_ ? std::nextafter(t, -std::numeric_limits<double>::infinity()) : t;
+  }
+
+  // For the callbacks: an exception the system threw, rethrown from the call that ran it
+  // (SUNDIALS' C frames cannot carry it), and why a right-hand side was rejected.
+  void setPending(std::exception_ptr e) { pending_ = std::move(e); }
+  void noteNonFiniteRhs(double t) {
+    std::ostringstream os;
+    os << "the right-hand side is not finite at t = " << t;
+    rhs_problem_ = os.str();
+  }
+
  private:
   // Times within a few rounding errors of the current time (a breakpoint and an output
   // instant computed along different paths) count as the current time: CVODE cannot take
@@ -290,46 +303,44 @@ class Integrator {
     memory_.reset(CVodeCreate(o.method == IntegratorMethod::bdf ? CV_BDF : CV_ADAMS, context_.get()));
     if (!memory_) throw std::runtime_error("cablestiff: CVodeCreate failed");
     void* mem = memory_.get();
-    check(CVodeSetErrHandlerFn(mem, &Integrator::onError, this), "CVodeSetErrHandlerFn");
-    check(CVodeInit(mem, &Integrator::rhsCallback, t0, y_.get()), "CVodeInit");
-    check(CVodeSetUserData(mem, this), "CVodeSetUserData");
+    check(CVodeSetErrHandlerFn(mem, &SundialsIntegrator::onError, this), "CVodeSetErrHandlerFn");
+    check(CVodeInit(mem, callbacks_.rhs, t0, y_.get()), "CVodeInit");
+    check(CVodeSetUserData(mem, callbacks_.user), "CVodeSetUserData");
     check(CVodeSStolerances(mem, o.rtol, o.atol), "CVodeSStolerances");
     check(CVodeSetMaxNumSteps(mem, o.max_steps), "CVodeSetMaxNumSteps");
     if (o.max_step > 0) check(CVodeSetMaxStep(mem, o.max_step), "CVodeSetMaxStep");
     if (o.initial_step > 0) check(CVodeSetInitStep(mem, o.initial_step), "CVodeSetInitStep");
     if (o.max_order > 0) check(CVodeSetMaxOrd(mem, o.max_order), "CVodeSetMaxOrd");
-    matrix_.reset(SUNDenseMatrix(N, N, context_.get()));
+    matrix_.reset(SUNDenseMatrix(n_, n_, context_.get()));
     solver_.reset(SUNLinSol_Dense(y_.get(), matrix_.get(), context_.get()));
     if (!matrix_ || !solver_) throw std::runtime_error("cablestiff: dense linear solver failed");
     check(CVodeSetLinearSolver(mem, solver_.get(), matrix_.get()), "CVodeSetLinearSolver");
-    if constexpr (detail::HasTemplatedRhs<System>::value) {
-      if (o.jacobian == JacobianSource::automatic)
-        check(CVodeSetJacFn(mem, &Integrator::jacobianCallback), "CVodeSetJacFn");
-    }
-    if constexpr (detail::HasRoots<System>::value) {
-      check(CVodeRootInit(mem, System::root_count, &Integrator::rootCallback), "CVodeRootInit");
+    if (callbacks_.jacobian && o.jacobian == JacobianSource::automatic)
+      check(CVodeSetJacFn(mem, callbacks_.jacobian), "CVodeSetJacFn");
+    if (callbacks_.roots) {
+      check(CVodeRootInit(mem, callbacks_.root_count, callbacks_.roots), "CVodeRootInit");
       check(CVodeSetNoInactiveRootWarn(mem), "CVodeSetNoInactiveRootWarn");
     }
   }
 
   void createErk(double t0) {
     const IntegratorOptions& o = options_;
-    memory_.reset(ERKStepCreate(&Integrator::rhsCallback, t0, y_.get(), context_.get()));
+    memory_.reset(ERKStepCreate(callbacks_.rhs, t0, y_.get(), context_.get()));
     if (!memory_) throw std::runtime_error("cablestiff: ERKStepCreate failed");
     void* mem = memory_.get();
-    check(ERKStepSetErrHandlerFn(mem, &Integrator::onError, this), "ERKStepSetErrHandlerFn");
-    check(ERKStepSetUserData(mem, this), "ERKStepSetUserData");
+    check(ERKStepSetErrHandlerFn(mem, &SundialsIntegrator::onError, this), "ERKStepSetErrHandlerFn");
+    check(ERKStepSetUserData(mem, callbacks_.user), "ERKStepSetUserData");
     check(ERKStepSStolerances(mem, o.rtol, o.atol), "ERKStepSStolerances");
-    check(ERKStepSetTableNum(mem, detail::erkTable(o.table)), "ERKStepSetTableNum");
+    check(ERKStepSetTableNum(mem, erkTable(o.table)), "ERKStepSetTableNum");
     check(ERKStepSetMaxNumSteps(mem, o.max_steps), "ERKStepSetMaxNumSteps");
     // PID step controller (ARKODE's method 0, default parameters): where the closed loops'
     // fastest poles bound the explicit step, it rejects half as many steps as the PI
-    // default (continuous default trajectory: 172 against 335 rejections, 25 % faster).
+    // default (docs/performance.md, "Accuracy against speed").
     check(ERKStepSetAdaptivityMethod(mem, 0, SUNTRUE, SUNFALSE, nullptr), "ERKStepSetAdaptivityMethod");
     if (o.max_step > 0) check(ERKStepSetMaxStep(mem, o.max_step), "ERKStepSetMaxStep");
     if (o.initial_step > 0) check(ERKStepSetInitStep(mem, o.initial_step), "ERKStepSetInitStep");
-    if constexpr (detail::HasRoots<System>::value) {
-      check(ERKStepRootInit(mem, System::root_count, &Integrator::rootCallback), "ERKStepRootInit");
+    if (callbacks_.roots) {
+      check(ERKStepRootInit(mem, callbacks_.root_count, callbacks_.roots), "ERKStepRootInit");
       check(ERKStepSetNoInactiveRootWarn(mem), "ERKStepSetNoInactiveRootWarn");
     }
   }
@@ -342,7 +353,7 @@ class Integrator {
       check(CVodeSetStopTime(memory_.get(), tstop), "CVodeSetStopTime");
   }
 
-  const State& advance(double tout) {
+  void advance(double tout) {
     sunrealtype t_reached = t_;
     pending_ = nullptr;
     int flag;
@@ -351,22 +362,22 @@ class Integrator {
                           : CVode(memory_.get(), tout, y_.get(), &t_reached, CV_NORMAL);
       if (flag < 0) fail(flag, t_reached);
       if (flag != CV_ROOT_RETURN) break;  // CV_ROOT_RETURN == ARK_ROOT_RETURN: note it, go on
-      if constexpr (detail::HasRoots<System>::value) noteRoots(t_reached);
+      noteRoots(t_reached);
     }
     t_ = t_reached;
-    x_ = Eigen::Map<const State>(N_VGetArrayPointer(y_.get()));
-    if (!allFinite(x_)) fail(flag, t_reached, "the state became non-finite");
-    return x_;
+    const double* y = N_VGetArrayPointer(y_.get());
+    std::copy(y, y + n_, x_.begin());
+    for (double v : x_)
+      if (!std::isfinite(v)) fail(flag, t_reached, "the state became non-finite");
   }
 
   void noteRoots(double t) {
-    std::array<int, detail::HasRoots<System>::value ? System::root_count : 1> found{};
     if (rungeKutta())
-      check(ERKStepGetRootInfo(memory_.get(), found.data()), "ERKStepGetRootInfo");
+      check(ERKStepGetRootInfo(memory_.get(), roots_found_.data()), "ERKStepGetRootInfo");
     else
-      check(CVodeGetRootInfo(memory_.get(), found.data()), "CVodeGetRootInfo");
-    for (int i = 0; i < static_cast<int>(found.size()); ++i)
-      if (found[i] != 0) events_.push_back(RootEvent{t, i, found[i]});
+      check(CVodeGetRootInfo(memory_.get(), roots_found_.data()), "CVodeGetRootInfo");
+    for (int i = 0; i < callbacks_.root_count; ++i)
+      if (roots_found_[i] != 0) events_.push_back(RootEvent{t, i, roots_found_[i]});
   }
 
   [[noreturn]] void fail(int flag, double t, const std::string& why = {}) {
@@ -378,12 +389,12 @@ class Integrator {
       CVodeGetCurrentTime(memory_.get(), &tcur);
     std::string detail = why.empty() ? last_message_ : why;
     if (!rhs_problem_.empty()) detail += (detail.empty() ? "" : "; ") + rhs_problem_;
-    throw IntegrationError(flag, detail::flagName(options_.method, flag), tcur, detail);
+    throw IntegrationError(flag, flagName(options_.method, flag), tcur, detail);
   }
 
-  void checkSetup(double t0, const State& x0) const {
+  void checkSetup(double t0, const double* x0) const {
     if (!std::isfinite(t0)) throw std::invalid_argument("cablestiff: initial time is not finite");
-    for (int i = 0; i < N; ++i)
+    for (int i = 0; i < n_; ++i)
       if (!std::isfinite(x0[i])) {
         std::ostringstream os;
         os << "cablestiff: initial state component " << i << " is not finite: " << x0[i];
@@ -401,23 +412,102 @@ class Integrator {
   void check(int flag, const char* call) const {
     if (flag < 0) {
       std::ostringstream os;
-      os << "cablestiff: " << call << " failed with " << detail::flagName(options_.method, flag);
+      os << "cablestiff: " << call << " failed with " << flagName(options_.method, flag);
       throw std::runtime_error(os.str());
     }
   }
 
-  static void onError(int code, const char* /*module*/, const char* function, char* msg,
-                      void* user) {
+  static void onError(int code, const char* /*module*/, const char* function, char* msg, void* user) {
     if (code >= 0) return;  // warnings are not failures
-    auto* self = static_cast<Integrator*>(user);
+    auto* self = static_cast<SundialsIntegrator*>(user);
     self->last_message_ = std::string(function) + ": " + msg;
   }
 
-  // The step that ends at a stop time (an input discontinuity) sees the inputs' left
-  // limit there: ERKStep evaluates f at the step's end for its interpolant, which must not
-  // take the value from beyond the discontinuity.
-  double evaluationTime(double t) const {
-    return t == stop_time_ ? std::nextafter(t, -std::numeric_limits<double>::infinity()) : t;
+  int n_;
+  IntegratorOptions options_;
+  SystemCallbacks callbacks_;
+  std::unique_ptr<std::remove_pointer_t<SUNContext>, ContextDeleter> context_;
+  std::unique_ptr<std::remove_pointer_t<N_Vector>, VectorDeleter> y_;
+  std::unique_ptr<void, MemoryDeleter> memory_;
+  std::unique_ptr<std::remove_pointer_t<SUNMatrix>, MatrixDeleter> matrix_;
+  std::unique_ptr<std::remove_pointer_t<SUNLinearSolver>, SolverDeleter> solver_;
+  double t_ = 0.0;
+  double stop_time_ = std::numeric_limits<double>::infinity();
+  std::vector<double> x_;
+  std::vector<int> roots_found_;
+  long restarts_ = 0;
+  std::exception_ptr pending_;
+  std::string last_message_;
+  std::string rhs_problem_;
+  std::vector<RootEvent> events_;
+};
+
+}  // namespace detail
+
+/// One integrator (CVODE or ARKODE's ERKStep, by IntegratorOptions::method) for one
+/// system, owning every SUNDIALS object it creates. Not copyable or movable: SUNDIALS
+/// holds a pointer to it. Exceptions thrown by the system are carried across SUNDIALS' C
+/// frames and rethrown from the call that ran them. A system with a root function
+/// (`root_count`, `roots(t, x, g)`) has its zero crossings located and collected in
+/// events(); the integration goes on through them.
+template <class System>
+class Integrator {
+ public:
+  static constexpr int N = System::size;
+  using State = Eigen::Matrix<double, N, 1>;
+
+  /// @throws std::invalid_argument for non-finite x0 or t0, or bad tolerances.
+  Integrator(System system, double t0, const State& x0, const IntegratorOptions& options = {})
+      : system_(std::move(system)), core_(N, t0, x0.data(), options, callbacks(this)), x_(x0) {}
+
+  Integrator(const Integrator&) = delete;
+  Integrator& operator=(const Integrator&) = delete;
+  Integrator(Integrator&&) = delete;
+  Integrator& operator=(Integrator&&) = delete;
+  ~Integrator() = default;
+
+  /// Restarts at (t0, x0), keeping the memory and settings: use it at every known
+  /// discontinuity of the inputs so that no step straddles one. CVODE starts again at
+  /// order 1 with a new step estimate; ERKStep keeps its last step size.
+  void restart(double t0, const State& x0) {
+    core_.restart(t0, x0.data());
+    x_ = x0;
+  }
+
+  /// Integrates to exactly `tout` (a stop time there: no step goes past it) and returns
+  /// the state. @throws IntegrationError on an integrator failure or a non-finite state.
+  const State& advanceTo(double tout) {
+    core_.advanceTo(tout);
+    return x_ = Eigen::Map<const State>(core_.state());
+  }
+
+  /// Integrates towards `tout` without passing `tstop` (the next input discontinuity);
+  /// the integrator may step beyond tout (not beyond tstop) and interpolates the output at tout.
+  const State& advanceTo(double tout, double tstop) {
+    core_.advanceTo(tout, tstop);
+    return x_ = Eigen::Map<const State>(core_.state());
+  }
+
+  double time() const { return core_.time(); }
+  const State& state() const { return x_; }
+  const System& system() const { return system_; }
+  /// Mutable access, e.g. to change a held input; restart() after a discontinuous change.
+  System& system() { return system_; }
+
+  /// The root function's zero crossings so far, in time order.
+  const std::vector<RootEvent>& events() const { return core_.events(); }
+
+  IntegratorStatistics statistics() const { return core_.statistics(); }
+
+ private:
+  static detail::SystemCallbacks callbacks(Integrator* self) {
+    detail::SystemCallbacks c{&Integrator::rhsCallback, nullptr, nullptr, 0, self};
+    if constexpr (detail::HasTemplatedRhs<System>::value) c.jacobian = &Integrator::jacobianCallback;
+    if constexpr (detail::HasRoots<System>::value) {
+      c.roots = &Integrator::rootCallback;
+      c.root_count = System::root_count;
+    }
+    return c;
   }
 
   static int rhsCallback(sunrealtype t, N_Vector y, N_Vector ydot, void* user) {
@@ -426,17 +516,15 @@ class Integrator {
       const Eigen::Map<const State> x(N_VGetArrayPointer(y));
       Eigen::Map<State> dx(N_VGetArrayPointer(ydot));
       State x_in = x, dx_out;
-      self->system_.rhs(self->evaluationTime(t), x_in, dx_out);
+      self->system_.rhs(self->core_.evaluationTime(t), x_in, dx_out);
       dx = dx_out;
       if (!allFinite(x_in) || !allFinite(dx_out)) {
-        std::ostringstream os;
-        os << "the right-hand side is not finite at t = " << t;
-        self->rhs_problem_ = os.str();
+        self->core_.noteNonFiniteRhs(t);
         return 1;  // recoverable: CVODE retries with a smaller step
       }
       return 0;
     } catch (...) {
-      self->pending_ = std::current_exception();
+      self->core_.setPending(std::current_exception());
       return -1;
     }
   }
@@ -445,49 +533,39 @@ class Integrator {
     auto* self = static_cast<Integrator*>(user);
     try {
       const State x = Eigen::Map<const State>(N_VGetArrayPointer(y));
-      self->system_.roots(self->evaluationTime(t), x, g);
+      self->system_.roots(self->core_.evaluationTime(t), x, g);
       return 0;
     } catch (...) {
-      self->pending_ = std::current_exception();
+      self->core_.setPending(std::current_exception());
       return -1;
     }
   }
 
-  static int jacobianCallback(sunrealtype t, N_Vector y, N_Vector /*fy*/, SUNMatrix J,
-                              void* user, N_Vector, N_Vector, N_Vector) {
+  static int jacobianCallback(sunrealtype t, N_Vector y, N_Vector /*fy*/, SUNMatrix J, void* user, N_Vector,
+                              N_Vector, N_Vector) {
     auto* self = static_cast<Integrator*>(user);
     try {
-      using AD = AutoDiff<N>;
-      using ADState = Eigen::Matrix<AD, N, 1>;
-      const Eigen::Map<const State> x(N_VGetArrayPointer(y));
-      ADState xa, da;
-      for (int i = 0; i < N; ++i) xa[i] = AD::variable(x[i], i);
-      self->system_.rhs(self->evaluationTime(t), xa, da);
+      const double te = self->core_.evaluationTime(t);
+      const State x = Eigen::Map<const State>(N_VGetArrayPointer(y));
       // SUNDenseMatrix storage is contiguous column-major.
       Eigen::Map<Eigen::Matrix<double, N, N>> Jm(SM_DATA_D(J));
-      for (int i = 0; i < N; ++i) Jm.row(i) = da[i].derivatives().transpose();
+      Jm = jacobian<N>(
+          [&](const Eigen::Matrix<JacobianScalar, N, 1>& xa) {
+            Eigen::Matrix<JacobianScalar, N, 1> da;
+            self->system_.rhs(te, xa, da);
+            return da;
+          },
+          x);
       return allFinite(Jm) ? 0 : 1;
     } catch (...) {
-      self->pending_ = std::current_exception();
+      self->core_.setPending(std::current_exception());
       return -1;
     }
   }
 
   System system_;
-  IntegratorOptions options_;
-  std::unique_ptr<std::remove_pointer_t<SUNContext>, detail::ContextDeleter> context_;
-  std::unique_ptr<std::remove_pointer_t<N_Vector>, detail::VectorDeleter> y_;
-  std::unique_ptr<void, detail::MemoryDeleter> memory_;
-  std::unique_ptr<std::remove_pointer_t<SUNMatrix>, detail::MatrixDeleter> matrix_;
-  std::unique_ptr<std::remove_pointer_t<SUNLinearSolver>, detail::SolverDeleter> solver_;
-  double t_ = 0.0;
-  double stop_time_ = std::numeric_limits<double>::infinity();
-  State x_ = State::Zero();
-  long restarts_ = 0;
-  std::exception_ptr pending_;
-  std::string last_message_;
-  std::string rhs_problem_;
-  std::vector<RootEvent> events_;
+  detail::SundialsIntegrator core_;
+  State x_;
 };
 
 /// Uniform sample instants 0, period, 2 period, ... up to `duration` [s].

@@ -1,0 +1,160 @@
+#pragma once
+/// @file analysis/loop_linearization.hpp
+/// The continuous closed loop (sim/closed_loop.hpp) linearised with the reference resting
+/// at 0: its right-hand side, its own equilibrium, its Jacobian, and the Jacobians with
+/// respect to the reference, the actuator injections, the tip force and of the computed
+/// actuator signals (LoopJacobians), all exact by automatic differentiation (jacobian.hpp).
+/// A header of its own, so that a translation unit that simulates does not compile the
+/// linearisation.
+
+#include <algorithm>
+#include <stdexcept>
+
+#include <Eigen/Core>
+#include <Eigen/LU>
+
+#include "cablestiff/jacobian.hpp"
+#include "cablestiff/sim/closed_loop.hpp"
+
+namespace cablestiff {
+
+namespace detail {
+template <DriveMode Mode, ObserverKind Kind>
+Eigen::MatrixXd linearizeLoop(const Parameters<double>& plant, const ClosedLoopOptions& o, const Eigen::VectorXd& x) {
+  using Loop = ContinuousLoop<Mode, TrajectoryRef, Kind>;
+  constexpr int N = Loop::size;
+  const TrajectoryRef rest = restingReference();
+  const Loop loop = makeContinuousLoop<Mode, Kind>(plant, o, rest);
+  return jacobian<N>(
+      [&](const auto& z) {
+        using S = typename std::decay_t<decltype(z)>::Scalar;
+        Eigen::Matrix<S, N, 1> d;
+        loop.rate(0.0, Eigen::Matrix<S, N, 1>(z), d);
+        return d;
+      },
+      typename Loop::State(x));
+}
+
+template <DriveMode Mode, ObserverKind Kind>
+Eigen::VectorXd loopRate(const Parameters<double>& plant, const ClosedLoopOptions& o, const Eigen::VectorXd& x) {
+  using Loop = ContinuousLoop<Mode, TrajectoryRef, Kind>;
+  const TrajectoryRef rest = restingReference();
+  typename Loop::State d;
+  makeContinuousLoop<Mode, Kind>(plant, o, rest).rhs(0.0, typename Loop::State(x), d);
+  return d;
+}
+
+template <DriveMode Mode, ObserverKind Kind>
+Eigen::VectorXd loopEquilibrium(const Parameters<double>& plant, const ClosedLoopOptions& o) {
+  Eigen::VectorXd x = initialLoopState(plant, o);
+  for (int it = 0; it < 50; ++it) {
+    const Eigen::VectorXd dx = linearizeLoop<Mode, Kind>(plant, o, x).fullPivLu().solve(-loopRate<Mode, Kind>(plant, o, x));
+    x += dx;
+    if (dx.lpNorm<Eigen::Infinity>() < 1e-14 * std::max(1.0, x.lpNorm<Eigen::Infinity>())) return x;
+  }
+  throw std::runtime_error("cablestiff: the closed-loop equilibrium did not converge in 50 Newton steps");
+}
+}  // namespace detail
+
+/// Jacobian of the continuous closed loop (plant, filters, observer) at loop state x with
+/// the reference resting at 0, exact by automatic differentiation.
+inline Eigen::MatrixXd linearizeLoop(const Parameters<double>& plant, const ClosedLoopOptions& o,
+                                     const Eigen::VectorXd& x) {
+  return detail::dispatchLoop(o, [&](auto mode, auto kind) {
+    return detail::linearizeLoop<decltype(mode)::value, decltype(kind)::value>(plant, o, x);
+  });
+}
+
+/// The right-hand side of the continuous closed loop at loop state x with the reference
+/// resting at 0.
+inline Eigen::VectorXd loopRate(const Parameters<double>& plant, const ClosedLoopOptions& o,
+                                const Eigen::VectorXd& x) {
+  return detail::dispatchLoop(o, [&](auto mode, auto kind) {
+    return detail::loopRate<decltype(mode)::value, decltype(kind)::value>(plant, o, x);
+  });
+}
+
+/// The continuous loop's own equilibrium with the reference resting at 0 (with a controller
+/// model that differs from the plant it differs from the pre-loaded rest): Newton's method
+/// from initialLoopState() with the exact Jacobian.
+/// @throws std::runtime_error if it does not converge.
+inline Eigen::VectorXd loopEquilibrium(const Parameters<double>& plant, const ClosedLoopOptions& o) {
+  return detail::dispatchLoop(o, [&](auto mode, auto kind) {
+    return detail::loopEquilibrium<decltype(mode)::value, decltype(kind)::value>(plant, o);
+  });
+}
+
+/// Jacobians of the continuous loop at state x with respect to the state, the reference
+/// (x_nd and three derivatives), the actuator injections, the tip force and the computed
+/// actuator signals.
+struct LoopJacobians {
+  Eigen::MatrixXd A;     ///< df/dx
+  Eigen::MatrixXd Bref;  ///< df/d(x_nd, x_nd', x_nd'', x_nd''')
+  Eigen::MatrixXd Binj;  ///< df/d(inj i1, i2, phi1d, dphi1d, ddphi1d, phi2d, dphi2d, ddphi2d)
+  Eigen::VectorXd Bforce;  ///< df/d(tip force) [per N]
+  Eigen::MatrixXd K;     ///< d(computed i1, i2, phi1d, phi1d', phi1d'', phi2d, phi2d', phi2d'')/dx
+  int xn_index;          ///< where x_n sits in the loop state
+};
+
+namespace detail {
+template <DriveMode Mode, ObserverKind Kind>
+LoopJacobians loopJacobians(const Parameters<double>& plant, const ClosedLoopOptions& o, const Eigen::VectorXd& x) {
+  using Loop = ContinuousLoop<Mode, TrajectoryRef, Kind>;
+  constexpr int N = Loop::size;
+  constexpr int M = N + 13;
+  const TrajectoryRef rest = restingReference();
+  const Loop loop = makeContinuousLoop<Mode, Kind>(plant, o, rest);
+  Eigen::Matrix<double, M, 1> z = Eigen::Matrix<double, M, 1>::Zero();
+  z.template head<N>() = x;
+  const Eigen::Matrix<double, N + 8, M> J = jacobian<M>(
+      [&](const auto& za) {
+        using S = typename std::decay_t<decltype(za)>::Scalar;
+        const Eigen::Matrix<S, N, 1> xs = za.template head<N>();
+        const ReferenceOf<S> r{za[N], za[N + 1], za[N + 2], za[N + 3]};
+        ActuatorInjection<S> inj;
+        inj.i1 = za[N + 4], inj.i2 = za[N + 5];
+        inj.phi1d = za[N + 6], inj.dphi1d = za[N + 7], inj.ddphi1d = za[N + 8];
+        inj.phi2d = za[N + 9], inj.dphi2d = za[N + 10], inj.ddphi2d = za[N + 11];
+        Eigen::Matrix<S, N, 1> dx;
+        const CascadeOutput<S> out = loop.dynamics(modelAs<S>(loop.model), xs, r, inj, dx, za[N + 12]);
+        Eigen::Matrix<S, N + 8, 1> y;
+        y << dx, out.computed.i1, out.computed.i2, xs[Loop::filters], out.rates[0], out.ddphi1d,
+            xs[Loop::filters + 1], out.rates[1], out.ddphi2d;
+        return y;
+      },
+      z);
+  LoopJacobians L;
+  L.A = J.template topLeftCorner<N, N>();
+  L.Bref = J.template block<N, 4>(0, N);
+  L.Binj = J.template block<N, 8>(0, N + 4);
+  L.Bforce = J.template block<N, 1>(0, N + 12);
+  L.K = J.template bottomLeftCorner<8, N>();
+  L.xn_index = Mode == DriveMode::torque ? idx::xn : 0;
+  return L;
+}
+}  // namespace detail
+
+/// The continuous loop's Jacobians at loop state x, the reference resting at 0, exact by
+/// automatic differentiation.
+inline LoopJacobians loopJacobians(const Parameters<double>& plant, const ClosedLoopOptions& o,
+                                   const Eigen::VectorXd& x) {
+  return detail::dispatchLoop(o, [&](auto mode, auto kind) {
+    return detail::loopJacobians<decltype(mode)::value, decltype(kind)::value>(plant, o, x);
+  });
+}
+
+/// The loop linearisation of one drive mode and observer kind (compiled.hpp).
+#define CABLESTIFF_LOOP_LINEARIZATION_INSTANCES(EXTERN, MODE, KIND)                                           \
+  EXTERN template Eigen::MatrixXd detail::linearizeLoop<MODE, KIND>(const Parameters<double>&,               \
+                                                                     const ClosedLoopOptions&, const Eigen::VectorXd&); \
+  EXTERN template Eigen::VectorXd detail::loopRate<MODE, KIND>(const Parameters<double>&, const ClosedLoopOptions&, \
+                                                                const Eigen::VectorXd&);                       \
+  EXTERN template Eigen::VectorXd detail::loopEquilibrium<MODE, KIND>(const Parameters<double>&,             \
+                                                                       const ClosedLoopOptions&);             \
+  EXTERN template LoopJacobians detail::loopJacobians<MODE, KIND>(const Parameters<double>&,                 \
+                                                                   const ClosedLoopOptions&, const Eigen::VectorXd&);
+#ifdef CABLESTIFF_COMPILED
+CABLESTIFF_FOR_EACH_LOOP(CABLESTIFF_LOOP_LINEARIZATION_INSTANCES, extern)
+#endif
+
+}  // namespace cablestiff

@@ -1,0 +1,29 @@
+#pragma once
+/// @file compiled.hpp
+/// The compiled mode. Header-only use instantiates the closed loops, their linearisation,
+/// the uncontrolled variants' excitation and the observer design in every translation
+/// unit that calls them. Linking the target cablestiff::compiled (CMake option
+/// CABLESTIFF_COMPILED) defines CABLESTIFF_COMPILED: the headers then declare those
+/// instantiations `extern template` for double, and the library holds them once
+/// (docs/performance.md, "Build cost"). Each header lists its own instances in a macro
+/// INSTANCES(EXTERN, ...) that expands to `EXTERN template ...;` declarations: with EXTERN
+/// = extern in the header, with EXTERN empty in the library's sources. Heavy functions that
+/// are not templates are declared CABLESTIFF_INLINE in their header and defined in a
+/// companion `-inl.hpp`, which the header includes for header-only use and the library
+/// compiles once otherwise (the scheme of fmt and spdlog).
+
+#ifdef CABLESTIFF_COMPILED
+#define CABLESTIFF_INLINE
+#else
+#define CABLESTIFF_INLINE inline
+#endif
+
+/// Expands INSTANCES(EXTERN, mode, kind) for both observer kinds of one drive mode.
+#define CABLESTIFF_FOR_EACH_OBSERVER(INSTANCES, EXTERN, MODE)        \
+  INSTANCES(EXTERN, MODE, ::cablestiff::ObserverKind::plain)         \
+  INSTANCES(EXTERN, MODE, ::cablestiff::ObserverKind::disturbance)
+
+/// Expands INSTANCES(EXTERN, mode, kind) for every drive mode and observer kind.
+#define CABLESTIFF_FOR_EACH_LOOP(INSTANCES, EXTERN)                                   \
+  CABLESTIFF_FOR_EACH_OBSERVER(INSTANCES, EXTERN, ::cablestiff::DriveMode::torque)   \
+  CABLESTIFF_FOR_EACH_OBSERVER(INSTANCES, EXTERN, ::cablestiff::DriveMode::position)
