@@ -4,6 +4,7 @@ project(cablestiff VERSION 0.1.0
         LANGUAGES CXX)
 
 option(CABLESTIFF_WITH_SUNDIALS "Provide cablestiff::sundials, the CVODE/ARKODE integrators (needs SUNDIALS 6.4)" ON)
+option(CABLESTIFF_COMPILED "Build cablestiff::compiled: the closed loops, their linearisation and the observer design instantiated once (docs/performance.md)" ${PROJECT_IS_TOP_LEVEL})
 option(CABLESTIFF_BUILD_TESTS "Build the tests" ${PROJECT_IS_TOP_LEVEL})
 option(CABLESTIFF_BUILD_EXAMPLES "Build the example programs" ${PROJECT_IS_TOP_LEVEL})
 option(CABLESTIFF_BUILD_BENCHMARKS "Build the benchmarks (needs Google Benchmark)" ${PROJECT_IS_TOP_LEVEL})
@@ -39,6 +40,12 @@ if(CABLESTIFF_WITH_SUNDIALS)
   target_link_libraries(cablestiff_sundials INTERFACE cablestiff ${_cablestiff_sundials} Threads::Threads)
 endif()
 
+# The compiled mode: the heavy instantiations once, in a library; a program that links it
+# sees them as `extern template` (include/cablestiff/compiled.hpp). Header-only use needs none of it.
+if(CABLESTIFF_COMPILED AND NOT CABLESTIFF_WITH_SUNDIALS)
+  message(FATAL_ERROR "cablestiff: CABLESTIFF_COMPILED needs CABLESTIFF_WITH_SUNDIALS")
+endif()
+
 # Build settings for this project's own programs (never imposed on consumers).
 add_library(cablestiff_project_options INTERFACE)
 target_compile_options(cablestiff_project_options INTERFACE -Wall -Wextra -Wpedantic
@@ -47,6 +54,20 @@ if(CABLESTIFF_SANITIZE)
   target_compile_options(cablestiff_project_options INTERFACE
     -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
   target_link_options(cablestiff_project_options INTERFACE -fsanitize=address,undefined)
+endif()
+
+if(CABLESTIFF_COMPILED)
+  add_library(cablestiff_compiled STATIC
+    src/loops_torque.cpp src/loops_position.cpp src/observer_design.cpp src/variants.cpp src/linear.cpp)
+  add_library(cablestiff::compiled ALIAS cablestiff_compiled)
+  set_target_properties(cablestiff_compiled PROPERTIES EXPORT_NAME compiled OUTPUT_NAME cablestiff
+                                                       POSITION_INDEPENDENT_CODE ON)
+  target_compile_definitions(cablestiff_compiled PUBLIC CABLESTIFF_COMPILED)
+  target_link_libraries(cablestiff_compiled PUBLIC cablestiff_sundials
+                                            PRIVATE $<BUILD_INTERFACE:cablestiff_project_options>)
+  set(CABLESTIFF_PROGRAM_TARGET cablestiff::compiled)  # what the project's own programs link
+else()
+  set(CABLESTIFF_PROGRAM_TARGET cablestiff::sundials)
 endif()
 
 if(CABLESTIFF_BUILD_EXAMPLES)
@@ -79,7 +100,12 @@ if(CABLESTIFF_INSTALL)
     install(TARGETS cablestiff_sundials EXPORT cablestiffSundialsTargets)
     install(EXPORT cablestiffSundialsTargets NAMESPACE cablestiff:: DESTINATION ${_cablestiff_cmake_dir})
   endif()
+  if(CABLESTIFF_COMPILED)
+    install(TARGETS cablestiff_compiled EXPORT cablestiffCompiledTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+    install(EXPORT cablestiffCompiledTargets NAMESPACE cablestiff:: DESTINATION ${_cablestiff_cmake_dir})
+  endif()
   set(CABLESTIFF_WITH_SUNDIALS_CONFIG ${CABLESTIFF_WITH_SUNDIALS})
+  set(CABLESTIFF_COMPILED_CONFIG ${CABLESTIFF_COMPILED})
   configure_package_config_file(cmake/cablestiffConfig.cmake.in
     ${CMAKE_CURRENT_BINARY_DIR}/cablestiffConfig.cmake
     INSTALL_DESTINATION ${_cablestiff_cmake_dir})

@@ -1,7 +1,7 @@
 # Example programs. Each writes CSV (and PNG figures where gnuplot is installed).
 function(cablestiff_add_example name)
   add_executable(${name} ${name}.cpp)
-  target_link_libraries(${name} PRIVATE cablestiff::sundials cablestiff_project_options)
+  target_link_libraries(${name} PRIVATE ${CABLESTIFF_PROGRAM_TARGET} cablestiff_project_options)
 endfunction()
 
 if(CABLESTIFF_WITH_SUNDIALS)

@@ -11,7 +11,7 @@ function(cablestiff_add_test name)
   endif()
   add_executable(${name} ${name}.cpp)
   if(ARG_SUNDIALS)
-    target_link_libraries(${name} PRIVATE cablestiff::sundials)
+    target_link_libraries(${name} PRIVATE ${CABLESTIFF_PROGRAM_TARGET})
   endif()
   target_link_libraries(${name} PRIVATE cablestiff::cablestiff GTest::gtest_main
                                         cablestiff_project_options)
@@ -40,16 +40,31 @@ cablestiff_add_test(test_frequency_scenarios LABEL scenario SUNDIALS)
 
 # The installed package and add_subdirectory both serve a consumer project.
 if(CABLESTIFF_INSTALL AND NOT CABLESTIFF_SANITIZE)
+  # The installed package also serves cablestiff::compiled (built once here); through
+  # add_subdirectory the consumer stays header-only (the library would be built again).
   foreach(mode installed subdirectory)
+    set(compiled OFF)
+    if(mode STREQUAL "installed")
+      set(compiled ${CABLESTIFF_COMPILED})
+    endif()
     add_test(NAME consumer_${mode}
       COMMAND ${CMAKE_COMMAND}
         -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBUILD_DIR=${PROJECT_BINARY_DIR}
         -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer-${mode} -DMODE=${mode}
-        -DCONFIG=$<CONFIG>
+        -DCONFIG=$<CONFIG> -DCOMPILED=${compiled}
         -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
   endforeach()
   set_tests_properties(consumer_installed consumer_subdirectory
     PROPERTIES LABELS package TIMEOUT 600)
+endif()
+
+# A user's translation unit of the build-cost budget (docs/performance.md, "Build cost";
+# scripts/compile-times.sh times it): it must build and run.
+if(CABLESTIFF_WITH_SUNDIALS)
+  add_executable(build_cost_user_simulation build_cost/user_simulation.cpp)
+  target_link_libraries(build_cost_user_simulation PRIVATE ${CABLESTIFF_PROGRAM_TARGET} cablestiff_project_options)
+  add_test(NAME build_cost_user_simulation COMMAND build_cost_user_simulation)
+  set_tests_properties(build_cost_user_simulation PROPERTIES LABELS unit)
 endif()
 
 # The README's code example is tests/consumer/main.cpp verbatim, so it is compiled and run.

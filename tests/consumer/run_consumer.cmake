@@ -1,6 +1,7 @@
 # Builds and runs tests/consumer against cablestiff.
 #   MODE=installed:    install BUILD_DIR into WORK_DIR/prefix, then find_package it
 #   MODE=subdirectory: add_subdirectory(SOURCE_DIR)
+#   COMPILED=ON:       also build and run a program against cablestiff::compiled
 file(REMOVE_RECURSE ${WORK_DIR})
 if(NOT CONFIG)
   set(CONFIG Release)
@@ -15,8 +16,11 @@ if(MODE STREQUAL "installed")
 else()
   set(configure_args -DCABLESTIFF_SOURCE_DIR=${SOURCE_DIR})
 endif()
+if(NOT COMPILED)
+  set(COMPILED OFF)
+endif()
 execute_process(COMMAND ${CMAKE_COMMAND} -S ${SOURCE_DIR}/tests/consumer -B ${WORK_DIR}/build
-                        -DCMAKE_BUILD_TYPE=${CONFIG} ${configure_args}
+                        -DCMAKE_BUILD_TYPE=${CONFIG} -DCONSUMER_COMPILED=${COMPILED} ${configure_args}
                 RESULT_VARIABLE rc)
 if(rc)
   message(FATAL_ERROR "configuring the consumer failed: ${rc}")
@@ -25,7 +29,12 @@ execute_process(COMMAND ${CMAKE_COMMAND} --build ${WORK_DIR}/build RESULT_VARIAB
 if(rc)
   message(FATAL_ERROR "building the consumer failed: ${rc}")
 endif()
-execute_process(COMMAND ${WORK_DIR}/build/consumer RESULT_VARIABLE rc)
-if(rc)
-  message(FATAL_ERROR "the consumer ran but failed: ${rc}")
-endif()
+foreach(program consumer consumer_compiled)
+  if(program STREQUAL "consumer_compiled" AND NOT COMPILED)
+    continue()
+  endif()
+  execute_process(COMMAND ${WORK_DIR}/build/${program} RESULT_VARIABLE rc)
+  if(rc)
+    message(FATAL_ERROR "${program} ran but failed: ${rc}")
+  endif()
+endforeach()

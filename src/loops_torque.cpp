@@ -1,0 +1,9 @@
+// The compiled mode's torque-mode loops (include/cablestiff/compiled.hpp): simulation,
+// equilibrium and linearisation for both observer kinds, instantiated once.
+#include "cablestiff/analysis/loop_linearization.hpp"
+#include "cablestiff/sim/closed_loop.hpp"
+
+namespace cablestiff {
+CABLESTIFF_FOR_EACH_OBSERVER(CABLESTIFF_CLOSED_LOOP_INSTANCES, , DriveMode::torque)
+CABLESTIFF_FOR_EACH_OBSERVER(CABLESTIFF_LOOP_LINEARIZATION_INSTANCES, , DriveMode::torque)
+}  // namespace cablestiff
