@@ -1,20 +1,33 @@
 #!/usr/bin/env bash
 # Installs the dependencies, builds with warnings as errors, runs every test, then runs
 # the fast unit tests (label "unit") a second time under AddressSanitizer +
-# UndefinedBehaviorSanitizer. Usage: scripts/test.sh   (from anywhere in the checkout)
+# UndefinedBehaviorSanitizer, building only those. Prints the time of each phase.
+# Usage: scripts/test.sh   (from anywhere in the checkout)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs=$(nproc)
 
+phase_start=$SECONDS
+phase() {  # phase NAME: the time since the last phase ended
+  echo "test.sh: phase '$1' took $((SECONDS - phase_start)) s"
+  phase_start=$SECONDS
+}
+
 scripts/install-deps.sh
+phase "dependencies"
 
-cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DCABLESTIFF_WARNINGS_AS_ERRORS=ON
+scripts/configure.sh build
+phase "configure"
 cmake --build build -j "$jobs"
+phase "build"
 ctest --test-dir build --output-on-failure -j "$jobs"
+phase "tests"
 
-cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCABLESTIFF_WARNINGS_AS_ERRORS=ON \
-  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" \
-  -DCABLESTIFF_SANITIZE=ON -DCABLESTIFF_BUILD_EXAMPLES=OFF -DCABLESTIFF_INSTALL=OFF
+scripts/configure.sh build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" \
+  -DCABLESTIFF_SANITIZE=ON -DCABLESTIFF_BUILD_EXAMPLES=OFF -DCABLESTIFF_BUILD_BENCHMARKS=OFF -DCABLESTIFF_INSTALL=OFF
 cmake --build build-sanitize -j "$jobs"
+phase "sanitizer build"
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   ctest --test-dir build-sanitize --output-on-failure -j "$jobs" -L unit
+phase "sanitizer tests"
+echo "test.sh: all phases took $SECONDS s"
