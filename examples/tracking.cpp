@@ -66,7 +66,8 @@ int main(int argc, char** argv) {
   // The beam alone, its cart following the same trajectory.
   const ExcitationRecord beam = excite(Variant::beam_alone, plant, traj);
   double beam_peak = 0;
-  for (std::size_t i = 0; i < beam.t.size(); ++i) beam_peak = std::max(beam_peak, std::abs(beam.x_nd[i] - beam.x_n[i]));
+  for (std::size_t i = 0; i < beam.t.size(); ++i)
+    beam_peak = std::max(beam_peak, std::abs(beam.x_nd[i] - beam.x_n[i]));
 
   for (const auto* r : {&torque, &position}) {
     const std::string name = r->mode == DriveMode::torque ? "tracking_torque" : "tracking_position";

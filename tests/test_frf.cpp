@@ -1,8 +1,8 @@
 // Frequency-response estimation and the linearised responses (analysis/frf.hpp, linear.hpp).
 #include <cablestiff/analysis/linear.hpp>
 
-#include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
+#include <Eigen/Eigenvalues>
 
 #include <algorithm>
 #include <cmath>

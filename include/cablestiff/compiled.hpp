@@ -19,11 +19,11 @@
 #endif
 
 /// Expands INSTANCES(EXTERN, mode, kind) for both observer kinds of one drive mode.
-#define CABLESTIFF_FOR_EACH_OBSERVER(INSTANCES, EXTERN, MODE)        \
-  INSTANCES(EXTERN, MODE, ::cablestiff::ObserverKind::plain)         \
+#define CABLESTIFF_FOR_EACH_OBSERVER(INSTANCES, EXTERN, MODE) \
+  INSTANCES(EXTERN, MODE, ::cablestiff::ObserverKind::plain)  \
   INSTANCES(EXTERN, MODE, ::cablestiff::ObserverKind::disturbance)
 
 /// Expands INSTANCES(EXTERN, mode, kind) for every drive mode and observer kind.
-#define CABLESTIFF_FOR_EACH_LOOP(INSTANCES, EXTERN)                                   \
-  CABLESTIFF_FOR_EACH_OBSERVER(INSTANCES, EXTERN, ::cablestiff::DriveMode::torque)   \
+#define CABLESTIFF_FOR_EACH_LOOP(INSTANCES, EXTERN)                                \
+  CABLESTIFF_FOR_EACH_OBSERVER(INSTANCES, EXTERN, ::cablestiff::DriveMode::torque) \
   CABLESTIFF_FOR_EACH_OBSERVER(INSTANCES, EXTERN, ::cablestiff::DriveMode::position)

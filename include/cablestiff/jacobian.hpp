@@ -22,7 +22,8 @@ using JacobianScalar = AutoDiff<jacobianChunk>;
 
 /// Jacobian df/dx at x (M entries) from passes of K derivative directions each: the
 /// entries first .. first + K - 1 are the variables of a pass, the others constants.
-/// @param f  callable `f(const Eigen::Matrix<AutoDiff<K>, M, 1>&) -> Eigen::Matrix<AutoDiff<K>, R, 1>`
+/// @param f  callable `f(const Eigen::Matrix<AutoDiff<K>, M, 1>&) -> Eigen::Matrix<AutoDiff<K>, R,
+/// 1>`
 template <int K, int M, class F>
 auto jacobianInPasses(F&& f, const Eigen::Matrix<double, M, 1>& x) {
   using AD = AutoDiff<K>;

@@ -14,8 +14,8 @@ int main() {
   for (DriveMode mode : {DriveMode::torque, DriveMode::position}) {
     o.mode = mode;
     const ClosedLoopResult r = simulate(plant, moves, o);
-    std::printf("%s mode: peak tracking error %.4e m\n", mode == DriveMode::torque ? "torque" : "position",
-                r.peakError());
+    std::printf("%s mode: peak tracking error %.4e m\n",
+                mode == DriveMode::torque ? "torque" : "position", r.peakError());
   }
   return 0;
 }

@@ -70,7 +70,8 @@ inline DesignResult evaluateDesign(const Design& d, const DesignStudySettings& s
     const Variant v = s.mode == DriveMode::torque ? Variant::torque_mode : Variant::position_mode;
     const LinearModel c = complianceModel(v, d.plant, o);
     r.max_real_pole = -INFINITY;
-    for (const ModalData& m : modes(c.A)) r.max_real_pole = std::max(r.max_real_pole, m.pole.real());
+    for (const ModalData& m : modes(c.A))
+      r.max_real_pole = std::max(r.max_real_pole, m.pole.real());
     r.stiffness = stiffnessFigures(c, s.f_max, s.grid_points);
     const ClosedLoopResult run = simulate(d.plant, s.trajectory, o);
     r.peak_error = run.peakError();

@@ -25,7 +25,8 @@ CABLESTIFF_INLINE std::complex<double> LinearModel::at(double f_hz) const {
     b += sk * Bk.cast<std::complex<double>>();
     sk *= s;
   }
-  const Eigen::MatrixXcd M = s * Eigen::MatrixXcd::Identity(A.rows(), A.cols()) - A.cast<std::complex<double>>();
+  const Eigen::MatrixXcd M =
+      s * Eigen::MatrixXcd::Identity(A.rows(), A.cols()) - A.cast<std::complex<double>>();
   return (C.cast<std::complex<double>>() * M.partialPivLu().solve(b))(0);
 }
 
@@ -59,7 +60,8 @@ CABLESTIFF_INLINE LinearModel beamAloneModel(const Parameters<double>& p) {
 
 CABLESTIFF_INLINE LinearModel lockedCablesModel(const Parameters<double>& p, double F2d) {
   const auto rest = preloadedRest(p, F2d);
-  const auto lin = linearizeLockedCables(p, TipState<double>::Zero(), rest.state[idx::phi1], rest.state[idx::phi2]);
+  const auto lin = linearizeLockedCables(p, TipState<double>::Zero(), rest.state[idx::phi1],
+                                         rest.state[idx::phi2]);
   return {lin.A, {lin.B.col(0), lin.B.col(1)}, Eigen::RowVector2d(1.0, 0.0)};
 }
 
@@ -70,7 +72,8 @@ CABLESTIFF_INLINE LinearModel beamAloneComplianceModel(const Parameters<double>&
 
 CABLESTIFF_INLINE LinearModel lockedCablesComplianceModel(const Parameters<double>& p, double F2d) {
   const auto rest = preloadedRest(p, F2d);
-  const auto lin = linearizeLockedCables(p, TipState<double>::Zero(), rest.state[idx::phi1], rest.state[idx::phi2]);
+  const auto lin = linearizeLockedCables(p, TipState<double>::Zero(), rest.state[idx::phi1],
+                                         rest.state[idx::phi2]);
   return {lin.A, {lin.B.col(2)}, Eigen::RowVector2d(1.0, 0.0)};
 }
 
@@ -86,7 +89,8 @@ CABLESTIFF_INLINE Margins margins(const LinearModel& L, double f0, double f1, in
   };
   // At 0 Hz L is real: L(0) < 0 is a phase crossover at DC (unless L has a pole there).
   const Eigen::VectorXcd poles = L.A.eigenvalues();
-  const bool pole_at_zero = poles.cwiseAbs().minCoeff() <= 1e-8 * std::max(1.0, poles.cwiseAbs().maxCoeff());
+  const bool pole_at_zero =
+      poles.cwiseAbs().minCoeff() <= 1e-8 * std::max(1.0, poles.cwiseAbs().maxCoeff());
   const std::complex<double> l0 = pole_at_zero ? std::complex<double>(0.0) : L.at(0.0);
   if (l0.real() < 0 && std::abs(l0.imag()) <= 1e-12 * std::abs(l0)) {
     m.gain_margin = 1 / std::abs(l0);
@@ -100,13 +104,15 @@ CABLESTIFF_INLINE Margins margins(const LinearModel& L, double f0, double f1, in
       const double fc = refine(f[i - 1], f[i], mag);
       const double pm = 180 + FrequencyResponse::degrees(L.at(fc));
       const double pmw = pm > 180 ? pm - 360 : pm;
-      if (std::abs(pmw) < std::abs(m.phase_margin_deg)) m.phase_margin_deg = pmw, m.gain_crossover_hz = fc;
+      if (std::abs(pmw) < std::abs(m.phase_margin_deg))
+        m.phase_margin_deg = pmw, m.gain_crossover_hz = fc;
     }
     // Phase crossover: L crosses the negative real axis.
     if ((la.imag() > 0) != (lb.imag() > 0) && la.real() + lb.real() < 0) {
       const double fc = refine(f[i - 1], f[i], im);
       const std::complex<double> lc = L.at(fc);
-      if (lc.real() < 0 && 1 / std::abs(lc) < m.gain_margin) m.gain_margin = 1 / std::abs(lc), m.phase_crossover_hz = fc;
+      if (lc.real() < 0 && 1 / std::abs(lc) < m.gain_margin)
+        m.gain_margin = 1 / std::abs(lc), m.phase_crossover_hz = fc;
     }
   }
   return m;

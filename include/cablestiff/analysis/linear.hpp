@@ -62,7 +62,8 @@ CABLESTIFF_INLINE LinearModel lockedCablesModel(const Parameters<double>& p, dou
 CABLESTIFF_INLINE LinearModel beamAloneComplianceModel(const Parameters<double>& p);
 
 /// Beam with pre-stressed cables and locked drives, from the tip force to x_n [m/N].
-CABLESTIFF_INLINE LinearModel lockedCablesComplianceModel(const Parameters<double>& p, double F2d = 30.0);
+CABLESTIFF_INLINE LinearModel lockedCablesComplianceModel(const Parameters<double>& p,
+                                                          double F2d = 30.0);
 
 /// The actuators at which a loop can be broken.
 enum class Actuator {
@@ -156,7 +157,8 @@ struct Margins {
 
 /// Margins of L from a logarithmic scan of [f0, f1] refined by bisection; the smallest over
 /// all crossings.
-CABLESTIFF_INLINE Margins margins(const LinearModel& L, double f0 = 1e-3, double f1 = 5e3, int n = 4000);
+CABLESTIFF_INLINE Margins margins(const LinearModel& L, double f0 = 1e-3, double f1 = 5e3,
+                                  int n = 4000);
 
 }  // namespace cablestiff
 

@@ -20,7 +20,8 @@ namespace cablestiff {
 
 namespace detail {
 template <DriveMode Mode, ObserverKind Kind>
-Eigen::MatrixXd linearizeLoop(const Parameters<double>& plant, const ClosedLoopOptions& o, const Eigen::VectorXd& x) {
+Eigen::MatrixXd linearizeLoop(const Parameters<double>& plant, const ClosedLoopOptions& o,
+                              const Eigen::VectorXd& x) {
   using Loop = ContinuousLoop<Mode, TrajectoryRef, Kind>;
   constexpr int N = Loop::size;
   const TrajectoryRef rest = restingReference();
@@ -36,7 +37,8 @@ Eigen::MatrixXd linearizeLoop(const Parameters<double>& plant, const ClosedLoopO
 }
 
 template <DriveMode Mode, ObserverKind Kind>
-Eigen::VectorXd loopRate(const Parameters<double>& plant, const ClosedLoopOptions& o, const Eigen::VectorXd& x) {
+Eigen::VectorXd loopRate(const Parameters<double>& plant, const ClosedLoopOptions& o,
+                         const Eigen::VectorXd& x) {
   using Loop = ContinuousLoop<Mode, TrajectoryRef, Kind>;
   const TrajectoryRef rest = restingReference();
   typename Loop::State d;
@@ -48,11 +50,14 @@ template <DriveMode Mode, ObserverKind Kind>
 Eigen::VectorXd loopEquilibrium(const Parameters<double>& plant, const ClosedLoopOptions& o) {
   Eigen::VectorXd x = initialLoopState(plant, o);
   for (int it = 0; it < 50; ++it) {
-    const Eigen::VectorXd dx = linearizeLoop<Mode, Kind>(plant, o, x).fullPivLu().solve(-loopRate<Mode, Kind>(plant, o, x));
+    const Eigen::VectorXd dx = linearizeLoop<Mode, Kind>(plant, o, x)
+                                   .fullPivLu()
+                                   .solve(-loopRate<Mode, Kind>(plant, o, x));
     x += dx;
     if (dx.lpNorm<Eigen::Infinity>() < 1e-14 * std::max(1.0, x.lpNorm<Eigen::Infinity>())) return x;
   }
-  throw std::runtime_error("cablestiff: the closed-loop equilibrium did not converge in 50 Newton steps");
+  throw std::runtime_error(
+      "cablestiff: the closed-loop equilibrium did not converge in 50 Newton steps");
 }
 }  // namespace detail
 
@@ -78,7 +83,8 @@ inline Eigen::VectorXd loopRate(const Parameters<double>& plant, const ClosedLoo
 /// model that differs from the plant it differs from the pre-loaded rest): Newton's method
 /// from initialLoopState() with the exact Jacobian.
 /// @throws std::runtime_error if it does not converge.
-inline Eigen::VectorXd loopEquilibrium(const Parameters<double>& plant, const ClosedLoopOptions& o) {
+inline Eigen::VectorXd loopEquilibrium(const Parameters<double>& plant,
+                                       const ClosedLoopOptions& o) {
   return detail::dispatchLoop(o, [&](auto mode, auto kind) {
     return detail::loopEquilibrium<decltype(mode)::value, decltype(kind)::value>(plant, o);
   });
@@ -88,17 +94,18 @@ inline Eigen::VectorXd loopEquilibrium(const Parameters<double>& plant, const Cl
 /// (x_nd and three derivatives), the actuator injections, the tip force and the computed
 /// actuator signals.
 struct LoopJacobians {
-  Eigen::MatrixXd A;     ///< df/dx
-  Eigen::MatrixXd Bref;  ///< df/d(x_nd, x_nd', x_nd'', x_nd''')
-  Eigen::MatrixXd Binj;  ///< df/d(inj i1, i2, phi1d, dphi1d, ddphi1d, phi2d, dphi2d, ddphi2d)
+  Eigen::MatrixXd A;       ///< df/dx
+  Eigen::MatrixXd Bref;    ///< df/d(x_nd, x_nd', x_nd'', x_nd''')
+  Eigen::MatrixXd Binj;    ///< df/d(inj i1, i2, phi1d, dphi1d, ddphi1d, phi2d, dphi2d, ddphi2d)
   Eigen::VectorXd Bforce;  ///< df/d(tip force) [per N]
-  Eigen::MatrixXd K;     ///< d(computed i1, i2, phi1d, phi1d', phi1d'', phi2d, phi2d', phi2d'')/dx
-  int xn_index;          ///< where x_n sits in the loop state
+  Eigen::MatrixXd K;  ///< d(computed i1, i2, phi1d, phi1d', phi1d'', phi2d, phi2d', phi2d'')/dx
+  int xn_index;       ///< where x_n sits in the loop state
 };
 
 namespace detail {
 template <DriveMode Mode, ObserverKind Kind>
-LoopJacobians loopJacobians(const Parameters<double>& plant, const ClosedLoopOptions& o, const Eigen::VectorXd& x) {
+LoopJacobians loopJacobians(const Parameters<double>& plant, const ClosedLoopOptions& o,
+                            const Eigen::VectorXd& x) {
   using Loop = ContinuousLoop<Mode, TrajectoryRef, Kind>;
   constexpr int N = Loop::size;
   constexpr int M = N + 13;
@@ -116,7 +123,8 @@ LoopJacobians loopJacobians(const Parameters<double>& plant, const ClosedLoopOpt
         inj.phi1d = za[N + 6], inj.dphi1d = za[N + 7], inj.ddphi1d = za[N + 8];
         inj.phi2d = za[N + 9], inj.dphi2d = za[N + 10], inj.ddphi2d = za[N + 11];
         Eigen::Matrix<S, N, 1> dx;
-        const CascadeOutput<S> out = loop.dynamics(modelAs<S>(loop.model), xs, r, inj, dx, za[N + 12]);
+        const CascadeOutput<S> out =
+            loop.dynamics(modelAs<S>(loop.model), xs, r, inj, dx, za[N + 12]);
         Eigen::Matrix<S, N + 8, 1> y;
         y << dx, out.computed.i1, out.computed.i2, xs[Loop::filters], out.rates[0], out.ddphi1d,
             xs[Loop::filters + 1], out.rates[1], out.ddphi2d;
@@ -144,15 +152,15 @@ inline LoopJacobians loopJacobians(const Parameters<double>& plant, const Closed
 }
 
 /// The loop linearisation of one drive mode and observer kind (compiled.hpp).
-#define CABLESTIFF_LOOP_LINEARIZATION_INSTANCES(EXTERN, MODE, KIND)                                           \
-  EXTERN template Eigen::MatrixXd detail::linearizeLoop<MODE, KIND>(const Parameters<double>&,               \
-                                                                     const ClosedLoopOptions&, const Eigen::VectorXd&); \
-  EXTERN template Eigen::VectorXd detail::loopRate<MODE, KIND>(const Parameters<double>&, const ClosedLoopOptions&, \
-                                                                const Eigen::VectorXd&);                       \
-  EXTERN template Eigen::VectorXd detail::loopEquilibrium<MODE, KIND>(const Parameters<double>&,             \
-                                                                       const ClosedLoopOptions&);             \
-  EXTERN template LoopJacobians detail::loopJacobians<MODE, KIND>(const Parameters<double>&,                 \
-                                                                   const ClosedLoopOptions&, const Eigen::VectorXd&);
+#define CABLESTIFF_LOOP_LINEARIZATION_INSTANCES(EXTERN, MODE, KIND)                              \
+  EXTERN template Eigen::MatrixXd detail::linearizeLoop<MODE, KIND>(                             \
+      const Parameters<double>&, const ClosedLoopOptions&, const Eigen::VectorXd&);              \
+  EXTERN template Eigen::VectorXd detail::loopRate<MODE, KIND>(                                  \
+      const Parameters<double>&, const ClosedLoopOptions&, const Eigen::VectorXd&);              \
+  EXTERN template Eigen::VectorXd detail::loopEquilibrium<MODE, KIND>(const Parameters<double>&, \
+                                                                      const ClosedLoopOptions&); \
+  EXTERN template LoopJacobians detail::loopJacobians<MODE, KIND>(                               \
+      const Parameters<double>&, const ClosedLoopOptions&, const Eigen::VectorXd&);
 #ifdef CABLESTIFF_COMPILED
 CABLESTIFF_FOR_EACH_LOOP(CABLESTIFF_LOOP_LINEARIZATION_INSTANCES, extern)
 #endif

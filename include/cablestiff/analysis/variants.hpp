@@ -68,7 +68,8 @@ namespace detail {
 template <Variant V>
 ExcitationRecord exciteUncontrolled(const Parameters<double>& plant, const TrajectoryRef& u,
                                     const ClosedLoopOptions& o) {
-  static_assert(V == Variant::beam_alone || V == Variant::prestressed, "uncontrolled variants only");
+  static_assert(V == Variant::beam_alone || V == Variant::prestressed,
+                "uncontrolled variants only");
   ExcitationRecord rec;
   const std::vector<double> times = sampleTimes(o.duration < 0 ? u.duration() : o.duration, o.record_period);
   const std::vector<double> breaks = inputBreakpoints(u, o);
@@ -97,12 +98,14 @@ ExcitationRecord exciteUncontrolled(const Parameters<double>& plant, const Traje
   };
   if constexpr (V == Variant::beam_alone) {
     const BeamAloneSystem<CartFollowing<TrajectoryRef>> sys{plant, cart};
-    fill(integrate(sys, 0.0, Eigen::Vector2d::Zero(), times, breaks, o.integrator, o.progress), 0.0, 0.0, false);
+    fill(integrate(sys, 0.0, Eigen::Vector2d::Zero(), times, breaks, o.integrator, o.progress), 0.0,
+         0.0, false);
   } else {
     const auto rest = preloadedRest(plant, o.controller.F2d);
     const double phi1 = rest.state[idx::phi1], phi2 = rest.state[idx::phi2];
     const LockedCablesSystem<CartFollowing<TrajectoryRef>> sys{plant, phi1, phi2, cart};
-    fill(integrate(sys, 0.0, Eigen::Vector2d::Zero(), times, breaks, o.integrator, o.progress), phi1, phi2, true);
+    fill(integrate(sys, 0.0, Eigen::Vector2d::Zero(), times, breaks, o.integrator, o.progress),
+         phi1, phi2, true);
   }
   return rec;
 }
@@ -119,7 +122,8 @@ inline ExcitationRecord excite(Variant v, const Parameters<double>& plant, const
     ClosedLoopResult r = simulate(plant, u, variantOptions(v, o));
     ExcitationRecord rec;
     rec.t = std::move(r.t), rec.x_nd = std::move(r.x_nd), rec.x_n = std::move(r.x_n);
-    rec.F1 = std::move(r.F1), rec.F2 = std::move(r.F2), rec.i1 = std::move(r.i1), rec.i2 = std::move(r.i2);
+    rec.F1 = std::move(r.F1), rec.F2 = std::move(r.F2), rec.i1 = std::move(r.i1),
+    rec.i2 = std::move(r.i2);
     rec.f_tip = std::move(r.f_tip);
     return rec;
   }
@@ -129,10 +133,10 @@ inline ExcitationRecord excite(Variant v, const Parameters<double>& plant, const
 }
 
 /// The uncontrolled variants' excitation (compiled.hpp).
-#define CABLESTIFF_VARIANT_INSTANCES(EXTERN)                                                                  \
-  EXTERN template ExcitationRecord detail::exciteUncontrolled<Variant::beam_alone>(                           \
-      const Parameters<double>&, const TrajectoryRef&, const ClosedLoopOptions&);                            \
-  EXTERN template ExcitationRecord detail::exciteUncontrolled<Variant::prestressed>(                          \
+#define CABLESTIFF_VARIANT_INSTANCES(EXTERN)                                         \
+  EXTERN template ExcitationRecord detail::exciteUncontrolled<Variant::beam_alone>(  \
+      const Parameters<double>&, const TrajectoryRef&, const ClosedLoopOptions&);    \
+  EXTERN template ExcitationRecord detail::exciteUncontrolled<Variant::prestressed>( \
       const Parameters<double>&, const TrajectoryRef&, const ClosedLoopOptions&);
 #ifdef CABLESTIFF_COMPILED
 CABLESTIFF_VARIANT_INSTANCES(extern)

@@ -104,7 +104,8 @@ State rk4(F&& f, const State& x, double h) {
   const State k3 = f(1, along(k2, h / 2));
   const State k4 = f(2, along(k3, h));
   State y = x;
-  for (Eigen::Index i = 0; i < x.size(); ++i) y[i] += (h / 6) * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
+  for (Eigen::Index i = 0; i < x.size(); ++i)
+    y[i] += (h / 6) * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
   return y;
 }
 
@@ -311,7 +312,9 @@ class Observer {
   }
 
   // The pole s of a coordinate's error, as used: s itself or, sampled, z = exp(s Ts).
-  std::complex<double> image(std::complex<double> s) const { return Ts_ > 0 ? std::exp(s * Ts_) : s; }
+  std::complex<double> image(std::complex<double> s) const {
+    return Ts_ > 0 ? std::exp(s * Ts_) : s;
+  }
 
   // The disturbance observer's gains (luenbergerObserverGain): the phi_i errors at
   // s^2 + 2 zeta w_i s + w_i^2, x_n's at that times (s + w_force) (sampled: their images),
@@ -340,8 +343,8 @@ class Observer {
     for (int i = 0; i < NQ; ++i) d[i] = 1.0, d[NQ + i] = 1.0 / w[i];
     d[NS] = 1.0 / (p_.m * w[XN] * w[XN]);
     const Eigen::MatrixXd As = d.asDiagonal() * A * d.cwiseInverse().asDiagonal() / w0;
-    const Eigen::MatrixXd Lt =
-        w0 * d.cwiseInverse().asDiagonal() * luenbergerObserverGain(As, measuredCoordinates(NQ, NX), F, G);
+    const Eigen::MatrixXd Lt = w0 * d.cwiseInverse().asDiagonal() *
+                               luenbergerObserverGain(As, measuredCoordinates(NQ, NX), F, G);
     if (sampled) return detail::solve(Eigen::FullPivLU<Eigen::MatrixXd>(A), Lt);
     return Lt;
   }

@@ -13,7 +13,7 @@
 ///                                  equation T A - F T = G C, L = T^-1 G.
 /// C = [I 0] throughout (the measured coordinates lead the state). Templated on a
 /// floating-point Scalar (the poles are complex in it); every solve is by the
-/// rank-revealing full-pivoting LU. Equations: docs/control.md, "State
+/// rank-revealing full-pivoting LU. Equations: docs/control.md, "The
 /// observer".
 
 #include <cmath>
@@ -48,7 +48,8 @@ DynamicMatrix<Scalar> solve(const Eigen::FullPivLU<DynamicMatrix<Scalar>>& lu, c
 }
 template <class Scalar>
 DynamicMatrix<Scalar> inverse(const DynamicMatrix<Scalar>& a) {
-  return solve(Eigen::FullPivLU<DynamicMatrix<Scalar>>(a), DynamicMatrix<Scalar>::Identity(a.rows(), a.cols()));
+  return solve(Eigen::FullPivLU<DynamicMatrix<Scalar>>(a),
+               DynamicMatrix<Scalar>::Identity(a.rows(), a.cols()));
 }
 }  // namespace detail
 
@@ -72,13 +73,14 @@ DynamicMatrix<Scalar> measuredCoordinates(int nq, int n) {
 /// at s^2 + 2 zeta w_i s + w_i^2 exactly.
 /// @param w  [rad/s] per coordinate; zeta [-]
 template <class Scalar>
-DynamicMatrix<Scalar> decoupledObserverGain(const DynamicMatrix<Scalar>& A, const DynamicVector<Scalar>& w,
-                                            const Scalar& zeta) {
+DynamicMatrix<Scalar> decoupledObserverGain(const DynamicMatrix<Scalar>& A,
+                                            const DynamicVector<Scalar>& w, const Scalar& zeta) {
   const Eigen::Index nq = w.size();
   const DynamicMatrix<Scalar> Aq = A.bottomLeftCorner(nq, nq);   // -M^-1 K
   const DynamicMatrix<Scalar> Av = A.bottomRightCorner(nq, nq);  // -M^-1 D
   const DynamicMatrix<Scalar> Lq = DynamicMatrix<Scalar>((Scalar(2) * zeta * w).asDiagonal()) + Av;
-  const DynamicMatrix<Scalar> Lv = DynamicMatrix<Scalar>(w.cwiseAbs2().asDiagonal()) + Aq + detail::product(Av, Lq);
+  const DynamicMatrix<Scalar> Lv =
+      DynamicMatrix<Scalar>(w.cwiseAbs2().asDiagonal()) + Aq + detail::product(Av, Lq);
   DynamicMatrix<Scalar> L(2 * nq, nq);
   L << Lq, Lv;
   return L;
@@ -91,7 +93,8 @@ DynamicMatrix<Scalar> decoupledObserverGain(const DynamicMatrix<Scalar>& A, cons
 /// and Phi - Phi L C share their eigenvalues.
 /// @param w [rad/s]; zeta [-]; Ts [s] (> 0)
 template <class Scalar>
-DynamicMatrix<Scalar> sampledDecoupledObserverGain(const DynamicMatrix<Scalar>& Phi, const DynamicVector<Scalar>& w,
+DynamicMatrix<Scalar> sampledDecoupledObserverGain(const DynamicMatrix<Scalar>& Phi,
+                                                   const DynamicVector<Scalar>& w,
                                                    const Scalar& zeta, const Scalar& Ts) {
   const Eigen::Index nq = w.size();
   DynamicVector<Scalar> a(nq), b(nq);
@@ -101,12 +104,14 @@ DynamicMatrix<Scalar> sampledDecoupledObserverGain(const DynamicMatrix<Scalar>& 
     b[i] = std::norm(z);
   }
   const DynamicMatrix<Scalar> Pqq = Phi.topLeftCorner(nq, nq), Pqv = Phi.topRightCorner(nq, nq);
-  const DynamicMatrix<Scalar> Pvq = Phi.bottomLeftCorner(nq, nq), Pvv = Phi.bottomRightCorner(nq, nq);
+  const DynamicMatrix<Scalar> Pvq = Phi.bottomLeftCorner(nq, nq),
+                              Pvv = Phi.bottomRightCorner(nq, nq);
   const DynamicMatrix<Scalar> PqvInv = detail::inverse(Pqv);
   const DynamicMatrix<Scalar> PvvPqvInv = detail::product(Pvv, PqvInv);
   DynamicMatrix<Scalar> Lt(2 * nq, nq);
   Lt.topRows(nq) = Pqq + detail::product(Pqv, PvvPqvInv) - DynamicMatrix<Scalar>(a.asDiagonal());
-  Lt.bottomRows(nq) = Pvq - detail::product(PvvPqvInv, DynamicMatrix<Scalar>(Pqq - Lt.topRows(nq))) +
+  Lt.bottomRows(nq) = Pvq -
+                      detail::product(PvvPqvInv, DynamicMatrix<Scalar>(Pqq - Lt.topRows(nq))) +
                       DynamicMatrix<Scalar>(PqvInv * b.asDiagonal());
   return detail::solve(Eigen::FullPivLU<DynamicMatrix<Scalar>>(Phi), Lt);
 }
@@ -117,8 +122,10 @@ DynamicMatrix<Scalar> sampledDecoupledObserverGain(const DynamicMatrix<Scalar>& 
 /// @param A n x n, C nq x n, F n x n (the error dynamics wanted), G n x nq with (F, G) controllable
 /// @throws std::invalid_argument if T is singular (the state is not observable with these poles).
 template <class Scalar>
-DynamicMatrix<Scalar> luenbergerObserverGain(const DynamicMatrix<Scalar>& A, const DynamicMatrix<Scalar>& C,
-                                             const DynamicMatrix<Scalar>& F, const DynamicMatrix<Scalar>& G) {
+DynamicMatrix<Scalar> luenbergerObserverGain(const DynamicMatrix<Scalar>& A,
+                                             const DynamicMatrix<Scalar>& C,
+                                             const DynamicMatrix<Scalar>& F,
+                                             const DynamicMatrix<Scalar>& G) {
   const Eigen::Index n = A.rows();
   // vec(T A - F T) = (A^T (x) I - I (x) F) vec(T), column-major vec.
   DynamicMatrix<Scalar> K = DynamicMatrix<Scalar>::Zero(n * n, n * n);
@@ -129,11 +136,14 @@ DynamicMatrix<Scalar> luenbergerObserverGain(const DynamicMatrix<Scalar>& A, con
     }
   const DynamicMatrix<Scalar> GC = detail::product(G, C);
   const DynamicMatrix<Scalar> t =
-      detail::solve(Eigen::FullPivLU<DynamicMatrix<Scalar>>(K), Eigen::Map<const DynamicMatrix<Scalar>>(GC.data(), n * n, 1));
-  const Eigen::FullPivLU<DynamicMatrix<Scalar>> T(Eigen::Map<const DynamicMatrix<Scalar>>(t.data(), n, n));
+      detail::solve(Eigen::FullPivLU<DynamicMatrix<Scalar>>(K),
+                    Eigen::Map<const DynamicMatrix<Scalar>>(GC.data(), n * n, 1));
+  const Eigen::FullPivLU<DynamicMatrix<Scalar>> T(
+      Eigen::Map<const DynamicMatrix<Scalar>>(t.data(), n, n));
   if (!T.isInvertible())
-    throw std::invalid_argument("cablestiff: observer: T A - F T = G C has no invertible solution T: the state "
-                                "is not observable with these poles");
+    throw std::invalid_argument(
+        "cablestiff: observer: T A - F T = G C has no invertible solution T: the state "
+        "is not observable with these poles");
   return detail::solve(T, G);
 }
 
@@ -160,16 +170,17 @@ void companionErrorDynamics(const DynamicMatrix<Scalar>& poly, const Eigen::Vect
 }
 
 /// The observer design for double (compiled.hpp).
-#define CABLESTIFF_OBSERVER_DESIGN_INSTANCES(EXTERN)                                                             \
-  EXTERN template DynamicMatrix<double> decoupledObserverGain<double>(const DynamicMatrix<double>&,             \
-                                                                       const DynamicVector<double>&, const double&); \
-  EXTERN template DynamicMatrix<double> sampledDecoupledObserverGain<double>(                                  \
-      const DynamicMatrix<double>&, const DynamicVector<double>&, const double&, const double&);                \
-  EXTERN template DynamicMatrix<double> luenbergerObserverGain<double>(                                        \
-      const DynamicMatrix<double>&, const DynamicMatrix<double>&, const DynamicMatrix<double>&,                 \
-      const DynamicMatrix<double>&);                                                                            \
-  EXTERN template void companionErrorDynamics<double>(const DynamicMatrix<double>&, const Eigen::VectorXi&,     \
-                                                      DynamicMatrix<double>&, DynamicMatrix<double>&);
+#define CABLESTIFF_OBSERVER_DESIGN_INSTANCES(EXTERN)                                             \
+  EXTERN template DynamicMatrix<double> decoupledObserverGain<double>(                           \
+      const DynamicMatrix<double>&, const DynamicVector<double>&, const double&);                \
+  EXTERN template DynamicMatrix<double> sampledDecoupledObserverGain<double>(                    \
+      const DynamicMatrix<double>&, const DynamicVector<double>&, const double&, const double&); \
+  EXTERN template DynamicMatrix<double> luenbergerObserverGain<double>(                          \
+      const DynamicMatrix<double>&, const DynamicMatrix<double>&, const DynamicMatrix<double>&,  \
+      const DynamicMatrix<double>&);                                                             \
+  EXTERN template void companionErrorDynamics<double>(                                           \
+      const DynamicMatrix<double>&, const Eigen::VectorXi&, DynamicMatrix<double>&,              \
+      DynamicMatrix<double>&);
 #ifdef CABLESTIFF_COMPILED
 CABLESTIFF_OBSERVER_DESIGN_INSTANCES(extern)
 #endif

@@ -303,8 +303,8 @@ decltype(auto) dispatchLoop(const ClosedLoopOptions& o, F&& fn) {
 /// The continuous loop of drive mode Mode and observer Kind with the options' controller,
 /// measurement and tip force on `traj` (which must outlive it).
 template <DriveMode Mode, ObserverKind Kind, class Traj>
-ContinuousLoop<Mode, Traj, Kind> makeContinuousLoop(const Parameters<double>& plant, const ClosedLoopOptions& o,
-                                                    const Traj& traj) {
+ContinuousLoop<Mode, Traj, Kind> makeContinuousLoop(const Parameters<double>& plant,
+                                                    const ClosedLoopOptions& o, const Traj& traj) {
   using Loop = ContinuousLoop<Mode, Traj, Kind>;
   const CascadeSettings& s = o.controller;
   return Loop{plant,
@@ -471,7 +471,8 @@ ClosedLoopResult simulateContinuous(const Parameters<double>& plant, const Traje
   double g0[2];
   sys.roots(0.0, x0, g0);
   SlackTracker slack(o, 0.0, g0);
-  const auto out = integrate(sys, 0.0, x0, times, inputBreakpoints(traj, o), o.integrator, o.progress);
+  const auto out =
+      integrate(sys, 0.0, x0, times, inputBreakpoints(traj, o), o.integrator, o.progress);
   slack.take(out.events);
   for (std::size_t j = 0; j < out.t.size(); ++j) {
     const auto& x = out.x[j];
@@ -479,7 +480,8 @@ ClosedLoopResult simulateContinuous(const Parameters<double>& plant, const Traje
     const FilterState<double> c = x.template segment<3>(Loop::filters);
     const Eigen::Matrix<double, Loop::NE, 1> est = x.template tail<Loop::NE>();
     const double f_hat = estimatedTipForce<typename Loop::ObserverType>(est);
-    PlantState<double> xe = e.seen;  // position mode: the drives at their commands, with the tip estimate
+    // Position mode: the drives at their commands, with the tip estimate.
+    PlantState<double> xe = e.seen;
     if constexpr (Mode == DriveMode::torque) {
       xe = est.template head<6>();
     } else {
@@ -638,10 +640,10 @@ inline ClosedLoopResult simulate(const Parameters<double>& plant, const Trajecto
 }
 
 /// The closed loops of one drive mode and observer kind (compiled.hpp).
-#define CABLESTIFF_CLOSED_LOOP_INSTANCES(EXTERN, MODE, KIND)                                                    \
-  EXTERN template ClosedLoopResult detail::simulateSampled<MODE, KIND>(                                         \
-      const Parameters<double>&, const TrajectoryRef&, const ClosedLoopOptions&, double);                       \
-  EXTERN template ClosedLoopResult detail::simulateContinuous<MODE, KIND>(                                      \
+#define CABLESTIFF_CLOSED_LOOP_INSTANCES(EXTERN, MODE, KIND)                              \
+  EXTERN template ClosedLoopResult detail::simulateSampled<MODE, KIND>(                   \
+      const Parameters<double>&, const TrajectoryRef&, const ClosedLoopOptions&, double); \
+  EXTERN template ClosedLoopResult detail::simulateContinuous<MODE, KIND>(                \
       const Parameters<double>&, const TrajectoryRef&, const ClosedLoopOptions&, double);
 #ifdef CABLESTIFF_COMPILED
 CABLESTIFF_FOR_EACH_LOOP(CABLESTIFF_CLOSED_LOOP_INSTANCES, extern)

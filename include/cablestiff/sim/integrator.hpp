@@ -166,10 +166,10 @@ struct MemoryDeleter {
 /// The system's side of an integration: C callbacks that receive `user` as their user
 /// data (CVODE's and ERKStep's right-hand side and root functions share one signature).
 struct SystemCallbacks {
-  CVRhsFn rhs;          ///< f(t, y, ydot, user)
-  CVLsJacFn jacobian;   ///< CVODE's dense Jacobian; null: difference quotients
-  CVRootFn roots;       ///< g(t, y, gout, user); null: no root function
-  int root_count;       ///< components of the root function
+  CVRhsFn rhs;         ///< f(t, y, ydot, user)
+  CVLsJacFn jacobian;  ///< CVODE's dense Jacobian; null: difference quotients
+  CVRootFn roots;      ///< g(t, y, gout, user); null: no root function
+  int root_count;      ///< components of the root function
   void* user;
 };
 
@@ -195,8 +195,12 @@ class SundialsIntegrator {
   /// @throws std::invalid_argument for non-finite x0 or t0, or bad tolerances.
   SundialsIntegrator(int size, double t0, const double* x0, const IntegratorOptions& options,
                      const SystemCallbacks& callbacks)
-      : n_(size), options_(options), callbacks_(callbacks), memory_(nullptr, MemoryDeleter{options.method}),
-        x_(x0, x0 + size), roots_found_(static_cast<std::size_t>(std::max(callbacks.root_count, 1))) {
+      : n_(size),
+        options_(options),
+        callbacks_(callbacks),
+        memory_(nullptr, MemoryDeleter{options.method}),
+        x_(x0, x0 + size),
+        roots_found_(static_cast<std::size_t>(std::max(callbacks.root_count, 1))) {
     checkSetup(t0, x0);
     SUNContext ctx = nullptr;
     check(SUNContext_Create(nullptr, &ctx), "SUNContext_Create");
@@ -328,7 +332,8 @@ class SundialsIntegrator {
     memory_.reset(ERKStepCreate(callbacks_.rhs, t0, y_.get(), context_.get()));
     if (!memory_) throw std::runtime_error("cablestiff: ERKStepCreate failed");
     void* mem = memory_.get();
-    check(ERKStepSetErrHandlerFn(mem, &SundialsIntegrator::onError, this), "ERKStepSetErrHandlerFn");
+    check(ERKStepSetErrHandlerFn(mem, &SundialsIntegrator::onError, this),
+          "ERKStepSetErrHandlerFn");
     check(ERKStepSetUserData(mem, callbacks_.user), "ERKStepSetUserData");
     check(ERKStepSStolerances(mem, o.rtol, o.atol), "ERKStepSStolerances");
     check(ERKStepSetTableNum(mem, erkTable(o.table)), "ERKStepSetTableNum");
@@ -417,7 +422,8 @@ class SundialsIntegrator {
     }
   }
 
-  static void onError(int code, const char* /*module*/, const char* function, char* msg, void* user) {
+  static void onError(int code, const char* /*module*/, const char* function, char* msg,
+                      void* user) {
     if (code >= 0) return;  // warnings are not failures
     auto* self = static_cast<SundialsIntegrator*>(user);
     self->last_message_ = std::string(function) + ": " + msg;
@@ -502,7 +508,8 @@ class Integrator {
  private:
   static detail::SystemCallbacks callbacks(Integrator* self) {
     detail::SystemCallbacks c{&Integrator::rhsCallback, nullptr, nullptr, 0, self};
-    if constexpr (detail::HasTemplatedRhs<System>::value) c.jacobian = &Integrator::jacobianCallback;
+    if constexpr (detail::HasTemplatedRhs<System>::value)
+      c.jacobian = &Integrator::jacobianCallback;
     if constexpr (detail::HasRoots<System>::value) {
       c.roots = &Integrator::rootCallback;
       c.root_count = System::root_count;
@@ -541,8 +548,8 @@ class Integrator {
     }
   }
 
-  static int jacobianCallback(sunrealtype t, N_Vector y, N_Vector /*fy*/, SUNMatrix J, void* user, N_Vector,
-                              N_Vector, N_Vector) {
+  static int jacobianCallback(sunrealtype t, N_Vector y, N_Vector /*fy*/, SUNMatrix J, void* user,
+                              N_Vector, N_Vector, N_Vector) {
     auto* self = static_cast<Integrator*>(user);
     try {
       const double te = self->core_.evaluationTime(t);
