@@ -30,7 +30,7 @@ Eigen::MatrixXd linearizeLoop(const Parameters<double>& plant, const ClosedLoopO
       [&](const auto& z) {
         using S = typename std::decay_t<decltype(z)>::Scalar;
         Eigen::Matrix<S, N, 1> d;
-        loop.rate(0.0, Eigen::Matrix<S, N, 1>(z), d);
+        loop.rhs(0.0, Eigen::Matrix<S, N, 1>(z), d);
         return d;
       },
       typename Loop::State(x));

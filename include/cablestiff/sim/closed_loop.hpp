@@ -161,12 +161,8 @@ decltype(auto) modelAs(const CascadeModel<double>& model) {
 }
 
 /// The continuous closed loop (controller, filters and observer integrated with the
-/// plant), a system for the integrator. Its equations are templated on the scalar
-/// (rate(), dynamics()), so that the linearisation is exact; the integrator's rhs() is
-/// the double one, and CVODE's multistep methods, if chosen, take difference quotients
-/// for their Newton iteration (the loop is not stiff; the default explicit Runge-Kutta
-/// needs no Jacobian, and an AD Jacobian here would be compiled with every simulation,
-/// docs/performance.md "Build cost"). State layout: torque mode (plant 6, filters 3, estimate 6);
+/// plant), a system for the integrator whose rhs is templated on the scalar, so that its
+/// Jacobian is exact. State layout: torque mode (plant 6, filters 3, estimate 6);
 /// position mode (tip 2, filters 3, tip estimate 2), the drives sitting at the filter
 /// states (their commands); the disturbance observer's tip-force estimate last.
 template <DriveMode Mode, class Traj, ObserverKind Kind = ObserverKind::plain>
@@ -185,11 +181,8 @@ struct ContinuousLoop {
   bool ideal;
   const TipForce* tip = nullptr;  ///< external force on the plant's tip (none: null)
 
-  void rhs(double t, const State& x, State& dx) const { rate(t, x, dx); }
-
-  /// The right-hand side in any scalar.
   template <class S>
-  void rate(double t, const Eigen::Matrix<S, size, 1>& x, Eigen::Matrix<S, size, 1>& dx) const {
+  void rhs(double t, const Eigen::Matrix<S, size, 1>& x, Eigen::Matrix<S, size, 1>& dx) const {
     dynamics(modelAs<S>(model), x, referenceAs<S>(traj->evaluate(t)), ActuatorInjection<S>{}, dx,
              S(tipForce(t)));
   }
