@@ -29,6 +29,17 @@ target_include_directories(cablestiff INTERFACE
 target_link_libraries(cablestiff INTERFACE Eigen3::Eigen)
 target_compile_features(cablestiff INTERFACE cxx_std_17)
 
+# Parameters as JSON (io/json.hpp): adds nlohmann_json (Debian nlohmann-json3-dev, header-only).
+find_package(nlohmann_json 3.10 QUIET)
+if(nlohmann_json_FOUND)
+  add_library(cablestiff_json INTERFACE)
+  add_library(cablestiff::json ALIAS cablestiff_json)
+  set_target_properties(cablestiff_json PROPERTIES EXPORT_NAME json)
+  target_link_libraries(cablestiff_json INTERFACE cablestiff nlohmann_json::nlohmann_json)
+else()
+  message(STATUS "cablestiff: nlohmann_json not found (Debian: nlohmann-json3-dev): no cablestiff::json")
+endif()
+
 # The integrators (CVODE, ARKODE ERKStep): adds SUNDIALS.
 if(CABLESTIFF_WITH_SUNDIALS)
   include(${CMAKE_CURRENT_SOURCE_DIR}/cmake/cablestiffSundials.cmake)
@@ -42,8 +53,9 @@ endif()
 
 # The compiled mode: the heavy instantiations once, in a library; a program that links it
 # sees them as `extern template` (include/cablestiff/compiled.hpp). Header-only use needs none of it.
-if(CABLESTIFF_COMPILED AND NOT CABLESTIFF_WITH_SUNDIALS)
-  message(FATAL_ERROR "cablestiff: CABLESTIFF_COMPILED needs CABLESTIFF_WITH_SUNDIALS")
+if(CABLESTIFF_COMPILED AND (NOT CABLESTIFF_WITH_SUNDIALS OR NOT nlohmann_json_FOUND))
+  message(FATAL_ERROR "cablestiff: CABLESTIFF_COMPILED needs SUNDIALS and nlohmann_json "
+                      "(Debian: libsundials-dev, nlohmann-json3-dev)")
 endif()
 
 # Build settings for this project's own programs (never imposed on consumers).
@@ -58,13 +70,15 @@ endif()
 
 if(CABLESTIFF_COMPILED)
   add_library(cablestiff_compiled STATIC
-    src/loops_torque.cpp src/loops_position.cpp src/observer_design.cpp src/variants.cpp src/linear.cpp)
+    src/loops_torque.cpp src/loops_position.cpp src/observer_design.cpp src/variants.cpp src/linear.cpp
+    src/json.cpp)
   add_library(cablestiff::compiled ALIAS cablestiff_compiled)
   set_target_properties(cablestiff_compiled PROPERTIES EXPORT_NAME compiled OUTPUT_NAME cablestiff
                                                        POSITION_INDEPENDENT_CODE ON)
   target_compile_definitions(cablestiff_compiled PUBLIC CABLESTIFF_COMPILED)
   target_link_libraries(cablestiff_compiled PUBLIC cablestiff_sundials
-                                            PRIVATE $<BUILD_INTERFACE:cablestiff_project_options>)
+                                            PRIVATE $<BUILD_INTERFACE:cablestiff_project_options>
+                                                    $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
   set(CABLESTIFF_PROGRAM_TARGET cablestiff::compiled)  # what the project's own programs link
 else()
   set(CABLESTIFF_PROGRAM_TARGET cablestiff::sundials)
@@ -100,12 +114,17 @@ if(CABLESTIFF_INSTALL)
     install(TARGETS cablestiff_sundials EXPORT cablestiffSundialsTargets)
     install(EXPORT cablestiffSundialsTargets NAMESPACE cablestiff:: DESTINATION ${_cablestiff_cmake_dir})
   endif()
+  if(TARGET cablestiff_json)
+    install(TARGETS cablestiff_json EXPORT cablestiffJsonTargets)
+    install(EXPORT cablestiffJsonTargets NAMESPACE cablestiff:: DESTINATION ${_cablestiff_cmake_dir})
+  endif()
   if(CABLESTIFF_COMPILED)
     install(TARGETS cablestiff_compiled EXPORT cablestiffCompiledTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
     install(EXPORT cablestiffCompiledTargets NAMESPACE cablestiff:: DESTINATION ${_cablestiff_cmake_dir})
   endif()
   set(CABLESTIFF_WITH_SUNDIALS_CONFIG ${CABLESTIFF_WITH_SUNDIALS})
   set(CABLESTIFF_COMPILED_CONFIG ${CABLESTIFF_COMPILED})
+  set(CABLESTIFF_JSON_CONFIG ${nlohmann_json_FOUND})
   configure_package_config_file(cmake/cablestiffConfig.cmake.in
     ${CMAKE_CURRENT_BINARY_DIR}/cablestiffConfig.cmake
     INSTALL_DESTINATION ${_cablestiff_cmake_dir})

@@ -1,10 +1,11 @@
 # Example programs. Each writes CSV (and PNG figures where gnuplot is installed).
 function(cablestiff_add_example name)
   add_executable(${name} ${name}.cpp)
-  target_link_libraries(${name} PRIVATE ${CABLESTIFF_PROGRAM_TARGET} cablestiff_project_options)
+  target_link_libraries(${name} PRIVATE ${CABLESTIFF_PROGRAM_TARGET} cablestiff::json cablestiff_project_options)
 endfunction()
 
-if(CABLESTIFF_WITH_SUNDIALS)
+# Every example reads --params (io/json.hpp).
+if(CABLESTIFF_WITH_SUNDIALS AND TARGET cablestiff::json)
   cablestiff_add_example(free_vibration)
   cablestiff_add_example(tracking)
   cablestiff_add_example(frequency_response)

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs the Debian packages cablestiff needs to build, test and run its examples.
 #   core:      cmake, g++, Eigen 3.4 (libeigen3-dev)
+#   io/json:   nlohmann-json3-dev (the parameters file; header-only, MIT)
 #   cvode:     SUNDIALS 6.4 (libsundials-dev)
 #   tests:     GoogleTest (libgtest-dev)
 #   examples:  gnuplot-nox (PNG figures; the examples still write CSV without it)
@@ -8,7 +9,7 @@
 # Usage: scripts/install-deps.sh        (as root, or with sudo available)
 set -euo pipefail
 
-packages=(cmake g++ make libeigen3-dev libsundials-dev libgtest-dev gnuplot-nox libbenchmark-dev)
+packages=(cmake g++ make libeigen3-dev nlohmann-json3-dev libsundials-dev libgtest-dev gnuplot-nox libbenchmark-dev)
 
 missing=()
 for p in "${packages[@]}"; do

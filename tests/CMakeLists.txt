@@ -1,17 +1,20 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# cablestiff_add_test(<name> LABEL <unit|scenario> [SUNDIALS])
+# cablestiff_add_test(<name> LABEL <unit|scenario> [SUNDIALS] [JSON])
 #   unit:     fast tests, also run under AddressSanitizer + UndefinedBehaviorSanitizer
 #   scenario: long closed-loop and frequency-response runs, left out of the sanitizer pass
 function(cablestiff_add_test name)
-  cmake_parse_arguments(ARG "SUNDIALS" "LABEL" "" ${ARGN})
+  cmake_parse_arguments(ARG "SUNDIALS;JSON" "LABEL" "" ${ARGN})
   if(CABLESTIFF_SANITIZE AND ARG_LABEL STREQUAL "scenario")
     return()  # the sanitizer pass runs the unit tests only: do not build the others
   endif()
   add_executable(${name} ${name}.cpp)
   if(ARG_SUNDIALS)
     target_link_libraries(${name} PRIVATE ${CABLESTIFF_PROGRAM_TARGET})
+  endif()
+  if(ARG_JSON)
+    target_link_libraries(${name} PRIVATE cablestiff::json)
   endif()
   target_link_libraries(${name} PRIVATE cablestiff::cablestiff GTest::gtest_main
                                         cablestiff_project_options)
@@ -20,7 +23,7 @@ endfunction()
 
 cablestiff_add_test(test_jet LABEL unit)
 cablestiff_add_test(test_parameters LABEL unit)
-cablestiff_add_test(test_io LABEL unit)
+cablestiff_add_test(test_io LABEL unit JSON)
 cablestiff_add_test(test_cable LABEL unit)
 cablestiff_add_test(test_plant LABEL unit)
 cablestiff_add_test(test_integrator LABEL unit SUNDIALS)

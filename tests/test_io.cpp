@@ -36,6 +36,37 @@ TEST(Csv, RoundTripIsExactAndColumnsAreFoundByName) {
   EXPECT_NE(messageOf([&] { r.column("phi1"); }).find("no column 'phi1'"), std::string::npos);
 }
 
+// Subnormal numbers were written but not read back (strtod's ERANGE); a name with a comma
+// was written unquoted and split on reading.
+TEST(Csv, RoundTripIsExactForSubnormalsAndQuotedNames) {
+  CsvTable t;
+  const std::vector<double> tiny = {1e-310, -4.9406564584124654e-324, 2.2250738585072014e-308, 0.0};
+  t.add("tiny [m]", tiny).add("F1, F2 [N]", {1, 2, 3, 4}).add("say \"hi\"", {5, 6, 7, 8});
+  std::stringstream ss;
+  t.write(ss);
+  EXPECT_EQ(ss.str().substr(0, ss.str().find('\n')), "tiny [m],\"F1, F2 [N]\",\"say \"\"hi\"\"\"");
+  const CsvTable r = CsvTable::read(ss, "mem");
+  ASSERT_EQ(r.names(), t.names());
+  for (std::size_t i = 0; i < tiny.size(); ++i)
+    EXPECT_EQ(r.column(0)[i], tiny[i]) << i;  // bit-exact
+  EXPECT_EQ(r.column("F1, F2"), t.column(1));
+  // What cannot be read back is refused when it is added.
+  EXPECT_NE(messageOf([] { CsvTable().add(" x [m]", {1.0}); }).find("column name ' x [m]'"),
+            std::string::npos);
+  EXPECT_NE(messageOf([] { CsvTable().add("a\nb", {1.0}); }).find("on one line"),
+            std::string::npos);
+  std::stringstream open_quote("\"x [m],y\n1,2\n");
+  EXPECT_NE(messageOf([&] {
+              CsvTable::read(open_quote, "q.csv");
+            }).find("q.csv:1: unterminated quoted column name"),
+            std::string::npos);
+  std::stringstream overflow("x\n1e400\n");
+  EXPECT_NE(messageOf([&] {
+              CsvTable::read(overflow, "o.csv");
+            }).find("o.csv:2: field 1 ('x') is not a finite number: '1e400'"),
+            std::string::npos);
+}
+
 TEST(Csv, MalformedLinesAreNamed) {
   std::stringstream a("t [s],x [m]\n0,1\n0.001,1,2\n");
   EXPECT_NE(messageOf([&] { CsvTable::read(a, "rec.csv"); }).find("rec.csv:3: expected 2 fields, got 3"),
@@ -58,25 +89,58 @@ TEST(Json, ParametersRoundTripAndKeepDefaults) {
   ss << "{\"parameters\": ";
   writeParametersJson(ss, p);
   ss << ", \"note\": [1, true, null, \"x\"]}";
-  const Parameters<double> q = parametersFromJson(parseJson(ss.str()));
+  const Parameters<double> q = parseParametersJson(ss.str());
   EXPECT_EQ(q.kL, p.kL);
   EXPECT_EQ(q.kt2, p.kt2);
   EXPECT_EQ(q.m, p.m);
   EXPECT_EQ(q.cable_law, CableLaw::tensionOnly);
   // A partial file keeps the defaults for what it leaves out.
-  const Parameters<double> r = parametersFromJson(parseJson("{\"r1\": 0.012}"));
+  const Parameters<double> r = parseParametersJson("{\"r1\": 0.012}");
   EXPECT_EQ(r.r1, 0.012);
   EXPECT_EQ(r.kL, Parameters<double>{}.kL);
 }
 
 TEST(Json, BadFilesAreNamed) {
-  EXPECT_NE(messageOf([] { parseJson("{\"m\": 1,\n \"k\" 2}", "p.json"); }).find("p.json:2:6: expected ':'"),
+  // Line 2, column 6 is the '2' where the ':' belongs.
+  const std::string missing_colon =
+      messageOf([] { parseParametersJson("{\"m\": 1,\n \"k\" 2}", "p.json"); });
+  EXPECT_NE(missing_colon.find("p.json:2:6: "), std::string::npos) << missing_colon;
+  EXPECT_NE(missing_colon.find("expected ':'"), std::string::npos) << missing_colon;
+  EXPECT_NE(messageOf([] {
+              parseParametersJson("{\"kl\": 1}", "p.json");
+            }).find("unknown parameter 'kl'"),
             std::string::npos);
-  EXPECT_NE(messageOf([] { parametersFromJson(parseJson("{\"kl\": 1}"), "p.json"); }).find("unknown parameter 'kl'"),
+  EXPECT_NE(messageOf([] { parseParametersJson("{\"m\": -1}", "p.json"); }).find("parameter m"),
             std::string::npos);
-  EXPECT_NE(messageOf([] { parametersFromJson(parseJson("{\"m\": -1}"), "p.json"); }).find("parameter m"),
+  EXPECT_NE(messageOf([] {
+              parseParametersJson("{\"m\": \"heavy\"}", "p.json");
+            }).find("must be a number"),
             std::string::npos);
-  EXPECT_NE(messageOf([] { parametersFromJson(parseJson("{\"m\": \"heavy\"}"), "p.json"); }).find("must be a number"),
+  EXPECT_NE(messageOf([] {
+              parseParametersJson("{\"m\": 1, \"m\": 2}", "p.json");
+            }).find("key 'm' appears twice"),
             std::string::npos);
+  EXPECT_NE(messageOf([] {
+              parseParametersJson("{\"m\": 1e400}", "p.json");
+            }).find("p.json: number overflow parsing '1e400'"),
+            std::string::npos);
+  EXPECT_NE(
+      messageOf([] { parseParametersJson("[1, 2]", "p.json"); }).find("must be a JSON object"),
+      std::string::npos);
   EXPECT_THROW(readParametersJson("/nonexistent/p.json"), std::runtime_error);
+}
+
+// A deeply nested file (the crash of the hand-written reader: 8 000 '[' overflowed the
+// stack under AddressSanitizer, 28 000 a plain build) is an error naming where it ends.
+TEST(Json, DeepNestingIsAnErrorNotACrash) {
+  for (std::size_t depth : {8000u, 100000u, 1000000u}) {
+    const std::string open = "{\"parameters\": {\"m\": 2}, \"note\": " + std::string(depth, '[');
+    const std::string m = messageOf([&] { parseParametersJson(open, "deep.json"); });
+    // The end of the input, one column after the last '['.
+    EXPECT_NE(m.find("deep.json:1:" + std::to_string(open.size() + 1) + ": "), std::string::npos)
+        << m;
+    EXPECT_NE(m.find("unexpected end of input"), std::string::npos) << m;
+    // Closed, it parses (and is destroyed) like any other value.
+    EXPECT_EQ(parseParametersJson(open + std::string(depth, ']') + "}", "deep.json").m, 2.0);
+  }
 }

@@ -1,11 +1,13 @@
 #pragma once
 /// @file io/csv.hpp
 /// Column tables as CSV: a header line of names with units in brackets, then one row per
-/// sample, numbers with 17 significant digits so that a round trip is exact. Reading
-/// checks every line and names the offending one.
+/// sample, numbers with 17 significant digits so that a round trip is exact (subnormal
+/// numbers included). A name with a comma or a quote is written in double quotes (RFC
+/// 4180). Reading checks every line and names the offending one.
 
 #include <cmath>
 #include <cstddef>
+#include <cstdlib>
 #include <fstream>
 #include <iomanip>
 #include <limits>
@@ -21,8 +23,12 @@ namespace cablestiff {
 class CsvTable {
  public:
   /// Adds a column; `name` should carry its unit, e.g. "x_n [m]".
-  /// @throws std::invalid_argument if its length differs from the columns already added.
+  /// @throws std::invalid_argument if its length differs from the columns already added,
+  ///   or the name is empty, has a line break or spaces at its ends (it could not be read back).
   CsvTable& add(std::string name, std::vector<double> values) {
+    if (name.empty() || name.find_first_of("\r\n") != std::string::npos || trimmed(name) != name)
+      throw std::invalid_argument("cablestiff: CSV column name '" + name +
+                                  "' must be non-empty, on one line, without spaces at its ends");
     if (!columns_.empty() && values.size() != rows()) {
       std::ostringstream os;
       os << "cablestiff: CSV column '" << name << "' has " << values.size()
@@ -65,44 +71,24 @@ class CsvTable {
     const auto fail = [&](const std::string& what) {
       throw std::invalid_argument("cablestiff: " + source + ":" + std::to_string(number) + ": " + what);
     };
-    const auto split = [](const std::string& l) {
-      std::vector<std::string> f;
-      std::size_t a = 0;
-      while (true) {
-        const std::size_t b = l.find(',', a);
-        f.push_back(l.substr(a, b == std::string::npos ? std::string::npos : b - a));
-        if (b == std::string::npos) return f;
-        a = b + 1;
-      }
-    };
-    const auto trim = [](std::string v) {
-      const auto b = v.find_first_not_of(" \t\r"), e = v.find_last_not_of(" \t\r");
-      return b == std::string::npos ? std::string() : v.substr(b, e - b + 1);
-    };
     while (std::getline(is, line)) {
       ++number;
-      if (trim(line).empty()) continue;
-      const std::vector<std::string> f = split(line);
+      if (trimmed(line).empty()) continue;
       if (t.names_.empty()) {
-        for (const auto& n : f) {
-          if (trim(n).empty()) fail("empty column name in the header");
-          t.names_.push_back(trim(n));
+        for (const std::string& n : headerFields(line, fail)) {
+          if (n.empty()) fail("empty column name in the header");
+          t.names_.push_back(n);
           t.columns_.emplace_back();
         }
         continue;
       }
+      const std::vector<std::string> f = split(line);
       if (f.size() != t.names_.size())
         fail("expected " + std::to_string(t.names_.size()) + " fields, got " + std::to_string(f.size()));
       for (std::size_t j = 0; j < f.size(); ++j) {
-        const std::string v = trim(f[j]);
-        std::size_t used = 0;
+        const std::string v = trimmed(f[j]);
         double x = 0;
-        try {
-          x = std::stod(v, &used);
-        } catch (const std::exception&) {
-          used = 0;
-        }
-        if (v.empty() || used != v.size() || !std::isfinite(x))
+        if (!parseNumber(v, x))
           fail("field " + std::to_string(j + 1) + " ('" + t.names_[j] + "') is not a finite number: '" + v + "'");
         t.columns_[j].push_back(x);
       }
@@ -120,7 +106,7 @@ class CsvTable {
 
   /// Writes the table to `os`.
   void write(std::ostream& os) const {
-    for (std::size_t j = 0; j < names_.size(); ++j) os << (j ? "," : "") << names_[j];
+    for (std::size_t j = 0; j < names_.size(); ++j) os << (j ? "," : "") << quoted(names_[j]);
     os << '\n' << std::setprecision(std::numeric_limits<double>::max_digits10);
     for (std::size_t i = 0; i < rows(); ++i) {
       for (std::size_t j = 0; j < columns_.size(); ++j) os << (j ? "," : "") << columns_[j][i];
@@ -137,6 +123,71 @@ class CsvTable {
   }
 
  private:
+  static std::string trimmed(const std::string& v) {
+    const auto b = v.find_first_not_of(" \t\r"), e = v.find_last_not_of(" \t\r");
+    return b == std::string::npos ? std::string() : v.substr(b, e - b + 1);
+  }
+  static std::vector<std::string> split(const std::string& l) {
+    std::vector<std::string> f;
+    std::size_t a = 0;
+    while (true) {
+      const std::size_t b = l.find(',', a);
+      f.push_back(l.substr(a, b == std::string::npos ? std::string::npos : b - a));
+      if (b == std::string::npos) return f;
+      a = b + 1;
+    }
+  }
+  // A name in double quotes (doubled inside) where a comma or a quote would break the line.
+  static std::string quoted(const std::string& name) {
+    if (name.find_first_of(",\"") == std::string::npos) return name;
+    std::string q = "\"";
+    for (char c : name) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+    return q + "\"";
+  }
+  // The header's names, trimmed; a field that starts with a quote runs to its closing quote.
+  template <class Fail>
+  static std::vector<std::string> headerFields(const std::string& l, const Fail& fail) {
+    std::vector<std::string> names;
+    std::size_t i = 0;
+    while (true) {
+      while (i < l.size() && (l[i] == ' ' || l[i] == '\t')) ++i;
+      std::string name;
+      if (i < l.size() && l[i] == '"') {
+        for (++i;; ++i) {
+          if (i >= l.size()) fail("unterminated quoted column name in the header");
+          if (l[i] == '"') {
+            if (i + 1 < l.size() && l[i + 1] == '"') {
+              name += '"', ++i;
+              continue;
+            }
+            break;
+          }
+          name += l[i];
+        }
+        ++i;  // past the closing quote: only spaces may follow before the comma
+        const std::size_t b = l.find(',', i);
+        if (!trimmed(l.substr(i, b == std::string::npos ? std::string::npos : b - i)).empty())
+          fail("text after a quoted column name in the header");
+        i = b;
+      } else {
+        const std::size_t b = l.find(',', i);
+        name = trimmed(l.substr(i, b == std::string::npos ? std::string::npos : b - i));
+        i = b;
+      }
+      names.push_back(name);
+      if (i == std::string::npos) return names;
+      ++i;
+    }
+  }
+  // A finite number taking the whole field, by strtod: its ERANGE on a subnormal or an
+  // underflow to zero is accepted (the value is the nearest double), an overflow is not.
+  static bool parseNumber(const std::string& v, double& x) {
+    if (v.empty()) return false;
+    char* end = nullptr;
+    x = std::strtod(v.c_str(), &end);
+    return end == v.c_str() + v.size() && std::isfinite(x);
+  }
+
   std::vector<std::string> names_;
   std::vector<std::vector<double>> columns_;
 };

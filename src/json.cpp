@@ -1,0 +1,3 @@
+// The compiled mode's parameters file reader and writer (include/cablestiff/compiled.hpp).
+#include "cablestiff/io/json.hpp"
+#include "cablestiff/io/json-inl.hpp"
