@@ -8,7 +8,10 @@
 
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <random>
+#include <sstream>
+#include <string>
 
 using namespace cablestiff;
 
@@ -115,6 +118,82 @@ TEST(BeamIdentification, BadRecordsGiveClearErrors) {
     EXPECT_NE(std::string(e.what()).find("sample 700"), std::string::npos) << e.what();
   }
   EXPECT_THROW(identifyBeam(sampled(10, 1e-3, 2000), 0.0), std::invalid_argument);
+}
+
+namespace {
+std::string messageOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "no std::invalid_argument";
+}
+
+// A valid free decay of the paper's beam: 400 rows at 5 ms, 10.8 Hz.
+std::vector<double> freeDecay() {
+  std::vector<double> x(400);
+  const double w = 2 * kPi * 10.8, z = 4.635e-3;
+  for (int i = 0; i < 400; ++i)
+    x[i] = 1e-3 * std::exp(-z * w * i * 5e-3) * std::cos(w * std::sqrt(1 - z * z) * i * 5e-3);
+  return x;
+}
+}  // namespace
+
+// One sample set to 1e200 gave f = 21.18 Hz and NaN damping (the filter overflowed); the
+// identification works on the record scaled by a power of two, so a spike of any size
+// is an error that names it.
+TEST(BeamIdentification, ASpikeIsNamedNotReturnedAsNaN) {
+  const BeamIdentification clean = identifyBeam(freeDecay(), 5e-3);
+  EXPECT_NEAR(clean.f_damped, 10.8, 1e-3);
+  for (double spike : {1e100, 1e200, 1e300}) {
+    std::vector<double> x = freeDecay();
+    x[50] = spike;
+    const std::string m = messageOf([&] { identifyBeam(x, 5e-3); });
+    std::ostringstream named;
+    named << "the largest sample is " << spike << " at row 50";
+    EXPECT_NE(m.find(named.str()), std::string::npos) << m;
+  }
+  // The record in another unit (scaled by 2^10: every step scales exactly): the same figures.
+  std::vector<double> other_unit = freeDecay();
+  for (double& v : other_unit) v *= 1024;
+  const BeamIdentification scaled = identifyBeam(other_unit, 5e-3);
+  EXPECT_EQ(scaled.f_damped, clean.f_damped);
+  EXPECT_EQ(scaled.zeta, clean.zeta);
+}
+
+namespace {
+DriveSweepRecord sweepRecord(double dt, std::size_t rows = 100) {
+  DriveSweepRecord r;
+  for (std::size_t i = 0; i < rows; ++i) r.t.push_back(i == 0 ? 0.0 : static_cast<double>(i) * dt);
+  for (auto* c : {&r.x, &r.x_n, &r.phi1, &r.phi2, &r.i1, &r.i2}) c->assign(rows, 0.0);
+  return r;
+}
+}  // namespace
+
+// Times i * 1e-20 made lround(trim / dt) return LONG_MIN and the regression index rows
+// from a wrapped offset (UBSan: signed overflow); a decreasing time column was reported
+// as non-uniform sampling.
+TEST(CableDriveIdentification, RecordTimeIsCheckedBeforeItIndexesRows) {
+  const RegressionOptions o;
+  const std::string tiny = messageOf([&] { processRecord(sweepRecord(1e-20), o); });
+  EXPECT_NE(tiny.find("too short for the trim of 0.5 s at each end: 100 rows at a step of 1e-20 s"),
+            std::string::npos)
+      << tiny;
+  const std::string back = messageOf([&] { processRecord(sweepRecord(-1e-3), o); });
+  EXPECT_NE(back.find("time must increase: it runs from 0 s to -0.099 s"), std::string::npos)
+      << back;
+  DriveSweepRecord gap = sweepRecord(1e-3, 2000);
+  gap.t[700] += 0.5e-3;
+  const std::string uneven = messageOf([&] { processRecord(gap, o); });
+  EXPECT_NE(uneven.find("not uniform at row 700 (t = 0.7005 s after 0.699 s"), std::string::npos)
+      << uneven;
+  RegressionOptions bad_trim;
+  bad_trim.trim = -1;
+  EXPECT_NE(messageOf([&] {
+              processRecord(sweepRecord(1e-3, 2000), bad_trim);
+            }).find("trim must be >= 0 s"),
+            std::string::npos);
 }
 
 namespace {

@@ -74,16 +74,26 @@ inline double crossing(const std::vector<double>& x, std::size_t i, double dt) {
 /// Identifies the beam from a free-vibration record x (displacement or acceleration,
 /// any unit) sampled at step dt [s], starting at or after the release.
 /// @throws std::invalid_argument for a bad step, non-finite samples, or fewer than 4
-///   usable periods.
+///   usable periods (the message gives the crossings, or the largest peak and when: a
+///   spike shows there).
 inline BeamIdentification identifyBeam(const std::vector<double>& x_in, double dt,
                                        const BeamIdentificationOptions& o = {}) {
   if (!std::isfinite(dt) || !(dt > 0)) detail::badSignal("sample step must be > 0 s", dt);
   if (x_in.size() < 16) detail::badBeamRecord("record too short: " + std::to_string(x_in.size()) + " samples");
   for (std::size_t i = 0; i < x_in.size(); ++i)
     if (!std::isfinite(x_in[i])) detail::badSignal("sample " + std::to_string(i) + " is not finite", x_in[i]);
+  // The record scaled by the power of two 2^-e nearest its largest magnitude: exact, so the
+  // figures are those of the record itself, and nothing overflows whatever its unit or a
+  // spike in it; the peaks are scaled back.
+  std::size_t largest = 0;  // the row of the largest |sample|
+  for (std::size_t i = 0; i < x_in.size(); ++i)
+    if (std::abs(x_in[i]) > std::abs(x_in[largest])) largest = i;
+  int e = 0;
+  std::frexp(x_in[largest], &e);
+  std::vector<double> x(x_in.size());
+  for (std::size_t i = 0; i < x.size(); ++i) x[i] = std::ldexp(x_in[i], -e);
   // Remove the rest level (a static sensor offset) by the mean of the record's last
   // quarter, where the oscillation has decayed most.
-  std::vector<double> x = x_in;
   double mean = 0;
   const std::size_t q0 = 3 * x.size() / 4;
   for (std::size_t i = q0; i < x.size(); ++i) mean += x[i];
@@ -97,7 +107,15 @@ inline BeamIdentification identifyBeam(const std::vector<double>& x_in, double d
   };
   // A first frequency estimate from the raw crossings picks the filter's cut-off.
   std::vector<double> c = crossingsOf(x);
-  if (c.size() < 9) detail::badBeamRecord("fewer than 4 periods of oscillation in the record");
+  const auto tooFewCrossings = [&] {
+    std::ostringstream os;
+    os << "fewer than 4 periods of oscillation in the record: " << c.size()
+       << " zero crossings about its rest level " << std::ldexp(mean, e)
+       << " (the mean of its last quarter; the largest sample is " << x_in[largest] << " at row "
+       << largest << ")";
+    detail::badBeamRecord(os.str());
+  };
+  if (c.size() < 9) tooFewCrossings();
   double f = (c.size() - 1) / (2 * (c.back() - c.front()));
   double edge = 0;  // the filter's transient at the record's ends [s]
   if (o.cutoff_factor > 0 && o.cutoff_factor * f < 0.45 / dt) {
@@ -115,9 +133,9 @@ inline BeamIdentification identifyBeam(const std::vector<double>& x_in, double d
       if (std::abs(x[i]) > std::abs(x[im])) im = i;
     const double a = std::abs(x[im - 1]), b = std::abs(x[im]), d = std::abs(x[im + 1]);
     const double den = a - 2 * b + d;
-    peaks.push_back(den != 0 ? b - 0.125 * (a - d) * (a - d) / den : b);
+    peaks.push_back(std::ldexp(den != 0 ? b - 0.125 * (a - d) * (a - d) / den : b, e));
   }
-  if (peaks.size() < 8) detail::badBeamRecord("fewer than 4 periods of oscillation in the record");
+  if (peaks.size() < 8) tooFewCrossings();
   // Usable: from the largest peak clear of the filter's edge transient until the first
   // below min_amplitude of it, whole periods.
   std::size_t skip = 0;
@@ -128,7 +146,13 @@ inline BeamIdentification identifyBeam(const std::vector<double>& x_in, double d
   std::size_t last = first;
   while (last + 1 < peaks.size() && peaks[last + 1] >= o.min_amplitude * pmax) ++last;
   const std::size_t half_periods = (last - first) / 2 * 2;
-  if (half_periods < 8) detail::badBeamRecord("fewer than 4 periods above the amplitude threshold");
+  if (half_periods < 8) {
+    std::ostringstream os;
+    os << "fewer than 4 periods above " << o.min_amplitude << " of the largest peak, |x| = " << pmax
+       << " in the half period after t = " << c[first] << " s (" << half_periods / 2
+       << " periods; the largest sample is " << x_in[largest] << " at row " << largest << ")";
+    detail::badBeamRecord(os.str());
+  }
   // Damped period: least-squares slope of the crossing times against their index, for
   // the rising and the falling crossings apart (noise averages out over all of them); a
   // residual offset delays one kind and advances the other as the amplitude decays,
@@ -142,12 +166,13 @@ inline BeamIdentification identifyBeam(const std::vector<double>& x_in, double d
     return (count * sjt - sj * st) / (count * sjj - sj * sj);
   };
   f = 2 / (period(first, half_periods / 2 + 1) + period(first + 1, half_periods / 2));
-  // Log decrement per period: the slope of ln(peak) against the half-period index
-  // (least squares), and the spread of the single-period decrements.
+  // Log decrement per period: the slope of ln(peak / largest peak) against the
+  // half-period index (least squares; the ratio makes it the same in any unit), and the
+  // spread of the single-period decrements.
   double sx = 0, sy = 0, sxx = 0, sxy = 0;
   const double n = half_periods + 1;
   for (std::size_t j = 0; j <= half_periods; ++j) {
-    const double y = std::log(peaks[first + j]);
+    const double y = std::log(peaks[first + j] / pmax);
     sx += j, sy += y, sxx += double(j) * j, sxy += j * y;
   }
   const double delta = -2 * (n * sxy - sx * sy) / (n * sxx - sx * sx);  // per full period
@@ -158,6 +183,12 @@ inline BeamIdentification identifyBeam(const std::vector<double>& x_in, double d
   for (std::size_t j = 0; j + 2 <= half_periods; j += 2) {
     const double z = zetaOf(std::log(peaks[first + j] / peaks[first + j + 2]));
     s1 += z, s2 += z * z, ++count;
+  }
+  if (!std::isfinite(f) || !std::isfinite(delta)) {
+    std::ostringstream os;
+    os << "the record gives no finite frequency and decrement (f = " << f << " Hz, decrement "
+       << delta << ")";
+    detail::badBeamRecord(os.str());
   }
   BeamIdentification r;
   r.f_damped = f;

@@ -11,6 +11,7 @@
 #include <array>
 #include <cmath>
 #include <random>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -142,19 +143,47 @@ inline ProcessedRecord withTip(ProcessedRecord p, const std::vector<double>& x_n
   return p;
 }
 
-/// @throws std::invalid_argument for unequal columns, non-uniform time or a record too short.
+namespace detail {
+[[noreturn]] inline void badDriveRecord(const std::string& what) {
+  throw std::invalid_argument("cablestiff: drive record: " + what);
+}
+}  // namespace detail
+
+/// @throws std::invalid_argument for unequal columns, time that does not increase
+///   uniformly, a trim that leaves fewer than 100 rows, or a non-finite sample.
 inline ProcessedRecord processRecord(const DriveSweepRecord& r, const RegressionOptions& o) {
   const std::size_t n = r.t.size();
   for (const auto* c : {&r.x, &r.x_n, &r.phi1, &r.phi2, &r.i1, &r.i2})
     if (c->size() != n)
-      throw std::invalid_argument("cablestiff: record columns of unequal length: t has " + std::to_string(n) +
-                                  " rows, another column " + std::to_string(c->size()));
-  if (n < 100) throw std::invalid_argument("cablestiff: record too short for identification: " + std::to_string(n) + " rows");
+      detail::badDriveRecord("columns of unequal length: t has " + std::to_string(n) +
+                             " rows, another column " + std::to_string(c->size()));
+  if (n < 100)
+    detail::badDriveRecord("too short for identification: " + std::to_string(n) + " rows");
+  std::ostringstream os;
+  os.precision(10);
   const double dt = (r.t.back() - r.t.front()) / (n - 1);
+  if (!std::isfinite(dt) || !(dt > 0)) {
+    os << "time must increase: it runs from " << r.t.front() << " s to " << r.t.back() << " s";
+    detail::badDriveRecord(os.str());
+  }
   for (std::size_t i = 1; i < n; ++i)
-    if (std::abs(r.t[i] - r.t[i - 1] - dt) > 1e-6 * dt)
-      throw std::invalid_argument("cablestiff: record sampling is not uniform at row " + std::to_string(i) +
-                                  " (t = " + std::to_string(r.t[i]) + " s)");
+    if (!(std::abs(r.t[i] - r.t[i - 1] - dt) <= 1e-6 * dt)) {
+      os << "sampling is not uniform at row " << i << " (t = " << r.t[i] << " s after "
+         << r.t[i - 1] << " s, the mean step is " << dt << " s)";
+      detail::badDriveRecord(os.str());
+    }
+  // The trim in rows, checked as a real number before it becomes one (a step of 1e-20 s
+  // would overflow a long).
+  if (!std::isfinite(o.trim) || !(o.trim >= 0)) {
+    os << "trim must be >= 0 s and finite, got " << o.trim;
+    detail::badDriveRecord(os.str());
+  }
+  const double trim_rows = o.trim / dt;
+  if (!(trim_rows <= (static_cast<double>(n) - 100) / 2)) {
+    os << "too short for the trim of " << o.trim << " s at each end: " << n << " rows at a step of "
+       << dt << " s";
+    detail::badDriveRecord(os.str());
+  }
   const ButterworthLowPass lp(o.filter_order, o.cutoff, 1 / dt);
   ProcessedRecord p;
   p.dt = dt;
@@ -170,9 +199,8 @@ inline ProcessedRecord processRecord(const DriveSweepRecord& r, const Regression
   smooth(r.phi2, p.phi2, p.dphi2, &p.ddphi2);
   p.i1 = filtfilt(lp, r.i1);
   p.i2 = filtfilt(lp, r.i2);
-  p.first = std::lround(o.trim / dt);
+  p.first = std::lround(trim_rows);
   p.last = static_cast<long>(n) - p.first;
-  if (p.last - p.first < 100) throw std::invalid_argument("cablestiff: record too short for the trim of " + std::to_string(o.trim) + " s");
   return p;
 }
 
@@ -196,10 +224,17 @@ inline std::pair<Eigen::MatrixXd, Eigen::VectorXd> cableDriveRegression(const Pa
   Eigen::MatrixXd A = Eigen::MatrixXd::Zero(3 * samples, 10);
   Eigen::VectorXd y = Eigen::VectorXd::Zero(3 * samples);
   long k = 0;
-  for (const auto& r : rec)
+  for (int j = 0; j < 2; ++j) {
+    const ProcessedRecord& r = rec[j];
     for (long i = r.first; i < r.last; ++i, k += 3) {
-      const CableState<double> c1 = cableState(known, Cable::left, r.xn[i], r.dxn[i], r.phi1[i], r.dphi1[i]);
-      const CableState<double> c2 = cableState(known, Cable::right, r.xn[i], r.dxn[i], r.phi2[i], r.dphi2[i]);
+      CableState<double> c1, c2;
+      try {
+        c1 = cableState(known, Cable::left, r.xn[i], r.dxn[i], r.phi1[i], r.dphi1[i]);
+        c2 = cableState(known, Cable::right, r.xn[i], r.dxn[i], r.phi2[i], r.dphi2[i]);
+      } catch (const std::domain_error& e) {  // the tip at or beyond a drive
+        badDriveRecord("record " + std::to_string(j + 1) + ", row " + std::to_string(i) + ": " +
+                       e.what());
+      }
       const double g1 = c1.cos_a / c1.L, g2 = c2.cos_a / c2.L;
       // Eq. 9: m xn'' + b (xn' - x') + k (xn - x) = F2 cos a2 - F1 cos a1, F_i = (kL (xi_i + c_i) + bL xi_i') / L_i.
       y[k] = known.m * r.ddxn[i] + known.b * (r.dxn[i] - r.dx[i]) + known.k * (r.xn[i] - r.x[i]);
@@ -211,6 +246,7 @@ inline std::pair<Eigen::MatrixXd, Eigen::VectorXd> cableDriveRegression(const Pa
       A.row(k + 2) << -c2.xi / c2.L, -c2.dxi / c2.L, 0, -1 / c2.L, 0, 0, 0, r.ddphi2[i] / known.r2,
           r.dphi2[i] / known.r2, -r.i2[i] / known.r2;
     }
+  }
   return {std::move(A), std::move(y)};
 }
 
@@ -233,6 +269,9 @@ inline double whiteNoiseLevel(const std::vector<double>& x, double dt, double ba
 /// equation alone barely separates from kL (they differ there only by the geometry's
 /// small variation). `known` supplies the beam (m, k, b: section 2.1.1) and the geometry;
 /// its cable and drive values are not used.
+/// @throws std::invalid_argument for invalid `known` parameters or options, a record that
+///   processRecord rejects, a row whose tip position puts a cable out of its geometry
+///   (record and row named), or a regression the records do not determine.
 inline CableDriveIdentification identifyCableAndDrives(const Parameters<double>& known,
                                                        const DriveSweepRecord& sweep1,
                                                        const DriveSweepRecord& sweep2,
@@ -242,7 +281,15 @@ inline CableDriveIdentification identifyCableAndDrives(const Parameters<double>&
   const std::vector<std::string> names = {"kL", "bL", "kL*c1", "kL*c2", "I1", "bM1", "kt1", "I2", "bM2", "kt2"};
   const auto [A, y] = detail::cableDriveRegression(known, rec);
   CableDriveIdentification id;
-  id.regression = solveRegression(A, y, names, 3 * std::lround(o.block / rec[0].dt), o.replicates, o.seed);
+  if (!std::isfinite(o.block) || !(o.block > 0)) {
+    std::ostringstream os;
+    os << "bootstrap block must be > 0 s and finite, got " << o.block;
+    detail::badDriveRecord(os.str());
+  }
+  // Three regression rows per sample; a block longer than the record is the record.
+  const double block_samples = std::min(o.block / rec[0].dt, static_cast<double>(A.rows()) / 3);
+  id.regression =
+      solveRegression(A, y, names, 3 * std::lround(block_samples), o.replicates, o.seed);
   if (o.correct_noise_bias && o.noise_band < 0.5 / rec[0].dt) {
     // SIMEX: estimates with lambda = 1 and 2 times the noise variance added, then the
     // quadratic through lambda = 0, 1, 2 evaluated at -1: 3 t0 - 3 t1 + t2.
