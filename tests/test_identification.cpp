@@ -162,6 +162,19 @@ TEST(BeamIdentification, ASpikeIsNamedNotReturnedAsNaN) {
   EXPECT_EQ(scaled.zeta, clean.zeta);
 }
 
+// Found by fuzz/fuzz_beam_identification: a step of 3.9e202 s made the mass
+// k / (2 pi f)^2 infinite (f = 1.2e-204 Hz), returned without an error; at 9e305 s the
+// crossing times in seconds overflowed (UBSan: inf converted to an index).
+TEST(BeamIdentification, AStepFarFromAnyStandIsNamedNotReturnedAsInfinity) {
+  for (const char* step : {"3.9e+202", "9e+305"}) {
+    const std::string m = messageOf([&] { identifyBeam(freeDecay(), std::stod(step)); });
+    EXPECT_NE(m.find("at a step of " + std::string(step) +
+                     " s) gives a beam model out of range: m = inf kg"),
+              std::string::npos)
+        << m;
+  }
+}
+
 namespace {
 DriveSweepRecord sweepRecord(double dt, std::size_t rows = 100) {
   DriveSweepRecord r;
@@ -194,6 +207,57 @@ TEST(CableDriveIdentification, RecordTimeIsCheckedBeforeItIndexesRows) {
               processRecord(sweepRecord(1e-3, 2000), bad_trim);
             }).find("trim must be >= 0 s"),
             std::string::npos);
+}
+
+// Found by fuzz/fuzz_drive_identification: a current sample of 1.75e159 A overflowed the
+// column norms (their squares), and the standard errors came out NaN; records near the
+// range of double gave infinite ones.
+TEST(CableDriveIdentification, HugeSamplesGiveFiniteEstimatesOrAnErrorNamingThem) {
+  const Parameters<double> P;
+  CurrentSweep c;
+  c.duration = 1.2, c.f0 = 2, c.f1 = 20;
+  DriveSweepRecord one = currentSweep(P, c, {}, 8e-3);
+  c.drive = 2;
+  DriveSweepRecord two = currentSweep(P, c, {}, 8e-3);
+  RegressionOptions o;
+  o.trim = 0.1, o.block = 0.1, o.replicates = 20;
+  two.i1[100] = 1.75e159;
+  const CableDriveIdentification id = identifyCableAndDrives(P, one, two, o);
+  for (const Estimate& e : id.regression.unknowns) {
+    EXPECT_TRUE(std::isfinite(e.value) && std::isfinite(e.ls_std_error) &&
+                std::isfinite(e.ci_low) && std::isfinite(e.ci_high))
+        << e.name;
+  }
+  // solveRegression alone: a non-finite row, columns that do not determine the unknowns,
+  // an estimate beyond the range of double, a resample that does not determine them.
+  const std::vector<std::string> names = {"a", "b"};
+  Eigen::MatrixXd A(40, 2);
+  for (int i = 0; i < 40; ++i) A.row(i) << std::cos(i), std::sin(i);
+  const Eigen::VectorXd y = Eigen::VectorXd::Constant(40, 1.0);
+  Eigen::MatrixXd inf_row = A;
+  inf_row(2, 1) = INFINITY;
+  EXPECT_NE(messageOf([&] {
+              solveRegression(inf_row, y, names, 1, 10, 1);
+            }).find("regression row 2 is not finite"),
+            std::string::npos);
+  Eigen::MatrixXd collinear = A;
+  collinear.col(1) = 3 * A.col(0);
+  const std::string m = messageOf([&] { solveRegression(collinear, y, names, 1, 10, 1); });
+  EXPECT_NE(
+      m.find(
+          "the records do not determine the unknowns: the scaled regression's condition number is"),
+      std::string::npos)
+      << m;
+  const std::string big =
+      messageOf([&] { solveRegression(A * 1e-10, y * 1e300, names, 1, 10, 1); });
+  EXPECT_NE(big.find("regression estimate 'a' is out of range: inf"), std::string::npos) << big;
+  // Two blocks, each exciting one unknown: a resample of one block twice fixes only one.
+  Eigen::MatrixXd halves(4, 2);
+  halves << 1, 0, 2, 0, 0, 1, 0, 2;
+  const std::string few = messageOf([&] { solveRegression(halves, y.head(4), names, 2, 10, 1); });
+  EXPECT_NE(few.find("of 2 blocks of 2 rows does not determine the unknowns: shorten the blocks"),
+            std::string::npos)
+      << few;
 }
 
 namespace {

@@ -46,9 +46,9 @@ namespace detail {
   throw std::invalid_argument("cablestiff: beam identification: " + what);
 }
 
-/// The zero of the cubic through (t_k, x_k), k = i-1 .. i+2, between t_i and t_{i+1}
-/// (x_i and x_{i+1} of opposite signs), by bisection on the Lagrange interpolant.
-inline double crossing(const std::vector<double>& x, std::size_t i, double dt) {
+/// The zero of the cubic through (k, x_k), k = i-1 .. i+2, between samples i and i+1
+/// (x_i and x_{i+1} of opposite signs), by bisection on the Lagrange interpolant [samples].
+inline double crossing(const std::vector<double>& x, std::size_t i) {
   const double y[4] = {x[i - 1], x[i], x[i + 1], x[i + 2]};
   const auto p = [&](double s) {  // s in [0, 1] between samples i and i + 1
     const double u[4] = {-1, 0, 1, 2};
@@ -67,7 +67,7 @@ inline double crossing(const std::vector<double>& x, std::size_t i, double dt) {
     const double mid = 0.5 * (lo + hi);
     ((p(mid) < 0) == rising ? lo : hi) = mid;
   }
-  return (i + 0.5 * (lo + hi)) * dt;
+  return i + 0.5 * (lo + hi);
 }
 }  // namespace detail
 
@@ -99,10 +99,12 @@ inline BeamIdentification identifyBeam(const std::vector<double>& x_in, double d
   for (std::size_t i = q0; i < x.size(); ++i) mean += x[i];
   mean /= static_cast<double>(x.size() - q0);
   for (double& v : x) v -= mean;
+  // Times below are in samples (converted to seconds at the end), so that no step
+  // overflows them.
   const auto crossingsOf = [&](const std::vector<double>& s) {
     std::vector<double> c;
     for (std::size_t i = 1; i + 2 < s.size(); ++i)
-      if ((s[i] < 0) != (s[i + 1] < 0)) c.push_back(detail::crossing(s, i, dt));
+      if ((s[i] < 0) != (s[i + 1] < 0)) c.push_back(detail::crossing(s, i));
     return c;
   };
   // A first frequency estimate from the raw crossings picks the filter's cut-off.
@@ -116,18 +118,20 @@ inline BeamIdentification identifyBeam(const std::vector<double>& x_in, double d
     detail::badBeamRecord(os.str());
   };
   if (c.size() < 9) tooFewCrossings();
-  double f = (c.size() - 1) / (2 * (c.back() - c.front()));
-  double edge = 0;  // the filter's transient at the record's ends [s]
-  if (o.cutoff_factor > 0 && o.cutoff_factor * f < 0.45 / dt) {
-    x = filtfilt(ButterworthLowPass(o.filter_order, o.cutoff_factor * f, 1 / dt), x);
+  double f = (c.size() - 1) / (2 * (c.back() - c.front()));  // [1/sample]
+  double edge = 0;  // the filter's transient at the record's ends [samples]
+  if (o.cutoff_factor > 0 && o.cutoff_factor * f < 0.45) {
+    x = filtfilt(ButterworthLowPass(o.filter_order, o.cutoff_factor * f, 1.0), x);
     edge = 3 / (o.cutoff_factor * f);
   }
   // Peaks: the largest |x| between successive crossings k and k + 1, refined by a parabola.
   c = crossingsOf(x);
   std::vector<double> peaks;  // peaks[k]: |amplitude| of the half period after crossing k
   for (std::size_t k = 0; k + 1 < c.size(); ++k) {
-    const auto i0 = static_cast<std::size_t>(std::ceil(c[k] / dt)), i1 = static_cast<std::size_t>(c[k + 1] / dt);
-    if (i1 < i0 + 2 || i1 + 1 >= x.size() || (c[k + 1] + edge) / dt >= x.size()) break;  // chatter, or the end
+    const auto i0 = static_cast<std::size_t>(std::ceil(c[k])),
+               i1 = static_cast<std::size_t>(c[k + 1]);
+    if (i1 < i0 + 2 || i1 + 1 >= x.size() || c[k + 1] + edge >= x.size())
+      break;  // chatter, or the end
     std::size_t im = i0;
     for (std::size_t i = i0; i <= i1; ++i)
       if (std::abs(x[i]) > std::abs(x[im])) im = i;
@@ -149,7 +153,7 @@ inline BeamIdentification identifyBeam(const std::vector<double>& x_in, double d
   if (half_periods < 8) {
     std::ostringstream os;
     os << "fewer than 4 periods above " << o.min_amplitude << " of the largest peak, |x| = " << pmax
-       << " in the half period after t = " << c[first] << " s (" << half_periods / 2
+       << " in the half period after t = " << c[first] * dt << " s (" << half_periods / 2
        << " periods; the largest sample is " << x_in[largest] << " at row " << largest << ")";
     detail::badBeamRecord(os.str());
   }
@@ -165,7 +169,7 @@ inline BeamIdentification identifyBeam(const std::vector<double>& x_in, double d
     }
     return (count * sjt - sj * st) / (count * sjj - sj * sj);
   };
-  f = 2 / (period(first, half_periods / 2 + 1) + period(first + 1, half_periods / 2));
+  f = 2 / (period(first, half_periods / 2 + 1) + period(first + 1, half_periods / 2)) / dt;  // [Hz]
   // Log decrement per period: the slope of ln(peak / largest peak) against the
   // half-period index (least squares; the ratio makes it the same in any unit), and the
   // spread of the single-period decrements.
@@ -200,6 +204,15 @@ inline BeamIdentification identifyBeam(const std::vector<double>& x_in, double d
   cd.f_undamped = r.f_undamped;
   cd.zeta = r.zeta;
   r.beam = beamFromCantilever(cd);
+  // The mass k / (2 pi f)^2 leaves the range of double for a step far from any stand's.
+  if (!std::isfinite(r.zeta_spread) || !std::isfinite(r.f_undamped) || !std::isfinite(r.beam.m) ||
+      !std::isfinite(r.beam.b)) {
+    std::ostringstream os;
+    os << "the record's frequency " << f << " Hz (at a step of " << dt
+       << " s) gives a beam model out of range: m = " << r.beam.m << " kg, b = " << r.beam.b
+       << " N s/m";
+    detail::badBeamRecord(os.str());
+  }
   return r;
 }
 

@@ -67,8 +67,60 @@ struct Regression {
   }
 };
 
+namespace detail {
+
+/// The largest condition number of the column-scaled regression that solveRegression
+/// accepts: beyond it the normal equations' smallest eigenvalue (cond^-2 of the largest)
+/// is within about 50 round-off units, so the unknowns and their covariance are noise.
+/// The paper stand's regression has 1.1e4 (docs/identification.md).
+constexpr double maxRegressionCondition = 1e7;
+
+/// The columns' Euclidean norms, without overflow for large entries (stableNorm).
+/// @throws std::invalid_argument naming a column that is zero.
+inline Eigen::VectorXd columnScale(const Eigen::MatrixXd& A,
+                                   const std::vector<std::string>& names) {
+  Eigen::VectorXd scale(A.cols());
+  for (long j = 0; j < A.cols(); ++j) {
+    scale[j] = A.col(j).stableNorm();
+    if (!(scale[j] > 0))
+      throw std::invalid_argument("cablestiff: regression column '" + names[j] +
+                                  "' is zero: the record does not excite it");
+  }
+  return scale;
+}
+
+/// Least squares y = A theta solved in unit-norm columns (A = As diag(scale)).
+inline Eigen::VectorXd scaledSolve(const Eigen::MatrixXd& A, const Eigen::VectorXd& y,
+                                   const Eigen::VectorXd& scale) {
+  return (A * scale.cwiseInverse().asDiagonal())
+      .colPivHouseholderQr()
+      .solve(y)
+      .cwiseQuotient(scale);
+}
+
+/// @throws std::invalid_argument naming the first estimate whose value or interval is
+///   not finite (records with values near the range of double).
+inline void requireFiniteEstimates(const Regression& r) {
+  for (const Estimate& e : r.unknowns)
+    if (!std::isfinite(e.value) || !std::isfinite(e.ls_std_error) || !std::isfinite(e.ci_low) ||
+        !std::isfinite(e.ci_high)) {
+      std::ostringstream os;
+      os << "cablestiff: regression estimate '" << e.name << "' is out of range: " << e.value
+         << " (standard error " << e.ls_std_error << ", interval [" << e.ci_low << ", " << e.ci_high
+         << "])";
+      throw std::invalid_argument(os.str());
+    }
+}
+
+}  // namespace detail
+
 /// Least squares with column scaling and a moving-block bootstrap over the rows (blocks
 /// of `block_rows` consecutive rows drawn with replacement).
+/// @throws std::invalid_argument for inconsistent sizes, too few rows, non-finite entries
+///   (the first named), a zero column, a condition number of the scaled columns above
+///   detail::maxRegressionCondition, a bootstrap replicate whose blocks do not
+///   determine the unknowns (blocks too long for the record), or estimates out of the
+///   range of double.
 inline Regression solveRegression(const Eigen::MatrixXd& A, const Eigen::VectorXd& y,
                                   const std::vector<std::string>& names, long block_rows, int replicates,
                                   unsigned seed) {
@@ -78,21 +130,37 @@ inline Regression solveRegression(const Eigen::MatrixXd& A, const Eigen::VectorX
                                 std::to_string(names.size()) + " names and " + std::to_string(y.size()) +
                                 " values for " + std::to_string(n) + " rows");
   if (n <= p) throw std::invalid_argument("cablestiff: regression needs more rows than unknowns, got " + std::to_string(n));
-  const Eigen::VectorXd scale = A.colwise().norm().transpose();
-  for (long j = 0; j < p; ++j)
-    if (!(scale[j] > 0)) throw std::invalid_argument("cablestiff: regression column '" + names[j] + "' is zero: the record does not excite it");
+  for (long i = 0; i < n; ++i)
+    if (!A.row(i).allFinite() || !std::isfinite(y[i]))
+      throw std::invalid_argument("cablestiff: regression row " + std::to_string(i) +
+                                  " is not finite");
+  if (replicates < 2)
+    throw std::invalid_argument("cablestiff: bootstrap needs at least 2 replicates, got " +
+                                std::to_string(replicates));
+  const Eigen::VectorXd scale = detail::columnScale(A, names);
   const Eigen::MatrixXd As = A * scale.cwiseInverse().asDiagonal();
-  const Eigen::VectorXd theta_s = As.colPivHouseholderQr().solve(y);
-  const Eigen::VectorXd theta = theta_s.cwiseQuotient(scale);
-  const Eigen::VectorXd res = y - A * theta;
   const Eigen::MatrixXd G = As.transpose() * As;
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(G);
   Regression r;
   r.rows = n;
-  r.residual_rms = std::sqrt(res.squaredNorm() / n);
-  r.y_rms = std::sqrt(y.squaredNorm() / n);
   r.condition = std::sqrt(eig.eigenvalues().maxCoeff() / eig.eigenvalues().minCoeff());
-  const Eigen::MatrixXd cov = res.squaredNorm() / (n - p) * G.inverse();
+  if (!(r.condition <= detail::maxRegressionCondition)) {
+    std::ostringstream os;
+    os << "cablestiff: the records do not determine the unknowns: the scaled regression's "
+          "condition number is "
+       << r.condition << " (at most " << detail::maxRegressionCondition << ")";
+    throw std::invalid_argument(os.str());
+  }
+  const Eigen::VectorXd theta = detail::scaledSolve(A, y, scale);
+  const Eigen::VectorXd res = y - A * theta;
+  r.residual_rms = res.stableNorm() / std::sqrt(double(n));
+  r.y_rms = y.stableNorm() / std::sqrt(double(n));
+  const double sigma = res.stableNorm() / std::sqrt(double(n - p));  // residual standard deviation
+  const Eigen::VectorXd g_inv_diag = G.inverse().diagonal();
+  for (long j = 0; j < p; ++j)  // the intervals follow from the bootstrap
+    r.unknowns.push_back(
+        {names[j], theta[j], sigma * std::sqrt(g_inv_diag[j]) / scale[j], theta[j], theta[j]});
+  detail::requireFiniteEstimates(r);
   // Bootstrap from per-block normal equations.
   const long nb = std::max<long>(2, n / std::max<long>(1, block_rows));
   std::vector<Eigen::MatrixXd> Gb(nb);
@@ -114,13 +182,25 @@ inline Regression solveRegression(const Eigen::MatrixXd& A, const Eigen::VectorX
       Gs += Gb[c];
       hs += hb[c];
     }
-    const Eigen::VectorXd t = Gs.ldlt().solve(hs).cwiseQuotient(scale);
+    const Eigen::LDLT<Eigen::MatrixXd> ldlt(Gs);
+    const Eigen::VectorXd t = ldlt.solve(hs).cwiseQuotient(scale);
+    // A replicate must be as well determined as the whole record may be.
+    const double ratio = ldlt.vectorD().minCoeff() / ldlt.vectorD().maxCoeff();
+    const std::string replicate = "cablestiff: bootstrap replicate " + std::to_string(k + 1) +
+                                  " of " + std::to_string(nb) + " blocks of " +
+                                  std::to_string(n / nb) + " rows";
+    if (!(ratio * detail::maxRegressionCondition * detail::maxRegressionCondition >= 1))
+      throw std::invalid_argument(replicate +
+                                  " does not determine the unknowns: shorten the blocks");
+    if (!t.allFinite())
+      throw std::invalid_argument(replicate + " gives estimates out of the range of double");
     for (long j = 0; j < p; ++j) draws[j].push_back(t[j]);
   }
   for (long j = 0; j < p; ++j) {
     std::sort(draws[j].begin(), draws[j].end());
     const auto q = [&](double f) { return draws[j][static_cast<std::size_t>(f * (draws[j].size() - 1))]; };
-    r.unknowns.push_back({names[j], theta[j], std::sqrt(cov(j, j)) / scale[j], q(0.025), q(0.975)});
+    r.unknowns[j].ci_low = q(0.025);
+    r.unknowns[j].ci_high = q(0.975);
   }
   return r;
 }
@@ -245,6 +325,9 @@ inline std::pair<Eigen::MatrixXd, Eigen::VectorXd> cableDriveRegression(const Pa
       // Eq. 10 / r2: (I2 phi2'' + bM2 phi2' - kt2 i2) / r2 - F2 = 0.
       A.row(k + 2) << -c2.xi / c2.L, -c2.dxi / c2.L, 0, -1 / c2.L, 0, 0, 0, r.ddphi2[i] / known.r2,
           r.dphi2[i] / known.r2, -r.i2[i] / known.r2;
+      if (!A.middleRows(k, 3).allFinite() || !y.segment(k, 3).allFinite())
+        badDriveRecord("record " + std::to_string(j + 1) + ", row " + std::to_string(i) +
+                       ": the filtered samples overflow the model's equations");
     }
   }
   return {std::move(A), std::move(y)};
@@ -305,9 +388,12 @@ inline CableDriveIdentification identifyCableAndDrives(const Parameters<double>&
           for (double& v : noisy[j]) v += std::sqrt(double(level)) * sigma[j] * g(rng);
         const ProcessedRecord pr[2] = {withTip(rec[0], noisy[0], o), withTip(rec[1], noisy[1], o)};
         const auto [An, yn] = detail::cableDriveRegression(known, pr);
-        const Eigen::VectorXd scale = An.colwise().norm().transpose();
-        mean[level - 1] += (An * scale.cwiseInverse().asDiagonal()).colPivHouseholderQr().solve(yn).cwiseQuotient(scale) /
-                           o.simex_replicates;
+        const Eigen::VectorXd t = detail::scaledSolve(An, yn, detail::columnScale(An, names));
+        if (!t.allFinite())
+          detail::badDriveRecord("the noise-bias correction's regression with " +
+                                 std::to_string(level) +
+                                 " times the records' x_n noise is not finite");
+        mean[level - 1] += t / o.simex_replicates;
       }
     id.x_n_noise = {sigma[0], sigma[1]};
     for (int j = 0; j < 10; ++j) {
@@ -315,6 +401,7 @@ inline CableDriveIdentification identifyCableAndDrives(const Parameters<double>&
       e.noise_bias = 2 * e.value - 3 * mean[0][j] + mean[1][j];  // (3 t0 - 3 t1 + t2) - t0
       e.value += e.noise_bias, e.ci_low += e.noise_bias, e.ci_high += e.noise_bias;
     }
+    detail::requireFiniteEstimates(id.regression);
   }
   Parameters<double> p = known;
   const Regression& g = id.regression;
