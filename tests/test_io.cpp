@@ -50,8 +50,17 @@ TEST(Csv, RoundTripIsExactForSubnormalsAndQuotedNames) {
   for (std::size_t i = 0; i < tiny.size(); ++i)
     EXPECT_EQ(r.column(0)[i], tiny[i]) << i;  // bit-exact
   EXPECT_EQ(r.column("F1, F2"), t.column(1));
+  // A name with spaces at its ends is quoted, or reading would trim them (found by
+  // fuzz/fuzz_csv: the header '" ",x' read back with an empty name).
+  std::stringstream spaced("\" \",x\n1,2\n");
+  const CsvTable s = CsvTable::read(spaced, "s.csv");
+  ASSERT_EQ(s.names(), (std::vector<std::string>{" ", "x"}));
+  std::stringstream again;
+  s.write(again);
+  EXPECT_EQ(again.str().substr(0, again.str().find('\n')), "\" \",x");
+  EXPECT_EQ(CsvTable::read(again, "again").names(), s.names());
   // What cannot be read back is refused when it is added.
-  EXPECT_NE(messageOf([] { CsvTable().add(" x [m]", {1.0}); }).find("column name ' x [m]'"),
+  EXPECT_NE(messageOf([] { CsvTable().add("", {1.0}); }).find("must be non-empty and on one line"),
             std::string::npos);
   EXPECT_NE(messageOf([] { CsvTable().add("a\nb", {1.0}); }).find("on one line"),
             std::string::npos);

@@ -2,8 +2,8 @@
 /// @file io/csv.hpp
 /// Column tables as CSV: a header line of names with units in brackets, then one row per
 /// sample, numbers with 17 significant digits so that a round trip is exact (subnormal
-/// numbers included). A name with a comma or a quote is written in double quotes (RFC
-/// 4180). Reading checks every line and names the offending one.
+/// numbers included). A name with a comma, a quote or spaces at its ends is written in
+/// double quotes (RFC 4180). Reading checks every line and names the offending one.
 
 #include <cmath>
 #include <cstddef>
@@ -24,11 +24,11 @@ class CsvTable {
  public:
   /// Adds a column; `name` should carry its unit, e.g. "x_n [m]".
   /// @throws std::invalid_argument if its length differs from the columns already added,
-  ///   or the name is empty, has a line break or spaces at its ends (it could not be read back).
+  ///   or the name is empty or has a line break (it could not be read back).
   CsvTable& add(std::string name, std::vector<double> values) {
-    if (name.empty() || name.find_first_of("\r\n") != std::string::npos || trimmed(name) != name)
+    if (name.empty() || name.find_first_of("\r\n") != std::string::npos)
       throw std::invalid_argument("cablestiff: CSV column name '" + name +
-                                  "' must be non-empty, on one line, without spaces at its ends");
+                                  "' must be non-empty and on one line");
     if (!columns_.empty() && values.size() != rows()) {
       std::ostringstream os;
       os << "cablestiff: CSV column '" << name << "' has " << values.size()
@@ -137,9 +137,10 @@ class CsvTable {
       a = b + 1;
     }
   }
-  // A name in double quotes (doubled inside) where a comma or a quote would break the line.
+  // A name in double quotes (doubled inside) where a comma or a quote would break the line
+  // or spaces at its ends would be trimmed away.
   static std::string quoted(const std::string& name) {
-    if (name.find_first_of(",\"") == std::string::npos) return name;
+    if (name.find_first_of(",\"") == std::string::npos && trimmed(name) == name) return name;
     std::string q = "\"";
     for (char c : name) q += c == '"' ? std::string("\"\"") : std::string(1, c);
     return q + "\"";
