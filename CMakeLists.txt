@@ -11,6 +11,7 @@ option(CABLESTIFF_BUILD_BENCHMARKS "Build the benchmarks (needs Google Benchmark
 option(CABLESTIFF_INSTALL "Generate the install rules" ${PROJECT_IS_TOP_LEVEL})
 option(CABLESTIFF_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
 option(CABLESTIFF_SANITIZE "Build tests and examples with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(CABLESTIFF_BUILD_FUZZERS "Build the libFuzzer targets (needs clang, SUNDIALS and nlohmann_json)" OFF)
 
 include(GNUInstallDirs)
 
@@ -94,6 +95,15 @@ if(CABLESTIFF_BUILD_BENCHMARKS AND CABLESTIFF_WITH_SUNDIALS AND NOT CABLESTIFF_S
     add_subdirectory(bench)
   else()
     message(STATUS "cablestiff: Google Benchmark not found (Debian: libbenchmark-dev), no benchmarks")
+  endif()
+endif()
+
+if(CABLESTIFF_BUILD_FUZZERS)
+  if(CMAKE_CXX_COMPILER_ID MATCHES "Clang" AND CABLESTIFF_WITH_SUNDIALS AND nlohmann_json_FOUND)
+    add_subdirectory(fuzz)
+  else()
+    message(STATUS "cablestiff: the fuzz targets need clang (libFuzzer), SUNDIALS and nlohmann_json: "
+                   "not built (compiler ${CMAKE_CXX_COMPILER_ID})")
   endif()
 endif()
 

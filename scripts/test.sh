@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
-# Installs the dependencies, builds with warnings as errors, runs every test, then runs
-# the fast unit tests (label "unit") a second time under AddressSanitizer +
-# UndefinedBehaviorSanitizer, building only those. Prints the time of each phase.
+# Installs the dependencies, builds with warnings as errors, runs every test (every
+# public header alone with g++ and clang++ among them), then runs the fast unit tests
+# (label "unit") a second time under AddressSanitizer + UndefinedBehaviorSanitizer,
+# building only those, and last each fuzz target for 30 s (scripts/fuzz.sh). Prints the
+# time of each phase.
 # Usage: scripts/test.sh   (from anywhere in the checkout)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -13,7 +15,7 @@ phase() {  # phase NAME: the time since the last phase ended
   phase_start=$SECONDS
 }
 
-scripts/install-deps.sh
+scripts/install-deps.sh --checks
 phase "dependencies"
 
 scripts/configure.sh build
@@ -30,4 +32,6 @@ phase "sanitizer build"
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   ctest --test-dir build-sanitize --output-on-failure -j "$jobs" -L unit
 phase "sanitizer tests"
+scripts/fuzz.sh --time 30
+phase "fuzz"
 echo "test.sh: all phases took $SECONDS s"

@@ -1,0 +1,34 @@
+// libFuzzer target: CsvTable::read (io/csv.hpp) on arbitrary text. An accepted table
+// must hold finite numbers in columns of equal length, and what CsvTable::write writes
+// must read back with the same names and the same bits.
+
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+#include "cablestiff/io/csv.hpp"
+#include "fuzz_check.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const unsigned char* data, std::size_t size) {
+  using namespace cablestiff;
+  std::istringstream in(std::string(reinterpret_cast<const char*>(data), size));
+  CsvTable t;
+  try {
+    t = CsvTable::read(in, "fuzz");
+  } catch (const std::invalid_argument&) {
+    return 0;
+  }
+  for (std::size_t j = 0; j < t.cols(); ++j) {
+    if (t.column(j).size() != t.rows()) fuzz::fail("column length", double(t.column(j).size()));
+    for (double v : t.column(j)) fuzz::requireFinite("value", v);
+  }
+  std::stringstream out;
+  t.write(out);
+  const CsvTable back = CsvTable::read(out, "round trip");
+  if (back.names() != t.names()) fuzz::fail("names round trip", double(back.cols()));
+  if (back.rows() != t.rows()) fuzz::fail("rows round trip", double(back.rows()));
+  for (std::size_t j = 0; j < t.cols(); ++j)
+    for (std::size_t i = 0; i < t.rows(); ++i)
+      fuzz::requireSameBits("value round trip", t.column(j)[i], back.column(j)[i]);
+  return 0;
+}
