@@ -70,6 +70,40 @@ if(CABLESTIFF_WITH_SUNDIALS)
   set_tests_properties(build_cost_user_simulation PROPERTIES LABELS unit)
 endif()
 
+# Every public header alone, with g++ and clang++ (when installed), C++17 and C++20.
+find_program(CABLESTIFF_CLANGXX NAMES clang++ clang++-14)
+if(NOT CABLESTIFF_CLANGXX)
+  message(STATUS "cablestiff: clang++ not found (Debian: clang): headers checked with ${CMAKE_CXX_COMPILER_ID} only")
+endif()
+if(NOT CABLESTIFF_SANITIZE AND CABLESTIFF_WITH_SUNDIALS AND TARGET cablestiff_json)
+  set(header_compilers gxx ${CMAKE_CXX_COMPILER})
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    set(header_compilers clangxx ${CMAKE_CXX_COMPILER})
+    find_program(CABLESTIFF_GXX NAMES g++)
+    if(CABLESTIFF_GXX)
+      list(APPEND header_compilers gxx ${CABLESTIFF_GXX})
+    endif()
+  elseif(CABLESTIFF_CLANGXX)
+    list(APPEND header_compilers clangxx ${CABLESTIFF_CLANGXX})
+  endif()
+  list(GET _cablestiff_sundials 0 sundials_target)
+  set(header_includes "${PROJECT_BINARY_DIR}/include")
+  foreach(dependency Eigen3::Eigen nlohmann_json::nlohmann_json ${sundials_target})
+    string(APPEND header_includes "|$<JOIN:$<TARGET_PROPERTY:${dependency},INTERFACE_INCLUDE_DIRECTORIES>,|>")
+  endforeach()
+  string(REPLACE ";" "|" header_implicit "${CMAKE_CXX_IMPLICIT_INCLUDE_DIRECTORIES}")
+  while(header_compilers)
+    list(POP_FRONT header_compilers name compiler)
+    foreach(std 17 20)
+      add_test(NAME headers_alone_${name}_cxx${std}
+        COMMAND ${CMAKE_COMMAND} -DCOMPILER=${compiler} -DSTD=${std} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                "-DINCLUDES=${header_includes}" "-DIMPLICIT=${header_implicit}" -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/headers-${name}-${std}
+                -P ${CMAKE_CURRENT_SOURCE_DIR}/check_headers.cmake)
+      set_tests_properties(headers_alone_${name}_cxx${std} PROPERTIES LABELS headers TIMEOUT 900)
+    endforeach()
+  endwhile()
+endif()
+
 # The README's code example is tests/consumer/main.cpp verbatim, so it is compiled and run.
 add_test(NAME readme_example_is_compiled
   COMMAND ${CMAKE_COMMAND} -DREADME=${PROJECT_SOURCE_DIR}/README.md
