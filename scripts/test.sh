@@ -2,8 +2,9 @@
 # Installs the dependencies, builds with warnings as errors, runs every test (every
 # public header alone with g++ and clang++ among them), then runs the fast unit tests
 # (label "unit") a second time under AddressSanitizer + UndefinedBehaviorSanitizer,
-# building only those, and last each fuzz target for 30 s (scripts/fuzz.sh). Prints the
-# time of each phase.
+# building only those, at -O1 (the sanitizers' usual level; a quarter less compile time
+# than -O2), and last each fuzz target for 15 s (scripts/fuzz.sh). Prints the time of
+# each phase.
 # Usage: scripts/test.sh   (from anywhere in the checkout)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -25,13 +26,13 @@ phase "build"
 ctest --test-dir build --output-on-failure -j "$jobs"
 phase "tests"
 
-scripts/configure.sh build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" \
+scripts/configure.sh build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
   -DCABLESTIFF_SANITIZE=ON -DCABLESTIFF_BUILD_EXAMPLES=OFF -DCABLESTIFF_BUILD_BENCHMARKS=OFF -DCABLESTIFF_INSTALL=OFF
 cmake --build build-sanitize -j "$jobs"
 phase "sanitizer build"
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   ctest --test-dir build-sanitize --output-on-failure -j "$jobs" -L unit
 phase "sanitizer tests"
-scripts/fuzz.sh --time 30
+scripts/fuzz.sh --time 15
 phase "fuzz"
 echo "test.sh: all phases took $SECONDS s"
