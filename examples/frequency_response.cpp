@@ -175,9 +175,13 @@ void deliverable(const std::string& out, const Parameters<double>& plant, const 
       std::printf("%-22s no feasible amplitude found down to %.4g m\n", b->name.c_str(), c.amplitude);
       continue;
     }
-    std::printf("%-22s %.4g m (%.3g %% of %.3f m): F1 min %.3f N, F2 min %.3f N, |i1| %.3f A, |i2| %.3f A\n",
-                b->name.c_str(), c.amplitude, 100 * c.amplitude / chirp.amplitude, chirp.amplitude,
-                check.F1_min.value, check.F2_min.value, check.i1_peak.value, check.i2_peak.value);
+    char currents[64] = "no currents (ideal position servos)";  // Feasibility: NaN peaks
+    if (!std::isnan(check.i1_peak.value))
+      std::snprintf(currents, sizeof currents, "|i1| %.3f A, |i2| %.3f A", check.i1_peak.value,
+                    check.i2_peak.value);
+    std::printf("%-22s %.4g m (%.3g %% of %.3f m): F1 min %.3f N, F2 min %.3f N, %s\n", b->name.c_str(),
+                c.amplitude, 100 * c.amplitude / chirp.amplitude, chirp.amplitude, check.F1_min.value,
+                check.F2_min.value, currents);
   }
 }
 
