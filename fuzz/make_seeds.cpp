@@ -48,8 +48,8 @@ int main(int argc, char** argv) {
   write(dir / "fuzz_parameters_json" / "nested.json", nested.str());
   write(dir / "fuzz_parameters_json" / "some.json",
         "{\"kL\": 1.6432e4, \"cable_law\": \"tension_only\"}");
-  // 50,000 nested arrays (100 kB): deeper than the 8,000 levels that overflowed the stack
-  // of a recursive parser under ASan, so that the mutations start from such a file.
+  // 50,000 nested arrays (100 kB): far deeper than a recursive parser survives under
+  // ASan (about 8,000 levels), so that the mutations start from such a file.
   const std::size_t depth = 50000;
   write(dir / "fuzz_parameters_json" / "deep.json",
         "{\"m\": " + std::string(depth, '[') + std::string(depth, ']') + "}");

@@ -6,7 +6,7 @@
 #   tests:     GoogleTest (libgtest-dev)
 #   examples:  gnuplot-nox (PNG figures; the examples still write CSV without it)
 #   bench/:    libbenchmark-dev (Google Benchmark)
-#   --checks:  also clang and its libFuzzer runtime (libclang-rt-14-dev), for what
+#   --checks:  also clang and its libFuzzer runtime (libclang-rt-dev), for what
 #              scripts/test.sh checks beyond the build: every header alone with clang++,
 #              the fuzz targets (scripts/fuzz.sh)
 # Usage: scripts/install-deps.sh [--checks]   (as root, or with sudo available)
@@ -14,7 +14,7 @@ set -euo pipefail
 
 packages=(cmake g++ make libeigen3-dev nlohmann-json3-dev libsundials-dev libgtest-dev gnuplot-nox libbenchmark-dev)
 if [ "${1:-}" = "--checks" ]; then
-  packages+=(clang libclang-rt-14-dev)
+  packages+=(clang libclang-rt-dev)
 fi
 
 missing=()

@@ -11,6 +11,7 @@ string(REPLACE "|" ";" includes "${INCLUDES}")
 string(REPLACE "|" ";" implicit "${IMPLICIT}")
 list(REMOVE_DUPLICATES includes)
 list(REMOVE_ITEM includes ${implicit} /usr/include /usr/local/include)
+list(FILTER includes EXCLUDE REGEX "^$")  # a dependency without include directories
 list(TRANSFORM includes PREPEND "-isystem")
 file(GLOB_RECURSE headers RELATIVE ${SOURCE_DIR}/include ${SOURCE_DIR}/include/cablestiff/*.hpp)
 list(SORT headers)

@@ -13,6 +13,8 @@
 #include <sstream>
 #include <string>
 
+#include "support/error_message.hpp"
+
 using namespace cablestiff;
 
 namespace {
@@ -121,14 +123,6 @@ TEST(BeamIdentification, BadRecordsGiveClearErrors) {
 }
 
 namespace {
-std::string messageOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const std::invalid_argument& e) {
-    return e.what();
-  }
-  return "no std::invalid_argument";
-}
 
 // A valid free decay of the paper's beam: 400 rows at 5 ms, 10.8 Hz.
 std::vector<double> freeDecay() {

@@ -8,19 +8,9 @@
 #include <sstream>
 #include <string>
 
-using namespace cablestiff;
+#include "support/error_message.hpp"
 
-namespace {
-template <class F>
-std::string messageOf(F&& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "no exception";
-}
-}  // namespace
+using namespace cablestiff;
 
 TEST(Csv, RoundTripIsExactAndColumnsAreFoundByName) {
   CsvTable t;

@@ -72,7 +72,8 @@ namespace detail {
 /// The largest condition number of the column-scaled regression that solveRegression
 /// accepts: beyond it the normal equations' smallest eigenvalue (cond^-2 of the largest)
 /// is within about 50 round-off units, so the unknowns and their covariance are noise.
-/// The paper stand's regression has 1.1e4 (docs/identification.md).
+/// The joint regression of the paper stand's records has 293 (its tip equation alone 1.1e4,
+/// docs/identification.md).
 constexpr double maxRegressionCondition = 1e7;
 
 /// The columns' Euclidean norms, without overflow for large entries (stableNorm).
@@ -184,7 +185,8 @@ inline Regression solveRegression(const Eigen::MatrixXd& A, const Eigen::VectorX
     }
     const Eigen::LDLT<Eigen::MatrixXd> ldlt(Gs);
     const Eigen::VectorXd t = ldlt.solve(hs).cwiseQuotient(scale);
-    // A replicate must be as well determined as the whole record may be.
+    // A replicate must be determined within the same limit as the whole record (the
+    // ratio of its LDLT pivots is at least that of its extreme eigenvalues).
     const double ratio = ldlt.vectorD().minCoeff() / ldlt.vectorD().maxCoeff();
     const std::string replicate = "cablestiff: bootstrap replicate " + std::to_string(k + 1) +
                                   " of " + std::to_string(nb) + " blocks of " +
@@ -252,14 +254,15 @@ inline ProcessedRecord processRecord(const DriveSweepRecord& r, const Regression
          << r.t[i - 1] << " s, the mean step is " << dt << " s)";
       detail::badDriveRecord(os.str());
     }
-  // The trim in rows, checked as a real number before it becomes one (a step of 1e-20 s
-  // would overflow a long).
+  // The trim in rows: checked as a real number before it becomes an index (a tiny step
+  // would overflow a long), then as the rows it leaves.
   if (!std::isfinite(o.trim) || !(o.trim >= 0)) {
     os << "trim must be >= 0 s and finite, got " << o.trim;
     detail::badDriveRecord(os.str());
   }
   const double trim_rows = o.trim / dt;
-  if (!(trim_rows <= (static_cast<double>(n) - 100) / 2)) {
+  const long first = trim_rows <= static_cast<double>(n) / 2 ? std::lround(trim_rows) : 0;
+  if (!(trim_rows <= static_cast<double>(n) / 2) || static_cast<long>(n) - 2 * first < 100) {
     os << "too short for the trim of " << o.trim << " s at each end: " << n << " rows at a step of "
        << dt << " s";
     detail::badDriveRecord(os.str());
@@ -279,8 +282,8 @@ inline ProcessedRecord processRecord(const DriveSweepRecord& r, const Regression
   smooth(r.phi2, p.phi2, p.dphi2, &p.ddphi2);
   p.i1 = filtfilt(lp, r.i1);
   p.i2 = filtfilt(lp, r.i2);
-  p.first = std::lround(trim_rows);
-  p.last = static_cast<long>(n) - p.first;
+  p.first = first;
+  p.last = static_cast<long>(n) - first;
   return p;
 }
 
@@ -312,8 +315,9 @@ inline std::pair<Eigen::MatrixXd, Eigen::VectorXd> cableDriveRegression(const Pa
         c1 = cableState(known, Cable::left, r.xn[i], r.dxn[i], r.phi1[i], r.dphi1[i]);
         c2 = cableState(known, Cable::right, r.xn[i], r.dxn[i], r.phi2[i], r.dphi2[i]);
       } catch (const std::domain_error& e) {  // the tip at or beyond a drive
+        const std::string why = e.what(), prefix = "cablestiff: ";
         badDriveRecord("record " + std::to_string(j + 1) + ", row " + std::to_string(i) + ": " +
-                       e.what());
+                       (why.rfind(prefix, 0) == 0 ? why.substr(prefix.size()) : why));
       }
       const double g1 = c1.cos_a / c1.L, g2 = c2.cos_a / c2.L;
       // Eq. 9: m xn'' + b (xn' - x') + k (xn - x) = F2 cos a2 - F1 cos a1, F_i = (kL (xi_i + c_i) + bL xi_i') / L_i.
@@ -360,15 +364,16 @@ inline CableDriveIdentification identifyCableAndDrives(const Parameters<double>&
                                                        const DriveSweepRecord& sweep2,
                                                        const RegressionOptions& o = {}) {
   validate(known);
-  const ProcessedRecord rec[2] = {processRecord(sweep1, o), processRecord(sweep2, o)};
-  const std::vector<std::string> names = {"kL", "bL", "kL*c1", "kL*c2", "I1", "bM1", "kt1", "I2", "bM2", "kt2"};
-  const auto [A, y] = detail::cableDriveRegression(known, rec);
-  CableDriveIdentification id;
   if (!std::isfinite(o.block) || !(o.block > 0)) {
     std::ostringstream os;
     os << "bootstrap block must be > 0 s and finite, got " << o.block;
     detail::badDriveRecord(os.str());
   }
+  const ProcessedRecord rec[2] = {processRecord(sweep1, o), processRecord(sweep2, o)};
+  const std::vector<std::string> names = {"kL",  "bL",  "kL*c1", "kL*c2", "I1",
+                                          "bM1", "kt1", "I2",    "bM2",   "kt2"};
+  const auto [A, y] = detail::cableDriveRegression(known, rec);
+  CableDriveIdentification id;
   // Three regression rows per sample; a block longer than the record is the record.
   const double block_samples = std::min(o.block / rec[0].dt, static_cast<double>(A.rows()) / 3);
   id.regression =
