@@ -4,7 +4,7 @@
 # what a user's file pays for the headers it includes.
 #
 # Usage: scripts/compile-times.sh [options] [FILTER...]
-#   --build-dir DIR   configure into DIR (default build-compile-times)
+#   --build-dir DIR   configure into DIR inside each checkout (default build-compile-times)
 #   --cmake-args ARGS extra CMake arguments, one string (e.g. "-DCABLESTIFF_COMPILED=OFF")
 #   --flags FLAGS     replace the build type's optimisation flags by FLAGS (e.g. "-O2")
 #   --against TREE    also time the same files of another checkout (e.g. the commit
