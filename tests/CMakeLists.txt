@@ -74,6 +74,17 @@ if(CABLESTIFF_WITH_SUNDIALS)
   set_tests_properties(build_cost_user_simulation PROPERTIES LABELS unit)
 endif()
 
+# Linearisation, compliance and margins with Eigen alone: no SUNDIALS header reached,
+# no library linked (tests/check_without_sundials.cmake).
+if(NOT CABLESTIFF_SANITIZE)
+  add_test(NAME analysis_without_sundials
+    COMMAND ${CMAKE_COMMAND} -DCOMPILER=${CMAKE_CXX_COMPILER} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+            "-DEIGEN_INCLUDES=$<JOIN:$<TARGET_PROPERTY:Eigen3::Eigen,INTERFACE_INCLUDE_DIRECTORIES>,|>"
+            -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/without-sundials
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_without_sundials.cmake)
+  set_tests_properties(analysis_without_sundials PROPERTIES LABELS package TIMEOUT 600)
+endif()
+
 # Every public header alone, with g++ and clang++ (when installed), C++17 and C++20.
 find_program(CABLESTIFF_CLANGXX NAMES clang++ clang++-14)
 if(NOT CABLESTIFF_CLANGXX)

@@ -1,5 +1,6 @@
 // Frequency-response estimation and the linearised responses (analysis/frf.hpp, linear.hpp).
 #include <cablestiff/analysis/linear.hpp>
+#include <cablestiff/sim/closed_loop.hpp>
 
 #include <gtest/gtest.h>
 #include <Eigen/Eigenvalues>

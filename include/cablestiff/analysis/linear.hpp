@@ -76,7 +76,7 @@ enum class Actuator {
 
 /// The linearised closed loop from the reference x_nd to x_n at loop state x (e.g. the
 /// loop's equilibrium), with the reference's derivatives fed forward as the loop does.
-inline LinearModel closedLoopModel(const Parameters<double>& plant, const ClosedLoopOptions& o,
+inline LinearModel closedLoopModel(const Parameters<double>& plant, const LoopSettings& o,
                                    const Eigen::VectorXd& x) {
   const LoopJacobians L = loopJacobians(plant, o, x);
   LinearModel m;
@@ -89,7 +89,7 @@ inline LinearModel closedLoopModel(const Parameters<double>& plant, const Closed
 
 /// The linearised closed loop from the tip force to x_n [m/N] (the dynamic compliance at
 /// the TCP) at loop state x, the reference at rest.
-inline LinearModel closedLoopComplianceModel(const Parameters<double>& plant, const ClosedLoopOptions& o,
+inline LinearModel closedLoopComplianceModel(const Parameters<double>& plant, const LoopSettings& o,
                                              const Eigen::VectorXd& x) {
   const LoopJacobians L = loopJacobians(plant, o, x);
   LinearModel m;
@@ -123,7 +123,7 @@ inline void checkActuator(DriveMode mode, Actuator a) {
 /// closed loop is stable iff 1 + L has no zeros in the right half-plane): everything else
 /// closed, the actuator signal (and its derivatives) cut and driven from outside,
 /// L = -(computed signal)/(applied signal).
-inline LinearModel loopTransfer(const Parameters<double>& plant, const ClosedLoopOptions& o,
+inline LinearModel loopTransfer(const Parameters<double>& plant, const LoopSettings& o,
                                 const Eigen::VectorXd& x, Actuator a) {
   detail::checkActuator(o.mode, a);
   const LoopJacobians L = loopJacobians(plant, o, x);
@@ -137,7 +137,7 @@ inline LinearModel loopTransfer(const Parameters<double>& plant, const ClosedLoo
 }
 
 /// The closed loop's A with the loop gain at `a` scaled by `gain` (1: nominal).
-inline Eigen::MatrixXd scaledLoop(const Parameters<double>& plant, const ClosedLoopOptions& o,
+inline Eigen::MatrixXd scaledLoop(const Parameters<double>& plant, const LoopSettings& o,
                                   const Eigen::VectorXd& x, Actuator a, double gain) {
   detail::checkActuator(o.mode, a);
   const LoopJacobians L = loopJacobians(plant, o, x);

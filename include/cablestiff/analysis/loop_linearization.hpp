@@ -1,11 +1,11 @@
 #pragma once
 /// @file analysis/loop_linearization.hpp
-/// The continuous closed loop (sim/closed_loop.hpp) linearised with the reference resting
-/// at 0: its right-hand side, its own equilibrium, its Jacobian, and the Jacobians with
-/// respect to the reference, the actuator injections, the tip force and of the computed
-/// actuator signals (LoopJacobians), all exact by automatic differentiation (jacobian.hpp).
-/// A header of its own, so that a translation unit that simulates does not compile the
-/// linearisation.
+/// The continuous closed loop (control/continuous_loop.hpp) linearised with the reference
+/// resting at 0: its right-hand side, its own equilibrium, its Jacobian, and the Jacobians
+/// with respect to the reference, the actuator injections, the tip force and of the
+/// computed actuator signals (LoopJacobians), all exact by automatic differentiation
+/// (jacobian.hpp). Needs only Eigen; a header of its own, so that a translation unit that
+/// simulates does not compile the linearisation.
 
 #include <algorithm>
 #include <stdexcept>
@@ -14,13 +14,14 @@
 #include <Eigen/LU>
 
 #include "cablestiff/jacobian.hpp"
-#include "cablestiff/sim/closed_loop.hpp"
+#include "cablestiff/compiled.hpp"
+#include "cablestiff/control/continuous_loop.hpp"
 
 namespace cablestiff {
 
 namespace detail {
 template <DriveMode Mode, ObserverKind Kind>
-Eigen::MatrixXd linearizeLoop(const Parameters<double>& plant, const ClosedLoopOptions& o,
+Eigen::MatrixXd linearizeLoop(const Parameters<double>& plant, const LoopSettings& o,
                               const Eigen::VectorXd& x) {
   using Loop = ContinuousLoop<Mode, TrajectoryRef, Kind>;
   constexpr int N = Loop::size;
@@ -37,7 +38,7 @@ Eigen::MatrixXd linearizeLoop(const Parameters<double>& plant, const ClosedLoopO
 }
 
 template <DriveMode Mode, ObserverKind Kind>
-Eigen::VectorXd loopRate(const Parameters<double>& plant, const ClosedLoopOptions& o,
+Eigen::VectorXd loopRate(const Parameters<double>& plant, const LoopSettings& o,
                          const Eigen::VectorXd& x) {
   using Loop = ContinuousLoop<Mode, TrajectoryRef, Kind>;
   const TrajectoryRef rest = restingReference();
@@ -47,7 +48,7 @@ Eigen::VectorXd loopRate(const Parameters<double>& plant, const ClosedLoopOption
 }
 
 template <DriveMode Mode, ObserverKind Kind>
-Eigen::VectorXd loopEquilibrium(const Parameters<double>& plant, const ClosedLoopOptions& o) {
+Eigen::VectorXd loopEquilibrium(const Parameters<double>& plant, const LoopSettings& o) {
   Eigen::VectorXd x = initialLoopState(plant, o);
   for (int it = 0; it < 50; ++it) {
     const Eigen::VectorXd dx = linearizeLoop<Mode, Kind>(plant, o, x)
@@ -63,7 +64,7 @@ Eigen::VectorXd loopEquilibrium(const Parameters<double>& plant, const ClosedLoo
 
 /// Jacobian of the continuous closed loop (plant, filters, observer) at loop state x with
 /// the reference resting at 0, exact by automatic differentiation.
-inline Eigen::MatrixXd linearizeLoop(const Parameters<double>& plant, const ClosedLoopOptions& o,
+inline Eigen::MatrixXd linearizeLoop(const Parameters<double>& plant, const LoopSettings& o,
                                      const Eigen::VectorXd& x) {
   return detail::dispatchLoop(o, [&](auto mode, auto kind) {
     return detail::linearizeLoop<decltype(mode)::value, decltype(kind)::value>(plant, o, x);
@@ -72,7 +73,7 @@ inline Eigen::MatrixXd linearizeLoop(const Parameters<double>& plant, const Clos
 
 /// The right-hand side of the continuous closed loop at loop state x with the reference
 /// resting at 0.
-inline Eigen::VectorXd loopRate(const Parameters<double>& plant, const ClosedLoopOptions& o,
+inline Eigen::VectorXd loopRate(const Parameters<double>& plant, const LoopSettings& o,
                                 const Eigen::VectorXd& x) {
   return detail::dispatchLoop(o, [&](auto mode, auto kind) {
     return detail::loopRate<decltype(mode)::value, decltype(kind)::value>(plant, o, x);
@@ -84,7 +85,7 @@ inline Eigen::VectorXd loopRate(const Parameters<double>& plant, const ClosedLoo
 /// from initialLoopState() with the exact Jacobian.
 /// @throws std::runtime_error if it does not converge.
 inline Eigen::VectorXd loopEquilibrium(const Parameters<double>& plant,
-                                       const ClosedLoopOptions& o) {
+                                       const LoopSettings& o) {
   return detail::dispatchLoop(o, [&](auto mode, auto kind) {
     return detail::loopEquilibrium<decltype(mode)::value, decltype(kind)::value>(plant, o);
   });
@@ -104,7 +105,7 @@ struct LoopJacobians {
 
 namespace detail {
 template <DriveMode Mode, ObserverKind Kind>
-LoopJacobians loopJacobians(const Parameters<double>& plant, const ClosedLoopOptions& o,
+LoopJacobians loopJacobians(const Parameters<double>& plant, const LoopSettings& o,
                             const Eigen::VectorXd& x) {
   using Loop = ContinuousLoop<Mode, TrajectoryRef, Kind>;
   constexpr int N = Loop::size;
@@ -144,7 +145,7 @@ LoopJacobians loopJacobians(const Parameters<double>& plant, const ClosedLoopOpt
 
 /// The continuous loop's Jacobians at loop state x, the reference resting at 0, exact by
 /// automatic differentiation.
-inline LoopJacobians loopJacobians(const Parameters<double>& plant, const ClosedLoopOptions& o,
+inline LoopJacobians loopJacobians(const Parameters<double>& plant, const LoopSettings& o,
                                    const Eigen::VectorXd& x) {
   return detail::dispatchLoop(o, [&](auto mode, auto kind) {
     return detail::loopJacobians<decltype(mode)::value, decltype(kind)::value>(plant, o, x);
@@ -154,13 +155,13 @@ inline LoopJacobians loopJacobians(const Parameters<double>& plant, const Closed
 /// The loop linearisation of one drive mode and observer kind (compiled.hpp).
 #define CABLESTIFF_LOOP_LINEARIZATION_INSTANCES(EXTERN, MODE, KIND)                              \
   EXTERN template Eigen::MatrixXd detail::linearizeLoop<MODE, KIND>(                             \
-      const Parameters<double>&, const ClosedLoopOptions&, const Eigen::VectorXd&);              \
+      const Parameters<double>&, const LoopSettings&, const Eigen::VectorXd&);              \
   EXTERN template Eigen::VectorXd detail::loopRate<MODE, KIND>(                                  \
-      const Parameters<double>&, const ClosedLoopOptions&, const Eigen::VectorXd&);              \
+      const Parameters<double>&, const LoopSettings&, const Eigen::VectorXd&);              \
   EXTERN template Eigen::VectorXd detail::loopEquilibrium<MODE, KIND>(const Parameters<double>&, \
-                                                                      const ClosedLoopOptions&); \
+                                                                      const LoopSettings&); \
   EXTERN template LoopJacobians detail::loopJacobians<MODE, KIND>(                               \
-      const Parameters<double>&, const ClosedLoopOptions&, const Eigen::VectorXd&);
+      const Parameters<double>&, const LoopSettings&, const Eigen::VectorXd&);
 #ifdef CABLESTIFF_COMPILED
 CABLESTIFF_FOR_EACH_LOOP(CABLESTIFF_LOOP_LINEARIZATION_INSTANCES, extern)
 #endif

@@ -1,9 +1,8 @@
 #pragma once
 /// @file analysis/stiffness.hpp
-/// Dynamic compliance and stiffness at the TCP: the response of x_n to an external tip
-/// force, linearised at each variant's rest and by simulation with a force excitation,
-/// and the figures a machine-tool engineer reads from it (static stiffness, the minimum
-/// dynamic stiffness and where it occurs).
+/// Dynamic compliance and stiffness at the TCP by simulation: the response of x_n to an
+/// external tip force excitation and how far the TCP strays under it. The linearised
+/// compliance and the stiffness figures are in analysis/compliance.hpp.
 
 #include <algorithm>
 #include <cmath>
@@ -11,58 +10,11 @@
 #include <utility>
 #include <vector>
 
+#include "cablestiff/analysis/compliance.hpp"
 #include "cablestiff/analysis/variants.hpp"
 #include "cablestiff/disturbance.hpp"
 
 namespace cablestiff {
-
-/// Linearised dynamic compliance x_n / f_tip [m/N] of a variant at its rest, the
-/// reference at rest; controlled variants: the continuous loop at its equilibrium.
-inline LinearModel complianceModel(Variant v, const Parameters<double>& plant, const ClosedLoopOptions& o = {}) {
-  switch (v) {
-    case Variant::beam_alone: return beamAloneComplianceModel(plant);
-    case Variant::prestressed: return lockedCablesComplianceModel(plant, o.controller.F2d);
-    default: {
-      const ClosedLoopOptions vo = variantOptions(v, o);
-      return closedLoopComplianceModel(plant, vo, loopEquilibrium(plant, vo));
-    }
-  }
-}
-
-/// What a compliance curve says about the TCP.
-struct StiffnessFigures {
-  double static_stiffness = 0;         ///< |f_tip / x_n| at 0 Hz [N/m] (infinite with integral action on the true tip)
-  double quasi_static_hz = 0.01;       ///< where the quasi-static stiffness is read [Hz]
-  double quasi_static_stiffness = 0;   ///< |f_tip / x_n| there [N/m]
-  double min_dynamic_stiffness = 0;    ///< the smallest |f_tip / x_n| on the grid [N/m]
-  double min_at_hz = 0;                ///< where it occurs [Hz]
-};
-
-/// The quasi-static and minimum dynamic stiffness of a compliance response on a
-/// frequency grid (its first point is the quasi-static one); static_stiffness is left 0
-/// (unknown from a measured response).
-/// @throws std::invalid_argument for an empty response.
-inline StiffnessFigures stiffnessFigures(const FrequencyResponse& compliance) {
-  if (compliance.f.empty()) throw std::invalid_argument("cablestiff: stiffness of an empty compliance response");
-  StiffnessFigures s;
-  s.quasi_static_hz = compliance.f.front();
-  s.quasi_static_stiffness = 1 / std::abs(compliance.H.front());
-  s.min_dynamic_stiffness = s.quasi_static_stiffness;
-  s.min_at_hz = s.quasi_static_hz;
-  for (std::size_t i = 0; i < compliance.f.size(); ++i) {
-    const double k = 1 / std::abs(compliance.H[i]);
-    if (k < s.min_dynamic_stiffness) s.min_dynamic_stiffness = k, s.min_at_hz = compliance.f[i];
-  }
-  return s;
-}
-
-/// The figures of a linearised compliance: the exact static stiffness 1/|H(0)|, and the
-/// others on a logarithmic grid from 0.01 Hz (the quasi-static point) to f_max [Hz].
-inline StiffnessFigures stiffnessFigures(const LinearModel& compliance, double f_max = 200.0, int n = 4000) {
-  StiffnessFigures s = stiffnessFigures(compliance.on(logGrid(0.01, f_max, n)));
-  s.static_stiffness = 1 / std::abs(compliance.dcGain());
-  return s;
-}
 
 /// The record of a force excitation: the tip force and the TCP's response, with the
 /// reference at rest (SI units).

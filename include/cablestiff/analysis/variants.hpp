@@ -1,39 +1,17 @@
 #pragma once
 /// @file analysis/variants.hpp
-/// The four variants whose frequency responses the paper compares (Figs. 9 and 11, spec
-/// section 3 "Frequency response"): the beam alone, the beam with pre-stressed cables and
-/// the drives locked, and the beam with the cables under control in position or torque
-/// mode. Each can be excited by any desired TCP motion and linearised at its rest.
+/// The four variants of analysis/compliance.hpp excited by simulation: any desired TCP
+/// motion (docs/frequency-response.md) and any tip force, recorded with what the stand
+/// had to deliver.
 
 #include <cmath>
-#include <stdexcept>
-#include <string>
 #include <utility>
 #include <vector>
 
-#include "cablestiff/analysis/linear.hpp"
+#include "cablestiff/analysis/compliance.hpp"
 #include "cablestiff/sim/closed_loop.hpp"
 
 namespace cablestiff {
-
-enum class Variant {
-  beam_alone,     ///< no cables; the cart follows x_nd
-  prestressed,    ///< cables pre-stressed to F2d, drives locked at their rest angles; the cart follows x_nd
-  position_mode,  ///< cables under control, drives in position mode
-  torque_mode,    ///< cables under control, drives in torque mode
-};
-
-inline const char* variantName(Variant v) {
-  switch (v) {
-    case Variant::beam_alone: return "beam_alone";
-    case Variant::prestressed: return "prestressed";
-    case Variant::position_mode: return "position";
-    case Variant::torque_mode: return "torque";
-  }
-  return "?";
-}
-
-inline bool isControlled(Variant v) { return v == Variant::position_mode || v == Variant::torque_mode; }
 
 /// The record of an excitation: the TCP's desired and actual position and what the stand
 /// had to deliver (SI units). Currents are NaN where the variant has none (no cables,
@@ -42,25 +20,6 @@ struct ExcitationRecord {
   std::vector<double> t, x_nd, x_n, F1, F2, i1, i2;
   std::vector<double> f_tip;  ///< the external force on the tip (o.tip_force) [N]
 };
-
-/// The options' mode for a controlled variant.
-inline ClosedLoopOptions variantOptions(Variant v, ClosedLoopOptions o) {
-  if (isControlled(v)) o.mode = v == Variant::torque_mode ? DriveMode::torque : DriveMode::position;
-  return o;
-}
-
-/// Linearised response x_nd -> x_n of a variant at its rest; controlled variants: the
-/// continuous loop (of the variant's mode, with the options' controller) at its equilibrium.
-inline LinearModel linearModel(Variant v, const Parameters<double>& plant, const ClosedLoopOptions& o = {}) {
-  switch (v) {
-    case Variant::beam_alone: return beamAloneModel(plant);
-    case Variant::prestressed: return lockedCablesModel(plant, o.controller.F2d);
-    default: {
-      const ClosedLoopOptions vo = variantOptions(v, o);
-      return closedLoopModel(plant, vo, loopEquilibrium(plant, vo));
-    }
-  }
-}
 
 namespace detail {
 /// Integrates an uncontrolled variant (beam alone, or pre-stressed with the drives locked)
