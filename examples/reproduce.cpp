@@ -84,7 +84,7 @@ int main(int argc, char** argv) {
   try {
     const std::string out = opt.out;
     const bool quick = opt.number("--quick") != 0;
-    const Parameters<double> paper;  // the paper's identified values, the spec's geometry
+    const Parameters<double> paper;  // the paper's identified values, the stand's geometry (docs/model.md)
     Summary s;
 
     // 2.1: identification from the stand's generated records (the identify example's).
@@ -143,7 +143,7 @@ int main(int argc, char** argv) {
                    "plot " + tcsv + " using 1:5 skip 1 with lines lw 1.4 title 'torque mode', " + pcsv +
                    " using 1:5 skip 1 with lines lw 1.4 title 'position mode'\n");
 
-    // Figs. 9, 11: the spec's log chirp on the variants.
+    // Figs. 9, 11: the log chirp of docs/frequency-response.md on the variants.
     LogChirp chirp;
     if (quick) chirp.sweep = 20, chirp.rest = 5;
     const double fmin = std::max(chirp.f0, 1.0 / chirp.duration()), fmax = chirp.f1;
@@ -204,7 +204,7 @@ int main(int argc, char** argv) {
     s.set("stiffness.beam_alone.min_dynamic_n_per_m",
           stiffnessFigures(complianceModel(Variant::beam_alone, paper)).min_dynamic_stiffness);
 
-    // The paper's own values (section 2.1, 4.1.1, 4.2.1; spec section 4).
+    // The paper's own values (section 2.1, 4.1.1, 4.2.1).
     const double paper_values[][2] = {{10.8108, 0}, {4.635e-3, 0}, {10.8109, 0}, {4604.75, 0}, {0.998, 0}, {0.63, 0},
                                       {16432, 0}, {131, 0}, {7.98e-4, 0}, {8.74e-4, 0}, {0.15, 0}, {0.20, 0},
                                       {0.035, 0}, {0.005, 0}};
@@ -252,10 +252,10 @@ int main(int argc, char** argv) {
     line("stiffness / k at 0.01 Hz, disturbance observer (static: unbounded)", "-",
          s["stiffness.static_gain.disturbance_observer"]);
     md << "\nWhat differs from the paper and why: the geometry (drive positions, pulley radii) is not given in "
-          "the paper; the spec's is used, so cable forces and currents are the spec's stand's. The controller "
+          "the paper; the library's (docs/model.md) is used, so cable forces and currents are that stand's. The controller "
           "runs at 1 kHz with zero-order hold as on the stand; the continuous loop is its exact twin for "
-          "analysis. The paper's typos are corrected as the spec lists (docs/model.md). Position mode with "
-          "ideal servos comes out more precise than torque mode (the spec's section 4 explains why); the "
+          "analysis. The paper's typos are corrected as docs/model.md lists. Position mode with "
+          "ideal servos comes out more precise than torque mode (docs/control.md explains why); the "
           "paper's ordering is not asserted. The identification runs on the library's own records of the "
           "paper's stand with sensor noise.\n\n"
           "![tracking](tracking.png)\n\n![frequency responses](frf.png)\n";

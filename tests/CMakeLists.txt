@@ -32,6 +32,7 @@ cablestiff_add_test(test_cable LABEL unit)
 cablestiff_add_test(test_plant LABEL unit)
 cablestiff_add_test(test_integrator LABEL unit SUNDIALS)
 cablestiff_add_test(test_control LABEL unit)
+cablestiff_add_test(test_controller LABEL unit)
 cablestiff_add_test(test_trajectory LABEL unit)
 cablestiff_add_test(test_closed_loop LABEL unit SUNDIALS)
 # Replaces the global operator new: not under the sanitizers, which replace it too.

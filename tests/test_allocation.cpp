@@ -4,23 +4,27 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "support/allocation_counter.hpp"
 
 using namespace cablestiff;
 
-template <DriveMode Mode>
+// Steps of the default trajectory with a plausible measurement; every 100th sample comes
+// 0.5 Ts late and every 250th measurement is NaN (the late and the rejecting paths).
+template <DriveMode Mode, ObserverKind Kind = ObserverKind::plain>
 long allocationsInSteps(bool compensate) {
   CascadeSettings s;
   s.half_sample_compensation = compensate;
-  CascadeController<Mode> ctl(s);
+  CascadeController<Mode, Kind> ctl(s);
   const MoveSequence traj = defaultMoves();
   ctl.initialise(0.0, traj);
   const auto rest = preloadedRest(Parameters<double>{}, 30.0);
   allocation_counter::allocations = 0;
   allocation_counter::counting = true;
   for (int k = 1; k <= 1700; ++k) {
-    const double t = k * 1e-3;
-    const double xn = traj.evaluate(t).x;  // a plausible measurement
+    const double t = k * 1e-3 + (k % 100 == 0 ? 0.5e-3 : 0.0);
+    const double xn = k % 250 == 0 ? std::nan("") : traj.evaluate(t).x;
     if constexpr (Mode == DriveMode::torque) {
       ctl.step(t, Eigen::Vector3d(rest.state[0], rest.state[1], xn), traj);
     } else {
@@ -34,11 +38,15 @@ long allocationsInSteps(bool compensate) {
 TEST(RealTime, TorqueModeStepDoesNotAllocate) {
   EXPECT_EQ(allocationsInSteps<DriveMode::torque>(false), 0);
   EXPECT_EQ(allocationsInSteps<DriveMode::torque>(true), 0);
+  EXPECT_EQ((allocationsInSteps<DriveMode::torque, ObserverKind::disturbance>(false)), 0);
+  EXPECT_EQ((allocationsInSteps<DriveMode::torque, ObserverKind::disturbance>(true)), 0);
 }
 
 TEST(RealTime, PositionModeStepDoesNotAllocate) {
   EXPECT_EQ(allocationsInSteps<DriveMode::position>(false), 0);
   EXPECT_EQ(allocationsInSteps<DriveMode::position>(true), 0);
+  EXPECT_EQ((allocationsInSteps<DriveMode::position, ObserverKind::disturbance>(false)), 0);
+  EXPECT_EQ((allocationsInSteps<DriveMode::position, ObserverKind::disturbance>(true)), 0);
 }
 
 TEST(RealTime, TheCounterSeesAnAllocation) {

@@ -171,20 +171,33 @@ TEST(ClosedLoop, BadSamplePeriodAndInitialStateThrow) {
   EXPECT_THROW(simulate(P, defaultMoves(), o), std::invalid_argument);
 }
 
-TEST(CascadeController, RealTimeStepAtRestHoldsTheHoldingCurrents) {
-  CascadeSettings s;
-  CascadeController<DriveMode::torque> ctl(s);
-  const RestingReference rest;
-  const auto r = preloadedRest(P, 30.0);
-  ctl.initialise(0.0, Eigen::Vector3d(r.state.head<3>()), rest);
-  EXPECT_NEAR(ctl.command().currents.i1, r.holding.i1, 1e-9);  // bumpless: holding currents at once
-  EXPECT_NEAR(ctl.command().currents.i2, r.holding.i2, 1e-9);
-  for (int k = 1; k <= 5; ++k) {
-    const auto& cmd = ctl.step(k * 1e-3, Eigen::Vector3d(r.state.head<3>()), rest);
-    EXPECT_NEAR(cmd.currents.i1, r.holding.i1, 1e-9);
-    EXPECT_NEAR(cmd.currents.i2, r.holding.i2, 1e-9);
+// A reference whose acceleration and jerk turn NaN at 50.5 ms (the cart, which follows its
+// position and velocity, does not see them): the controller's first non-finite command is
+// at the 51 ms sample, and the run ends there naming it.
+struct ReferenceTurningNaN {
+  Reference evaluate(double t, Side = Side::right) const {
+    Reference r{};
+    if (t > 0.0505) r.ddx = r.dddx = std::nan("");
+    return r;
   }
-  EXPECT_THROW(ctl.step(6e-3, Eigen::Vector3d(std::nan(""), 0, 0), rest), std::invalid_argument);
+  std::vector<double> breakpoints() const { return {}; }
+  double duration() const { return 0.1; }
+};
+
+TEST(ClosedLoop, ANonFiniteCommandEndsTheRunNamingItsTime) {
+  for (DriveMode mode : {DriveMode::torque, DriveMode::position}) {
+    ClosedLoopOptions o;
+    o.mode = mode;
+    try {
+      simulate(P, ReferenceTurningNaN{}, o);
+      ADD_FAILURE() << "no exception";
+    } catch (const std::runtime_error& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("at t = 0.051 s"), std::string::npos) << what;
+      EXPECT_NE(what.find(mode == DriveMode::torque ? "currents are not finite" : "servo command is not finite"),
+                std::string::npos) << what;
+    }
+  }
 }
 
 TEST(Feasibility, ExtremaWithTheirTimesOverTheFiniteEntries) {

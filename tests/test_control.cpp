@@ -1,4 +1,4 @@
-// Control laws, gains and the observer (spec section 2).
+// Control laws, gains and the observer (docs/control.md).
 #include <cablestiff/control/cascade.hpp>
 #include <cablestiff/control/observer.hpp>
 
@@ -144,7 +144,7 @@ TEST(Observer, SampledErrorPolesAreTheImagesOfTheContinuous) {
   expectPolesAt(sortedEigenvalues(pos.errorDynamics()), specifiedPoles({529}, 0.5, Ts), 1e-6);
 }
 
-// The disturbance observer's error poles: the spec's and the tip-force pole -w_force
+// The disturbance observer's error poles: the plain observer's and the tip-force pole -w_force
 // (sampled: their images exp(s Ts)).
 std::vector<std::complex<double>> disturbancePoles(const std::vector<double>& w, double w_force, double Ts) {
   std::vector<std::complex<double>> v = specifiedPoles(w, 0.5, Ts);

@@ -1,7 +1,7 @@
 #pragma once
 /// @file control/cascade.hpp
-/// The cascaded computed-torque control laws of paper section 3 as corrected by the spec
-/// (section 2): the pre-load filter and current of drive 2 (eqs. 21-29), the TCP filter
+/// The cascaded computed-torque control laws of paper section 3 with its two typos
+/// corrected (docs/control.md, "The cascade"): the pre-load filter and current of drive 2 (eqs. 21-29), the TCP filter
 /// and current of drive 1 (eqs. 30-40, with the sign of eq. 34 and the bM1 of eq. 40
 /// corrected), and the exact time derivatives phi_d'' along the model's flow.
 ///
@@ -269,7 +269,7 @@ CascadeOutput<S> completeCascade(const CascadeModel<S>& model, const FilterState
 }
 }  // namespace detail
 
-/// Evaluates the cascade at one instant (spec section 2): the filter rates, phi2d'' along
+/// Evaluates the cascade at one instant (docs/control.md, "The derivative chain"): the filter rates, phi2d'' along
 /// the flow (it needs x_n'' from the model), i2, then phi2'' from the model with i2 and
 /// phi1d'' (it needs F2', hence phi2''), then i1. No algebraic loop.
 /// @param mode torque: currents out; position: rates and phi_d'' only (phi2'' = phi2d'')

@@ -1,14 +1,15 @@
 #pragma once
 /// @file control/controller.hpp
-/// The sampled-data cascade for a real 1 kHz loop (spec section 2, "The sampled-data
+/// The sampled-data cascade for a real 1 kHz loop (docs/control.md, "The sampled-data
 /// loop"): measurements in, currents (torque mode) or servo commands (position mode) out.
 /// PreloadController (drive 2) and TcpTrackingController (drive 1) hold the filter states;
-/// CascadeController runs them with the observer in the spec's order:
+/// CascadeController runs them with the observer in this order:
 ///   1. observer: RK4 prediction under the held input, correction with q_k;
 ///   2. filters: trapezoidal rule from t_{k-1} to t_k (f affine in c: an exact solve);
 ///   3. outputs from c_k, m_k and r_k+, with phi_d'' along the model's flow;
 ///   4. hold them until t_{k+1} (or, with the computation delay, from t_{k+1} to t_{k+2}).
-/// step() performs no heap allocation.
+/// Steps 1 and 2 span the real interval t_k - t_{k-1}. step() neither allocates nor
+/// throws: what it found is in the command's status.
 
 #include <algorithm>
 #include <cmath>
@@ -23,61 +24,57 @@
 
 namespace cablestiff {
 
-/// Drive 2's loop (eqs. 21-29): the pre-load filter state phi2d.
+/// Drive 2's loop (eqs. 21-29): the pre-load filter state phi2d. The model is passed to
+/// each call (the state alone is held, so that the controller copies and moves freely).
 class PreloadController {
  public:
-  explicit PreloadController(const CascadeModel<double>& model) : model_(&model) { reset(); }
+  explicit PreloadController(const CascadeModel<double>& model) { reset(model); }
   /// phi2d at the pre-loaded rest.
-  void reset() { phi2d_ = preloadedRest(model_->p, model_->F2d).state[idx::phi2]; }
+  void reset(const CascadeModel<double>& model) {
+    phi2d_ = preloadedRest(model.p, model.F2d).state[idx::phi2];
+  }
   double phi2d() const { return phi2d_; }
   void setPhi2d(double v) { phi2d_ = v; }
-  /// phi2d' = f2(phi2d, m) (eq. 24), cable 2's state `c2` at the measured state.
-  double rate(double phi2d, const CableState<double>& c2) const {
-    return preloadFilterRate(model_->p, model_->F2d, phi2d, c2);
-  }
-  /// Trapezoidal step to t_k: phi2d_k = phi2d + Ts/2 (f_prev + f2(phi2d_k, m_k)), solved
-  /// exactly since f2 is affine in phi2d with slope preloadFilterSlope.
-  void advance(double Ts, double f_prev, const CableState<double>& c2) {
-    const double f0 = rate(phi2d_, c2);
-    phi2d_ += Ts / 2 * (f_prev + f0) / (1 - Ts / 2 * preloadFilterSlope(model_->p));
+  /// Trapezoidal step over h [s] to t_k: phi2d_k = phi2d + h/2 (f_prev + f2(phi2d_k, m_k))
+  /// with f2 of eq. 24 at cable 2's measured state `c2`, solved exactly since f2 is affine
+  /// in phi2d with slope preloadFilterSlope.
+  void advance(const CascadeModel<double>& model, double h, double f_prev, const CableState<double>& c2) {
+    const double f0 = preloadFilterRate(model.p, model.F2d, phi2d_, c2);
+    phi2d_ += h / 2 * (f_prev + f0) / (1 - h / 2 * preloadFilterSlope(model.p));
   }
 
  private:
-  const CascadeModel<double>* model_;
   double phi2d_ = 0;
 };
 
-/// Drive 1's loop (eqs. 30-40): the TCP filter state phi1d and the integral of e2.
+/// Drive 1's loop (eqs. 30-40): the TCP filter state phi1d and the integral of e2. The
+/// model is passed to each call, as for PreloadController.
 class TcpTrackingController {
  public:
-  explicit TcpTrackingController(const CascadeModel<double>& model) : model_(&model) { reset(); }
+  explicit TcpTrackingController(const CascadeModel<double>& model) { reset(model); }
   /// phi1d at the pre-loaded rest, integral 0.
-  void reset() {
-    c_ << preloadedRest(model_->p, model_->F2d).state[idx::phi1], 0.0;
+  void reset(const CascadeModel<double>& model) {
+    c_ << preloadedRest(model.p, model.F2d).state[idx::phi1], 0.0;
   }
   /// (phi1d [rad], integral e2 [m s]).
   const Eigen::Vector2d& state() const { return c_; }
   void setState(const Eigen::Vector2d& c) { c_ = c; }
-  /// (phi1d', e2) = f1(c, m, r) (eqs. 33-35), the forces `f` at the measured state.
-  Eigen::Vector2d rates(const Eigen::Vector2d& c, const PlantState<double>& m, const ReferenceOf<double>& r,
-                        const PlantForces<double>& f) const {
-    return tcpFilterRates(model_->p, model_->gains, c[0], c[1], m, r, f);
-  }
-  /// Trapezoidal step to t_k, exact since f1 is affine in c with the slopes G of
-  /// tcpFilterJacobian: (I - Ts/2 G) dc = Ts/2 (f_prev + f1(c_{k-1})). With
-  /// `hold_integral` (anti-windup) the integral of e2 stays and phi1d alone steps.
-  void advance(double Ts, const Eigen::Vector2d& f_prev, const PlantState<double>& m,
-               const ReferenceOf<double>& r, const PlantForces<double>& f, bool hold_integral = false) {
-    const Eigen::Matrix2d G = tcpFilterJacobian(model_->p, model_->gains, f.left);
-    const Eigen::Vector2d rhs = Ts / 2 * (f_prev + rates(c_, m, r, f));
+  /// Trapezoidal step over h [s] to t_k, exact since f1 (eqs. 33-35, the forces `f` at the
+  /// measured state m) is affine in c with the slopes G of tcpFilterJacobian:
+  /// (I - h/2 G) dc = h/2 (f_prev + f1(c_{k-1})). With `hold_integral` (anti-windup) the
+  /// integral of e2 stays and phi1d alone steps.
+  void advance(const CascadeModel<double>& model, double h, const Eigen::Vector2d& f_prev,
+               const PlantState<double>& m, const ReferenceOf<double>& r, const PlantForces<double>& f,
+               bool hold_integral = false) {
+    const Eigen::Matrix2d G = tcpFilterJacobian(model.p, model.gains, f.left);
+    const Eigen::Vector2d rhs = h / 2 * (f_prev + tcpFilterRates(model.p, model.gains, c_[0], c_[1], m, r, f));
     if (hold_integral)
-      c_[0] += rhs[0] / (1 - Ts / 2 * G(0, 0));
+      c_[0] += rhs[0] / (1 - h / 2 * G(0, 0));
     else
-      c_ += (Eigen::Matrix2d::Identity() - Ts / 2 * G).inverse() * rhs;
+      c_ += (Eigen::Matrix2d::Identity() - h / 2 * G).inverse() * rhs;
   }
 
  private:
-  const CascadeModel<double>* model_;
   Eigen::Vector2d c_ = Eigen::Vector2d::Zero();
 };
 
@@ -88,7 +85,7 @@ struct CascadeSettings {
   ObserverPoles poles{};
   double F2d = 30.0;            ///< cable 2 pre-load [N]
   double sample_period = 1e-3;  ///< Ts [s]
-  bool half_sample_compensation = false;  ///< spec: evaluate at t_k + Ts/2 (torque) / chord slope (position)
+  bool half_sample_compensation = false;  ///< evaluate at t_k + Ts/2 (torque) / chord slope (position), docs/control.md
   /// Torque mode: the amplifiers' current limits |i1|, |i2| [A] (infinite: none); the
   /// commands are saturated there.
   double current_limit1 = INFINITY, current_limit2 = INFINITY;
@@ -98,6 +95,21 @@ struct CascadeSettings {
   /// Torque mode: the currents computed at t_k reach the drives at t_k+1 (a real stand's
   /// one-sample computation and bus delay); the observer predicts with what the drives got.
   bool computation_delay = false;
+  /// A sample whose interval since the last one differs from Ts by more than this
+  /// fraction of Ts is flagged (StepStatus::interval_off); it is integrated over its real
+  /// interval either way.
+  double interval_tolerance = 0.1;
+};
+
+/// What a controller step found (all false: a regular sample).
+struct StepStatus {
+  /// A measured component was not finite: the observer predicted without correcting.
+  bool measurement_rejected = false;
+  /// The interval since the last sample was off Ts by more than interval_tolerance.
+  bool interval_off = false;
+  /// The time did not advance past the last sample: nothing was computed, the command held.
+  bool sample_repeated = false;
+  bool regular() const { return !measurement_rejected && !interval_off && !sample_repeated; }
 };
 
 /// What the cascade holds until the next sample.
@@ -105,6 +117,7 @@ struct CascadeCommand {
   DriveCurrents<double> currents;  ///< torque mode: the applied currents, after the limits [A]
   DriveMotion<double> servo;       ///< position mode: angle at t_k and ramp slope [rad, rad/s]
   bool saturated1 = false, saturated2 = false;  ///< torque mode: a limit cut the computed current
+  StepStatus status;  ///< what the step that returned this command found
 };
 
 /// The sampled cascade with its observer, for a real-time loop or the simulator.
@@ -118,26 +131,23 @@ class CascadeController {
   using Measurement = typename ObserverType::Measurement;
   using Estimate = typename ObserverType::State;
 
-  /// @throws std::invalid_argument for invalid parameters, gains, poles, pre-load or a
-  ///         sample period that is not positive and finite.
+  /// @throws std::invalid_argument for invalid parameters, gains, poles, pre-load, a
+  ///         sample period that is not positive and finite or a negative interval tolerance.
   explicit CascadeController(const CascadeSettings& s)
       : settings_(checked(s)), model_(s.model, s.gains, s.F2d),
         observer_(s.model, s.poles, s.F2d, s.sample_period), preload_(model_), tcp_(model_) {
     reset();
   }
 
-  CascadeController(const CascadeController&) = delete;  // the loops point at model_
-  CascadeController& operator=(const CascadeController&) = delete;
-
   /// Back to the pre-loaded rest at t = 0 with a resting reference.
-  void reset() { start(ReferenceOf<double>{0, 0, 0, 0}, observer_.restState()); }
+  void reset() { start(0.0, ReferenceOf<double>{0, 0, 0, 0}, observer_.restState()); }
 
   /// Bumpless start at the pre-loaded rest at time t0 (reference r0): filters at their rest
   /// values, estimate = rest state, output = the cascade's output there (the holding
   /// currents or rest angles for a resting reference).
   template <class Traj>
   void initialise(double t0, const Traj& traj) {
-    start(referenceAs<double>(traj.evaluate(t0, Side::right)), observer_.restState());
+    start(t0, referenceAs<double>(traj.evaluate(t0, Side::right)), observer_.restState());
   }
 
   /// Bumpless start from a first measurement q at time t0: the filters at their rest
@@ -149,7 +159,7 @@ class CascadeController {
     Estimate est = observer_.restState();
     est.template head<NQ>() = q;
     est.template segment<NQ>(NQ).setZero();
-    start(referenceAs<double>(traj.evaluate(t0, Side::right)), est);
+    start(t0, referenceAs<double>(traj.evaluate(t0, Side::right)), est);
   }
 
   /// Starts from a given estimate and filter state at time t0 (position mode: the drives
@@ -163,34 +173,55 @@ class CascadeController {
     if constexpr (Mode == DriveMode::position) command_.servo = DriveMotion<double>{c[0], 0.0, c[1], 0.0};
     output(seenState(est), referenceAs<double>(traj.evaluate(t0, Side::right)));
     applied_ = command_;
+    t_last_ = t0;
   }
 
   /// One sample at t_k with measurement q_k; `traj` gives the reference (and the cart,
-  /// which follows it). @return the command the drives hold until t_k + Ts (with the
-  /// computation delay: the one computed at t_k-1).
+  /// which follows it). The observer and the filters advance over the real interval since
+  /// the last sample. Neither allocates nor throws: a non-finite measurement is not used
+  /// (the observer predicts only), a time that does not advance computes nothing, and the
+  /// returned command's status says so.
+  /// @return the command the drives hold until the next sample (with the computation
+  ///         delay: the one computed at the sample before)
   template <class Traj>
   const CascadeCommand& step(double t, const Measurement& q, const Traj& traj) {
-    checkMeasurement(q);
-    const IntervalInputs<Mode> in = intervalInputs(t, traj);
-    observer_.step(q, in);
-    return update(t, seenState(observer_.estimate()), traj);
+    StepStatus status;
+    const double h = interval(t, status);
+    if (status.sample_repeated) return held(status);
+    const IntervalInputs<Mode> in = intervalInputs(t, h, traj);
+    status.measurement_rejected = !q.allFinite();
+    if (status.measurement_rejected)
+      observer_.predict(in, h);
+    else
+      observer_.step(q, in, h);
+    return update(t, h, seenState(observer_.estimate()), traj, status);
   }
 
   /// One sample with the true plant state (ideal measurement): torque mode the 6 states,
-  /// position mode (x_n, x_n'); a disturbance observer's force estimate is set to zero.
+  /// position mode (x_n, x_n'); a disturbance observer's force estimate is set to zero. A
+  /// state that is not finite is rejected like a measurement (the estimate predicted).
   template <class Traj>
   const CascadeCommand& stepIdeal(double t, const typename ObserverType::ModelState& x, const Traj& traj) {
-    checkMeasurement(x.template head<NQ>());
-    Estimate est = Estimate::Zero();
-    est.template head<ObserverType::NS>() = x;
-    observer_.setEstimate(est);
-    return update(t, seenState(est), traj);
+    StepStatus status;
+    const double h = interval(t, status);
+    if (status.sample_repeated) return held(status);
+    status.measurement_rejected = !x.allFinite();
+    if (status.measurement_rejected) {
+      observer_.predict(intervalInputs(t, h, traj), h);
+    } else {
+      Estimate est = Estimate::Zero();
+      est.template head<ObserverType::NS>() = x;
+      observer_.setEstimate(est);
+    }
+    return update(t, h, seenState(observer_.estimate()), traj, status);
   }
 
   /// What the drives hold until the next sample.
   const CascadeCommand& command() const { return applied_; }
   /// The command computed at the last sample (the same as command() without the delay).
   const CascadeCommand& computed() const { return command_; }
+  /// The time of the last sample (or of the start) [s].
+  double lastSampleTime() const { return t_last_; }
   const ObserverType& observer() const { return observer_; }
   ObserverType& observer() { return observer_; }
   const PreloadController& preload() const { return preload_; }
@@ -212,6 +243,12 @@ class CascadeController {
     if (s.computation_delay && (Mode == DriveMode::position || s.half_sample_compensation))
       throw std::invalid_argument(
           "cablestiff: the computation delay is modelled in torque mode without half-sample compensation");
+    if (!std::isfinite(s.interval_tolerance) || !(s.interval_tolerance >= 0)) {
+      std::ostringstream os;
+      os << "cablestiff: interval tolerance must be >= 0 and finite (a fraction of Ts), got "
+         << s.interval_tolerance;
+      throw std::invalid_argument(os.str());
+    }
     for (double limit : {s.current_limit1, s.current_limit2})
       if (!(limit > 0)) {
         std::ostringstream os;
@@ -240,9 +277,26 @@ class CascadeController {
       }
   }
 
-  void start(const ReferenceOf<double>& r0, const Estimate& est) {
-    preload_.reset();
-    tcp_.reset();
+  // The interval since the last sample [s]: Ts itself when it is Ts within the rounding
+  // of the sample times (so that a regular loop repeats the same arithmetic), flagged
+  // when it is off Ts by more than the tolerance or not positive.
+  double interval(double t, StepStatus& status) const {
+    const double Ts = settings_.sample_period, h = t - t_last_;
+    status.sample_repeated = !(h > 0);  // also a non-finite t
+    if (std::abs(h - Ts) <= 1e-9 * Ts) return Ts;
+    status.interval_off = std::abs(h - Ts) > settings_.interval_tolerance * Ts;
+    return h;
+  }
+
+  // The held command with the status of a step that computed nothing.
+  const CascadeCommand& held(const StepStatus& status) {
+    applied_.status = status;
+    return applied_;
+  }
+
+  void start(double t0, const ReferenceOf<double>& r0, const Estimate& est) {
+    preload_.reset(model_);
+    tcp_.reset(model_);
     observer_.setEstimate(est);
     if constexpr (Mode == DriveMode::position) {
       const DriveMotion<double> rest = observer_.restInput();
@@ -250,6 +304,7 @@ class CascadeController {
     }
     output(seenState(est), r0);
     applied_ = command_;
+    t_last_ = t0;
   }
 
   // The state the laws see: torque mode the estimate; position mode the drives at the end
@@ -267,10 +322,11 @@ class CascadeController {
     }
   }
 
+  // The inputs over the interval of length h that ends at t.
   template <class Traj>
-  IntervalInputs<Mode> intervalInputs(double t, const Traj& traj) const {
-    const double Ts = settings_.sample_period, t0 = t - Ts;
-    const Reference r[3] = {traj.evaluate(t0, Side::right), traj.evaluate(t0 + Ts / 2, Side::right),
+  IntervalInputs<Mode> intervalInputs(double t, double h, const Traj& traj) const {
+    const double t0 = t - h;
+    const Reference r[3] = {traj.evaluate(t0, Side::right), traj.evaluate(t0 + h / 2, Side::right),
                             traj.evaluate(t, Side::left)};
     IntervalInputs<Mode> in;
     for (int i = 0; i < 3; ++i) {
@@ -278,7 +334,7 @@ class CascadeController {
       if constexpr (Mode == DriveMode::torque) {
         in.drive[i] = applied_.currents;
       } else {
-        const double tau = 0.5 * Ts * i;
+        const double tau = 0.5 * h * i;
         in.drive[i] = DriveMotion<double>{command_.servo.phi1 + command_.servo.dphi1 * tau, command_.servo.dphi1,
                                           command_.servo.phi2 + command_.servo.dphi2 * tau, command_.servo.dphi2};
       }
@@ -287,13 +343,13 @@ class CascadeController {
   }
 
   template <class Traj>
-  const CascadeCommand& update(double t, const PlantState<double>& m, const Traj& traj) {
-    const double Ts = settings_.sample_period;
+  const CascadeCommand& update(double t, double h, const PlantState<double>& m, const Traj& traj,
+                               const StepStatus& status) {
     const ReferenceOf<double> r_left = referenceAs<double>(traj.evaluate(t, Side::left));
     // 2. Filters from t_{k-1} to t_k (trapezoidal rule, exact for f affine in c).
     const PlantForces<double> f = plantForces(model_.p, m, CartInput<double>{r_left.x, r_left.dx, 0.0});
-    preload_.advance(Ts, out_.rates[1], f.right);
-    tcp_.advance(Ts, Eigen::Vector2d(out_.rates[0], out_.rates[2]), m, r_left, f,
+    preload_.advance(model_, h, out_.rates[1], f.right);
+    tcp_.advance(model_, h, Eigen::Vector2d(out_.rates[0], out_.rates[2]), m, r_left, f,
                  settings_.anti_windup && command_.saturated1);
     // 3. Outputs at t_k from the right limit of the reference: the same cable forces, the
     //    beam's with the cart there.
@@ -305,6 +361,8 @@ class CascadeController {
     if (settings_.half_sample_compensation) compensate(t, m, traj);
     // 4. Hold: the new command, or with the delay the one computed a sample ago.
     applied_ = settings_.computation_delay ? previous : command_;
+    applied_.status = status;
+    t_last_ = t;
     return applied_;
   }
 
@@ -368,6 +426,7 @@ class CascadeController {
   CascadeCommand command_{};  // computed at the last sample
   CascadeCommand applied_{};  // held by the drives until the next sample
   CascadeOutput<double> out_{};
+  double t_last_ = 0;         // the last sample's time [s]
 };
 
 }  // namespace cablestiff

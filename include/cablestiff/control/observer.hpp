@@ -1,6 +1,6 @@
 #pragma once
 /// @file control/observer.hpp
-/// The spec's Luenberger observer (section 2, "State observer"): the nonlinear model with
+/// The Luenberger observer of docs/control.md ("The observer"): the nonlinear model with
 /// the known inputs plus output injection of the measured coordinates.
 ///   torque mode:   state (phi1, phi2, x_n, rates), measured (phi1, phi2, x_n), input currents;
 ///   position mode: state (x_n, x_n'), measured x_n, the commanded drive motion as input.
@@ -33,18 +33,18 @@
 
 namespace cablestiff {
 
-/// Observer error poles (spec): w [rad/s] per coordinate, common damping ratio.
+/// Observer error poles: w [rad/s] per coordinate, common damping ratio (docs/control.md).
 struct ObserverPoles {
   double w_phi1 = 378.0, w_phi2 = 454.0, w_xn = 529.0;
   double zeta = 0.5;
-  /// The disturbance observer's tip-force pole s = -w_force [rad/s] (not in the spec: a
+  /// The disturbance observer's tip-force pole s = -w_force [rad/s] (beyond the paper: a
   /// force estimate settling in about 4 / w_force = 13 ms, below the x_n poles).
   double w_force = 300.0;
 };
 
 /// What the observer estimates besides the model's state.
 enum class ObserverKind {
-  plain,        ///< the spec's observer: the model's state
+  plain,        ///< the observer of docs/control.md: the model's state
   disturbance,  ///< the model's state and a constant tip force [N]
 };
 
@@ -201,12 +201,20 @@ class Observer {
     return d;
   }
 
-  /// Sampled observer, one step: predict over Ts from the last estimate with the stage
-  /// inputs, then correct with the measurement q_k.
-  const State& step(const Measurement& q, const IntervalInputs<Mode>& in) {
-    const State pred = predict(p_, x_, in);
+  /// Sampled observer, one step: predict over the interval h [s] (Ts by default) from the
+  /// last estimate with the stage inputs, then correct with the measurement q_k. The gain
+  /// stays the one designed for Ts.
+  const State& step(const Measurement& q, const IntervalInputs<Mode>& in, double h) {
+    const State pred = propagate(p_, x_, in, h);
     x_ = pred;
     addInjection(pred, q, x_);
+    return x_;
+  }
+  const State& step(const Measurement& q, const IntervalInputs<Mode>& in) { return step(q, in, Ts_); }
+
+  /// The prediction alone over h [s], for a sample whose measurement is not usable.
+  const State& predict(const IntervalInputs<Mode>& in, double h) {
+    x_ = propagate(p_, x_, in, h);
     return x_;
   }
 
@@ -262,15 +270,15 @@ class Observer {
     return d;
   }
 
-  // One RK4 step of the observer's model over Ts with the stage inputs.
+  // One RK4 step of the observer's model over h with the stage inputs.
   template <class S>
-  Eigen::Matrix<S, NX, 1> predict(const Parameters<S>& p, const Eigen::Matrix<S, NX, 1>& x,
-                                  const IntervalInputs<Mode>& in) const {
+  static Eigen::Matrix<S, NX, 1> propagate(const Parameters<S>& p, const Eigen::Matrix<S, NX, 1>& x,
+                                           const IntervalInputs<Mode>& in, double h) {
     return rk4(
         [&](int stage, const Eigen::Matrix<S, NX, 1>& y) {
           return modelRate(p, y, detail::castInput<S>(in.cart[stage]), detail::castInput<S>(in.drive[stage]));
         },
-        x, Ts_);
+        x, h);
   }
 
   IntervalInputs<Mode> restInterval() const {
@@ -297,7 +305,7 @@ class Observer {
     return jacobian<NX>(
         [&](const auto& x) {
           using S = typename std::decay_t<decltype(x)>::Scalar;
-          return predict(p_.cast<S>(), Eigen::Matrix<S, NX, 1>(x), in);
+          return propagate(p_.cast<S>(), Eigen::Matrix<S, NX, 1>(x), in, Ts_);
         },
         rest_state_);
   }

@@ -1,7 +1,7 @@
 #pragma once
 /// @file sim/closed_loop.hpp
 /// Closed-loop simulation of the stand: plant + cascade + observer + cart following the
-/// reference (spec section 2), in both drive modes.
+/// reference (docs/control.md), in both drive modes.
 ///   sampled (default): the stand's loop, the controller and observer at 1 kHz with
 ///     zero-order hold, the plant continuous; the integrator stops and restarts exactly at
 ///     every sample and every trajectory breakpoint;
@@ -303,6 +303,30 @@ ClosedLoopResult simulateContinuous(const Parameters<double>& plant, const Traje
   return res;
 }
 
+/// A sampled controller's step as the simulator takes it: a measurement it rejected or a
+/// command that is not finite ends the run with their time and values.
+template <class Measured>
+void checkStep(double t, const Measured& q, const CascadeCommand& cmd) {
+  const DriveCurrents<double>& i = cmd.currents;
+  const DriveMotion<double>& s = cmd.servo;
+  const bool currents = std::isfinite(i.i1) && std::isfinite(i.i2);
+  const bool servo = std::isfinite(s.phi1) && std::isfinite(s.dphi1) && std::isfinite(s.phi2) && std::isfinite(s.dphi2);
+  if (!cmd.status.measurement_rejected && currents && servo) return;
+  std::ostringstream os;
+  os << "cablestiff: at t = " << t << " s ";
+  if (cmd.status.measurement_rejected) {
+    os << "the controller rejected the measurement (";
+    for (Eigen::Index k = 0; k < q.size(); ++k) os << (k ? ", " : "") << q[k];
+    os << ")";
+  } else if (!currents) {
+    os << "the controller's currents are not finite: i1 = " << i.i1 << " A, i2 = " << i.i2 << " A";
+  } else {
+    os << "the controller's servo command is not finite: phi1d = " << s.phi1 << " rad, phi1d' = " << s.dphi1
+       << " rad/s, phi2d = " << s.phi2 << " rad, phi2d' = " << s.dphi2 << " rad/s";
+  }
+  throw std::runtime_error(os.str());
+}
+
 /// The plant of the sampled loop with the held command: currents, or the servo ramp
 /// phi_d,k + phi_d,k' (t - t_k).
 struct HeldCurrents {
@@ -397,12 +421,14 @@ ClosedLoopResult simulateSampled(const Parameters<double>& plant, const Trajecto
     slack.take(cv.events());
     const auto x = cv.state();
     if (o.ideal_measurement) {
-      ctl.stepIdeal(t_next, x, traj);
+      checkStep(t_next, x, ctl.stepIdeal(t_next, x, traj));
     } else {
       if constexpr (torque) {
-        ctl.step(t_next, sensors.measure(PlantState<double>(x)), traj);
+        const Eigen::Vector3d q = sensors.measure(PlantState<double>(x));
+        checkStep(t_next, q, ctl.step(t_next, q, traj));
       } else {
-        ctl.step(t_next, Eigen::Matrix<double, 1, 1>(sensors.position(x[0])), traj);
+        const Eigen::Matrix<double, 1, 1> q(sensors.position(x[0]));
+        checkStep(t_next, q, ctl.step(t_next, q, traj));
       }
     }
     t_k = t_next;

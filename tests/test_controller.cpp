@@ -1,0 +1,138 @@
+// The sampled controller as a real loop runs it (docs/control.md, "The sampled-data
+// loop"): the real interval since the last sample, a status instead of an exception, and
+// a controller that copies.
+#include <cablestiff/control/continuous_loop.hpp>
+#include <cablestiff/control/controller.hpp>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+using namespace cablestiff;
+
+namespace {
+
+const Parameters<double> P;
+constexpr double Ts = 1e-3;
+
+// A torque-mode controller with the plant held at the pre-loaded rest and the filters
+// displaced from their rest values by d1 (phi1d) and d2 (phi2d) [rad] at t = 0.
+CascadeController<DriveMode::torque> displacedFilters(double d1, double d2) {
+  CascadeController<DriveMode::torque> ctl(CascadeSettings{});
+  const auto rest = preloadedRest(P, 30.0);
+  const FilterState<double> c(rest.state[idx::phi1] + d1, rest.state[idx::phi2] + d2, 0.0);
+  ctl.setState(0.0, rest.state, c, RestingReference{});
+  return ctl;
+}
+
+}  // namespace
+
+TEST(CascadeController, RealTimeStepAtRestHoldsTheHoldingCurrents) {
+  CascadeController<DriveMode::torque> ctl(CascadeSettings{});
+  const RestingReference rest;
+  const auto r = preloadedRest(P, 30.0);
+  ctl.initialise(0.0, Eigen::Vector3d(r.state.head<3>()), rest);
+  EXPECT_NEAR(ctl.command().currents.i1, r.holding.i1, 1e-9);  // bumpless: holding currents at once
+  EXPECT_NEAR(ctl.command().currents.i2, r.holding.i2, 1e-9);
+  for (int k = 1; k <= 5; ++k) {
+    const auto& cmd = ctl.step(k * Ts, Eigen::Vector3d(r.state.head<3>()), rest);
+    EXPECT_TRUE(cmd.status.regular());
+    EXPECT_NEAR(cmd.currents.i1, r.holding.i1, 1e-9);
+    EXPECT_NEAR(cmd.currents.i2, r.holding.i2, 1e-9);
+  }
+}
+
+// With the plant at rest both filters obey c' = -(kL / bL) (c - c_rest) (eqs. 24 and 33
+// with e2 = 0): over a late sample h = 1.5 Ts the continuous solution decays by
+// exp(-a h), a = kL / bL = 125.4 /s, the trapezoidal rule by (1 - a h / 2) / (1 + a h / 2),
+// which differs from it by (a h)^3 / 12 = 5.5e-4 of the displacement. Stepping by Ts
+// instead would miss by 5 % of it.
+TEST(CascadeController, ALateSampleIsIntegratedOverItsRealInterval) {
+  const double d1 = 0.01, d2 = 0.02, h = 1.5 * Ts, a = P.kL / P.bL;
+  CascadeController<DriveMode::torque> ctl = displacedFilters(d1, d2);
+  const auto rest = preloadedRest(P, 30.0);
+  const CascadeCommand& cmd = ctl.stepIdeal(h, rest.state, RestingReference{});
+  EXPECT_TRUE(cmd.status.interval_off);
+  EXPECT_FALSE(cmd.status.measurement_rejected);
+  const double trapezoid = (1 - a * h / 2) / (1 + a * h / 2), exact = std::exp(-a * h);
+  const double got1 = (ctl.filters()[0] - rest.state[idx::phi1]) / d1;
+  const double got2 = (ctl.filters()[1] - rest.state[idx::phi2]) / d2;
+  EXPECT_NEAR(got1, trapezoid, 1e-12);
+  EXPECT_NEAR(got2, trapezoid, 1e-12);
+  EXPECT_NEAR(got1, exact, 1.1 * std::pow(a * h, 3) / 12);
+  EXPECT_NEAR(got2, exact, 1.1 * std::pow(a * h, 3) / 12);
+  EXPECT_EQ(ctl.filters()[2], 0.0);  // e2 = 0: the integral stays
+  EXPECT_EQ(ctl.lastSampleTime(), h);
+}
+
+TEST(CascadeController, TheIntervalIsFlaggedBeyondItsTolerance) {
+  const auto rest = preloadedRest(P, 30.0);
+  for (const double h : {0.95 * Ts, 1.05 * Ts, 1.0999 * Ts, 1.1001 * Ts, 0.5 * Ts, 2 * Ts}) {
+    CascadeController<DriveMode::torque> ctl(CascadeSettings{});
+    ctl.reset();
+    const CascadeCommand& cmd = ctl.step(h, Eigen::Vector3d(rest.state.head<3>()), RestingReference{});
+    EXPECT_EQ(cmd.status.interval_off, std::abs(h - Ts) > 0.1 * Ts) << h;
+  }
+}
+
+TEST(CascadeController, ASampleThatDoesNotAdvanceComputesNothing) {
+  CascadeController<DriveMode::torque> ctl = displacedFilters(0.01, 0.02);
+  const auto rest = preloadedRest(P, 30.0);
+  const Eigen::Vector3d q = rest.state.head<3>();
+  const double i1 = ctl.step(Ts, q, RestingReference{}).currents.i1;
+  const FilterState<double> c = ctl.filters();
+  const Eigen::Matrix<double, 6, 1> est = ctl.observer().estimate();
+  for (const double t : {Ts, 0.5 * Ts, std::numeric_limits<double>::quiet_NaN()}) {
+    const CascadeCommand& cmd = ctl.step(t, q, RestingReference{});
+    EXPECT_TRUE(cmd.status.sample_repeated) << t;
+    EXPECT_EQ(cmd.currents.i1, i1);
+    EXPECT_EQ(ctl.filters(), c);
+    EXPECT_EQ(ctl.observer().estimate(), est);
+  }
+  EXPECT_TRUE(ctl.step(2 * Ts, q, RestingReference{}).status.regular());
+}
+
+// A measurement with a non-finite component is not used: the observer predicts alone, as
+// the same observer does when predicting over the interval by itself.
+TEST(CascadeController, ANonFiniteMeasurementIsRejectedNotThrown) {
+  CascadeController<DriveMode::torque> ctl = displacedFilters(0.01, 0.02);
+  Observer<DriveMode::torque> alone = ctl.observer();
+  const auto rest = preloadedRest(P, 30.0);
+  IntervalInputs<DriveMode::torque> in;
+  for (int i = 0; i < 3; ++i) in.cart[i] = CartInput<double>{}, in.drive[i] = ctl.command().currents;
+  alone.predict(in, Ts);
+  for (const double bad : {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity()}) {
+    CascadeController<DriveMode::torque> c = ctl;
+    const CascadeCommand& cmd = c.step(Ts, Eigen::Vector3d(rest.state[0], bad, rest.state[2]), RestingReference{});
+    EXPECT_TRUE(cmd.status.measurement_rejected);
+    EXPECT_EQ(c.observer().estimate(), alone.estimate());
+    EXPECT_TRUE(std::isfinite(cmd.currents.i1) && std::isfinite(cmd.currents.i2));
+  }
+}
+
+// A copy is a separate controller: stepped alike, both give bit-identical commands;
+// stepping one leaves the other as it was.
+TEST(CascadeController, CopiesAreIndependentControllers) {
+  const MoveSequence traj = defaultMoves();
+  CascadeController<DriveMode::position> a(CascadeSettings{});
+  a.initialise(0.0, traj);
+  for (int k = 1; k <= 300; ++k) a.step(k * Ts, Eigen::Matrix<double, 1, 1>(0.9 * traj.evaluate(k * Ts).x), traj);
+  CascadeController<DriveMode::position> b = a;
+  const CascadeController<DriveMode::position> frozen = a;
+  for (int k = 301; k <= 600; ++k) {
+    const Eigen::Matrix<double, 1, 1> q(0.9 * traj.evaluate(k * Ts).x);
+    EXPECT_EQ(a.step(k * Ts, q, traj).servo.dphi1, b.step(k * Ts, q, traj).servo.dphi1);
+  }
+  EXPECT_EQ(a.filters(), b.filters());
+  EXPECT_NE(frozen.filters(), a.filters());
+  EXPECT_EQ(frozen.lastSampleTime(), 300 * Ts);
+  CascadeController<DriveMode::position> moved = std::move(b);
+  EXPECT_EQ(moved.filters(), a.filters());
+}
+
+TEST(CascadeController, ANegativeIntervalToleranceIsRejected) {
+  CascadeSettings s;
+  s.interval_tolerance = -0.1;
+  EXPECT_THROW(CascadeController<DriveMode::torque>{s}, std::invalid_argument);
+}
