@@ -1,5 +1,5 @@
-// Design study (issue "Beyond the paper"): the torque-mode stand swept over pre-load,
-// drive distance and height, and loop 2's gain, every design evaluated on its own
+// Design study (beyond the paper, docs/stiffness.md): the torque-mode stand swept over
+// pre-load, drive distance and height, and loop 2's gain, every design evaluated on its own
 // thread slot (TCP stiffness of the linearised loop, stability, tracking of the default
 // moves by the sampled loop, cable forces and currents); then a Monte Carlo study of the
 // nominal controller on stands whose constants deviate by up to --deviation. Writes
@@ -82,7 +82,7 @@ int main(int argc, char** argv) {
   };
   std::printf("stiffest five:\n");
   for (std::size_t k = 0; k < std::min<std::size_t>(5, order.size()); ++k) row(order[k]);
-  std::printf("the spec's design (F2d 30 N, dx 0.6 m, y 0.8 m, Omega 60 rad/s):\n");
+  std::printf("the default design (F2d 30 N, dx 0.6 m, y 0.8 m, Omega 60 rad/s):\n");
   for (std::size_t i = 0; i < sweep.size(); ++i)
     if (sweep[i].F2d == 30 && sweep[i].plant.dx1 == 0.6 && sweep[i].plant.y1 == 0.8 && sweep[i].gains.tcp.omega == 60)
       row(i);

@@ -1,4 +1,4 @@
-// Free vibration of the quill tip (paper Fig. 5, spec scenario "Free vibration"):
+// Free vibration of the quill tip (paper Fig. 5, scenario "Free vibration" of docs/model.md):
 // the cart fixed, the tip released from x_n = 1 mm, once without cables (the paper's
 // identification experiment) and once with the cables pre-stressed to 30 N and the drives
 // locked. Writes free_vibration.csv and free_vibration.png into --out (default results/).

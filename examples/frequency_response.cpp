@@ -1,8 +1,8 @@
-// Frequency responses x_n / x_nd (paper Figs. 9 and 11, spec scenario "Frequency
-// response"): the spec's log chirp drives each variant -- beam alone, pre-stressed cables
-// with the drives locked, controlled in position and in torque mode (the continuous loop
-// and the stand's sampled 1 kHz loop) -- and the whole-record FFT estimate is set beside
-// the linearised response at the same rest. A stepped sine on the beam alone checks the
+// Frequency responses x_n / x_nd (paper Figs. 9 and 11; the scenario of
+// docs/frequency-response.md): the default log chirp drives each variant -- beam alone,
+// pre-stressed cables with the drives locked, controlled in position and in torque mode
+// (the continuous loop and the stand's sampled 1 kHz loop) -- and the whole-record FFT
+// estimate is set beside the linearised response at the same rest. A stepped sine on the beam alone checks the
 // chirp estimate by a second method. Writes frf_<variant>.csv (estimate and linearised
 // curve), frf_<variant>_welch.csv (H1 with coherence), fig9_bode.png, fig11_bode.png and
 // prints the resonance table and what each run demanded of the stand. Then what the
@@ -191,7 +191,7 @@ int main(int argc, char** argv) {
   const auto opt = examples::parseOptions(
       argc, argv,
       "usage: frequency_response [--out DIR] [--params FILE] [--sweep S] [--rest S] [--current-limit A]\n"
-      "  the spec's log chirp 0.1-50 Hz, 0.01 m; --sweep and --rest shorten it (defaults 100 s, 20 s);\n"
+      "  the default log chirp 0.1-50 Hz, 0.01 m; --sweep and --rest shorten it (defaults 100 s, 20 s);\n"
       "  --current-limit: the drives' limit [A] for what the stand can deliver (default 0: none)",
       {{"--sweep", 100.0}, {"--rest", 20.0}, {"--current-limit", 0.0}});
   const Parameters<double> plant = opt.params;

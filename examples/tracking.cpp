@@ -1,8 +1,8 @@
-// Trajectory tracking (paper Figs. 10 and 12, spec scenario "Trajectory tracking"): the
-// default C1 moves in position mode and torque mode, the stand's sampled 1 kHz loop with
-// the observer. Writes tracking_<mode>.csv and tracking_<mode>.png into --out (default
-// results/) and prints a summary table, with the continuous loop and the beam alone
-// beside it.
+// Trajectory tracking (paper Figs. 10 and 12, scenario "Trajectory tracking" of
+// docs/model.md): the default C1 moves in position mode and torque mode, the stand's
+// sampled 1 kHz loop with the observer. Writes tracking_<mode>.csv and
+// tracking_<mode>.png into --out (default results/) and prints a summary table, with the
+// continuous loop and the beam alone beside it.
 #include <cablestiff/analysis/feasibility.hpp>
 #include <cablestiff/analysis/variants.hpp>
 #include <cablestiff/sim/closed_loop.hpp>
@@ -78,7 +78,7 @@ int main(int argc, char** argv) {
                " mode (sampled 1 kHz loop with observer)");
   }
 
-  std::printf("\nDefault C1 trajectory (spec section 3), F2d = 30 N\n");
+  std::printf("\nDefault C1 trajectory (docs/model.md), F2d = 30 N\n");
   std::printf("%-26s %12s %12s %9s %9s %9s %9s %9s %9s\n", "loop", "peak err [m]", "rms err [m]",
               "F1 min", "F1 max", "F2 min", "F2 max", "|i1| max", "|i2| max");
   row("sampled, torque mode", torque);

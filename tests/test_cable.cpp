@@ -1,4 +1,4 @@
-// Cable kinematics and forces (spec section 1): time derivatives against finite
+// Cable kinematics and forces (docs/model.md): time derivatives against finite
 // differences, the corrected wrap term by automatic differentiation, float and AD scalars.
 #include <cablestiff/cable.hpp>
 
@@ -54,7 +54,7 @@ TEST(CableKinematics, RatesEqualFiniteDifferencesAlongAMotion) {
 }
 
 TEST(CableKinematics, WrapTermMakesStretchGradientEqualCosine) {
-  // Spec: with (r_i - r), d xi_1/d x_n = cos a1 and d xi_2/d x_n = -cos a2 exactly.
+  // With (r_i - r), d xi_1/d x_n = cos a1 and d xi_2/d x_n = -cos a2 exactly.
   const Parameters<double> p;
   const auto pa = p.cast<AutoDiff<1>>();
   for (double xn : {-0.05, -0.001, 0.0, 0.002, 0.08}) {
@@ -83,7 +83,7 @@ TEST(CableKinematics, AlgebraicDirectionEqualsTheTrigonometricAngle) {
     }
 }
 
-TEST(CableKinematics, RestGeometryMatchesTheSpecsFormulas) {
+TEST(CableKinematics, RestGeometryMatchesEquation4) {
   const Parameters<double> p;
   const auto g1 = cablestiff::cableGeometry(p, Cable::left, 0.0);
   const double L1 = std::sqrt(0.6 * 0.6 + 0.15 * 0.15 - 0.005 * 0.005);

@@ -1,5 +1,5 @@
-// Design study (issue "Beyond the paper"): results independent of the thread count,
-// sweep and Monte Carlo designs as stated, figures against direct runs and the
+// Design study (beyond the paper, docs/stiffness.md): results independent of the thread
+// count, sweep and Monte Carlo designs as stated, figures against direct runs and the
 // observer's static-stiffness limit, failures reported per design.
 #include <cablestiff/analysis/design_study.hpp>
 

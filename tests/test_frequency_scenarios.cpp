@@ -16,7 +16,7 @@ const Parameters<double> P;
 }
 
 TEST(FrequencyResponse, BeamAloneChirpMatchesTheLinearisedCurve) {
-  // The spec's chirp drives the cart (x = x_nd); record at 1 kHz.
+  // The default log chirp drives the cart (x = x_nd); record at 1 kHz.
   const ExcitationRecord r = excite(Variant::beam_alone, P, LogChirp{});
   ASSERT_EQ(r.t.size(), 120001u);
   const FrequencyResponse est = estimateFrfWholeRecord(r.t, r.x_nd, r.x_n, 0.5, 40);

@@ -109,7 +109,7 @@ TEST(Estimator, DftEqualsTheDefinitionForLargePrimeFactors) {
 TEST(Estimator, WholeRecordRecoversAKnownSystemUnderAChirp) {
   // A record that starts and ends at rest: Y/X of the whole record is exact for a linear
   // system, whatever the sweep.
-  // The spec's log chirp and a linear chirp over the same band.
+  // The log chirp and a linear chirp over the same band.
   const auto check = [](auto sys) {
     sys.u.amplitude = 1e-3;
     sys.u.sweep = 60;

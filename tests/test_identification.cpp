@@ -134,9 +134,9 @@ std::vector<double> freeDecay() {
 }
 }  // namespace
 
-// One sample set to 1e200 gave f = 21.18 Hz and NaN damping (the filter overflowed); the
+// A spike must not overflow the filter (a wrong frequency, NaN damping): the
 // identification works on the record scaled by a power of two, so a spike of any size
-// is an error that names it.
+// is an error that names it (docs/verification.md).
 TEST(BeamIdentification, ASpikeIsNamedNotReturnedAsNaN) {
   const BeamIdentification clean = identifyBeam(freeDecay(), 5e-3);
   EXPECT_NEAR(clean.f_damped, 10.8, 1e-3);
@@ -156,9 +156,9 @@ TEST(BeamIdentification, ASpikeIsNamedNotReturnedAsNaN) {
   EXPECT_EQ(scaled.zeta, clean.zeta);
 }
 
-// Found by fuzz/fuzz_beam_identification: a step of 3.9e202 s made the mass
-// k / (2 pi f)^2 infinite (f = 1.2e-204 Hz), returned without an error; at 9e305 s the
-// crossing times in seconds overflowed (UBSan: inf converted to an index).
+// A step far from any stand (a fuzz_beam_identification finding, docs/verification.md)
+// gives a mass k / (2 pi f)^2 beyond the range of double: named, not returned; the
+// crossing times are kept in samples, so no step overflows them into an index.
 TEST(BeamIdentification, AStepFarFromAnyStandIsNamedNotReturnedAsInfinity) {
   for (const char* step : {"3.9e+202", "9e+305"}) {
     const std::string m = messageOf([&] { identifyBeam(freeDecay(), std::stod(step)); });
@@ -178,9 +178,9 @@ DriveSweepRecord sweepRecord(double dt, std::size_t rows = 100) {
 }
 }  // namespace
 
-// Times i * 1e-20 made lround(trim / dt) return LONG_MIN and the regression index rows
-// from a wrapped offset (UBSan: signed overflow); a decreasing time column was reported
-// as non-uniform sampling.
+// The record's time is checked before it becomes a row index, so that a tiny step cannot
+// overflow lround(trim / dt); a decreasing time column is named as such, not as
+// non-uniform sampling (docs/verification.md).
 TEST(CableDriveIdentification, RecordTimeIsCheckedBeforeItIndexesRows) {
   const RegressionOptions o;
   const std::string tiny = messageOf([&] { processRecord(sweepRecord(1e-20), o); });
@@ -203,9 +203,9 @@ TEST(CableDriveIdentification, RecordTimeIsCheckedBeforeItIndexesRows) {
             std::string::npos);
 }
 
-// Found by fuzz/fuzz_drive_identification: a current sample of 1.75e159 A overflowed the
-// column norms (their squares), and the standard errors came out NaN; records near the
-// range of double gave infinite ones.
+// Samples near the range of double (a fuzz_drive_identification finding,
+// docs/verification.md): the column norms are overflow-safe, so the estimates and their
+// standard errors are finite, or an error names the samples.
 TEST(CableDriveIdentification, HugeSamplesGiveFiniteEstimatesOrAnErrorNamingThem) {
   const Parameters<double> P;
   CurrentSweep c;

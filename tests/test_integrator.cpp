@@ -88,7 +88,7 @@ INSTANTIATE_TEST_SUITE_P(Integrator, EveryMethod,
                          [](const auto& info) { return methodName(info.param); });
 
 TEST_P(EveryMethod, BeamReleaseMatchesTheExactDampedOscillatorTo1e9m) {
-  // Cart fixed, no cables, released from 1 mm (spec scenario "Free vibration").
+  // Cart fixed, no cables, released from 1 mm (scenario "Free vibration", docs/model.md).
   const BeamAloneSystem<> beam{};
   IntegratorOptions opt = options();
   opt.rtol = 1e-12;

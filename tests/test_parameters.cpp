@@ -12,7 +12,7 @@ using cablestiff::Parameters;
 TEST(Parameters, DefaultsAreThePapersIdentifiedBeam) {
   const Parameters<double> p;
   // Paper eq. 7 prints k = 4604.75 N/m; eq. 8 prints m = 0.998 kg and b = 0.63 N s/m,
-  // the roundings of the spec's 0.997982 kg and 0.628412 N s/m.
+  // the roundings of the 0.997982 kg and 0.628412 N s/m that eqs. 7-8 give.
   EXPECT_NEAR(p.k, 4604.75, 0.005);
   EXPECT_NEAR(p.m, 0.997982, 5e-7);
   EXPECT_NEAR(p.b, 0.628412, 5e-7);

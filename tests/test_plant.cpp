@@ -1,4 +1,4 @@
-// Equations of motion, the pre-loaded rest and the linearisation (spec section 1).
+// Equations of motion, the pre-loaded rest and the linearisation (docs/model.md).
 #include <cablestiff/cablestiff.hpp>
 
 #include <Eigen/Eigenvalues>

@@ -1,4 +1,4 @@
-// Closed-loop scenarios (spec sections 2 and 4; paper sections 4.1.2, 4.2.2): tracking
+// Closed-loop scenarios (docs/control.md; paper sections 4.1.2, 4.2.2): tracking
 // figures, convergence of the sampled loop, what the cables buy, robustness.
 #include <cablestiff/analysis/loop_linearization.hpp>
 #include <cablestiff/sim/closed_loop.hpp>
@@ -49,7 +49,7 @@ TEST(Tracking, SampledTorqueModeWithObserverIsWithinThePapersFigure) {
   const ClosedLoopResult position = run(DriveMode::position, false);
   EXPECT_GE(torque.peakError(), 1e-5);
   EXPECT_LE(torque.peakError(), 5e-5);
-  // Reported (spec section 4: with ideal servos and the consistent sampled controller,
+  // Reported (docs/control.md: with ideal servos and the consistent sampled controller,
   // position mode comes out more precise; the paper's ordering is not asserted).
   RecordProperty("sampled_torque_peak_m", sci(torque.peakError()));
   RecordProperty("sampled_position_peak_m", sci(position.peakError()));
@@ -62,7 +62,7 @@ TEST(Tracking, SampledTorqueModeWithObserverIsWithinThePapersFigure) {
   EXPECT_GT(ClosedLoopResult::minOf(torque.F1), 0.0);
 }
 
-TEST(Tracking, ContinuousLoopIsExactWhereTheSpecSaysSo) {
+TEST(Tracking, ContinuousLoopIsExactWhereTheInversionIs) {
   // Position mode: the inversion is exact.
   EXPECT_LT(run(DriveMode::position, true).peakError(), 1e-9);
   // Torque mode on C3 moves: the jerk feed-forward is exact.

@@ -35,7 +35,7 @@ void expectDerivativesConsistent(const Traj& traj, const std::vector<double>& ti
 
 }  // namespace
 
-TEST(MoveSequence, DefaultIsTheSpecsScenario) {
+TEST(MoveSequence, DefaultIsTheTrackingScenario) {
   const MoveSequence m = defaultMoves();
   EXPECT_NEAR(m.duration(), 1.7, 1e-12);
   EXPECT_EQ(m.evaluate(0.1).x, 0.0);

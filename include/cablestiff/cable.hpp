@@ -1,7 +1,7 @@
 #pragma once
 /// @file cable.hpp
-/// Cable kinematics and forces (spec section 1; paper eqs. 2-5 with the spec's
-/// corrected wrap term), the beam spring-damper and the drive torques (paper eq. 6).
+/// Cable kinematics and forces (paper eqs. 2-5 with the corrected wrap term of
+/// docs/model.md), the beam spring-damper and the drive torques (paper eq. 6).
 
 #include <cmath>
 #include <sstream>
@@ -18,7 +18,7 @@ enum class Cable {
   right = 2,  ///< cable 2, drive 2 at (dx2, y2): pulls the tip towards +x
 };
 
-/// Free length and angle of a cable at one tip position (spec eq. 4).
+/// Free length and angle of a cable at one tip position (eq. 4).
 template <class Scalar>
 struct CableGeometry {
   Scalar L;      ///< free cable length L_i [m]
@@ -30,7 +30,7 @@ struct CableGeometry {
 /// Everything about one cable at one instant.
 template <class Scalar>
 struct CableState {
-  Scalar L;             ///< free length [m] (spec eq. 4)
+  Scalar L;             ///< free length [m] (eq. 4)
   Scalar cos_a, sin_a;  ///< direction of the cable, alpha_i from the x axis (the angle itself: cableGeometry)
   Scalar dL, da;        ///< time derivatives of L_i and alpha_i [m/s], [rad/s]
   Scalar chi, dchi; ///< stretch from the tip motion alone, chi_i = L_i - L_i0 + (r_i - r)(a_i - a_i0) [m], and its rate
@@ -64,7 +64,7 @@ std::pair<Scalar, Scalar> cableDirection(const Scalar& h, const Scalar& v, const
   return {(h * L - v * c) * inv_R2, (v * L + h * c) * inv_R2};
 }
 
-/// Free length and direction of a cable (spec eq. 4), without the angle itself.
+/// Free length and direction of a cable (eq. 4), without the angle itself.
 template <class Scalar>
 struct CableFrame {
   Scalar h;            ///< horizontal distance from the tip pulley to drive i [m]
@@ -93,7 +93,7 @@ CableFrame<Scalar> cableFrame(const Parameters<Scalar>& p, Cable cable, const Sc
 }
 }  // namespace detail
 
-/// Spec eq. 4: L_i = sqrt(h^2 + v^2 - c^2), a_i = atan(v/h) + atan(c/L_i), with
+/// Eq. 4: L_i = sqrt(h^2 + v^2 - c^2), a_i = atan(v/h) + atan(c/L_i), with
 /// h = x_n + dx1 (cable 1) or dx2 - x_n (cable 2), v = yn - y_i, c = r_i - r.
 /// @param xn tip position x_n [m]
 /// @throws std::domain_error when the tip is at or beyond drive i (h <= 0) or L_i^2 <= 0.
@@ -122,7 +122,7 @@ Scalar cableForce(const Parameters<Scalar>& p, const Scalar& L, const Scalar& xi
   return F;
 }
 
-/// Kinematics and force of one cable (spec eqs. 2-5, corrected wrap term (r_i - r)).
+/// Kinematics and force of one cable (eqs. 2-5, corrected wrap term (r_i - r): docs/model.md).
 /// @param xn, dxn   tip position [m] and velocity [m/s]
 /// @param phi, dphi drive i's angle [rad] and rate [rad/s]
 /// @throws std::domain_error for an impossible geometry (see cableGeometry).
@@ -135,7 +135,8 @@ CableState<Scalar> cableState(const Parameters<Scalar>& p, Cable cable, const Sc
   const detail::CableFrame<Scalar> g = detail::cableFrame(p, cable, xn);
   // The rest geometry (x_n = 0; validate() guarantees L_i0^2 > 0), without its angle.
   // The one trigonometric call: for the unit vector (cos, sin) of a - a0 in (-pi, pi),
-  // a - a0 = 2 atan(sin / (1 + cos)) (half-angle form of atan2, 40 % cheaper).
+  // a - a0 = 2 atan(sin / (1 + cos)) (the half-angle form: one atan costs less than
+  // atan2; docs/performance.md).
   const Scalar L0 = sqrt(q.dx * q.dx + q.v * q.v - q.c * q.c);
   const auto [ca0, sa0] = detail::cableDirection(q.dx, q.v, q.c, L0);
   const Scalar da0 = Scalar(2) * atan((g.sin_a * ca0 - g.cos_a * sa0) / (1 + g.cos_a * ca0 + g.sin_a * sa0));

@@ -1,9 +1,10 @@
 #pragma once
 /// @file excitation.hpp
 /// Excitation signals for frequency responses, as desired TCP motions x_nd(t) with their
-/// first three derivatives: the spec's logarithmic chirp (section 3, scenario "Frequency
-/// response"), a linear chirp and a stepped sine. Each starts and ends at rest through
-/// raised-cosine fades and lists its breakpoints (where the third derivative jumps).
+/// first three derivatives: the logarithmic chirp of the frequency-response scenario
+/// (docs/frequency-response.md), a linear chirp and a stepped sine. Each starts and ends
+/// at rest through raised-cosine fades and lists its breakpoints (where the third
+/// derivative jumps).
 
 #include <algorithm>
 #include <cmath>
@@ -67,12 +68,12 @@ struct SweepSettings {
 
   double duration() const { return sweep + rest; }
 
-  /// The four fade ends (spec: breakpoints).
+  /// The four fade ends: breakpoints, where the integrator restarts.
   std::vector<double> breakpoints() const { return {0.0, fade, sweep - fade, sweep}; }
 };
 
-/// Logarithmic chirp (the spec's, and its defaults): frequency f0 e^{beta t},
-/// beta = ln(f1 / f0) / sweep, so every decade gets the same time.
+/// Logarithmic chirp (its defaults: the frequency-response scenario): frequency
+/// f0 e^{beta t}, beta = ln(f1 / f0) / sweep, so every decade gets the same time.
 struct LogChirp : SweepSettings {
   Reference evaluate(double t, Side /*side*/ = Side::right) const {
     detail::checkTime(t);

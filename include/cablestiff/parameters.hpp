@@ -1,7 +1,7 @@
 #pragma once
 /// @file parameters.hpp
-/// Parameters of the stand: the paper's identified values (section 2.1) and the spec's
-/// geometry (spec section 1, "Geometry and operating point") as defaults.
+/// Parameters of the stand: the paper's identified values (section 2.1) and the stand's
+/// geometry (not in the paper; docs/model.md, "Geometry and operating point") as defaults.
 
 #include <sstream>
 #include <stdexcept>
@@ -44,8 +44,8 @@ inline BeamModel beamFromCantilever(const CantileverData& c) {
   return {k, m, 2.0 * c.zeta * w * m};
 }
 
-/// All constants of the plant (spec section 1). SI units throughout.
-/// Defaults: the paper's identified values and the spec's geometry.
+/// All constants of the plant (docs/model.md). SI units throughout.
+/// Defaults: the paper's identified values and the stand's geometry.
 template <class Scalar = double>
 struct Parameters {
   // Beam, reduced to its first bending mode (paper eqs. 7-8 from CantileverData{}).
@@ -62,7 +62,7 @@ struct Parameters {
   Scalar kt2 = Scalar(0.20);    ///< current constant, drive 2 [N m/A]
   Scalar bM1 = Scalar(0.035);   ///< viscous damping, drive 1 [N m s]
   Scalar bM2 = Scalar(0.005);   ///< viscous damping, drive 2 [N m s]
-  // Geometry (spec, not given in the paper). Drive 1 at (-dx1, y1), drive 2 at (dx2, y2).
+  // Geometry (not given in the paper). Drive 1 at (-dx1, y1), drive 2 at (dx2, y2).
   Scalar dx1 = Scalar(0.60);  ///< horizontal distance tip rest -> drive 1 [m]
   Scalar dx2 = Scalar(0.60);  ///< horizontal distance tip rest -> drive 2 [m]
   Scalar y1 = Scalar(0.80);   ///< height of drive 1 [m]
@@ -166,7 +166,7 @@ void validate(const Parameters<Scalar>& p) {
   requireFinite("y1", "height of drive 1 [m]", value(p.y1));
   requireFinite("y2", "height of drive 2 [m]", value(p.y2));
   requireFinite("yn", "height of the tip [m]", value(p.yn));
-  // Spec eq. for L_i: the free cable length at rest must be real and positive.
+  // L_i (paper eq. 4): the free cable length at rest must be real and positive.
   detail::requireRealCableLength(1, value(p.dx1), value(p.yn) - value(p.y1),
                                  value(p.r1) - value(p.r));
   detail::requireRealCableLength(2, value(p.dx2), value(p.yn) - value(p.y2),

@@ -1,6 +1,6 @@
 #pragma once
 /// @file plant.hpp
-/// Equations of motion of the stand (spec section 1, paper eq. 1) in the variants a user
+/// Equations of motion of the stand (paper eq. 1, docs/model.md) in the variants a user
 /// needs, and the pre-loaded rest state. State vectors are fixed-size Eigen vectors:
 ///   beam-only variants (x_n, x_n');
 ///   torque mode (phi1, phi2, x_n, phi1', phi2', x_n').
@@ -142,7 +142,7 @@ PlantState<Scalar> torqueModeRhs(const Parameters<Scalar>& p, const PlantState<S
 }
 
 /// The pre-loaded rest: tip and cart at x_n, drives at rest and the cables tensioned so
-/// that F2 = F2d and the tip is in balance, F1 cos a1 = F2 cos a2 (spec section 1).
+/// that F2 = F2d and the tip is in balance, F1 cos a1 = F2 cos a2 (docs/model.md).
 template <class Scalar>
 struct PreloadedRest {
   PlantState<Scalar> state;  ///< (phi1, phi2, x_n, 0, 0, 0)
@@ -153,7 +153,7 @@ struct PreloadedRest {
 /// Solves the pre-loaded rest in closed form. At rest xi_i' = 0, so F_i = kL xi_i / L_i and
 /// xi_i = chi_i(x_n) +- r_i phi_i is linear in phi_i:
 ///   phi2 = (chi2 - F2d L2 / kL) / r2,  F1 = F2d cos a2 / cos a1,  phi1 = (F1 L1 / kL - chi1) / r1.
-/// @param F2d desired cable 2 pre-load [N] (spec: 30 N)
+/// @param F2d desired cable 2 pre-load [N] (the stand's: 30 N)
 /// @param xn  tip (and cart) position [m]
 /// @throws std::invalid_argument for a non-positive or non-finite pre-load, or invalid parameters.
 template <class Scalar>

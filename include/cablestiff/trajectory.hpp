@@ -1,7 +1,7 @@
 #pragma once
 /// @file trajectory.hpp
 /// Desired TCP motions x_nd(t) with their first three derivatives (the jerk feeds the
-/// exact linearisation, spec section 2): move sequences with C1 (paper), C2 (quintic) or
+/// exact linearisation, docs/control.md): move sequences with C1 (paper), C2 (quintic) or
 /// C3 (septic) moves (excitation signals for frequency responses: excitation.hpp). Each
 /// exposes its breakpoints (where a derivative jumps) so that the integrator stops there.
 
@@ -186,8 +186,9 @@ class MoveSequence {
   std::vector<Segment> segments_;
 };
 
-/// The spec's default scenario (paper Figs. 10, 12), C1 moves from rest at 0: hold 0.2 s;
-/// to +1 mm in 0.1 s; hold 0.4 s; to -1 mm in 0.2 s; hold 0.4 s; to 0 in 0.1 s; hold 0.3 s.
+/// The default tracking scenario (paper Figs. 10, 12; docs/model.md, "Scenarios"), C1 moves
+/// from rest at 0: hold 0.2 s; to +1 mm in 0.1 s; hold 0.4 s; to -1 mm in 0.2 s; hold 0.4 s;
+/// to 0 in 0.1 s; hold 0.3 s.
 inline MoveSequence defaultMoves(MoveProfile profile = MoveProfile::c1) {
   MoveSequence m(0.0);
   m.hold(0.2).move(1e-3, 0.1, profile).hold(0.4).move(-1e-3, 0.2, profile).hold(0.4)

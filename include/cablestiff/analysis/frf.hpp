@@ -56,7 +56,7 @@ struct FrequencyResponse {
   }
 };
 
-/// Welch settings (defaults: the 20 s Hann segments with 50 % overlap).
+/// Welch settings (defaults: 20 s Hann segments with 50 % overlap).
 struct WelchOptions {
   double segment = 20.0;  ///< segment length [s]
   double overlap = 0.5;   ///< fraction of a segment shared with the next, in [0, 1)
@@ -106,10 +106,10 @@ inline std::size_t largestPrimeFactor(std::size_t n) {
 }
 
 /// The DFT Z_k = sum_n z_n exp(-2 pi i n k / N), k = 0..N-1. Eigen's FFT (kissfft)
-/// costs O(N p) for a prime factor p of N (a 120 001-sample record, 7^2 * 31 * 79:
-/// 150 ms); for a factor above 7 the DFT is Bluestein's: with b_m = exp(i pi m^2 / N),
-/// Z_k = conj(b_k) sum_n (z_n conj(b_n)) b_(k-n), a convolution done by power-of-two
-/// FFTs, O(N log N).
+/// costs O(N p) for a prime factor p of N (the default chirp's 120 001-sample record is
+/// 7^2 * 31 * 79; what that costs: docs/performance.md); for a factor above 7 the DFT is
+/// Bluestein's: with b_m = exp(i pi m^2 / N), Z_k = conj(b_k) sum_n (z_n conj(b_n))
+/// b_(k-n), a convolution done by power-of-two FFTs, O(N log N).
 inline std::vector<std::complex<double>> dft(const std::vector<std::complex<double>>& z) {
   Eigen::FFT<double> fft;
   std::vector<std::complex<double>> Z;

@@ -1,7 +1,7 @@
 #pragma once
 /// @file control/gains.hpp
 /// Controller gains by pole placement on e'' + Kd e' + Kp e = 0 (paper eqs. 41-42):
-/// Kp = Omega^2, Kd = 2 zeta Omega; the spec's three loops as defaults.
+/// Kp = Omega^2, Kd = 2 zeta Omega; the stand's three loops (docs/control.md) as defaults.
 
 #include <cmath>
 #include <sstream>
@@ -17,7 +17,7 @@ struct LoopGains {
   double kd() const { return 2 * zeta * omega; }  ///< Kd = 2 zeta Omega [1/s] (eq. 42)
 };
 
-/// The cascade's gains (spec section 2).
+/// The cascade's gains (docs/control.md, "The cascade").
 struct ControlGains {
   LoopGains preload{30.0, 0.7};  ///< loop 1: cable pre-load, drive 2
   LoopGains tcp{60.0, 0.5};      ///< loop 2: TCP position -> desired phi1

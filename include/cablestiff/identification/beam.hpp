@@ -1,9 +1,9 @@
 #pragma once
 /// @file identification/beam.hpp
-/// Beam identification from a free-vibration record (paper 2.1.1, Fig. 5; spec scenario
-/// "Free vibration"): the damped eigenfrequency from zero crossings over many periods,
-/// the damping ratio by logarithmic decrement over many periods, the undamped
-/// eigenfrequency, and the reduced beam k = 3 E J / L^3 (eq. 7), m = k / (2 pi f)^2,
+/// Beam identification from a free-vibration record (paper 2.1.1, Fig. 5; scenario
+/// "Free vibration" of docs/model.md): the damped eigenfrequency from zero crossings over
+/// many periods, the damping ratio by logarithmic decrement over many periods, the
+/// undamped eigenfrequency, and the reduced beam k = 3 E J / L^3 (eq. 7), m = k / (2 pi f)^2,
 /// b = 2 zeta (2 pi f) m (eq. 8). Works on displacement or acceleration alike: both are
 /// e^{-zeta w t} times a sinusoid of the damped frequency.
 

@@ -18,9 +18,10 @@
 
 namespace cablestiff {
 
-/// The beam released from x_n = x0 [m] at rest, cart fixed (paper 2.1.1, spec scenario
-/// "Free vibration"), sampled every dt for `duration` seconds. `noise` adds seeded
-/// Gaussian noise of that standard deviation [m] to x_n and of (2 pi f)^2 times it to a_n.
+/// The beam released from x_n = x0 [m] at rest, cart fixed (paper 2.1.1, scenario
+/// "Free vibration" of docs/model.md), sampled every dt for `duration` seconds. `noise`
+/// adds seeded Gaussian noise of that standard deviation [m] to x_n and of (2 pi f)^2
+/// times it to a_n.
 /// @throws std::invalid_argument for a bad duration, step or noise level.
 inline FreeVibrationRecord beamRelease(const Parameters<double>& p, double x0 = 1e-3, double duration = 10.0,
                                        double dt = 1e-3, double noise = 0.0, unsigned seed = 1) {
