@@ -187,20 +187,21 @@ int main(int argc, char** argv) {
     // holds the true tip (ideal measurement, disturbance observer) it is unbounded; the
     // summary then gives the value at 0.01 Hz and says so in static_unbounded.
     const double k = paper.k;
-    const auto gain = [&](bool ideal, ObserverKind kind, const std::string& name) {
+    const auto gain = [&](bool ideal, bool disturbance_observer, const std::string& name) {
       ClosedLoopOptions o;
       o.ideal_measurement = ideal;
-      o.observer = kind;
-      const StiffnessFigures f = stiffnessFigures(complianceModel(Variant::torque_mode, paper, o));
+      const StiffnessFigures f =
+          stiffnessFigures(disturbance_observer ? complianceModel<DisturbanceObserver>(Variant::torque_mode, paper, o)
+                                                : complianceModel(Variant::torque_mode, paper, o));
       const bool unbounded = f.static_stiffness > 1e9 * k;
       s.set("stiffness.static_gain." + name, (unbounded ? f.quasi_static_stiffness : f.static_stiffness) / k);
       s.set("stiffness.static_unbounded." + name, unbounded ? 1.0 : 0.0);
       s.set("stiffness.gain_at_0_01_hz." + name, f.quasi_static_stiffness / k);
       s.set("stiffness.min_dynamic_n_per_m." + name, f.min_dynamic_stiffness);
     };
-    gain(true, ObserverKind::plain, "ideal");
-    gain(false, ObserverKind::plain, "observer");
-    gain(false, ObserverKind::disturbance, "disturbance_observer");
+    gain(true, false, "ideal");
+    gain(false, false, "observer");
+    gain(false, true, "disturbance_observer");
     s.set("stiffness.beam_alone.min_dynamic_n_per_m",
           stiffnessFigures(complianceModel(Variant::beam_alone, paper)).min_dynamic_stiffness);
 

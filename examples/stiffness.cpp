@@ -22,7 +22,7 @@ using namespace cablestiff;
 struct Case {
   Variant variant;
   bool ideal;
-  ObserverKind observer;
+  bool disturbance_observer;  // DisturbanceObserver instead of LuenbergerObserver
   std::string name, title;
   LinearModel model{};
   StiffnessFigures figures{};
@@ -48,14 +48,14 @@ int main(int argc, char** argv) {
   o.controller.model = plant;
 
   std::vector<Case> cases = {
-      {Variant::beam_alone, false, ObserverKind::plain, "beam_alone", "beam alone"},
-      {Variant::prestressed, false, ObserverKind::plain, "prestressed", "pre-stressed cables, drives locked"},
-      {Variant::position_mode, false, ObserverKind::plain, "position", "position mode, observer"},
-      {Variant::position_mode, false, ObserverKind::disturbance, "position_dob", "position mode, disturbance obs."},
-      {Variant::position_mode, true, ObserverKind::plain, "position_ideal", "position mode, ideal measurement"},
-      {Variant::torque_mode, false, ObserverKind::plain, "torque", "torque mode, observer"},
-      {Variant::torque_mode, false, ObserverKind::disturbance, "torque_dob", "torque mode, disturbance obs."},
-      {Variant::torque_mode, true, ObserverKind::plain, "torque_ideal", "torque mode, ideal measurement"},
+      {Variant::beam_alone, false, false, "beam_alone", "beam alone"},
+      {Variant::prestressed, false, false, "prestressed", "pre-stressed cables, drives locked"},
+      {Variant::position_mode, false, false, "position", "position mode, observer"},
+      {Variant::position_mode, false, true, "position_dob", "position mode, disturbance obs."},
+      {Variant::position_mode, true, false, "position_ideal", "position mode, ideal measurement"},
+      {Variant::torque_mode, false, false, "torque", "torque mode, observer"},
+      {Variant::torque_mode, false, true, "torque_dob", "torque mode, disturbance obs."},
+      {Variant::torque_mode, true, false, "torque_ideal", "torque mode, ideal measurement"},
   };
   const std::vector<double> f = logGrid(0.01, 200.0, 800);
   CsvTable lin;
@@ -63,8 +63,8 @@ int main(int argc, char** argv) {
   for (Case& c : cases) {
     ClosedLoopOptions co = o;
     co.ideal_measurement = c.ideal;
-    co.observer = c.observer;
-    c.model = complianceModel(c.variant, plant, co);
+    c.model = c.disturbance_observer ? complianceModel<DisturbanceObserver>(c.variant, plant, co)
+                                     : complianceModel(c.variant, plant, co);
     c.figures = stiffnessFigures(c.model);
     lin.add("|x_n/f_tip| " + c.name + " [m/N]", magnitudes(c.model.on(f)));
   }
@@ -106,8 +106,10 @@ int main(int argc, char** argv) {
       if (sampled && !isControlled(c.variant)) continue;
       ClosedLoopOptions co = o;
       co.continuous = !sampled;
-      co.observer = c.observer;
-      const DisturbanceResponse d = disturbanceResponse(exciteByForce(c.variant, plant, random, 20.0, co), 10.0);
+      const ForceResponseRecord r = c.disturbance_observer
+                                        ? exciteByForce<DisturbanceObserver>(c.variant, plant, random, 20.0, co)
+                                        : exciteByForce(c.variant, plant, random, 20.0, co);
+      const DisturbanceResponse d = disturbanceResponse(r, 10.0);
       if (c.variant == Variant::beam_alone) rms_beam = d.rms_deviation;
       const std::string name = c.title + (isControlled(c.variant) ? (sampled ? ", sampled" : ", continuous") : "");
       std::printf("%-44s %14.4e %14.4e   (%.1fx less than the beam alone)\n", name.c_str(), d.rms_deviation,

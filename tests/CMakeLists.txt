@@ -86,6 +86,15 @@ if(NOT CABLESTIFF_SANITIZE)
   set_tests_properties(analysis_without_sundials PROPERTIES LABELS package TIMEOUT 600)
 endif()
 
+# An observer that does not model the concept fails with the library's message.
+if(NOT CABLESTIFF_SANITIZE)
+  add_test(NAME observer_concept_messages
+    COMMAND ${CMAKE_COMMAND} -DCOMPILER=${CMAKE_CXX_COMPILER} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+            "-DINCLUDES=$<JOIN:$<TARGET_PROPERTY:Eigen3::Eigen,INTERFACE_INCLUDE_DIRECTORIES>,|>"
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_concept_messages.cmake)
+  set_tests_properties(observer_concept_messages PROPERTIES LABELS unit TIMEOUT 300)
+endif()
+
 # Every public header alone, with g++ and clang++ (when installed), C++17 and C++20.
 find_program(CABLESTIFF_CLANGXX NAMES clang++ clang++-14)
 if(NOT CABLESTIFF_CLANGXX)

@@ -19,7 +19,7 @@ if(reached)
   list(REMOVE_DUPLICATES reached)
   message(FATAL_ERROR "the algebraic analysis reaches headers beyond Eigen: ${reached}")
 endif()
-execute_process(COMMAND ${COMPILER} ${flags} -O1 ${source} -o ${WORK_DIR}/without_sundials
+execute_process(COMMAND ${COMPILER} ${flags} ${source} -o ${WORK_DIR}/without_sundials
                 RESULT_VARIABLE result ERROR_VARIABLE error)
 if(NOT result EQUAL 0)
   message(FATAL_ERROR "compiling and linking with Eigen alone failed:\n${error}")

@@ -12,11 +12,11 @@ using namespace cablestiff;
 
 // Steps of the default trajectory with a plausible measurement; every 100th sample comes
 // 0.5 Ts late and every 250th measurement is NaN (the late and the rejecting paths).
-template <DriveMode Mode, ObserverKind Kind = ObserverKind::plain>
+template <DriveMode Mode, template <DriveMode> class ObserverOf = LuenbergerObserver>
 long allocationsInSteps(bool compensate) {
   CascadeSettings s;
   s.half_sample_compensation = compensate;
-  CascadeController<Mode, Kind> ctl(s);
+  CascadeController<Mode, ObserverOf<Mode>> ctl(s);
   const MoveSequence traj = defaultMoves();
   ctl.initialise(0.0, traj);
   const auto rest = preloadedRest(Parameters<double>{}, 30.0);
@@ -38,15 +38,15 @@ long allocationsInSteps(bool compensate) {
 TEST(RealTime, TorqueModeStepDoesNotAllocate) {
   EXPECT_EQ(allocationsInSteps<DriveMode::torque>(false), 0);
   EXPECT_EQ(allocationsInSteps<DriveMode::torque>(true), 0);
-  EXPECT_EQ((allocationsInSteps<DriveMode::torque, ObserverKind::disturbance>(false)), 0);
-  EXPECT_EQ((allocationsInSteps<DriveMode::torque, ObserverKind::disturbance>(true)), 0);
+  EXPECT_EQ((allocationsInSteps<DriveMode::torque, DisturbanceObserver>(false)), 0);
+  EXPECT_EQ((allocationsInSteps<DriveMode::torque, DisturbanceObserver>(true)), 0);
 }
 
 TEST(RealTime, PositionModeStepDoesNotAllocate) {
   EXPECT_EQ(allocationsInSteps<DriveMode::position>(false), 0);
   EXPECT_EQ(allocationsInSteps<DriveMode::position>(true), 0);
-  EXPECT_EQ((allocationsInSteps<DriveMode::position, ObserverKind::disturbance>(false)), 0);
-  EXPECT_EQ((allocationsInSteps<DriveMode::position, ObserverKind::disturbance>(true)), 0);
+  EXPECT_EQ((allocationsInSteps<DriveMode::position, DisturbanceObserver>(false)), 0);
+  EXPECT_EQ((allocationsInSteps<DriveMode::position, DisturbanceObserver>(true)), 0);
 }
 
 TEST(RealTime, TheCounterSeesAnAllocation) {

@@ -27,7 +27,7 @@ TEST(Cascade, SecondDerivativesAreExactAlongTheFlow) {
   o.ideal_measurement = true;
   const MoveSequence traj = defaultMoves(MoveProfile::c3);
   const CascadeModel<double> model(P, ControlGains{}, 30.0);
-  const ContinuousTorqueLoop<MoveSequence> loop{P, model, Observer<DriveMode::torque>(P, ObserverPoles{}, 30.0),
+  const ContinuousTorqueLoop<MoveSequence> loop{P, model, LuenbergerObserver<DriveMode::torque>(P, ObserverPoles{}, 30.0),
                                                 &traj, true};
   const double h = 1e-5;
   {

@@ -127,20 +127,20 @@ TEST(Cascade, FilterSlopesEqualTheDerivativesOfTheFilterLaws) {
 }
 
 TEST(Observer, ContinuousTorqueModeErrorPolesAreTheSpecified) {
-  const Observer<DriveMode::torque> obs(P, ObserverPoles{}, 30.0);
+  const LuenbergerObserver<DriveMode::torque> obs(P, ObserverPoles{}, 30.0);
   expectPolesAt(sortedEigenvalues(obs.errorDynamics()), specifiedPoles({378, 454, 529}, 0.5, 0), 1e-6);
 }
 
 TEST(Observer, ContinuousPositionModeErrorPolesAreTheSpecified) {
-  const Observer<DriveMode::position> obs(P, ObserverPoles{}, 30.0);
+  const LuenbergerObserver<DriveMode::position> obs(P, ObserverPoles{}, 30.0);
   expectPolesAt(sortedEigenvalues(obs.errorDynamics()), specifiedPoles({529}, 0.5, 0), 1e-6);
 }
 
 TEST(Observer, SampledErrorPolesAreTheImagesOfTheContinuous) {
   const double Ts = 1e-3;
-  const Observer<DriveMode::torque> obs(P, ObserverPoles{}, 30.0, Ts);
+  const LuenbergerObserver<DriveMode::torque> obs(P, ObserverPoles{}, 30.0, Ts);
   expectPolesAt(sortedEigenvalues(obs.errorDynamics()), specifiedPoles({378, 454, 529}, 0.5, Ts), 1e-6);
-  const Observer<DriveMode::position> pos(P, ObserverPoles{}, 30.0, Ts);
+  const LuenbergerObserver<DriveMode::position> pos(P, ObserverPoles{}, 30.0, Ts);
   expectPolesAt(sortedEigenvalues(pos.errorDynamics()), specifiedPoles({529}, 0.5, Ts), 1e-6);
 }
 
@@ -160,9 +160,9 @@ TEST(Observer, DisturbanceObserverErrorPolesAddTheForcePole) {
   for (double w_force : {300.0, 80.0}) {
     poles.w_force = w_force;
     for (double Ts : {0.0, 1e-3}) {
-      const Observer<DriveMode::torque, ObserverKind::disturbance> obs(P, poles, 30.0, Ts);
+      const DisturbanceObserver<DriveMode::torque> obs(P, poles, 30.0, Ts);
       expectPolesAt(sortedEigenvalues(obs.errorDynamics()), disturbancePoles({378, 454, 529}, w_force, Ts), 1e-6);
-      const Observer<DriveMode::position, ObserverKind::disturbance> pos(P, poles, 30.0, Ts);
+      const DisturbanceObserver<DriveMode::position> pos(P, poles, 30.0, Ts);
       expectPolesAt(sortedEigenvalues(pos.errorDynamics()), disturbancePoles({529}, w_force, Ts), 1e-6);
     }
   }
@@ -191,15 +191,15 @@ TEST(Observer, DisturbanceObserverEstimatesAConstantTipForce) {
   IntervalInputs<DriveMode::torque> in;
   for (int i = 0; i < 3; ++i) in.cart[i] = CartInput<double>{}, in.drive[i] = holding;
   const Eigen::Vector3d q = held.head<3>();
-  Observer<DriveMode::torque, ObserverKind::disturbance> dob(P, ObserverPoles{}, 30.0, Ts);
-  Observer<DriveMode::torque> plain(P, ObserverPoles{}, 30.0, Ts);
+  DisturbanceObserver<DriveMode::torque> dob(P, ObserverPoles{}, 30.0, Ts);
+  LuenbergerObserver<DriveMode::torque> plain(P, ObserverPoles{}, 30.0, Ts);
   for (int k = 0; k < 300; ++k) dob.step(q, in), plain.step(q, in);
   EXPECT_NEAR(dob.estimate()[6], F, 1e-9 * F);
   EXPECT_NEAR(dob.estimate()[idx::xn], held[idx::xn], 1e-12);
   const double bias = plain.estimate()[idx::xn] - held[idx::xn];
   // The continuous observers' steady state under the same measurement: rate = 0.
-  const Observer<DriveMode::torque> plain_c(P, ObserverPoles{}, 30.0);
-  const Observer<DriveMode::torque, ObserverKind::disturbance> dob_c(P, ObserverPoles{}, 30.0);
+  const LuenbergerObserver<DriveMode::torque> plain_c(P, ObserverPoles{}, 30.0);
+  const DisturbanceObserver<DriveMode::torque> dob_c(P, ObserverPoles{}, 30.0);
   const auto steady = [&](const auto& obs, auto x) {
     const auto rate = [&](const auto& z) {
       using S = typename std::decay_t<decltype(z)>::Scalar;
@@ -226,10 +226,10 @@ TEST(Observer, DisturbanceObserverEstimatesAConstantTipForce) {
 TEST(Observer, BadArgumentsThrow) {
   ObserverPoles w;
   w.w_xn = -1;
-  EXPECT_THROW(Observer<DriveMode::torque>(P, w, 30.0), std::invalid_argument);
-  EXPECT_THROW(Observer<DriveMode::torque>(P, ObserverPoles{}, 30.0, -1e-3), std::invalid_argument);
-  EXPECT_THROW(Observer<DriveMode::torque>(P, ObserverPoles{}, 30.0, std::nan("")), std::invalid_argument);
+  EXPECT_THROW(LuenbergerObserver<DriveMode::torque>(P, w, 30.0), std::invalid_argument);
+  EXPECT_THROW(LuenbergerObserver<DriveMode::torque>(P, ObserverPoles{}, 30.0, -1e-3), std::invalid_argument);
+  EXPECT_THROW(LuenbergerObserver<DriveMode::torque>(P, ObserverPoles{}, 30.0, std::nan("")), std::invalid_argument);
   ObserverPoles f;
   f.w_force = 0;
-  EXPECT_THROW((Observer<DriveMode::torque, ObserverKind::disturbance>(P, f, 30.0)), std::invalid_argument);
+  EXPECT_THROW((DisturbanceObserver<DriveMode::torque>(P, f, 30.0)), std::invalid_argument);
 }

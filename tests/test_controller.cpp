@@ -97,7 +97,7 @@ TEST(CascadeController, ASampleThatDoesNotAdvanceComputesNothing) {
 // the same observer does when predicting over the interval by itself.
 TEST(CascadeController, ANonFiniteMeasurementIsRejectedNotThrown) {
   CascadeController<DriveMode::torque> ctl = displacedFilters(0.01, 0.02);
-  Observer<DriveMode::torque> alone = ctl.observer();
+  LuenbergerObserver<DriveMode::torque> alone = ctl.observer();
   const auto rest = preloadedRest(P, 30.0);
   IntervalInputs<DriveMode::torque> in;
   for (int i = 0; i < 3; ++i) in.cart[i] = CartInput<double>{}, in.drive[i] = ctl.command().currents;

@@ -130,8 +130,7 @@ TEST(Compliance, ControlledStaticStiffnessIsTheObserversLimit) {
     EXPECT_NEAR(plain.static_stiffness, mw2, 1e-3 * mw2) << variantName(v);
     EXPECT_GT(ideal.static_stiffness, 1e6 * P.k) << variantName(v);  // integral action: unbounded
     o.ideal_measurement = false;
-    o.observer = ObserverKind::disturbance;
-    const StiffnessFigures dob = stiffnessFigures(complianceModel(v, P, o));
+    const StiffnessFigures dob = stiffnessFigures(complianceModel<DisturbanceObserver>(v, P, o));
     std::printf("%s: disturbance observer: static stiffness / k %.3g, at 0.01 Hz %.2f; minimum dynamic "
                 "stiffness %.4g N/m at %.2f Hz (plain observer %.4g N/m at %.2f Hz)\n", variantName(v),
                 dob.static_stiffness / P.k, dob.quasi_static_stiffness / P.k, dob.min_dynamic_stiffness,
@@ -152,8 +151,7 @@ TEST(Compliance, DisturbanceObserverHoldsTheTrueTipUnderAStepForce) {
     o.tip_force = stepForce(F, 0.1);
     o.duration = 10.0;
     const ClosedLoopResult plain = simulate(P, restingReference(), o);
-    o.observer = ObserverKind::disturbance;
-    const ClosedLoopResult dob = simulate(P, restingReference(), o);
+    const ClosedLoopResult dob = simulate<DisturbanceObserver>(P, restingReference(), o);
     std::printf("%s: x_n after 10 s under %g N: plain %.5e m (F/(m w^2) %.5e), disturbance observer %.3e m, "
                 "force estimate %.9f N\n", mode == DriveMode::torque ? "torque" : "position", F,
                 plain.x_n.back(), offset, dob.x_n.back(), dob.f_tip_estimate.back());

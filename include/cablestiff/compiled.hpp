@@ -18,12 +18,12 @@
 #define CABLESTIFF_INLINE inline
 #endif
 
-/// Expands INSTANCES(EXTERN, mode, kind) for both observer kinds of one drive mode.
+/// Expands INSTANCES(EXTERN, mode, observer) for both library observers of one drive mode.
 #define CABLESTIFF_FOR_EACH_OBSERVER(INSTANCES, EXTERN, MODE) \
-  INSTANCES(EXTERN, MODE, ::cablestiff::ObserverKind::plain)  \
-  INSTANCES(EXTERN, MODE, ::cablestiff::ObserverKind::disturbance)
+  INSTANCES(EXTERN, MODE, ::cablestiff::LuenbergerObserver)   \
+  INSTANCES(EXTERN, MODE, ::cablestiff::DisturbanceObserver)
 
-/// Expands INSTANCES(EXTERN, mode, kind) for every drive mode and observer kind.
+/// Expands INSTANCES(EXTERN, mode, observer) for every drive mode and library observer.
 #define CABLESTIFF_FOR_EACH_LOOP(INSTANCES, EXTERN)                                \
   CABLESTIFF_FOR_EACH_OBSERVER(INSTANCES, EXTERN, ::cablestiff::DriveMode::torque) \
   CABLESTIFF_FOR_EACH_OBSERVER(INSTANCES, EXTERN, ::cablestiff::DriveMode::position)

@@ -43,26 +43,28 @@ Settings variantOptions(Variant v, Settings o) {
 
 /// Linearised response x_nd -> x_n of a variant at its rest; controlled variants: the
 /// continuous loop (of the variant's mode, with the options' controller) at its equilibrium.
-inline LinearModel linearModel(Variant v, const Parameters<double>& plant, const LoopSettings& o = {}) {
+template <template <DriveMode> class ObserverOf = LuenbergerObserver>
+LinearModel linearModel(Variant v, const Parameters<double>& plant, const LoopSettings& o = {}) {
   switch (v) {
     case Variant::beam_alone: return beamAloneModel(plant);
     case Variant::prestressed: return lockedCablesModel(plant, o.controller.F2d);
     default: {
       const LoopSettings vo = variantOptions(v, o);
-      return closedLoopModel(plant, vo, loopEquilibrium(plant, vo));
+      return closedLoopModel<ObserverOf>(plant, vo, loopEquilibrium<ObserverOf>(plant, vo));
     }
   }
 }
 
 /// Linearised dynamic compliance x_n / f_tip [m/N] of a variant at its rest, the
 /// reference at rest; controlled variants: the continuous loop at its equilibrium.
-inline LinearModel complianceModel(Variant v, const Parameters<double>& plant, const LoopSettings& o = {}) {
+template <template <DriveMode> class ObserverOf = LuenbergerObserver>
+LinearModel complianceModel(Variant v, const Parameters<double>& plant, const LoopSettings& o = {}) {
   switch (v) {
     case Variant::beam_alone: return beamAloneComplianceModel(plant);
     case Variant::prestressed: return lockedCablesComplianceModel(plant, o.controller.F2d);
     default: {
       const LoopSettings vo = variantOptions(v, o);
-      return closedLoopComplianceModel(plant, vo, loopEquilibrium(plant, vo));
+      return closedLoopComplianceModel<ObserverOf>(plant, vo, loopEquilibrium<ObserverOf>(plant, vo));
     }
   }
 }

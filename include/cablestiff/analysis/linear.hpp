@@ -76,9 +76,10 @@ enum class Actuator {
 
 /// The linearised closed loop from the reference x_nd to x_n at loop state x (e.g. the
 /// loop's equilibrium), with the reference's derivatives fed forward as the loop does.
-inline LinearModel closedLoopModel(const Parameters<double>& plant, const LoopSettings& o,
+template <template <DriveMode> class ObserverOf = LuenbergerObserver>
+LinearModel closedLoopModel(const Parameters<double>& plant, const LoopSettings& o,
                                    const Eigen::VectorXd& x) {
-  const LoopJacobians L = loopJacobians(plant, o, x);
+  const LoopJacobians L = loopJacobians<ObserverOf>(plant, o, x);
   LinearModel m;
   m.A = L.A;
   for (int k = 0; k < 4; ++k) m.B.push_back(L.Bref.col(k));
@@ -89,9 +90,10 @@ inline LinearModel closedLoopModel(const Parameters<double>& plant, const LoopSe
 
 /// The linearised closed loop from the tip force to x_n [m/N] (the dynamic compliance at
 /// the TCP) at loop state x, the reference at rest.
-inline LinearModel closedLoopComplianceModel(const Parameters<double>& plant, const LoopSettings& o,
+template <template <DriveMode> class ObserverOf = LuenbergerObserver>
+LinearModel closedLoopComplianceModel(const Parameters<double>& plant, const LoopSettings& o,
                                              const Eigen::VectorXd& x) {
-  const LoopJacobians L = loopJacobians(plant, o, x);
+  const LoopJacobians L = loopJacobians<ObserverOf>(plant, o, x);
   LinearModel m;
   m.A = L.A;
   m.B.push_back(L.Bforce);
@@ -123,10 +125,11 @@ inline void checkActuator(DriveMode mode, Actuator a) {
 /// closed loop is stable iff 1 + L has no zeros in the right half-plane): everything else
 /// closed, the actuator signal (and its derivatives) cut and driven from outside,
 /// L = -(computed signal)/(applied signal).
-inline LinearModel loopTransfer(const Parameters<double>& plant, const LoopSettings& o,
+template <template <DriveMode> class ObserverOf = LuenbergerObserver>
+LinearModel loopTransfer(const Parameters<double>& plant, const LoopSettings& o,
                                 const Eigen::VectorXd& x, Actuator a) {
   detail::checkActuator(o.mode, a);
-  const LoopJacobians L = loopJacobians(plant, o, x);
+  const LoopJacobians L = loopJacobians<ObserverOf>(plant, o, x);
   const auto ch = detail::actuatorChannels(a);
   LinearModel m;
   m.A = L.A;
@@ -137,10 +140,11 @@ inline LinearModel loopTransfer(const Parameters<double>& plant, const LoopSetti
 }
 
 /// The closed loop's A with the loop gain at `a` scaled by `gain` (1: nominal).
-inline Eigen::MatrixXd scaledLoop(const Parameters<double>& plant, const LoopSettings& o,
+template <template <DriveMode> class ObserverOf = LuenbergerObserver>
+Eigen::MatrixXd scaledLoop(const Parameters<double>& plant, const LoopSettings& o,
                                   const Eigen::VectorXd& x, Actuator a, double gain) {
   detail::checkActuator(o.mode, a);
-  const LoopJacobians L = loopJacobians(plant, o, x);
+  const LoopJacobians L = loopJacobians<ObserverOf>(plant, o, x);
   Eigen::MatrixXd A = L.A;
   for (int c : detail::actuatorChannels(a)) A += (gain - 1) * L.Binj.col(c) * L.K.row(c);
   return A;

@@ -20,13 +20,13 @@
 namespace cablestiff {
 
 namespace detail {
-template <DriveMode Mode, ObserverKind Kind>
+template <DriveMode Mode, template <DriveMode> class ObserverOf>
 Eigen::MatrixXd linearizeLoop(const Parameters<double>& plant, const LoopSettings& o,
                               const Eigen::VectorXd& x) {
-  using Loop = ContinuousLoop<Mode, TrajectoryRef, Kind>;
+  using Loop = ContinuousLoop<Mode, TrajectoryRef, ObserverOf<Mode>>;
   constexpr int N = Loop::size;
   const TrajectoryRef rest = restingReference();
-  const Loop loop = makeContinuousLoop<Mode, Kind>(plant, o, rest);
+  const Loop loop = makeContinuousLoop<Mode, ObserverOf>(plant, o, rest);
   return jacobian<N>(
       [&](const auto& z) {
         using S = typename std::decay_t<decltype(z)>::Scalar;
@@ -37,23 +37,23 @@ Eigen::MatrixXd linearizeLoop(const Parameters<double>& plant, const LoopSetting
       typename Loop::State(x));
 }
 
-template <DriveMode Mode, ObserverKind Kind>
+template <DriveMode Mode, template <DriveMode> class ObserverOf>
 Eigen::VectorXd loopRate(const Parameters<double>& plant, const LoopSettings& o,
                          const Eigen::VectorXd& x) {
-  using Loop = ContinuousLoop<Mode, TrajectoryRef, Kind>;
+  using Loop = ContinuousLoop<Mode, TrajectoryRef, ObserverOf<Mode>>;
   const TrajectoryRef rest = restingReference();
   typename Loop::State d;
-  makeContinuousLoop<Mode, Kind>(plant, o, rest).rhs(0.0, typename Loop::State(x), d);
+  makeContinuousLoop<Mode, ObserverOf>(plant, o, rest).rhs(0.0, typename Loop::State(x), d);
   return d;
 }
 
-template <DriveMode Mode, ObserverKind Kind>
+template <DriveMode Mode, template <DriveMode> class ObserverOf>
 Eigen::VectorXd loopEquilibrium(const Parameters<double>& plant, const LoopSettings& o) {
-  Eigen::VectorXd x = initialLoopState(plant, o);
+  Eigen::VectorXd x = initialLoopState<ObserverOf>(plant, o);
   for (int it = 0; it < 50; ++it) {
-    const Eigen::VectorXd dx = linearizeLoop<Mode, Kind>(plant, o, x)
+    const Eigen::VectorXd dx = linearizeLoop<Mode, ObserverOf>(plant, o, x)
                                    .fullPivLu()
-                                   .solve(-loopRate<Mode, Kind>(plant, o, x));
+                                   .solve(-loopRate<Mode, ObserverOf>(plant, o, x));
     x += dx;
     if (dx.lpNorm<Eigen::Infinity>() < 1e-14 * std::max(1.0, x.lpNorm<Eigen::Infinity>())) return x;
   }
@@ -64,19 +64,21 @@ Eigen::VectorXd loopEquilibrium(const Parameters<double>& plant, const LoopSetti
 
 /// Jacobian of the continuous closed loop (plant, filters, observer) at loop state x with
 /// the reference resting at 0, exact by automatic differentiation.
-inline Eigen::MatrixXd linearizeLoop(const Parameters<double>& plant, const LoopSettings& o,
+template <template <DriveMode> class ObserverOf = LuenbergerObserver>
+Eigen::MatrixXd linearizeLoop(const Parameters<double>& plant, const LoopSettings& o,
                                      const Eigen::VectorXd& x) {
-  return detail::dispatchLoop(o, [&](auto mode, auto kind) {
-    return detail::linearizeLoop<decltype(mode)::value, decltype(kind)::value>(plant, o, x);
+  return detail::dispatchMode(o, [&](auto mode) {
+    return detail::linearizeLoop<decltype(mode)::value, ObserverOf>(plant, o, x);
   });
 }
 
 /// The right-hand side of the continuous closed loop at loop state x with the reference
 /// resting at 0.
-inline Eigen::VectorXd loopRate(const Parameters<double>& plant, const LoopSettings& o,
+template <template <DriveMode> class ObserverOf = LuenbergerObserver>
+Eigen::VectorXd loopRate(const Parameters<double>& plant, const LoopSettings& o,
                                 const Eigen::VectorXd& x) {
-  return detail::dispatchLoop(o, [&](auto mode, auto kind) {
-    return detail::loopRate<decltype(mode)::value, decltype(kind)::value>(plant, o, x);
+  return detail::dispatchMode(o, [&](auto mode) {
+    return detail::loopRate<decltype(mode)::value, ObserverOf>(plant, o, x);
   });
 }
 
@@ -84,10 +86,11 @@ inline Eigen::VectorXd loopRate(const Parameters<double>& plant, const LoopSetti
 /// model that differs from the plant it differs from the pre-loaded rest): Newton's method
 /// from initialLoopState() with the exact Jacobian.
 /// @throws std::runtime_error if it does not converge.
-inline Eigen::VectorXd loopEquilibrium(const Parameters<double>& plant,
+template <template <DriveMode> class ObserverOf = LuenbergerObserver>
+Eigen::VectorXd loopEquilibrium(const Parameters<double>& plant,
                                        const LoopSettings& o) {
-  return detail::dispatchLoop(o, [&](auto mode, auto kind) {
-    return detail::loopEquilibrium<decltype(mode)::value, decltype(kind)::value>(plant, o);
+  return detail::dispatchMode(o, [&](auto mode) {
+    return detail::loopEquilibrium<decltype(mode)::value, ObserverOf>(plant, o);
   });
 }
 
@@ -104,14 +107,14 @@ struct LoopJacobians {
 };
 
 namespace detail {
-template <DriveMode Mode, ObserverKind Kind>
+template <DriveMode Mode, template <DriveMode> class ObserverOf>
 LoopJacobians loopJacobians(const Parameters<double>& plant, const LoopSettings& o,
                             const Eigen::VectorXd& x) {
-  using Loop = ContinuousLoop<Mode, TrajectoryRef, Kind>;
+  using Loop = ContinuousLoop<Mode, TrajectoryRef, ObserverOf<Mode>>;
   constexpr int N = Loop::size;
   constexpr int M = N + 13;
   const TrajectoryRef rest = restingReference();
-  const Loop loop = makeContinuousLoop<Mode, Kind>(plant, o, rest);
+  const Loop loop = makeContinuousLoop<Mode, ObserverOf>(plant, o, rest);
   Eigen::Matrix<double, M, 1> z = Eigen::Matrix<double, M, 1>::Zero();
   z.template head<N>() = x;
   const Eigen::Matrix<double, N + 8, M> J = jacobian<M>(
@@ -145,22 +148,23 @@ LoopJacobians loopJacobians(const Parameters<double>& plant, const LoopSettings&
 
 /// The continuous loop's Jacobians at loop state x, the reference resting at 0, exact by
 /// automatic differentiation.
-inline LoopJacobians loopJacobians(const Parameters<double>& plant, const LoopSettings& o,
+template <template <DriveMode> class ObserverOf = LuenbergerObserver>
+LoopJacobians loopJacobians(const Parameters<double>& plant, const LoopSettings& o,
                                    const Eigen::VectorXd& x) {
-  return detail::dispatchLoop(o, [&](auto mode, auto kind) {
-    return detail::loopJacobians<decltype(mode)::value, decltype(kind)::value>(plant, o, x);
+  return detail::dispatchMode(o, [&](auto mode) {
+    return detail::loopJacobians<decltype(mode)::value, ObserverOf>(plant, o, x);
   });
 }
 
-/// The loop linearisation of one drive mode and observer kind (compiled.hpp).
-#define CABLESTIFF_LOOP_LINEARIZATION_INSTANCES(EXTERN, MODE, KIND)                              \
-  EXTERN template Eigen::MatrixXd detail::linearizeLoop<MODE, KIND>(                             \
+/// The loop linearisation of one drive mode and observer (compiled.hpp).
+#define CABLESTIFF_LOOP_LINEARIZATION_INSTANCES(EXTERN, MODE, OBSERVER)                              \
+  EXTERN template Eigen::MatrixXd detail::linearizeLoop<MODE, OBSERVER>(                             \
       const Parameters<double>&, const LoopSettings&, const Eigen::VectorXd&);              \
-  EXTERN template Eigen::VectorXd detail::loopRate<MODE, KIND>(                                  \
+  EXTERN template Eigen::VectorXd detail::loopRate<MODE, OBSERVER>(                                  \
       const Parameters<double>&, const LoopSettings&, const Eigen::VectorXd&);              \
-  EXTERN template Eigen::VectorXd detail::loopEquilibrium<MODE, KIND>(const Parameters<double>&, \
+  EXTERN template Eigen::VectorXd detail::loopEquilibrium<MODE, OBSERVER>(const Parameters<double>&, \
                                                                       const LoopSettings&); \
-  EXTERN template LoopJacobians detail::loopJacobians<MODE, KIND>(                               \
+  EXTERN template LoopJacobians detail::loopJacobians<MODE, OBSERVER>(                               \
       const Parameters<double>&, const LoopSettings&, const Eigen::VectorXd&);
 #ifdef CABLESTIFF_COMPILED
 CABLESTIFF_FOR_EACH_LOOP(CABLESTIFF_LOOP_LINEARIZATION_INSTANCES, extern)

@@ -25,12 +25,13 @@ struct ForceResponseRecord {
 /// Excites variant v at rest with the tip force `force` for `duration` seconds and
 /// records at o.record_period: excite() with the reference at rest (o.tip_force and
 /// o.duration replaced).
-inline ForceResponseRecord exciteByForce(Variant v, const Parameters<double>& plant, const TipForce& force,
+template <template <DriveMode> class ObserverOf = LuenbergerObserver>
+ForceResponseRecord exciteByForce(Variant v, const Parameters<double>& plant, const TipForce& force,
                                          double duration, const ClosedLoopOptions& o = {}) {
   ClosedLoopOptions fo = o;
   fo.tip_force = force;
   fo.duration = duration;
-  ExcitationRecord r = excite(v, plant, restingReference(), fo);
+  ExcitationRecord r = excite<ObserverOf>(v, plant, restingReference(), fo);
   return {std::move(r.t), std::move(r.f_tip), std::move(r.x_n)};
 }
 

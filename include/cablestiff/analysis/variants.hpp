@@ -75,10 +75,11 @@ ExcitationRecord exciteUncontrolled(const Parameters<double>& plant, const Traje
 /// u.duration()). Controlled variants run simulate() with the options (o.continuous
 /// picks the loop, the variant the mode); the others integrate the plant with
 /// o.integrator and o.progress.
-inline ExcitationRecord excite(Variant v, const Parameters<double>& plant, const TrajectoryRef& u,
+template <template <DriveMode> class ObserverOf = LuenbergerObserver>
+ExcitationRecord excite(Variant v, const Parameters<double>& plant, const TrajectoryRef& u,
                                const ClosedLoopOptions& o = {}) {
   if (isControlled(v)) {
-    ClosedLoopResult r = simulate(plant, u, variantOptions(v, o));
+    ClosedLoopResult r = simulate<ObserverOf>(plant, u, variantOptions(v, o));
     ExcitationRecord rec;
     rec.t = std::move(r.t), rec.x_nd = std::move(r.x_nd), rec.x_n = std::move(r.x_n);
     rec.F1 = std::move(r.F1), rec.F2 = std::move(r.F2), rec.i1 = std::move(r.i1),

@@ -19,21 +19,20 @@
 namespace cablestiff {
 
 /// What defines a closed loop of the stand apart from how it is run: the drive mode, the
-/// controller, what it measures, the observer and the external tip force.
+/// controller, what it measures and the external tip force. The observer is a type: the
+/// functions that build a loop take it as their template argument ObserverOf
+/// (LuenbergerObserver by default, or DisturbanceObserver).
 struct LoopSettings {
   DriveMode mode = DriveMode::torque;
   CascadeSettings controller{};     ///< the controller's model, gains, poles, F2d, Ts, compensation
   bool ideal_measurement = false;   ///< the controllers use the true state, no observer
-  /// plain: the observer of docs/control.md; disturbance: it also estimates a constant tip
-  /// force, so that the integral action holds the true tip under a steady force
-  /// (observer.hpp).
-  ObserverKind observer = ObserverKind::plain;
   TipForce tip_force;               ///< external force on the tip [N], acting on the plant only
 };
 
 /// The size of the continuous loop's state for a drive mode and observer.
-inline int loopSize(DriveMode mode, ObserverKind kind = ObserverKind::plain) {
-  return (mode == DriveMode::torque ? 15 : 7) + (kind == ObserverKind::disturbance);
+template <template <DriveMode> class ObserverOf = LuenbergerObserver>
+int loopSize(DriveMode mode) {
+  return mode == DriveMode::torque ? 9 + ObserverOf<DriveMode::torque>::NX : 5 + ObserverOf<DriveMode::position>::NX;
 }
 
 /// A cascade model in scalar S (the model itself for S = double).
@@ -51,9 +50,10 @@ decltype(auto) modelAs(const CascadeModel<double>& model) {
 /// Jacobian is exact. State layout: torque mode (plant 6, filters 3, estimate 6);
 /// position mode (tip 2, filters 3, tip estimate 2), the drives sitting at the filter
 /// states (their commands); the disturbance observer's tip-force estimate last.
-template <DriveMode Mode, class Traj, ObserverKind Kind = ObserverKind::plain>
+template <DriveMode Mode, class Traj, class Observer = LuenbergerObserver<Mode>>
 struct ContinuousLoop {
-  using ObserverType = Observer<Mode, Kind>;
+  static_assert(ContinuousObserverCheck<Observer, Mode>::value);
+  using ObserverType = Observer;
   static constexpr DriveMode mode = Mode;
   static constexpr int NP = Mode == DriveMode::torque ? 6 : 2;  ///< plant (and model estimate) states
   static constexpr int NE = ObserverType::NX;                    ///< estimated states
@@ -146,10 +146,10 @@ struct ContinuousLoop {
   }
 };
 
-template <class Traj, ObserverKind Kind = ObserverKind::plain>
-using ContinuousTorqueLoop = ContinuousLoop<DriveMode::torque, Traj, Kind>;
-template <class Traj, ObserverKind Kind = ObserverKind::plain>
-using ContinuousPositionLoop = ContinuousLoop<DriveMode::position, Traj, Kind>;
+template <class Traj, class Observer = LuenbergerObserver<DriveMode::torque>>
+using ContinuousTorqueLoop = ContinuousLoop<DriveMode::torque, Traj, Observer>;
+template <class Traj, class Observer = LuenbergerObserver<DriveMode::position>>
+using ContinuousPositionLoop = ContinuousLoop<DriveMode::position, Traj, Observer>;
 
 /// A reference resting at x_nd = 0 (for equilibria and linearisation).
 struct RestingReference {
@@ -165,26 +165,24 @@ inline TrajectoryRef restingReference() {
 }
 
 namespace detail {
-/// Calls fn(mode, kind) with the options' drive mode and observer kind as
-/// std::integral_constant: the loops are compiled per mode and observer, chosen at run time.
+/// Calls fn(mode) with the settings' drive mode as std::integral_constant: the loops are
+/// compiled per mode, chosen at run time.
 template <class F>
-decltype(auto) dispatchLoop(const LoopSettings& o, F&& fn) {
+decltype(auto) dispatchMode(const LoopSettings& o, F&& fn) {
   using Torque = std::integral_constant<DriveMode, DriveMode::torque>;
   using Position = std::integral_constant<DriveMode, DriveMode::position>;
-  using Plain = std::integral_constant<ObserverKind, ObserverKind::plain>;
-  using Disturbance = std::integral_constant<ObserverKind, ObserverKind::disturbance>;
-  const bool dob = o.observer == ObserverKind::disturbance;
-  if (o.mode == DriveMode::torque) return dob ? fn(Torque{}, Disturbance{}) : fn(Torque{}, Plain{});
-  return dob ? fn(Position{}, Disturbance{}) : fn(Position{}, Plain{});
+  if (o.mode == DriveMode::torque) return fn(Torque{});
+  return fn(Position{});
 }
 }  // namespace detail
 
-/// The continuous loop of drive mode Mode and observer Kind with the options' controller,
-/// measurement and tip force on `traj` (which must outlive it).
-template <DriveMode Mode, ObserverKind Kind, class Traj>
-ContinuousLoop<Mode, Traj, Kind> makeContinuousLoop(const Parameters<double>& plant,
-                                                    const LoopSettings& o, const Traj& traj) {
-  using Loop = ContinuousLoop<Mode, Traj, Kind>;
+/// The continuous loop of drive mode Mode with the settings' controller, measurement and
+/// tip force on `traj` (which must outlive it), its observer of type ObserverOf<Mode> with
+/// the gain placed at the settings' poles.
+template <DriveMode Mode, template <DriveMode> class ObserverOf, class Traj>
+ContinuousLoop<Mode, Traj, ObserverOf<Mode>> makeContinuousLoop(const Parameters<double>& plant,
+                                                                const LoopSettings& o, const Traj& traj) {
+  using Loop = ContinuousLoop<Mode, Traj, ObserverOf<Mode>>;
   const CascadeSettings& s = o.controller;
   return Loop{plant,
               CascadeModel<double>(s.model, s.gains, s.F2d),
@@ -196,12 +194,13 @@ ContinuousLoop<Mode, Traj, Kind> makeContinuousLoop(const Parameters<double>& pl
 
 /// The pre-loaded rest in the loop layout: the plant at the plant's rest, the filters at
 /// the controller model's rest values (phi1d = phi10, phi2d = phi20, integral 0), the
-/// estimate at the model's rest.
-inline Eigen::VectorXd initialLoopState(const Parameters<double>& plant, const LoopSettings& o) {
+/// estimate at the model's rest (no tip-force estimate).
+template <template <DriveMode> class ObserverOf = LuenbergerObserver>
+Eigen::VectorXd initialLoopState(const Parameters<double>& plant, const LoopSettings& o) {
   const CascadeSettings& s = o.controller;
   const auto rest = preloadedRest(plant, s.F2d);
   const auto mrest = preloadedRest(s.model, s.F2d);
-  Eigen::VectorXd x = Eigen::VectorXd::Zero(loopSize(o.mode, o.observer));  // no tip-force estimate
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(loopSize<ObserverOf>(o.mode));
   if (o.mode == DriveMode::torque)
     x.head<15>() << rest.state, mrest.state[idx::phi1], mrest.state[idx::phi2], 0.0, mrest.state;
   else

@@ -15,6 +15,7 @@
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
 
 #include <Eigen/Core>
 #include <Eigen/LU>
@@ -122,20 +123,31 @@ struct CascadeCommand {
 
 /// The sampled cascade with its observer, for a real-time loop or the simulator.
 /// Measurement: torque mode (phi1, phi2, x_n); position mode x_n (the drive angles are
-/// its own commands). @tparam Mode the drive mode, @tparam Kind the observer's
-template <DriveMode Mode, ObserverKind Kind = ObserverKind::plain>
+/// its own commands).
+/// @tparam Mode the drive mode
+/// @tparam Observer LuenbergerObserver<Mode>, DisturbanceObserver<Mode>, or an observer of
+///         the user's that models the same (docs/control.md, "Your own observer")
+template <DriveMode Mode, class Observer = LuenbergerObserver<Mode>>
 class CascadeController {
+  static_assert(SampledObserverCheck<Observer, Mode>::value);
+
  public:
-  using ObserverType = Observer<Mode, Kind>;
+  using ObserverType = Observer;
   static constexpr int NQ = ObserverType::NQ;
   using Measurement = typename ObserverType::Measurement;
   using Estimate = typename ObserverType::State;
 
+  /// The cascade with the library's observer, its gain placed at s.poles.
   /// @throws std::invalid_argument for invalid parameters, gains, poles, pre-load, a
   ///         sample period that is not positive and finite or a negative interval tolerance.
   explicit CascadeController(const CascadeSettings& s)
-      : settings_(checked(s)), model_(s.model, s.gains, s.F2d),
-        observer_(s.model, s.poles, s.F2d, s.sample_period), preload_(model_), tcp_(model_) {
+      : CascadeController(s, Observer(s.model, s.poles, s.F2d, s.sample_period)) {}
+
+  /// The cascade with a given observer (its gain the user's, for instance a steady-state
+  /// Kalman gain); s.poles is not used.
+  CascadeController(const CascadeSettings& s, Observer observer)
+      : settings_(checked(s)), model_(s.model, s.gains, s.F2d), observer_(std::move(observer)),
+        preload_(model_), tcp_(model_) {
     reset();
   }
 

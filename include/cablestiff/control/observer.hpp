@@ -1,27 +1,32 @@
 #pragma once
 /// @file control/observer.hpp
-/// The Luenberger observer of docs/control.md ("The observer"): the nonlinear model with
-/// the known inputs plus output injection of the measured coordinates.
+/// The library's two observers of the sampled and the continuous loop (docs/control.md,
+/// "The observer"): the nonlinear model with the known inputs plus output injection of
+/// the measured coordinates.
 ///   torque mode:   state (phi1, phi2, x_n, rates), measured (phi1, phi2, x_n), input currents;
 ///   position mode: state (x_n, x_n'), measured x_n, the commanded drive motion as input.
-/// Gains place the error dynamics linearised at the pre-loaded rest exactly at
-/// s^2 + 2 zeta w s + w^2 per coordinate: continuous, Lq = diag(2 zeta w) - M^-1 D and
-/// Lv = diag(w^2) - M^-1 K - M^-1 D Lq; sampled (a current estimator: one RK4 step of the
-/// model under the held input, then the correction), the same decoupled construction on
-/// the RK4 step's Jacobian with the poles at exp(s Ts).
+/// LuenbergerObserver estimates the model's state. DisturbanceObserver adds a constant tip
+/// force f_tip [N] (f_tip' = 0, entering m x_n'' like the external force of plant.hpp): an
+/// unmodelled constant tip force then leaves no estimate error, so the integral action
+/// holds the true tip.
 ///
-/// The disturbance observer (ObserverKind::disturbance) adds a constant tip force f_tip
-/// [N] to the state (f_tip' = 0, entering m x_n'' like the external force of plant.hpp):
-/// an unmodelled constant tip force then leaves no estimate error, so the integral action
-/// holds the true tip. Its gains place the error poles of the phi_i channels as above and
-/// those of the x_n channel at (s^2 + 2 zeta w s + w^2)(s + w_force) (sampled: their
-/// images), by Luenberger's Sylvester equation T A - F T = G C, L = T^-1 G.
+/// Either takes its gain from the caller (a steady-state Kalman gain, say) or from
+/// placeObserverPoles, which designs it at the model's pre-loaded rest: the plain
+/// observer's error at s^2 + 2 zeta w s + w^2 per coordinate exactly (continuous:
+/// Lq = diag(2 zeta w) - M^-1 D, Lv = diag(w^2) - M^-1 K - M^-1 D Lq; sampled, a current
+/// estimator of one RK4 step under the held input and the correction: the same
+/// decoupled construction on the RK4 step's Jacobian with the poles at exp(s Ts)); the
+/// disturbance observer's phi_i channels as above and its x_n channel at
+/// (s^2 + 2 zeta w s + w^2)(s + w_force) (sampled: their images), by Luenberger's
+/// Sylvester equation T A - F T = G C, L = T^-1 G.
 
 #include <array>
 #include <cmath>
 #include <complex>
 #include <sstream>
 #include <stdexcept>
+#include <type_traits>
+#include <utility>
 
 #include <Eigen/Core>
 #include <Eigen/LU>
@@ -40,12 +45,6 @@ struct ObserverPoles {
   /// The disturbance observer's tip-force pole s = -w_force [rad/s] (beyond the paper: a
   /// force estimate settling in about 4 / w_force = 13 ms, below the x_n poles).
   double w_force = 300.0;
-};
-
-/// What the observer estimates besides the model's state.
-enum class ObserverKind {
-  plain,        ///< the observer of docs/control.md: the model's state
-  disturbance,  ///< the model's state and a constant tip force [N]
 };
 
 /// Model of the observer in each drive mode (NQ measured coordinates, 2 NQ states).
@@ -109,42 +108,39 @@ State rk4(F&& f, const State& x, double h) {
   return y;
 }
 
-/// Luenberger observer. Continuous: rate() is the estimate's right-hand side for the
-/// integrator. Sampled: step() predicts over one sample and corrects.
-/// @tparam Kind plain (the model's 2 NQ states) or disturbance (and the tip force, last)
-template <DriveMode Mode, ObserverKind Kind = ObserverKind::plain>
-class Observer {
+namespace detail {
+
+/// The model-based observer both library observers are: the model's 2 NQ states and, with
+/// `WithTipForce`, a constant tip force last. Continuous: rate() is the estimate's
+/// right-hand side for the integrator. Sampled: step() predicts over one interval and
+/// corrects.
+template <DriveMode Mode, bool WithTipForce>
+class ModelObserver {
  public:
   using M = ObserverModel<Mode>;
+  static constexpr DriveMode mode = Mode;
   static constexpr int NQ = M::NQ;
-  static constexpr int NS = 2 * NQ;                                  ///< the model's states
-  static constexpr int NX = NS + (Kind == ObserverKind::disturbance);  ///< estimated states
+  static constexpr int NS = 2 * NQ;               ///< the model's states
+  static constexpr int NX = NS + WithTipForce;    ///< estimated states
   static constexpr int XN = NQ - 1;  ///< index of x_n among the measured coordinates
   using State = Eigen::Matrix<double, NX, 1>;
   using ModelState = Eigen::Matrix<double, NS, 1>;
   using Measurement = Eigen::Matrix<double, NQ, 1>;
   using Gain = Eigen::Matrix<double, NX, NQ>;
+  using Input = typename M::template Input<double>;
 
-  /// Designs the gains at the model's pre-loaded rest (cart at 0, holding input, no tip
-  /// force).
+  /// An observer of `model` with the gain L, started at the model's pre-loaded rest.
   /// @param sample_period 0 for the continuous observer, else Ts [s] (> 0)
-  /// @throws std::invalid_argument for non-positive poles or a bad sample period.
-  Observer(const Parameters<double>& model, const ObserverPoles& poles, double F2d,
-           double sample_period = 0.0)
-      : p_(model), Ts_(sample_period) {
-    const Eigen::VectorXd w = M::omegas(poles);
-    for (int i = 0; i < NQ; ++i)
-      if (!std::isfinite(w[i]) || !(w[i] > 0)) badArgument("pole frequency w", w[i]);
-    if (!std::isfinite(poles.zeta) || !(poles.zeta >= 0) || !(poles.zeta < 1))
-      badArgument("damping zeta (0 <= zeta < 1)", poles.zeta);
-    if (Kind == ObserverKind::disturbance && (!std::isfinite(poles.w_force) || !(poles.w_force > 0)))
-      badArgument("tip-force pole w_force", poles.w_force);
-    if (!std::isfinite(sample_period) || sample_period < 0) badArgument("sample period", sample_period);
+  /// @throws std::invalid_argument for a bad sample period, pre-load or a gain that is
+  ///         not finite.
+  ModelObserver(const Parameters<double>& model, double F2d, double sample_period, const Gain& L)
+      : p_(model), F2d_(F2d), Ts_(checkedPeriod(sample_period)), L_(L) {
+    for (Eigen::Index i = 0; i < L.size(); ++i)
+      if (!std::isfinite(L(i))) badArgument("gain entry", L(i), "finite");
     const auto rest = preloadedRest(model, F2d);
     rest_input_ = restInput(rest);
     rest_state_ = restState(rest);
     x_ = rest_state_;
-    L_ = designGains(w, poles);
   }
 
   const Gain& gain() const { return L_; }
@@ -153,9 +149,9 @@ class Observer {
   void setEstimate(const State& x) { x_ = x; }
   /// Back to the pre-loaded rest.
   void reset() { x_ = rest_state_; }
-  /// The pre-loaded rest the gains were designed at (no tip force).
+  /// The pre-loaded rest the observer starts at (no tip force).
   const State& restState() const { return rest_state_; }
-  const typename M::template Input<double>& restInput() const { return rest_input_; }
+  const Input& restInput() const { return rest_input_; }
 
   /// The model's part of an estimate.
   template <class S>
@@ -165,7 +161,7 @@ class Observer {
   /// The estimated tip force [N] (the plain observer assumes none).
   template <class S>
   static S tipForce(const Eigen::Matrix<S, NX, 1>& xhat) {
-    if constexpr (Kind == ObserverKind::disturbance) {
+    if constexpr (WithTipForce) {
       return xhat[NS];
     } else {
       (void)xhat;
@@ -196,7 +192,7 @@ class Observer {
                                const Eigen::Matrix<S, NQ, 1>& q) const {
     Eigen::Matrix<S, NX, 1> d;
     d.template head<NS>() = model_rates;
-    if constexpr (Kind == ObserverKind::disturbance) d[NS] = S(0);  // f_tip' = 0
+    if constexpr (WithTipForce) d[NS] = S(0);  // f_tip' = 0
     addInjection(xhat, q, d);
     return d;
   }
@@ -218,22 +214,50 @@ class Observer {
     return x_;
   }
 
+  /// The observer's model linearised at the pre-loaded rest of `model` with pre-load F2d:
+  /// its Jacobian (Ts = 0) or the Jacobian of its one-step map over Ts (the RK4 step with
+  /// the held rest input), exact by automatic differentiation.
+  static Eigen::MatrixXd linearisedAtRest(const Parameters<double>& model, double F2d, double Ts) {
+    const auto rest = preloadedRest(model, F2d);
+    const Input u = restInput(rest);
+    if (Ts > 0) {
+      IntervalInputs<Mode> in;
+      for (int i = 0; i < 3; ++i) in.cart[i] = CartInput<double>{}, in.drive[i] = u;
+      return jacobian<NX>(
+          [&](const auto& x) {
+            using S = typename std::decay_t<decltype(x)>::Scalar;
+            return propagate(model.cast<S>(), Eigen::Matrix<S, NX, 1>(x), in, Ts);
+          },
+          restState(rest));
+    }
+    return jacobian<NX>(
+        [&](const auto& x) {
+          using S = typename std::decay_t<decltype(x)>::Scalar;
+          return modelRate(model.cast<S>(), Eigen::Matrix<S, NX, 1>(x), CartInput<S>{}, detail::castInput<S>(u));
+        },
+        restState(rest));
+  }
+
   /// The error dynamics linearised at the rest: A - L C (continuous) or (I - L C) Phi (sampled).
   Eigen::Matrix<double, NX, NX> errorDynamics() const {
-    const Eigen::MatrixXd J = Ts_ > 0 ? stepJacobian() : modelJacobian();
+    const Eigen::MatrixXd J = linearisedAtRest(p_, F2d_, Ts_);
     const Eigen::MatrixXd LC = detail::product(Eigen::MatrixXd(L_), measuredCoordinates(NQ, NX));
     if (Ts_ > 0) return detail::product(Eigen::MatrixXd(Eigen::MatrixXd::Identity(NX, NX) - LC), J);
     return J - LC;
   }
 
  private:
-  [[noreturn]] static void badArgument(const char* what, double v) {
+  [[noreturn]] static void badArgument(const char* what, double v, const char* must = "positive and finite") {
     std::ostringstream os;
-    os << "cablestiff: observer " << what << " must be positive and finite, got " << v;
+    os << "cablestiff: observer " << what << " must be " << must << ", got " << v;
     throw std::invalid_argument(os.str());
   }
+  static double checkedPeriod(double Ts) {
+    if (!std::isfinite(Ts) || Ts < 0) badArgument("sample period", Ts, ">= 0 and finite");
+    return Ts;
+  }
 
-  static typename M::template Input<double> restInput(const PreloadedRest<double>& r) {
+  static Input restInput(const PreloadedRest<double>& r) {
     if constexpr (Mode == DriveMode::torque) {
       return r.holding;
     } else {
@@ -266,7 +290,7 @@ class Observer {
                                            const CartInput<S>& cart, const typename M::template Input<S>& u) {
     Eigen::Matrix<S, NX, 1> d;
     d.template head<NS>() = M::rhs(p, modelState(x), withTipForce(cart, x), u);
-    if constexpr (Kind == ObserverKind::disturbance) d[NS] = S(0);
+    if constexpr (WithTipForce) d[NS] = S(0);
     return d;
   }
 
@@ -281,88 +305,202 @@ class Observer {
         x, h);
   }
 
-  IntervalInputs<Mode> restInterval() const {
-    IntervalInputs<Mode> in;
-    for (int i = 0; i < 3; ++i) {
-      in.cart[i] = CartInput<double>{};
-      in.drive[i] = rest_input_;
-    }
-    return in;
-  }
-
-  Eigen::MatrixXd modelJacobian() const {
-    return jacobian<NX>(
-        [&](const auto& x) {
-          using S = typename std::decay_t<decltype(x)>::Scalar;
-          return modelRate(p_.cast<S>(), Eigen::Matrix<S, NX, 1>(x), CartInput<S>{},
-                           detail::castInput<S>(rest_input_));
-        },
-        rest_state_);
-  }
-
-  Eigen::MatrixXd stepJacobian() const {
-    const IntervalInputs<Mode> in = restInterval();
-    return jacobian<NX>(
-        [&](const auto& x) {
-          using S = typename std::decay_t<decltype(x)>::Scalar;
-          return propagate(p_.cast<S>(), Eigen::Matrix<S, NX, 1>(x), in, Ts_);
-        },
-        rest_state_);
-  }
-
-  Gain designGains(const Eigen::VectorXd& w, const ObserverPoles& poles) const {
-    if constexpr (Kind == ObserverKind::plain) {
-      if (Ts_ > 0) return sampledDecoupledObserverGain(stepJacobian(), w, poles.zeta, Ts_);
-      return decoupledObserverGain(modelJacobian(), w, poles.zeta);
-    } else {
-      return disturbanceGains(w, poles.zeta, poles.w_force);
-    }
-  }
-
-  // The pole s of a coordinate's error, as used: s itself or, sampled, z = exp(s Ts).
-  std::complex<double> image(std::complex<double> s) const {
-    return Ts_ > 0 ? std::exp(s * Ts_) : s;
-  }
-
-  // The disturbance observer's gains (luenbergerObserverGain): the phi_i errors at
-  // s^2 + 2 zeta w_i s + w_i^2, x_n's at that times (s + w_force) (sampled: their images),
-  // solved in scaled states (rates over w_i, the force over m w_xn^2; continuous: time in
-  // units of 1 / w_xn), which keeps T well conditioned. Sampled, the current estimator's
-  // gain is Phi^-1 times the predictor's.
-  Gain disturbanceGains(const Eigen::VectorXd& w, double zeta, double w_force) const {
-    const bool sampled = Ts_ > 0;
-    const double w0 = sampled ? 1.0 : w[XN];  // time scale
-    Eigen::MatrixXd poly = Eigen::MatrixXd::Zero(NQ, 3);  // lowest coefficient first
-    Eigen::VectorXi degree = Eigen::VectorXi::Constant(NQ, 2);
-    for (int i = 0; i < NQ; ++i) {
-      const std::complex<double> z = image(secondOrderPole(w[i], zeta)) / w0;
-      const double c0 = std::norm(z), c1 = -2 * z.real();  // x^2 + c1 x + c0
-      poly(i, 0) = c0, poly(i, 1) = c1;
-      if (i == XN) {  // times (x - r)
-        const double r = image(std::complex<double>(-w_force, 0.0)).real() / w0;
-        poly.row(i) << -r * c0, c0 - r * c1, c1 - r;
-        degree[i] = 3;
-      }
-    }
-    Eigen::MatrixXd F, G;
-    companionErrorDynamics(poly, degree, F, G);
-    const Eigen::MatrixXd A = sampled ? stepJacobian() : modelJacobian();
-    Eigen::VectorXd d(NX);  // scaled state = d .* state
-    for (int i = 0; i < NQ; ++i) d[i] = 1.0, d[NQ + i] = 1.0 / w[i];
-    d[NS] = 1.0 / (p_.m * w[XN] * w[XN]);
-    const Eigen::MatrixXd As = d.asDiagonal() * A * d.cwiseInverse().asDiagonal() / w0;
-    const Eigen::MatrixXd Lt = w0 * d.cwiseInverse().asDiagonal() *
-                               luenbergerObserverGain(As, measuredCoordinates(NQ, NX), F, G);
-    if (sampled) return detail::solve(Eigen::FullPivLU<Eigen::MatrixXd>(A), Lt);
-    return Lt;
-  }
-
   Parameters<double> p_;
+  double F2d_;
   double Ts_;
-  typename M::template Input<double> rest_input_;
+  Gain L_;
+  Input rest_input_;
   State rest_state_;
   State x_;
-  Gain L_;
+};
+
+}  // namespace detail
+
+/// The observer of docs/control.md: the model's state (2 NQ states).
+template <DriveMode Mode>
+class LuenbergerObserver : public detail::ModelObserver<Mode, false> {
+  using Base = detail::ModelObserver<Mode, false>;
+
+ public:
+  using Base::Base;
+  /// With the gain of placeObserverPoles for `poles`.
+  LuenbergerObserver(const Parameters<double>& model, const ObserverPoles& poles, double F2d,
+                     double sample_period = 0.0);
+};
+
+/// The model's state and a constant tip force [N], last (2 NQ + 1 states).
+template <DriveMode Mode>
+class DisturbanceObserver : public detail::ModelObserver<Mode, true> {
+  using Base = detail::ModelObserver<Mode, true>;
+
+ public:
+  using Base::Base;
+  /// With the gain of placeObserverPoles for `poles`.
+  DisturbanceObserver(const Parameters<double>& model, const ObserverPoles& poles, double F2d,
+                      double sample_period = 0.0);
+};
+
+namespace detail {
+[[noreturn]] inline void badPole(const char* what, double v) {
+  std::ostringstream os;
+  os << "cablestiff: observer " << what << " must be positive and finite, got " << v;
+  throw std::invalid_argument(os.str());
+}
+
+// The disturbance observer's gain (luenbergerObserverGain) for the linearisation A: the
+// phi_i errors at s^2 + 2 zeta w_i s + w_i^2, x_n's at that times (s + w_force)
+// (sampled: their images), solved in scaled states (rates over w_i, the force over
+// m w_xn^2; continuous: time in units of 1 / w_xn), which keeps T well conditioned.
+// Sampled, the current estimator's gain is Phi^-1 times the predictor's.
+template <int NQ>
+Eigen::MatrixXd disturbanceGain(const Eigen::MatrixXd& A, const Eigen::VectorXd& w, double zeta, double w_force,
+                                double m, double Ts) {
+  constexpr int NS = 2 * NQ, NX = NS + 1, XN = NQ - 1;
+  const bool sampled = Ts > 0;
+  const auto image = [&](std::complex<double> s) { return sampled ? std::exp(s * Ts) : s; };
+  const double w0 = sampled ? 1.0 : w[XN];  // time scale
+  Eigen::MatrixXd poly = Eigen::MatrixXd::Zero(NQ, 3);  // lowest coefficient first
+  Eigen::VectorXi degree = Eigen::VectorXi::Constant(NQ, 2);
+  for (int i = 0; i < NQ; ++i) {
+    const std::complex<double> z = image(secondOrderPole(w[i], zeta)) / w0;
+    const double c0 = std::norm(z), c1 = -2 * z.real();  // x^2 + c1 x + c0
+    poly(i, 0) = c0, poly(i, 1) = c1;
+    if (i == XN) {  // times (x - r)
+      const double r = image(std::complex<double>(-w_force, 0.0)).real() / w0;
+      poly.row(i) << -r * c0, c0 - r * c1, c1 - r;
+      degree[i] = 3;
+    }
+  }
+  Eigen::MatrixXd F, G;
+  companionErrorDynamics(poly, degree, F, G);
+  Eigen::VectorXd d(NX);  // scaled state = d .* state
+  for (int i = 0; i < NQ; ++i) d[i] = 1.0, d[NQ + i] = 1.0 / w[i];
+  d[NS] = 1.0 / (m * w[XN] * w[XN]);
+  const Eigen::MatrixXd As = d.asDiagonal() * A * d.cwiseInverse().asDiagonal() / w0;
+  const Eigen::MatrixXd Lt =
+      w0 * d.cwiseInverse().asDiagonal() * luenbergerObserverGain(As, measuredCoordinates(NQ, NX), F, G);
+  if (sampled) return detail::solve(Eigen::FullPivLU<Eigen::MatrixXd>(A), Lt);
+  return Lt;
+}
+}  // namespace detail
+
+/// The gain of observer type `Observer` (LuenbergerObserver<Mode> or
+/// DisturbanceObserver<Mode>) that places its error poles at `poles`, designed at the
+/// pre-loaded rest of `model` with pre-load F2d [N] (cart at 0, holding input, no tip
+/// force); continuous for sample_period 0, else the current estimator for Ts [s].
+/// @throws std::invalid_argument for non-positive poles, a damping outside [0, 1) or a
+///         bad sample period.
+template <class Observer>
+typename Observer::Gain placeObserverPoles(const Parameters<double>& model, const ObserverPoles& poles, double F2d,
+                                           double sample_period = 0.0) {
+  constexpr int NQ = Observer::NQ;
+  constexpr bool with_force = Observer::NX > Observer::NS;
+  const Eigen::VectorXd w = ObserverModel<Observer::mode>::omegas(poles);
+  for (int i = 0; i < NQ; ++i)
+    if (!std::isfinite(w[i]) || !(w[i] > 0)) detail::badPole("pole frequency w", w[i]);
+  if (!std::isfinite(poles.zeta) || !(poles.zeta >= 0) || !(poles.zeta < 1))
+    detail::badPole("damping zeta (0 <= zeta < 1)", poles.zeta);
+  if (with_force && (!std::isfinite(poles.w_force) || !(poles.w_force > 0)))
+    detail::badPole("tip-force pole w_force", poles.w_force);
+  if (!std::isfinite(sample_period) || sample_period < 0) detail::badPole("sample period", sample_period);
+  const Eigen::MatrixXd A = Observer::linearisedAtRest(model, F2d, sample_period);
+  if constexpr (with_force) {
+    return detail::disturbanceGain<NQ>(A, w, poles.zeta, poles.w_force, model.m, sample_period);
+  } else {
+    if (sample_period > 0) return sampledDecoupledObserverGain(A, w, poles.zeta, sample_period);
+    return decoupledObserverGain(A, w, poles.zeta);
+  }
+}
+
+template <DriveMode Mode>
+LuenbergerObserver<Mode>::LuenbergerObserver(const Parameters<double>& model, const ObserverPoles& poles, double F2d,
+                                             double sample_period)
+    : Base(model, F2d, sample_period, placeObserverPoles<LuenbergerObserver>(model, poles, F2d, sample_period)) {}
+
+template <DriveMode Mode>
+DisturbanceObserver<Mode>::DisturbanceObserver(const Parameters<double>& model, const ObserverPoles& poles,
+                                               double F2d, double sample_period)
+    : Base(model, F2d, sample_period, placeObserverPoles<DisturbanceObserver>(model, poles, F2d, sample_period)) {}
+
+/// What the loops need of an observer (docs/control.md, "Your own observer"), checked at
+/// compile time with one message per requirement.
+namespace detail {
+template <class O, class = void>
+struct hasObserverTypes : std::false_type {};
+template <class O>
+struct hasObserverTypes<O, std::void_t<typename O::State, typename O::Measurement, typename O::ModelState,
+                                       decltype(O::NQ + O::NS + O::NX)>> : std::true_type {};
+
+template <class O, DriveMode Mode, class = void>
+struct hasSampledStep : std::false_type {};
+template <class O, DriveMode Mode>
+struct hasSampledStep<
+    O, Mode,
+    std::void_t<decltype(std::declval<O&>().step(std::declval<const typename O::Measurement&>(),
+                                                 std::declval<const IntervalInputs<Mode>&>(), 0.0)),
+                decltype(std::declval<O&>().predict(std::declval<const IntervalInputs<Mode>&>(), 0.0))>>
+    : std::true_type {};
+
+template <class O, class = void>
+struct hasEstimateAccess : std::false_type {};
+template <class O>
+struct hasEstimateAccess<
+    O, std::void_t<decltype(std::declval<const O&>().estimate()),
+                   decltype(std::declval<O&>().setEstimate(std::declval<const typename O::State&>())),
+                   decltype(std::declval<const O&>().restState()), decltype(std::declval<const O&>().restInput()),
+                   decltype(O::modelState(std::declval<const typename O::State&>())),
+                   decltype(O::tipForce(std::declval<const typename O::State&>()))>> : std::true_type {};
+
+template <class O, DriveMode Mode, class = void>
+struct hasContinuousRate : std::false_type {};
+template <class O, DriveMode Mode>
+struct hasContinuousRate<
+    O, Mode,
+    std::void_t<decltype(std::declval<const O&>().rate(
+                    std::declval<const Parameters<double>&>(), std::declval<const typename O::State&>(),
+                    std::declval<const typename O::Measurement&>(), std::declval<const CartInput<double>&>(),
+                    std::declval<const typename ObserverModel<Mode>::template Input<double>&>())),
+                decltype(O::withTipForce(std::declval<CartInput<double>>(), std::declval<const typename O::State&>()))>>
+    : std::true_type {};
+
+template <class O, DriveMode Mode>
+constexpr bool fitsMode() {
+  if constexpr (hasObserverTypes<O>::value) {
+    return O::NQ == ObserverModel<Mode>::NQ && O::NS == 2 * O::NQ && O::NX >= O::NS;
+  } else {
+    return true;  // hasObserverTypes says what is missing
+  }
+}
+}  // namespace detail
+
+/// Checks at compile time that O is a sampled observer for drive mode Mode.
+template <class O, DriveMode Mode>
+struct SampledObserverCheck {
+  static_assert(detail::hasObserverTypes<O>::value,
+                "cablestiff: an observer needs the types State, Measurement, ModelState and the sizes NQ, NS, NX");
+  static_assert(detail::fitsMode<O, Mode>(),
+                "cablestiff: the observer's NQ must be the drive mode's measured coordinates (torque 3, position "
+                "1), NS = 2 NQ model states first, NX >= NS");
+  static_assert(detail::hasSampledStep<O, Mode>::value,
+                "cablestiff: a sampled observer needs step(q, IntervalInputs<Mode>, h) and predict(IntervalInputs<Mode>, h)");
+  static_assert(detail::hasEstimateAccess<O>::value,
+                "cablestiff: an observer needs estimate(), setEstimate(x), restState(), restInput() and static "
+                "modelState(x), tipForce(x)");
+  static constexpr bool value = true;
+};
+
+/// Checks at compile time that O is a continuous observer for drive mode Mode.
+template <class O, DriveMode Mode>
+struct ContinuousObserverCheck {
+  static_assert(detail::hasObserverTypes<O>::value,
+                "cablestiff: an observer needs the types State, Measurement, ModelState and the sizes NQ, NS, NX");
+  static_assert(detail::fitsMode<O, Mode>(),
+                "cablestiff: the observer's NQ must be the drive mode's measured coordinates (torque 3, position "
+                "1), NS = 2 NQ model states first, NX >= NS");
+  static_assert(detail::hasContinuousRate<O, Mode>::value,
+                "cablestiff: a continuous observer needs rate(p, x, q, cart, u), rate(model_rates, x, q) and static "
+                "withTipForce(cart, x), templated on the scalar");
+  static constexpr bool value = true;
 };
 
 }  // namespace cablestiff

@@ -142,11 +142,12 @@ struct ClosedLoopResult {
 namespace detail {
 
 /// The loop's initial state: the option's, checked, or the pre-loaded rest.
-inline Eigen::VectorXd startState(const Parameters<double>& plant, const ClosedLoopOptions& o) {
-  if (o.initial_state.size() == 0) return initialLoopState(plant, o);
-  if (o.initial_state.size() != loopSize(o.mode, o.observer)) {
+template <template <DriveMode> class ObserverOf>
+Eigen::VectorXd startState(const Parameters<double>& plant, const ClosedLoopOptions& o) {
+  if (o.initial_state.size() == 0) return initialLoopState<ObserverOf>(plant, o);
+  if (o.initial_state.size() != loopSize<ObserverOf>(o.mode)) {
     std::ostringstream os;
-    os << "cablestiff: initial_state must have " << loopSize(o.mode, o.observer) << " entries, got "
+    os << "cablestiff: initial_state must have " << loopSize<ObserverOf>(o.mode) << " entries, got "
        << o.initial_state.size();
     throw std::invalid_argument(os.str());
   }
@@ -266,17 +267,17 @@ class SlackTracker {
   std::vector<SlackInterval> done_;
 };
 
-template <DriveMode Mode, ObserverKind Kind>
+template <DriveMode Mode, template <DriveMode> class ObserverOf>
 ClosedLoopResult simulateContinuous(const Parameters<double>& plant, const TrajectoryRef& traj,
                                     const ClosedLoopOptions& o, double duration) {
-  using Loop = ContinuousLoop<Mode, TrajectoryRef, Kind>;
+  using Loop = ContinuousLoop<Mode, TrajectoryRef, ObserverOf<Mode>>;
   const auto times = sampleTimes(duration, o.record_period);
   ClosedLoopResult res;
   res.mode = Mode;
   res.continuous = true;
   res.reserve(times.size());
-  const Loop sys = makeContinuousLoop<Mode, Kind>(plant, o, traj);
-  const typename Loop::State x0(startState(plant, o));
+  const Loop sys = makeContinuousLoop<Mode, ObserverOf>(plant, o, traj);
+  const typename Loop::State x0(startState<ObserverOf>(plant, o));
   double g0[2];
   sys.roots(0.0, x0, g0);
   SlackTracker slack(o, 0.0, g0);
@@ -343,17 +344,17 @@ struct ServoRamp {
   }
 };
 
-template <DriveMode Mode, ObserverKind Kind>
+template <DriveMode Mode, template <DriveMode> class ObserverOf>
 ClosedLoopResult simulateSampled(const Parameters<double>& plant, const TrajectoryRef& traj,
                                  const ClosedLoopOptions& o, double duration) {
   constexpr bool torque = Mode == DriveMode::torque;
   const double Ts = o.controller.sample_period;
   constexpr int NP = torque ? 6 : 2;
-  using Controller = CascadeController<Mode, Kind>;
+  using Controller = CascadeController<Mode, ObserverOf<Mode>>;
   using ObserverType = typename Controller::ObserverType;
   Controller ctl(o.controller);
   Sensors sensors(o.sensors);
-  const Eigen::VectorXd start = startState(plant, o);
+  const Eigen::VectorXd start = startState<ObserverOf>(plant, o);
   ctl.setState(0.0, typename ObserverType::State(start.template tail<ObserverType::NX>()),
                FilterState<double>(start.template segment<3>(NP)), traj);
   const auto times = sampleTimes(duration, o.record_period);
@@ -453,8 +454,9 @@ ClosedLoopResult simulateSampled(const Parameters<double>& plant, const Trajecto
 /// duration()).
 /// @throws std::invalid_argument for bad options; SlackCableError if requested;
 ///         IntegrationError on an integrator failure.
-inline ClosedLoopResult simulate(const Parameters<double>& plant, const TrajectoryRef& traj,
-                                 const ClosedLoopOptions& options = {}) {
+template <template <DriveMode> class ObserverOf = LuenbergerObserver>
+ClosedLoopResult simulate(const Parameters<double>& plant, const TrajectoryRef& traj,
+                          const ClosedLoopOptions& options = {}) {
   validate(plant);
   const double duration = options.duration < 0 ? traj.duration() : options.duration;
   if (!std::isfinite(duration)) throw std::invalid_argument("cablestiff: duration must be finite");
@@ -466,19 +468,18 @@ inline ClosedLoopResult simulate(const Parameters<double>& plant, const Trajecto
   if (options.continuous && !options.sensors.exact())
     throw std::invalid_argument("cablestiff: the continuous loop measures exactly: sensor noise and encoders "
                                 "apply to the sampled loop only");
-  return detail::dispatchLoop(options, [&](auto mode, auto kind) {
+  return detail::dispatchMode(options, [&](auto mode) {
     constexpr DriveMode M = decltype(mode)::value;
-    constexpr ObserverKind K = decltype(kind)::value;
-    return options.continuous ? detail::simulateContinuous<M, K>(plant, traj, options, duration)
-                              : detail::simulateSampled<M, K>(plant, traj, options, duration);
+    return options.continuous ? detail::simulateContinuous<M, ObserverOf>(plant, traj, options, duration)
+                              : detail::simulateSampled<M, ObserverOf>(plant, traj, options, duration);
   });
 }
 
-/// The closed loops of one drive mode and observer kind (compiled.hpp).
-#define CABLESTIFF_CLOSED_LOOP_INSTANCES(EXTERN, MODE, KIND)                              \
-  EXTERN template ClosedLoopResult detail::simulateSampled<MODE, KIND>(                   \
+/// The closed loops of one drive mode and observer (compiled.hpp).
+#define CABLESTIFF_CLOSED_LOOP_INSTANCES(EXTERN, MODE, OBSERVER)                              \
+  EXTERN template ClosedLoopResult detail::simulateSampled<MODE, OBSERVER>(                   \
       const Parameters<double>&, const TrajectoryRef&, const ClosedLoopOptions&, double); \
-  EXTERN template ClosedLoopResult detail::simulateContinuous<MODE, KIND>(                \
+  EXTERN template ClosedLoopResult detail::simulateContinuous<MODE, OBSERVER>(                \
       const Parameters<double>&, const TrajectoryRef&, const ClosedLoopOptions&, double);
 #ifdef CABLESTIFF_COMPILED
 CABLESTIFF_FOR_EACH_LOOP(CABLESTIFF_CLOSED_LOOP_INSTANCES, extern)

@@ -1,0 +1,32 @@
+# A type that does not model the observer concept fails to compile with the library's
+# one-line message: compiles tests/concepts/bad_observer.cpp once per case and expects the
+# compilation to fail with that message among the compiler's errors.
+#   cmake -DCOMPILER=g++ -DSOURCE_DIR=... -DINCLUDES="a|b" -P check_concept_messages.cmake
+string(REPLACE "|" ";" includes "${INCLUDES}")
+list(REMOVE_ITEM includes /usr/include /usr/local/include)
+list(TRANSFORM includes PREPEND "-isystem")
+set(cases
+  "NO_TYPES|an observer needs the types State, Measurement, ModelState"
+  "NO_STEP|a sampled observer needs step(q, IntervalInputs<Mode>, h)"
+  "WRONG_MODE|the observer's NQ must be the drive mode's measured coordinates")
+foreach(case IN LISTS cases)
+  string(REPLACE "|" ";" case "${case}")
+  list(GET case 0 macro)
+  list(GET case 1 expected)
+  execute_process(
+    COMMAND ${COMPILER} -std=c++17 -fsyntax-only -D${macro} -I${SOURCE_DIR}/include ${includes}
+            ${SOURCE_DIR}/tests/concepts/bad_observer.cpp
+    RESULT_VARIABLE result OUTPUT_VARIABLE output ERROR_VARIABLE output)
+  if(result EQUAL 0)
+    message(FATAL_ERROR "${macro}: an observer that does not model the concept compiled")
+  endif()
+  string(FIND "${output}" "error: static assertion failed: cablestiff: ${expected}" at)
+  if(at EQUAL -1)
+    string(FIND "${output}" "error: static_assert failed due to requirement" clang_at)
+    string(FIND "${output}" "cablestiff: ${expected}" text_at)
+    if(clang_at EQUAL -1 OR text_at EQUAL -1)
+      message(FATAL_ERROR "${macro}: expected the message \"cablestiff: ${expected}\", got:\n${output}")
+    endif()
+  endif()
+  message(STATUS "${macro}: cablestiff: ${expected}")
+endforeach()
