@@ -183,6 +183,15 @@ if(TARGET design_study)
   set_tests_properties(example_design_study PROPERTIES LABELS scenario TIMEOUT 600)
 endif()
 
+# The controller in real time at 1 kHz for 5 s prints and writes its timing table (no
+# timing is asserted: the machine is shared).
+if(TARGET stand_loop)
+  add_test(NAME example_stand_loop
+    COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:stand_loop> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/example-stand-loop
+            "-DARGS=--duration;5" "-DFILES=stand_loop.csv" -P ${CMAKE_CURRENT_SOURCE_DIR}/run_example.cmake)
+  set_tests_properties(example_stand_loop PROPERTIES LABELS scenario TIMEOUT 120 RUN_SERIAL TRUE)
+endif()
+
 # The README's main job on a shortened chirp: summary.json against the paper's values.
 if(TARGET reproduce)
   add_test(NAME reproduce_summary
