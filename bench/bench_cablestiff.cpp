@@ -50,7 +50,7 @@ void BM_ControllerObserverStep(benchmark::State& state) {
     q[2] = 1e-6 * std::sin(t);
     const long before = allocation_counter::allocations;
     allocation_counter::counting = true;
-    const CascadeCommand& c = ctl.step(t, q, traj);
+    const DriveCommand& c = ctl.step(t, q, traj);
     allocation_counter::counting = false;
     allocations += allocation_counter::allocations - before;
     benchmark::DoNotOptimize(c.currents.i1);

@@ -185,7 +185,7 @@ int main(int argc, char** argv) {
         x = ex.state;
       }
       const double t = nanosecondsBetween(start, woke) * 1e-9;
-      const CascadeCommand& cmd = controller.step(t, Eigen::Vector3d(x[idx::phi1], x[idx::phi2], x[idx::xn]), traj);
+      const DriveCommand& cmd = controller.step(t, Eigen::Vector3d(x[idx::phi1], x[idx::phi2], x[idx::xn]), traj);
       {
         std::lock_guard<std::mutex> lock(ex.m);
         ex.currents = cmd.currents, ex.command_time = t, ++ex.command_number;

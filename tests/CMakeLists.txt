@@ -183,6 +183,15 @@ if(TARGET design_study)
   set_tests_properties(example_design_study PROPERTIES LABELS scenario TIMEOUT 600)
 endif()
 
+# A controller and observer of one's own on the sampled loop: the example exits non-zero
+# when its tracking error departs from its own linearised prediction.
+if(TARGET custom_controller)
+  add_test(NAME example_custom_controller
+    COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:custom_controller> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/example-custom-controller
+            "-DFILES=custom_controller.csv" -P ${CMAKE_CURRENT_SOURCE_DIR}/run_example.cmake)
+  set_tests_properties(example_custom_controller PROPERTIES LABELS scenario TIMEOUT 300)
+endif()
+
 # The controller in real time at 1 kHz for 5 s prints and writes its timing table (no
 # timing is asserted: the machine is shared).
 if(TARGET stand_loop)

@@ -52,7 +52,7 @@ TEST(CascadeController, ALateSampleIsIntegratedOverItsRealInterval) {
   const double d1 = 0.01, d2 = 0.02, h = 1.5 * Ts, a = P.kL / P.bL;
   CascadeController<DriveMode::torque> ctl = displacedFilters(d1, d2);
   const auto rest = preloadedRest(P, 30.0);
-  const CascadeCommand& cmd = ctl.stepIdeal(h, rest.state, RestingReference{});
+  const DriveCommand& cmd = ctl.stepIdeal(h, rest.state, RestingReference{});
   EXPECT_TRUE(cmd.status.interval_off);
   EXPECT_FALSE(cmd.status.measurement_rejected);
   const double trapezoid = (1 - a * h / 2) / (1 + a * h / 2), exact = std::exp(-a * h);
@@ -71,7 +71,7 @@ TEST(CascadeController, TheIntervalIsFlaggedBeyondItsTolerance) {
   for (const double h : {0.95 * Ts, 1.05 * Ts, 1.0999 * Ts, 1.1001 * Ts, 0.5 * Ts, 2 * Ts}) {
     CascadeController<DriveMode::torque> ctl(CascadeSettings{});
     ctl.reset();
-    const CascadeCommand& cmd = ctl.step(h, Eigen::Vector3d(rest.state.head<3>()), RestingReference{});
+    const DriveCommand& cmd = ctl.step(h, Eigen::Vector3d(rest.state.head<3>()), RestingReference{});
     EXPECT_EQ(cmd.status.interval_off, std::abs(h - Ts) > 0.1 * Ts) << h;
   }
 }
@@ -84,7 +84,7 @@ TEST(CascadeController, ASampleThatDoesNotAdvanceComputesNothing) {
   const FilterState<double> c = ctl.filters();
   const Eigen::Matrix<double, 6, 1> est = ctl.observer().estimate();
   for (const double t : {Ts, 0.5 * Ts, std::numeric_limits<double>::quiet_NaN()}) {
-    const CascadeCommand& cmd = ctl.step(t, q, RestingReference{});
+    const DriveCommand& cmd = ctl.step(t, q, RestingReference{});
     EXPECT_TRUE(cmd.status.sample_repeated) << t;
     EXPECT_EQ(cmd.currents.i1, i1);
     EXPECT_EQ(ctl.filters(), c);
@@ -104,7 +104,7 @@ TEST(CascadeController, ANonFiniteMeasurementIsRejectedNotThrown) {
   alone.predict(in, Ts);
   for (const double bad : {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity()}) {
     CascadeController<DriveMode::torque> c = ctl;
-    const CascadeCommand& cmd = c.step(Ts, Eigen::Vector3d(rest.state[0], bad, rest.state[2]), RestingReference{});
+    const DriveCommand& cmd = c.step(Ts, Eigen::Vector3d(rest.state[0], bad, rest.state[2]), RestingReference{});
     EXPECT_TRUE(cmd.status.measurement_rejected);
     EXPECT_EQ(c.observer().estimate(), alone.estimate());
     EXPECT_TRUE(std::isfinite(cmd.currents.i1) && std::isfinite(cmd.currents.i2));

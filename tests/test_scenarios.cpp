@@ -156,7 +156,8 @@ Eigen::Matrix<double, 15, 1> oneSample(const Parameters<double>& plant, const Ca
   IntegratorOptions opt;
   opt.rtol = 1e-13;
   opt.atol = 1e-16;
-  const auto sys = TorqueModeSystem<FixedCart, detail::HeldCurrents>{plant, FixedCart{}, {&ctl.command()}};
+  const DriveCommand* held = &ctl.command();
+  const auto sys = TorqueModeSystem<FixedCart, detail::HeldCurrents>{plant, FixedCart{}, {&held}};
   Integrator<decltype(sys)> cv(sys, 0.0, PlantState<double>(z.head<6>()), opt);
   const PlantState<double> x1 = cv.advanceTo(s.sample_period);
   ctl.step(s.sample_period, Eigen::Vector3d(x1.head<3>()), rest);

@@ -15,6 +15,7 @@
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+#include <type_traits>
 #include <utility>
 
 #include <Eigen/Core>
@@ -113,8 +114,8 @@ struct StepStatus {
   bool regular() const { return !measurement_rejected && !interval_off && !sample_repeated; }
 };
 
-/// What the cascade holds until the next sample.
-struct CascadeCommand {
+/// What a sampled controller gives the drives to hold until the next sample.
+struct DriveCommand {
   DriveCurrents<double> currents;  ///< torque mode: the applied currents, after the limits [A]
   DriveMotion<double> servo;       ///< position mode: angle at t_k and ramp slope [rad, rad/s]
   bool saturated1 = false, saturated2 = false;  ///< torque mode: a limit cut the computed current
@@ -132,6 +133,7 @@ class CascadeController {
   static_assert(SampledObserverCheck<Observer, Mode>::value);
 
  public:
+  static constexpr DriveMode mode = Mode;
   using ObserverType = Observer;
   static constexpr int NQ = ObserverType::NQ;
   using Measurement = typename ObserverType::Measurement;
@@ -196,7 +198,7 @@ class CascadeController {
   /// @return the command the drives hold until the next sample (with the computation
   ///         delay: the one computed at the sample before)
   template <class Traj>
-  const CascadeCommand& step(double t, const Measurement& q, const Traj& traj) {
+  const DriveCommand& step(double t, const Measurement& q, const Traj& traj) {
     StepStatus status;
     const double h = interval(t, status);
     if (status.sample_repeated) return held(status);
@@ -213,7 +215,7 @@ class CascadeController {
   /// position mode (x_n, x_n'); a disturbance observer's force estimate is set to zero. A
   /// state that is not finite is rejected like a measurement (the estimate predicted).
   template <class Traj>
-  const CascadeCommand& stepIdeal(double t, const typename ObserverType::ModelState& x, const Traj& traj) {
+  const DriveCommand& stepIdeal(double t, const typename ObserverType::ModelState& x, const Traj& traj) {
     StepStatus status;
     const double h = interval(t, status);
     if (status.sample_repeated) return held(status);
@@ -229,11 +231,12 @@ class CascadeController {
   }
 
   /// What the drives hold until the next sample.
-  const CascadeCommand& command() const { return applied_; }
+  const DriveCommand& command() const { return applied_; }
   /// The command computed at the last sample (the same as command() without the delay).
-  const CascadeCommand& computed() const { return command_; }
+  const DriveCommand& computed() const { return command_; }
   /// The time of the last sample (or of the start) [s].
   double lastSampleTime() const { return t_last_; }
+  double samplePeriod() const { return settings_.sample_period; }
   const ObserverType& observer() const { return observer_; }
   ObserverType& observer() { return observer_; }
   const PreloadController& preload() const { return preload_; }
@@ -301,7 +304,7 @@ class CascadeController {
   }
 
   // The held command with the status of a step that computed nothing.
-  const CascadeCommand& held(const StepStatus& status) {
+  const DriveCommand& held(const StepStatus& status) {
     applied_.status = status;
     return applied_;
   }
@@ -355,7 +358,7 @@ class CascadeController {
   }
 
   template <class Traj>
-  const CascadeCommand& update(double t, double h, const PlantState<double>& m, const Traj& traj,
+  const DriveCommand& update(double t, double h, const PlantState<double>& m, const Traj& traj,
                                const StepStatus& status) {
     const ReferenceOf<double> r_left = referenceAs<double>(traj.evaluate(t, Side::left));
     // 2. Filters from t_{k-1} to t_k (trapezoidal rule, exact for f affine in c).
@@ -368,7 +371,7 @@ class CascadeController {
     const ReferenceOf<double> r_right = referenceAs<double>(traj.evaluate(t, Side::right));
     PlantForces<double> f_right = f;
     f_right.beam = beamForce(model_.p, m[idx::xn], m[idx::dxn], r_right.x, r_right.dx);
-    const CascadeCommand previous = command_;
+    const DriveCommand previous = command_;
     emit(evaluateCascade(model_, filters(), m, f_right, r_right, Mode));
     if (settings_.half_sample_compensation) compensate(t, m, traj);
     // 4. Hold: the new command, or with the delay the one computed a sample ago.
@@ -435,10 +438,54 @@ class CascadeController {
   ObserverType observer_;
   PreloadController preload_;
   TcpTrackingController tcp_;
-  CascadeCommand command_{};  // computed at the last sample
-  CascadeCommand applied_{};  // held by the drives until the next sample
+  DriveCommand command_{};  // computed at the last sample
+  DriveCommand applied_{};  // held by the drives until the next sample
   CascadeOutput<double> out_{};
   double t_last_ = 0;         // the last sample's time [s]
+};
+
+/// What the sampled loop needs of a controller (docs/control.md, "Your own controller"),
+/// checked at compile time with one message per requirement. CascadeController models it.
+namespace detail {
+template <class C, class = void>
+struct hasControllerTypes : std::false_type {};
+template <class C>
+struct hasControllerTypes<C, std::void_t<typename C::Measurement, decltype(C::mode)>>
+    : std::bool_constant<std::is_same_v<std::decay_t<decltype(C::mode)>, DriveMode>> {};
+
+template <class C, class Traj, class = void>
+struct hasControllerStep : std::false_type {};
+template <class C, class Traj>
+struct hasControllerStep<
+    C, Traj,
+    std::void_t<decltype(std::declval<C&>().initialise(0.0, std::declval<const typename C::Measurement&>(),
+                                                       std::declval<const Traj&>())),
+                decltype(std::declval<C&>().step(0.0, std::declval<const typename C::Measurement&>(),
+                                                 std::declval<const Traj&>()))>>
+    : std::is_convertible<decltype(std::declval<C&>().step(0.0, std::declval<const typename C::Measurement&>(),
+                                                           std::declval<const Traj&>())),
+                          const DriveCommand&> {};
+
+template <class C, class = void>
+struct hasHeldCommand : std::false_type {};
+template <class C>
+struct hasHeldCommand<C, std::void_t<decltype(std::declval<const C&>().command()),
+                                     decltype(std::declval<const C&>().samplePeriod())>>
+    : std::is_convertible<decltype(std::declval<const C&>().command()), const DriveCommand&> {};
+}  // namespace detail
+
+/// Checks at compile time that C is a sampled controller for trajectories of type Traj.
+template <class C, class Traj>
+struct SampledControllerCheck {
+  static_assert(detail::hasControllerTypes<C>::value,
+                "cablestiff: a sampled controller needs static constexpr DriveMode mode and a type Measurement");
+  static_assert(detail::hasControllerStep<C, Traj>::value,
+                "cablestiff: a sampled controller needs initialise(t0, q0, trajectory) and step(t, q, trajectory) "
+                "returning const DriveCommand&");
+  static_assert(detail::hasHeldCommand<C>::value,
+                "cablestiff: a sampled controller needs command() (const DriveCommand&, what the drives hold) and "
+                "samplePeriod() [s]");
+  static constexpr bool value = true;
 };
 
 }  // namespace cablestiff

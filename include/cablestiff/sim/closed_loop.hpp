@@ -193,7 +193,7 @@ void extendInterval(std::vector<Interval>& intervals, int Interval::*which, int 
 inline void record(ClosedLoopResult& res, const Parameters<double>& plant_params, const TrajectoryRef& traj,
             const ClosedLoopOptions& o, double t, const PlantState<double>& plant, const FilterState<double>& c,
             const PlantState<double>& est, double f_hat, const DriveCurrents<double>& u,
-            const CascadeCommand* cmd = nullptr) {
+            const DriveCommand* cmd = nullptr) {
   const CartInput<double> cart = CartFollowing<TrajectoryRef>{&traj, &o.tip_force}(t);
   const Reference r = traj.evaluate(t);
   const PlantForces<double> f = plantForces(plant_params, plant, cart);
@@ -307,7 +307,7 @@ ClosedLoopResult simulateContinuous(const Parameters<double>& plant, const Traje
 /// A sampled controller's step as the simulator takes it: a measurement it rejected or a
 /// command that is not finite ends the run with their time and values.
 template <class Measured>
-void checkStep(double t, const Measured& q, const CascadeCommand& cmd) {
+void checkStep(double t, const Measured& q, const DriveCommand& cmd) {
   const DriveCurrents<double>& i = cmd.currents;
   const DriveMotion<double>& s = cmd.servo;
   const bool currents = std::isfinite(i.i1) && std::isfinite(i.i2);
@@ -331,36 +331,42 @@ void checkStep(double t, const Measured& q, const CascadeCommand& cmd) {
 /// The plant of the sampled loop with the held command: currents, or the servo ramp
 /// phi_d,k + phi_d,k' (t - t_k).
 struct HeldCurrents {
-  const CascadeCommand* cmd;
-  DriveCurrents<double> operator()(double) const { return cmd->currents; }
+  const DriveCommand* const* cmd;  // the command the controller returned last
+  DriveCurrents<double> operator()(double) const { return (*cmd)->currents; }
 };
 struct ServoRamp {
-  const CascadeCommand* cmd;
+  const DriveCommand* const* cmd;
   const double* t_k;
   DriveMotion<double> operator()(double t) const {
     const double tau = t - *t_k;
-    const DriveMotion<double>& s = cmd->servo;
+    const DriveMotion<double>& s = (*cmd)->servo;
     return {s.phi1 + s.dphi1 * tau, s.dphi1, s.phi2 + s.dphi2 * tau, s.dphi2};
   }
 };
 
-template <DriveMode Mode, template <DriveMode> class ObserverOf>
-ClosedLoopResult simulateSampled(const Parameters<double>& plant, const TrajectoryRef& traj,
-                                 const ClosedLoopOptions& o, double duration) {
+/// Whether a controller offers the cascade's internals for the record: its filters and
+/// its observer's estimate (NaN in the record otherwise).
+template <class C, class = void>
+struct hasCascadeInternals : std::false_type {};
+template <class C>
+struct hasCascadeInternals<C, std::void_t<decltype(std::declval<const C&>().filters()),
+                                          decltype(std::declval<const C&>().observer().estimate())>>
+    : std::true_type {};
+
+/// The sampled loop: the plant from x0 under the command `ctl` holds, the controller
+/// stepped at every sample with what the sensors read (or, with ideal measurement, the
+/// true state: the cascade only), the records at o.record_period.
+template <DriveMode Mode, class Controller>
+ClosedLoopResult runSampled(const Parameters<double>& plant, const TrajectoryRef& traj, const ClosedLoopOptions& o,
+                            double duration, Controller& ctl,
+                            const Eigen::Matrix<double, Mode == DriveMode::torque ? 6 : 2, 1>& x0) {
   constexpr bool torque = Mode == DriveMode::torque;
-  const double Ts = o.controller.sample_period;
-  constexpr int NP = torque ? 6 : 2;
-  using Controller = CascadeController<Mode, ObserverOf<Mode>>;
-  using ObserverType = typename Controller::ObserverType;
-  Controller ctl(o.controller);
+  const double Ts = ctl.samplePeriod();
   Sensors sensors(o.sensors);
-  const Eigen::VectorXd start = startState<ObserverOf>(plant, o);
-  ctl.setState(0.0, typename ObserverType::State(start.template tail<ObserverType::NX>()),
-               FilterState<double>(start.template segment<3>(NP)), traj);
   const auto times = sampleTimes(duration, o.record_period);
   const std::vector<double> breaks = inputBreakpoints(traj, o);
   double t_k = 0.0;
-  const CascadeCommand& cmd = ctl.command();
+  const DriveCommand* cmd = &ctl.command();
   using Drive = std::conditional_t<torque, HeldCurrents, ServoRamp>;
   using System = std::conditional_t<torque, TorqueModeSystem<CartFollowing<TrajectoryRef>, Drive>,
                                     PositionModeSystem<CartFollowing<TrajectoryRef>, Drive>>;
@@ -370,7 +376,6 @@ ClosedLoopResult simulateSampled(const Parameters<double>& plant, const Trajecto
   } else {
     drive = ServoRamp{&cmd, &t_k};
   }
-  const typename Integrator<System>::State x0 = start.template head<NP>();
   Integrator<System> cv(System{plant, CartFollowing<TrajectoryRef>{&traj, &o.tip_force}, drive}, 0.0, x0,
                         o.integrator);
   double g0[2];
@@ -392,11 +397,27 @@ ClosedLoopResult simulateSampled(const Parameters<double>& plant, const Trajecto
       return s;
     }
   };
-  const auto estimate = [&](double t) {
-    const typename Integrator<System>::State xm = ObserverType::modelState(ctl.observer().estimate());
-    return fullState(t, xm);
+  const auto internals = [&](double t, FilterState<double>& c, PlantState<double>& est, double& f_hat) {
+    if constexpr (hasCascadeInternals<Controller>::value) {
+      using ObserverType = std::decay_t<decltype(ctl.observer())>;
+      c = ctl.filters();
+      const typename Integrator<System>::State xm = ObserverType::modelState(ctl.observer().estimate());
+      est = fullState(t, xm);
+      f_hat = estimatedTipForce<ObserverType>(ctl.observer().estimate());
+    } else {
+      (void)t;
+      c.setConstant(std::nan(""));
+      est.setConstant(std::nan(""));
+      f_hat = std::nan("");
+    }
   };
-  const auto f_hat = [&] { return estimatedTipForce<ObserverType>(ctl.observer().estimate()); };
+  const auto recordAt = [&](double t, const typename Integrator<System>::State& x) {
+    FilterState<double> c;
+    PlantState<double> est;
+    double f_hat;
+    internals(t, c, est, f_hat);
+    record(res, plant, traj, o, t, fullState(t, x), c, est, f_hat, cmd->currents, cmd);
+  };
   std::size_t j = 0;
   auto next_break = breaks.begin();
   const long n_samples = static_cast<long>(std::ceil(duration / Ts - 1e-9));
@@ -408,9 +429,7 @@ ClosedLoopResult simulateSampled(const Parameters<double>& plant, const Trajecto
       while (next_break != breaks.end() && *next_break <= cv.time()) ++next_break;
       const double stop = next_break != breaks.end() && *next_break < t_next ? *next_break : t_next;
       while (j < times.size() && times[j] < t_next && times[j] <= stop) {
-        const auto& x = cv.advanceTo(times[j], stop);
-        record(res, plant, traj, o, times[j], fullState(times[j], x), ctl.filters(), estimate(times[j]),
-               f_hat(), cmd.currents, &cmd);
+        recordAt(times[j], cv.advanceTo(times[j], stop));
         if (o.progress) o.progress(times[j]);
         ++j;
       }
@@ -421,30 +440,48 @@ ClosedLoopResult simulateSampled(const Parameters<double>& plant, const Trajecto
     // The sample at t_next: measure, update, hold the new command from here.
     slack.take(cv.events());
     const auto x = cv.state();
-    if (o.ideal_measurement) {
-      checkStep(t_next, x, ctl.stepIdeal(t_next, x, traj));
-    } else {
-      if constexpr (torque) {
-        const Eigen::Vector3d q = sensors.measure(PlantState<double>(x));
-        checkStep(t_next, q, ctl.step(t_next, q, traj));
-      } else {
-        const Eigen::Matrix<double, 1, 1> q(sensors.position(x[0]));
-        checkStep(t_next, q, ctl.step(t_next, q, traj));
+    if constexpr (hasCascadeInternals<Controller>::value) {
+      if (o.ideal_measurement) {
+        cmd = &ctl.stepIdeal(t_next, x, traj);
+        checkStep(t_next, x, *cmd);
+        t_k = t_next;
+        cv.restart(t_next, x);
+        continue;
       }
+    }
+    if constexpr (torque) {
+      const Eigen::Vector3d q = sensors.measure(PlantState<double>(x));
+      cmd = &ctl.step(t_next, q, traj);
+      checkStep(t_next, q, *cmd);
+    } else {
+      const Eigen::Matrix<double, 1, 1> q(sensors.position(x[0]));
+      cmd = &ctl.step(t_next, q, traj);
+      checkStep(t_next, q, *cmd);
     }
     t_k = t_next;
     cv.restart(t_next, x);
   }
   // A final record exactly at the end.
   while (j < times.size()) {
-    const auto& x = cv.advanceTo(times[j]);
-    record(res, plant, traj, o, times[j], fullState(times[j], x), ctl.filters(), estimate(times[j]),
-           f_hat(), cmd.currents, &cmd);
+    recordAt(times[j], cv.advanceTo(times[j]));
     ++j;
   }
   slack.take(cv.events());
   slack.finish(duration, res);
   return res;
+}
+
+template <DriveMode Mode, template <DriveMode> class ObserverOf>
+ClosedLoopResult simulateSampled(const Parameters<double>& plant, const TrajectoryRef& traj,
+                                 const ClosedLoopOptions& o, double duration) {
+  constexpr int NP = Mode == DriveMode::torque ? 6 : 2;
+  using Controller = CascadeController<Mode, ObserverOf<Mode>>;
+  using ObserverType = typename Controller::ObserverType;
+  Controller ctl(o.controller);
+  const Eigen::VectorXd start = startState<ObserverOf>(plant, o);
+  ctl.setState(0.0, typename ObserverType::State(start.template tail<ObserverType::NX>()),
+               FilterState<double>(start.template segment<3>(NP)), traj);
+  return runSampled<Mode>(plant, traj, o, duration, ctl, Eigen::Matrix<double, NP, 1>(start.template head<NP>()));
 }
 
 }  // namespace detail
@@ -473,6 +510,49 @@ ClosedLoopResult simulate(const Parameters<double>& plant, const TrajectoryRef& 
     return options.continuous ? detail::simulateContinuous<M, ObserverOf>(plant, traj, options, duration)
                               : detail::simulateSampled<M, ObserverOf>(plant, traj, options, duration);
   });
+}
+
+/// Runs the stand's sampled loop with a controller of one's own (SampledControllerCheck:
+/// docs/control.md, "Your own controller"), in its drive mode (options.mode is not used):
+/// the plant starts at its pre-loaded rest for options.controller.F2d (or at the plant part
+/// of options.initial_state), the loop calls controller.initialise(0, q0, traj) with the
+/// exact first measurement, then step() every controller.samplePeriod() with what the
+/// sensors read. The record's filter and estimate columns are NaN unless the controller
+/// offers filters() and observer() as the cascade does.
+/// @throws std::invalid_argument for the continuous loop or ideal measurement (the
+///         cascade's only), a bad duration or initial state; as simulate() otherwise.
+template <class Controller, std::enable_if_t<!std::is_base_of_v<LoopSettings, Controller>, int> = 0>
+ClosedLoopResult simulate(const Parameters<double>& plant, const TrajectoryRef& traj, Controller& controller,
+                          const ClosedLoopOptions& options = {}) {
+  static_assert(SampledControllerCheck<Controller, TrajectoryRef>::value);
+  constexpr DriveMode M = Controller::mode;
+  constexpr int NP = M == DriveMode::torque ? 6 : 2;
+  validate(plant);
+  const double duration = options.duration < 0 ? traj.duration() : options.duration;
+  if (!std::isfinite(duration)) throw std::invalid_argument("cablestiff: duration must be finite");
+  if (options.continuous || options.ideal_measurement)
+    throw std::invalid_argument("cablestiff: a controller of one's own runs on the sampled loop with the sensors: "
+                                "continuous and ideal_measurement are the cascade's");
+  Eigen::Matrix<double, NP, 1> x0;
+  if (options.initial_state.size() == 0) {
+    const PlantState<double> rest = preloadedRest(plant, options.controller.F2d).state;
+    x0 = M == DriveMode::torque ? Eigen::Matrix<double, NP, 1>(rest.template head<NP>()) : Eigen::Matrix<double, NP, 1>::Zero();
+  } else if (options.initial_state.size() >= NP) {
+    x0 = options.initial_state.template head<NP>();
+  } else {
+    std::ostringstream os;
+    os << "cablestiff: initial_state must hold at least the plant's " << NP << " states, got "
+       << options.initial_state.size();
+    throw std::invalid_argument(os.str());
+  }
+  typename Controller::Measurement q0;
+  if constexpr (M == DriveMode::torque) {
+    q0 = x0.template head<3>();
+  } else {
+    q0 << x0[0];
+  }
+  controller.initialise(0.0, q0, traj);
+  return detail::runSampled<M>(plant, traj, options, duration, controller, x0);
 }
 
 /// The closed loops of one drive mode and observer (compiled.hpp).

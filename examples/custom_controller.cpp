@@ -1,0 +1,285 @@
+// A controller and an observer of one's own on the stand's sampled 1 kHz loop, through the
+// public API only (docs/control.md, "Your own controller"): a discrete LQR with integral
+// action on the TCP error, designed on the library's linearisation of the torque-mode
+// plant at the pre-loaded rest, and the library's observer built from a steady-state
+// Kalman gain designed on that observer's own one-step map. It runs the default moves on
+// the nonlinear plant beside the paper's cascade, and checks its tracking error against
+// its own linearised prediction: the same laws on the linearised plant and observer model,
+// integrated by RK4 at 50 us. Writes custom_controller.csv; exits 1 if the two differ by
+// more than the plant's nonlinearity allows.
+//   custom_controller [--out DIR] [--params FILE]
+#include <cablestiff/cablestiff.hpp>
+#include <cablestiff/analysis/compliance.hpp>
+#include <cablestiff/io/csv.hpp>
+#include <cablestiff/sim/closed_loop.hpp>
+
+#include <Eigen/Dense>
+#include <unsupported/Eigen/MatrixFunctions>
+
+#include <cmath>
+#include <cstdio>
+#include <vector>
+
+#include "support/cli.hpp"
+
+namespace {
+
+using namespace cablestiff;
+
+constexpr double Ts = 1e-3;  // [s]
+using Vec6 = Eigen::Matrix<double, 6, 1>;
+using Mat6 = Eigen::Matrix<double, 6, 6>;
+
+// The torque-mode plant linearised at the pre-loaded rest: x' = A dx + Bc (x, x') + Bu du,
+// with dx = x - x_rest and du = i - i_hold (linearize.hpp).
+struct LinearPlant {
+  Vec6 rest;
+  DriveCurrents<double> hold;
+  Mat6 A;
+  Eigen::Matrix<double, 6, 2> Bc, Bu;
+  Eigen::Matrix<double, 6, 1> Bf;  // per N of tip force
+};
+
+LinearPlant linearPlant(const Parameters<double>& p, double F2d) {
+  const auto rest = preloadedRest(p, F2d);
+  const auto lin = linearizeTorqueMode(p, rest.state, CartInput<double>{}, rest.holding);
+  return {rest.state, rest.holding, lin.A, lin.B.leftCols<2>(), lin.B.rightCols<2>(), lin.B.col(2)};
+}
+
+// The discrete LQR gain of x+ = Phi x + Gamma u for the cost sum x'Qx + u'Ru, by iterating
+// the Riccati difference equation to its fixed point.
+template <int N, int M>
+Eigen::Matrix<double, M, N> lqrGain(const Eigen::Matrix<double, N, N>& Phi, const Eigen::Matrix<double, N, M>& Gamma,
+                                    const Eigen::Matrix<double, N, N>& Q, const Eigen::Matrix<double, M, M>& R) {
+  Eigen::Matrix<double, N, N> P = Q;
+  for (int it = 0; it < 200000; ++it) {
+    const Eigen::Matrix<double, M, N> K = (R + Gamma.transpose() * P * Gamma).ldlt().solve(Gamma.transpose() * P * Phi);
+    const Eigen::Matrix<double, N, N> next = Q + Phi.transpose() * P * (Phi - Gamma * K);
+    const double change = (next - P).norm() / next.norm();
+    P = 0.5 * (next + next.transpose());
+    if (change < 1e-13) return (R + Gamma.transpose() * P * Gamma).ldlt().solve(Gamma.transpose() * P * Phi);
+  }
+  throw std::runtime_error("custom_controller: the LQR Riccati iteration did not converge");
+}
+
+// The steady-state Kalman gain of the current estimator (predict with Phi, correct with L)
+// for process noise W and measurement noise V: the prior covariance's fixed point.
+Eigen::Matrix<double, 6, 3> kalmanGain(const Mat6& Phi, const Mat6& W, const Eigen::Matrix3d& V) {
+  Eigen::Matrix<double, 3, 6> C = Eigen::Matrix<double, 3, 6>::Zero();
+  C.leftCols<3>().setIdentity();
+  Mat6 P = W;
+  for (int it = 0; it < 200000; ++it) {
+    const Eigen::Matrix<double, 6, 3> L = P * C.transpose() * (C * P * C.transpose() + V).inverse();
+    const Mat6 next = Phi * (P - L * C * P) * Phi.transpose() + W;
+    const double change = (next - P).norm() / next.norm();
+    P = 0.5 * (next + next.transpose());
+    if (change < 1e-13) return P * C.transpose() * (C * P * C.transpose() + V).inverse();
+  }
+  throw std::runtime_error("custom_controller: the Kalman Riccati iteration did not converge");
+}
+
+// The gains of the controller: state feedback on the estimate's deviation from the
+// reference state, integral of the TCP error, and the reference's static map.
+struct LqrGains {
+  Eigen::Matrix<double, 2, 6> Kx;
+  Eigen::Vector2d Kz;
+  Vec6 Nx;             // reference state per metre of x_nd (cart and tip there, at rest)
+  Eigen::Vector2d Nu;  // its currents per metre
+};
+
+LqrGains designLqr(const LinearPlant& lp) {
+  // Zero-order hold discretisation of (A, Bu) by the matrix exponential of [A Bu; 0 0] Ts.
+  Eigen::Matrix<double, 8, 8> M = Eigen::Matrix<double, 8, 8>::Zero();
+  M.topLeftCorner<6, 6>() = lp.A * Ts;
+  M.topRightCorner<6, 2>() = lp.Bu * Ts;
+  const Eigen::Matrix<double, 8, 8> E = M.exp();
+  Eigen::Matrix<double, 7, 7> Phi = Eigen::Matrix<double, 7, 7>::Zero();
+  Eigen::Matrix<double, 7, 2> Gamma = Eigen::Matrix<double, 7, 2>::Zero();
+  Phi.topLeftCorner<6, 6>() = E.topLeftCorner<6, 6>();
+  Phi(6, idx::xn) = -Ts;  // z+ = z + Ts (x_nd - x_n)
+  Phi(6, 6) = 1;
+  Gamma.topRows<6>() = E.topRightCorner<6, 2>();
+  // Bryson's rule: 10 um of TCP error, 1 um s of its integral, 10 mrad of drive angle,
+  // 1 rad/s, 1 mm/s and 1 A weigh alike.
+  Eigen::Matrix<double, 7, 1> q;
+  q << 1e4, 1e4, 1e10, 1.0, 1.0, 1e6, 1e12;
+  const Eigen::Matrix<double, 2, 7> K = lqrGain<7, 2>(Phi, Gamma, q.asDiagonal(), Eigen::Matrix2d::Identity());
+  // The reference state: cart and tip at 1 m, at rest (min-norm solution of the three
+  // acceleration rows for the drive angles and currents).
+  Eigen::Matrix<double, 3, 4> S;
+  Eigen::Vector3d rhs;
+  for (int r = 0; r < 3; ++r) {
+    S.row(r) << lp.A(3 + r, idx::phi1), lp.A(3 + r, idx::phi2), lp.Bu(3 + r, 0), lp.Bu(3 + r, 1);
+    rhs[r] = -(lp.A(3 + r, idx::xn) + lp.Bc(3 + r, 0));
+  }
+  const Eigen::Vector4d sol = S.completeOrthogonalDecomposition().solve(rhs);
+  LqrGains g;
+  g.Kx = K.leftCols<6>();
+  g.Kz = K.col(6);
+  g.Nx.setZero();
+  g.Nx << sol[0], sol[1], 1.0, 0, 0, 0;
+  g.Nu << sol[2], sol[3];
+  return g;
+}
+
+// The user's controller: LQR on the estimate of the library's observer with a given gain.
+// It models SampledControllerCheck (docs/control.md), so simulate() runs it.
+class LqrController {
+ public:
+  static constexpr DriveMode mode = DriveMode::torque;
+  using Measurement = Eigen::Vector3d;
+
+  LqrController(const LinearPlant& lp, const LqrGains& g, LuenbergerObserver<DriveMode::torque> observer)
+      : lp_(lp), g_(g), observer_(std::move(observer)) {}
+
+  double samplePeriod() const { return Ts; }
+  const DriveCommand& command() const { return cmd_; }
+
+  template <class Traj>
+  void initialise(double t0, const Measurement& q0, const Traj& traj) {
+    Vec6 x = lp_.rest;
+    x.head<3>() = q0;
+    observer_.setEstimate(x);
+    z_ = 0;
+    t_ = t0;
+    output(traj.evaluate(t0).x);
+  }
+
+  // One sample: predict and correct the estimate over the real interval, integrate the
+  // TCP error, hold the new currents. Allocates nothing.
+  template <class Traj>
+  const DriveCommand& step(double t, const Measurement& q, const Traj& traj) {
+    const double h = t - t_;
+    cmd_.status = StepStatus{};
+    if (!(h > 0)) {
+      cmd_.status.sample_repeated = true;
+      return cmd_;
+    }
+    IntervalInputs<DriveMode::torque> in;
+    for (int i = 0; i < 3; ++i) {
+      const Reference r = traj.evaluate(t - h + 0.5 * h * i, i == 2 ? Side::left : Side::right);
+      in.cart[i] = CartInput<double>{r.x, r.dx, 0.0};
+      in.drive[i] = cmd_.currents;
+    }
+    if (q.allFinite()) {
+      observer_.step(q, in, h);
+      z_ += h * (traj.evaluate(t, Side::left).x - q[2]);
+    } else {
+      cmd_.status.measurement_rejected = true;
+      observer_.predict(in, h);
+    }
+    t_ = t;
+    output(traj.evaluate(t).x);
+    return cmd_;
+  }
+
+  const LuenbergerObserver<DriveMode::torque>& observer() const { return observer_; }
+
+ private:
+  void output(double x_nd) {
+    const Vec6 dx = observer_.estimate() - lp_.rest - g_.Nx * x_nd;
+    const Eigen::Vector2d du = g_.Nu * x_nd - g_.Kx * dx - g_.Kz * z_;
+    cmd_.currents = DriveCurrents<double>{lp_.hold.i1 + du[0], lp_.hold.i2 + du[1]};
+  }
+
+  LinearPlant lp_;
+  LqrGains g_;
+  LuenbergerObserver<DriveMode::torque> observer_;
+  double z_ = 0, t_ = 0;
+  DriveCommand cmd_{};
+};
+
+// The same laws on the linearised plant and the linearised observer model: the loop's
+// linear prediction of the TCP error at the samples.
+std::vector<double> linearPrediction(const LinearPlant& lp, const LqrGains& g, const Eigen::Matrix<double, 6, 3>& L,
+                                     const MoveSequence& traj, long samples) {
+  const auto cart = [&](double t, Side side = Side::right) {
+    const Reference r = traj.evaluate(t, side);
+    return Eigen::Vector2d(r.x, r.dx);
+  };
+  const auto rate = [&](const Vec6& dx, const Eigen::Vector2d& c, const Eigen::Vector2d& du) -> Vec6 {
+    return lp.A * dx + lp.Bc * c + lp.Bu * du;
+  };
+  Vec6 x = Vec6::Zero(), xe = Vec6::Zero();  // plant and estimate, deviations from the rest
+  double z = 0;
+  Eigen::Vector2d du = g.Nu * traj.evaluate(0.0).x - g.Kx * (xe - g.Nx * traj.evaluate(0.0).x);
+  std::vector<double> e;
+  constexpr int sub = 20;  // 50 us RK4 steps of the plant
+  for (long k = 1; k <= samples; ++k) {
+    const double t0 = (k - 1) * Ts, t = k * Ts;
+    for (int s = 0; s < sub; ++s) {
+      const double a = t0 + s * Ts / sub, hs = Ts / sub;
+      x = rk4([&](int stage, const Vec6& y) {
+                return rate(y, cart(a + 0.5 * hs * stage, stage == 2 ? Side::left : Side::right), du);
+              }, x, hs);
+    }
+    const Eigen::Vector2d c[3] = {cart(t0), cart(t0 + Ts / 2), cart(t, Side::left)};
+    xe = rk4([&](int stage, const Vec6& y) { return rate(y, c[stage], du); }, xe, Ts);
+    xe += L * (x.head<3>() - xe.head<3>());
+    z += Ts * (traj.evaluate(t, Side::left).x - x[idx::xn]);
+    const double r = traj.evaluate(t).x;
+    du = g.Nu * r - g.Kx * (xe - g.Nx * r) - g.Kz * z;
+    e.push_back(traj.evaluate(t).x - x[idx::xn]);
+  }
+  return e;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const auto opt = examples::parseOptions(argc, argv, "usage: custom_controller [--out DIR] [--params FILE]");
+  const Parameters<double>& plant = opt.params;
+  const double F2d = 30.0;
+  const MoveSequence moves = defaultMoves();
+
+  // Design: LQR on the plant's linearisation, Kalman gain on the observer's one-step map.
+  const LinearPlant lp = linearPlant(plant, F2d);
+  const LqrGains g = designLqr(lp);
+  using Kalman = LuenbergerObserver<DriveMode::torque>;
+  const Mat6 Phi = Kalman::linearisedAtRest(plant, F2d, Ts);
+  Vec6 w;  // process noise per sample: accelerations of 1 rad/s^2 (drives) and 1 mm/s^2 (tip) RMS
+  w << 0, 0, 0, Ts * Ts, Ts * Ts, 1e-6 * Ts * Ts;
+  const Eigen::Matrix3d V = Eigen::Vector3d(1e-8, 1e-8, 1e-14).asDiagonal();  // 0.1 mrad, 0.1 um RMS
+  const Eigen::Matrix<double, 6, 3> L = kalmanGain(Phi, w.asDiagonal(), V);
+  LqrController lqr(lp, g, Kalman(plant, F2d, Ts, L));
+
+  ClosedLoopOptions o;
+  o.controller.model = plant;
+  const ClosedLoopResult mine = simulate(plant, moves, lqr, o);
+  const ClosedLoopResult cascade = simulate(plant, moves, o);
+
+  // The linearised prediction at the samples, against the nonlinear run's records there.
+  const long samples = std::lround(moves.duration() / Ts);
+  const std::vector<double> predicted = linearPrediction(lp, g, L, moves, samples);
+  double worst = 0, peak = 0;
+  for (long k = 1; k <= samples; ++k) {
+    const double e = mine.error[static_cast<std::size_t>(k)];
+    worst = std::max(worst, std::abs(e - predicted[static_cast<std::size_t>(k - 1)]));
+    peak = std::max(peak, std::abs(e));
+  }
+  const double cascade_k = stiffnessFigures(complianceModel(Variant::torque_mode, plant, o)).static_stiffness;
+  std::printf("default moves, torque mode, sampled 1 kHz loop on the nonlinear plant\n");
+  std::printf("%-40s %12s %12s\n", "controller", "peak [m]", "RMS [m]");
+  std::printf("%-40s %12.4e %12.4e\n", "LQR + steady-state Kalman (this file)", mine.peakError(), mine.rmsError());
+  std::printf("%-40s %12.4e %12.4e\n", "paper's cascade + Luenberger observer", cascade.peakError(), cascade.rmsError());
+  std::printf("cascade static stiffness at the TCP: %.4g N/m (beam alone %.4g N/m)\n", cascade_k, plant.k);
+  std::printf("LQR tracking error against its linearised prediction: largest difference %.3e m (%.3g %% of its peak)\n",
+              worst, 100 * worst / peak);
+  CsvTable table;
+  std::vector<double> t(predicted.size()), e(predicted.size());
+  for (std::size_t k = 0; k < predicted.size(); ++k) t[k] = (k + 1) * Ts, e[k] = mine.error[k + 1];
+  table.add("t [s]", t).add("LQR error x_nd-x_n [m]", e).add("LQR linear prediction [m]", predicted);
+  table.write(opt.out + "/custom_controller.csv");
+  std::printf("wrote %s/custom_controller.csv\n", opt.out.c_str());
+  // What separates the two is the plant's and the observer model's nonlinearity over the
+  // 1 mm moves and the integrators' error: 4.9e-5 of the peak error is achieved, 2e-4
+  // allowed. A loop that is not the one designed (a gain off by a few per cent, a wrong
+  // sign, an interval other than Ts) departs by far more.
+  const double bound = 2e-4;
+  if (!(worst <= bound * peak)) {
+    std::fprintf(stderr, "custom_controller: the LQR error departs from its linearised prediction by %.3g of its peak "
+                         "(bound %.3g)\n", worst / peak, bound);
+    return 1;
+  }
+  return 0;
+}
