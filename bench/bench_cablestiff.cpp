@@ -1,7 +1,7 @@
 // Speed figures (issue "Speed and real time"; docs/performance.md): the plant's
 // right-hand side, one controller + observer step (with its heap allocations counted),
 // the Jacobian by automatic differentiation and by central differences, the default
-// trajectory's closed loop and the spec's 120 s chirp sweep with its FFT estimate,
+// trajectory's closed loop and the 120 s chirp sweep with its FFT estimate,
 // continuous and sampled, and the integrator choice: time and error against a tight run
 // for each method and tolerance. Run: build/bench/bench_cablestiff (see docs/performance.md).
 #include <cablestiff/analysis/frf.hpp>

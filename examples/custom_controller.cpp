@@ -96,9 +96,12 @@ LqrGains designLqr(const LinearPlant& lp) {
   Eigen::Matrix<double, 7, 7> Phi = Eigen::Matrix<double, 7, 7>::Zero();
   Eigen::Matrix<double, 7, 2> Gamma = Eigen::Matrix<double, 7, 2>::Zero();
   Phi.topLeftCorner<6, 6>() = E.topLeftCorner<6, 6>();
-  Phi(6, idx::xn) = -Ts;  // z+ = z + Ts (x_nd - x_n)
-  Phi(6, 6) = 1;
   Gamma.topRows<6>() = E.topRightCorner<6, 2>();
+  // The integral as step() forms it, with the measurement of the new sample:
+  // z_k+1 = z_k + Ts (x_nd - x_n,k+1), x_k+1 = Phi x_k + Gamma u_k.
+  Phi.block<1, 6>(6, 0) = -Ts * Phi.block<1, 6>(idx::xn, 0);
+  Phi(6, 6) = 1;
+  Gamma.row(6) = -Ts * Gamma.row(idx::xn);
   // Bryson's rule: 10 um of TCP error, 1 um s of its integral, 10 mrad of drive angle,
   // 1 rad/s, 1 mm/s and 1 A weigh alike.
   Eigen::Matrix<double, 7, 1> q;
@@ -189,6 +192,14 @@ class LqrController {
   DriveCommand cmd_{};
 };
 
+// One classical RK4 step of y' = f(stage, y) (stage 0, 1, 2: the step's start, middle,
+// end), written here so that the prediction shares no integration code with the run.
+template <class F>
+Vec6 rk4Step(F&& f, const Vec6& y, double h) {
+  const Vec6 k1 = f(0, y), k2 = f(1, y + h / 2 * k1), k3 = f(1, y + h / 2 * k2), k4 = f(2, y + h * k3);
+  return y + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
+}
+
 // The same laws on the linearised plant and the linearised observer model: the loop's
 // linear prediction of the TCP error at the samples.
 std::vector<double> linearPrediction(const LinearPlant& lp, const LqrGains& g, const Eigen::Matrix<double, 6, 3>& L,
@@ -209,12 +220,12 @@ std::vector<double> linearPrediction(const LinearPlant& lp, const LqrGains& g, c
     const double t0 = (k - 1) * Ts, t = k * Ts;
     for (int s = 0; s < sub; ++s) {
       const double a = t0 + s * Ts / sub, hs = Ts / sub;
-      x = rk4([&](int stage, const Vec6& y) {
+      x = rk4Step([&](int stage, const Vec6& y) {
                 return rate(y, cart(a + 0.5 * hs * stage, stage == 2 ? Side::left : Side::right), du);
               }, x, hs);
     }
     const Eigen::Vector2d c[3] = {cart(t0), cart(t0 + Ts / 2), cart(t, Side::left)};
-    xe = rk4([&](int stage, const Vec6& y) { return rate(y, c[stage], du); }, xe, Ts);
+    xe = rk4Step([&](int stage, const Vec6& y) { return rate(y, c[stage], du); }, xe, Ts);
     xe += L * (x.head<3>() - xe.head<3>());
     z += Ts * (traj.evaluate(t, Side::left).x - x[idx::xn]);
     const double r = traj.evaluate(t).x;

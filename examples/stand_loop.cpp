@@ -11,7 +11,7 @@
 // locks the memory; see README, "The controller in a real loop".
 #include <cablestiff/control/controller.hpp>
 #include <cablestiff/io/csv.hpp>
-#include <cablestiff/sim/integrator.hpp>
+#include <cablestiff/sim/closed_loop.hpp>
 #include <cablestiff/systems.hpp>
 
 #include <pthread.h>
@@ -84,9 +84,30 @@ class Histogram {
   long n_ = 0;
 };
 
+// A mutex with priority inheritance: the plant thread holding it runs at the controller's
+// priority until it lets go, so the controller waits at most for a copy of a few doubles.
+class PriorityInheritingMutex {
+ public:
+  PriorityInheritingMutex() {
+    pthread_mutexattr_t a;
+    pthread_mutexattr_init(&a);
+    pthread_mutexattr_setprotocol(&a, PTHREAD_PRIO_INHERIT);
+    pthread_mutex_init(&m_, &a);
+    pthread_mutexattr_destroy(&a);
+  }
+  ~PriorityInheritingMutex() { pthread_mutex_destroy(&m_); }
+  PriorityInheritingMutex(const PriorityInheritingMutex&) = delete;
+  PriorityInheritingMutex& operator=(const PriorityInheritingMutex&) = delete;
+  void lock() { pthread_mutex_lock(&m_); }
+  void unlock() { pthread_mutex_unlock(&m_); }
+
+ private:
+  pthread_mutex_t m_;
+};
+
 // What the threads exchange, each copy under the mutex (a few doubles).
 struct Exchange {
-  std::mutex m;
+  PriorityInheritingMutex m;
   PlantState<double> state;      // published by the plant
   double state_time = 0;         // [s]
   DriveCurrents<double> currents;  // published by the controller
@@ -131,19 +152,17 @@ int main(int argc, char** argv) {
   const timespec start = plus(now(), 20'000'000);  // both threads start 20 ms from now
 
   // The stand: the plant under the held currents, from the instant each command was given.
+  const DriveCurrents<double> first = ex.currents;
   std::thread plant_thread([&] {
-    DriveCurrents<double> held = ex.currents;
+    DriveCurrents<double> held = first;
     const auto cart = [&](double t) {
       const Reference r = traj.evaluate(t);
       return CartInput<double>{r.x, r.dx, 0.0};
     };
     const auto currents = [&](double) { return held; };
     using System = TorqueModeSystem<decltype(cart), decltype(currents)>;
-    IntegratorOptions options;  // the simulator's default for the loops (docs/performance.md)
-    options.method = IntegratorMethod::rungeKutta;
-    options.rtol = 1e-7;
-    options.atol = 1e-10;
-    Integrator<System> integrator(System{plant, cart, currents}, 0.0, rest.state, options);
+    Integrator<System> integrator(System{plant, cart, currents}, 0.0, rest.state,
+                                  ClosedLoopOptions::defaultIntegrator());
     long seen = 0;
     double t_plant = 0;
     for (timespec tick = start; !stop.load(std::memory_order_relaxed); tick = plus(tick, kPlantTickNs)) {
@@ -153,7 +172,7 @@ int main(int argc, char** argv) {
       double t_command;
       long number;
       {
-        std::lock_guard<std::mutex> lock(ex.m);
+        std::lock_guard<PriorityInheritingMutex> lock(ex.m);
         next = ex.currents, t_command = ex.command_time, number = ex.command_number;
       }
       if (number != seen) {  // up to the instant of the new command under the old one
@@ -165,7 +184,7 @@ int main(int argc, char** argv) {
       }
       const PlantState<double> x = integrator.advanceTo(t);
       t_plant = t;
-      std::lock_guard<std::mutex> lock(ex.m);
+      std::lock_guard<PriorityInheritingMutex> lock(ex.m);
       ex.state = x, ex.state_time = t;
     }
   });
@@ -180,23 +199,24 @@ int main(int argc, char** argv) {
       clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &deadline, nullptr);
       const timespec woke = now();
       PlantState<double> x;
+      double t_x;
       {
-        std::lock_guard<std::mutex> lock(ex.m);
-        x = ex.state;
+        std::lock_guard<PriorityInheritingMutex> lock(ex.m);
+        x = ex.state, t_x = ex.state_time;
       }
       const double t = nanosecondsBetween(start, woke) * 1e-9;
       const DriveCommand& cmd = controller.step(t, Eigen::Vector3d(x[idx::phi1], x[idx::phi2], x[idx::xn]), traj);
-      {
-        std::lock_guard<std::mutex> lock(ex.m);
-        ex.currents = cmd.currents, ex.command_time = t, ++ex.command_number;
-      }
       const timespec done = now();
+      {
+        std::lock_guard<PriorityInheritingMutex> lock(ex.m);  // the currents apply from when they exist
+        ex.currents = cmd.currents, ex.command_time = nanosecondsBetween(start, done) * 1e-9, ++ex.command_number;
+      }
       step_us.add(nanosecondsBetween(woke, done) * 1e-3);
       jitter_us.add(nanosecondsBetween(deadline, woke) * 1e-3);
       if (nanosecondsBetween(plus(deadline, kPeriodNs), done) > 0) ++missed;
       interval_off += cmd.status.interval_off;
       rejected += cmd.status.measurement_rejected;
-      error[static_cast<std::size_t>(k - 1)] = traj.evaluate(t).x - x[idx::xn];
+      error[static_cast<std::size_t>(k - 1)] = traj.evaluate(t_x).x - x[idx::xn];
     }
   });
   if (fifo) {

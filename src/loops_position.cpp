@@ -1,5 +1,5 @@
 // The compiled mode's position-mode loops (include/cablestiff/compiled.hpp): simulation,
-// equilibrium and linearisation for both observer kinds, instantiated once.
+// equilibrium and linearisation for both library observers, instantiated once.
 #include "cablestiff/analysis/loop_linearization.hpp"
 #include "cablestiff/sim/closed_loop.hpp"
 

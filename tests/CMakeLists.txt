@@ -86,7 +86,7 @@ if(NOT CABLESTIFF_SANITIZE)
   set_tests_properties(analysis_without_sundials PROPERTIES LABELS package TIMEOUT 600)
 endif()
 
-# An observer that does not model the concept fails with the library's message.
+# An observer or a controller that does not model its concept fails with the library's message.
 if(NOT CABLESTIFF_SANITIZE)
   add_test(NAME observer_concept_messages
     COMMAND ${CMAKE_COMMAND} -DCOMPILER=${CMAKE_CXX_COMPILER} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}

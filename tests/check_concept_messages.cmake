@@ -1,6 +1,6 @@
-# A type that does not model the observer concept fails to compile with the library's
-# one-line message: compiles tests/concepts/bad_observer.cpp once per case and expects the
-# compilation to fail with that message among the compiler's errors.
+# A type that does not model the observer or the controller concept fails to compile with
+# the library's one-line message: compiles tests/concepts/bad_parts.cpp once per case and
+# expects the compilation to fail with that message among the compiler's errors.
 #   cmake -DCOMPILER=g++ -DSOURCE_DIR=... -DINCLUDES="a|b" -P check_concept_messages.cmake
 string(REPLACE "|" ";" includes "${INCLUDES}")
 list(REMOVE_ITEM includes /usr/include /usr/local/include)
@@ -8,14 +8,15 @@ list(TRANSFORM includes PREPEND "-isystem")
 set(cases
   "NO_TYPES|an observer needs the types State, Measurement, ModelState"
   "NO_STEP|a sampled observer needs step(q, IntervalInputs<Mode>, h)"
-  "WRONG_MODE|the observer's NQ must be the drive mode's measured coordinates")
+  "WRONG_MODE|the observer's NQ must be the drive mode's measured coordinates"
+  "COMMAND_BY_VALUE|a sampled controller needs initialise(t0, q0, trajectory) and step(t, q, trajectory)")
 foreach(case IN LISTS cases)
   string(REPLACE "|" ";" case "${case}")
   list(GET case 0 macro)
   list(GET case 1 expected)
   execute_process(
     COMMAND ${COMPILER} -std=c++17 -fsyntax-only -D${macro} -I${SOURCE_DIR}/include ${includes}
-            ${SOURCE_DIR}/tests/concepts/bad_observer.cpp
+            ${SOURCE_DIR}/tests/concepts/bad_parts.cpp
     RESULT_VARIABLE result OUTPUT_VARIABLE output ERROR_VARIABLE output)
   if(result EQUAL 0)
     message(FATAL_ERROR "${macro}: an observer that does not model the concept compiled")

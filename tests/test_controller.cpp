@@ -131,6 +131,56 @@ TEST(CascadeController, CopiesAreIndependentControllers) {
   EXPECT_EQ(moved.filters(), a.filters());
 }
 
+// A late sample is predicted in pieces of at most Ts (here two of 0.75 Ts) and corrected
+// once at its end: the same as the observer stepped by hand over those pieces.
+TEST(CascadeController, ALateSampleIsPredictedInPiecesOfAtMostTs) {
+  CascadeController<DriveMode::torque> ctl = displacedFilters(0.01, 0.02);
+  LuenbergerObserver<DriveMode::torque> alone = ctl.observer();
+  const auto rest = preloadedRest(P, 30.0);
+  const Eigen::Vector3d q(rest.state[0] + 1e-4, rest.state[1], rest.state[2] + 1e-6);
+  IntervalInputs<DriveMode::torque> in;
+  for (int i = 0; i < 3; ++i) in.cart[i] = CartInput<double>{}, in.drive[i] = ctl.command().currents;
+  alone.predict(in, 0.75 * Ts);
+  alone.step(q, in, 0.75 * Ts);
+  ctl.step(1.5 * Ts, q, RestingReference{});
+  EXPECT_EQ(ctl.observer().estimate(), alone.estimate());
+}
+
+TEST(CascadeController, WhatTheLawsCannotUseIsFlaggedNotThrown) {
+  const auto rest = preloadedRest(P, 30.0);
+  const Eigen::Vector3d q = rest.state.head<3>();
+  {  // a time that is not finite
+    CascadeController<DriveMode::torque> ctl(CascadeSettings{});
+    EXPECT_TRUE(ctl.step(INFINITY, q, RestingReference{}).status.sample_repeated);
+    EXPECT_TRUE(ctl.step(Ts, q, RestingReference{}).status.regular());
+  }
+  {  // a finite spike past the drives: rejected like a NaN
+    CascadeController<DriveMode::torque> ctl(CascadeSettings{});
+    const DriveCommand& cmd = ctl.step(Ts, Eigen::Vector3d(q[0], q[1], 1e6), RestingReference{});
+    EXPECT_TRUE(cmd.status.measurement_rejected);
+    EXPECT_TRUE(std::isfinite(cmd.currents.i1) && std::isfinite(cmd.currents.i2));
+  }
+  {  // an estimate the laws cannot use: the step is undone, the command held
+    CascadeController<DriveMode::torque> ctl(CascadeSettings{});
+    const double i1 = ctl.command().currents.i1;
+    Eigen::Matrix<double, 6, 1> bad = rest.state;
+    bad[idx::xn] = std::numeric_limits<double>::quiet_NaN();
+    ctl.observer().setEstimate(bad);
+    const DriveCommand& cmd = ctl.step(Ts, q, RestingReference{});
+    EXPECT_TRUE(cmd.status.estimate_invalid);
+    EXPECT_EQ(cmd.currents.i1, i1);
+    EXPECT_EQ(ctl.lastSampleTime(), 0.0);
+  }
+}
+
+TEST(CascadeController, AnObserverForAnotherSamplePeriodIsRejected) {
+  CascadeSettings s;
+  LuenbergerObserver<DriveMode::torque> continuous(P, ObserverPoles{}, 30.0);  // Ts = 0
+  EXPECT_THROW((CascadeController<DriveMode::torque>(s, continuous)), std::invalid_argument);
+  LuenbergerObserver<DriveMode::torque> sampled(P, ObserverPoles{}, 30.0, s.sample_period);
+  EXPECT_NO_THROW((CascadeController<DriveMode::torque>(s, sampled)));
+}
+
 TEST(CascadeController, ANegativeIntervalToleranceIsRejected) {
   CascadeSettings s;
   s.interval_tolerance = -0.1;

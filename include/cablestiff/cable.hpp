@@ -72,14 +72,21 @@ struct CableFrame {
   Scalar cos_a, sin_a;
 };
 
+/// The horizontal distance h to the drive and L^2 = h^2 + v^2 - c^2 at tip position xn,
+/// from the cable's constants q; the cable's geometry exists where both are positive.
+template <class Constants, class Scalar>
+std::pair<Scalar, Scalar> cableSquares(const Constants& q, const Scalar& xn) {
+  const Scalar h = q.dx + q.s * xn;
+  return {h, h * h + q.v * q.v - q.c * q.c};
+}
+
 /// L_i = sqrt(h^2 + v^2 - c^2), the direction by cableDirection.
 /// @throws std::domain_error when the tip is at or beyond drive i (h <= 0) or L_i^2 <= 0.
 template <class Scalar>
 CableFrame<Scalar> cableFrame(const Parameters<Scalar>& p, Cable cable, const Scalar& xn) {
   using std::sqrt;
   const auto q = cableConstants(p, cable);
-  const Scalar h = q.dx + q.s * xn;
-  const Scalar L2 = h * h + q.v * q.v - q.c * q.c;
+  const auto [h, L2] = cableSquares(q, xn);
   if (!(value(h) > 0.0) || !(value(L2) > 0.0)) {
     std::ostringstream os;
     os << "cablestiff: impossible cable " << static_cast<int>(cable)
@@ -92,6 +99,16 @@ CableFrame<Scalar> cableFrame(const Parameters<Scalar>& p, Cable cable, const Sc
   return {h, L, ca, sa};
 }
 }  // namespace detail
+
+/// Whether both cables' geometry exists with the tip at x_n [m] (between the drives,
+/// L_i^2 > 0): where the model's laws can be evaluated without a domain_error.
+inline bool cableGeometryExists(const Parameters<double>& p, double xn) {
+  for (Cable c : {Cable::left, Cable::right}) {
+    const auto [h, L2] = detail::cableSquares(detail::cableConstants(p, c), xn);
+    if (!(h > 0.0) || !(L2 > 0.0)) return false;
+  }
+  return true;
+}
 
 /// Eq. 4: L_i = sqrt(h^2 + v^2 - c^2), a_i = atan(v/h) + atan(c/L_i), with
 /// h = x_n + dx1 (cable 1) or dx2 - x_n (cable 2), v = yn - y_i, c = r_i - r.

@@ -177,7 +177,7 @@ decltype(auto) dispatchMode(const LoopSettings& o, F&& fn) {
 }  // namespace detail
 
 /// The continuous loop of drive mode Mode with the settings' controller, measurement and
-/// tip force on `traj` (which must outlive it), its observer of type ObserverOf<Mode> with
+/// tip force on `traj` (both must outlive it: the loop points at them), its observer of type ObserverOf<Mode> with
 /// the gain placed at the settings' poles.
 template <DriveMode Mode, template <DriveMode> class ObserverOf, class Traj>
 ContinuousLoop<Mode, Traj, ObserverOf<Mode>> makeContinuousLoop(const Parameters<double>& plant,

@@ -8,8 +8,8 @@
 ///   2. filters: trapezoidal rule from t_{k-1} to t_k (f affine in c: an exact solve);
 ///   3. outputs from c_k, m_k and r_k+, with phi_d'' along the model's flow;
 ///   4. hold them until t_{k+1} (or, with the computation delay, from t_{k+1} to t_{k+2}).
-/// Steps 1 and 2 span the real interval t_k - t_{k-1}. step() neither allocates nor
-/// throws: what it found is in the command's status.
+/// Steps 1 and 2 span the real interval t_k - t_{k-1}. step() allocates nothing and lets
+/// no exception out: what it could not use is flagged in the command's status.
 
 #include <algorithm>
 #include <cmath>
@@ -103,16 +103,26 @@ struct CascadeSettings {
   double interval_tolerance = 0.1;
 };
 
-/// What a controller step found (all false: a regular sample).
+/// What a step found (all false: a regular sample).
 struct StepStatus {
-  /// A measured component was not finite: the observer predicted without correcting.
+  /// A measured component was not finite, or the measured tip was where the model's
+  /// cables cannot reach: the observer predicted without correcting.
   bool measurement_rejected = false;
   /// The interval since the last sample was off Ts by more than interval_tolerance.
   bool interval_off = false;
-  /// The time did not advance past the last sample: nothing was computed, the command held.
+  /// The time was not finite or did not advance past the last sample: nothing was
+  /// computed, the command held.
   bool sample_repeated = false;
-  bool regular() const { return !measurement_rejected && !interval_off && !sample_repeated; }
+  /// The estimate came out not finite or where the model's cables cannot reach: the
+  /// step was undone (estimate, filters and time as before it) and the command held.
+  bool estimate_invalid = false;
+  bool regular() const { return !measurement_rejected && !interval_off && !sample_repeated && !estimate_invalid; }
 };
+
+/// The servo ramp tau [s] after the sample that commanded `servo` (angle and slope there).
+inline DriveMotion<double> rampAt(const DriveMotion<double>& servo, double tau) {
+  return {servo.phi1 + servo.dphi1 * tau, servo.dphi1, servo.phi2 + servo.dphi2 * tau, servo.dphi2};
+}
 
 /// What a sampled controller gives the drives to hold until the next sample.
 struct DriveCommand {
@@ -147,9 +157,19 @@ class CascadeController {
 
   /// The cascade with a given observer (its gain the user's, for instance a steady-state
   /// Kalman gain); s.poles is not used.
+  /// @throws std::invalid_argument as above, or if the observer offers samplePeriod() and
+  ///         it is not s.sample_period (a continuous gain in a sampled loop, say).
   CascadeController(const CascadeSettings& s, Observer observer)
       : settings_(checked(s)), model_(s.model, s.gains, s.F2d), observer_(std::move(observer)),
         preload_(model_), tcp_(model_) {
+    if constexpr (detail::hasSamplePeriod<Observer>::value) {
+      if (observer_.samplePeriod() != s.sample_period) {
+        std::ostringstream os;
+        os << "cablestiff: the observer was designed for a sample period of " << observer_.samplePeriod()
+           << " s, the controller samples at " << s.sample_period << " s";
+        throw std::invalid_argument(os.str());
+      }
+    }
     reset();
   }
 
@@ -185,7 +205,7 @@ class CascadeController {
     preload_.setPhi2d(c[1]);
     tcp_.setState(Eigen::Vector2d(c[0], c[2]));
     if constexpr (Mode == DriveMode::position) command_.servo = DriveMotion<double>{c[0], 0.0, c[1], 0.0};
-    output(seenState(est), referenceAs<double>(traj.evaluate(t0, Side::right)));
+    output(seenState(est, settings_.sample_period), referenceAs<double>(traj.evaluate(t0, Side::right)));
     applied_ = command_;
     t_last_ = t0;
   }
@@ -202,13 +222,12 @@ class CascadeController {
     StepStatus status;
     const double h = interval(t, status);
     if (status.sample_repeated) return held(status);
-    const IntervalInputs<Mode> in = intervalInputs(t, h, traj);
-    status.measurement_rejected = !q.allFinite();
-    if (status.measurement_rejected)
-      observer_.predict(in, h);
-    else
-      observer_.step(q, in, h);
-    return update(t, h, seenState(observer_.estimate()), traj, status);
+    const Estimate before = observer_.estimate();
+    status.measurement_rejected = !q.allFinite() || !reachable(q[NQ - 1]);
+    if (!validEstimate() || !advanceObserver(t, h, status.measurement_rejected ? nullptr : &q, traj) ||
+        !validEstimate())
+      return undo(before, status);
+    return update(t, h, seenState(observer_.estimate(), h), traj, status);
   }
 
   /// One sample with the true plant state (ideal measurement): torque mode the 6 states,
@@ -219,15 +238,17 @@ class CascadeController {
     StepStatus status;
     const double h = interval(t, status);
     if (status.sample_repeated) return held(status);
-    status.measurement_rejected = !x.allFinite();
+    const Estimate before = observer_.estimate();
+    status.measurement_rejected = !x.allFinite() || !reachable(x[NQ - 1]);
     if (status.measurement_rejected) {
-      observer_.predict(intervalInputs(t, h, traj), h);
+      if (!validEstimate() || !advanceObserver(t, h, nullptr, traj)) return undo(before, status);
     } else {
       Estimate est = Estimate::Zero();
       est.template head<ObserverType::NS>() = x;
       observer_.setEstimate(est);
     }
-    return update(t, h, seenState(observer_.estimate()), traj, status);
+    if (!validEstimate()) return undo(before, status);
+    return update(t, h, seenState(observer_.estimate(), h), traj, status);
   }
 
   /// What the drives hold until the next sample.
@@ -297,7 +318,7 @@ class CascadeController {
   // when it is off Ts by more than the tolerance or not positive.
   double interval(double t, StepStatus& status) const {
     const double Ts = settings_.sample_period, h = t - t_last_;
-    status.sample_repeated = !(h > 0);  // also a non-finite t
+    status.sample_repeated = !(h > 0) || !std::isfinite(h);
     if (std::abs(h - Ts) <= 1e-9 * Ts) return Ts;
     status.interval_off = std::abs(h - Ts) > settings_.interval_tolerance * Ts;
     return h;
@@ -309,6 +330,45 @@ class CascadeController {
     return applied_;
   }
 
+  // Whether the model's cables reach a tip at x_n [m] (the laws need their geometry).
+  bool reachable(double xn) const { return cableGeometryExists(model_.p, xn); }
+
+  bool validEstimate() const {
+    const Estimate& x = observer_.estimate();
+    return x.allFinite() && reachable(x[NQ - 1]);
+  }
+
+  // Undoes an observer update whose estimate the laws cannot use, and holds the command.
+  const DriveCommand& undo(const Estimate& before, StepStatus status) {
+    observer_.setEstimate(before);
+    status.estimate_invalid = true;
+    return held(status);
+  }
+
+  // The observer over the interval h that ends at t: in pieces of at most Ts (up to
+  // kMaxPieces of them), predicting through each and correcting with q (if any) at the end.
+  // False if a prediction stage left the cables' reach (the model then throws; only an
+  // estimate that has already diverged gets there).
+  template <class Traj>
+  bool advanceObserver(double t, double h, const Measurement* q, const Traj& traj) {
+    const double Ts = settings_.sample_period;
+    const int n = h <= Ts ? 1 : static_cast<int>(std::min<double>(kMaxPieces, std::ceil(h / Ts - 1e-9)));
+    const double piece = h / n;
+    try {
+      for (int j = 1; j <= n; ++j) {
+        const IntervalInputs<Mode> in = intervalInputs(t - (n - j) * piece, piece, (j - 1) * piece, traj);
+        if (j == n && q)
+          observer_.step(*q, in, piece);
+        else
+          observer_.predict(in, piece);
+      }
+    } catch (const std::domain_error&) {
+      return false;
+    }
+    return true;
+  }
+  static constexpr int kMaxPieces = 50;
+
   void start(double t0, const ReferenceOf<double>& r0, const Estimate& est) {
     preload_.reset(model_);
     tcp_.reset(model_);
@@ -317,29 +377,30 @@ class CascadeController {
       const DriveMotion<double> rest = observer_.restInput();
       command_.servo = rest;
     }
-    output(seenState(est), r0);
+    output(seenState(est, settings_.sample_period), r0);
     applied_ = command_;
     t_last_ = t0;
   }
 
-  // The state the laws see: torque mode the estimate; position mode the drives at the end
-  // of the commanded ramp (the servos are ideal; at rest the ramp is flat) with the tip
-  // estimate.
-  PlantState<double> seenState(const Estimate& est) const {
+  // The state the laws see: torque mode the estimate; position mode the drives where the
+  // commanded ramp has taken them `elapsed` [s] after it began (the servos are ideal; at
+  // rest the ramp is flat) with the tip estimate.
+  PlantState<double> seenState(const Estimate& est, double elapsed) const {
     if constexpr (Mode == DriveMode::torque) {
+      (void)elapsed;
       return est.template head<6>();
     } else {
-      const double h = settings_.sample_period;
+      const DriveMotion<double> d = rampAt(command_.servo, elapsed);
       PlantState<double> m;
-      m << command_.servo.phi1 + command_.servo.dphi1 * h, command_.servo.phi2 + command_.servo.dphi2 * h,
-          est[0], command_.servo.dphi1, command_.servo.dphi2, est[1];
+      m << d.phi1, d.phi2, est[0], d.dphi1, d.dphi2, est[1];
       return m;
     }
   }
 
-  // The inputs over the interval of length h that ends at t.
+  // The inputs over the interval of length h that ends at t and begins `offset` [s] after
+  // the last sample (where the servo ramp began).
   template <class Traj>
-  IntervalInputs<Mode> intervalInputs(double t, double h, const Traj& traj) const {
+  IntervalInputs<Mode> intervalInputs(double t, double h, double offset, const Traj& traj) const {
     const double t0 = t - h;
     const Reference r[3] = {traj.evaluate(t0, Side::right), traj.evaluate(t0 + h / 2, Side::right),
                             traj.evaluate(t, Side::left)};
@@ -347,11 +408,10 @@ class CascadeController {
     for (int i = 0; i < 3; ++i) {
       in.cart[i] = CartInput<double>{r[i].x, r[i].dx, 0.0};
       if constexpr (Mode == DriveMode::torque) {
+        (void)offset;
         in.drive[i] = applied_.currents;
       } else {
-        const double tau = 0.5 * h * i;
-        in.drive[i] = DriveMotion<double>{command_.servo.phi1 + command_.servo.dphi1 * tau, command_.servo.dphi1,
-                                          command_.servo.phi2 + command_.servo.dphi2 * tau, command_.servo.dphi2};
+        in.drive[i] = rampAt(command_.servo, offset + 0.5 * h * i);
       }
     }
     return in;
@@ -422,12 +482,17 @@ class CascadeController {
         d.tail<3>() = filterRates(model_, FilterState<double>(z.tail<3>()), ms, rs, false);
         return d;
       };
-      const Joint yh = rk4(f, y, h);
-      const CascadeOutput<double> o =
-          evaluateCascade(model_, FilterState<double>(yh.tail<3>()), PlantState<double>(yh.head<6>()),
-                          referenceAs<double>(traj.evaluate(t + h, Side::right)), Mode, false);
-      command_.currents = o.currents;
-      limitCurrents();
+      try {
+        const Joint yh = rk4(f, y, h);
+        const CascadeOutput<double> o =
+            evaluateCascade(model_, FilterState<double>(yh.tail<3>()), PlantState<double>(yh.head<6>()),
+                            referenceAs<double>(traj.evaluate(t + h, Side::right)), Mode, false);
+        command_.currents = o.currents;
+        limitCurrents();
+      } catch (const std::domain_error&) {
+        // The half step left the cables' reach (a diverged estimate): the command stays
+        // the uncompensated one.
+      }
     } else {
       (void)t, (void)m, (void)traj;  // position mode compensates by the chord slope in output()
     }
@@ -450,8 +515,8 @@ namespace detail {
 template <class C, class = void>
 struct hasControllerTypes : std::false_type {};
 template <class C>
-struct hasControllerTypes<C, std::void_t<typename C::Measurement, decltype(C::mode)>>
-    : std::bool_constant<std::is_same_v<std::decay_t<decltype(C::mode)>, DriveMode>> {};
+struct hasControllerTypes<C, std::void_t<typename C::Measurement, std::integral_constant<DriveMode, C::mode>>>
+    : std::true_type {};
 
 template <class C, class Traj, class = void>
 struct hasControllerStep : std::false_type {};
@@ -462,16 +527,16 @@ struct hasControllerStep<
                                                        std::declval<const Traj&>())),
                 decltype(std::declval<C&>().step(0.0, std::declval<const typename C::Measurement&>(),
                                                  std::declval<const Traj&>()))>>
-    : std::is_convertible<decltype(std::declval<C&>().step(0.0, std::declval<const typename C::Measurement&>(),
-                                                           std::declval<const Traj&>())),
-                          const DriveCommand&> {};
+    : std::is_same<decltype(std::declval<C&>().step(0.0, std::declval<const typename C::Measurement&>(),
+                                                    std::declval<const Traj&>())),
+                   const DriveCommand&> {};
 
 template <class C, class = void>
 struct hasHeldCommand : std::false_type {};
 template <class C>
 struct hasHeldCommand<C, std::void_t<decltype(std::declval<const C&>().command()),
                                      decltype(std::declval<const C&>().samplePeriod())>>
-    : std::is_convertible<decltype(std::declval<const C&>().command()), const DriveCommand&> {};
+    : std::is_same<decltype(std::declval<const C&>().command()), const DriveCommand&> {};
 }  // namespace detail
 
 /// Checks at compile time that C is a sampled controller for trajectories of type Traj.

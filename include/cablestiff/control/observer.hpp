@@ -110,6 +110,18 @@ State rk4(F&& f, const State& x, double h) {
 
 namespace detail {
 
+[[noreturn]] inline void badObserverArgument(const char* what, double v, const char* must = "positive and finite") {
+  std::ostringstream os;
+  os << "cablestiff: observer " << what << " must be " << must << ", got " << v;
+  throw std::invalid_argument(os.str());
+}
+
+/// An observer's sample period [s]: 0 (continuous) or positive, finite.
+inline double checkedSamplePeriod(double Ts) {
+  if (!std::isfinite(Ts) || Ts < 0) badObserverArgument("sample period", Ts, ">= 0 s (0: continuous) and finite");
+  return Ts;
+}
+
 /// The model-based observer both library observers are: the model's 2 NQ states and, with
 /// `WithTipForce`, a constant tip force last. Continuous: rate() is the estimate's
 /// right-hand side for the integrator. Sampled: step() predicts over one interval and
@@ -134,9 +146,9 @@ class ModelObserver {
   /// @throws std::invalid_argument for a bad sample period, pre-load or a gain that is
   ///         not finite.
   ModelObserver(const Parameters<double>& model, double F2d, double sample_period, const Gain& L)
-      : p_(model), F2d_(F2d), Ts_(checkedPeriod(sample_period)), L_(L) {
+      : p_(model), F2d_(F2d), Ts_(checkedSamplePeriod(sample_period)), L_(L) {
     for (Eigen::Index i = 0; i < L.size(); ++i)
-      if (!std::isfinite(L(i))) badArgument("gain entry", L(i), "finite");
+      if (!std::isfinite(L(i))) badObserverArgument("gain entry", L(i), "finite");
     const auto rest = preloadedRest(model, F2d);
     rest_input_ = restInput(rest);
     rest_state_ = restState(rest);
@@ -247,15 +259,6 @@ class ModelObserver {
   }
 
  private:
-  [[noreturn]] static void badArgument(const char* what, double v, const char* must = "positive and finite") {
-    std::ostringstream os;
-    os << "cablestiff: observer " << what << " must be " << must << ", got " << v;
-    throw std::invalid_argument(os.str());
-  }
-  static double checkedPeriod(double Ts) {
-    if (!std::isfinite(Ts) || Ts < 0) badArgument("sample period", Ts, ">= 0 and finite");
-    return Ts;
-  }
 
   static Input restInput(const PreloadedRest<double>& r) {
     if constexpr (Mode == DriveMode::torque) {
@@ -341,11 +344,6 @@ class DisturbanceObserver : public detail::ModelObserver<Mode, true> {
 };
 
 namespace detail {
-[[noreturn]] inline void badPole(const char* what, double v) {
-  std::ostringstream os;
-  os << "cablestiff: observer " << what << " must be positive and finite, got " << v;
-  throw std::invalid_argument(os.str());
-}
 
 // The disturbance observer's gain (luenbergerObserverGain) for the linearisation A: the
 // phi_i errors at s^2 + 2 zeta w_i s + w_i^2, x_n's at that times (s + w_force)
@@ -397,12 +395,12 @@ typename Observer::Gain placeObserverPoles(const Parameters<double>& model, cons
   constexpr bool with_force = Observer::NX > Observer::NS;
   const Eigen::VectorXd w = ObserverModel<Observer::mode>::omegas(poles);
   for (int i = 0; i < NQ; ++i)
-    if (!std::isfinite(w[i]) || !(w[i] > 0)) detail::badPole("pole frequency w", w[i]);
+    if (!std::isfinite(w[i]) || !(w[i] > 0)) detail::badObserverArgument("pole frequency w", w[i]);
   if (!std::isfinite(poles.zeta) || !(poles.zeta >= 0) || !(poles.zeta < 1))
-    detail::badPole("damping zeta (0 <= zeta < 1)", poles.zeta);
+    detail::badObserverArgument("damping zeta (0 <= zeta < 1)", poles.zeta);
   if (with_force && (!std::isfinite(poles.w_force) || !(poles.w_force > 0)))
-    detail::badPole("tip-force pole w_force", poles.w_force);
-  if (!std::isfinite(sample_period) || sample_period < 0) detail::badPole("sample period", sample_period);
+    detail::badObserverArgument("tip-force pole w_force", poles.w_force);
+  detail::checkedSamplePeriod(sample_period);
   const Eigen::MatrixXd A = Observer::linearisedAtRest(model, F2d, sample_period);
   if constexpr (with_force) {
     return detail::disturbanceGain<NQ>(A, w, poles.zeta, poles.w_force, model.m, sample_period);
@@ -451,6 +449,11 @@ struct hasEstimateAccess<
                    decltype(O::modelState(std::declval<const typename O::State&>())),
                    decltype(O::tipForce(std::declval<const typename O::State&>()))>> : std::true_type {};
 
+template <class O, class = void>
+struct hasSamplePeriod : std::false_type {};
+template <class O>
+struct hasSamplePeriod<O, std::void_t<decltype(std::declval<const O&>().samplePeriod())>> : std::true_type {};
+
 template <class O, DriveMode Mode, class = void>
 struct hasContinuousRate : std::false_type {};
 template <class O, DriveMode Mode>
@@ -460,6 +463,10 @@ struct hasContinuousRate<
                     std::declval<const Parameters<double>&>(), std::declval<const typename O::State&>(),
                     std::declval<const typename O::Measurement&>(), std::declval<const CartInput<double>&>(),
                     std::declval<const typename ObserverModel<Mode>::template Input<double>&>())),
+                decltype(std::declval<const O&>().rate(std::declval<const typename O::ModelState&>(),
+                                                       std::declval<const typename O::State&>(),
+                                                       std::declval<const typename O::Measurement&>())),
+                decltype(O::modelState(std::declval<const typename O::State&>())),
                 decltype(O::withTipForce(std::declval<CartInput<double>>(), std::declval<const typename O::State&>()))>>
     : std::true_type {};
 
@@ -499,7 +506,7 @@ struct ContinuousObserverCheck {
                 "1), NS = 2 NQ model states first, NX >= NS");
   static_assert(detail::hasContinuousRate<O, Mode>::value,
                 "cablestiff: a continuous observer needs rate(p, x, q, cart, u), rate(model_rates, x, q) and static "
-                "withTipForce(cart, x), templated on the scalar");
+                "modelState(x), withTipForce(cart, x), templated on the scalar");
   static constexpr bool value = true;
 };
 

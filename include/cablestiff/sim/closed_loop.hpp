@@ -304,6 +304,15 @@ ClosedLoopResult simulateContinuous(const Parameters<double>& plant, const Traje
   return res;
 }
 
+/// The run's duration (options.duration, or the trajectory's), checked with the plant.
+inline double checkedDuration(const Parameters<double>& plant, const TrajectoryRef& traj,
+                              const ClosedLoopOptions& options) {
+  validate(plant);
+  const double duration = options.duration < 0 ? traj.duration() : options.duration;
+  if (!std::isfinite(duration)) throw std::invalid_argument("cablestiff: duration must be finite");
+  return duration;
+}
+
 /// A sampled controller's step as the simulator takes it: a measurement it rejected or a
 /// command that is not finite ends the run with their time and values.
 template <class Measured>
@@ -337,11 +346,7 @@ struct HeldCurrents {
 struct ServoRamp {
   const DriveCommand* const* cmd;
   const double* t_k;
-  DriveMotion<double> operator()(double t) const {
-    const double tau = t - *t_k;
-    const DriveMotion<double>& s = (*cmd)->servo;
-    return {s.phi1 + s.dphi1 * tau, s.dphi1, s.phi2 + s.dphi2 * tau, s.dphi2};
-  }
+  DriveMotion<double> operator()(double t) const { return rampAt((*cmd)->servo, t - *t_k); }
 };
 
 /// Whether a controller offers the cascade's internals for the record: its filters and
@@ -494,9 +499,7 @@ ClosedLoopResult simulateSampled(const Parameters<double>& plant, const Trajecto
 template <template <DriveMode> class ObserverOf = LuenbergerObserver>
 ClosedLoopResult simulate(const Parameters<double>& plant, const TrajectoryRef& traj,
                           const ClosedLoopOptions& options = {}) {
-  validate(plant);
-  const double duration = options.duration < 0 ? traj.duration() : options.duration;
-  if (!std::isfinite(duration)) throw std::invalid_argument("cablestiff: duration must be finite");
+  const double duration = detail::checkedDuration(plant, traj, options);
   if (options.continuous && (std::isfinite(options.controller.current_limit1) ||
                              std::isfinite(options.controller.current_limit2)))
     throw std::invalid_argument("cablestiff: current limits apply to the sampled loop only");
@@ -527,12 +530,16 @@ ClosedLoopResult simulate(const Parameters<double>& plant, const TrajectoryRef& 
   static_assert(SampledControllerCheck<Controller, TrajectoryRef>::value);
   constexpr DriveMode M = Controller::mode;
   constexpr int NP = M == DriveMode::torque ? 6 : 2;
-  validate(plant);
-  const double duration = options.duration < 0 ? traj.duration() : options.duration;
-  if (!std::isfinite(duration)) throw std::invalid_argument("cablestiff: duration must be finite");
+  const double duration = detail::checkedDuration(plant, traj, options);
   if (options.continuous || options.ideal_measurement)
     throw std::invalid_argument("cablestiff: a controller of one's own runs on the sampled loop with the sensors: "
                                 "continuous and ideal_measurement are the cascade's");
+  const double Ts = controller.samplePeriod();
+  if (!std::isfinite(Ts) || !(Ts > 0)) {
+    std::ostringstream os;
+    os << "cablestiff: the controller's sample period must be > 0 s and finite, got " << Ts;
+    throw std::invalid_argument(os.str());
+  }
   Eigen::Matrix<double, NP, 1> x0;
   if (options.initial_state.size() == 0) {
     const PlantState<double> rest = preloadedRest(plant, options.controller.F2d).state;

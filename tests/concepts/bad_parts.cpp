@@ -1,5 +1,5 @@
-// Observers that do not model the concept (tests/check_concept_messages.cmake compiles
-// this file once per case and expects the library's message for it).
+// Observers and a controller that do not model their concept (tests/check_concept_messages.cmake
+// compiles this file once per case and expects the library's message for it).
 #include <cablestiff/control/controller.hpp>
 
 using namespace cablestiff;
@@ -22,10 +22,24 @@ struct Bad {  // the types and estimate access of a torque-mode observer, but no
 };
 #elif defined(WRONG_MODE)
 using Bad = LuenbergerObserver<DriveMode::position>;  // in a torque-mode controller
+#elif defined(COMMAND_BY_VALUE)
+struct BadController {  // step returns a copy: the loop holds a reference to the command
+  static constexpr DriveMode mode = DriveMode::torque;
+  using Measurement = Eigen::Vector3d;
+  template <class Traj>
+  void initialise(double, const Measurement&, const Traj&) {}
+  template <class Traj>
+  DriveCommand step(double, const Measurement&, const Traj&) { return {}; }
+  const DriveCommand& command() const { return held; }
+  double samplePeriod() const { return 1e-3; }
+  DriveCommand held;
+};
 #endif
 
 int main() {
-  CascadeController<DriveMode::torque, Bad>* controller = nullptr;
-  (void)controller;
+#if defined(COMMAND_BY_VALUE)
+  return SampledControllerCheck<BadController, TrajectoryRef>::value ? 0 : 1;
+#else
   return sizeof(CascadeController<DriveMode::torque, Bad>) > 0 ? 0 : 1;
+#endif
 }
