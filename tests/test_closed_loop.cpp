@@ -171,6 +171,66 @@ TEST(ClosedLoop, BadSamplePeriodAndInitialStateThrow) {
   EXPECT_THROW(simulate(P, defaultMoves(), o), std::invalid_argument);
 }
 
+// A controller of one's own that is the cascade behind the SampledControllerCheck
+// interface alone: the loop must run it exactly as it runs the cascade (the same plant
+// records bit for bit), with the cascade's internals not recorded.
+template <DriveMode Mode>
+class WrappedCascade {
+ public:
+  static constexpr DriveMode mode = Mode;
+  using Measurement = typename CascadeController<Mode>::Measurement;
+  explicit WrappedCascade(const CascadeSettings& s) : c_(s) {}
+  template <class Traj>
+  void initialise(double t0, const Measurement&, const Traj& traj) {
+    c_.setState(t0, c_.observer().restState(), restFilters(), traj);
+  }
+  template <class Traj>
+  const DriveCommand& step(double t, const Measurement& q, const Traj& traj) {
+    return c_.step(t, q, traj);
+  }
+  const DriveCommand& command() const { return c_.command(); }
+  double samplePeriod() const { return c_.samplePeriod(); }
+
+ private:
+  FilterState<double> restFilters() const {
+    const auto rest = preloadedRest(c_.settings().model, c_.settings().F2d);
+    return {rest.state[idx::phi1], rest.state[idx::phi2], 0.0};
+  }
+  CascadeController<Mode> c_;
+};
+
+TEST(ClosedLoop, AControllerOfOnesOwnRunsAsTheCascadeDoes) {
+  for (DriveMode mode : {DriveMode::torque, DriveMode::position}) {
+    ClosedLoopOptions o;
+    o.mode = mode;
+    o.sensors.position_noise = 1e-7;  // the same seeded noise in both runs
+    const ClosedLoopResult cascade = simulate(P, defaultMoves(), o);
+    ClosedLoopResult own;
+    if (mode == DriveMode::torque) {
+      WrappedCascade<DriveMode::torque> c(o.controller);
+      own = simulate(P, defaultMoves(), c, o);
+    } else {
+      WrappedCascade<DriveMode::position> c(o.controller);
+      own = simulate(P, defaultMoves(), c, o);
+    }
+    ASSERT_EQ(own.t.size(), cascade.t.size());
+    EXPECT_EQ(own.x_n, cascade.x_n);
+    EXPECT_EQ(own.F1, cascade.F1);
+    EXPECT_EQ(own.phi1, cascade.phi1);
+    EXPECT_TRUE(std::isnan(own.phi1d.back()) && std::isnan(own.estimate[2].back()));
+  }
+}
+
+TEST(ClosedLoop, AControllerOfOnesOwnIsRefusedWhatOnlyTheCascadeHas) {
+  ClosedLoopOptions o;
+  WrappedCascade<DriveMode::torque> c(o.controller);
+  o.continuous = true;
+  EXPECT_THROW(simulate(P, defaultMoves(), c, o), std::invalid_argument);
+  o.continuous = false;
+  o.ideal_measurement = true;
+  EXPECT_THROW(simulate(P, defaultMoves(), c, o), std::invalid_argument);
+}
+
 // A reference whose acceleration and jerk turn NaN at 50.5 ms (the cart, which follows its
 // position and velocity, does not see them): the controller's first non-finite command is
 // at the 51 ms sample, and the run ends there naming it.
