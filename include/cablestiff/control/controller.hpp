@@ -212,9 +212,10 @@ class CascadeController {
 
   /// One sample at t_k with measurement q_k; `traj` gives the reference (and the cart,
   /// which follows it). The observer and the filters advance over the real interval since
-  /// the last sample. Neither allocates nor throws: a non-finite measurement is not used
-  /// (the observer predicts only), a time that does not advance computes nothing, and the
-  /// returned command's status says so.
+  /// the last sample. Allocates nothing and lets no exception out: a measurement that is
+  /// not finite or out of the cables' reach is not used (the observer predicts only), a
+  /// time that does not advance computes nothing, an estimate the laws cannot use undoes
+  /// the step, and the returned command's status says which.
   /// @return the command the drives hold until the next sample (with the computation
   ///         delay: the one computed at the sample before)
   template <class Traj>
@@ -232,7 +233,8 @@ class CascadeController {
 
   /// One sample with the true plant state (ideal measurement): torque mode the 6 states,
   /// position mode (x_n, x_n'); a disturbance observer's force estimate is set to zero. A
-  /// state that is not finite is rejected like a measurement (the estimate predicted).
+  /// state that is not finite or out of reach is rejected like a measurement (the
+  /// estimate predicted).
   template <class Traj>
   const DriveCommand& stepIdeal(double t, const typename ObserverType::ModelState& x, const Traj& traj) {
     StepStatus status;
@@ -516,7 +518,7 @@ template <class C, class = void>
 struct hasControllerTypes : std::false_type {};
 template <class C>
 struct hasControllerTypes<C, std::void_t<typename C::Measurement, std::integral_constant<DriveMode, C::mode>>>
-    : std::true_type {};
+    : std::is_same<typename C::Measurement, Eigen::Matrix<double, C::mode == DriveMode::torque ? 3 : 1, 1>> {};
 
 template <class C, class Traj, class = void>
 struct hasControllerStep : std::false_type {};
@@ -543,7 +545,8 @@ struct hasHeldCommand<C, std::void_t<decltype(std::declval<const C&>().command()
 template <class C, class Traj>
 struct SampledControllerCheck {
   static_assert(detail::hasControllerTypes<C>::value,
-                "cablestiff: a sampled controller needs static constexpr DriveMode mode and a type Measurement");
+                "cablestiff: a sampled controller needs static constexpr DriveMode mode and Measurement = "
+                "Eigen::Matrix<double, 3, 1> (torque mode: phi1, phi2, x_n) or <double, 1, 1> (position mode: x_n)");
   static_assert(detail::hasControllerStep<C, Traj>::value,
                 "cablestiff: a sampled controller needs initialise(t0, q0, trajectory) and step(t, q, trajectory) "
                 "returning const DriveCommand&");
