@@ -75,23 +75,21 @@ if(CABLESTIFF_WITH_SUNDIALS)
   set_tests_properties(build_cost_user_simulation PROPERTIES LABELS unit)
 endif()
 
-# Linearisation, compliance and margins with Eigen alone: no SUNDIALS header reached,
-# no library linked (tests/check_without_sundials.cmake).
+# Compilations with Eigen's include path alone (not under the sanitizers):
+# - linearisation, compliance and margins: no SUNDIALS header reached, no library linked
+#   (tests/check_without_sundials.cmake);
+# - an observer or a controller that does not model its concept fails with the library's
+#   message (tests/check_concept_messages.cmake).
 if(NOT CABLESTIFF_SANITIZE)
+  set(eigen_includes "$<JOIN:$<TARGET_PROPERTY:Eigen3::Eigen,INTERFACE_INCLUDE_DIRECTORIES>,|>")
   add_test(NAME analysis_without_sundials
     COMMAND ${CMAKE_COMMAND} -DCOMPILER=${CMAKE_CXX_COMPILER} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
-            "-DEIGEN_INCLUDES=$<JOIN:$<TARGET_PROPERTY:Eigen3::Eigen,INTERFACE_INCLUDE_DIRECTORIES>,|>"
-            -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/without-sundials
+            "-DEIGEN_INCLUDES=${eigen_includes}" -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/without-sundials
             -P ${CMAKE_CURRENT_SOURCE_DIR}/check_without_sundials.cmake)
   set_tests_properties(analysis_without_sundials PROPERTIES LABELS package TIMEOUT 600)
-endif()
-
-# An observer or a controller that does not model its concept fails with the library's message.
-if(NOT CABLESTIFF_SANITIZE)
   add_test(NAME observer_concept_messages
     COMMAND ${CMAKE_COMMAND} -DCOMPILER=${CMAKE_CXX_COMPILER} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
-            "-DINCLUDES=$<JOIN:$<TARGET_PROPERTY:Eigen3::Eigen,INTERFACE_INCLUDE_DIRECTORIES>,|>"
-            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_concept_messages.cmake)
+            "-DINCLUDES=${eigen_includes}" -P ${CMAKE_CURRENT_SOURCE_DIR}/check_concept_messages.cmake)
   set_tests_properties(observer_concept_messages PROPERTIES LABELS unit TIMEOUT 300)
 endif()
 

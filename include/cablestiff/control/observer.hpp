@@ -478,16 +478,21 @@ constexpr bool fitsMode() {
     return true;  // hasObserverTypes says what is missing
   }
 }
+
+// The types and sizes both kinds of observer need.
+template <class O, DriveMode Mode>
+struct ObserverLayoutCheck {
+  static_assert(hasObserverTypes<O>::value,
+                "cablestiff: an observer needs the types State, Measurement, ModelState and the sizes NQ, NS, NX");
+  static_assert(fitsMode<O, Mode>(),
+                "cablestiff: the observer's NQ must be the drive mode's measured coordinates (torque 3, position "
+                "1), NS = 2 NQ model states first, NX >= NS");
+};
 }  // namespace detail
 
 /// Checks at compile time that O is a sampled observer for drive mode Mode.
 template <class O, DriveMode Mode>
-struct SampledObserverCheck {
-  static_assert(detail::hasObserverTypes<O>::value,
-                "cablestiff: an observer needs the types State, Measurement, ModelState and the sizes NQ, NS, NX");
-  static_assert(detail::fitsMode<O, Mode>(),
-                "cablestiff: the observer's NQ must be the drive mode's measured coordinates (torque 3, position "
-                "1), NS = 2 NQ model states first, NX >= NS");
+struct SampledObserverCheck : detail::ObserverLayoutCheck<O, Mode> {
   static_assert(detail::hasSampledStep<O, Mode>::value,
                 "cablestiff: a sampled observer needs step(q, IntervalInputs<Mode>, h) and predict(IntervalInputs<Mode>, h)");
   static_assert(detail::hasEstimateAccess<O>::value,
@@ -498,12 +503,7 @@ struct SampledObserverCheck {
 
 /// Checks at compile time that O is a continuous observer for drive mode Mode.
 template <class O, DriveMode Mode>
-struct ContinuousObserverCheck {
-  static_assert(detail::hasObserverTypes<O>::value,
-                "cablestiff: an observer needs the types State, Measurement, ModelState and the sizes NQ, NS, NX");
-  static_assert(detail::fitsMode<O, Mode>(),
-                "cablestiff: the observer's NQ must be the drive mode's measured coordinates (torque 3, position "
-                "1), NS = 2 NQ model states first, NX >= NS");
+struct ContinuousObserverCheck : detail::ObserverLayoutCheck<O, Mode> {
   static_assert(detail::hasContinuousRate<O, Mode>::value,
                 "cablestiff: a continuous observer needs rate(p, x, q, cart, u), rate(model_rates, x, q) and static "
                 "modelState(x), withTipForce(cart, x), templated on the scalar");

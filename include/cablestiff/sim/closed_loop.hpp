@@ -542,8 +542,9 @@ ClosedLoopResult simulate(const Parameters<double>& plant, const TrajectoryRef& 
   }
   Eigen::Matrix<double, NP, 1> x0;
   if (options.initial_state.size() == 0) {
-    const PlantState<double> rest = preloadedRest(plant, options.controller.F2d).state;
-    x0 = M == DriveMode::torque ? Eigen::Matrix<double, NP, 1>(rest.template head<NP>()) : Eigen::Matrix<double, NP, 1>::Zero();
+    LoopSettings loop = options;  // the plant part of the loop's pre-loaded rest in the controller's mode
+    loop.mode = M;
+    x0 = initialLoopState(plant, loop).template head<NP>();
   } else if (options.initial_state.size() >= NP) {
     x0 = options.initial_state.template head<NP>();
   } else {
