@@ -37,7 +37,7 @@ void BM_TorquePlantRhs(benchmark::State& state) {
 BENCHMARK(BM_TorquePlantRhs);
 
 void BM_ControllerObserverStep(benchmark::State& state) {
-  CascadeController<DriveMode::torque> ctl(CascadeSettings{});
+  CascadeController<DriveMode::torque> ctl(P, CascadeSettings{});
   const MoveSequence traj = defaultMoves();
   ctl.initialise(0.0, traj);
   const auto rest = preloadedRest(P, 30.0);

@@ -255,7 +255,6 @@ int main(int argc, char** argv) {
   LqrController lqr(lp, g, Kalman(plant, F2d, Ts, L));
 
   ClosedLoopOptions o;
-  o.controller.model = plant;
   const ClosedLoopResult mine = simulate(plant, moves, lqr, o);
   const ClosedLoopResult cascade = simulate(plant, moves, o);
 
@@ -276,11 +275,11 @@ int main(int argc, char** argv) {
   std::printf("cascade static stiffness at the TCP: %.4g N/m (beam alone %.4g N/m)\n", cascade_k, plant.k);
   std::printf("LQR tracking error against its linearised prediction: largest difference %.3e m (%.3g %% of its peak)\n",
               worst, 100 * worst / peak);
-  CsvTable table;
+  Series table;
   std::vector<double> t(predicted.size()), e(predicted.size());
   for (std::size_t k = 0; k < predicted.size(); ++k) t[k] = (k + 1) * Ts, e[k] = mine.error[k + 1];
   table.add("t [s]", t).add("LQR error x_nd-x_n [m]", e).add("LQR linear prediction [m]", predicted);
-  table.write(opt.out + "/custom_controller.csv");
+  writeCsv(table, opt.out + "/custom_controller.csv");
   std::printf("wrote %s/custom_controller.csv\n", opt.out.c_str());
   // What separates the two is the plant's and the observer model's nonlinearity over the
   // 1 mm moves and the integrators' error: 4.9e-5 of the peak error is achieved, 2e-4

@@ -6,6 +6,7 @@
 // design_sweep.csv, monte_carlo.csv, design_study.png and monte_carlo.png into --out
 // (default results/) and prints the best designs and the Monte Carlo spread.
 #include <cablestiff/analysis/design_study.hpp>
+#include <cablestiff/io/csv.hpp>
 
 #include <algorithm>
 #include <chrono>
@@ -52,7 +53,7 @@ int main(int argc, char** argv) {
   const auto t0 = std::chrono::steady_clock::now();
   const std::vector<DesignResult> rs = runDesignStudy(sweep, s);
   const double wall_sweep = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  designTable(sweep, rs).write(opt.out + "/design_sweep.csv");
+  writeCsv(designTable(sweep, rs), opt.out + "/design_sweep.csv");
   std::printf("sweep: %zu designs (F2d x dx x y x Omega_tcp = 4 x 3 x 2 x 3), %.2f s wall on %d threads; wrote %s/design_sweep.csv\n",
               sweep.size(), wall_sweep, s.threads ? s.threads : static_cast<int>(std::thread::hardware_concurrency()),
               opt.out.c_str());
@@ -94,7 +95,7 @@ int main(int argc, char** argv) {
   const auto t1 = std::chrono::steady_clock::now();
   const std::vector<DesignResult> rm = runDesignStudy(mc, s);
   const double wall_mc = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
-  designTable(mc, rm).write(opt.out + "/monte_carlo.csv");
+  writeCsv(designTable(mc, rm), opt.out + "/monte_carlo.csv");
   std::vector<double> peak, stiff, pole;
   std::size_t stable = 0, taut = 0;
   for (const DesignResult& r : rm) {

@@ -59,12 +59,12 @@ int main(int argc, char** argv) {
     max_err = std::max(max_err, std::abs(xb.back() - xe.back()));
   }
   const std::string csv = opt.out + "/free_vibration.csv";
-  CsvTable()
-      .add("t [s]", times)
-      .add("x_n beam alone [m]", xb)
-      .add("x_n exact [m]", xe)
-      .add("x_n locked cables [m]", xl)
-      .write(csv);
+  writeCsv(Series()
+               .add("t [s]", times)
+               .add("x_n beam alone [m]", xb)
+               .add("x_n exact [m]", xe)
+               .add("x_n locked cables [m]", xl),
+           csv);
 
   double fb, zb, fl, zl;
   modalData(linearizeBeamAlone(p, TipState<double>::Zero()).A, fb, zb);

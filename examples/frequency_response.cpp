@@ -12,6 +12,7 @@
 // cables taut (and the currents within the limit).
 #include <cablestiff/analysis/feasibility.hpp>
 #include <cablestiff/analysis/variants.hpp>
+#include <cablestiff/io/csv.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -53,14 +54,14 @@ void writeCsv(const std::string& out, const Run& r) {
     ld.push_back(FrequencyResponse::db(r.linear.H[i]));
     lp.push_back(FrequencyResponse::degrees(r.linear.H[i]));
   }
-  CsvTable t;
+  Series t;
   t.add("f [Hz]", r.chirp.f).add("chirp |H| [dB]", cd).add("chirp phase [deg]", cp)
       .add("linearised |H| [dB]", ld).add("linearised phase [deg]", lp);
-  t.write(out + "/frf_" + r.name + ".csv");
-  CsvTable w;
+  writeCsv(t, out + "/frf_" + r.name + ".csv");
+  Series w;
   w.add("f [Hz]", r.welch.f).add("H1 |H| [dB]", r.welch.magnitudeDb()).add("H1 phase [deg]", r.welch.phaseDeg())
       .add("coherence [-]", r.welch.coherence);
-  w.write(out + "/frf_" + r.name + "_welch.csv");
+  writeCsv(w, out + "/frf_" + r.name + "_welch.csv");
 }
 
 /// A two-panel Bode plot (magnitude over phase, log frequency axis) of the given runs.
@@ -125,7 +126,7 @@ void deliverable(const std::string& out, const Parameters<double>& plant, const 
     r.title += ", tension-only";
     r.estimate = "stepped sine";
     ClosedLoopOptions o;
-    o.controller.model = plant;
+    o.controller_model = plant;  // the model has the bilateral cables, the stand does not
     o.controller.current_limit1 = o.controller.current_limit2 = i_max;
     const ClosedLoopOptions vo = variantOptions(r.variant, o);
     const ClosedLoopResult res = simulate(stand, stepped, vo);
@@ -167,7 +168,6 @@ void deliverable(const std::string& out, const Parameters<double>& plant, const 
     for (int tries = 0; tries < 10 && !ok; ++tries) {
       if (tries) c.amplitude *= 0.95;
       ClosedLoopOptions o;
-      o.controller.model = plant;
       check = feasibility(simulate(plant, c, variantOptions(b->variant, o)));
       ok = check.cablesStayTaut() && check.withinCurrents(i_max, i_max);
     }
@@ -216,12 +216,11 @@ int main(int argc, char** argv) {
   for (Run& r : runs) {
     examples::ProgressLine bar(r.name, chirp.duration());
     ClosedLoopOptions o;
-    o.controller.model = plant;  // the controller and observer know the stand they run on
     o.continuous = !r.sampled;
     o.progress = [&bar](double t) { bar(t); };
-    const ExcitationRecord rec = excite(r.variant, plant, chirp, o);
-    r.chirp = estimateFrfWholeRecord(rec.t, rec.x_nd, rec.x_n, fmin, fmax);
-    r.welch = estimateFrfWelch(rec.t, rec.x_nd, rec.x_n, std::max(fmin, 1.001 / welch.segment), fmax, welch);
+    const Series rec = excite(r.variant, plant, chirp, o);
+    r.chirp = estimateFrfWholeRecord(rec["t"], rec["x_nd"], rec["x_n"], fmin, fmax);
+    r.welch = estimateFrfWelch(rec["t"], rec["x_nd"], rec["x_n"], std::max(fmin, 1.001 / welch.segment), fmax, welch);
     r.linear = linearModel(r.variant, plant, o).on(r.chirp.f);
     r.demand = feasibility(rec);
     if (!r.demand.cablesStayTaut()) r.first_slack_hz = chirp.frequency(r.demand.first_slack_t);
@@ -237,18 +236,18 @@ int main(int argc, char** argv) {
   ss.settle_time = 20;
   const SteppedSine stepped = SteppedSine::logarithmic(0.5, 40, 15, ss);
   ClosedLoopOptions so;
-  const ExcitationRecord srec = excite(Variant::beam_alone, plant, stepped, so);
-  const FrequencyResponse sest = estimateFrfSteppedSine(srec.t, srec.x_nd, srec.x_n, stepped);
+  const Series srec = excite(Variant::beam_alone, plant, stepped, so);
+  const FrequencyResponse sest = estimateFrfSteppedSine(srec["t"], srec["x_nd"], srec["x_n"], stepped);
   const LinearModel beam = beamAloneModel(plant);
   double stepped_worst = 0;
   for (std::size_t i = 0; i < sest.f.size(); ++i)
     stepped_worst = std::max(stepped_worst,
                              std::abs(FrequencyResponse::db(sest.H[i]) - FrequencyResponse::db(beam.at(sest.f[i]))));
-  CsvTable st;
+  Series st;
   st.add("f [Hz]", sest.f).add("stepped sine |H| [dB]", sest.magnitudeDb())
       .add("stepped sine phase [deg]", sest.phaseDeg())
       .add("linearised |H| [dB]", beam.on(sest.f).magnitudeDb());
-  st.write(opt.out + "/frf_beam_alone_stepped.csv");
+  writeCsv(st, opt.out + "/frf_beam_alone_stepped.csv");
 
   bode(opt.out, "fig9_bode", "Fig. 9: drives in position mode against the beam alone",
        {&runs[0], &runs[2], &runs[3]});

@@ -35,20 +35,20 @@ namespace {
 using namespace cablestiff;
 
 void writeBeamCsv(const std::string& path, const FreeVibrationRecord& r) {
-  CsvTable t;
+  Series t;
   t.add("t [s]", r.t).add("x_n [m]", r.x_n).add("a_n [m/s^2]", r.a_n);
-  t.write(path);
+  writeCsv(t, path);
 }
 
 void writeSweepCsv(const std::string& path, const DriveSweepRecord& r) {
-  CsvTable t;
+  Series t;
   t.add("t [s]", r.t).add("x [m]", r.x).add("x_n [m]", r.x_n).add("phi1 [rad]", r.phi1).add("phi2 [rad]", r.phi2)
       .add("i1 [A]", r.i1).add("i2 [A]", r.i2);
-  t.write(path);
+  writeCsv(t, path);
 }
 
 DriveSweepRecord readSweepCsv(const std::string& path) {
-  const CsvTable t = CsvTable::read(path);
+  const Series t = readCsv(path);
   return {t.column("t"), t.column("x"), t.column("x_n"), t.column("phi1"), t.column("phi2"), t.column("i1"),
           t.column("i2")};
 }
@@ -107,10 +107,10 @@ void verify(const std::string& out, const std::string& name, const Parameters<do
   spectrum(xs, dt, 0.3, 40, f, as);
   spectrum(drive == 1 ? r.phi1 : r.phi2, dt, 0.3, 40, f, pm);
   spectrum(ps, dt, 0.3, 40, f, pa);
-  CsvTable t;
+  Series t;
   t.add("f [Hz]", f).add("x_n measured [m]", am).add("x_n simulated [m]", as).add("phi measured [rad]", pm)
       .add("phi simulated [rad]", pa);
-  t.write(out + "/" + name + ".csv");
+  writeCsv(t, out + "/" + name + ".csv");
 }
 
 void printEstimate(const Estimate& e, double paper) {
@@ -149,7 +149,7 @@ int main(int argc, char** argv) {
                   "  %s\n  %s\n  %s\n", beam_csv.c_str(), s1_csv.c_str(), s2_csv.c_str());
     }
     // 2.1.1: the beam.
-    const CsvTable bt = CsvTable::read(beam_csv);
+    const Series bt = readCsv(beam_csv);
     const std::vector<double>& t = bt.column("t");
     if (t.size() < 2) throw std::invalid_argument(beam_csv + ": fewer than 2 rows");
     BeamIdentificationOptions bo;

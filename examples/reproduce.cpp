@@ -10,6 +10,7 @@
 #include <cablestiff/identification/beam.hpp>
 #include <cablestiff/identification/drives.hpp>
 #include <cablestiff/identification/experiments.hpp>
+#include <cablestiff/io/csv.hpp>
 
 #include <cmath>
 #include <cstdio>
@@ -105,9 +106,9 @@ int main(int argc, char** argv) {
     s.set("drives.I1", id.I1), s.set("drives.I2", id.I2);
     s.set("drives.kt1", id.kt1), s.set("drives.kt2", id.kt2);
     s.set("drives.bM1", id.bM1), s.set("drives.bM2", id.bM2);
-    CsvTable rel;
+    Series rel;
     rel.add("t [s]", release.t).add("x_n [m]", release.x_n);
-    rel.write(out + "/reproduce_beam_release.csv");
+    writeCsv(rel, out + "/reproduce_beam_release.csv");
     std::printf("identified: f_d %.4f Hz, zeta %.4e, kL %.0f N, I1 %.3e kg m^2\n", beam.f_damped, beam.zeta, id.kL,
                 id.I1);
 
@@ -121,9 +122,9 @@ int main(int argc, char** argv) {
     };
     const ClosedLoopResult ts = track(DriveMode::torque, false), ps = track(DriveMode::position, false);
     const ClosedLoopResult tc = track(DriveMode::torque, true), pc = track(DriveMode::position, true);
-    const ExcitationRecord ba = excite(Variant::beam_alone, paper, moves);
+    const Series ba = excite(Variant::beam_alone, paper, moves);
     double beam_peak = 0;
-    for (std::size_t i = 0; i < ba.t.size(); ++i) beam_peak = std::max(beam_peak, std::abs(ba.x_nd[i] - ba.x_n[i]));
+    for (std::size_t i = 0; i < ba["t"].size(); ++i) beam_peak = std::max(beam_peak, std::abs(ba["x_nd"][i] - ba["x_n"][i]));
     s.set("tracking.sampled.torque.peak_error_m", ts.peakError());
     s.set("tracking.sampled.torque.rms_error_m", ts.rmsError());
     s.set("tracking.sampled.torque.F2_min_n", ClosedLoopResult::minOf(ts.F2));
@@ -133,8 +134,8 @@ int main(int argc, char** argv) {
     s.set("tracking.continuous.torque.peak_error_m", tc.peakError());
     s.set("tracking.continuous.position.peak_error_m", pc.peakError());
     s.set("tracking.beam_alone.peak_error_m", beam_peak);
-    ts.table().write(out + "/tracking_sampled_torque.csv");
-    ps.table().write(out + "/tracking_sampled_position.csv");
+    writeCsv(ts.series(), out + "/tracking_sampled_torque.csv");
+    writeCsv(ps.series(), out + "/tracking_sampled_position.csv");
     const std::string tcsv = "'" + out + "/tracking_sampled_torque.csv'", pcsv = "'" + out + "/tracking_sampled_position.csv'";
     examples::plot(out + "/tracking.gp",
                    "set terminal pngcairo size 1000,600 font ',10'\nset output '" + out + "/tracking.png'\n"
@@ -150,8 +151,8 @@ int main(int argc, char** argv) {
     const auto frf = [&](Variant v, bool continuous) {
       ClosedLoopOptions o;
       o.continuous = continuous;
-      const ExcitationRecord r = excite(v, paper, chirp, o);
-      return estimateFrfWholeRecord(r.t, r.x_nd, r.x_n, fmin, fmax);
+      const Series r = excite(v, paper, chirp, o);
+      return estimateFrfWholeRecord(r["t"], r["x_nd"], r["x_n"], fmin, fmax);
     };
     const FrequencyResponse hb = frf(Variant::beam_alone, false), hp = frf(Variant::prestressed, false);
     const FrequencyResponse htc = frf(Variant::torque_mode, true), hpc = frf(Variant::position_mode, true);
@@ -166,11 +167,11 @@ int main(int argc, char** argv) {
     s.set("frf.continuous.position.max_abs_db", hpc.maxAbsDb());
     const FrequencyResponse lin = linearModel(Variant::torque_mode, paper, ClosedLoopOptions{}).on(htc.f);
     s.set("frf.continuous.torque.chirp_max_abs_db_diff", htc.maxDbDifference(lin));
-    CsvTable ft;
+    Series ft;
     ft.add("f [Hz]", hb.f).add("beam alone [dB]", hb.magnitudeDb()).add("pre-stressed [dB]", hp.magnitudeDb());
     ft.add("torque continuous [dB]", htc.magnitudeDb()).add("torque sampled [dB]", hts.magnitudeDb());
     ft.add("position continuous [dB]", hpc.magnitudeDb());
-    ft.write(out + "/frf.csv");
+    writeCsv(ft, out + "/frf.csv");
     const std::string fcsv = "'" + out + "/frf.csv'";
     examples::plot(out + "/frf.gp",
                    "set terminal pngcairo size 1000,600 font ',10'\nset output '" + out + "/frf.png'\n"

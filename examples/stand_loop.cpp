@@ -139,9 +139,8 @@ int main(int argc, char** argv) {
   const RepeatedMoves traj;
   const long samples = std::lround(duration * 1e9 / kPeriodNs);
 
-  CascadeSettings settings;
-  settings.model = plant;
-  CascadeController<DriveMode::torque> controller(settings);
+  const CascadeSettings settings;
+  CascadeController<DriveMode::torque> controller(plant, settings);
   const auto rest = preloadedRest(plant, settings.F2d);
   controller.initialise(0.0, Eigen::Vector3d(rest.state.head<3>()), traj);
 
@@ -250,9 +249,9 @@ int main(int argc, char** argv) {
               100 * settings.interval_tolerance, interval_off, rejected);
   std::printf("tracking error x_nd - x_n at the samples: peak %.3e m, RMS %.3e m\n", peak,
               std::sqrt(sum2 / static_cast<double>(samples)));
-  CsvTable table;
+  Series table;
   table.add("bucket upper bound [us]", upper).add("step time [count]", steps).add("wake-up jitter [count]", jitters);
-  table.write(opt.out + "/stand_loop.csv");
+  writeCsv(table, opt.out + "/stand_loop.csv");
   std::printf("wrote %s/stand_loop.csv\n", opt.out.c_str());
   return 0;
 }

@@ -7,6 +7,7 @@
 // disturbance_rejection.csv and compliance.png (log-log) into --out (default results/)
 // and prints the tables.
 #include <cablestiff/analysis/stiffness.hpp>
+#include <cablestiff/io/csv.hpp>
 
 #include <cstdio>
 #include <string>
@@ -45,7 +46,6 @@ int main(int argc, char** argv) {
       {{"--force", 10.0}, {"--sweep", 100.0}, {"--random-rms", 5.0}});
   const Parameters<double> plant = opt.params;
   ClosedLoopOptions o;
-  o.controller.model = plant;
 
   std::vector<Case> cases = {
       {Variant::beam_alone, false, false, "beam_alone", "beam alone"},
@@ -58,7 +58,7 @@ int main(int argc, char** argv) {
       {Variant::torque_mode, true, false, "torque_ideal", "torque mode, ideal measurement"},
   };
   const std::vector<double> f = logGrid(0.01, 200.0, 800);
-  CsvTable lin;
+  Series lin;
   lin.add("f [Hz]", f);
   for (Case& c : cases) {
     ClosedLoopOptions co = o;
@@ -68,7 +68,7 @@ int main(int argc, char** argv) {
     c.figures = stiffnessFigures(c.model);
     lin.add("|x_n/f_tip| " + c.name + " [m/N]", magnitudes(c.model.on(f)));
   }
-  lin.write(opt.out + "/compliance_linear.csv");
+  writeCsv(lin, opt.out + "/compliance_linear.csv");
   std::printf("wrote %s/compliance_linear.csv\n", opt.out.c_str());
 
   // Simulation: a tip-force log chirp (0.1-50 Hz) on the beam alone and the sampled torque loop.
@@ -77,14 +77,14 @@ int main(int argc, char** argv) {
   s.sweep = opt.number("--sweep");
   const LogChirp chirp{s};
   const TipForce force = TipForce::following(chirp);
-  const ForceResponseRecord beam = exciteByForce(Variant::beam_alone, plant, force, chirp.duration(), o);
-  const ForceResponseRecord torque = exciteByForce(Variant::torque_mode, plant, force, chirp.duration(), o);
-  const FrequencyResponse hb = estimateFrfWholeRecord(beam.t, beam.f_tip, beam.x_n, 0.2, 50.0);
-  const FrequencyResponse ht = estimateFrfWholeRecord(torque.t, torque.f_tip, torque.x_n, 0.2, 50.0);
-  CsvTable sim;
+  const Series beam = exciteByForce(Variant::beam_alone, plant, force, chirp.duration(), o);
+  const Series torque = exciteByForce(Variant::torque_mode, plant, force, chirp.duration(), o);
+  const FrequencyResponse hb = estimateFrfWholeRecord(beam["t"], beam["f_tip"], beam["x_n"], 0.2, 50.0);
+  const FrequencyResponse ht = estimateFrfWholeRecord(torque["t"], torque["f_tip"], torque["x_n"], 0.2, 50.0);
+  Series sim;
   sim.add("f [Hz]", hb.f).add("|x_n/f_tip| beam_alone chirp [m/N]", magnitudes(hb));
   sim.add("|x_n/f_tip| torque sampled chirp [m/N]", magnitudes(ht));
-  sim.write(opt.out + "/compliance_simulated.csv");
+  writeCsv(sim, opt.out + "/compliance_simulated.csv");
   std::printf("wrote %s/compliance_simulated.csv\n", opt.out.c_str());
 
   // Disturbance rejection: a seeded band-limited random force (10 s period), one period
@@ -106,7 +106,7 @@ int main(int argc, char** argv) {
       if (sampled && !isControlled(c.variant)) continue;
       ClosedLoopOptions co = o;
       co.continuous = !sampled;
-      const ForceResponseRecord r = c.disturbance_observer
+      const Series r = c.disturbance_observer
                                         ? exciteByForce<DisturbanceObserver>(c.variant, plant, random, 20.0, co)
                                         : exciteByForce(c.variant, plant, random, 20.0, co);
       const DisturbanceResponse d = disturbanceResponse(r, 10.0);
@@ -118,10 +118,10 @@ int main(int argc, char** argv) {
       d_rms.push_back(d.rms_deviation), d_peak.push_back(d.peak_deviation);
     }
   }
-  CsvTable dr;
+  Series dr;
   dr.add("case (compliance_linear.csv column order)", d_case).add("sampled (0: continuous)", d_sampled);
   dr.add("RMS x_n [m]", d_rms).add("peak x_n [m]", d_peak);
-  dr.write(opt.out + "/disturbance_rejection.csv");
+  writeCsv(dr, opt.out + "/disturbance_rejection.csv");
   std::printf("wrote %s/disturbance_rejection.csv\n", opt.out.c_str());
 
   const double k_beam = cases.front().figures.min_dynamic_stiffness;
@@ -145,12 +145,12 @@ int main(int argc, char** argv) {
   const StiffnessFigures sb = stiffnessFigures(hb), stq = stiffnessFigures(ht);
   std::printf("simulated (%.3g N chirp): beam alone min %.5g N/m at %.3f Hz; sampled torque loop min %.5g N/m at %.3f Hz\n",
               s.amplitude, sb.min_dynamic_stiffness, sb.min_at_hz, stq.min_dynamic_stiffness, stq.min_at_hz);
-  CsvTable tab;
+  Series tab;
   std::vector<double> index;
   for (std::size_t i = 0; i < cases.size(); ++i) index.push_back(static_cast<double>(i));
   tab.add("case (compliance_linear.csv column order)", index).add("static [N/m]", st).add("0.01 Hz [N/m]", qs);
   tab.add("min dynamic [N/m]", dm).add("min at [Hz]", at).add("min / beam alone", gain);
-  tab.write(opt.out + "/stiffness.csv");
+  writeCsv(tab, opt.out + "/stiffness.csv");
   std::printf("wrote %s/stiffness.csv\n", opt.out.c_str());
 
   std::string plots;

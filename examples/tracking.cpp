@@ -6,6 +6,7 @@
 #include <cablestiff/analysis/feasibility.hpp>
 #include <cablestiff/analysis/variants.hpp>
 #include <cablestiff/sim/closed_loop.hpp>
+#include <cablestiff/io/csv.hpp>
 
 #include <cstdio>
 #include <string>
@@ -53,7 +54,6 @@ int main(int argc, char** argv) {
   const MoveSequence traj = defaultMoves();
 
   ClosedLoopOptions o;
-  o.controller.model = plant;  // the controller and observer know the stand they run on
   o.mode = DriveMode::torque;
   const ClosedLoopResult torque = simulate(plant, traj, o);
   o.mode = DriveMode::position;
@@ -64,14 +64,14 @@ int main(int argc, char** argv) {
   const ClosedLoopResult torque_c = simulate(plant, traj, o);
 
   // The beam alone, its cart following the same trajectory.
-  const ExcitationRecord beam = excite(Variant::beam_alone, plant, traj);
+  const Series beam = excite(Variant::beam_alone, plant, traj);
   double beam_peak = 0;
-  for (std::size_t i = 0; i < beam.t.size(); ++i)
-    beam_peak = std::max(beam_peak, std::abs(beam.x_nd[i] - beam.x_n[i]));
+  for (std::size_t i = 0; i < beam["t"].size(); ++i)
+    beam_peak = std::max(beam_peak, std::abs(beam["x_nd"][i] - beam["x_n"][i]));
 
   for (const auto* r : {&torque, &position}) {
     const std::string name = r->mode == DriveMode::torque ? "tracking_torque" : "tracking_position";
-    r->table().write(opt.out + "/" + name + ".csv");
+    writeCsv(r->series(), opt.out + "/" + name + ".csv");
     std::printf("wrote %s/%s.csv\n", opt.out.c_str(), name.c_str());
     figure(opt.out, name,
            std::string("Tracking, drives in ") + (r->mode == DriveMode::torque ? "torque" : "position") +

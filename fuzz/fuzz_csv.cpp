@@ -1,5 +1,5 @@
-// libFuzzer target: CsvTable::read (io/csv.hpp) on arbitrary text. An accepted table
-// must hold finite numbers in columns of equal length, and what CsvTable::write writes
+// libFuzzer target: readCsv (io/csv.hpp) on arbitrary text. An accepted series
+// must hold finite numbers in columns of equal length, and what writeCsv writes
 // must read back with the same names and the same bits.
 
 #include <sstream>
@@ -12,9 +12,9 @@
 extern "C" int LLVMFuzzerTestOneInput(const unsigned char* data, std::size_t size) {
   using namespace cablestiff;
   std::istringstream in(std::string(reinterpret_cast<const char*>(data), size));
-  CsvTable t;
+  Series t;
   try {
-    t = CsvTable::read(in, "fuzz");
+    t = readCsv(in, "fuzz");
   } catch (const std::invalid_argument&) {
     return 0;
   }
@@ -23,8 +23,8 @@ extern "C" int LLVMFuzzerTestOneInput(const unsigned char* data, std::size_t siz
     for (double v : t.column(j)) fuzz::requireFinite("value", v);
   }
   std::stringstream out;
-  t.write(out);
-  const CsvTable back = CsvTable::read(out, "round trip");
+  writeCsv(t, out);
+  const Series back = readCsv(out, "round trip");
   if (back.names() != t.names()) fuzz::fail("names round trip", double(back.cols()));
   if (back.rows() != t.rows()) fuzz::fail("rows round trip", double(back.rows()));
   for (std::size_t j = 0; j < t.cols(); ++j)

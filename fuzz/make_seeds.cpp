@@ -54,12 +54,12 @@ int main(int argc, char** argv) {
   write(dir / "fuzz_parameters_json" / "deep.json",
         "{\"m\": " + std::string(depth, '[') + std::string(depth, ']') + "}");
 
-  CsvTable t;
+  Series t;
   t.add("t [s]", {0, 1e-3, 2e-3})
       .add("x_n [m]", {1e-310, -0.0, 4.155e-5})
       .add("\"F1, F2\" [N]", {30, -2.5e-7, 1e300});
   std::ostringstream csv;
-  t.write(csv);
+  writeCsv(t, csv);
   write(dir / "fuzz_csv" / "table.csv", csv.str());
 
   // A 2 s release sampled every 5 ms (21 periods), then dt first (fuzz_beam_identification).

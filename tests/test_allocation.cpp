@@ -16,7 +16,7 @@ template <DriveMode Mode, template <DriveMode> class ObserverOf = LuenbergerObse
 long allocationsInSteps(bool compensate) {
   CascadeSettings s;
   s.half_sample_compensation = compensate;
-  CascadeController<Mode, ObserverOf<Mode>> ctl(s);
+  CascadeController<Mode, ObserverOf<Mode>> ctl(Parameters<double>{}, s);
   const MoveSequence traj = defaultMoves();
   ctl.initialise(0.0, traj);
   const auto rest = preloadedRest(Parameters<double>{}, 30.0);

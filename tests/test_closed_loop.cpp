@@ -1,6 +1,10 @@
 // Closed loop, fast checks: the derivative chain, the observer's convergence, slack
-// recording and bad input (the long scenario figures are in test_scenarios.cpp).
+// recording, recorders and laws of one's own, and bad input (the long scenario figures
+// are in test_scenarios.cpp).
+#include <cablestiff/analysis/compliance.hpp>
 #include <cablestiff/analysis/feasibility.hpp>
+#include <cablestiff/analysis/law_linearization.hpp>
+#include <cablestiff/analysis/variants.hpp>
 #include <cablestiff/sim/closed_loop.hpp>
 
 #include <gtest/gtest.h>
@@ -132,6 +136,7 @@ TEST_P(SlackEvents, TensionOnlyCablesNeverPushAndReportTheirSlack) {
   Parameters<double> plant = P;
   plant.cable_law = CableLaw::tensionOnly;
   ClosedLoopOptions o;
+  o.controller_model = P;  // the controller's model keeps bilateral cables
   o.continuous = GetParam();
   o.controller.F2d = 0.2;
   const ClosedLoopResult r = simulate(plant, defaultMoves(), o);
@@ -179,7 +184,7 @@ class WrappedCascade {
  public:
   static constexpr DriveMode mode = Mode;
   using Measurement = typename CascadeController<Mode>::Measurement;
-  explicit WrappedCascade(const CascadeSettings& s) : c_(s) {}
+  WrappedCascade(const Parameters<double>& model, const CascadeSettings& s) : c_(model, s) {}
   template <class Traj>
   void initialise(double t0, const Measurement&, const Traj& traj) {
     c_.setState(t0, c_.observer().restState(), restFilters(), traj);
@@ -193,7 +198,7 @@ class WrappedCascade {
 
  private:
   FilterState<double> restFilters() const {
-    const auto rest = preloadedRest(c_.settings().model, c_.settings().F2d);
+    const auto rest = preloadedRest(c_.model().p, c_.settings().F2d);
     return {rest.state[idx::phi1], rest.state[idx::phi2], 0.0};
   }
   CascadeController<Mode> c_;
@@ -207,10 +212,10 @@ TEST(ClosedLoop, AControllerOfOnesOwnRunsAsTheCascadeDoes) {
     const ClosedLoopResult cascade = simulate(P, defaultMoves(), o);
     ClosedLoopResult own;
     if (mode == DriveMode::torque) {
-      WrappedCascade<DriveMode::torque> c(o.controller);
+      WrappedCascade<DriveMode::torque> c(P, o.controller);
       own = simulate(P, defaultMoves(), c, o);
     } else {
-      WrappedCascade<DriveMode::position> c(o.controller);
+      WrappedCascade<DriveMode::position> c(P, o.controller);
       own = simulate(P, defaultMoves(), c, o);
     }
     ASSERT_EQ(own.t.size(), cascade.t.size());
@@ -223,7 +228,7 @@ TEST(ClosedLoop, AControllerOfOnesOwnRunsAsTheCascadeDoes) {
 
 TEST(ClosedLoop, AControllerOfOnesOwnIsRefusedWhatOnlyTheCascadeHas) {
   ClosedLoopOptions o;
-  WrappedCascade<DriveMode::torque> c(o.controller);
+  WrappedCascade<DriveMode::torque> c(P, o.controller);
   o.continuous = true;
   EXPECT_THROW(simulate(P, defaultMoves(), c, o), std::invalid_argument);
   o.continuous = false;
@@ -258,6 +263,160 @@ TEST(ClosedLoop, ANonFiniteCommandEndsTheRunNamingItsTime) {
                 std::string::npos) << what;
     }
   }
+}
+
+// A recorder of one's own is handed what the default recorder (ClosedLoopResult) keeps,
+// record for record, and with sample() every controller step of the sampled loop with
+// the measurement it got: exact sensors read the plant's x_n, which the record at the
+// same instant holds.
+TEST(Recorder, SeesEveryRecordAndEverySample) {
+  struct Mine {
+    std::vector<double> t, x_n, F1, i1, f_hat, sample_t, measured_xn;
+    void operator()(const LoopRecord& r) {
+      t.push_back(r.t);
+      x_n.push_back(r.plant[idx::xn]);
+      F1.push_back(r.forces.left.force);
+      i1.push_back(r.currents.i1);
+      f_hat.push_back(r.f_tip_estimate);
+    }
+    void sample(const SampleRecord& s) {
+      sample_t.push_back(s.t);
+      measured_xn.push_back(s.measured[s.measured.size() - 1]);  // x_n is last in both modes
+    }
+  };
+  for (bool continuous : {false, true}) {
+    ClosedLoopOptions o;
+    o.continuous = continuous;
+    o.duration = 0.2;  // records every 1 ms, at the samples
+    const ClosedLoopResult ref = simulate(P, defaultMoves(), o);
+    Mine mine;
+    const std::vector<SlackInterval> slack = simulate(P, defaultMoves(), o, mine);
+    EXPECT_TRUE(slack.empty());
+    EXPECT_EQ(mine.t, ref.t);
+    EXPECT_EQ(mine.x_n, ref.x_n);
+    EXPECT_EQ(mine.F1, ref.F1);
+    EXPECT_EQ(mine.i1, ref.i1);
+    ASSERT_EQ(mine.f_hat.size(), ref.t.size());
+    EXPECT_TRUE(std::isnan(mine.f_hat.back()));  // the plain observer estimates no tip force
+    if (continuous) {
+      EXPECT_TRUE(mine.sample_t.empty());
+      continue;
+    }
+    ASSERT_EQ(mine.sample_t.size(), 200u);  // 0.2 s at Ts = 1 ms, the first at 1 ms
+    for (std::size_t k = 0; k < 200; ++k) {  // the sample at (k + 1) ms and the record there
+      EXPECT_EQ(mine.sample_t[k], ref.t[k + 1]);
+      EXPECT_EQ(mine.measured_xn[k], ref.x_n[k + 1]) << "t = " << ref.t[k + 1];
+    }
+  }
+}
+
+// The continuous loop hands each record over as the integrator reaches it and keeps no
+// state series: a recorder that ends the run at its 10th record has seen progress told 9
+// times (progress follows each record), not the whole run's 1701.
+TEST(Recorder, TheContinuousLoopRecordsAsItIntegrates) {
+  struct Stop {};
+  ClosedLoopOptions o;
+  o.continuous = true;
+  int progress = 0, records = 0;
+  o.progress = [&](double) { ++progress; };
+  const auto stopAtTen = [&](const LoopRecord&) {
+    if (++records == 10) throw Stop{};
+  };
+  EXPECT_THROW(simulate(P, defaultMoves(), o, stopAtTen), Stop);
+  EXPECT_EQ(records, 10);
+  EXPECT_EQ(progress, 9);
+}
+
+// The paper's cascade with its Luenberger observer written as a continuous law of one's
+// own from the library's public pieces (docs/control.md, "The continuous loop"): its
+// states are the filters and the estimate, its rate the cascade's and the observer's.
+struct CascadeAsLaw {
+  static constexpr DriveMode mode = DriveMode::torque;
+  static constexpr int size = 9;
+  using Obs = LuenbergerObserver<DriveMode::torque>;
+  CascadeModel<double> model{P, ControlGains{}, 30.0};
+  Obs observer{P, ObserverPoles{}, 30.0};
+  template <class S>
+  DriveCurrents<S> rate(double, const Eigen::Matrix<S, 9, 1>& c, const Eigen::Matrix<S, 3, 1>& q,
+                        const ReferenceOf<S>& r, Eigen::Matrix<S, 9, 1>& dc) const {
+    const auto& m = modelAs<S>(model);
+    const Eigen::Matrix<S, 6, 1> est = c.template tail<6>();
+    const PlantState<S> xm = Obs::modelState(est);
+    const CascadeOutput<S> out = evaluateCascade(m, FilterState<S>(c.template head<3>()), xm, r, mode, false);
+    const PlantState<S> model_rates =
+        torqueModeRhs(m.p, xm, out.forces, Obs::withTipForce(CartInput<S>{r.x, r.dx, S(0)}, est), out.currents);
+    dc.template head<3>() = out.rates;
+    dc.template tail<6>() = observer.rate(Eigen::Matrix<S, 6, 1>(model_rates), est, q);
+    return out.currents;
+  }
+  Eigen::Matrix<double, 9, 1> restState() const { return initialLoopState(P, LoopSettings{}).tail<9>(); }
+};
+
+// The continuous loop of a law of one's own runs the cascade written as a law exactly as
+// the library's continuous loop runs it (the same operations in the same order: every
+// record bit for bit), and linearises to the same Jacobian and compliance.
+TEST(ContinuousLaw, TheCascadeAsALawRunsAndLinearisesAsTheLibrarysLoop) {
+  ClosedLoopOptions o;
+  o.continuous = true;
+  o.duration = 0.4;
+  const ClosedLoopResult ref = simulate(P, defaultMoves(), o);
+  const ClosedLoopResult law = simulate(P, defaultMoves(), CascadeAsLaw{}, o);
+  EXPECT_TRUE(law.continuous);
+  EXPECT_EQ(law.t, ref.t);
+  EXPECT_EQ(law.x_n, ref.x_n);
+  EXPECT_EQ(law.phi1, ref.phi1);
+  EXPECT_EQ(law.i1, ref.i1);
+  EXPECT_EQ(law.i2, ref.i2);
+  EXPECT_EQ(law.F2, ref.F2);
+  EXPECT_TRUE(std::isnan(law.phi1d.back()));  // a law's internals are its own
+  const Eigen::VectorXd rest = loopEquilibrium(P, o);
+  const Eigen::VectorXd law_rest = lawLoopEquilibrium(P, CascadeAsLaw{}, initialLoopState(P, o));
+  EXPECT_LT((law_rest - rest).lpNorm<Eigen::Infinity>(), 1e-14);  // Newton's stopping tolerance
+  const Eigen::MatrixXd A = linearizeLoop(P, o, rest), A_law = linearizeLawLoop(P, CascadeAsLaw{}, rest);
+  EXPECT_EQ(A_law, A);
+  const LinearModel c = closedLoopComplianceModel(P, o, rest), c_law = lawComplianceModel(P, CascadeAsLaw{}, rest);
+  for (double f : {0.0, 5.0, 30.0, 200.0}) EXPECT_EQ(c_law.at(f), c.at(f)) << f << " Hz";
+}
+
+// A position-mode law without states that holds the servos at the pre-loaded rest angles
+// is the pre-stressed stand with its drives locked, which analysis/compliance.hpp models
+// by its own linearisation (linearize.hpp's locked cables): the same compliance to
+// rounding, and its run the locked stand's (x_n within the integrators' tolerance).
+struct HoldTheDrives {
+  static constexpr DriveMode mode = DriveMode::position;
+  static constexpr int size = 0;
+  double phi1, phi2;  // [rad]
+  template <class S>
+  DriveMotion<S> rate(double, const Eigen::Matrix<S, 0, 1>&, const Eigen::Matrix<S, 1, 1>&, const ReferenceOf<S>&,
+                      Eigen::Matrix<S, 0, 1>&) const {
+    return {S(phi1), S(0), S(phi2), S(0)};
+  }
+  Eigen::Matrix<double, 0, 1> restState() const { return {}; }
+};
+
+TEST(ContinuousLaw, HoldingTheServosIsThePrestressedStand) {
+  const auto rest = preloadedRest(P, 30.0);
+  const HoldTheDrives hold{rest.state[idx::phi1], rest.state[idx::phi2]};
+  const LinearModel locked = complianceModel(Variant::prestressed, P);
+  const LinearModel law = lawComplianceModel(P, hold, Eigen::Vector2d::Zero());
+  double worst = 0;
+  for (double f : {0.0, 1.0, 10.0, 19.0, 50.0, 200.0})
+    worst = std::max(worst, std::abs(law.at(f) - locked.at(f)) / std::abs(locked.at(f)));
+  std::printf("held servos against the locked-cables model: largest relative compliance difference %.2e\n", worst);
+  EXPECT_LT(worst, 1e-12);  // two linearisations of the same equations: rounding only
+  const LogChirp chirp;
+  ClosedLoopOptions o;
+  o.duration = 2.0;
+  const ClosedLoopResult run = simulate(P, chirp, hold, o);
+  const Series ex = excite(Variant::prestressed, P, chirp, o);
+  double dx = 0, peak = 0;
+  for (std::size_t i = 0; i < run.t.size(); ++i) {
+    dx = std::max(dx, std::abs(run.x_n[i] - ex["x_n"][i]));
+    peak = std::max(peak, std::abs(ex["x_n"][i]));
+  }
+  std::printf("held servos against the locked stand over 2 s of the chirp: max |dx_n| %.2e m of %.2e m\n", dx, peak);
+  EXPECT_LT(dx, 1e-8 * peak);  // two integrations at rtol 1e-7 of a response that stays in phase
+  EXPECT_TRUE(std::isnan(run.i1.back()));  // ideal servos: no currents
 }
 
 TEST(Feasibility, ExtremaWithTheirTimesOverTheFiniteEntries) {

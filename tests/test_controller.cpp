@@ -19,7 +19,7 @@ constexpr double Ts = 1e-3;
 // A torque-mode controller with the plant held at the pre-loaded rest and the filters
 // displaced from their rest values by d1 (phi1d) and d2 (phi2d) [rad] at t = 0.
 CascadeController<DriveMode::torque> displacedFilters(double d1, double d2) {
-  CascadeController<DriveMode::torque> ctl(CascadeSettings{});
+  CascadeController<DriveMode::torque> ctl(P, CascadeSettings{});
   const auto rest = preloadedRest(P, 30.0);
   const FilterState<double> c(rest.state[idx::phi1] + d1, rest.state[idx::phi2] + d2, 0.0);
   ctl.setState(0.0, rest.state, c, RestingReference{});
@@ -29,7 +29,7 @@ CascadeController<DriveMode::torque> displacedFilters(double d1, double d2) {
 }  // namespace
 
 TEST(CascadeController, RealTimeStepAtRestHoldsTheHoldingCurrents) {
-  CascadeController<DriveMode::torque> ctl(CascadeSettings{});
+  CascadeController<DriveMode::torque> ctl(P, CascadeSettings{});
   const RestingReference rest;
   const auto r = preloadedRest(P, 30.0);
   ctl.initialise(0.0, Eigen::Vector3d(r.state.head<3>()), rest);
@@ -69,7 +69,7 @@ TEST(CascadeController, ALateSampleIsIntegratedOverItsRealInterval) {
 TEST(CascadeController, TheIntervalIsFlaggedBeyondItsTolerance) {
   const auto rest = preloadedRest(P, 30.0);
   for (const double h : {0.95 * Ts, 1.05 * Ts, 1.0999 * Ts, 1.1001 * Ts, 0.5 * Ts, 2 * Ts}) {
-    CascadeController<DriveMode::torque> ctl(CascadeSettings{});
+    CascadeController<DriveMode::torque> ctl(P, CascadeSettings{});
     ctl.reset();
     const DriveCommand& cmd = ctl.step(h, Eigen::Vector3d(rest.state.head<3>()), RestingReference{});
     EXPECT_EQ(cmd.status.interval_off, std::abs(h - Ts) > 0.1 * Ts) << h;
@@ -115,7 +115,7 @@ TEST(CascadeController, ANonFiniteMeasurementIsRejectedNotThrown) {
 // stepping one leaves the other as it was.
 TEST(CascadeController, CopiesAreIndependentControllers) {
   const MoveSequence traj = defaultMoves();
-  CascadeController<DriveMode::position> a(CascadeSettings{});
+  CascadeController<DriveMode::position> a(P, CascadeSettings{});
   a.initialise(0.0, traj);
   for (int k = 1; k <= 300; ++k) a.step(k * Ts, Eigen::Matrix<double, 1, 1>(0.9 * traj.evaluate(k * Ts).x), traj);
   CascadeController<DriveMode::position> b = a;
@@ -150,18 +150,18 @@ TEST(CascadeController, WhatTheLawsCannotUseIsFlaggedNotThrown) {
   const auto rest = preloadedRest(P, 30.0);
   const Eigen::Vector3d q = rest.state.head<3>();
   {  // a time that is not finite
-    CascadeController<DriveMode::torque> ctl(CascadeSettings{});
+    CascadeController<DriveMode::torque> ctl(P, CascadeSettings{});
     EXPECT_TRUE(ctl.step(INFINITY, q, RestingReference{}).status.sample_repeated);
     EXPECT_TRUE(ctl.step(Ts, q, RestingReference{}).status.regular());
   }
   {  // a finite spike past the drives: rejected like a NaN
-    CascadeController<DriveMode::torque> ctl(CascadeSettings{});
+    CascadeController<DriveMode::torque> ctl(P, CascadeSettings{});
     const DriveCommand& cmd = ctl.step(Ts, Eigen::Vector3d(q[0], q[1], 1e6), RestingReference{});
     EXPECT_TRUE(cmd.status.measurement_rejected);
     EXPECT_TRUE(std::isfinite(cmd.currents.i1) && std::isfinite(cmd.currents.i2));
   }
   {  // an estimate the laws cannot use: the step is undone, the command held
-    CascadeController<DriveMode::torque> ctl(CascadeSettings{});
+    CascadeController<DriveMode::torque> ctl(P, CascadeSettings{});
     const double i1 = ctl.command().currents.i1;
     Eigen::Matrix<double, 6, 1> bad = rest.state;
     bad[idx::xn] = std::numeric_limits<double>::quiet_NaN();
@@ -176,13 +176,13 @@ TEST(CascadeController, WhatTheLawsCannotUseIsFlaggedNotThrown) {
 TEST(CascadeController, AnObserverForAnotherSamplePeriodIsRejected) {
   CascadeSettings s;
   LuenbergerObserver<DriveMode::torque> continuous(P, ObserverPoles{}, 30.0);  // Ts = 0
-  EXPECT_THROW((CascadeController<DriveMode::torque>(s, continuous)), std::invalid_argument);
+  EXPECT_THROW((CascadeController<DriveMode::torque>(P, s, continuous)), std::invalid_argument);
   LuenbergerObserver<DriveMode::torque> sampled(P, ObserverPoles{}, 30.0, s.sample_period);
-  EXPECT_NO_THROW((CascadeController<DriveMode::torque>(s, sampled)));
+  EXPECT_NO_THROW((CascadeController<DriveMode::torque>(P, s, sampled)));
 }
 
 TEST(CascadeController, ANegativeIntervalToleranceIsRejected) {
   CascadeSettings s;
   s.interval_tolerance = -0.1;
-  EXPECT_THROW(CascadeController<DriveMode::torque>{s}, std::invalid_argument);
+  EXPECT_THROW(CascadeController<DriveMode::torque>(P, s), std::invalid_argument);
 }

@@ -2,6 +2,7 @@
 // count, sweep and Monte Carlo designs as stated, figures against direct runs and the
 // observer's static-stiffness limit, failures reported per design.
 #include <cablestiff/analysis/design_study.hpp>
+#include <cablestiff/io/csv.hpp>
 
 #include <gtest/gtest.h>
 
@@ -67,8 +68,8 @@ TEST(DesignStudy, ResultsAreBitwiseEqualOnOneAndManyThreads) {
   }
   // The table is the same text as well.
   std::ostringstream t1, t4;
-  designTable(designs, one).write(t1);
-  designTable(designs, four).write(t4);
+  writeCsv(designTable(designs, one), t1);
+  writeCsv(designTable(designs, four), t4);
   EXPECT_EQ(t1.str(), t4.str());
 }
 
@@ -135,7 +136,7 @@ TEST(DesignStudy, AFailingDesignIsReportedNotThrown) {
   EXPECT_FALSE(r[1].ok);
   std::printf("failed design: %s\n", r[1].error.c_str());
   EXPECT_NE(r[1].error.find("cablestiff"), std::string::npos);
-  const CsvTable t = designTable(d, r);
+  const Series t = designTable(d, r);
   EXPECT_EQ(t.rows(), 2u);
   s.threads = -1;
   EXPECT_THROW(runDesignStudy(d, s), std::invalid_argument);

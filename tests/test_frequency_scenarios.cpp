@@ -17,9 +17,9 @@ const Parameters<double> P;
 
 TEST(FrequencyResponse, BeamAloneChirpMatchesTheLinearisedCurve) {
   // The default log chirp drives the cart (x = x_nd); record at 1 kHz.
-  const ExcitationRecord r = excite(Variant::beam_alone, P, LogChirp{});
-  ASSERT_EQ(r.t.size(), 120001u);
-  const FrequencyResponse est = estimateFrfWholeRecord(r.t, r.x_nd, r.x_n, 0.5, 40);
+  const Series r = excite(Variant::beam_alone, P, LogChirp{});
+  ASSERT_EQ(r["t"].size(), 120001u);
+  const FrequencyResponse est = estimateFrfWholeRecord(r["t"], r["x_nd"], r["x_n"], 0.5, 40);
   const LinearModel lin = beamAloneModel(P);
   double peak = -1e9, f_peak = 0;
   for (std::size_t i = 0; i < est.f.size(); ++i) {
@@ -47,15 +47,15 @@ TEST(FrequencyResponse, PrestressedCablesHoldTheTip) {
   EXPECT_LT(max_db, FrequencyResponse::db(locked.at(0.01)) + 1e-6);
 
   // The chirp on the nonlinear plant (cable geometry, 0.85 mm tip motion) against it.
-  const ExcitationRecord r = excite(Variant::prestressed, P, LogChirp{});
-  const FrequencyResponse est = estimateFrfWholeRecord(r.t, r.x_nd, r.x_n, 0.1, 50);
+  const Series r = excite(Variant::prestressed, P, LogChirp{});
+  const FrequencyResponse est = estimateFrfWholeRecord(r["t"], r["x_nd"], r["x_n"], 0.1, 50);
   double worst = 0;
   for (std::size_t i = 0; i < est.f.size(); ++i)
     worst = std::max(worst, std::abs(FrequencyResponse::db(est.H[i]) - FrequencyResponse::db(locked.at(est.f[i]))));
   std::printf("pre-stressed cables, chirp against linearised: worst %.2e dB; F1 min %.3f N\n", worst,
-              *std::min_element(r.F1.begin(), r.F1.end()));
+              *std::min_element(r["F1"].begin(), r["F1"].end()));
   EXPECT_LT(worst, 0.05);
-  EXPECT_GT(*std::min_element(r.F1.begin(), r.F1.end()), 0.0);  // the 0.01 m chirp keeps both cables taut
+  EXPECT_GT(*std::min_element(r["F1"].begin(), r["F1"].end()), 0.0);  // the 0.01 m chirp keeps both cables taut
 }
 
 TEST(FrequencyResponse, ControlledLoopIsBalancedAndTheChirpAgrees) {

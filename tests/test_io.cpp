@@ -13,11 +13,11 @@
 using namespace cablestiff;
 
 TEST(Csv, RoundTripIsExactAndColumnsAreFoundByName) {
-  CsvTable t;
+  Series t;
   t.add("t [s]", {0.0, 1e-3, 2e-3}).add("x_n [m]", {1.0 / 3, -2.5e-7, M_PI});
   std::stringstream ss;
-  t.write(ss);
-  const CsvTable r = CsvTable::read(ss, "mem");
+  writeCsv(t, ss);
+  const Series r = readCsv(ss, "mem");
   ASSERT_EQ(r.rows(), 3u);
   EXPECT_EQ(r.column("x_n"), t.column(1));  // bit-exact: 17 significant digits
   EXPECT_EQ(r.column("t [s]"), t.column(0));
@@ -29,13 +29,13 @@ TEST(Csv, RoundTripIsExactAndColumnsAreFoundByName) {
 // Subnormal numbers were written but not read back (strtod's ERANGE); a name with a comma
 // was written unquoted and split on reading.
 TEST(Csv, RoundTripIsExactForSubnormalsAndQuotedNames) {
-  CsvTable t;
+  Series t;
   const std::vector<double> tiny = {1e-310, -4.9406564584124654e-324, 2.2250738585072014e-308, 0.0};
   t.add("tiny [m]", tiny).add("F1, F2 [N]", {1, 2, 3, 4}).add("say \"hi\"", {5, 6, 7, 8});
   std::stringstream ss;
-  t.write(ss);
+  writeCsv(t, ss);
   EXPECT_EQ(ss.str().substr(0, ss.str().find('\n')), "tiny [m],\"F1, F2 [N]\",\"say \"\"hi\"\"\"");
-  const CsvTable r = CsvTable::read(ss, "mem");
+  const Series r = readCsv(ss, "mem");
   ASSERT_EQ(r.names(), t.names());
   for (std::size_t i = 0; i < tiny.size(); ++i)
     EXPECT_EQ(r.column(0)[i], tiny[i]) << i;  // bit-exact
@@ -43,40 +43,40 @@ TEST(Csv, RoundTripIsExactForSubnormalsAndQuotedNames) {
   // A name with spaces at its ends is quoted, or reading would trim them (found by
   // fuzz/fuzz_csv: the header '" ",x' read back with an empty name).
   std::stringstream spaced("\" \",x\n1,2\n");
-  const CsvTable s = CsvTable::read(spaced, "s.csv");
+  const Series s = readCsv(spaced, "s.csv");
   ASSERT_EQ(s.names(), (std::vector<std::string>{" ", "x"}));
   std::stringstream again;
-  s.write(again);
+  writeCsv(s, again);
   EXPECT_EQ(again.str().substr(0, again.str().find('\n')), "\" \",x");
-  EXPECT_EQ(CsvTable::read(again, "again").names(), s.names());
+  EXPECT_EQ(readCsv(again, "again").names(), s.names());
   // What cannot be read back is refused when it is added.
-  EXPECT_NE(messageOf([] { CsvTable().add("", {1.0}); }).find("must be non-empty and on one line"),
+  EXPECT_NE(messageOf([] { Series().add("", {1.0}); }).find("must be non-empty and on one line"),
             std::string::npos);
-  EXPECT_NE(messageOf([] { CsvTable().add("a\nb", {1.0}); }).find("on one line"),
+  EXPECT_NE(messageOf([] { Series().add("a\nb", {1.0}); }).find("on one line"),
             std::string::npos);
   std::stringstream open_quote("\"x [m],y\n1,2\n");
   EXPECT_NE(messageOf([&] {
-              CsvTable::read(open_quote, "q.csv");
+              readCsv(open_quote, "q.csv");
             }).find("q.csv:1: unterminated quoted column name"),
             std::string::npos);
   std::stringstream overflow("x\n1e400\n");
   EXPECT_NE(messageOf([&] {
-              CsvTable::read(overflow, "o.csv");
+              readCsv(overflow, "o.csv");
             }).find("o.csv:2: field 1 ('x') is not a finite number: '1e400'"),
             std::string::npos);
 }
 
 TEST(Csv, MalformedLinesAreNamed) {
   std::stringstream a("t [s],x [m]\n0,1\n0.001,1,2\n");
-  EXPECT_NE(messageOf([&] { CsvTable::read(a, "rec.csv"); }).find("rec.csv:3: expected 2 fields, got 3"),
+  EXPECT_NE(messageOf([&] { readCsv(a, "rec.csv"); }).find("rec.csv:3: expected 2 fields, got 3"),
             std::string::npos);
   std::stringstream b("t [s],x [m]\n0,1\n0.001,abc\n");
-  EXPECT_NE(messageOf([&] { CsvTable::read(b, "rec.csv"); }).find("rec.csv:3: field 2 ('x [m]') is not a finite number: 'abc'"),
+  EXPECT_NE(messageOf([&] { readCsv(b, "rec.csv"); }).find("rec.csv:3: field 2 ('x [m]') is not a finite number: 'abc'"),
             std::string::npos);
   std::stringstream c("t [s],x [m]\n0,nan\n");
-  EXPECT_NE(messageOf([&] { CsvTable::read(c, "rec.csv"); }).find("rec.csv:2:"), std::string::npos);
+  EXPECT_NE(messageOf([&] { readCsv(c, "rec.csv"); }).find("rec.csv:2:"), std::string::npos);
   std::stringstream d("");
-  EXPECT_NE(messageOf([&] { CsvTable::read(d, "rec.csv"); }).find("no header"), std::string::npos);
+  EXPECT_NE(messageOf([&] { readCsv(d, "rec.csv"); }).find("no header"), std::string::npos);
 }
 
 TEST(Json, ParametersRoundTripAndKeepDefaults) {

@@ -151,7 +151,7 @@ namespace {
 Eigen::Matrix<double, 15, 1> oneSample(const Parameters<double>& plant, const CascadeSettings& s,
                                        const Eigen::Matrix<double, 15, 1>& z) {
   const RestingReference rest;
-  CascadeController<DriveMode::torque> ctl(s);
+  CascadeController<DriveMode::torque> ctl(plant, s);
   ctl.setState(0.0, PlantState<double>(z.tail<6>()), FilterState<double>(z.segment<3>(6)), rest);
   IntegratorOptions opt;
   opt.rtol = 1e-13;
@@ -187,7 +187,7 @@ struct Robustness {
 // own rest.
 Robustness robustness(const Parameters<double>& model) {
   ClosedLoopOptions o;
-  o.controller.model = model;
+  o.controller_model = model;
   const Eigen::VectorXd rest = loopEquilibrium(P, o);
   Robustness r{};
   const Eigen::VectorXcd ev = linearizeLoop(P, o, rest).eigenvalues();

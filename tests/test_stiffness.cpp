@@ -99,8 +99,8 @@ TEST(Compliance, BeamAloneBySimulationMatchesTheLinearisedResponse) {
   s.amplitude = 1.0;
   s.sweep = 60.0;
   const LogChirp chirp{s};
-  const ForceResponseRecord rec = exciteByForce(Variant::beam_alone, P, TipForce::following(chirp), chirp.duration());
-  const FrequencyResponse H = estimateFrfWholeRecord(rec.t, rec.f_tip, rec.x_n, 0.5, 40.0);
+  const Series rec = exciteByForce(Variant::beam_alone, P, TipForce::following(chirp), chirp.duration());
+  const FrequencyResponse H = estimateFrfWholeRecord(rec["t"], rec["f_tip"], rec["x_n"], 0.5, 40.0);
   double worst = 0, peak = 0, peak_hz = 0;
   for (std::size_t i = 0; i < H.f.size(); ++i) {
     worst = std::max(worst, std::abs(FrequencyResponse::db(H.H[i]) - FrequencyResponse::db(beamCompliance(H.f[i]))));
@@ -181,8 +181,8 @@ TEST(Compliance, ContinuousTorqueLoopBySimulationMatchesItsLinearisation) {
   const LogChirp chirp{s};
   ClosedLoopOptions o;
   o.continuous = true;
-  const ForceResponseRecord rec = exciteByForce(Variant::torque_mode, P, TipForce::following(chirp), chirp.duration(), o);
-  const FrequencyResponse H = estimateFrfWholeRecord(rec.t, rec.f_tip, rec.x_n, 0.5, 40.0);
+  const Series rec = exciteByForce(Variant::torque_mode, P, TipForce::following(chirp), chirp.duration(), o);
+  const FrequencyResponse H = estimateFrfWholeRecord(rec["t"], rec["f_tip"], rec["x_n"], 0.5, 40.0);
   const LinearModel lin = complianceModel(Variant::torque_mode, P, o);
   double worst = 0;
   for (std::size_t i = 0; i < H.f.size(); ++i)
@@ -205,7 +205,7 @@ TEST(DisturbanceRejection, RandomForceDeviationFollowsTheCompliance) {
   double rms[2];
   int i = 0;
   for (Variant v : {Variant::beam_alone, Variant::torque_mode}) {
-    const ForceResponseRecord rec = exciteByForce(v, P, force, 30.0, o);
+    const Series rec = exciteByForce(v, P, force, 30.0, o);
     // One period after 20 s (transients decayed): compare with the linear prediction.
     const DisturbanceResponse d = disturbanceResponse(rec, 20.0);
     const LinearModel lin = complianceModel(v, P, o);

@@ -1,6 +1,12 @@
-// Observers and a controller that do not model their concept (tests/check_concept_messages.cmake
-// compiles this file once per case and expects the library's message for it).
+// Observers, a controller, a recorder and a continuous law that do not model their concept
+// (tests/check_concept_messages.cmake compiles this file once per case and expects the
+// library's message for it).
 #include <cablestiff/control/controller.hpp>
+#if defined(RECORDER_WRONG_ARGUMENT)
+#include <cablestiff/sim/closed_loop.hpp>
+#elif defined(LAW_FOR_DOUBLE_ONLY)
+#include <cablestiff/control/continuous_law.hpp>
+#endif
 
 using namespace cablestiff;
 
@@ -34,11 +40,29 @@ struct BadController {  // step returns a copy: the loop holds a reference to th
   double samplePeriod() const { return 1e-3; }
   DriveCommand held;
 };
+#elif defined(RECORDER_WRONG_ARGUMENT)
+struct BadRecorder {  // takes the plant state, not the record
+  void operator()(const PlantState<double>&) {}
+};
+#elif defined(LAW_FOR_DOUBLE_ONLY)
+struct BadLaw {  // its rate is not a template on the scalar: the loop could not be linearised
+  static constexpr DriveMode mode = DriveMode::position;
+  static constexpr int size = 0;
+  DriveMotion<double> rate(double, const Eigen::Matrix<double, 0, 1>&, const Eigen::Matrix<double, 1, 1>&,
+                           const ReferenceOf<double>&, Eigen::Matrix<double, 0, 1>&) const {
+    return {};
+  }
+  Eigen::Matrix<double, 0, 1> restState() const { return {}; }
+};
 #endif
 
 int main() {
 #if defined(COMMAND_BY_VALUE)
   return SampledControllerCheck<BadController, TrajectoryRef>::value ? 0 : 1;
+#elif defined(RECORDER_WRONG_ARGUMENT)
+  return RecorderCheck<BadRecorder>::value ? 0 : 1;
+#elif defined(LAW_FOR_DOUBLE_ONLY)
+  return ContinuousLawCheck<BadLaw>::value ? 0 : 1;
 #else
   return sizeof(CascadeController<DriveMode::torque, Bad>) > 0 ? 0 : 1;
 #endif

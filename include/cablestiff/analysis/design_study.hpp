@@ -64,7 +64,7 @@ inline DesignResult evaluateDesign(const Design& d, const DesignStudySettings& s
   try {
     ClosedLoopOptions o = s.base;
     o.mode = s.mode;
-    o.controller.model = d.model;
+    o.controller_model = d.model;
     o.controller.gains = d.gains;
     o.controller.F2d = d.F2d;
     const Variant v = s.mode == DriveMode::torque ? Variant::torque_mode : Variant::position_mode;
@@ -173,7 +173,7 @@ inline std::vector<Design> monteCarloDesigns(const Design& nominal, double delta
 }
 
 /// The study as a table, one row per design (failed designs: NaN figures, ok = 0).
-inline CsvTable designTable(const std::vector<Design>& designs, const std::vector<DesignResult>& results) {
+inline Series designTable(const std::vector<Design>& designs, const std::vector<DesignResult>& results) {
   if (designs.size() != results.size())
     throw std::invalid_argument("cablestiff: design table: designs and results differ in number");
   std::vector<double> cols[20];
@@ -193,7 +193,7 @@ inline CsvTable designTable(const std::vector<Design>& designs, const std::vecto
                            "0.01 Hz stiffness [N/m]", "min dynamic stiffness [N/m]", "min at [Hz]",
                            "peak error [m]", "RMS error [m]", "F1 min [N]", "F2 min [N]", "|i1| peak [A]",
                            "|i2| peak [A]"};
-  CsvTable t;
+  Series t;
   for (int c = 0; c < 20; ++c) t.add(names[c], cols[c]);
   return t;
 }

@@ -1,14 +1,16 @@
 #pragma once
 /// @file analysis/feasibility.hpp
 /// What a run demanded of the stand: the smallest cable forces and the largest currents,
-/// with when they occurred, and the first instant a cable would have had to push. For
-/// any record with these series (ClosedLoopResult, ExcitationRecord); entries that are
-/// NaN (no cables, or ideal servos without currents) are skipped.
+/// with when they occurred, and the first instant a cable would have had to push, of a
+/// run's series t, F1, F2, i1, i2 (a ClosedLoopResult, or excite()'s Series); entries that
+/// are NaN (no cables, or ideal servos without currents) are skipped.
 
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
 #include <vector>
+
+#include "cablestiff/series.hpp"
 
 namespace cablestiff {
 
@@ -67,7 +69,11 @@ inline Feasibility feasibility(const std::vector<double>& t, const std::vector<d
   return f;
 }
 
-/// The report of any record with members t, F1, F2, i1, i2.
+/// The report of a series with the columns t, F1, F2, i1, i2 (excite()'s).
+/// @throws std::invalid_argument naming a missing column.
+inline Feasibility feasibility(const Series& s) { return feasibility(s["t"], s["F1"], s["F2"], s["i1"], s["i2"]); }
+
+/// The report of a record with members t, F1, F2, i1, i2 (a ClosedLoopResult).
 template <class Record>
 Feasibility feasibility(const Record& r) {
   return feasibility(r.t, r.F1, r.F2, r.i1, r.i2);

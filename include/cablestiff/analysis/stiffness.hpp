@@ -16,23 +16,17 @@
 
 namespace cablestiff {
 
-/// The record of a force excitation: the tip force and the TCP's response, with the
-/// reference at rest (SI units).
-struct ForceResponseRecord {
-  std::vector<double> t, f_tip, x_n;
-};
-
 /// Excites variant v at rest with the tip force `force` for `duration` seconds and
 /// records at o.record_period: excite() with the reference at rest (o.tip_force and
 /// o.duration replaced).
+/// @return excite()'s series (the tip force in f_tip [N], the TCP's response in x_n [m])
 template <template <DriveMode> class ObserverOf = LuenbergerObserver>
-ForceResponseRecord exciteByForce(Variant v, const Parameters<double>& plant, const TipForce& force,
-                                         double duration, const ClosedLoopOptions& o = {}) {
+Series exciteByForce(Variant v, const Parameters<double>& plant, const TipForce& force, double duration,
+                     const ClosedLoopOptions& o = {}) {
   ClosedLoopOptions fo = o;
   fo.tip_force = force;
   fo.duration = duration;
-  ExcitationRecord r = excite<ObserverOf>(v, plant, restingReference(), fo);
-  return {std::move(r.t), std::move(r.f_tip), std::move(r.x_n)};
+  return excite<ObserverOf>(v, plant, restingReference(), fo);
 }
 
 /// How far the TCP strays under a force (the reference at rest), over a record.
@@ -42,17 +36,19 @@ struct DisturbanceResponse {
   double rms_force = 0;       ///< RMS of the force [N]
 };
 
-/// RMS and peak TCP deviation of a force response, over the samples from t_from [s] on
-/// (to leave out a start-up transient).
-/// @throws std::invalid_argument if no sample is left.
-inline DisturbanceResponse disturbanceResponse(const ForceResponseRecord& r, double t_from = 0.0) {
+/// RMS and peak TCP deviation of a force response (a series with t, x_n and f_tip, as
+/// exciteByForce records), over the samples from t_from [s] on (to leave out a start-up
+/// transient).
+/// @throws std::invalid_argument if no sample is left or a column is missing.
+inline DisturbanceResponse disturbanceResponse(const Series& r, double t_from = 0.0) {
+  const std::vector<double>&t = r["t"], &x_n = r["x_n"], &f_tip = r["f_tip"];
   DisturbanceResponse d;
   std::size_t n = 0;
-  for (std::size_t i = 0; i < r.t.size(); ++i) {
-    if (r.t[i] < t_from) continue;
-    d.rms_deviation += r.x_n[i] * r.x_n[i];
-    d.rms_force += r.f_tip[i] * r.f_tip[i];
-    d.peak_deviation = std::max(d.peak_deviation, std::abs(r.x_n[i]));
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    if (t[i] < t_from) continue;
+    d.rms_deviation += x_n[i] * x_n[i];
+    d.rms_force += f_tip[i] * f_tip[i];
+    d.peak_deviation = std::max(d.peak_deviation, std::abs(x_n[i]));
     ++n;
   }
   if (n == 0) throw std::invalid_argument("cablestiff: disturbance response: no sample after t_from");

@@ -6,6 +6,7 @@
 /// (analysis/loop_linearization.hpp) and integrated (sim/closed_loop.hpp). This header
 /// needs only Eigen: algebraic work on the loop does not reach the integrator.
 
+#include <optional>
 #include <type_traits>
 #include <vector>
 
@@ -24,10 +25,19 @@ namespace cablestiff {
 /// (LuenbergerObserver by default, or DisturbanceObserver).
 struct LoopSettings {
   DriveMode mode = DriveMode::torque;
-  CascadeSettings controller{};     ///< the controller's model, gains, poles, F2d, Ts, compensation
+  CascadeSettings controller{};     ///< the controller's gains, poles, F2d, Ts, compensation
+  /// The parameters the controller and observer believe; unset: the plant's own (a
+  /// controller that knows the stand it runs on). Set it to study a mismatched model.
+  std::optional<Parameters<double>> controller_model;
   bool ideal_measurement = false;   ///< the controllers use the true state, no observer
   TipForce tip_force;               ///< external force on the tip [N], acting on the plant only
 };
+
+/// The parameters the loop's controller and observer believe: o.controller_model, or the
+/// plant's.
+inline const Parameters<double>& controllerModel(const Parameters<double>& plant, const LoopSettings& o) {
+  return o.controller_model ? *o.controller_model : plant;
+}
 
 /// The size of the continuous loop's state for a drive mode and observer.
 template <template <DriveMode> class ObserverOf = LuenbergerObserver>
@@ -184,9 +194,10 @@ ContinuousLoop<Mode, Traj, ObserverOf<Mode>> makeContinuousLoop(const Parameters
                                                                 const LoopSettings& o, const Traj& traj) {
   using Loop = ContinuousLoop<Mode, Traj, ObserverOf<Mode>>;
   const CascadeSettings& s = o.controller;
+  const Parameters<double>& model = controllerModel(plant, o);
   return Loop{plant,
-              CascadeModel<double>(s.model, s.gains, s.F2d),
-              typename Loop::ObserverType(s.model, s.poles, s.F2d),
+              CascadeModel<double>(model, s.gains, s.F2d),
+              typename Loop::ObserverType(model, s.poles, s.F2d),
               &traj,
               o.ideal_measurement,
               o.tip_force.active() ? &o.tip_force : nullptr};
@@ -199,7 +210,7 @@ template <template <DriveMode> class ObserverOf = LuenbergerObserver>
 Eigen::VectorXd initialLoopState(const Parameters<double>& plant, const LoopSettings& o) {
   const CascadeSettings& s = o.controller;
   const auto rest = preloadedRest(plant, s.F2d);
-  const auto mrest = preloadedRest(s.model, s.F2d);
+  const auto mrest = preloadedRest(controllerModel(plant, o), s.F2d);
   Eigen::VectorXd x = Eigen::VectorXd::Zero(loopSize<ObserverOf>(o.mode));
   if (o.mode == DriveMode::torque)
     x.head<15>() << rest.state, mrest.state[idx::phi1], mrest.state[idx::phi2], 0.0, mrest.state;

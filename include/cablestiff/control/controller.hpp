@@ -80,9 +80,9 @@ class TcpTrackingController {
   Eigen::Vector2d c_ = Eigen::Vector2d::Zero();
 };
 
-/// Settings of the sampled cascade.
+/// Settings of the sampled cascade. The parameters it believes (its model) are not among
+/// them: the controller takes them as its first argument.
 struct CascadeSettings {
-  Parameters<double> model{};   ///< the parameters the controller and observer believe
   ControlGains gains{};
   ObserverPoles poles{};
   double F2d = 30.0;            ///< cable 2 pre-load [N]
@@ -149,18 +149,20 @@ class CascadeController {
   using Measurement = typename ObserverType::Measurement;
   using Estimate = typename ObserverType::State;
 
-  /// The cascade with the library's observer, its gain placed at s.poles.
+  /// The cascade on `model` (the parameters the controller and observer believe: those of
+  /// the stand it runs on, identified) with the library's observer, its gain placed at
+  /// s.poles.
   /// @throws std::invalid_argument for invalid parameters, gains, poles, pre-load, a
   ///         sample period that is not positive and finite or a negative interval tolerance.
-  explicit CascadeController(const CascadeSettings& s)
-      : CascadeController(s, Observer(s.model, s.poles, s.F2d, s.sample_period)) {}
+  CascadeController(const Parameters<double>& model, const CascadeSettings& s)
+      : CascadeController(model, s, Observer(model, s.poles, s.F2d, s.sample_period)) {}
 
-  /// The cascade with a given observer (its gain the user's, for instance a steady-state
-  /// Kalman gain); s.poles is not used.
+  /// The cascade on `model` with a given observer (its gain the user's, for instance a
+  /// steady-state Kalman gain); s.poles is not used.
   /// @throws std::invalid_argument as above, or if the observer offers samplePeriod() and
   ///         it is not s.sample_period (a continuous gain in a sampled loop, say).
-  CascadeController(const CascadeSettings& s, Observer observer)
-      : settings_(checked(s)), model_(s.model, s.gains, s.F2d), observer_(std::move(observer)),
+  CascadeController(const Parameters<double>& model, const CascadeSettings& s, Observer observer)
+      : settings_(checked(s)), model_(model, s.gains, s.F2d), observer_(std::move(observer)),
         preload_(model_), tcp_(model_) {
     if constexpr (detail::hasSamplePeriod<Observer>::value) {
       if (observer_.samplePeriod() != s.sample_period) {
@@ -268,6 +270,7 @@ class CascadeController {
   FilterState<double> filters() const { return {tcp_.state()[0], preload_.phi2d(), tcp_.state()[1]}; }
   /// phi_d' and phi_d'' at the last sample (before any half-sample prediction).
   const CascadeOutput<double>& lastOutput() const { return out_; }
+  /// What the laws believe: the parameters (model().p), gains and pre-load.
   const CascadeModel<double>& model() const { return model_; }
   const CascadeSettings& settings() const { return settings_; }
 

@@ -15,14 +15,16 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "cablestiff/compiled.hpp"
+#include "cablestiff/control/continuous_law.hpp"
 #include "cablestiff/control/continuous_loop.hpp"
 #include "cablestiff/control/controller.hpp"
 #include "cablestiff/disturbance.hpp"
-#include "cablestiff/io/csv.hpp"
 #include "cablestiff/sensors.hpp"
+#include "cablestiff/series.hpp"
 #include "cablestiff/sim/integrator.hpp"
 #include "cablestiff/systems.hpp"
 
@@ -91,7 +93,53 @@ class SlackCableError : public std::runtime_error {
   int cable_;
 };
 
-/// The recorded series of a closed-loop run (SI units), one entry per record instant.
+/// What the loop hands its recorder at a record instant (SI units).
+struct LoopRecord {
+  double t = 0;                       ///< [s]
+  Reference reference;                ///< the desired TCP motion (x_nd and its derivatives)
+  CartInput<double> cart;             ///< the cart (it follows the reference) and the tip force
+  /// The plant's state; position mode: the drives at their commanded motion, with the tip.
+  PlantState<double> plant;
+  PlantForces<double> forces;         ///< the cables' and the beam's forces at `plant`
+  DriveCurrents<double> currents;     ///< what the drives get [A]; position mode (ideal servos): NaN
+  const DriveCommand* command = nullptr;  ///< the sampled loop's held command (continuous loop: null)
+  FilterState<double> filters;        ///< the cascade's filters; NaN for a controller without them
+  /// The observer's estimate in the plant's layout (position mode: the commanded drive
+  /// motion with the tip estimate); NaN for a controller without it.
+  PlantState<double> estimate;
+  double f_tip_estimate = 0;          ///< the disturbance observer's tip-force estimate [N] (else NaN)
+};
+
+/// What the sampled loop hands a recorder that asks for every sample: the measurement the
+/// controller got at t and the command it returned.
+struct SampleRecord {
+  double t;                                     ///< [s]
+  Eigen::Ref<const Eigen::VectorXd> measured;   ///< torque mode (phi1, phi2, x_n), position mode x_n
+  const DriveCommand& command;
+};
+
+namespace detail {
+template <class R, class = void>
+struct recordsSamples : std::false_type {};
+template <class R>
+struct recordsSamples<R, std::void_t<decltype(std::declval<R&>().sample(std::declval<const SampleRecord&>()))>>
+    : std::true_type {};
+}  // namespace detail
+
+/// Checks at compile time that R is a recorder (docs/control.md, "Recording"): called as
+/// recorder(record) with a const LoopRecord& at every record instant, in time order; if it
+/// also has sample(const SampleRecord&), the sampled loop calls that after every
+/// controller step.
+template <class R>
+struct RecorderCheck {
+  static_assert(std::is_invocable_v<R&, const LoopRecord&>,
+                "cablestiff: a recorder is called as recorder(record) with a const LoopRecord& at every record "
+                "instant");
+  static constexpr bool value = true;
+};
+
+/// The recorded series of a closed-loop run (SI units), one entry per record instant: the
+/// default recorder.
 struct ClosedLoopResult {
   DriveMode mode = DriveMode::torque;
   bool continuous = false;
@@ -103,6 +151,28 @@ struct ClosedLoopResult {
   std::array<std::vector<double>, 6> estimate;
   std::vector<SlackInterval> slack;
   std::vector<SaturationInterval> saturation;
+
+  /// Appends one record.
+  void operator()(const LoopRecord& r) {
+    t.push_back(r.t);
+    x.push_back(r.cart.x);
+    x_nd.push_back(r.reference.x);
+    x_n.push_back(r.plant[idx::xn]);
+    error.push_back(r.reference.x - r.plant[idx::xn]);
+    phi1.push_back(r.plant[idx::phi1]);
+    phi2.push_back(r.plant[idx::phi2]);
+    phi1d.push_back(r.filters[0]);
+    phi2d.push_back(r.filters[1]);
+    F1.push_back(r.forces.left.force);
+    F2.push_back(r.forces.right.force);
+    i1.push_back(r.currents.i1);
+    i2.push_back(r.currents.i2);
+    f_tip.push_back(r.cart.f_tip);
+    f_tip_estimate.push_back(r.f_tip_estimate);
+    for (int i = 0; i < 6; ++i) estimate[i].push_back(r.estimate[i]);
+    if (r.command && r.command->saturated1) extendSaturation(1);
+    if (r.command && r.command->saturated2) extendSaturation(2);
+  }
 
   /// Reserves room for n records in every series (one allocation per series).
   void reserve(std::size_t n) {
@@ -124,9 +194,9 @@ struct ClosedLoopResult {
   static double minOf(const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); }
   static double maxOf(const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); }
 
-  /// The series as a CSV table (header with units).
-  CsvTable table() const {
-    CsvTable tab;
+  /// The series with named columns and units (for io/csv.hpp's writeCsv, say).
+  Series series() const {
+    Series tab;
     tab.add("t [s]", t).add("x [m]", x).add("x_nd [m]", x_nd).add("x_n [m]", x_n)
         .add("error x_nd-x_n [m]", error).add("phi1 [rad]", phi1).add("phi2 [rad]", phi2)
         .add("phi1d [rad]", phi1d).add("phi2d [rad]", phi2d).add("F1 [N]", F1).add("F2 [N]", F2)
@@ -136,6 +206,19 @@ struct ClosedLoopResult {
                             "dphi1_hat [rad/s]", "dphi2_hat [rad/s]", "dx_n_hat [m/s]"};
     for (int i = 0; i < 6; ++i) tab.add(names[i], estimate[i]);
     return tab;
+  }
+
+ private:
+  // Extends drive's saturation interval that ended at the previous record to the last
+  // record's time, or opens a new one.
+  void extendSaturation(int drive) {
+    auto open = std::find_if(saturation.rbegin(), saturation.rend(),
+                             [&](const SaturationInterval& s) { return s.drive == drive; });
+    const std::size_t n = t.size();
+    if (open != saturation.rend() && n >= 2 && open->t_end == t[n - 2])
+      open->t_end = t.back();
+    else
+      saturation.push_back(SaturationInterval{t.back(), t.back(), drive});
   }
 };
 
@@ -174,48 +257,27 @@ inline std::vector<double> inputBreakpoints(const TrajectoryRef& traj, const Clo
   return b;
 }
 
-/// Extends the interval of `id` (member `which`) that ended at the previous record to t,
-/// or opens a new one.
-template <class Interval>
-void extendInterval(std::vector<Interval>& intervals, int Interval::*which, int id, double t,
-                    const std::vector<double>& times) {
-  auto open = std::find_if(intervals.rbegin(), intervals.rend(), [&](const Interval& s) { return s.*which == id; });
-  const std::size_t n = times.size();
-  if (open != intervals.rend() && n >= 2 && open->t_end == times[n - 2])
-    open->t_end = t;
-  else
-    intervals.push_back(Interval{t, t, id});
-}
-
-/// Appends one record; `plant` is the full plant state (position mode: the drive motion
-/// with the tip), `c` the filters, `est` the estimate and `f_hat` the tip-force estimate
-/// (NaN: none), `cmd` the sampled loop's command (null for the continuous loop).
-inline void record(ClosedLoopResult& res, const Parameters<double>& plant_params, const TrajectoryRef& traj,
-            const ClosedLoopOptions& o, double t, const PlantState<double>& plant, const FilterState<double>& c,
-            const PlantState<double>& est, double f_hat, const DriveCurrents<double>& u,
-            const DriveCommand* cmd = nullptr) {
-  const CartInput<double> cart = CartFollowing<TrajectoryRef>{&traj, &o.tip_force}(t);
-  const Reference r = traj.evaluate(t);
-  const PlantForces<double> f = plantForces(plant_params, plant, cart);
-  res.t.push_back(t);
-  res.x.push_back(cart.x);
-  res.x_nd.push_back(r.x);
-  res.x_n.push_back(plant[idx::xn]);
-  res.error.push_back(r.x - plant[idx::xn]);
-  res.phi1.push_back(plant[idx::phi1]);
-  res.phi2.push_back(plant[idx::phi2]);
-  res.phi1d.push_back(c[0]);
-  res.phi2d.push_back(c[1]);
-  res.F1.push_back(f.left.force);
-  res.F2.push_back(f.right.force);
-  const bool torque = res.mode == DriveMode::torque;
-  res.i1.push_back(torque ? u.i1 : std::nan(""));  // position mode: ideal servos, no currents
-  res.i2.push_back(torque ? u.i2 : std::nan(""));
-  res.f_tip.push_back(cart.f_tip);
-  res.f_tip_estimate.push_back(f_hat);
-  for (int i = 0; i < 6; ++i) res.estimate[i].push_back(est[i]);
-  if (cmd && cmd->saturated1) extendInterval(res.saturation, &SaturationInterval::drive, 1, t, res.t);
-  if (cmd && cmd->saturated2) extendInterval(res.saturation, &SaturationInterval::drive, 2, t, res.t);
+/// The record at t of the plant state `plant` (position mode: the drive motion with the
+/// tip), the filters `c`, the estimate `est` and the tip-force estimate `f_hat` (NaN:
+/// none), the drives' currents `u`, the sampled loop's command `cmd` (null for the
+/// continuous loop).
+inline LoopRecord loopRecord(DriveMode mode, const Parameters<double>& plant_params, const TrajectoryRef& traj,
+                             const ClosedLoopOptions& o, double t, const PlantState<double>& plant,
+                             const FilterState<double>& c, const PlantState<double>& est, double f_hat,
+                             const DriveCurrents<double>& u, const DriveCommand* cmd = nullptr) {
+  LoopRecord r;
+  r.t = t;
+  r.reference = traj.evaluate(t);
+  r.cart = CartFollowing<TrajectoryRef>{&traj, &o.tip_force}(t);
+  r.plant = plant;
+  r.forces = plantForces(plant_params, plant, r.cart);
+  const double nan = std::nan("");
+  r.currents = mode == DriveMode::torque ? u : DriveCurrents<double>{nan, nan};  // ideal servos: no currents
+  r.command = cmd;
+  r.filters = c;
+  r.estimate = est;
+  r.f_tip_estimate = f_hat;
+  return r;
 }
 
 /// The tip-force estimate for the record: NaN for the plain observer.
@@ -242,12 +304,12 @@ class SlackTracker {
     }
   }
   /// Closes the open intervals at the run's end t_end and hands them over, by start time.
-  void finish(double t_end, ClosedLoopResult& res) {
+  std::vector<SlackInterval> finish(double t_end) {
     for (int i = 0; i < 2; ++i)
       if (open_[i]) end(t_end, i);
     std::stable_sort(done_.begin(), done_.end(),
                      [](const SlackInterval& a, const SlackInterval& b) { return a.t_begin < b.t_begin; });
-    res.slack = std::move(done_);
+    return std::move(done_);
   }
 
  private:
@@ -267,29 +329,32 @@ class SlackTracker {
   std::vector<SlackInterval> done_;
 };
 
-template <DriveMode Mode, template <DriveMode> class ObserverOf>
-ClosedLoopResult simulateContinuous(const Parameters<double>& plant, const TrajectoryRef& traj,
-                                    const ClosedLoopOptions& o, double duration) {
-  using Loop = ContinuousLoop<Mode, TrajectoryRef, ObserverOf<Mode>>;
-  const auto times = sampleTimes(duration, o.record_period);
-  ClosedLoopResult res;
-  res.mode = Mode;
-  res.continuous = true;
-  res.reserve(times.size());
-  const Loop sys = makeContinuousLoop<Mode, ObserverOf>(plant, o, traj);
-  const typename Loop::State x0(startState<ObserverOf>(plant, o));
+/// Integrates a continuous loop `sys` from x0 over `duration`, calling recordAt(t, x) at
+/// every record instant as the integrator reaches it.
+/// @return the slack intervals
+template <class System, class RecordAt>
+std::vector<SlackInterval> integrateLoop(const System& sys, const typename System::State& x0,
+                                         const TrajectoryRef& traj, const ClosedLoopOptions& o, double duration,
+                                         RecordAt&& recordAt) {
   double g0[2];
   sys.roots(0.0, x0, g0);
   SlackTracker slack(o, 0.0, g0);
-  const auto out =
-      integrate(sys, 0.0, x0, times, inputBreakpoints(traj, o), o.integrator, o.progress);
-  slack.take(out.events);
-  for (std::size_t j = 0; j < out.t.size(); ++j) {
-    const auto& x = out.x[j];
-    const CascadeOutput<double> e = sys.output(out.t[j], x);
+  slack.take(integrateObserved(sys, 0.0, x0, sampleTimes(duration, o.record_period), inputBreakpoints(traj, o),
+                               o.integrator, recordAt));
+  return slack.finish(duration);
+}
+
+/// The continuous loop, each record handed to `rec` as the integrator reaches it.
+/// @return the slack intervals
+template <DriveMode Mode, template <DriveMode> class ObserverOf, class Recorder>
+std::vector<SlackInterval> simulateContinuous(const Parameters<double>& plant, const TrajectoryRef& traj,
+                                              const ClosedLoopOptions& o, double duration, Recorder& rec) {
+  using Loop = ContinuousLoop<Mode, TrajectoryRef, ObserverOf<Mode>>;
+  const Loop sys = makeContinuousLoop<Mode, ObserverOf>(plant, o, traj);
+  const auto recordAt = [&](double t, const typename Loop::State& x) {
+    const CascadeOutput<double> e = sys.output(t, x);
     const FilterState<double> c = x.template segment<3>(Loop::filters);
     const Eigen::Matrix<double, Loop::NE, 1> est = x.template tail<Loop::NE>();
-    const double f_hat = estimatedTipForce<typename Loop::ObserverType>(est);
     // Position mode: the drives at their commands, with the tip estimate.
     PlantState<double> xe = e.seen;
     if constexpr (Mode == DriveMode::torque) {
@@ -297,11 +362,11 @@ ClosedLoopResult simulateContinuous(const Parameters<double>& plant, const Traje
     } else {
       xe[idx::xn] = est[0], xe[idx::dxn] = est[1];
     }
-    record(res, plant, traj, o, out.t[j], sys.plantState(x, e), c, xe, f_hat,
-           Mode == DriveMode::torque ? e.currents : DriveCurrents<double>{});
-  }
-  slack.finish(duration, res);
-  return res;
+    rec(loopRecord(Mode, plant, traj, o, t, sys.plantState(x, e), c, xe,
+                   estimatedTipForce<typename Loop::ObserverType>(est), e.currents));
+    if (o.progress) o.progress(t);
+  };
+  return integrateLoop(sys, typename Loop::State(startState<ObserverOf>(plant, o)), traj, o, duration, recordAt);
 }
 
 /// The run's duration (options.duration, or the trajectory's), checked with the plant.
@@ -360,11 +425,13 @@ struct hasCascadeInternals<C, std::void_t<decltype(std::declval<const C&>().filt
 
 /// The sampled loop: the plant from x0 under the command `ctl` holds, the controller
 /// stepped at every sample with what the sensors read (or, with ideal measurement, the
-/// true state: the cascade only), the records at o.record_period.
-template <DriveMode Mode, class Controller>
-ClosedLoopResult runSampled(const Parameters<double>& plant, const TrajectoryRef& traj, const ClosedLoopOptions& o,
-                            double duration, Controller& ctl,
-                            const Eigen::Matrix<double, Mode == DriveMode::torque ? 6 : 2, 1>& x0) {
+/// true state: the cascade only), the records at o.record_period handed to `rec`.
+/// @return the slack intervals
+template <DriveMode Mode, class Controller, class Recorder>
+std::vector<SlackInterval> runSampled(const Parameters<double>& plant, const TrajectoryRef& traj,
+                                      const ClosedLoopOptions& o, double duration, Controller& ctl,
+                                      const Eigen::Matrix<double, Mode == DriveMode::torque ? 6 : 2, 1>& x0,
+                                      Recorder& rec) {
   constexpr bool torque = Mode == DriveMode::torque;
   const double Ts = ctl.samplePeriod();
   Sensors sensors(o.sensors);
@@ -387,10 +454,6 @@ ClosedLoopResult runSampled(const Parameters<double>& plant, const TrajectoryRef
   cv.system().roots(0.0, x0, g0);
   SlackTracker slack(o, 0.0, g0);
 
-  ClosedLoopResult res;
-  res.mode = Mode;
-  res.continuous = false;
-  res.reserve(times.size());
   // The full plant state (position mode: the servo ramp with the tip) and the estimate.
   const auto fullState = [&](double t, const typename Integrator<System>::State& x) {
     if constexpr (torque) {
@@ -421,7 +484,12 @@ ClosedLoopResult runSampled(const Parameters<double>& plant, const TrajectoryRef
     PlantState<double> est;
     double f_hat;
     internals(t, c, est, f_hat);
-    record(res, plant, traj, o, t, fullState(t, x), c, est, f_hat, cmd->currents, cmd);
+    rec(loopRecord(Mode, plant, traj, o, t, fullState(t, x), c, est, f_hat, cmd->currents, cmd));
+  };
+  // After a step: the checked command, and the recorder told if it asks for every sample.
+  const auto stepped = [&](double t, const auto& q) {
+    checkStep(t, q, *cmd);
+    if constexpr (recordsSamples<Recorder>::value) rec.sample(SampleRecord{t, q, *cmd});
   };
   std::size_t j = 0;
   auto next_break = breaks.begin();
@@ -448,7 +516,7 @@ ClosedLoopResult runSampled(const Parameters<double>& plant, const TrajectoryRef
     if constexpr (hasCascadeInternals<Controller>::value) {
       if (o.ideal_measurement) {
         cmd = &ctl.stepIdeal(t_next, x, traj);
-        checkStep(t_next, x, *cmd);
+        stepped(t_next, x);
         t_k = t_next;
         cv.restart(t_next, x);
         continue;
@@ -457,11 +525,11 @@ ClosedLoopResult runSampled(const Parameters<double>& plant, const TrajectoryRef
     if constexpr (torque) {
       const Eigen::Vector3d q = sensors.measure(PlantState<double>(x));
       cmd = &ctl.step(t_next, q, traj);
-      checkStep(t_next, q, *cmd);
+      stepped(t_next, q);
     } else {
       const Eigen::Matrix<double, 1, 1> q(sensors.position(x[0]));
       cmd = &ctl.step(t_next, q, traj);
-      checkStep(t_next, q, *cmd);
+      stepped(t_next, q);
     }
     t_k = t_next;
     cv.restart(t_next, x);
@@ -472,68 +540,66 @@ ClosedLoopResult runSampled(const Parameters<double>& plant, const TrajectoryRef
     ++j;
   }
   slack.take(cv.events());
-  slack.finish(duration, res);
-  return res;
+  return slack.finish(duration);
 }
 
-template <DriveMode Mode, template <DriveMode> class ObserverOf>
-ClosedLoopResult simulateSampled(const Parameters<double>& plant, const TrajectoryRef& traj,
-                                 const ClosedLoopOptions& o, double duration) {
+template <DriveMode Mode, template <DriveMode> class ObserverOf, class Recorder>
+std::vector<SlackInterval> simulateSampled(const Parameters<double>& plant, const TrajectoryRef& traj,
+                                           const ClosedLoopOptions& o, double duration, Recorder& rec) {
   constexpr int NP = Mode == DriveMode::torque ? 6 : 2;
   using Controller = CascadeController<Mode, ObserverOf<Mode>>;
   using ObserverType = typename Controller::ObserverType;
-  Controller ctl(o.controller);
+  Controller ctl(controllerModel(plant, o), o.controller);
   const Eigen::VectorXd start = startState<ObserverOf>(plant, o);
   ctl.setState(0.0, typename ObserverType::State(start.template tail<ObserverType::NX>()),
                FilterState<double>(start.template segment<3>(NP)), traj);
-  return runSampled<Mode>(plant, traj, o, duration, ctl, Eigen::Matrix<double, NP, 1>(start.template head<NP>()));
+  return runSampled<Mode>(plant, traj, o, duration, ctl, Eigen::Matrix<double, NP, 1>(start.template head<NP>()),
+                          rec);
 }
 
-}  // namespace detail
-
-/// Runs the closed loop on `plant` (the true stand) following `traj` (a MoveSequence,
-/// an excitation of excitation.hpp or any type with evaluate(t, side), breakpoints(),
-/// duration()).
-/// @throws std::invalid_argument for bad options; SlackCableError if requested;
-///         IntegrationError on an integrator failure.
-template <template <DriveMode> class ObserverOf = LuenbergerObserver>
-ClosedLoopResult simulate(const Parameters<double>& plant, const TrajectoryRef& traj,
-                          const ClosedLoopOptions& options = {}) {
-  const double duration = detail::checkedDuration(plant, traj, options);
-  if (options.continuous && (std::isfinite(options.controller.current_limit1) ||
-                             std::isfinite(options.controller.current_limit2)))
-    throw std::invalid_argument("cablestiff: current limits apply to the sampled loop only");
-  if (options.continuous && options.controller.computation_delay)
-    throw std::invalid_argument("cablestiff: the computation delay applies to the sampled loop only");
-  if (options.continuous && !options.sensors.exact())
-    throw std::invalid_argument("cablestiff: the continuous loop measures exactly: sensor noise and encoders "
-                                "apply to the sampled loop only");
-  return detail::dispatchMode(options, [&](auto mode) {
-    constexpr DriveMode M = decltype(mode)::value;
-    return options.continuous ? detail::simulateContinuous<M, ObserverOf>(plant, traj, options, duration)
-                              : detail::simulateSampled<M, ObserverOf>(plant, traj, options, duration);
-  });
+/// The default recorder for a run of `duration` [s] in `mode`, room reserved for its records.
+inline ClosedLoopResult emptyResult(DriveMode mode, bool continuous, double duration, double record_period) {
+  ClosedLoopResult res;
+  res.mode = mode;
+  res.continuous = continuous;
+  res.reserve(sampleTimes(duration, record_period).size());
+  return res;
 }
 
-/// Runs the stand's sampled loop with a controller of one's own (SampledControllerCheck:
-/// docs/control.md, "Your own controller"), in its drive mode (options.mode is not used):
-/// the plant starts at its pre-loaded rest for options.controller.F2d (or at the plant part
-/// of options.initial_state), the loop calls controller.initialise(0, q0, traj) with the
-/// exact first measurement, then step() every controller.samplePeriod() with what the
-/// sensors read. The record's filter and estimate columns are NaN unless the controller
-/// offers filters() and observer() as the cascade does.
-/// @throws std::invalid_argument for the continuous loop or ideal measurement (the
-///         cascade's only), a bad duration or initial state; as simulate() otherwise.
-template <class Controller, std::enable_if_t<!std::is_base_of_v<LoopSettings, Controller>, int> = 0>
-ClosedLoopResult simulate(const Parameters<double>& plant, const TrajectoryRef& traj, Controller& controller,
-                          const ClosedLoopOptions& options = {}) {
-  static_assert(SampledControllerCheck<Controller, TrajectoryRef>::value);
+/// The plant part of the loop's pre-loaded rest for o.controller.F2d in drive mode M.
+template <DriveMode M>
+Eigen::Matrix<double, M == DriveMode::torque ? 6 : 2, 1> plantRest(const Parameters<double>& plant,
+                                                                   const LoopSettings& o) {
+  LoopSettings loop = o;
+  loop.mode = M;
+  return initialLoopState(plant, loop).template head<M == DriveMode::torque ? 6 : 2>();
+}
+
+/// The options a loop of one's own cannot take: current limits, the computation delay,
+/// ideal measurement (the cascade's); a continuous one also no sensor model.
+inline void refuseCascadeOptions(const ClosedLoopOptions& o, bool continuous) {
+  if (o.ideal_measurement || o.controller.computation_delay || std::isfinite(o.controller.current_limit1) ||
+      std::isfinite(o.controller.current_limit2))
+    throw std::invalid_argument("cablestiff: ideal_measurement, computation_delay and current limits are the "
+                                "cascade's options");
+  if (continuous && !o.sensors.exact())
+    throw std::invalid_argument("cablestiff: a continuous law measures exactly: sensor noise and encoders apply "
+                                "to the sampled loop only");
+}
+
+/// A sampled controller of one's own ready to run: its plant start (the pre-loaded rest
+/// for options.controller.F2d in the controller's mode, or the plant part of
+/// options.initial_state), the controller initialised with the exact first measurement.
+template <class Controller>
+Eigen::Matrix<double, Controller::mode == DriveMode::torque ? 6 : 2, 1> startOwn(
+    const Parameters<double>& plant, const TrajectoryRef& traj, Controller& controller,
+    const ClosedLoopOptions& options) {
   constexpr DriveMode M = Controller::mode;
   constexpr int NP = M == DriveMode::torque ? 6 : 2;
-  const double duration = detail::checkedDuration(plant, traj, options);
-  if (options.continuous || options.ideal_measurement)
-    throw std::invalid_argument("cablestiff: a controller of one's own runs on the sampled loop with the sensors: "
-                                "continuous and ideal_measurement are the cascade's");
+  if (options.continuous)
+    throw std::invalid_argument("cablestiff: a sampled controller of one's own runs on the sampled loop: "
+                                "options.continuous is for the cascade or a continuous law");
+  refuseCascadeOptions(options, false);
   const double Ts = controller.samplePeriod();
   if (!std::isfinite(Ts) || !(Ts > 0)) {
     std::ostringstream os;
@@ -542,9 +608,7 @@ ClosedLoopResult simulate(const Parameters<double>& plant, const TrajectoryRef& 
   }
   Eigen::Matrix<double, NP, 1> x0;
   if (options.initial_state.size() == 0) {
-    LoopSettings loop = options;  // the plant part of the loop's pre-loaded rest in the controller's mode
-    loop.mode = M;
-    x0 = initialLoopState(plant, loop).template head<NP>();
+    x0 = plantRest<M>(plant, options);
   } else if (options.initial_state.size() >= NP) {
     x0 = options.initial_state.template head<NP>();
   } else {
@@ -560,15 +624,147 @@ ClosedLoopResult simulate(const Parameters<double>& plant, const TrajectoryRef& 
     q0 << x0[0];
   }
   controller.initialise(0.0, q0, traj);
-  return detail::runSampled<M>(plant, traj, options, duration, controller, x0);
+  return x0;
 }
 
-/// The closed loops of one drive mode and observer (compiled.hpp).
-#define CABLESTIFF_CLOSED_LOOP_INSTANCES(EXTERN, MODE, OBSERVER)                              \
-  EXTERN template ClosedLoopResult detail::simulateSampled<MODE, OBSERVER>(                   \
-      const Parameters<double>&, const TrajectoryRef&, const ClosedLoopOptions&, double); \
-  EXTERN template ClosedLoopResult detail::simulateContinuous<MODE, OBSERVER>(                \
-      const Parameters<double>&, const TrajectoryRef&, const ClosedLoopOptions&, double);
+}  // namespace detail
+
+/// Runs the closed loop on `plant` (the true stand) following `traj` (a MoveSequence,
+/// an excitation of excitation.hpp or any type with evaluate(t, side), breakpoints(),
+/// duration()) and hands every record to `recorder` (RecorderCheck) as the loop reaches it;
+/// nothing else is kept.
+/// @return the intervals in which a cable was slack
+/// @throws std::invalid_argument for bad options; SlackCableError if requested;
+///         IntegrationError on an integrator failure; what the recorder throws.
+template <template <DriveMode> class ObserverOf = LuenbergerObserver, class Recorder>
+std::vector<SlackInterval> simulate(const Parameters<double>& plant, const TrajectoryRef& traj,
+                                    const ClosedLoopOptions& options, Recorder&& recorder) {
+  static_assert(RecorderCheck<std::remove_reference_t<Recorder>>::value);
+  const double duration = detail::checkedDuration(plant, traj, options);
+  if (options.continuous && (std::isfinite(options.controller.current_limit1) ||
+                             std::isfinite(options.controller.current_limit2)))
+    throw std::invalid_argument("cablestiff: current limits apply to the sampled loop only");
+  if (options.continuous && options.controller.computation_delay)
+    throw std::invalid_argument("cablestiff: the computation delay applies to the sampled loop only");
+  if (options.continuous && !options.sensors.exact())
+    throw std::invalid_argument("cablestiff: the continuous loop measures exactly: sensor noise and encoders "
+                                "apply to the sampled loop only");
+  return detail::dispatchMode(options, [&](auto mode) {
+    constexpr DriveMode M = decltype(mode)::value;
+    return options.continuous ? detail::simulateContinuous<M, ObserverOf>(plant, traj, options, duration, recorder)
+                              : detail::simulateSampled<M, ObserverOf>(plant, traj, options, duration, recorder);
+  });
+}
+
+/// Runs the closed loop as above and records it in a ClosedLoopResult.
+template <template <DriveMode> class ObserverOf = LuenbergerObserver>
+ClosedLoopResult simulate(const Parameters<double>& plant, const TrajectoryRef& traj,
+                          const ClosedLoopOptions& options = {}) {
+  ClosedLoopResult res = detail::emptyResult(options.mode, options.continuous,
+                                             detail::checkedDuration(plant, traj, options), options.record_period);
+  res.slack = simulate<ObserverOf>(plant, traj, options, res);
+  return res;
+}
+
+/// Runs the stand's sampled loop with a controller of one's own (SampledControllerCheck:
+/// docs/control.md, "Your own controller"), in its drive mode (options.mode is not used):
+/// the plant starts at its pre-loaded rest for options.controller.F2d (or at the plant part
+/// of options.initial_state), the loop calls controller.initialise(0, q0, traj) with the
+/// exact first measurement, then step() every controller.samplePeriod() with what the
+/// sensors read, and hands every record to `recorder`. The record's filters and estimate
+/// are NaN unless the controller offers filters() and observer() as the cascade does.
+/// @return the intervals in which a cable was slack
+/// @throws std::invalid_argument for the continuous loop or ideal measurement (the
+///         cascade's only), a bad duration or initial state; as simulate() otherwise.
+template <class Controller, class Recorder,
+          std::enable_if_t<!std::is_base_of_v<LoopSettings, Controller> && !detail::hasLawTypes<Controller>::value,
+                           int> = 0>
+std::vector<SlackInterval> simulate(const Parameters<double>& plant, const TrajectoryRef& traj,
+                                    Controller& controller, const ClosedLoopOptions& options, Recorder&& recorder) {
+  static_assert(SampledControllerCheck<Controller, TrajectoryRef>::value);
+  static_assert(RecorderCheck<std::remove_reference_t<Recorder>>::value);
+  const double duration = detail::checkedDuration(plant, traj, options);
+  const auto x0 = detail::startOwn(plant, traj, controller, options);
+  return detail::runSampled<Controller::mode>(plant, traj, options, duration, controller, x0, recorder);
+}
+
+/// Runs a controller of one's own as above and records it in a ClosedLoopResult.
+template <class Controller,
+          std::enable_if_t<!std::is_base_of_v<LoopSettings, Controller> && !detail::hasLawTypes<Controller>::value,
+                           int> = 0>
+ClosedLoopResult simulate(const Parameters<double>& plant, const TrajectoryRef& traj, Controller& controller,
+                          const ClosedLoopOptions& options = {}) {
+  static_assert(SampledControllerCheck<Controller, TrajectoryRef>::value);
+  ClosedLoopResult res = detail::emptyResult(Controller::mode, false, detail::checkedDuration(plant, traj, options),
+                                             options.record_period);
+  res.slack = simulate(plant, traj, controller, options, res);
+  return res;
+}
+
+/// Runs the loop of a continuous law of one's own (ContinuousLawCheck: docs/control.md,
+/// "Your own continuous law") on `plant` following `traj`, in the law's drive mode
+/// (options.mode and options.continuous are not used), and hands every record to
+/// `recorder`. The loop starts at options.initial_state (plant, then the law's states) or
+/// at the plant's pre-loaded rest for options.controller.F2d with law.restState(). The law
+/// measures exactly; the record's filters and estimate are NaN.
+/// @return the intervals in which a cable was slack
+/// @throws std::invalid_argument for the cascade's options (ideal measurement, current
+///         limits, computation delay, sensors), a bad duration or initial state; as
+///         simulate() otherwise.
+template <class Law, class Recorder, std::enable_if_t<detail::hasLawTypes<Law>::value, int> = 0>
+std::vector<SlackInterval> simulate(const Parameters<double>& plant, const TrajectoryRef& traj, const Law& law,
+                                    const ClosedLoopOptions& options, Recorder&& recorder) {
+  static_assert(ContinuousLawCheck<Law>::value);
+  static_assert(RecorderCheck<std::remove_reference_t<Recorder>>::value);
+  using Loop = LawLoop<Law, TrajectoryRef>;
+  const double duration = detail::checkedDuration(plant, traj, options);
+  detail::refuseCascadeOptions(options, true);
+  typename Loop::State x0;
+  if (options.initial_state.size() == 0) {
+    if constexpr (Law::size == 0) {
+      x0 = detail::plantRest<Law::mode>(plant, options);
+    } else {
+      x0 << detail::plantRest<Law::mode>(plant, options), law.restState();
+    }
+  } else if (options.initial_state.size() == Loop::size) {
+    x0 = options.initial_state;
+  } else {
+    std::ostringstream os;
+    os << "cablestiff: initial_state must have the plant's and the law's " << Loop::size << " entries, got "
+       << options.initial_state.size();
+    throw std::invalid_argument(os.str());
+  }
+  const Loop loop = makeLawLoop(plant, law, traj, &options.tip_force);
+  const double nan = std::nan("");
+  const FilterState<double> no_filters = FilterState<double>::Constant(nan);
+  const PlantState<double> no_estimate = PlantState<double>::Constant(nan);
+  const auto recordAt = [&](double t, const typename Loop::State& x) {
+    DriveCurrents<double> u{nan, nan};
+    if constexpr (Law::mode == DriveMode::torque) u = loop.command(t, x);
+    recorder(detail::loopRecord(Law::mode, plant, traj, options, t, loop.plantState(t, x), no_filters, no_estimate,
+                                nan, u));
+    if (options.progress) options.progress(t);
+  };
+  return detail::integrateLoop(loop, x0, traj, options, duration, recordAt);
+}
+
+/// Runs a continuous law of one's own as above and records it in a ClosedLoopResult.
+template <class Law, std::enable_if_t<detail::hasLawTypes<Law>::value, int> = 0>
+ClosedLoopResult simulate(const Parameters<double>& plant, const TrajectoryRef& traj, const Law& law,
+                          const ClosedLoopOptions& options = {}) {
+  ClosedLoopResult res = detail::emptyResult(Law::mode, true, detail::checkedDuration(plant, traj, options),
+                                             options.record_period);
+  res.slack = simulate(plant, traj, law, options, res);
+  return res;
+}
+
+/// The closed loops of one drive mode and observer recorded in a ClosedLoopResult
+/// (compiled.hpp).
+#define CABLESTIFF_CLOSED_LOOP_INSTANCES(EXTERN, MODE, OBSERVER)                                          \
+  EXTERN template std::vector<SlackInterval> detail::simulateSampled<MODE, OBSERVER, ClosedLoopResult>(    \
+      const Parameters<double>&, const TrajectoryRef&, const ClosedLoopOptions&, double, ClosedLoopResult&); \
+  EXTERN template std::vector<SlackInterval> detail::simulateContinuous<MODE, OBSERVER, ClosedLoopResult>( \
+      const Parameters<double>&, const TrajectoryRef&, const ClosedLoopOptions&, double, ClosedLoopResult&);
 #ifdef CABLESTIFF_COMPILED
 CABLESTIFF_FOR_EACH_LOOP(CABLESTIFF_CLOSED_LOOP_INSTANCES, extern)
 #endif

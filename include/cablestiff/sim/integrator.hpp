@@ -601,17 +601,19 @@ struct StateSeries {
   std::vector<RootEvent> events;  ///< the system's root crossings, if it has a root function
 };
 
-/// Integrates `system` from (t0, x0) and records the state at each of `times` (increasing,
-/// >= t0). The integrator stops and restarts exactly at every `breakpoint` (known input
-/// discontinuities); between them CVODE steps freely and interpolates the outputs.
-/// `progress`, if set, is called after each output.
-/// @throws std::invalid_argument for non-increasing times; IntegrationError on failure.
-template <class System>
-StateSeries<System::size> integrate(System system, double t0,
-                                    const Eigen::Matrix<double, System::size, 1>& x0,
-                                    const std::vector<double>& times,
-                                    std::vector<double> breakpoints = {},
-                                    const IntegratorOptions& options = {}, const Progress& progress = {}) {
+/// Integrates `system` from (t0, x0) and hands the state at each of `times` (increasing,
+/// >= t0) to `observer(t, x)` as it gets there, keeping none (Boost.Odeint's observers).
+/// The integrator stops and restarts exactly at every `breakpoint` (known input
+/// discontinuities); between them it steps freely and interpolates the outputs.
+/// @return the system's root crossings, if it has a root function
+/// @throws std::invalid_argument for non-increasing times; IntegrationError on failure;
+///         what the observer throws.
+template <class System, class Observer>
+std::vector<RootEvent> integrateObserved(System system, double t0, const Eigen::Matrix<double, System::size, 1>& x0,
+                                         const std::vector<double>& times, std::vector<double> breakpoints,
+                                         const IntegratorOptions& options, Observer&& observer) {
+  static_assert(std::is_invocable_v<Observer&, double, const Eigen::Matrix<double, System::size, 1>&>,
+                "cablestiff: an integration observer is called as observer(t, x) with the state x");
   for (std::size_t i = 0; i < times.size(); ++i)
     if (!std::isfinite(times[i]) || times[i] < t0 || (i > 0 && !(times[i] > times[i - 1]))) {
       std::ostringstream os;
@@ -621,9 +623,6 @@ StateSeries<System::size> integrate(System system, double t0,
     }
   std::sort(breakpoints.begin(), breakpoints.end());
   Integrator<System> cv(std::move(system), t0, x0, options);
-  StateSeries<System::size> out;
-  out.t.reserve(times.size());
-  out.x.reserve(times.size());
   auto next_break = std::upper_bound(breakpoints.begin(), breakpoints.end(), t0);
   for (double tout : times) {
     // Cross every breakpoint before tout exactly, restarting there.
@@ -632,11 +631,29 @@ StateSeries<System::size> integrate(System system, double t0,
       cv.restart(tb, cv.advanceTo(tb));
     }
     const double tstop = next_break != breakpoints.end() ? *next_break : times.back();
-    out.t.push_back(tout);
-    out.x.push_back(cv.advanceTo(tout, tstop));
-    if (progress) progress(tout);
+    observer(tout, cv.advanceTo(tout, tstop));
   }
-  out.events = cv.events();
+  return cv.events();
+}
+
+/// Integrates `system` as integrateObserved() does and keeps the states at `times`.
+/// `progress`, if set, is called after each output.
+/// @throws std::invalid_argument for non-increasing times; IntegrationError on failure.
+template <class System>
+StateSeries<System::size> integrate(System system, double t0,
+                                    const Eigen::Matrix<double, System::size, 1>& x0,
+                                    const std::vector<double>& times,
+                                    std::vector<double> breakpoints = {},
+                                    const IntegratorOptions& options = {}, const Progress& progress = {}) {
+  StateSeries<System::size> out;
+  out.t.reserve(times.size());
+  out.x.reserve(times.size());
+  out.events = integrateObserved(std::move(system), t0, x0, times, std::move(breakpoints), options,
+                                 [&](double t, const Eigen::Matrix<double, System::size, 1>& x) {
+                                   out.t.push_back(t);
+                                   out.x.push_back(x);
+                                   if (progress) progress(t);
+                                 });
   return out;
 }
 
