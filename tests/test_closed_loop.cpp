@@ -380,8 +380,10 @@ TEST(ContinuousLaw, TheCascadeAsALawRunsAndLinearisesAsTheLibrarysLoop) {
 
 // A position-mode law without states that holds the servos at the pre-loaded rest angles
 // is the pre-stressed stand with its drives locked, which analysis/compliance.hpp models
-// by its own linearisation (linearize.hpp's locked cables): the same compliance to
-// rounding, and its run the locked stand's (x_n within the integrators' tolerance).
+// by its own linearisation (linearize.hpp's locked cables) and excite() integrates as its
+// own system: both reach the position-mode equations with the same arguments, so the
+// compliance and the run agree bit for bit (a law's loop that mislaid a state, the
+// command or the tip-force column would not).
 struct HoldTheDrives {
   static constexpr DriveMode mode = DriveMode::position;
   static constexpr int size = 0;
@@ -399,23 +401,14 @@ TEST(ContinuousLaw, HoldingTheServosIsThePrestressedStand) {
   const HoldTheDrives hold{rest.state[idx::phi1], rest.state[idx::phi2]};
   const LinearModel locked = complianceModel(Variant::prestressed, P);
   const LinearModel law = lawComplianceModel(P, hold, Eigen::Vector2d::Zero());
-  double worst = 0;
-  for (double f : {0.0, 1.0, 10.0, 19.0, 50.0, 200.0})
-    worst = std::max(worst, std::abs(law.at(f) - locked.at(f)) / std::abs(locked.at(f)));
-  std::printf("held servos against the locked-cables model: largest relative compliance difference %.2e\n", worst);
-  EXPECT_LT(worst, 1e-12);  // two linearisations of the same equations: rounding only
+  for (double f : {0.0, 1.0, 10.0, 19.0, 50.0, 200.0}) EXPECT_EQ(law.at(f), locked.at(f)) << f << " Hz";
   const LogChirp chirp;
   ClosedLoopOptions o;
   o.duration = 2.0;
   const ClosedLoopResult run = simulate(P, chirp, hold, o);
   const Series ex = excite(Variant::prestressed, P, chirp, o);
-  double dx = 0, peak = 0;
-  for (std::size_t i = 0; i < run.t.size(); ++i) {
-    dx = std::max(dx, std::abs(run.x_n[i] - ex["x_n"][i]));
-    peak = std::max(peak, std::abs(ex["x_n"][i]));
-  }
-  std::printf("held servos against the locked stand over 2 s of the chirp: max |dx_n| %.2e m of %.2e m\n", dx, peak);
-  EXPECT_LT(dx, 1e-8 * peak);  // two integrations at rtol 1e-7 of a response that stays in phase
+  EXPECT_EQ(run.x_n, ex["x_n"]);
+  EXPECT_EQ(run.F1, ex["F1"]);
   EXPECT_TRUE(std::isnan(run.i1.back()));  // ideal servos: no currents
 }
 
