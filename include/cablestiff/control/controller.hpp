@@ -132,6 +132,20 @@ struct DriveCommand {
   StepStatus status;  ///< what the step that returned this command found
 };
 
+namespace detail {
+/// The plant of the sampled loop with the held command: currents, or the servo ramp
+/// phi_d,k + phi_d,k' (t - t_k).
+struct HeldCurrents {
+  const DriveCommand* const* cmd;  // the command the controller returned last
+  DriveCurrents<double> operator()(double) const { return (*cmd)->currents; }
+};
+struct ServoRamp {
+  const DriveCommand* const* cmd;
+  const double* t_k;
+  DriveMotion<double> operator()(double t) const { return rampAt((*cmd)->servo, t - *t_k); }
+};
+}  // namespace detail
+
 /// The sampled cascade with its observer, for a real-time loop or the simulator.
 /// Measurement: torque mode (phi1, phi2, x_n); position mode x_n (the drive angles are
 /// its own commands).

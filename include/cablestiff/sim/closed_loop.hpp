@@ -337,18 +337,6 @@ void checkStep(double t, const Measured& q, const DriveCommand& cmd) {
   throw std::runtime_error(os.str());
 }
 
-/// The plant of the sampled loop with the held command: currents, or the servo ramp
-/// phi_d,k + phi_d,k' (t - t_k).
-struct HeldCurrents {
-  const DriveCommand* const* cmd;  // the command the controller returned last
-  DriveCurrents<double> operator()(double) const { return (*cmd)->currents; }
-};
-struct ServoRamp {
-  const DriveCommand* const* cmd;
-  const double* t_k;
-  DriveMotion<double> operator()(double t) const { return rampAt((*cmd)->servo, t - *t_k); }
-};
-
 /// Whether a controller offers the cascade's internals for the record: its filters and
 /// its observer's estimate (NaN in the record otherwise).
 template <class C, class = void>
