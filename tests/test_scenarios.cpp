@@ -1,6 +1,7 @@
 // Closed-loop scenarios (docs/control.md; paper sections 4.1.2, 4.2.2): tracking
 // figures, convergence of the sampled loop, what the cables buy, robustness.
 #include <cablestiff/analysis/loop_linearization.hpp>
+#include <cablestiff/analysis/sampled_loop.hpp>
 #include <cablestiff/sim/closed_loop.hpp>
 
 #include <Eigen/Eigenvalues>
@@ -146,39 +147,6 @@ TEST(Tracking, TheCablesBuyAnOrderOfMagnitude) {
 
 namespace {
 
-// The sampled torque loop's one-sample map z_k -> z_{k+1} at rest (plant, filters and
-// estimate right after the step at t_k; the held currents follow from them).
-Eigen::Matrix<double, 15, 1> oneSample(const Parameters<double>& plant, const CascadeSettings& s,
-                                       const Eigen::Matrix<double, 15, 1>& z) {
-  const RestingReference rest;
-  CascadeController<DriveMode::torque> ctl(s);
-  ctl.setState(0.0, PlantState<double>(z.tail<6>()), FilterState<double>(z.segment<3>(6)), rest);
-  IntegratorOptions opt;
-  opt.rtol = 1e-13;
-  opt.atol = 1e-16;
-  const DriveCommand* held = &ctl.command();
-  const auto sys = TorqueModeSystem<FixedCart, detail::HeldCurrents>{plant, FixedCart{}, {&held}};
-  Integrator<decltype(sys)> cv(sys, 0.0, PlantState<double>(z.head<6>()), opt);
-  const PlantState<double> x1 = cv.advanceTo(s.sample_period);
-  ctl.step(s.sample_period, Eigen::Vector3d(x1.head<3>()), rest);
-  Eigen::Matrix<double, 15, 1> next;
-  next << x1, ctl.filters(), ctl.observer().estimate();
-  return next;
-}
-
-Eigen::Matrix<double, 15, 15> mapJacobian(const Parameters<double>& plant, const CascadeSettings& s,
-                                          const Eigen::Matrix<double, 15, 1>& z) {
-  Eigen::Matrix<double, 15, 15> J;
-  for (int j = 0; j < 15; ++j) {
-    const double h = 1e-7 * std::max(1e-2, std::abs(z[j]));
-    Eigen::Matrix<double, 15, 1> zp = z, zm = z;
-    zp[j] += h;
-    zm[j] -= h;
-    J.col(j) = (oneSample(plant, s, zp) - oneSample(plant, s, zm)) / (2 * h);
-  }
-  return J;
-}
-
 struct Robustness {
   double continuous_peak, sampled_peak, max_real, max_modulus, min_force;
 };
@@ -192,13 +160,11 @@ Robustness robustness(const Parameters<double>& model) {
   Robustness r{};
   const Eigen::VectorXcd ev = linearizeLoop(P, o, rest).eigenvalues();
   r.max_real = ev.real().maxCoeff();
-  // Sampled map: its fixed point by Newton from the continuous rest, then its spectrum.
-  Eigen::Matrix<double, 15, 1> z = rest;
-  for (int it = 0; it < 4; ++it) {
-    const Eigen::Matrix<double, 15, 15> J = mapJacobian(P, o.controller, z);
-    z -= (J - Eigen::Matrix<double, 15, 15>::Identity()).fullPivLu().solve(oneSample(P, o.controller, z) - z);
-  }
-  r.max_modulus = mapJacobian(P, o.controller, z).eigenvalues().cwiseAbs().maxCoeff();
+  // The sampled loop's one-sample map: its fixed point by Newton from the continuous
+  // rest, then its spectrum.
+  const SampledLoopRest sampled = sampledLoopRest(P, o);
+  const Eigen::VectorXd& z = sampled.state;
+  r.max_modulus = sampled.spectral_radius;
   o.continuous = true;
   o.initial_state = rest;
   const ClosedLoopResult c = simulate(P, defaultMoves(), o);
@@ -252,4 +218,115 @@ TEST(Robustness, TwentySeededRandomCombinationsWithinTenPercent) {
     for (auto field : kModelParameters) model.*field *= 1 + u(rng);
     expectRobust("random combination " + std::to_string(c), robustness(model), nominal);
   }
+}
+
+namespace {
+
+// The test's independent reference for the plant over one sample: the SUNDIALS Integrator
+// (CVODE BDF) at rtol 1e-13, what the robustness test integrated with before the map
+// moved into the library.
+struct SundialsFlow {
+  template <class System>
+  Eigen::Matrix<double, System::size, 1> operator()(const System& sys,
+                                                    const Eigen::Matrix<double, System::size, 1>& x0,
+                                                    double duration) const {
+    IntegratorOptions opt;
+    opt.rtol = 1e-13;
+    opt.atol = 1e-16;
+    Integrator<System> cv(sys, 0.0, x0, opt);
+    return cv.advanceTo(duration);
+  }
+};
+
+// max_j |A_j - B_j|_inf / max(1, |B_j|_inf) over the columns j.
+double columnRelativeDifference(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B) {
+  double d = 0;
+  for (Eigen::Index j = 0; j < B.cols(); ++j)
+    d = std::max(d, (A.col(j) - B.col(j)).lpNorm<Eigen::Infinity>() / std::max(1.0, B.col(j).lpNorm<Eigen::Infinity>()));
+  return d;
+}
+
+}  // namespace
+
+TEST(SampledLoopMap, EigenOnlyMapAndJacobianAgreeWithSundialsAtRtol1e13) {
+  // The nominal loop at its rest (where nothing moves), the same loop with phi1 1e-2 rad,
+  // x_n 1 mm and x_n' 5 cm/s off it and the estimated x_n 1 mm the other way (so that the
+  // observer corrects), and the loop with the controller's cable stiffness 10% high at its
+  // own rest (2e-2 away from the continuous loop's).
+  LoopSettings nominal, stiff;
+  stiff.controller.model.kL *= 1.1;
+  const SampledLoopRest rest = sampledLoopRest(P, nominal), stiff_rest = sampledLoopRest(P, stiff);
+  Eigen::VectorXd off = rest.state;
+  off[idx::phi1] += 1e-2, off[idx::xn] += 1e-3, off[idx::dxn] += 0.05, off[9 + idx::xn] -= 1e-3;
+  const struct {
+    const char *name, *key;
+    const LoopSettings& o;
+    Eigen::VectorXd z;
+  } cases[] = {{"nominal rest", "nominal_rest", nominal, rest.state},
+               {"off rest", "off_rest", nominal, off},
+               {"kL +10% rest", "kL_rest", stiff, stiff_rest.state}};
+  for (const auto& c : cases) {
+    const Eigen::VectorXd next = sampledLoopMap(P, c.o, c.z);
+    const double map_d = (next - sampledLoopMap(P, c.o, c.z, SundialsFlow{})).lpNorm<Eigen::Infinity>();
+    const Eigen::MatrixXd J = sampledLoopMapJacobian(P, c.o, c.z);
+    const Eigen::MatrixXd Js = sampledLoopMapJacobian(P, c.o, c.z, SundialsFlow{});
+    const double jac_d = columnRelativeDifference(J, Js);
+    const double rho = J.eigenvalues().cwiseAbs().maxCoeff(), rho_s = Js.eigenvalues().cwiseAbs().maxCoeff();
+    std::printf("%-13s |map - sundials| %.2e  |J - J_sundials| %.2e of a column  rho %.12f, sundials %.12f\n",
+                c.name, map_d, jac_d, rho, rho_s);
+    RecordProperty(std::string(c.key) + "_map_difference", sci(map_d));
+    RecordProperty(std::string(c.key) + "_jacobian_difference", sci(jac_d));
+    // The map in the state's units (rad, m, rad/s, m/s, m s): RK4 with 128 steps is within
+    // ~1e-13 of the exact flow (below), CVODE at rtol 1e-13 within ~5e-13; 4.5e-13 is
+    // achieved (off rest), 2e-12 allowed.
+    EXPECT_LT(map_d, 2e-12) << c.name;
+    // Both Jacobians difference their map alike (steps 1e-3 of the state, floor 1e-5):
+    // CVODE's error, nearly the same at z +- h, leaves less than its 5e-13 over the step;
+    // 9.2e-9 of a column is achieved, 3e-8 allowed. The spectral radii: 2.5e-10, 1e-9.
+    EXPECT_LT(jac_d, 3e-8) << c.name;
+    EXPECT_NEAR(rho, rho_s, 1e-9) << c.name;
+  }
+  // RK4's own error off rest: 128 steps against 256 (15/16 of the 128-step error, order
+  // 4), and 64 steps against 256.
+  const Eigen::VectorXd z256 = sampledLoopMap(P, nominal, off, Rk4SampleFlow{256});
+  const double rk4_128 = (sampledLoopMap(P, nominal, off) - z256).lpNorm<Eigen::Infinity>();
+  const double rk4_64 = (sampledLoopMap(P, nominal, off, Rk4SampleFlow{64}) - z256).lpNorm<Eigen::Infinity>();
+  std::printf("RK4 off rest: 128 steps against 256 %.2e, 64 steps %.2e\n", rk4_128, rk4_64);
+  EXPECT_LT(rk4_128, 4e-13);  // 1.1e-13 achieved
+  // Order 4 exactly: (16 - 1/16) / (1 - 1/16) = 17; 17.1 achieved.
+  EXPECT_NEAR(rk4_64 / rk4_128, 17.0, 1.0);
+  // With the disturbance observer (16 states, the tip-force estimate last), off its rest.
+  Eigen::VectorXd off_d = sampledLoopRest<DisturbanceObserver>(P, nominal).state;
+  off_d.head<15>() = off;  // the tip-force estimate at its rest
+  const Eigen::MatrixXd Jd = sampledLoopMapJacobian<DisturbanceObserver>(P, nominal, off_d);
+  const double map_dist = (sampledLoopMap<DisturbanceObserver>(P, nominal, off_d) -
+                           sampledLoopMap<DisturbanceObserver>(P, nominal, off_d, SundialsFlow{}))
+                              .lpNorm<Eigen::Infinity>();
+  const double jac_dist =
+      columnRelativeDifference(Jd, sampledLoopMapJacobian<DisturbanceObserver>(P, nominal, off_d, SundialsFlow{}));
+  std::printf("disturbance observer, off rest: |map - sundials| %.2e  |J - J_sundials| %.2e of a column\n",
+              map_dist, jac_dist);
+  // The tip-force estimate [N] follows the measured tip through the observer's force gain:
+  // CVODE's ~4e-16 m in x_n shows there as ~3e-11 N (RK4's 128 steps: 5e-12 N, against
+  // 1024). 2.3e-11 is achieved, 1e-10 allowed; over the differences' step the Jacobian's
+  // 4.6e-7 of a column, 1.5e-6 allowed.
+  EXPECT_LT(map_dist, 1e-10);
+  EXPECT_LT(jac_dist, 1.5e-6);
+  // Newton's fixed point away from the continuous rest (kL +10%) maps to itself to the
+  // map's rounding (~1e-13 of the state; 2.5e-14 achieved).
+  EXPECT_GT((stiff_rest.state - loopEquilibrium(P, stiff)).lpNorm<Eigen::Infinity>(), 1e-2);
+  EXPECT_LT((sampledLoopMap(P, stiff, stiff_rest.state) - stiff_rest.state).lpNorm<Eigen::Infinity>(), 1e-12);
+  EXPECT_LT(stiff_rest.spectral_radius, 1.0);
+}
+
+TEST(SampledLoopMap, RefusesWhatItDoesNotModel) {
+  LoopSettings o;
+  const Eigen::VectorXd z = loopEquilibrium(P, o);
+  LoopSettings position = o, delay = o, compensated = o;
+  position.mode = DriveMode::position;
+  delay.controller.computation_delay = true;
+  compensated.controller.half_sample_compensation = true;
+  for (const LoopSettings* s : {&position, &delay, &compensated})
+    EXPECT_THROW(sampledLoopMap(P, *s, z), std::invalid_argument);
+  EXPECT_THROW(sampledLoopMap(P, o, Eigen::VectorXd(z.head<7>())), std::invalid_argument);  // position mode's size
 }

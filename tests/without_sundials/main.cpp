@@ -1,10 +1,12 @@
 // Algebraic work on the closed loop with Eigen alone: the loop's equilibrium and exact
-// Jacobian, its compliance at the TCP and a loop's margins. tests/check_without_sundials.cmake
+// Jacobian, its compliance at the TCP, a loop's margins and the sampled loop's one-sample
+// map with its fixed point and spectral radius. tests/check_without_sundials.cmake
 // compiles this file with the include paths of cablestiff and Eigen only, links no
 // library, checks that no SUNDIALS header was reached and runs it.
 #include <cablestiff/analysis/compliance.hpp>
 #include <cablestiff/analysis/linear.hpp>
 #include <cablestiff/analysis/loop_linearization.hpp>
+#include <cablestiff/analysis/sampled_loop.hpp>
 
 #include <cmath>
 #include <cstdio>
@@ -34,6 +36,21 @@ int main() {
   const double beam_static = beam.dcGain() * plant.k;  // 1 / k exactly: (x_n / f) k = 1
   const StiffnessFigures loop = stiffnessFigures(complianceModel(Variant::torque_mode, plant, o));
   const Margins m = margins(loopTransfer(plant, o, x, Actuator::current1));
+  // The sampled loop at its rest with the controller's cable stiffness 10% high (so that
+  // its rest is 2e-2 from the continuous loop's): the map's fixed point maps to itself to
+  // the map's rounding (1e-13 of the state); the spectral radius there is the one the
+  // SUNDIALS-based test finds (test_scenarios, SampledLoopMap: 0.996852250187 with CVODE
+  // at rtol 1e-13 as the flow), to the 1e-9 the two agree to there.
+  LoopSettings stiff = o;
+  stiff.controller.model.kL *= 1.1;
+  const Eigen::VectorXd z = sampledLoopRest(plant, stiff).state;
+  const double moved = (z - loopEquilibrium(plant, stiff)).lpNorm<Eigen::Infinity>();
+  const double fixed = (sampledLoopMap(plant, stiff, z) - z).lpNorm<Eigen::Infinity>();
+  const double rho = sampledLoopMapJacobian(plant, stiff, z).eigenvalues().cwiseAbs().maxCoeff();
+  const double rho_sundials = 0.996852250187;
+  std::printf("sampled loop, kL +10%%: fixed point %.3g from the continuous rest, |map(z*) - z*| %.3g, "
+              "spectral radius %.12f (SUNDIALS-based %.12f)\n", moved, fixed, rho, rho_sundials);
+
   std::printf("Jacobian vs central differences: %.3g (relative to the column)\n", worst);
   std::printf("beam alone: static compliance x k = %.17g\n", beam_static);
   std::printf("torque loop: min dynamic stiffness %.6g N/m at %.4g Hz\n", loop.min_dynamic_stiffness,
@@ -41,6 +58,7 @@ int main() {
   std::printf("loop 3 (i1): gain margin %.4g dB, phase margin %.4g deg\n", m.gainMarginDb(),
               m.phase_margin_deg);
   const bool ok = worst < 1e-8 && std::abs(beam_static - 1) < 1e-14 &&
-                  std::isfinite(loop.min_dynamic_stiffness) && std::isfinite(m.phase_margin_deg);
+                  std::isfinite(loop.min_dynamic_stiffness) && std::isfinite(m.phase_margin_deg) &&
+                  moved > 1e-3 && fixed < 1e-12 && std::abs(rho - rho_sundials) < 1e-9;
   return ok ? 0 : 1;
 }
