@@ -38,6 +38,11 @@ struct LinearPlant {
   Mat6 A;
   Eigen::Matrix<double, 6, 2> Bc, Bu;
   Eigen::Matrix<double, 6, 1> Bf;  // per N of tip force
+
+  // x' for the deviations dx, the cart's (x, x') c and the current step du, no tip force.
+  Vec6 rate(const Vec6& dx, const Eigen::Vector2d& c, const Eigen::Vector2d& du) const {
+    return A * dx + Bc * c + Bu * du;
+  }
 };
 
 LinearPlant linearPlant(const Parameters<double>& p, double F2d) {
@@ -87,16 +92,27 @@ struct LqrGains {
   Eigen::Vector2d Nu;  // its currents per metre
 };
 
-LqrGains designLqr(const LinearPlant& lp) {
-  // Zero-order hold discretisation of (A, Bu) by the matrix exponential of [A Bu; 0 0] Ts.
+// The plant over one sample under held currents: x_k+1 = Phi x_k + Gamma du_k (zero-order
+// hold), by the matrix exponential of [A Bu; 0 0] Ts.
+struct HeldPlant {
+  Mat6 Phi;
+  Eigen::Matrix<double, 6, 2> Gamma;
+};
+
+HeldPlant zeroOrderHold(const LinearPlant& lp) {
   Eigen::Matrix<double, 8, 8> M = Eigen::Matrix<double, 8, 8>::Zero();
   M.topLeftCorner<6, 6>() = lp.A * Ts;
   M.topRightCorner<6, 2>() = lp.Bu * Ts;
   const Eigen::Matrix<double, 8, 8> E = M.exp();
+  return {E.topLeftCorner<6, 6>(), E.topRightCorner<6, 2>()};
+}
+
+LqrGains designLqr(const LinearPlant& lp) {
+  const HeldPlant zoh = zeroOrderHold(lp);
   Eigen::Matrix<double, 7, 7> Phi = Eigen::Matrix<double, 7, 7>::Zero();
   Eigen::Matrix<double, 7, 2> Gamma = Eigen::Matrix<double, 7, 2>::Zero();
-  Phi.topLeftCorner<6, 6>() = E.topLeftCorner<6, 6>();
-  Gamma.topRows<6>() = E.topRightCorner<6, 2>();
+  Phi.topLeftCorner<6, 6>() = zoh.Phi;
+  Gamma.topRows<6>() = zoh.Gamma;
   // The integral as step() forms it, with the measurement of the new sample:
   // z_k+1 = z_k + Ts (x_nd - x_n,k+1), x_k+1 = Phi x_k + Gamma u_k.
   Phi.block<1, 6>(6, 0) = -Ts * Phi.block<1, 6>(idx::xn, 0);
@@ -208,9 +224,6 @@ std::vector<double> linearPrediction(const LinearPlant& lp, const LqrGains& g, c
     const Reference r = traj.evaluate(t, side);
     return Eigen::Vector2d(r.x, r.dx);
   };
-  const auto rate = [&](const Vec6& dx, const Eigen::Vector2d& c, const Eigen::Vector2d& du) -> Vec6 {
-    return lp.A * dx + lp.Bc * c + lp.Bu * du;
-  };
   Vec6 x = Vec6::Zero(), xe = Vec6::Zero();  // plant and estimate, deviations from the rest
   double z = 0;
   Eigen::Vector2d du = g.Nu * traj.evaluate(0.0).x - g.Kx * (xe - g.Nx * traj.evaluate(0.0).x);
@@ -221,11 +234,11 @@ std::vector<double> linearPrediction(const LinearPlant& lp, const LqrGains& g, c
     for (int s = 0; s < sub; ++s) {
       const double a = t0 + s * Ts / sub, hs = Ts / sub;
       x = rk4Step([&](int stage, const Vec6& y) {
-                return rate(y, cart(a + 0.5 * hs * stage, stage == 2 ? Side::left : Side::right), du);
+                return lp.rate(y, cart(a + 0.5 * hs * stage, stage == 2 ? Side::left : Side::right), du);
               }, x, hs);
     }
     const Eigen::Vector2d c[3] = {cart(t0), cart(t0 + Ts / 2), cart(t, Side::left)};
-    xe = rk4Step([&](int stage, const Vec6& y) { return rate(y, c[stage], du); }, xe, Ts);
+    xe = rk4Step([&](int stage, const Vec6& y) { return lp.rate(y, c[stage], du); }, xe, Ts);
     xe += L * (x.head<3>() - xe.head<3>());
     z += Ts * (traj.evaluate(t, Side::left).x - x[idx::xn]);
     const double r = traj.evaluate(t).x;
