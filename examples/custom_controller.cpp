@@ -2,14 +2,24 @@
 // public API only (docs/control.md, "Your own controller"): a discrete LQR with integral
 // action on the TCP error, designed on the library's linearisation of the torque-mode
 // plant at the pre-loaded rest, and the library's observer built from a steady-state
-// Kalman gain designed on that observer's own one-step map. It runs the default moves on
-// the nonlinear plant beside the paper's cascade, and checks its tracking error against
-// its own linearised prediction: the same laws on the linearised plant and observer model,
-// integrated by RK4 at 50 us. Writes custom_controller.csv; exits 1 if the two differ by
-// more than the plant's nonlinearity allows.
+// Kalman gain designed on that observer's own one-step map. It runs beside the paper's
+// cascade on the nonlinear plant:
+// - tracking the default moves, its error checked against its own linearised prediction
+//   (the same laws on the linearised plant and observer model, integrated by RK4 at 50 us);
+// - compliance x_n / f_tip at the TCP, the reference at rest, under a 5 N stepped-sine tip
+//   force at 1 Hz, at each loop's least dynamic stiffness and at 100 Hz: the LQR's checked
+//   against the frequency response of its own linearised sampled loop (the plant by
+//   zero-order hold, the force a continuous input over the sample), the cascade's printed
+//   beside the library's linearisation of the continuous loop and checked to approach it
+//   in proportion to the sample period (simulated again at 10 kHz).
+// Writes custom_controller.csv (tracking), custom_controller_compliance.csv (the table)
+// and custom_controller_compliance_curves.csv (both linear compliances, 0.01-200 Hz);
+// exits 1 if a check fails.
 //   custom_controller [--out DIR] [--params FILE]
 #include <cablestiff/cablestiff.hpp>
 #include <cablestiff/analysis/compliance.hpp>
+#include <cablestiff/analysis/frf.hpp>
+#include <cablestiff/analysis/stiffness.hpp>
 #include <cablestiff/io/csv.hpp>
 #include <cablestiff/sim/closed_loop.hpp>
 
@@ -17,6 +27,7 @@
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include <cmath>
+#include <complex>
 #include <cstdio>
 #include <vector>
 
@@ -27,6 +38,7 @@ namespace {
 using namespace cablestiff;
 
 constexpr double Ts = 1e-3;  // [s]
+constexpr double kPi = 3.14159265358979323846;
 using Vec6 = Eigen::Matrix<double, 6, 1>;
 using Mat6 = Eigen::Matrix<double, 6, 6>;
 
@@ -248,6 +260,64 @@ std::vector<double> linearPrediction(const LinearPlant& lp, const LqrGains& g, c
   return e;
 }
 
+// The LQR loop at the samples with the reference at rest, in deviations y = (x, x_hat, z)
+// from the rest: y_k+1 = Acl y_k + Bx g_k, where g_k is what the tip force adds to the
+// plant's x_k+1 over the sample. The plant by zero-order hold, the observer by the RK4 step
+// the prediction above takes (the observer's one-step map), the laws as step() forms them.
+struct SampledLoop {
+  Eigen::Matrix<double, 13, 13> Acl;
+  Eigen::Matrix<double, 13, 6> Bx;
+};
+
+SampledLoop sampledLoop(const LinearPlant& lp, const LqrGains& g, const Eigen::Matrix<double, 6, 3>& L) {
+  const HeldPlant zoh = zeroOrderHold(lp);
+  // The observer's prediction x_hat- = Phio x_hat + Gammao du: its RK4 step on unit vectors.
+  Mat6 Phio;
+  Eigen::Matrix<double, 6, 2> Gammao;
+  const Eigen::Vector2d rest_cart = Eigen::Vector2d::Zero(), no_du = Eigen::Vector2d::Zero();
+  for (int j = 0; j < 6; ++j)
+    Phio.col(j) = rk4Step([&](int, const Vec6& y) { return lp.rate(y, rest_cart, no_du); }, Vec6::Unit(j), Ts);
+  for (int j = 0; j < 2; ++j)
+    Gammao.col(j) = rk4Step([&](int, const Vec6& y) { return lp.rate(y, rest_cart, Eigen::Vector2d::Unit(j)); },
+                            Vec6::Zero(), Ts);
+  Eigen::Matrix<double, 6, 6> LC = Eigen::Matrix<double, 6, 6>::Zero();
+  LC.leftCols<3>() = L;
+  // du_k = -Kx x_hat_k - Kz z_k = U y_k; x_k+1 = Phi x_k + Gamma du_k + g_k (X y_k + g_k);
+  // x_hat_k+1 = (I - LC)(Phio x_hat_k + Gammao du_k) + LC x_k+1; z_k+1 = z_k - Ts x_n,k+1.
+  Eigen::Matrix<double, 2, 13> U;
+  U << Eigen::Matrix<double, 2, 6>::Zero(), -g.Kx, -g.Kz;
+  Eigen::Matrix<double, 6, 13> X = zoh.Gamma * U;
+  X.leftCols<6>() += zoh.Phi;
+  Eigen::Matrix<double, 6, 13> Xhat = (Mat6::Identity() - LC) * Gammao * U;
+  Xhat.middleCols<6>(6) += (Mat6::Identity() - LC) * Phio;
+  SampledLoop s;
+  s.Acl << X, Xhat + LC * X, -Ts * X.row(idx::xn) + Eigen::Matrix<double, 1, 13>::Unit(12);
+  s.Bx << Mat6::Identity(), LC, -Ts * Mat6::Identity().row(idx::xn);
+  return s;
+}
+
+// The LQR loop's compliance x_n / f_tip [m/N] at f_hz, at the samples: for the force
+// e^(j w t), g_k = e^(j w t_k) int_0^Ts e^(A (Ts - s)) Bf e^(j w s) ds, the top right of
+// exp([A Bf; 0 j w] Ts); in the steady state y_k = Y e^(j w t_k), (e^(j w Ts) - Acl) Y = Bx g.
+std::complex<double> sampledCompliance(const LinearPlant& lp, const SampledLoop& s, double f_hz) {
+  using Complex = std::complex<double>;
+  const double w = 2 * kPi * f_hz;
+  Eigen::Matrix<Complex, 7, 7> M = Eigen::Matrix<Complex, 7, 7>::Zero();
+  M.topLeftCorner<6, 6>() = lp.A.cast<Complex>() * Ts;
+  M.topRightCorner<6, 1>() = lp.Bf.cast<Complex>() * Ts;
+  M(6, 6) = Complex(0, w * Ts);
+  const Eigen::Matrix<Complex, 6, 1> gf = M.exp().topRightCorner<6, 1>();
+  const Eigen::Matrix<Complex, 13, 13> Z =
+      std::polar(1.0, w * Ts) * Eigen::Matrix<Complex, 13, 13>::Identity() - s.Acl.cast<Complex>();
+  return Z.partialPivLu().solve(s.Bx.cast<Complex>() * gf)[idx::xn];
+}
+
+std::vector<double> magnitudes(const FrequencyResponse& r) {
+  std::vector<double> m;
+  for (const std::complex<double>& h : r.H) m.push_back(std::abs(h));
+  return m;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -281,12 +351,10 @@ int main(int argc, char** argv) {
     worst = std::max(worst, std::abs(e - predicted[static_cast<std::size_t>(k - 1)]));
     peak = std::max(peak, std::abs(e));
   }
-  const double cascade_k = stiffnessFigures(complianceModel(Variant::torque_mode, plant, o)).static_stiffness;
   std::printf("default moves, torque mode, sampled 1 kHz loop on the nonlinear plant\n");
   std::printf("%-40s %12s %12s\n", "controller", "peak [m]", "RMS [m]");
   std::printf("%-40s %12.4e %12.4e\n", "LQR + steady-state Kalman (this file)", mine.peakError(), mine.rmsError());
   std::printf("%-40s %12.4e %12.4e\n", "paper's cascade + Luenberger observer", cascade.peakError(), cascade.rmsError());
-  std::printf("cascade static stiffness at the TCP: %.4g N/m (beam alone %.4g N/m)\n", cascade_k, plant.k);
   std::printf("LQR tracking error against its linearised prediction: largest difference %.3e m (%.3g %% of its peak)\n",
               worst, 100 * worst / peak);
   CsvTable table;
@@ -295,15 +363,130 @@ int main(int argc, char** argv) {
   table.add("t [s]", t).add("LQR error x_nd-x_n [m]", e).add("LQR linear prediction [m]", predicted);
   table.write(opt.out + "/custom_controller.csv");
   std::printf("wrote %s/custom_controller.csv\n", opt.out.c_str());
-  // What separates the two is the plant's and the observer model's nonlinearity over the
-  // 1 mm moves and the integrators' error: 4.9e-5 of the peak error is achieved, 2e-4
-  // allowed. A loop that is not the one designed (a gain off by a few per cent, a wrong
-  // sign, an interval other than Ts) departs by far more.
+
+  // Compliance x_n / f_tip at the TCP, the reference at rest. Linear: the LQR's sampled
+  // loop at the samples, the cascade's continuous loop (the library's linearisation).
+  const SampledLoop loop = sampledLoop(lp, g, L);
+  FrequencyResponse lqr_linear;
+  lqr_linear.f = logGrid(0.01, 200.0, 4000);
+  for (double f : lqr_linear.f) lqr_linear.H.push_back(sampledCompliance(lp, loop, f));
+  const LinearModel cascade_model = complianceModel(Variant::torque_mode, plant, o);
+  const FrequencyResponse cascade_linear = cascade_model.on(lqr_linear.f);
+  const StiffnessFigures lqr_figures = stiffnessFigures(lqr_linear);
+  const StiffnessFigures cascade_figures = stiffnessFigures(cascade_model);
+  // Simulated on the nonlinear plant, a stepped-sine tip force of 5 N (a sixth of the
+  // 30 N pre-load; the plant is linear to 1e-8 at the forcing frequency there) at:
+  // - 1 Hz, quasi-static for the beam (10.8 Hz), below both loops' resonances, where their
+  //   integral actions part them (the LQR's on the measured tip, its loop's slowest pole
+  //   at 9.9 rad/s; the cascade's on the estimate, 2.9 rad/s); 0.01 Hz, the library's
+  //   quasi-static point, would take 100 s a period;
+  // - each loop's least dynamic stiffness, where its TCP is softest (the cascade's near
+  //   8.4 Hz, the LQR's near 35 Hz);
+  // - 100 Hz, above both loops' bandwidth, where the tip's mass dominates
+  //   (1/(m w^2) = 2.54e-6 m/N) and 10 samples per period remain.
+  SteppedSineSettings ss;
+  ss.amplitude = 5.0;  // read as the force [N]
+  const SteppedSine sine({1.0, cascade_figures.min_at_hz, lqr_figures.min_at_hz, 100.0}, ss);
+  ClosedLoopOptions fo = o;
+  fo.tip_force = TipForce::following(sine);
+  fo.duration = sine.duration();
+  const ClosedLoopResult lqr_run = simulate(plant, restingReference(), lqr, fo);
+  const FrequencyResponse lqr_simulated = estimateFrfSteppedSine(lqr_run.t, lqr_run.f_tip, lqr_run.x_n, sine);
+  // The cascade also at a tenth of the sample period, to tell the sampling's share of its
+  // departure from the continuous linearisation.
+  const auto cascadeCompliance = [&](double sample_period) {
+    ClosedLoopOptions co = o;
+    co.controller.sample_period = sample_period;
+    const ForceResponseRecord r = exciteByForce(Variant::torque_mode, plant, fo.tip_force, fo.duration, co);
+    return estimateFrfSteppedSine(r.t, r.f_tip, r.x_n, sine);
+  };
+  const FrequencyResponse cascade_simulated = cascadeCompliance(Ts), cascade_at_10khz = cascadeCompliance(Ts / 10);
+
+  // d: the relative departure of a simulated compliance from a linear one, |H_sim - H| / |H|.
+  const auto departure = [](std::complex<double> simulated, std::complex<double> linear) {
+    return std::abs(simulated - linear) / std::abs(linear);
+  };
+  std::printf("\ncompliance |x_n/f_tip| [m/N] at the TCP, reference at rest, %.3g N stepped-sine tip force,\n"
+              "simulated on the nonlinear plant and linear; d = |H_sim - H_linear| / |H_linear|\n", ss.amplitude);
+  std::printf("%9s | %12s %12s %9s | %12s %12s %9s %12s\n", "f [Hz]", "LQR sim", "LQR sampled", "d",
+              "cascade sim", "cascade cont", "d", "d at 10 kHz");
+  std::vector<double> f_steps, lqr_sim_abs, lqr_linear_abs, lqr_d, cascade_sim_abs, cascade_linear_abs, cascade_d,
+      cascade_d_10khz;
+  double lqr_worst = 0, convergence_worst = 0;
+  for (std::size_t i = 0; i < sine.steps().size(); ++i) {
+    const double f = sine.steps()[i].f;
+    const std::complex<double> hl = sampledCompliance(lp, loop, f), hc = cascade_model.at(f);
+    f_steps.push_back(f);
+    lqr_sim_abs.push_back(std::abs(lqr_simulated.H[i]));
+    lqr_linear_abs.push_back(std::abs(hl));
+    lqr_d.push_back(departure(lqr_simulated.H[i], hl));
+    cascade_sim_abs.push_back(std::abs(cascade_simulated.H[i]));
+    cascade_linear_abs.push_back(std::abs(hc));
+    cascade_d.push_back(departure(cascade_simulated.H[i], hc));
+    cascade_d_10khz.push_back(departure(cascade_at_10khz.H[i], hc));
+    lqr_worst = std::max(lqr_worst, lqr_d.back());
+    convergence_worst = std::max(convergence_worst, cascade_d_10khz.back() / cascade_d.back());
+    std::printf("%9.4f | %12.5e %12.5e %9.2e | %12.5e %12.5e %9.2e %12.2e\n", f, lqr_sim_abs.back(),
+                lqr_linear_abs.back(), lqr_d.back(), cascade_sim_abs.back(), cascade_linear_abs.back(),
+                cascade_d.back(), cascade_d_10khz.back());
+  }
+  std::printf("least dynamic stiffness: LQR %.5g N/m at %.3f Hz (sampled loop), cascade %.5g N/m at %.3f Hz "
+              "(continuous loop);\nstatic: LQR infinite (its integral holds the measured tip), cascade %.5g N/m "
+              "(the observer's m w^2); beam alone k = %.5g N/m\n",
+              lqr_figures.min_dynamic_stiffness, lqr_figures.min_at_hz, cascade_figures.min_dynamic_stiffness,
+              cascade_figures.min_at_hz, cascade_figures.static_stiffness, plant.k);
+  std::printf("LQR compliance against its sampled-loop prediction: largest d %.3e\n", lqr_worst);
+  std::printf("cascade: d at 10 kHz over d at 1 kHz, largest %.3f (first order in Ts: 0.1)\n", convergence_worst);
+  CsvTable points;
+  points.add("f [Hz]", f_steps).add("|x_n/f_tip| LQR simulated [m/N]", lqr_sim_abs)
+      .add("|x_n/f_tip| LQR sampled-loop prediction [m/N]", lqr_linear_abs).add("LQR d", lqr_d)
+      .add("|x_n/f_tip| cascade simulated [m/N]", cascade_sim_abs)
+      .add("|x_n/f_tip| cascade continuous linearisation [m/N]", cascade_linear_abs).add("cascade d", cascade_d)
+      .add("cascade d, simulated at 10 kHz", cascade_d_10khz);
+  points.write(opt.out + "/custom_controller_compliance.csv");
+  std::printf("wrote %s/custom_controller_compliance.csv\n", opt.out.c_str());
+  CsvTable curves;
+  curves.add("f [Hz]", lqr_linear.f).add("|x_n/f_tip| LQR sampled loop [m/N]", magnitudes(lqr_linear))
+      .add("|x_n/f_tip| cascade continuous loop [m/N]", magnitudes(cascade_linear));
+  curves.write(opt.out + "/custom_controller_compliance_curves.csv");
+  std::printf("wrote %s/custom_controller_compliance_curves.csv\n", opt.out.c_str());
+
+  // The tracking error: what separates it from its prediction is the plant's and the
+  // observer model's nonlinearity over the 1 mm moves and the integrators' error: 4.9e-5
+  // of the peak error is achieved, 2e-4 allowed. A loop that is not the one designed (a
+  // gain off by a few per cent, a wrong sign, an interval other than Ts) departs by far
+  // more.
   const double bound = 2e-4;
+  int status = 0;
   if (!(worst <= bound * peak)) {
     std::fprintf(stderr, "custom_controller: the LQR error departs from its linearised prediction by %.3g of its peak "
                          "(bound %.3g)\n", worst / peak, bound);
-    return 1;
+    status = 1;
   }
-  return 0;
+  // The LQR's compliance: what separates simulation and prediction is the integrator's
+  // error at its default rtol 1e-7 (5.1e-8 achieved, at 100 Hz; 2.2e-9 at rtol 1e-10), the
+  // plant's nonlinearity at 5 N (of the amplitude squared at the forcing frequency: 8.8e-8
+  // at 20 N, 35 Hz) and the transient's leakage into the Hann-weighted bins (1e-10 at
+  // 1 Hz); 2e-7 allowed. A 1 % error in the state-feedback gain shows as 1.7e-3 to 7.7e-3.
+  const double compliance_bound = 2e-7;
+  if (!(lqr_worst <= compliance_bound)) {
+    std::fprintf(stderr, "custom_controller: the LQR's simulated compliance departs from its sampled-loop prediction "
+                         "by %.3g (bound %.3g)\n", lqr_worst, compliance_bound);
+    status = 1;
+  }
+  // The cascade's: its sampled loop departs from the continuous linearisation by what
+  // sampling does (the currents held over the sample, the observer's RK4 step, the
+  // filters' trapezoidal rule), of first order in Ts: up to 19 % near its resonance at
+  // 1 kHz, so the 1 kHz figures get no bound. At 10 kHz the departure is 0.089 to 0.103 of
+  // that (first order: 0.1), 0.2 allowed; a linearisation that were not the sampled loop's
+  // limit (a gain or a sign of its own) leaves a departure that does not shrink with Ts
+  // (1 % off in its output: 0.74 at 100 Hz).
+  const double convergence_bound = 0.2;
+  if (!(convergence_worst <= convergence_bound)) {
+    std::fprintf(stderr, "custom_controller: the sampled cascade's compliance does not approach the continuous "
+                         "linearisation with the sample period: d at 10 kHz is %.3g of d at 1 kHz (bound %.3g)\n",
+                 convergence_worst, convergence_bound);
+    status = 1;
+  }
+  return status;
 }

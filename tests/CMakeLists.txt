@@ -182,11 +182,13 @@ if(TARGET design_study)
 endif()
 
 # A controller and observer of one's own on the sampled loop: the example exits non-zero
-# when its tracking error departs from its own linearised prediction.
+# when its tracking error or its compliance departs from its own linearised prediction,
+# or the cascade's simulated compliance does not approach the continuous linearisation
+# with the sample period.
 if(TARGET custom_controller)
   add_test(NAME example_custom_controller
     COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:custom_controller> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/example-custom-controller
-            "-DFILES=custom_controller.csv" -P ${CMAKE_CURRENT_SOURCE_DIR}/run_example.cmake)
+            "-DFILES=custom_controller.csv;custom_controller_compliance.csv;custom_controller_compliance_curves.csv" -P ${CMAKE_CURRENT_SOURCE_DIR}/run_example.cmake)
   set_tests_properties(example_custom_controller PROPERTIES LABELS scenario TIMEOUT 300)
 endif()
 
