@@ -1,6 +1,7 @@
-# A type that does not model the observer, controller, recorder or continuous-law concept fails to compile with
-# the library's one-line message: compiles tests/concepts/bad_parts.cpp once per case and
-# expects the compilation to fail with that message among the compiler's errors.
+# A type that does not model the observer, controller, recorder, continuous-law or
+# trajectory concept fails to compile with the library's one-line message: compiles
+# tests/concepts/bad_parts.cpp once per case and expects the compilation to fail with that
+# message among the compiler's errors.
 #   cmake -DCOMPILER=g++ -DSOURCE_DIR=... -DINCLUDES="a|b" -P check_concept_messages.cmake
 string(REPLACE "|" ";" includes "${INCLUDES}")
 list(REMOVE_ITEM includes /usr/include /usr/local/include)
@@ -11,7 +12,8 @@ set(cases
   "WRONG_MODE|the observer's NQ must be the drive mode's measured coordinates"
   "COMMAND_BY_VALUE|a sampled controller needs initialise(t0, q0, trajectory) and step(t, q, trajectory)"
   "RECORDER_WRONG_ARGUMENT|a recorder is called as recorder(record) with a const LoopRecord&"
-  "LAW_FOR_DOUBLE_ONLY|a continuous law's rate must be a template on the scalar S")
+  "LAW_FOR_DOUBLE_ONLY|a continuous law's rate must be a template on the scalar S"
+  "NOT_A_TRAJECTORY|a trajectory needs evaluate(t, side) returning Reference")
 foreach(case IN LISTS cases)
   string(REPLACE "|" ";" case "${case}")
   list(GET case 0 macro)

@@ -412,6 +412,38 @@ TEST(ContinuousLaw, HoldingTheServosIsThePrestressedStand) {
   EXPECT_TRUE(std::isnan(run.i1.back()));  // ideal servos: no currents
 }
 
+// A law whose currents turn NaN after 50 ms: the run ends at the first evaluation past it
+// with the time and the command, not with an integrator failure.
+struct HoldThenFail {
+  static constexpr DriveMode mode = DriveMode::torque;
+  static constexpr int size = 0;
+  DriveCurrents<double> hold;
+  template <class S>
+  DriveCurrents<S> rate(double t, const Eigen::Matrix<S, 0, 1>&, const Eigen::Matrix<S, 3, 1>&, const ReferenceOf<S>&,
+                        Eigen::Matrix<S, 0, 1>&) const {
+    return {S(hold.i1), S(t > 0.05 ? std::nan("") : hold.i2)};
+  }
+  Eigen::Matrix<double, 0, 1> restState() const { return {}; }
+};
+
+TEST(ContinuousLaw, ANonFiniteCommandEndsTheRunNamingItsTime) {
+  ClosedLoopOptions o;
+  o.duration = 0.1;
+  o.integrator.max_step = 1e-4;  // [s]: the first evaluation past 50 ms is within 0.1 ms of it
+  const HoldThenFail law{preloadedRest(P, 30.0).holding};
+  try {
+    simulate(P, restingReference(), law, o);
+    FAIL() << "no exception";
+  } catch (const std::runtime_error& e) {
+    const std::string m = e.what();
+    const double t = std::stod(m.substr(m.find("at t = ") + 7));
+    EXPECT_GT(t, 0.05) << m;
+    EXPECT_LE(t, 0.05 + 1e-4) << m;
+    EXPECT_NE(m.find("s the law's command is not finite: i1 = "), std::string::npos) << m;
+    EXPECT_NE(m.find("i2 = nan A"), std::string::npos) << m;
+  }
+}
+
 TEST(Feasibility, ExtremaWithTheirTimesOverTheFiniteEntries) {
   const std::vector<double> t{0.0, 0.1, 0.2, 0.3, 0.4};
   const std::vector<double> F1{3.0, 2.0, 2.5, -1.0, 4.0}, F2{5.0, 5.0, 4.0, 6.0, 7.0};

@@ -96,6 +96,30 @@ TEST(MoveSequence, ThroughPointsAndBadInput) {
   EXPECT_THROW(defaultMoves().evaluate(std::nan("")), std::invalid_argument);
 }
 
+// A trajectory from a lambda in one line: the view calls it, its side reaches a function
+// that takes one, its breakpoints come sorted, a bad duration is refused.
+TEST(FunctionTrajectory, ALambdaIsATrajectoryInOneLine) {
+  const double a = 1e-3, w = 2 * M_PI * 5;  // [m], [rad/s]
+  const auto sine = trajectoryOf(
+      [=](double t) {
+        return Reference{a * std::sin(w * t), a * w * std::cos(w * t), -a * w * w * std::sin(w * t),
+                         -a * w * w * w * std::cos(w * t)};
+      },
+      0.4);
+  const TrajectoryRef view = sine;
+  EXPECT_EQ(view.duration(), 0.4);
+  EXPECT_TRUE(view.breakpoints().empty());
+  EXPECT_EQ(view.evaluate(0.05).x, a * std::sin(w * 0.05));
+  expectDerivativesConsistent(sine, {0.013, 0.1, 0.271}, 1e-8);  // central differences at h = 1e-6 s
+  const auto step = trajectoryOf([](double t, Side side) { return Reference{t > 0.2 || (t == 0.2 && side == Side::right) ? 1e-3 : 0.0}; },
+                                 0.5, {0.3, 0.2});
+  EXPECT_EQ(step.breakpoints(), (std::vector<double>{0.2, 0.3}));
+  EXPECT_EQ(step.evaluate(0.2, Side::left).x, 0.0);
+  EXPECT_EQ(step.evaluate(0.2, Side::right).x, 1e-3);
+  EXPECT_THROW(trajectoryOf([](double) { return Reference{}; }, -1.0), std::invalid_argument);
+  EXPECT_THROW(trajectoryOf([](double) { return Reference{}; }, INFINITY), std::invalid_argument);
+}
+
 TEST(LogChirp, DerivativesFadesAndFrequency) {
   const LogChirp c;
   EXPECT_NO_THROW(c.validate());

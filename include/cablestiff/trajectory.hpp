@@ -1,9 +1,11 @@
 #pragma once
 /// @file trajectory.hpp
 /// Desired TCP motions x_nd(t) with their first three derivatives (the jerk feeds the
-/// exact linearisation, docs/control.md): move sequences with C1 (paper), C2 (quintic) or
-/// C3 (septic) moves (excitation signals for frequency responses: excitation.hpp). Each
-/// exposes its breakpoints (where a derivative jumps) so that the integrator stops there.
+/// exact linearisation, docs/control.md): the trajectory concept (TrajectoryCheck), move
+/// sequences with C1 (paper), C2 (quintic) or C3 (septic) moves, also through a table of
+/// points, and a trajectory from a function of time (excitation signals for frequency
+/// responses: excitation.hpp). Each exposes its breakpoints (where a derivative jumps) so
+/// that the integrator stops there.
 
 #include <algorithm>
 #include <cmath>
@@ -196,14 +198,84 @@ inline MoveSequence defaultMoves(MoveProfile profile = MoveProfile::c1) {
   return m;
 }
 
-/// A non-owning, type-erased view of any trajectory (a type with evaluate(t, side),
-/// breakpoints() and duration()): the simulation code is compiled once for all of them.
-/// The viewed trajectory must outlive the view.
+namespace detail {
+template <class T, class = void>
+struct hasTrajectoryMembers : std::false_type {};
+template <class T>
+struct hasTrajectoryMembers<T, std::void_t<decltype(std::declval<const T&>().evaluate(0.0, Side::right)),
+                                           decltype(std::declval<const T&>().breakpoints()),
+                                           decltype(std::declval<const T&>().duration())>>
+    : std::bool_constant<std::is_convertible_v<decltype(std::declval<const T&>().evaluate(0.0, Side::right)),
+                                               Reference> &&
+                         std::is_convertible_v<decltype(std::declval<const T&>().breakpoints()),
+                                               std::vector<double>> &&
+                         std::is_convertible_v<decltype(std::declval<const T&>().duration()), double>> {};
+}  // namespace detail
+
+/// Checks at compile time that T is a trajectory: evaluate(t, side) gives x_nd and its
+/// derivatives to the jerk (a Reference; the cascade feeds velocity, acceleration and jerk
+/// forward, the cart follows position and velocity, eq. 20), side picking the one-sided
+/// limit at a breakpoint; breakpoints() the instants where a derivative jumps (the
+/// integrator stops there); duration() [s].
+template <class T>
+struct TrajectoryCheck {
+  static_assert(detail::hasTrajectoryMembers<T>::value,
+                "cablestiff: a trajectory needs evaluate(t, side) returning Reference (x_nd to its jerk, fed "
+                "forward), breakpoints() returning std::vector<double> and duration() [s]");
+  static constexpr bool value = true;
+};
+
+/// A trajectory from a function of time: f(t) (or f(t, side)) returns the Reference, x_nd
+/// and its first three derivatives [m, m/s, m/s^2, m/s^3], which the controller feeds
+/// forward, so they must be the function's true derivatives; `breakpoints` are the
+/// instants where one of them jumps (the integrator stops there).
+template <class F>
+class FunctionTrajectory {
+ public:
+  /// @throws std::invalid_argument for a duration that is not finite and >= 0.
+  FunctionTrajectory(F f, double duration, std::vector<double> breakpoints = {})
+      : f_(std::move(f)), duration_(duration), breakpoints_(std::move(breakpoints)) {
+    static_assert(std::is_invocable_r_v<Reference, const F&, double, Side> ||
+                      std::is_invocable_r_v<Reference, const F&, double>,
+                  "cablestiff: a trajectory's function is called as f(t) or f(t, side) and returns Reference");
+    if (!std::isfinite(duration) || duration < 0) {
+      std::ostringstream os;
+      os << "cablestiff: a trajectory's duration must be finite and >= 0 s, got " << duration;
+      throw std::invalid_argument(os.str());
+    }
+    std::sort(breakpoints_.begin(), breakpoints_.end());
+  }
+  Reference evaluate(double t, Side side = Side::right) const {
+    if constexpr (std::is_invocable_r_v<Reference, const F&, double, Side>) {
+      return f_(t, side);
+    } else {
+      (void)side;
+      return f_(t);
+    }
+  }
+  std::vector<double> breakpoints() const { return breakpoints_; }
+  double duration() const { return duration_; }
+
+ private:
+  F f_;
+  double duration_;
+  std::vector<double> breakpoints_;
+};
+
+/// A trajectory of `duration` [s] from the function f (see FunctionTrajectory), e.g.
+///   trajectoryOf([](double t) { return Reference{a * sin(w t), a w cos(w t), ...}; }, 2.0)
+template <class F>
+FunctionTrajectory<F> trajectoryOf(F f, double duration, std::vector<double> breakpoints = {}) {
+  return FunctionTrajectory<F>(std::move(f), duration, std::move(breakpoints));
+}
+
+/// A non-owning, type-erased view of any trajectory (TrajectoryCheck): the simulation code
+/// is compiled once for all of them. The viewed trajectory must outlive the view.
 class TrajectoryRef {
  public:
   template <class Traj, std::enable_if_t<!std::is_same_v<Traj, TrajectoryRef>, int> = 0>
   TrajectoryRef(const Traj& traj)  // NOLINT: implicit, a view of the argument
-      : object_(&traj),
+      : object_((static_cast<void>(TrajectoryCheck<Traj>::value), &traj)),  // the concept's message first
         evaluate_([](const void* o, double t, Side s) { return static_cast<const Traj*>(o)->evaluate(t, s); }),
         breakpoints_([](const void* o) { return static_cast<const Traj*>(o)->breakpoints(); }),
         duration_([](const void* o) { return static_cast<const Traj*>(o)->duration(); }) {}

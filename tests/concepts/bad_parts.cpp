@@ -1,6 +1,6 @@
-// Observers, a controller, a recorder and a continuous law that do not model their concept
-// (tests/check_concept_messages.cmake compiles this file once per case and expects the
-// library's message for it).
+// Observers, a controller, a recorder, a continuous law and a trajectory that do not model
+// their concept (tests/check_concept_messages.cmake compiles this file once per case and
+// expects the library's message for it).
 #include <cablestiff/control/controller.hpp>
 #if defined(RECORDER_WRONG_ARGUMENT)
 #include <cablestiff/sim/closed_loop.hpp>
@@ -44,6 +44,11 @@ struct BadController {  // step returns a copy: the loop holds a reference to th
 struct BadRecorder {  // takes the plant state, not the record
   void operator()(const PlantState<double>&) {}
 };
+#elif defined(NOT_A_TRAJECTORY)
+struct BadTrajectory {  // a position without its derivatives, and no breakpoints
+  double evaluate(double) const { return 0; }
+  double duration() const { return 1; }
+};
 #elif defined(LAW_FOR_DOUBLE_ONLY)
 struct BadLaw {  // its rate is not a template on the scalar: the loop could not be linearised
   static constexpr DriveMode mode = DriveMode::position;
@@ -63,6 +68,10 @@ int main() {
   return RecorderCheck<BadRecorder>::value ? 0 : 1;
 #elif defined(LAW_FOR_DOUBLE_ONLY)
   return ContinuousLawCheck<BadLaw>::value ? 0 : 1;
+#elif defined(NOT_A_TRAJECTORY)
+  const BadTrajectory bad;
+  const TrajectoryRef view = bad;
+  return view.duration() > 0 ? 0 : 1;
 #else
   return sizeof(CascadeController<DriveMode::torque, Bad>) > 0 ? 0 : 1;
 #endif

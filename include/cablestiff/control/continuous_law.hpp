@@ -7,6 +7,9 @@
 /// (analysis/law_linearization.hpp) and integrated by simulate() (sim/closed_loop.hpp).
 /// Needs only Eigen.
 
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
 #include <type_traits>
 #include <utility>
 
@@ -104,9 +107,12 @@ struct LawLoop {
   const Traj* traj;
   const TipForce* tip = nullptr;  ///< external force on the plant's tip (none: null)
 
+  /// @throws std::runtime_error naming the time and the command if the law's command is
+  ///         not finite (the integrator passes it on).
   template <class S>
   void rhs(double t, const Eigen::Matrix<S, size, 1>& x, Eigen::Matrix<S, size, 1>& dx) const {
-    dynamics(t, x, referenceAs<S>(traj->evaluate(t)), S(tipForce(t)), dx);
+    const LawCommand<mode, S> u = dynamics(t, x, referenceAs<S>(traj->evaluate(t)), S(tipForce(t)), dx);
+    if constexpr (std::is_same_v<S, double>) checkCommand(t, u);
   }
 
   double tipForce(double t) const { return tip ? (*tip)(t) : 0.0; }
@@ -159,6 +165,21 @@ struct LawLoop {
   /// Root function: the cables' elastic forces (eq. 2 before the cable law) [N].
   static constexpr int root_count = 2;
   void roots(double t, const State& x, double* g) const { detail::cableRoots(plant, plantState(t, x), g); }
+
+ private:
+  static void checkCommand(double t, const LawCommand<mode, double>& u) {
+    std::ostringstream os;
+    if constexpr (mode == DriveMode::torque) {
+      if (std::isfinite(u.i1) && std::isfinite(u.i2)) return;
+      os << "cablestiff: at t = " << t << " s the law's command is not finite: i1 = " << u.i1 << " A, i2 = " << u.i2
+         << " A";
+    } else {
+      if (std::isfinite(u.phi1) && std::isfinite(u.dphi1) && std::isfinite(u.phi2) && std::isfinite(u.dphi2)) return;
+      os << "cablestiff: at t = " << t << " s the law's command is not finite: phi1 = " << u.phi1
+         << " rad, phi1' = " << u.dphi1 << " rad/s, phi2 = " << u.phi2 << " rad, phi2' = " << u.dphi2 << " rad/s";
+    }
+    throw std::runtime_error(os.str());
+  }
 };
 
 /// The loop of `law` on `plant` following `traj` with the tip force `tip` (null: none);
