@@ -13,7 +13,8 @@ set(cases
   "COMMAND_BY_VALUE|a sampled controller needs initialise(t0, q0, trajectory) and step(t, q, trajectory)"
   "RECORDER_WRONG_ARGUMENT|a recorder is called as recorder(record) with a const LoopRecord&"
   "LAW_FOR_DOUBLE_ONLY|a continuous law's rate must be a template on the scalar S"
-  "NOT_A_TRAJECTORY|a trajectory needs evaluate(t, side) returning Reference")
+  "NOT_A_TRAJECTORY|a trajectory needs evaluate(t, side) returning Reference"
+  "NEITHER_CONTROLLER_NOR_LAW|simulate takes the cascade's options, a sampled controller")
 foreach(case IN LISTS cases)
   string(REPLACE "|" ";" case "${case}")
   list(GET case 0 macro)

@@ -426,6 +426,32 @@ struct HoldThenFail {
   Eigen::Matrix<double, 0, 1> restState() const { return {}; }
 };
 
+// What only the cascade has, or a sampled loop, is refused rather than ignored; so is a
+// start of the wrong size.
+TEST(ContinuousLaw, TheCascadesOptionsAndABadStartAreRefused) {
+  const HoldThenFail law{preloadedRest(P, 30.0).holding};
+  const auto refused = [&](const ClosedLoopOptions& o) {
+    EXPECT_THROW(simulate(P, restingReference(), law, o), std::invalid_argument);
+  };
+  ClosedLoopOptions o;
+  o.duration = 0.01;
+  o.sensors.position_noise = 1e-6;
+  refused(o);
+  o = ClosedLoopOptions{};
+  o.controller.current_limit1 = 5;
+  refused(o);
+  o = ClosedLoopOptions{};
+  o.ideal_measurement = true;
+  refused(o);
+  o = ClosedLoopOptions{};
+  o.controller_model = P;
+  refused(o);
+  o = ClosedLoopOptions{};
+  o.initial_state = Eigen::VectorXd::Zero(7);  // the loop has the plant's 6
+  refused(o);
+  EXPECT_THROW(lawLoopEquilibrium(P, law, Eigen::VectorXd::Zero(7)), std::invalid_argument);
+}
+
 TEST(ContinuousLaw, ANonFiniteCommandEndsTheRunNamingItsTime) {
   ClosedLoopOptions o;
   o.duration = 0.1;

@@ -62,8 +62,23 @@ TEST(Csv, RoundTripIsExactForSubnormalsAndQuotedNames) {
   std::stringstream overflow("x\n1e400\n");
   EXPECT_NE(messageOf([&] {
               readCsv(overflow, "o.csv");
-            }).find("o.csv:2: field 1 ('x') is not a finite number: '1e400'"),
+            }).find("o.csv:2: field 1 ('x') is not a finite number or nan: '1e400'"),
             std::string::npos);
+  std::stringstream infinite("x\ninf\n");
+  EXPECT_THROW(readCsv(infinite, "i.csv"), std::invalid_argument);
+}
+
+// A run's series has NaN where it has no value (here the currents of ideal servos); what
+// writeCsv writes of it reads back, NaN as NaN.
+TEST(Csv, NanIsAValueTheSeriesDoesNotHaveAndReadsBack) {
+  Series t;
+  t.add("i1 [A]", {1.5, std::nan(""), -std::nan("")});
+  std::stringstream ss;
+  writeCsv(t, ss);
+  const Series r = readCsv(ss, "mem");
+  EXPECT_EQ(r["i1"][0], 1.5);
+  EXPECT_TRUE(std::isnan(r["i1"][1]));
+  EXPECT_TRUE(std::isnan(r["i1"][2]));
 }
 
 TEST(Csv, MalformedLinesAreNamed) {
@@ -71,9 +86,9 @@ TEST(Csv, MalformedLinesAreNamed) {
   EXPECT_NE(messageOf([&] { readCsv(a, "rec.csv"); }).find("rec.csv:3: expected 2 fields, got 3"),
             std::string::npos);
   std::stringstream b("t [s],x [m]\n0,1\n0.001,abc\n");
-  EXPECT_NE(messageOf([&] { readCsv(b, "rec.csv"); }).find("rec.csv:3: field 2 ('x [m]') is not a finite number: 'abc'"),
+  EXPECT_NE(messageOf([&] { readCsv(b, "rec.csv"); }).find("rec.csv:3: field 2 ('x [m]') is not a finite number or nan: 'abc'"),
             std::string::npos);
-  std::stringstream c("t [s],x [m]\n0,nan\n");
+  std::stringstream c("t [s],x [m]\n0,-inf\n");
   EXPECT_NE(messageOf([&] { readCsv(c, "rec.csv"); }).find("rec.csv:2:"), std::string::npos);
   std::stringstream d("");
   EXPECT_NE(messageOf([&] { readCsv(d, "rec.csv"); }).find("no header"), std::string::npos);

@@ -232,7 +232,8 @@ struct TrajectoryCheck {
 template <class F>
 class FunctionTrajectory {
  public:
-  /// @throws std::invalid_argument for a duration that is not finite and >= 0.
+  /// @throws std::invalid_argument for a duration that is not finite and >= 0, or a
+  ///         breakpoint outside [0, duration].
   FunctionTrajectory(F f, double duration, std::vector<double> breakpoints = {})
       : f_(std::move(f)), duration_(duration), breakpoints_(std::move(breakpoints)) {
     static_assert(std::is_invocable_r_v<Reference, const F&, double, Side> ||
@@ -243,6 +244,12 @@ class FunctionTrajectory {
       os << "cablestiff: a trajectory's duration must be finite and >= 0 s, got " << duration;
       throw std::invalid_argument(os.str());
     }
+    for (double b : breakpoints_)
+      if (!(b >= 0 && b <= duration)) {
+        std::ostringstream os;
+        os << "cablestiff: a trajectory's breakpoint must lie in [0, " << duration << "] s, got " << b;
+        throw std::invalid_argument(os.str());
+      }
     std::sort(breakpoints_.begin(), breakpoints_.end());
   }
   Reference evaluate(double t, Side side = Side::right) const {

@@ -2,7 +2,7 @@
 // their concept (tests/check_concept_messages.cmake compiles this file once per case and
 // expects the library's message for it).
 #include <cablestiff/control/controller.hpp>
-#if defined(RECORDER_WRONG_ARGUMENT)
+#if defined(RECORDER_WRONG_ARGUMENT) || defined(NEITHER_CONTROLLER_NOR_LAW)
 #include <cablestiff/sim/closed_loop.hpp>
 #elif defined(LAW_FOR_DOUBLE_ONLY)
 #include <cablestiff/control/continuous_law.hpp>
@@ -44,6 +44,10 @@ struct BadController {  // step returns a copy: the loop holds a reference to th
 struct BadRecorder {  // takes the plant state, not the record
   void operator()(const PlantState<double>&) {}
 };
+#elif defined(NEITHER_CONTROLLER_NOR_LAW)
+struct Neither {  // a controller's mode without its samplePeriod(), a law's without its size
+  static constexpr DriveMode mode = DriveMode::torque;
+};
 #elif defined(NOT_A_TRAJECTORY)
 struct BadTrajectory {  // a position without its derivatives, and no breakpoints
   double evaluate(double) const { return 0; }
@@ -68,6 +72,9 @@ int main() {
   return RecorderCheck<BadRecorder>::value ? 0 : 1;
 #elif defined(LAW_FOR_DOUBLE_ONLY)
   return ContinuousLawCheck<BadLaw>::value ? 0 : 1;
+#elif defined(NEITHER_CONTROLLER_NOR_LAW)
+  Neither part;
+  return simulate(Parameters<double>{}, defaultMoves(), part).t.empty() ? 0 : 1;
 #elif defined(NOT_A_TRAJECTORY)
   const BadTrajectory bad;
   const TrajectoryRef view = bad;

@@ -4,7 +4,6 @@
 /// the reference resting at 0: its equilibrium, its Jacobian and its dynamic compliance at
 /// the TCP, exact by automatic differentiation (jacobian.hpp). Needs only Eigen.
 
-#include <algorithm>
 #include <stdexcept>
 #include <string>
 
@@ -15,18 +14,27 @@
 #include "cablestiff/control/continuous_law.hpp"
 #include "cablestiff/control/continuous_loop.hpp"
 #include "cablestiff/jacobian.hpp"
+#include "cablestiff/newton.hpp"
 
 namespace cablestiff {
 
 namespace detail {
+/// @throws std::invalid_argument if x is not a state of Law's loop.
+template <class Law>
+void checkLawLoopSize(const Eigen::VectorXd& x) {
+  constexpr int N = LawLoop<Law, TrajectoryRef>::size;
+  if (x.size() != N)
+    throw std::invalid_argument("cablestiff: a law's loop state has " + std::to_string(N) + " entries, got " +
+                                std::to_string(x.size()));
+}
+
 /// d(rhs)/d(x, f_tip) of a law's loop at x, the reference resting at 0: the state's
 /// columns, then the tip force's [per N].
 template <class Law>
 Eigen::MatrixXd lawLoopJacobian(const Parameters<double>& plant, const Law& law, const Eigen::VectorXd& x) {
   using Loop = LawLoop<Law, TrajectoryRef>;
   constexpr int N = Loop::size;
-  if (x.size() != N) throw std::invalid_argument("cablestiff: a law's loop state has " + std::to_string(N) +
-                                                 " entries, got " + std::to_string(x.size()));
+  checkLawLoopSize<Law>(x);
   const TrajectoryRef rest = restingReference();
   const Loop loop = makeLawLoop(plant, law, rest);
   Eigen::Matrix<double, N + 1, 1> z = Eigen::Matrix<double, N + 1, 1>::Zero();
@@ -52,20 +60,23 @@ Eigen::MatrixXd linearizeLawLoop(const Parameters<double>& plant, const Law& law
 
 /// The loop's own equilibrium with the reference resting at 0: Newton's method from x0
 /// with the exact Jacobian.
-/// @throws std::runtime_error if it does not converge in 50 steps.
+/// @throws std::invalid_argument for an x0 of the wrong size; std::runtime_error if it
+///         does not converge in 50 steps.
 template <class Law>
-Eigen::VectorXd lawLoopEquilibrium(const Parameters<double>& plant, const Law& law, Eigen::VectorXd x0) {
+Eigen::VectorXd lawLoopEquilibrium(const Parameters<double>& plant, const Law& law, const Eigen::VectorXd& x0) {
   using Loop = LawLoop<Law, TrajectoryRef>;
+  detail::checkLawLoopSize<Law>(x0);
   const TrajectoryRef rest = restingReference();
   const Loop loop = makeLawLoop(plant, law, rest);
-  for (int it = 0; it < 50; ++it) {
-    typename Loop::State d;
-    loop.rhs(0.0, typename Loop::State(x0), d);
-    const Eigen::VectorXd dx = linearizeLawLoop(plant, law, x0).fullPivLu().solve(-Eigen::VectorXd(d));
-    x0 += dx;
-    if (dx.lpNorm<Eigen::Infinity>() < 1e-14 * std::max(1.0, x0.lpNorm<Eigen::Infinity>())) return x0;
-  }
-  throw std::runtime_error("cablestiff: the law's loop equilibrium did not converge in 50 Newton steps");
+  return newton(
+      x0,
+      [&](const Eigen::VectorXd& x) {
+        typename Loop::State d;
+        loop.rhs(0.0, typename Loop::State(x), d);
+        return Eigen::VectorXd(d);
+      },
+      [&](const Eigen::VectorXd& x) { return linearizeLawLoop(plant, law, x); }, 1e-14, 50,
+      "the law's loop equilibrium");
 }
 
 /// The linearised loop of `law` from the tip force to x_n [m/N] (the dynamic compliance at

@@ -7,15 +7,13 @@
 /// (jacobian.hpp). Needs only Eigen; a header of its own, so that a translation unit that
 /// simulates does not compile the linearisation.
 
-#include <algorithm>
-#include <stdexcept>
-
 #include <Eigen/Core>
 #include <Eigen/LU>
 
 #include "cablestiff/jacobian.hpp"
 #include "cablestiff/compiled.hpp"
 #include "cablestiff/control/continuous_loop.hpp"
+#include "cablestiff/newton.hpp"
 
 namespace cablestiff {
 
@@ -49,16 +47,11 @@ Eigen::VectorXd loopRate(const Parameters<double>& plant, const LoopSettings& o,
 
 template <DriveMode Mode, template <DriveMode> class ObserverOf>
 Eigen::VectorXd loopEquilibrium(const Parameters<double>& plant, const LoopSettings& o) {
-  Eigen::VectorXd x = initialLoopState<ObserverOf>(plant, o);
-  for (int it = 0; it < 50; ++it) {
-    const Eigen::VectorXd dx = linearizeLoop<Mode, ObserverOf>(plant, o, x)
-                                   .fullPivLu()
-                                   .solve(-loopRate<Mode, ObserverOf>(plant, o, x));
-    x += dx;
-    if (dx.lpNorm<Eigen::Infinity>() < 1e-14 * std::max(1.0, x.lpNorm<Eigen::Infinity>())) return x;
-  }
-  throw std::runtime_error(
-      "cablestiff: the closed-loop equilibrium did not converge in 50 Newton steps");
+  return newton(
+      initialLoopState<ObserverOf>(plant, o),
+      [&](const Eigen::VectorXd& x) { return loopRate<Mode, ObserverOf>(plant, o, x); },
+      [&](const Eigen::VectorXd& x) { return linearizeLoop<Mode, ObserverOf>(plant, o, x); }, 1e-14, 50,
+      "the closed-loop equilibrium");
 }
 }  // namespace detail
 

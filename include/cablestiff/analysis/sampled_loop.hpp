@@ -25,6 +25,7 @@
 #include "cablestiff/control/continuous_loop.hpp"
 #include "cablestiff/control/controller.hpp"
 #include "cablestiff/control/observer.hpp"
+#include "cablestiff/newton.hpp"
 #include "cablestiff/systems.hpp"
 
 namespace cablestiff {
@@ -39,6 +40,9 @@ Eigen::Matrix<double, System::size, 1> rk4Flow(const System& sys, double t0,
                                                const Eigen::Matrix<double, System::size, 1>& x0,
                                                double duration, int steps) {
   using State = Eigen::Matrix<double, System::size, 1>;
+  if (steps < 1 || !std::isfinite(duration))
+    throw std::invalid_argument("cablestiff: rk4Flow needs at least one step over a finite duration, got " +
+                                std::to_string(steps) + " steps over " + std::to_string(duration) + " s");
   const double h = duration / steps;
   State x = x0;
   for (int n = 0; n < steps; ++n) {
@@ -192,19 +196,15 @@ SampledLoopRest sampledLoopRest(const Parameters<double>& plant, const LoopSetti
   const Loop loop(plant, o, flow);
   using State = typename Loop::State;
   using Matrix = Eigen::Matrix<double, Loop::size, Loop::size>;
-  State z = Loop::stateOf(loopEquilibrium<ObserverOf>(plant, o));
-  for (int it = 0; it < 20; ++it) {
-    const Matrix J = loop.jacobian(z);
-    const State dz = (J - Matrix::Identity()).fullPivLu().solve(z - loop.next(z));
-    z += dz;
-    // The map's rounding (about 1e-13 of the state) through (J - I)^-1, large with the
-    // spectral radius near 1 (0.997 for the stand), leaves up to ~1e-12 in the step.
-    if (dz.template lpNorm<Eigen::Infinity>() < 1e-11 * std::max(1.0, z.template lpNorm<Eigen::Infinity>())) {
-      const Matrix Jz = loop.jacobian(z);
-      return {z, Jz, Jz.eigenvalues().cwiseAbs().maxCoeff()};
-    }
-  }
-  throw std::runtime_error("cablestiff: the sampled loop's fixed point did not converge in 20 Newton steps");
+  // The map's rounding (about 1e-13 of the state) through (J - I)^-1, large with the
+  // spectral radius near 1 (0.997 for the stand), leaves up to ~1e-12 in Newton's step:
+  // it stops below 1e-11.
+  const State z = newton(
+      Loop::stateOf(loopEquilibrium<ObserverOf>(plant, o)), [&](const State& x) { return State(loop.next(x) - x); },
+      [&](const State& x) { return Matrix(loop.jacobian(x) - Matrix::Identity()); }, 1e-11, 20,
+      "the sampled loop's fixed point");
+  const Matrix Jz = loop.jacobian(z);
+  return {z, Jz, Jz.eigenvalues().cwiseAbs().maxCoeff()};
 }
 
 }  // namespace cablestiff

@@ -108,11 +108,13 @@ struct LawLoop {
   const TipForce* tip = nullptr;  ///< external force on the plant's tip (none: null)
 
   /// @throws std::runtime_error naming the time and the command if the law's command is
-  ///         not finite (the integrator passes it on).
+  ///         not finite at a finite state (the integrator passes it on).
   template <class S>
   void rhs(double t, const Eigen::Matrix<S, size, 1>& x, Eigen::Matrix<S, size, 1>& dx) const {
     const LawCommand<mode, S> u = dynamics(t, x, referenceAs<S>(traj->evaluate(t)), S(tipForce(t)), dx);
-    if constexpr (std::is_same_v<S, double>) checkCommand(t, u);
+    // A state that is not finite is the integrator's to reject (it retries a smaller step).
+    if constexpr (std::is_same_v<S, double>)
+      if (x.allFinite()) checkCommand(t, u);
   }
 
   double tipForce(double t) const { return tip ? (*tip)(t) : 0.0; }
@@ -168,17 +170,19 @@ struct LawLoop {
 
  private:
   static void checkCommand(double t, const LawCommand<mode, double>& u) {
-    std::ostringstream os;
     if constexpr (mode == DriveMode::torque) {
       if (std::isfinite(u.i1) && std::isfinite(u.i2)) return;
+      std::ostringstream os;
       os << "cablestiff: at t = " << t << " s the law's command is not finite: i1 = " << u.i1 << " A, i2 = " << u.i2
          << " A";
+      throw std::runtime_error(os.str());
     } else {
       if (std::isfinite(u.phi1) && std::isfinite(u.dphi1) && std::isfinite(u.phi2) && std::isfinite(u.dphi2)) return;
+      std::ostringstream os;
       os << "cablestiff: at t = " << t << " s the law's command is not finite: phi1 = " << u.phi1
          << " rad, phi1' = " << u.dphi1 << " rad/s, phi2 = " << u.phi2 << " rad, phi2' = " << u.dphi2 << " rad/s";
+      throw std::runtime_error(os.str());
     }
-    throw std::runtime_error(os.str());
   }
 };
 
@@ -189,5 +193,8 @@ LawLoop<Law, Traj> makeLawLoop(const Parameters<double>& plant, Law law, const T
                                const TipForce* tip = nullptr) {
   return LawLoop<Law, Traj>{plant, std::move(law), &traj, tip && tip->active() ? tip : nullptr};
 }
+/// Not from a temporary trajectory: the loop would point at it after it is gone.
+template <class Law, class Traj>
+void makeLawLoop(const Parameters<double>&, Law, const Traj&&, const TipForce* = nullptr) = delete;
 
 }  // namespace cablestiff

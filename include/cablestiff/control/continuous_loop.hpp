@@ -202,6 +202,9 @@ ContinuousLoop<Mode, Traj, ObserverOf<Mode>> makeContinuousLoop(const Parameters
               o.ideal_measurement,
               o.tip_force.active() ? &o.tip_force : nullptr};
 }
+/// Not from a temporary trajectory: the loop would point at it after it is gone.
+template <DriveMode Mode, template <DriveMode> class ObserverOf, class Traj>
+void makeContinuousLoop(const Parameters<double>&, const LoopSettings&, const Traj&&) = delete;
 
 /// The pre-loaded rest in the loop layout: the plant at the plant's rest, the filters at
 /// the controller model's rest values (phi1d = phi10, phi2d = phi20, integral 0), the

@@ -80,20 +80,24 @@ inline std::vector<std::string> headerFields(const std::string& l, const Fail& f
     ++i;
   }
 }
-// A finite number taking the whole field, by strtod: its ERANGE on a subnormal or an
-// underflow to zero is accepted (the value is the nearest double), an overflow is not.
+// A number taking the whole field, by strtod: finite, or "nan" (a value a series does not
+// have: a current in position mode, an estimate the observer does not make), read as a
+// quiet NaN; its ERANGE on a subnormal or an underflow to zero is accepted (the value is
+// the nearest double), an overflow or an infinity is not.
 inline bool parseNumber(const std::string& v, double& x) {
   if (v.empty()) return false;
   char* end = nullptr;
   x = std::strtod(v.c_str(), &end);
-  return end == v.c_str() + v.size() && std::isfinite(x);
+  if (std::isnan(x)) x = std::numeric_limits<double>::quiet_NaN();
+  return end == v.c_str() + v.size() && !std::isinf(x);
 }
 }  // namespace detail::csv
 
-/// Reads a series: a header line, then rows of as many numbers as there are names.
+/// Reads a series: a header line, then rows of as many numbers as there are names (finite,
+/// or nan for a value the series does not have, as writeCsv writes it).
 /// @param source a name for error messages (the file's path)
 /// @throws std::invalid_argument with the line number for a malformed line (wrong field
-///   count, a field that is not a finite number) or an empty input.
+///   count, a field that is neither a finite number nor nan) or an empty input.
 inline Series readCsv(std::istream& is, const std::string& source = "input") {
   using namespace detail::csv;
   std::vector<std::string> names;
@@ -120,7 +124,7 @@ inline Series readCsv(std::istream& is, const std::string& source = "input") {
       const std::string v = trimmed(f[j]);
       double x = 0;
       if (!parseNumber(v, x))
-        fail("field " + std::to_string(j + 1) + " ('" + names[j] + "') is not a finite number: '" + v + "'");
+        fail("field " + std::to_string(j + 1) + " ('" + names[j] + "') is not a finite number or nan: '" + v + "'");
       columns[j].push_back(x);
     }
   }

@@ -16,6 +16,7 @@
 #include <stdexcept>
 #include <string>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "cablestiff/compiled.hpp"
@@ -102,7 +103,9 @@ struct LoopRecord {
   PlantState<double> plant;
   PlantForces<double> forces;         ///< the cables' and the beam's forces at `plant`
   DriveCurrents<double> currents;     ///< what the drives get [A]; position mode (ideal servos): NaN
-  const DriveCommand* command = nullptr;  ///< the sampled loop's held command (continuous loop: null)
+  /// The sampled loop's held command (continuous loop: null); it points into the
+  /// controller, valid during the recorder's call only.
+  const DriveCommand* command = nullptr;
   FilterState<double> filters;        ///< the cascade's filters; NaN for a controller without them
   /// The observer's estimate in the plant's layout (position mode: the commanded drive
   /// motion with the tip estimate); NaN for a controller without it.
@@ -111,10 +114,13 @@ struct LoopRecord {
 };
 
 /// What the sampled loop hands a recorder that asks for every sample: the measurement the
-/// controller got at t and the command it returned.
+/// controller got at t and the command it returned. It refers to the loop's own data:
+/// valid during the call only (copy what is to be kept).
 struct SampleRecord {
-  double t;                                     ///< [s]
-  Eigen::Ref<const Eigen::VectorXd> measured;   ///< torque mode (phi1, phi2, x_n), position mode x_n
+  double t;  ///< [s]
+  /// What the controller got: torque mode (phi1, phi2, x_n), position mode x_n; with
+  /// ideal_measurement the true state (torque mode the plant's 6, position mode x_n, x_n').
+  Eigen::Ref<const Eigen::VectorXd> measured;
   const DriveCommand& command;
 };
 
@@ -550,7 +556,7 @@ inline ClosedLoopResult emptyResult(DriveMode mode, bool continuous, double dura
   ClosedLoopResult res;
   res.mode = mode;
   res.continuous = continuous;
-  res.reserve(sampleTimes(duration, record_period).size());
+  res.reserve(static_cast<std::size_t>(sampleCount(duration, record_period)));
   return res;
 }
 
@@ -563,13 +569,16 @@ Eigen::Matrix<double, M == DriveMode::torque ? 6 : 2, 1> plantRest(const Paramet
   return initialLoopState(plant, loop).template head<M == DriveMode::torque ? 6 : 2>();
 }
 
-/// The options a loop of one's own cannot take: current limits, the computation delay,
-/// ideal measurement (the cascade's); a continuous one also no sensor model.
+/// The options a loop of one's own cannot take: ideal measurement, the controller model,
+/// the computation delay, half-sample compensation, current limits (the cascade's; its
+/// gains, poles and sample period are not used either); a continuous one also no sensor
+/// model.
 inline void refuseCascadeOptions(const ClosedLoopOptions& o, bool continuous) {
-  if (o.ideal_measurement || o.controller.computation_delay || std::isfinite(o.controller.current_limit1) ||
+  if (o.ideal_measurement || o.controller_model || o.controller.computation_delay ||
+      o.controller.half_sample_compensation || std::isfinite(o.controller.current_limit1) ||
       std::isfinite(o.controller.current_limit2))
-    throw std::invalid_argument("cablestiff: ideal_measurement, computation_delay and current limits are the "
-                                "cascade's options");
+    throw std::invalid_argument("cablestiff: ideal_measurement, controller_model, computation_delay, "
+                                "half_sample_compensation and current limits are the cascade's options");
   if (continuous && !o.sensors.exact())
     throw std::invalid_argument("cablestiff: a continuous law measures exactly: sensor noise and encoders apply "
                                 "to the sampled loop only");
@@ -654,65 +663,35 @@ ClosedLoopResult simulate(const Parameters<double>& plant, const TrajectoryRef& 
   return res;
 }
 
-/// Runs the stand's sampled loop with a controller of one's own (SampledControllerCheck:
-/// docs/control.md, "Your own controller"), in its drive mode (options.mode is not used):
-/// the plant starts at its pre-loaded rest for options.controller.F2d (or at the plant part
-/// of options.initial_state), the loop calls controller.initialise(0, q0, traj) with the
-/// exact first measurement, then step() every controller.samplePeriod() with what the
-/// sensors read, and hands every record to `recorder`. The record's filters and estimate
-/// are NaN unless the controller offers filters() and observer() as the cascade does.
-/// @return the intervals in which a cable was slack
-/// @throws std::invalid_argument for the continuous loop or ideal measurement (the
-///         cascade's only), a bad duration or initial state; as simulate() otherwise.
-template <class Controller, class Recorder,
-          std::enable_if_t<!std::is_base_of_v<LoopSettings, Controller> && !detail::hasLawTypes<Controller>::value,
-                           int> = 0>
-std::vector<SlackInterval> simulate(const Parameters<double>& plant, const TrajectoryRef& traj,
-                                    Controller& controller, const ClosedLoopOptions& options, Recorder&& recorder) {
+namespace detail {
+template <class Controller, class Recorder>
+std::vector<SlackInterval> simulateOwn(const Parameters<double>& plant, const TrajectoryRef& traj,
+                                       Controller& controller, const ClosedLoopOptions& options, Recorder& recorder) {
   static_assert(SampledControllerCheck<Controller, TrajectoryRef>::value);
-  static_assert(RecorderCheck<std::remove_reference_t<Recorder>>::value);
-  const double duration = detail::checkedDuration(plant, traj, options);
-  const auto x0 = detail::startOwn(plant, traj, controller, options);
-  return detail::runSampled<Controller::mode>(plant, traj, options, duration, controller, x0, recorder);
+  const double duration = checkedDuration(plant, traj, options);
+  const auto x0 = startOwn(plant, traj, controller, options);
+  return runSampled<Controller::mode>(plant, traj, options, duration, controller, x0, recorder);
 }
 
-/// Runs a controller of one's own as above and records it in a ClosedLoopResult.
-template <class Controller,
-          std::enable_if_t<!std::is_base_of_v<LoopSettings, Controller> && !detail::hasLawTypes<Controller>::value,
-                           int> = 0>
-ClosedLoopResult simulate(const Parameters<double>& plant, const TrajectoryRef& traj, Controller& controller,
-                          const ClosedLoopOptions& options = {}) {
-  static_assert(SampledControllerCheck<Controller, TrajectoryRef>::value);
-  ClosedLoopResult res = detail::emptyResult(Controller::mode, false, detail::checkedDuration(plant, traj, options),
-                                             options.record_period);
-  res.slack = simulate(plant, traj, controller, options, res);
-  return res;
-}
-
-/// Runs the loop of a continuous law of one's own (ContinuousLawCheck: docs/control.md,
-/// "Your own continuous law") on `plant` following `traj`, in the law's drive mode
-/// (options.mode and options.continuous are not used), and hands every record to
-/// `recorder`. The loop starts at options.initial_state (plant, then the law's states) or
-/// at the plant's pre-loaded rest for options.controller.F2d with law.restState(). The law
-/// measures exactly; the record's filters and estimate are NaN.
-/// @return the intervals in which a cable was slack
-/// @throws std::invalid_argument for the cascade's options (ideal measurement, current
-///         limits, computation delay, sensors), a bad duration or initial state; as
-///         simulate() otherwise.
-template <class Law, class Recorder, std::enable_if_t<detail::hasLawTypes<Law>::value, int> = 0>
-std::vector<SlackInterval> simulate(const Parameters<double>& plant, const TrajectoryRef& traj, const Law& law,
-                                    const ClosedLoopOptions& options, Recorder&& recorder) {
+template <class Law, class Recorder>
+std::vector<SlackInterval> simulateLaw(const Parameters<double>& plant, const TrajectoryRef& traj, const Law& law,
+                                       const ClosedLoopOptions& options, Recorder& recorder) {
   static_assert(ContinuousLawCheck<Law>::value);
-  static_assert(RecorderCheck<std::remove_reference_t<Recorder>>::value);
   using Loop = LawLoop<Law, TrajectoryRef>;
-  const double duration = detail::checkedDuration(plant, traj, options);
-  detail::refuseCascadeOptions(options, true);
+  const double duration = checkedDuration(plant, traj, options);
+  refuseCascadeOptions(options, true);
   typename Loop::State x0;
   if (options.initial_state.size() == 0) {
     if constexpr (Law::size == 0) {
-      x0 = detail::plantRest<Law::mode>(plant, options);
+      x0 = plantRest<Law::mode>(plant, options);
     } else {
-      x0 << detail::plantRest<Law::mode>(plant, options), law.restState();
+      const Eigen::VectorXd rest = law.restState();
+      if (rest.size() != Law::size) {
+        std::ostringstream os;
+        os << "cablestiff: the law's restState() has " << rest.size() << " entries, its size is " << Law::size;
+        throw std::invalid_argument(os.str());
+      }
+      x0 << plantRest<Law::mode>(plant, options), rest;
     }
   } else if (options.initial_state.size() == Loop::size) {
     x0 = options.initial_state;
@@ -729,20 +708,69 @@ std::vector<SlackInterval> simulate(const Parameters<double>& plant, const Traje
   const auto recordAt = [&](double t, const typename Loop::State& x) {
     DriveCurrents<double> u{nan, nan};
     if constexpr (Law::mode == DriveMode::torque) u = loop.command(t, x);
-    recorder(detail::loopRecord(Law::mode, plant, traj, options, t, loop.plantState(t, x), no_filters, no_estimate,
-                                nan, u));
+    recorder(loopRecord(Law::mode, plant, traj, options, t, loop.plantState(t, x), no_filters, no_estimate, nan, u));
     if (options.progress) options.progress(t);
   };
-  return detail::integrateLoop(loop, x0, traj, options, duration, recordAt);
+  return integrateLoop(loop, x0, traj, options, duration, recordAt);
 }
 
-/// Runs a continuous law of one's own as above and records it in a ClosedLoopResult.
-template <class Law, std::enable_if_t<detail::hasLawTypes<Law>::value, int> = 0>
-ClosedLoopResult simulate(const Parameters<double>& plant, const TrajectoryRef& traj, const Law& law,
+/// Which kind of part of one's own P is: a sampled controller has samplePeriod(), a
+/// continuous law static mode and size; the checks name what is missing.
+template <class P>
+constexpr bool checkOwnPart() {
+  static_assert(hasSamplePeriod<P>::value || hasLawTypes<P>::value,
+                "cablestiff: simulate takes the cascade's options, a sampled controller (with samplePeriod(): "
+                "SampledControllerCheck) or a continuous law (with static mode and size: ContinuousLawCheck)");
+  return hasSamplePeriod<P>::value;
+}
+}  // namespace detail
+
+/// Runs the stand's loop with a part of one's own and hands every record to `recorder`:
+/// - a sampled controller (SampledControllerCheck: docs/control.md, "Your own
+///   controller"): the sampled loop in the controller's drive mode; the plant starts at
+///   its pre-loaded rest for options.controller.F2d (or at the plant part of
+///   options.initial_state), the loop calls controller.initialise(0, q0, traj) with the
+///   exact first measurement, then step() every controller.samplePeriod() with what the
+///   sensors read. The record's filters and estimate are NaN unless the controller offers
+///   filters() and observer() as the cascade does.
+/// - a continuous law (ContinuousLawCheck: docs/control.md, "Your own continuous law"): its
+///   loop (LawLoop) in the law's drive mode, from options.initial_state (plant, then the
+///   law's states) or the plant's pre-loaded rest with law.restState(); the law measures
+///   exactly; the record's filters and estimate are NaN.
+/// options.mode and options.continuous are not used (a law is continuous, a controller
+/// sampled; options.continuous set with a controller is refused).
+/// @return the intervals in which a cable was slack
+/// @throws std::invalid_argument for the cascade's options (ideal measurement, the
+///         controller model, current limits, computation delay, half-sample compensation;
+///         a law also sensors), a bad duration, initial state or sample period; as
+///         simulate() otherwise.
+template <class Part, class Recorder, std::enable_if_t<!std::is_base_of_v<LoopSettings, std::decay_t<Part>>, int> = 0>
+std::vector<SlackInterval> simulate(const Parameters<double>& plant, const TrajectoryRef& traj, Part&& part,
+                                    const ClosedLoopOptions& options, Recorder&& recorder) {
+  static_assert(RecorderCheck<std::remove_reference_t<Recorder>>::value);
+  if constexpr (detail::checkOwnPart<std::decay_t<Part>>()) {
+    static_assert(!std::is_const_v<std::remove_reference_t<Part>>,
+                  "cablestiff: a sampled controller is stepped by the loop: pass it as a non-const object");
+    return detail::simulateOwn(plant, traj, part, options, recorder);
+  } else {
+    return detail::simulateLaw(plant, traj, std::as_const(part), options, recorder);
+  }
+}
+
+/// Runs a part of one's own as above and records it in a ClosedLoopResult.
+template <class Part, std::enable_if_t<!std::is_base_of_v<LoopSettings, std::decay_t<Part>>, int> = 0>
+ClosedLoopResult simulate(const Parameters<double>& plant, const TrajectoryRef& traj, Part&& part,
                           const ClosedLoopOptions& options = {}) {
-  ClosedLoopResult res = detail::emptyResult(Law::mode, true, detail::checkedDuration(plant, traj, options),
-                                             options.record_period);
-  res.slack = simulate(plant, traj, law, options, res);
+  using P = std::decay_t<Part>;
+  constexpr bool sampled = detail::checkOwnPart<P>();
+  if constexpr (sampled) {
+    static_assert(SampledControllerCheck<P, TrajectoryRef>::value);
+  } else {
+    static_assert(ContinuousLawCheck<P>::value);
+  }
+  ClosedLoopResult res =
+      detail::emptyResult(P::mode, !sampled, detail::checkedDuration(plant, traj, options), options.record_period);
+  res.slack = simulate(plant, traj, std::forward<Part>(part), options, res);
   return res;
 }
 

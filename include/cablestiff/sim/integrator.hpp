@@ -575,18 +575,24 @@ class Integrator {
   State x_;
 };
 
-/// Uniform sample instants 0, period, 2 period, ... up to `duration` [s].
+/// The number of uniform sample instants 0, period, 2 period, ... up to `duration` [s].
 /// @throws std::invalid_argument for a non-positive or non-finite period.
-inline std::vector<double> sampleTimes(double duration, double period) {
+inline long sampleCount(double duration, double period) {
   if (!std::isfinite(period) || !(period > 0)) {
     std::ostringstream os;
     os << "cablestiff: record period must be > 0 s and finite, got " << period;
     throw std::invalid_argument(os.str());
   }
+  return static_cast<long>(std::floor(duration / period + 1e-9)) + 1;
+}
+
+/// Uniform sample instants 0, period, 2 period, ... up to `duration` [s].
+/// @throws std::invalid_argument for a non-positive or non-finite period.
+inline std::vector<double> sampleTimes(double duration, double period) {
+  const long n = sampleCount(duration, period);
   std::vector<double> t;
-  const long n = static_cast<long>(std::floor(duration / period + 1e-9));
-  t.reserve(n + 1);
-  for (long j = 0; j <= n; ++j) t.push_back(j * period);
+  t.reserve(n);
+  for (long j = 0; j < n; ++j) t.push_back(j * period);
   return t;
 }
 
