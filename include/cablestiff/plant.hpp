@@ -42,6 +42,15 @@ struct DriveMotion {
   Scalar phi2 = Scalar(0), dphi2 = Scalar(0);  ///< drive 2 [rad], [rad/s]
 };
 
+/// The full plant state (phi1, phi2, x_n, phi1', phi2', x_n') of the position-mode plant:
+/// the drives' motion `d` with the tip state `tip`.
+template <class Scalar>
+PlantState<Scalar> positionModeState(const DriveMotion<Scalar>& d, const TipState<Scalar>& tip) {
+  PlantState<Scalar> s;
+  s << d.phi1, d.phi2, tip[0], d.dphi1, d.dphi2, tip[1];
+  return s;
+}
+
 /// Armature currents, the input of the torque-mode plant.
 template <class Scalar>
 struct DriveCurrents {

@@ -82,10 +82,7 @@ struct PositionModeSystem {
   }
   /// g = (F1, F2) before the cable law [N].
   void roots(double t, const TipState<double>& x, double* g) const {
-    const DriveMotion<double> d = drives(t);
-    PlantState<double> s;
-    s << d.phi1, d.phi2, x[0], d.dphi1, d.dphi2, x[1];
-    detail::cableRoots(params, s, g);
+    detail::cableRoots(params, positionModeState(drives(t), x), g);
   }
 };
 

@@ -43,14 +43,15 @@ Series exciteUncontrolled(const Parameters<double>& plant, const TrajectoryRef& 
   // The drives locked at (phi1, phi2) with cables, or no cables.
   const auto recorder = [&](double phi1, double phi2, bool cables) {
     return [&, phi1, phi2, cables](double t, const Eigen::Vector2d& x) {
+      const Reference r = u.evaluate(t);
+      const CartInput<double> c = cart.at(t, r);
       rec.t.push_back(t);
-      rec.x_nd.push_back(u.evaluate(t).x);
+      rec.x_nd.push_back(r.x);
       rec.x_n.push_back(x[0]);
-      rec.f_tip.push_back(cart(t).f_tip);
+      rec.f_tip.push_back(c.f_tip);
       if (cables) {
-        PlantState<double> s;
-        s << phi1, phi2, x[0], 0.0, 0.0, x[1];
-        const PlantForces<double> f = plantForces(plant, s, cart(t));
+        const PlantState<double> s = positionModeState(DriveMotion<double>{phi1, 0.0, phi2, 0.0}, TipState<double>(x));
+        const PlantForces<double> f = plantForces(plant, s, c);
         rec.F1.push_back(f.left.force);
         rec.F2.push_back(f.right.force);
       } else {

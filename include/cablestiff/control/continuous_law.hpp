@@ -157,10 +157,7 @@ struct LawLoop {
       (void)t;
       return x.template head<6>();
     } else {
-      const DriveMotion<double> d = command(t, x);
-      PlantState<double> s;
-      s << d.phi1, d.phi2, x[0], d.dphi1, d.dphi2, x[1];
-      return s;
+      return positionModeState(command(t, x), TipState<double>(x.template head<2>()));
     }
   }
 

@@ -409,10 +409,7 @@ class CascadeController {
       (void)elapsed;
       return est.template head<6>();
     } else {
-      const DriveMotion<double> d = rampAt(command_.servo, elapsed);
-      PlantState<double> m;
-      m << d.phi1, d.phi2, est[0], d.dphi1, d.dphi2, est[1];
-      return m;
+      return positionModeState(rampAt(command_.servo, elapsed), TipState<double>(est.template head<2>()));
     }
   }
 

@@ -248,10 +248,9 @@ template <class Traj>
 struct CartFollowing {
   const Traj* traj;
   const TipForce* tip = nullptr;
-  CartInput<double> operator()(double t) const {
-    const Reference r = traj->evaluate(t);
-    return {r.x, r.dx, tip ? (*tip)(t) : 0.0};
-  }
+  CartInput<double> operator()(double t) const { return at(t, traj->evaluate(t)); }
+  /// The same with the reference at t already evaluated.
+  CartInput<double> at(double t, const Reference& r) const { return {r.x, r.dx, tip ? (*tip)(t) : 0.0}; }
 };
 
 /// The instants where the reference or the tip force jump, sorted.
@@ -274,7 +273,7 @@ inline LoopRecord loopRecord(DriveMode mode, const Parameters<double>& plant_par
   LoopRecord r;
   r.t = t;
   r.reference = traj.evaluate(t);
-  r.cart = CartFollowing<TrajectoryRef>{&traj, &o.tip_force}(t);
+  r.cart = CartFollowing<TrajectoryRef>{&traj, &o.tip_force}.at(t, r.reference);
   r.plant = plant;
   r.forces = plantForces(plant_params, plant, r.cart);
   const double nan = std::nan("");
@@ -336,7 +335,7 @@ class SlackTracker {
 };
 
 /// Integrates a continuous loop `sys` from x0 over `duration`, calling recordAt(t, x) at
-/// every record instant as the integrator reaches it.
+/// every record instant as the integrator reaches it, then o.progress.
 /// @return the slack intervals
 template <class System, class RecordAt>
 std::vector<SlackInterval> integrateLoop(const System& sys, const typename System::State& x0,
@@ -346,7 +345,10 @@ std::vector<SlackInterval> integrateLoop(const System& sys, const typename Syste
   sys.roots(0.0, x0, g0);
   SlackTracker slack(o, 0.0, g0);
   slack.take(integrateObserved(sys, 0.0, x0, sampleTimes(duration, o.record_period), inputBreakpoints(traj, o),
-                               o.integrator, recordAt));
+                               o.integrator, [&](double t, const typename System::State& x) {
+                                 recordAt(t, x);
+                                 if (o.progress) o.progress(t);
+                               }));
   return slack.finish(duration);
 }
 
@@ -370,9 +372,16 @@ std::vector<SlackInterval> simulateContinuous(const Parameters<double>& plant, c
     }
     rec(loopRecord(Mode, plant, traj, o, t, sys.plantState(x, e), c, xe,
                    estimatedTipForce<typename Loop::ObserverType>(est), e.currents));
-    if (o.progress) o.progress(t);
   };
   return integrateLoop(sys, typename Loop::State(startState<ObserverOf>(plant, o)), traj, o, duration, recordAt);
+}
+
+/// A continuous loop measures exactly.
+/// @throws std::invalid_argument for a sensor model that is not exact.
+inline void requireExactSensors(const ClosedLoopOptions& o) {
+  if (!o.sensors.exact())
+    throw std::invalid_argument("cablestiff: the continuous loop measures exactly: sensor noise and encoders "
+                                "apply to the sampled loop only");
 }
 
 /// The run's duration (options.duration, or the trajectory's), checked with the plant.
@@ -453,10 +462,7 @@ std::vector<SlackInterval> runSampled(const Parameters<double>& plant, const Tra
     if constexpr (torque) {
       return PlantState<double>(x);
     } else {
-      const DriveMotion<double> d = drive(t);
-      PlantState<double> s;
-      s << d.phi1, d.phi2, x[0], d.dphi1, d.dphi2, x[1];
-      return s;
+      return positionModeState(drive(t), TipState<double>(x));
     }
   };
   const auto internals = [&](double t, FilterState<double>& c, PlantState<double>& est, double& f_hat) {
@@ -579,9 +585,7 @@ inline void refuseCascadeOptions(const ClosedLoopOptions& o, bool continuous) {
       std::isfinite(o.controller.current_limit2))
     throw std::invalid_argument("cablestiff: ideal_measurement, controller_model, computation_delay, "
                                 "half_sample_compensation and current limits are the cascade's options");
-  if (continuous && !o.sensors.exact())
-    throw std::invalid_argument("cablestiff: a continuous law measures exactly: sensor noise and encoders apply "
-                                "to the sampled loop only");
+  if (continuous) requireExactSensors(o);
 }
 
 /// A sampled controller of one's own ready to run: its plant start (the pre-loaded rest
@@ -643,9 +647,7 @@ std::vector<SlackInterval> simulate(const Parameters<double>& plant, const Traje
     throw std::invalid_argument("cablestiff: current limits apply to the sampled loop only");
   if (options.continuous && options.controller.computation_delay)
     throw std::invalid_argument("cablestiff: the computation delay applies to the sampled loop only");
-  if (options.continuous && !options.sensors.exact())
-    throw std::invalid_argument("cablestiff: the continuous loop measures exactly: sensor noise and encoders "
-                                "apply to the sampled loop only");
+  if (options.continuous) detail::requireExactSensors(options);
   return detail::dispatchMode(options, [&](auto mode) {
     constexpr DriveMode M = decltype(mode)::value;
     return options.continuous ? detail::simulateContinuous<M, ObserverOf>(plant, traj, options, duration, recorder)
@@ -709,7 +711,6 @@ std::vector<SlackInterval> simulateLaw(const Parameters<double>& plant, const Tr
     DriveCurrents<double> u{nan, nan};
     if constexpr (Law::mode == DriveMode::torque) u = loop.command(t, x);
     recorder(loopRecord(Law::mode, plant, traj, options, t, loop.plantState(t, x), no_filters, no_estimate, nan, u));
-    if (options.progress) options.progress(t);
   };
   return integrateLoop(loop, x0, traj, options, duration, recordAt);
 }
