@@ -75,29 +75,37 @@ if(CABLESTIFF_WITH_SUNDIALS)
   set_tests_properties(build_cost_user_simulation PROPERTIES LABELS unit)
 endif()
 
-# Compilations with Eigen's include path alone (not under the sanitizers):
-# - linearisation, compliance and margins: no SUNDIALS header reached, no library linked
-#   (tests/check_without_sundials.cmake);
-# - an observer or a controller that does not model its concept fails with the library's
-#   message (tests/check_concept_messages.cmake).
-if(NOT CABLESTIFF_SANITIZE)
-  set(eigen_includes "$<JOIN:$<TARGET_PROPERTY:Eigen3::Eigen,INTERFACE_INCLUDE_DIRECTORIES>,|>")
-  add_test(NAME analysis_without_sundials
-    COMMAND ${CMAKE_COMMAND} -DCOMPILER=${CMAKE_CXX_COMPILER} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
-            "-DEIGEN_INCLUDES=${eigen_includes}" -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/without-sundials
-            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_without_sundials.cmake)
-  set_tests_properties(analysis_without_sundials PROPERTIES LABELS package TIMEOUT 600)
-  add_test(NAME observer_concept_messages
-    COMMAND ${CMAKE_COMMAND} -DCOMPILER=${CMAKE_CXX_COMPILER} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
-            "-DINCLUDES=${eigen_includes}" -P ${CMAKE_CURRENT_SOURCE_DIR}/check_concept_messages.cmake)
-  set_tests_properties(observer_concept_messages PROPERTIES LABELS unit TIMEOUT 300)
-endif()
-
-# Every public header alone, with g++ and clang++ (when installed), C++17 and C++20.
 find_program(CABLESTIFF_CLANGXX NAMES clang++ clang++-14)
 if(NOT CABLESTIFF_CLANGXX)
   message(STATUS "cablestiff: clang++ not found (Debian: clang): headers checked with ${CMAKE_CXX_COMPILER_ID} only")
 endif()
+
+# Compilations with Eigen's include path alone (not under the sanitizers):
+# - linearisation, compliance and margins: no SUNDIALS header reached, no library linked
+#   (tests/check_without_sundials.cmake; by clang++ when installed: at -O0 it compiles
+#   this file in a third of g++'s time and memory);
+# - an observer or a controller that does not model its concept fails with the library's
+#   message (tests/check_concept_messages.cmake).
+if(NOT CABLESTIFF_SANITIZE)
+  set(eigen_includes "$<JOIN:$<TARGET_PROPERTY:Eigen3::Eigen,INTERFACE_INCLUDE_DIRECTORIES>,|>")
+  set(without_sundials_compiler ${CMAKE_CXX_COMPILER})
+  if(CABLESTIFF_CLANGXX)
+    set(without_sundials_compiler ${CABLESTIFF_CLANGXX})
+  endif()
+  add_test(NAME analysis_without_sundials
+    COMMAND ${CMAKE_COMMAND} -DCOMPILER=${without_sundials_compiler} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+            "-DEIGEN_INCLUDES=${eigen_includes}" -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/without-sundials
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_without_sundials.cmake)
+  set_tests_properties(analysis_without_sundials PROPERTIES LABELS package TIMEOUT 600 COST 60)
+  add_test(NAME observer_concept_messages
+    COMMAND ${CMAKE_COMMAND} -DCOMPILER=${CMAKE_CXX_COMPILER} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+            "-DINCLUDES=${eigen_includes}" -P ${CMAKE_CURRENT_SOURCE_DIR}/check_concept_messages.cmake)
+  set_tests_properties(observer_concept_messages PROPERTIES LABELS unit TIMEOUT 300 COST 20)
+endif()
+
+# Every public header alone, in C++20, with g++ and with clang++ (when installed; with one
+# compiler only, also in C++17). scripts/test.sh builds the tree in C++17 with g++ and its
+# sanitizer tree with clang++, so that each compiler sees the headers in each standard.
 if(NOT CABLESTIFF_SANITIZE AND CABLESTIFF_WITH_SUNDIALS AND TARGET cablestiff_json)
   set(header_compilers gxx ${CMAKE_CXX_COMPILER})
   if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
@@ -115,16 +123,24 @@ if(NOT CABLESTIFF_SANITIZE AND CABLESTIFF_WITH_SUNDIALS AND TARGET cablestiff_js
     string(APPEND header_includes "|$<JOIN:$<TARGET_PROPERTY:${dependency},INTERFACE_INCLUDE_DIRECTORIES>,|>")
   endforeach()
   string(REPLACE ";" "|" header_implicit "${CMAKE_CXX_IMPLICIT_INCLUDE_DIRECTORIES}")
-  while(header_compilers)
-    list(POP_FRONT header_compilers name compiler)
-    foreach(std 17 20)
-      add_test(NAME headers_alone_${name}_cxx${std}
-        COMMAND ${CMAKE_COMMAND} -DCOMPILER=${compiler} -DSTD=${std} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
-                "-DINCLUDES=${header_includes}" "-DIMPLICIT=${header_implicit}" -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/headers-${name}-${std}
-                -P ${CMAKE_CURRENT_SOURCE_DIR}/check_headers.cmake)
-      set_tests_properties(headers_alone_${name}_cxx${std} PROPERTIES LABELS headers TIMEOUT 900)
-    endforeach()
-  endwhile()
+  function(cablestiff_add_header_check name compiler std)
+    add_test(NAME headers_alone_${name}_cxx${std}
+      COMMAND ${CMAKE_COMMAND} -DCOMPILER=${compiler} -DSTD=${std} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+              "-DINCLUDES=${header_includes}" "-DIMPLICIT=${header_implicit}" -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/headers-${name}-${std}
+              -P ${CMAKE_CURRENT_SOURCE_DIR}/check_headers.cmake)
+    set_tests_properties(headers_alone_${name}_cxx${std} PROPERTIES LABELS headers TIMEOUT 900 COST 200)
+  endfunction()
+  list(GET header_compilers 0 name)
+  list(GET header_compilers 1 compiler)
+  cablestiff_add_header_check(${name} ${compiler} 20)
+  list(LENGTH header_compilers entries)
+  if(entries EQUAL 4)
+    list(GET header_compilers 2 name)
+    list(GET header_compilers 3 compiler)
+    cablestiff_add_header_check(${name} ${compiler} 20)
+  else()
+    cablestiff_add_header_check(${name} ${compiler} 17)
+  endif()
 endif()
 
 # The README's code example is tests/consumer/main.cpp verbatim, so it is compiled and run.

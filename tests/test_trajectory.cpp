@@ -92,7 +92,7 @@ TEST(MoveSequence, ThroughPointsAndBadInput) {
   EXPECT_THROW(MoveSequence().hold(-0.1), std::invalid_argument);
   EXPECT_THROW(MoveSequence().move(1e-3, 0.0), std::invalid_argument);
   EXPECT_THROW(MoveSequence().move(std::nan(""), 0.1), std::invalid_argument);
-  EXPECT_THROW(MoveSequence(std::numeric_limits<double>::infinity()), std::invalid_argument);
+  EXPECT_THROW((void)MoveSequence(std::numeric_limits<double>::infinity()), std::invalid_argument);
   EXPECT_THROW(defaultMoves().evaluate(std::nan("")), std::invalid_argument);
 }
 
