@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <limits>
 #include <sstream>
@@ -231,4 +232,121 @@ TEST_P(EveryMethod, ImpossibleGeometryDuringARunSurfacesAsDomainError) {
   const LockedCablesSystem<> sys{};
   Integrator<LockedCablesSystem<>> cv(sys, 0.0, Eigen::Vector2d(-0.59, -500.0), options());
   EXPECT_THROW(cv.advanceTo(0.01), std::domain_error);
+}
+
+namespace {
+
+// SUNDIALS' own example cvRoberts_dns (Debian libsundials-dev,
+// /usr/share/doc/libsundials-dev/examples/cvode/serial/cvRoberts_dns.c): Robertson's
+// stiff three-species kinetics with two root functions, the same formulas.
+struct Robertson {
+  static constexpr int size = 3;
+  template <class S>
+  void rhs(double, const Eigen::Matrix<S, 3, 1>& y, Eigen::Matrix<S, 3, 1>& dy) const {
+    dy[0] = -0.04 * y[0] + 1.0e4 * y[1] * y[2];
+    dy[2] = 3.0e7 * y[1] * y[1];
+    dy[1] = -dy[0] - dy[2];
+  }
+  static constexpr int root_count = 2;
+  void roots(double, const Eigen::Vector3d& y, double* g) const {
+    g[0] = y[0] - 0.0001;
+    g[1] = y[2] - 0.01;
+  }
+};
+
+std::string printed(const char* format, double v) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, format, v);
+  return buffer;
+}
+
+}  // namespace
+
+TEST(Cvode, SundialsRobertsExampleMatchesItsPublishedOutput) {
+  // The example's settings: BDF, dense Newton with its exact Jacobian (here by AD of the
+  // same formulas), rtol 1e-4, per-component atol; no stop time (it interpolates at the
+  // outputs), outputs at 0.4 * 10^k.
+  IntegratorOptions opt;
+  opt.method = IntegratorMethod::bdf;
+  opt.rtol = 1.0e-4;
+  opt.atol_components = Eigen::Vector3d(1.0e-8, 1.0e-14, 1.0e-6);
+  Integrator<Robertson> cv(Robertson{}, 0.0, Eigen::Vector3d(1.0, 0.0, 0.0), opt);
+  // cvRoberts_dns.out, "At t = ... y = ..." at the output times (%14.6e).
+  const char* expected[12][3] = {
+      {"9.851641e-01", "3.386242e-05", "1.480205e-02"}, {"9.055097e-01", "2.240338e-05", "9.446793e-02"},
+      {"7.158017e-01", "9.185037e-06", "2.841892e-01"}, {"4.505360e-01", "3.223271e-06", "5.494608e-01"},
+      {"1.832299e-01", "8.944378e-07", "8.167692e-01"}, {"3.898902e-02", "1.622006e-07", "9.610108e-01"},
+      {"4.936383e-03", "1.984224e-08", "9.950636e-01"}, {"5.168093e-04", "2.068293e-09", "9.994832e-01"},
+      {"5.202440e-05", "2.081083e-10", "9.999480e-01"}, {"5.201061e-06", "2.080435e-11", "9.999948e-01"},
+      {"5.258603e-07", "2.103442e-12", "9.999995e-01"}, {"6.934511e-08", "2.773804e-13", "9.999999e-01"}};
+  double tout = 0.4;
+  for (const auto& row : expected) {
+    const Eigen::Vector3d y = cv.advanceTo(tout, std::numeric_limits<double>::infinity());
+    for (int i = 0; i < 3; ++i) EXPECT_EQ(printed("%.6e", y[i]), row[i]) << "t = " << tout << ", y" << i + 1;
+    tout *= 10;
+  }
+  // The roots it prints: y3 rising through 0.01 at 2.6391e-01, y1 falling through 1e-4 at
+  // 2.0790e+07 (%0.4e).
+  const std::vector<RootEvent>& e = cv.events();
+  ASSERT_EQ(e.size(), 2u);
+  EXPECT_EQ(printed("%.4e", e[0].t), "2.6391e-01");
+  EXPECT_EQ(e[0].index, 1);
+  EXPECT_EQ(e[0].direction, 1);
+  EXPECT_EQ(printed("%.4e", e[1].t), "2.0790e+07");
+  EXPECT_EQ(e[1].index, 0);
+  EXPECT_EQ(e[1].direction, -1);
+  // The same arithmetic as the example's, so CVODE takes the very same steps (its "Final
+  // Statistics"; a build that fuses multiply-adds, e.g. -march with FMA, may differ here).
+  const IntegratorStatistics s = cv.statistics();
+  EXPECT_EQ(s.steps, 542);
+  EXPECT_EQ(s.rhs_evals, 754);
+  EXPECT_EQ(s.jac_evals, 11);
+  EXPECT_EQ(s.error_test_failures, 22);
+}
+
+namespace {
+// Two identical decays x' = -x (exact: x0 e^-t).
+struct TwoDecays {
+  static constexpr int size = 2;
+  void rhs(double, const Eigen::Vector2d& x, Eigen::Vector2d& dx) const { dx = -x; }
+};
+}  // namespace
+
+TEST_P(EveryMethod, PerComponentAbsoluteToleranceReachesTheIntegrator) {
+  // rtol negligible, atol loose (1e-3) for both components, or tight (1e-12) for the
+  // second only: the second's error against e^-1 follows its own tolerance.
+  IntegratorOptions o = options();
+  o.rtol = 1e-14;
+  o.atol = 1e-3;
+  const Eigen::Vector2d x0(1.0, 1.0);
+  Integrator<TwoDecays> loose(TwoDecays{}, 0.0, x0, o);
+  o.atol_components = Eigen::Vector2d(1e-3, 1e-12);
+  Integrator<TwoDecays> tight(TwoDecays{}, 0.0, x0, o);
+  const double exact = std::exp(-1.0);
+  const double e_loose = std::abs(loose.advanceTo(1.0)[1] - exact);
+  const double e_tight = std::abs(tight.advanceTo(1.0)[1] - exact);
+  std::printf("%s: error of the second decay at t = 1: %.3g (atol 1e-3), %.3g (its atol 1e-12)\n",
+              methodName(GetParam()).c_str(), e_loose, e_tight);
+  // Measured: 3.3e-4 / 5.3e-13 (Adams), 1.4e-3 / 9.3e-12 (BDF), 2.3e-7 / 2.3e-14 (Runge-Kutta);
+  // with the scalar atol passed instead the two errors would be equal.
+  EXPECT_LT(e_tight, 2e-11);
+  EXPECT_GT(e_loose / e_tight, 2e5);
+}
+
+TEST(Cvode, PerComponentToleranceOfTheWrongSizeOrSignIsNamed) {
+  IntegratorOptions o;
+  o.atol_components = Eigen::Vector3d(1e-8, 1e-8, 1e-8);
+  const auto message = [&] {
+    try {
+      Integrator<TwoDecays> cv(TwoDecays{}, 0.0, Eigen::Vector2d(1.0, 1.0), o);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(message(), "cablestiff: atol_components has 3 entries for a system of 2 states");
+  o.atol_components = Eigen::Vector2d(1e-8, -1e-8);
+  EXPECT_EQ(message(), "cablestiff: atol_components[1] must be >= 0 and finite, got -1e-08");
+  o.atol_components = Eigen::Vector2d(std::numeric_limits<double>::infinity(), 1e-8);
+  EXPECT_EQ(message(), "cablestiff: atol_components[0] must be >= 0 and finite, got inf");
 }

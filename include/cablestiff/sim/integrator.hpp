@@ -64,6 +64,9 @@ struct IntegratorOptions {
   IntegratorMethod method = IntegratorMethod::bdf;
   double rtol = 1e-8;          ///< relative tolerance
   double atol = 1e-12;         ///< absolute tolerance (in the state's units)
+  /// Absolute tolerance per state component [each in its component's units], in place of
+  /// atol (CVodeSVtolerances / ERKStepSVtolerances); empty: atol for every component.
+  Eigen::VectorXd atol_components;
   long max_steps = 100000;     ///< internal steps allowed per output interval
   double max_step = 0.0;       ///< largest step [s]; 0: unlimited
   double initial_step = 0.0;   ///< first step [s]; 0: estimated
@@ -310,7 +313,7 @@ class SundialsIntegrator {
     check(CVodeSetErrHandlerFn(mem, &SundialsIntegrator::onError, this), "CVodeSetErrHandlerFn");
     check(CVodeInit(mem, callbacks_.rhs, t0, y_.get()), "CVodeInit");
     check(CVodeSetUserData(mem, callbacks_.user), "CVodeSetUserData");
-    check(CVodeSStolerances(mem, o.rtol, o.atol), "CVodeSStolerances");
+    setTolerances();
     check(CVodeSetMaxNumSteps(mem, o.max_steps), "CVodeSetMaxNumSteps");
     if (o.max_step > 0) check(CVodeSetMaxStep(mem, o.max_step), "CVodeSetMaxStep");
     if (o.initial_step > 0) check(CVodeSetInitStep(mem, o.initial_step), "CVodeSetInitStep");
@@ -335,7 +338,7 @@ class SundialsIntegrator {
     check(ERKStepSetErrHandlerFn(mem, &SundialsIntegrator::onError, this),
           "ERKStepSetErrHandlerFn");
     check(ERKStepSetUserData(mem, callbacks_.user), "ERKStepSetUserData");
-    check(ERKStepSStolerances(mem, o.rtol, o.atol), "ERKStepSStolerances");
+    setTolerances();
     check(ERKStepSetTableNum(mem, erkTable(o.table)), "ERKStepSetTableNum");
     check(ERKStepSetMaxNumSteps(mem, o.max_steps), "ERKStepSetMaxNumSteps");
     // PID step controller (ARKODE's method 0, default parameters): where the closed loops'
@@ -348,6 +351,26 @@ class SundialsIntegrator {
       check(ERKStepRootInit(mem, callbacks_.root_count, callbacks_.roots), "ERKStepRootInit");
       check(ERKStepSetNoInactiveRootWarn(mem), "ERKStepSetNoInactiveRootWarn");
     }
+  }
+
+  // The scalar or the per-component tolerances (SUNDIALS keeps a copy of the vector).
+  void setTolerances() {
+    const IntegratorOptions& o = options_;
+    void* mem = memory_.get();
+    if (o.atol_components.size() == 0) {
+      if (rungeKutta())
+        check(ERKStepSStolerances(mem, o.rtol, o.atol), "ERKStepSStolerances");
+      else
+        check(CVodeSStolerances(mem, o.rtol, o.atol), "CVodeSStolerances");
+      return;
+    }
+    const std::unique_ptr<std::remove_pointer_t<N_Vector>, VectorDeleter> atol(N_VNew_Serial(n_, context_.get()));
+    if (!atol) throw std::runtime_error("cablestiff: N_VNew_Serial failed");
+    std::copy(o.atol_components.data(), o.atol_components.data() + n_, N_VGetArrayPointer(atol.get()));
+    if (rungeKutta())
+      check(ERKStepSVtolerances(mem, o.rtol, atol.get()), "ERKStepSVtolerances");
+    else
+      check(CVodeSVtolerances(mem, o.rtol, atol.get()), "CVodeSVtolerances");
   }
 
   void setStopTime(double tstop) {
@@ -412,6 +435,18 @@ class SundialsIntegrator {
          << ", atol = " << options_.atol;
       throw std::invalid_argument(os.str());
     }
+    const Eigen::VectorXd& a = options_.atol_components;
+    if (a.size() != 0 && a.size() != n_) {
+      std::ostringstream os;
+      os << "cablestiff: atol_components has " << a.size() << " entries for a system of " << n_ << " states";
+      throw std::invalid_argument(os.str());
+    }
+    for (Eigen::Index i = 0; i < a.size(); ++i)
+      if (!(a[i] >= 0) || !std::isfinite(a[i])) {
+        std::ostringstream os;
+        os << "cablestiff: atol_components[" << i << "] must be >= 0 and finite, got " << a[i];
+        throw std::invalid_argument(os.str());
+      }
   }
 
   void check(int flag, const char* call) const {
