@@ -45,6 +45,10 @@ TEST(FrequencyResponse, PrestressedCablesHoldTheTip) {
   std::printf("pre-stressed cables: |H(0.01 Hz)| = %.3f dB, max over 0.1-50 Hz %.3f dB\n",
               FrequencyResponse::db(locked.at(0.01)), max_db);
   EXPECT_LT(max_db, FrequencyResponse::db(locked.at(0.01)) + 1e-6);
+  // The static level at the paper's values: a linear solve, so its spread is rounding
+  // (bound 1e-9 dB); cables 2 % stiffer would move it by about 0.16 dB.
+  std::printf("pre-stressed static level %.12f dB\n", FrequencyResponse::db(locked.at(0.01)));
+  EXPECT_NEAR(FrequencyResponse::db(locked.at(0.01)), -21.436395017320, 1e-9);
 
   // The chirp on the nonlinear plant (cable geometry, 0.85 mm tip motion) against it.
   const Series r = excite(Variant::prestressed, P, LogChirp{});
@@ -54,7 +58,7 @@ TEST(FrequencyResponse, PrestressedCablesHoldTheTip) {
     worst = std::max(worst, std::abs(FrequencyResponse::db(est.H[i]) - FrequencyResponse::db(locked.at(est.f[i]))));
   std::printf("pre-stressed cables, chirp against linearised: worst %.2e dB; F1 min %.3f N\n", worst,
               *std::min_element(r["F1"].begin(), r["F1"].end()));
-  EXPECT_LT(worst, 0.05);
+  EXPECT_LT(worst, 5e-5);  // 1.1e-5 dB achieved: the cables' geometry at 0.85 mm and the estimate's leakage
   EXPECT_GT(*std::min_element(r["F1"].begin(), r["F1"].end()), 0.0);  // the 0.01 m chirp keeps both cables taut
 }
 
@@ -82,8 +86,8 @@ TEST(FrequencyResponse, ControlledLoopIsBalancedAndTheChirpAgrees) {
     worst = std::max(worst, std::abs(FrequencyResponse::db(est.H[i]) - FrequencyResponse::db(cl.at(est.f[i]))));
   }
   std::printf("continuous torque chirp: %d bins with coherence > 0.99, worst difference %.2e dB\n", compared, worst);
-  EXPECT_GT(compared, 900);
-  EXPECT_LT(worst, 0.05);
+  EXPECT_GE(compared, 990);   // 999 of 1000 achieved
+  EXPECT_LT(worst, 2.5e-4);   // 5.3e-5 dB achieved: the loop's nonlinearity and the estimate's variance
 
   // The sampled 1 kHz loop, reported beside it with where the two part by more than 1 dB.
   o.continuous = false;

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <functional>
@@ -278,11 +279,12 @@ void report(const char* label, const Regression& r) {
                 e.ls_std_error, e.ci_low, e.ci_high);
 }
 
-// (name, true value) of the identified cable and drive parameters.
+// (name, true value) of the identified cable and drive parameters: the paper's printed
+// values (section 2.1), which the records' plant (Parameters' defaults) must carry, so
+// that a changed default is caught here and not identified back.
 std::vector<std::pair<std::string, double>> truth() {
-  const Parameters<double> P;
-  return {{"kL", P.kL}, {"bL", P.bL}, {"I1", P.I1}, {"bM1", P.bM1}, {"kt1", P.kt1},
-          {"I2", P.I2}, {"bM2", P.bM2}, {"kt2", P.kt2}};
+  return {{"kL", 16432}, {"bL", 131},   {"I1", 7.98e-4}, {"bM1", 0.035}, {"kt1", 0.15},
+          {"I2", 8.74e-4}, {"bM2", 0.005}, {"kt2", 0.20}};
 }
 
 const Estimate& find(const CableDriveIdentification& id, const std::string& name) { return id.regression[name]; }
@@ -296,15 +298,23 @@ TEST(CableDriveIdentification, NoiseFreeRecordsWithUnknownEncoderZeros) {
   const Sweeps s = sweeps(s1, s2);
   const CableDriveIdentification id = identifyCableAndDrives(Parameters<double>{}, s.one, s.two);
   report("cable and drives", id.regression);
-  for (const auto& [name, value] : truth()) EXPECT_NEAR(find(id, name).value, value, 5e-3 * value) << name;
-  EXPECT_NEAR(id.parameters.kL, Parameters<double>{}.kL, 5e-3 * 16432);
+  // Achieved: within 7.4e-7 of each value, the regression's model error on records
+  // sampled at 1 kHz. Bound 3e-6 relative.
+  double worst = 0;
+  for (const auto& [name, value] : truth()) {
+    EXPECT_NEAR(find(id, name).value, value, 3e-6 * value) << name;
+    worst = std::max(worst, std::abs(find(id, name).value / value - 1));
+  }
+  std::printf("noise-free records: largest relative error %.3g\n", worst);
+  EXPECT_NEAR(id.parameters.kL, 16432, 3e-6 * 16432);
 }
 
-TEST(CableDriveIdentification, RealisticNoiseWithinFivePercentAndCoveredByTheIntervals) {
+TEST(CableDriveIdentification, RealisticNoiseWithinOnePercentAndCoveredByTheIntervals) {
   // Laser tracker 10 um white noise on x_n, 17-bit encoders (4.8e-5 rad), unknown zeros.
-  // Over seeds 10-17 the errors stay below 0.41 %; the SIMEX-corrected block-bootstrap
-  // intervals missed 5 of 64 true values (10 of 64 without the correction), the plain
-  // least-squares +-1.96 se intervals 48 of 64.
+  // Over seeds 10-17 the errors stay below 0.41 % (here, seeds 3 and 4: below 0.15 %), so
+  // the bound is 1 %; the SIMEX-corrected block-bootstrap intervals missed 5 of 64 true
+  // values (10 of 64 without the correction), the plain least-squares +-1.96 se intervals
+  // 48 of 64.
   SensorModel s1;
   s1.position_noise = 10e-6, s1.encoder_counts = 131072, s1.encoder_zero1 = 0.7, s1.encoder_zero2 = -1.3, s1.seed = 3;
   SensorModel s2 = s1;
@@ -317,7 +327,7 @@ TEST(CableDriveIdentification, RealisticNoiseWithinFivePercentAndCoveredByTheInt
   EXPECT_NEAR(id.x_n_noise[1], 10e-6, 0.5e-6);
   for (const auto& [name, value] : truth()) {
     const Estimate& e = find(id, name);
-    EXPECT_NEAR(e.value, value, 0.05 * value) << name;
+    EXPECT_NEAR(e.value, value, 0.01 * value) << name;
     EXPECT_LE(e.ci_low, value) << name;
     EXPECT_GE(e.ci_high, value) << name;
   }

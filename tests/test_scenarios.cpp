@@ -44,20 +44,30 @@ double maxDifference(const std::vector<double>& a, const std::vector<double>& b)
 
 }  // namespace
 
+// The figures below are deterministic; their spread is the default integrator's distance
+// from an rtol 1e-12 run (Tracking.DefaultIntegratorEqualsATightToleranceRunTo1e9m:
+// 4.7e-12 m sampled torque, 1.9e-11 m sampled position, 1.2e-10 m continuous torque), and
+// each bound is about four times it. A 2 % change of the cables' stiffness moves them by
+// far more (docs/verification.md, "A mutation the tests catch").
 TEST(Tracking, SampledTorqueModeWithObserverIsWithinThePapersFigure) {
   // Paper 4.2.2: peak TCP error about 5e-5 m in torque mode.
   const ClosedLoopResult torque = run(DriveMode::torque, false);
   const ClosedLoopResult position = run(DriveMode::position, false);
-  EXPECT_GE(torque.peakError(), 1e-5);
   EXPECT_LE(torque.peakError(), 5e-5);
-  // Reported (docs/control.md: with ideal servos and the consistent sampled controller,
-  // position mode comes out more precise; the paper's ordering is not asserted).
+  EXPECT_NEAR(torque.peakError(), 4.155094327e-05, 2e-11);
+  EXPECT_NEAR(torque.rmsError(), 9.492326083e-06, 2e-11);
+  // Position mode comes out more precise with ideal servos and the consistent sampled
+  // controller (docs/control.md; the paper's ordering is not asserted).
+  EXPECT_NEAR(position.peakError(), 3.131648597e-06, 8e-11);
+  EXPECT_NEAR(position.rmsError(), 7.881988268e-07, 8e-11);
   RecordProperty("sampled_torque_peak_m", sci(torque.peakError()));
   RecordProperty("sampled_position_peak_m", sci(position.peakError()));
-  std::printf("sampled peak error: torque %.4e m, position %.4e m\n", torque.peakError(),
+  std::printf("sampled peak error: torque %.9e m, position %.9e m\n", torque.peakError(),
               position.peakError());
-  // The pre-load holds within 0.5 N, neither cable slackens.
-  for (double F : torque.F2) EXPECT_NEAR(F, 30.0, 0.5);
+  // The pre-load holds within 0.16 N (a cable force moves by kL times the tip's spread,
+  // 16432 N/m x 2e-11 m: 1e-6 N is the bound), neither cable slackens.
+  EXPECT_NEAR(ClosedLoopResult::minOf(torque.F2), 29.88678439, 1e-6);
+  EXPECT_NEAR(ClosedLoopResult::maxOf(torque.F2), 30.15671669, 1e-6);
   EXPECT_TRUE(torque.slack.empty());
   EXPECT_TRUE(position.slack.empty());
   EXPECT_GT(ClosedLoopResult::minOf(torque.F1), 0.0);
@@ -71,8 +81,7 @@ TEST(Tracking, ContinuousLoopIsExactWhereTheInversionIs) {
   EXPECT_LT(c3.peakError(), 1e-9);
   // Torque mode on the C1 default: the impulsive jerk cannot be fed forward.
   const ClosedLoopResult c1 = run(DriveMode::torque, true);
-  EXPECT_LE(c1.peakError(), 5e-5);
-  EXPECT_GT(c1.peakError(), 1e-6);
+  EXPECT_NEAR(c1.peakError(), 3.59814382e-05, 5e-10);
   // The pre-load holds exactly in the continuous loop.
   for (double F : c1.F2) EXPECT_NEAR(F, 30.0, 1e-6);
   EXPECT_GT(ClosedLoopResult::minOf(c1.F1), 0.0);
