@@ -10,9 +10,11 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <iterator>
 #include <random>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "support/error_message.hpp"
 
@@ -63,6 +65,41 @@ TEST(Signal, ButterworthHasItsCutOffAndZeroPhaseForwardBackward) {
   EXPECT_NEAR(peak, 0.5, 2e-3);
   EXPECT_THROW(ButterworthLowPass(3, 40, 1000), std::invalid_argument);
   EXPECT_THROW(ButterworthLowPass(4, 600, 1000), std::invalid_argument);
+}
+
+TEST(Signal, FiltfiltPaddingsAgainstSciPy) {
+  // SciPy 1.10 (Debian python3-scipy), signal.sosfiltfilt(signal.butter(4, 40, fs=1000,
+  // output='sos'), x) with its default padding 3 (2 sections + 1) = 15 samples, and with
+  // padlen=75, this filter's default (three periods of the 40 Hz cut-off), on
+  // x_i = sin(2 pi 15 i / 1000) + 0.3 cos(2 pi 70 i / 1000) + 0.01 i, i = 0..199.
+  const double pi = 3.14159265358979323846;
+  std::vector<double> x(200);
+  for (int i = 0; i < 200; ++i)
+    x[i] = std::sin(2 * pi * 15 * i / 1000) + 0.3 * std::cos(2 * pi * 70 * i / 1000) + 0.01 * i;
+  const ButterworthLowPass lp(4, 40, 1000);
+  EXPECT_EQ(filtfiltPadding(lp), 75);
+  const int at[] = {0, 1, 2, 5, 10, 20, 50, 100, 150, 190, 195, 197, 198, 199};
+  const double scipy15[] = {0.31228874149271979, 0.35448029820853705, 0.39772487627357561, 0.54350153995091111,
+                            0.84504985170864821, 1.1551305933678149,  -0.50132727035681313, 1.0030792315592729,
+                            2.4967320610413903,  1.0788972613906578,  1.6406924980808657,  1.9134709648298678,
+                            2.0494381635803922,  2.1808467180644127};
+  const double scipy75[] = {0.30007417430910771, 0.34545442476239596, 0.39186399162665547, 0.5453526860079575,
+                            0.85052053564356334, 1.1538676528065928,  -0.50144868181073388, 1.0030872042493326,
+                            2.4975140205594437,  1.0461612977802988,  1.5740584325632556,  1.8602707992362058,
+                            2.0125744731084505,  2.1676211219308223};
+  const std::vector<double> y15 = filtfilt(lp, x, 3 * (lp.order() + 1)), y75 = filtfilt(lp, x);
+  // The same filter up to the sections' rounding (SciPy puts the gain in the first
+  // section, this filter normalises each): within 1e-13 of values of order 1.
+  double worst = 0;
+  for (std::size_t j = 0; j < std::size(at); ++j) {
+    EXPECT_NEAR(y15[at[j]], scipy15[j], 1e-13) << at[j];
+    EXPECT_NEAR(y75[at[j]], scipy75[j], 1e-13) << at[j];
+    worst = std::max({worst, std::abs(y15[at[j]] - scipy15[j]), std::abs(y75[at[j]] - scipy75[j])});
+  }
+  std::printf("filtfilt against SciPy's sosfiltfilt: largest difference %.2g\n", worst);
+  // The paddings part by up to 0.067 at the ends (x_199 = 2.2), by 1e-5 inside.
+  EXPECT_NEAR(y15[195] - y75[195], 0.066634065517610, 1e-12);
+  EXPECT_LT(std::abs(y15[100] - y75[100]), 1e-5);
 }
 
 TEST(Signal, DerivativeErrorWithinItsBound) {

@@ -88,19 +88,28 @@ class ButterworthLowPass {
   std::vector<Biquad> sections_;
 };
 
+/// filtfilt's default reflection at each end [samples]: three periods of the cut-off, at
+/// least 3 (order + 1). SciPy's `filtfilt` and `sosfiltfilt` (and MATLAB's) reflect
+/// 3 x (filter length) = 3 (order + 1) samples, 15 for order 4, whatever the cut-off;
+/// against three periods (75 samples for 40 Hz at 1 kHz) that leaves a filter's start
+/// transient of about one period of the cut-off inside the record's ends.
+inline long filtfiltPadding(const ButterworthLowPass& f) {
+  return std::max<long>(3 * (f.order() + 1), std::lround(3 * f.samplingFrequency() / f.cutoff()));
+}
+
 /// Zero-phase filtering: forward and backward passes over the record extended at both
-/// ends by its odd reflection (2 x(0) - x(k)), each pass started in its steady state;
-/// the magnitude response is the pass's squared, the phase is zero.
-/// @param pad samples of reflection at each end; < 0: three periods of the cut-off (at
-///   least 3 (order + 1)), shortened to the record's length minus 1.
+/// ends by its odd reflection (2 x(0) - x(k)), each pass started in its steady state
+/// (as SciPy's: pass pad = 3 (order + 1) for its result); the magnitude response is the
+/// pass's squared, the phase is zero.
+/// @param pad samples of reflection at each end; < 0: filtfiltPadding(f); shortened to
+///   the record's length minus 1.
 /// @throws std::invalid_argument for a record shorter than 2 samples or non-finite samples.
 inline std::vector<double> filtfilt(const ButterworthLowPass& f, const std::vector<double>& x, long pad = -1) {
   const long n = static_cast<long>(x.size());
   if (n < 2) detail::badSignal("record to filter needs at least 2 samples, count", n);
   for (long i = 0; i < n; ++i)
     if (!std::isfinite(x[i])) detail::badSignal("sample " + std::to_string(i) + " is not finite", x[i]);
-  if (pad < 0)
-    pad = std::max<long>(3 * (f.order() + 1), std::lround(3 * f.samplingFrequency() / f.cutoff()));
+  if (pad < 0) pad = filtfiltPadding(f);
   pad = std::min(pad, n - 1);
   std::vector<double> y;
   y.reserve(n + 2 * pad);
