@@ -1,11 +1,15 @@
 # Example programs. Each writes CSV (and PNG figures where gnuplot is installed).
 function(cablestiff_add_example name)
   add_executable(${name} ${name}.cpp)
-  target_link_libraries(${name} PRIVATE ${CABLESTIFF_PROGRAM_TARGET} cablestiff::json cablestiff_project_options)
+  target_link_libraries(${name} PRIVATE ${CABLESTIFF_PROGRAM_TARGET} cablestiff::json CLI11::CLI11
+                                        cablestiff_project_options)
 endfunction()
 
-# Every example reads --params (io/json.hpp).
-if(CABLESTIFF_WITH_SUNDIALS AND TARGET cablestiff::json)
+# Every example reads --params (io/json.hpp); their command lines are CLI11's.
+find_package(CLI11 2.1 CONFIG QUIET)
+if(NOT CLI11_FOUND)
+  message(STATUS "cablestiff: CLI11 not found (Debian: libcli11-dev): the examples are not built")
+elseif(CABLESTIFF_WITH_SUNDIALS AND TARGET cablestiff::json)
   cablestiff_add_example(free_vibration)
   cablestiff_add_example(tracking)
   cablestiff_add_example(frequency_response)

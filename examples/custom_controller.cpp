@@ -321,7 +321,10 @@ std::vector<double> magnitudes(const FrequencyResponse& r) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const auto opt = examples::parseOptions(argc, argv, "usage: custom_controller [--out DIR] [--params FILE]");
+  const auto opt = examples::parseOptions(
+      argc, argv,
+      "An LQR and a Kalman observer of one's own on the stand's sampled loop, against the cascade: "
+      "tracking and compliance, each checked against its own linear prediction.");
   const Parameters<double>& plant = opt.params;
   const double F2d = 30.0;
   const MoveSequence moves = defaultMoves();

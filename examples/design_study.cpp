@@ -35,10 +35,12 @@ double quantile(std::vector<double> v, double q) {
 int main(int argc, char** argv) {
   const auto opt = examples::parseOptions(
       argc, argv,
-      "usage: design_study [--out DIR] [--params FILE] [--threads N] [--samples N] [--deviation D] [--seed S]\n"
-      "  (--threads: 0 = all cores; --samples: Monte Carlo stands (default 200); --deviation: their\n"
-      "   constants' largest relative deviation (default 0.1); --seed: the deviations' seed)",
-      {{"--threads", 0.0}, {"--samples", 200.0}, {"--deviation", 0.1}, {"--seed", 1.0}});
+      "The design study: pre-load, geometry and gain sweep, and a Monte Carlo study of stands whose "
+      "constants deviate.",
+      {{"--threads", 0.0, "threads of the sweep; 0: all cores"},
+       {"--samples", 200.0, "Monte Carlo stands"},
+       {"--deviation", 0.1, "the stands' constants' largest relative deviation [-]"},
+       {"--seed", 1.0, "the deviations' random seed"}});
   Design base;
   base.plant = base.model = opt.params;
   DesignStudySettings s;

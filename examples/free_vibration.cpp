@@ -29,7 +29,9 @@ void modalData(const Eigen::Matrix2d& A, double& f_damped, double& zeta) {
 int main(int argc, char** argv) {
   using namespace cablestiff;
   const auto opt = examples::parseOptions(
-      argc, argv, "usage: free_vibration [--out DIR] [--params FILE]   (writes free_vibration.csv/.png)");
+      argc, argv,
+      "The tip released from 1 mm, without and with the pre-stressed cables (paper Fig. 5): "
+      "free_vibration.csv/.png.");
 
   const Parameters<double> p = opt.params;
   const auto rest = preloadedRest(p, 30.0);

@@ -190,10 +190,11 @@ void deliverable(const std::string& out, const Parameters<double>& plant, const 
 int main(int argc, char** argv) {
   const auto opt = examples::parseOptions(
       argc, argv,
-      "usage: frequency_response [--out DIR] [--params FILE] [--sweep S] [--rest S] [--current-limit A]\n"
-      "  the default log chirp 0.1-50 Hz, 0.01 m; --sweep and --rest shorten it (defaults 100 s, 20 s);\n"
-      "  --current-limit: the drives' limit [A] for what the stand can deliver (default 0: none)",
-      {{"--sweep", 100.0}, {"--rest", 20.0}, {"--current-limit", 0.0}});
+      "Frequency responses of the beam alone, the pre-stressed cables and both controlled modes "
+      "(paper Figs. 9, 11): the log chirp 0.1-50 Hz, 0.01 m.",
+      {{"--sweep", 100.0, "the chirp's sweep [s]"},
+       {"--rest", 20.0, "the rest after it [s]"},
+       {"--current-limit", 0.0, "the drives' current limit for what the stand can deliver [A]; 0: none"}});
   const Parameters<double> plant = opt.params;
   LogChirp chirp;
   chirp.sweep = opt.number("--sweep");

@@ -3,6 +3,10 @@
 //   --sweep1 FILE  current sweep on drive 1, columns t [s], x [m], x_n [m], phi1 [rad],
 //   --sweep2 FILE  phi2 [rad], i1 [A], i2 [A] (current sweep on drive 2); 1 kHz or any
 //                  uniform rate, encoders from any zero
+//   --static FILE  tip loads and deflections (a stand's weights), columns "F [N]" and
+//                  "x_n [m]": the beam's k from them with its 95 % interval; without
+//                  it k is computed from E, J, L (eq. 7), which the free vibration
+//                  cannot give
 // Without record files it first writes the library's own records of the paper's stand,
 // with realistic sensor noise (10 um on x_n, 17-bit encoders, unknown encoder zeros), and
 // identifies from those. --params gives the stand's geometry; --length, --youngs-modulus
@@ -14,6 +18,7 @@
 #include <cablestiff/identification/beam.hpp>
 #include <cablestiff/identification/drives.hpp>
 #include <cablestiff/identification/experiments.hpp>
+#include <cablestiff/identification/static_stiffness.hpp>
 #include <cablestiff/io/csv.hpp>
 #include <cablestiff/io/json.hpp>
 
@@ -23,6 +28,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -125,11 +131,16 @@ void printEstimate(const Estimate& e, double paper) {
 int main(int argc, char** argv) {
   const auto opt = examples::parseOptions(
       argc, argv,
-      "usage: identify [--out DIR] [--params FILE] [--beam FILE] [--sweep1 FILE] [--sweep2 FILE]\n"
-      "                [--length M] [--youngs-modulus PA] [--second-moment M4]\n"
-      "  without record files: writes and identifies the library's own noisy records of the paper's stand",
-      {{"--length", 0.95}, {"--youngs-modulus", 70e9}, {"--second-moment", 1.88e-8}},
-      {{"--beam", ""}, {"--sweep1", ""}, {"--sweep2", ""}});
+      "Parameter identification (paper section 2.1) from recorded CSV files; without record files it "
+      "writes and identifies the library's own noisy records of the paper's stand.",
+      {{"--length", 0.95, "the cantilever's length L for k (eq. 7) [m]"},
+       {"--youngs-modulus", 70e9, "its Young's modulus E [Pa]"},
+       {"--second-moment", 1.88e-8, "its second moment of area J [m^4]"}},
+      {{"--beam", "", "free vibration: columns t [s] and x_n [m] (or a_n [m/s^2])"},
+       {"--sweep1", "", "current sweep on drive 1: t [s], x [m], x_n [m], phi1 [rad], phi2 [rad], i1 [A], i2 [A]"},
+       {"--sweep2", "", "current sweep on drive 2, the same columns"},
+       {"--static", "", "tip loads and deflections, F [N] and x_n [m]: k from them with its 95 % interval "
+                        "(without it, k is computed from E, J, L)"}});
   std::string beam_csv = opt.text("--beam"), s1_csv = opt.text("--sweep1"), s2_csv = opt.text("--sweep2");
   if (beam_csv.empty() != s1_csv.empty() || s1_csv.empty() != s2_csv.empty()) {
     std::fprintf(stderr, "identify: give all of --beam, --sweep1, --sweep2, or none\n");
@@ -158,8 +169,16 @@ int main(int argc, char** argv) {
     bo.cantilever.second_moment = opt.number("--second-moment");
     const BeamIdentification beam =
         identifyBeam(bt.has("x_n") ? bt.column("x_n") : bt.column("a_n"), (t.back() - t.front()) / (t.size() - 1), bo);
+    // k from the static record if there is one (m and b then follow from it, eq. 8).
+    BeamModel beam_model = beam.beam;
+    std::optional<StaticStiffness> statics;
+    if (!opt.text("--static").empty()) {
+      const Series sr = readCsv(opt.text("--static"));
+      statics = identifyStaticStiffness({sr.column("F"), sr.column("x_n")});
+      beam_model = beamFromStiffness(statics->k, beam.f_undamped, beam.zeta);
+    }
     Parameters<double> known = opt.params;
-    known.k = beam.beam.k, known.m = beam.beam.m, known.b = beam.beam.b;
+    known.k = beam_model.k, known.m = beam_model.m, known.b = beam_model.b;
     // 2.1.2-2.1.3: cables and drives.
     const DriveSweepRecord s1 = readSweepCsv(s1_csv), s2 = readSweepCsv(s2_csv);
     const CableDriveIdentification id = identifyCableAndDrives(known, s1, s2);
@@ -167,8 +186,14 @@ int main(int argc, char** argv) {
     const Parameters<double> paper;
     std::printf("\nBeam (2.1.1), %d periods:\n", beam.periods);
     std::printf("  f_beam_d %.6f Hz (paper 10.8108)\n  zeta     %.6e, spread %.2e (paper 4.635e-3)\n"
-                "  f_beam   %.6f Hz (paper 10.8109)\n  k %.3f N/m (4604.75), m %.6f kg (0.998), b %.6f N s/m (0.63)\n",
-                beam.f_damped, beam.zeta, beam.zeta_spread, beam.f_undamped, beam.beam.k, beam.beam.m, beam.beam.b);
+                "  f_beam   %.6f Hz (paper 10.8109)\n", beam.f_damped, beam.zeta, beam.zeta_spread, beam.f_undamped);
+    if (statics)
+      std::printf("  k %.3f N/m from the static record (%d rows, 95 %% [%.3f, %.3f], gauge zero %.3g m, residual rms "
+                  "%.3g m)\n", statics->k, statics->rows, statics->ci_low, statics->ci_high, statics->offset,
+                  statics->residual_rms);
+    else
+      std::printf("  k %.3f N/m computed from E, J, L (eq. 7; paper 4604.75)\n", beam_model.k);
+    std::printf("  m %.6f kg (0.998), b %.6f N s/m (0.63)\n", beam_model.m, beam_model.b);
     const Regression& g = id.regression;
     std::printf("\nCables and drives (2.1.2-2.1.3): %ld rows, condition %.3g, residual rms %.3g N of %.3g N\n", g.rows,
                 g.condition, g.residual_rms, g.y_rms);
@@ -186,7 +211,12 @@ int main(int argc, char** argv) {
       writeParametersJson(f, id.parameters, "  ");
       f << ",\n  \"beam\": {\"f_damped_hz\": " << beam.f_damped << ", \"zeta\": " << beam.zeta
         << ", \"zeta_spread\": " << beam.zeta_spread << ", \"f_undamped_hz\": " << beam.f_undamped
-        << ", \"periods\": " << beam.periods << "},\n  \"regression\": {\"rows\": " << g.rows
+        << ", \"periods\": " << beam.periods << ", \"k_source\": ";
+      if (statics)
+        f << "\"static record\", \"k_ci95\": [" << statics->ci_low << ", " << statics->ci_high << "]";
+      else
+        f << "\"computed from E, J, L (eq. 7)\"";
+      f << "},\n  \"regression\": {\"rows\": " << g.rows
         << ", \"condition\": " << g.condition << ", \"residual_rms_n\": " << g.residual_rms
         << ", \"interval\": \"95 % moving-block bootstrap, SIMEX noise-bias correction\", \"x_n_noise_m\": ["
         << id.x_n_noise[0] << ", " << id.x_n_noise[1] << "], \"estimates\": {";

@@ -79,9 +79,8 @@ class Summary {
 int main(int argc, char** argv) {
   const auto opt = examples::parseOptions(
       argc, argv,
-      "usage: reproduce [--out DIR] [--quick 1]\n"
-      "  every result of the paper the library reproduces, with summary.json and report.md in DIR",
-      {{"--quick", 0.0}});
+      "Every result of the paper the library reproduces, with summary.json and report.md.",
+      {{"--quick", 0.0, "1: a 20 s chirp instead of 100 s (the tests' run)"}});
   try {
     const std::string out = opt.out;
     const bool quick = opt.number("--quick") != 0;
@@ -234,7 +233,10 @@ int main(int argc, char** argv) {
     for (std::size_t i = 0; i < sizeof paper_keys / sizeof paper_keys[0]; ++i) {
       char p[32];
       std::snprintf(p, sizeof p, "%.6g", paper_values[i][0]);
-      line(std::string(paper_keys[i]) + " (identified)", p, s[paper_keys[i]]);
+      // k is computed from E, J, L (eq. 7): the free vibration gives f and zeta, not k.
+      const bool computed = std::string(paper_keys[i]) == "beam.k";
+      line(std::string(paper_keys[i]) + (computed ? " (computed from E, J, L, eq. 7)" : " (identified)"), p,
+           s[paper_keys[i]]);
     }
     line("torque mode, sampled: peak tracking error [m]", "about 5e-5", s["tracking.sampled.torque.peak_error_m"]);
     line("position mode, sampled: peak tracking error [m]", "larger than torque mode (see note)",

@@ -125,10 +125,11 @@ int setRealTime(std::thread& t, int priority) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const auto opt = examples::parseOptions(argc, argv,
-                                          "usage: stand_loop [--out DIR] [--duration S] [--fifo 1]\n"
-                                          "  (the controller at 1 kHz in real time for S seconds, default 30)",
-                                          {{"--duration", 30.0}, {"--fifo", 0.0}});
+  const auto opt = examples::parseOptions(argc, argv, "The controller at 1 kHz in real time, with its timing table.",
+                                          {{"--duration", 30.0, "how long it runs [s]"},
+                                           {"--fifo", 0.0,
+                                            "1: SCHED_FIFO, priority 80 for the controller, 70 for the plant "
+                                            "(needs the privilege)"}});
   const double duration = opt.number("--duration");
   if (!(duration > 0) || !std::isfinite(duration)) {
     std::fprintf(stderr, "stand_loop: --duration must be > 0 s, got %g\n", duration);

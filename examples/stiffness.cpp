@@ -40,10 +40,10 @@ std::vector<double> magnitudes(const FrequencyResponse& r) {
 int main(int argc, char** argv) {
   const auto opt = examples::parseOptions(
       argc, argv,
-      "usage: stiffness [--out DIR] [--params FILE] [--force N] [--sweep S] [--random-rms N]\n"
-      "  (compliance x_n/f_tip of every variant; --force: chirp amplitude [N], --sweep: its length [s];\n"
-      "   --random-rms: the random force of the disturbance-rejection table [N])",
-      {{"--force", 10.0}, {"--sweep", 100.0}, {"--random-rms", 5.0}});
+      "The compliance x_n / f_tip of every variant at the TCP, and its disturbance rejection.",
+      {{"--force", 10.0, "the force chirp's amplitude [N]"},
+       {"--sweep", 100.0, "its sweep [s]"},
+       {"--random-rms", 5.0, "the random force of the disturbance-rejection table, rms [N]"}});
   const Parameters<double> plant = opt.params;
   ClosedLoopOptions o;
 

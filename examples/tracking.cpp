@@ -49,7 +49,9 @@ void figure(const std::string& out, const std::string& name, const std::string& 
 
 int main(int argc, char** argv) {
   const auto opt = examples::parseOptions(
-      argc, argv, "usage: tracking [--out DIR] [--params FILE]   (writes tracking_{torque,position}.csv/.png)");
+      argc, argv,
+      "The default moves in torque and position mode (paper Figs. 10, 12): "
+      "tracking_{torque,position}.csv/.png.");
   const Parameters<double> plant = opt.params;
   const MoveSequence traj = defaultMoves();
 

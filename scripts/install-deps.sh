@@ -4,7 +4,8 @@
 #   io/json:   nlohmann-json3-dev (the parameters file; header-only, MIT)
 #   cvode:     SUNDIALS 6.4 (libsundials-dev)
 #   tests:     GoogleTest (libgtest-dev)
-#   examples:  gnuplot-nox (PNG figures; the examples still write CSV without it)
+#   examples:  libcli11-dev (their command lines; header-only, BSD-3), gnuplot-nox (PNG
+#              figures; the examples still write CSV without it)
 #   bench/:    libbenchmark-dev (Google Benchmark)
 #   --checks:  also clang and its libFuzzer runtime (libclang-rt-dev), for what
 #              scripts/test.sh checks beyond the build: every header alone with clang++,
@@ -12,7 +13,8 @@
 # Usage: scripts/install-deps.sh [--checks]   (as root, or with sudo available)
 set -euo pipefail
 
-packages=(cmake g++ make libeigen3-dev nlohmann-json3-dev libsundials-dev libgtest-dev gnuplot-nox libbenchmark-dev)
+packages=(cmake g++ make libeigen3-dev nlohmann-json3-dev libsundials-dev libgtest-dev libcli11-dev gnuplot-nox
+          libbenchmark-dev)
 if [ "${1:-}" = "--checks" ]; then
   packages+=(clang libclang-rt-dev)
 fi

@@ -175,6 +175,14 @@ if(TARGET identify AND TARGET free_vibration)
     COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:free_vibration> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/example-params
             "-DARGS=--params;${identify_out}/identified.json" "-DFILES=free_vibration.csv"
             -P ${CMAKE_CURRENT_SOURCE_DIR}/run_example.cmake)
+  # With a static record (tests/data/beam_static.csv: 0-49 N in 4.9 N steps on a 4604.75
+  # N/m beam, 0.15 mm gauge zero, 1 um gauge noise, synthetic): k and its interval from it.
+  add_test(NAME example_identify_static
+    COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:identify> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/example-identify-static
+            "-DARGS=--static;${CMAKE_CURRENT_SOURCE_DIR}/data/beam_static.csv" "-DFILES=identified.json"
+            -DCONTAINS_FILE=identified.json "-DCONTAINS=\"k_source\": \"static record\", \"k_ci95\": \\[460[0-9.]+, 460[0-9.]+\\]"
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/run_example.cmake)
+  set_tests_properties(example_identify_static PROPERTIES LABELS scenario TIMEOUT 600)
   set_tests_properties(example_identify PROPERTIES LABELS scenario TIMEOUT 600 FIXTURES_SETUP identified)
   set_tests_properties(example_params_from_identify PROPERTIES LABELS scenario TIMEOUT 600 FIXTURES_REQUIRED identified)
 endif()

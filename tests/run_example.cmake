@@ -1,5 +1,6 @@
 # Runs an example program and checks that it wrote the files it promises.
 #   -DEXE=<program> -DOUT=<dir> -DARGS="<args;...>" -DFILES="<file;...>" [-DFIGURES="<png;...>"]
+#   [-DCONTAINS_FILE=<file> -DCONTAINS=<regex>]: that file must match the regular expression
 # FIGURES are checked only when gnuplot is installed (without it the examples write CSV only).
 file(REMOVE_RECURSE "${OUT}")
 execute_process(COMMAND "${EXE}" --out "${OUT}" ${ARGS} RESULT_VARIABLE rc)
@@ -20,3 +21,9 @@ foreach(f IN LISTS expected)
     message(FATAL_ERROR "${OUT}/${f} is empty")
   endif()
 endforeach()
+if(CONTAINS_FILE)
+  file(READ "${OUT}/${CONTAINS_FILE}" content)
+  if(NOT content MATCHES "${CONTAINS}")
+    message(FATAL_ERROR "${OUT}/${CONTAINS_FILE} does not contain ${CONTAINS}")
+  endif()
+endif()

@@ -3,6 +3,7 @@
 #include <cablestiff/identification/beam.hpp>
 #include <cablestiff/identification/drives.hpp>
 #include <cablestiff/identification/experiments.hpp>
+#include <cablestiff/identification/static_stiffness.hpp>
 
 #include <gtest/gtest.h>
 
@@ -14,6 +15,7 @@
 #include <random>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "support/error_message.hpp"
@@ -368,4 +370,90 @@ TEST(CableDriveIdentification, RealisticNoiseWithinOnePercentAndCoveredByTheInte
     EXPECT_LE(e.ci_low, value) << name;
     EXPECT_GE(e.ci_high, value) << name;
   }
+}
+
+TEST(StaticStiffness, StudentQuantilesAgainstClosedFormsAndSciPy) {
+  // nu = 1 and 2 in closed form: tan(0.475 pi) and 0.95 / sqrt(2 0.975 0.025).
+  EXPECT_NEAR(studentTQuantile(0.95, 1), std::tan(0.475 * 3.14159265358979323846), 2e-15 * 12.7);
+  EXPECT_NEAR(studentTQuantile(0.95, 2), 0.95 / std::sqrt(2 * 0.975 * 0.025), 2e-15 * 4.3);
+  // Others: the root of SciPy 1.10's t.sf(t, nu) = 0.025 (its t.ppf refined by Newton
+  // steps on t.sf; t.ppf alone is off by up to 4e-11 relative), and of t.sf = 0.25.
+  const std::pair<int, double> table[] = {{3, 3.1824463052837091},  {4, 2.7764451051977939},   {5, 2.5705818356363146},
+                                          {7, 2.3646242515927849},  {10, 2.2281388519862744},  {30, 2.0422724563012382},
+                                          {101, 1.9837310029556059}, {1000, 1.9623390808264083}};
+  // Within 4e-15 relative; for nu = 1000 the series' 500 terms leave 3.7e-14.
+  for (const auto& [nu, t] : table) EXPECT_NEAR(studentTQuantile(0.95, nu), t, (nu > 200 ? 1e-13 : 4e-15) * t) << nu;
+  EXPECT_NEAR(studentTQuantile(0.5, 3), 0.76489232840434529, 4e-16);
+  EXPECT_EQ(messageOf([] { studentTQuantile(0.95, 0); }),
+            "cablestiff: Student's t needs at least 1 degree of freedom, got 0");
+  EXPECT_EQ(messageOf([] { studentTQuantile(1.0, 3); }), "cablestiff: a confidence level lies in (0, 1), got 1");
+}
+
+namespace {
+// Weights of 0 to 5 kg on the tip (g = 9.81 m/s^2), the gauge reading 0.2 mm at no load.
+StaticRecord weights(double k, double noise, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> gauge(0.0, noise);
+  StaticRecord r;
+  for (int kg = 0; kg <= 5; ++kg) {
+    r.load.push_back(9.81 * kg);
+    r.deflection.push_back(2e-4 + r.load.back() / k + (noise > 0 ? gauge(rng) : 0.0));
+  }
+  return r;
+}
+}  // namespace
+
+TEST(StaticStiffness, NoiseFreeWeightsGiveTheStiffnessAndTheGaugeZero) {
+  const double k = 4604.75;
+  const StaticStiffness s = identifyStaticStiffness(weights(k, 0, 1));
+  EXPECT_NEAR(s.k, k, 1e-11 * k);
+  EXPECT_NEAR(s.offset, 2e-4, 1e-16);
+  EXPECT_NEAR(s.ci_low, k, 1e-9 * k);
+  EXPECT_NEAR(s.ci_high, k, 1e-9 * k);
+  EXPECT_EQ(s.rows, 6);
+}
+
+TEST(StaticStiffness, IntervalsCoverTheTrueStiffnessAtTheirLevel) {
+  // A 1 um gauge on 0-5 kg (deflections up to 10.7 mm): over 1000 seeds the 95 %
+  // intervals must cover k in 95 % of them (binomial spread 0.7 %: bound three spreads;
+  // 948 achieved), and the estimate carry no bias beyond its spread (its relative spread
+  // is 1.1e-4 here, the mean's over 1000 seeds 3.6e-6; 2.6e-6 achieved).
+  const double k = 4604.75;
+  int covered = 0;
+  double mean = 0, sq = 0;
+  const int seeds = 1000;
+  for (int seed = 0; seed < seeds; ++seed) {
+    const StaticStiffness s = identifyStaticStiffness(weights(k, 1e-6, seed));
+    covered += s.ci_low <= k && k <= s.ci_high;
+    mean += s.k / k - 1, sq += (s.k / k - 1) * (s.k / k - 1);
+  }
+  mean /= seeds;
+  const double spread = std::sqrt(sq / seeds - mean * mean);
+  std::printf("static stiffness, 1 um gauge: coverage %d of %d, bias %.3g, spread %.3g (relative)\n", covered,
+              seeds, mean, spread);
+  EXPECT_NEAR(covered / double(seeds), 0.95, 3 * std::sqrt(0.95 * 0.05 / seeds));
+  EXPECT_LT(std::abs(mean), 3 * spread / std::sqrt(double(seeds)));
+}
+
+TEST(StaticStiffness, BadRecordsAreNamed) {
+  StaticRecord r = weights(4604.75, 0, 1);
+  r.deflection.pop_back();
+  EXPECT_EQ(messageOf([&] { identifyStaticStiffness(r); }),
+            "cablestiff: static stiffness: 6 loads but 5 deflections");
+  r = weights(4604.75, 0, 1);
+  r.load.resize(2), r.deflection.resize(2);
+  EXPECT_EQ(messageOf([&] { identifyStaticStiffness(r); }),
+            "cablestiff: static stiffness: the line x0 + F / k has two unknowns and its interval needs a third "
+            "row, got 2");
+  r = weights(4604.75, 0, 1);
+  r.deflection[3] = std::nan("");
+  EXPECT_EQ(messageOf([&] { identifyStaticStiffness(r); }),
+            "cablestiff: static stiffness: row 3 is not finite: load 29.43 N, deflection nan m");
+  r = weights(4604.75, 0, 1);
+  for (double& f : r.load) f = 9.81;
+  EXPECT_EQ(messageOf([&] { identifyStaticStiffness(r); }),
+            "cablestiff: static stiffness: the loads do not differ (all 9.810000 N)");
+  r = weights(-4604.75, 0, 1);
+  EXPECT_EQ(messageOf([&] { identifyStaticStiffness(r); }).substr(0, 77),
+            "cablestiff: static stiffness: the deflection does not grow with the load (com");
 }

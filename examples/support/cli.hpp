@@ -1,7 +1,8 @@
 #pragma once
-// Minimal command-line handling shared by the examples: `--out DIR` (created if missing),
-// `--params FILE` (a stand's parameters, e.g. the JSON `identify` writes; default: the
-// paper's) and the example's own numeric options, each with its default.
+// The examples' command lines (CLI11, Debian libcli11-dev): `--out DIR` (created if
+// missing), `--params FILE` (a stand's parameters, e.g. the JSON `identify` writes;
+// default: the paper's) and each example's own options, every one with its unit and
+// default in `--help`. A bad argument ends the program with its message and exit code 2.
 
 #include <cmath>
 #include <cstdio>
@@ -9,61 +10,77 @@
 #include <filesystem>
 #include <map>
 #include <string>
+#include <vector>
 
+#include <CLI/CLI.hpp>
 #include <cablestiff/io/json.hpp>
 
 namespace examples {
 
+/// A numeric option: "--name", its default, what it is with its unit.
+struct NumberOption {
+  std::string name;
+  double value;
+  std::string help;
+};
+
+/// A text option (a file name): "--name", its default ("" for none), what it is.
+struct TextOption {
+  std::string name;
+  std::string value;
+  std::string help;
+};
+
 struct Options {
   std::string out = "results";
-  cablestiff::Parameters<double> params{};  ///< the stand: --params FILE, or the paper's
-  std::map<std::string, double> numbers;  ///< "--name" -> value
+  cablestiff::Parameters<double> params{};   ///< the stand: --params FILE, or the paper's
+  std::map<std::string, double> numbers;     ///< "--name" -> value
   std::map<std::string, std::string> texts;  ///< "--name" -> value (file names)
   double number(const std::string& name) const { return numbers.at(name); }
   const std::string& text(const std::string& name) const { return texts.at(name); }
 };
 
-/// @param numbers the numeric options the example takes ("--name" -> default)
-/// @param texts   its other options ("--name" -> default)
-inline Options parseOptions(int argc, char** argv, const char* usage, std::map<std::string, double> numbers = {},
-                            std::map<std::string, std::string> texts = {}) {
+/// @param description what the program does (the first lines of --help)
+inline Options parseOptions(int argc, char** argv, const std::string& description,
+                            const std::vector<NumberOption>& numbers = {}, const std::vector<TextOption>& texts = {}) {
   Options o;
-  o.numbers = std::move(numbers);
-  o.texts = std::move(texts);
-  const auto fail = [&](const std::string& why) {
-    std::fprintf(stderr, "%s\n%s\n", why.c_str(), usage);
-    std::exit(2);
-  };
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--help" || a == "-h") {
-      std::printf("%s\n", usage);
-      std::exit(0);
+  CLI::App app{description};
+  app.get_formatter()->column_width(30);
+  app.add_option("--out", o.out, "folder of the results, created if missing")->type_name("DIR")->capture_default_str();
+  std::string params;
+  app.add_option("--params", params, "the stand's parameters (JSON, as identify writes); default: the paper's")
+      ->type_name("FILE")
+      ->check(CLI::Validator(CLI::ExistingFile).description(""));
+  for (const NumberOption& n : numbers) {
+    o.numbers[n.name] = n.value;
+    app.add_option(n.name, o.numbers[n.name], n.help)
+        ->type_name("NUMBER")
+        ->capture_default_str()
+        ->check(CLI::Validator(
+            [](std::string& v) {
+              char* end = nullptr;
+              const double x = std::strtod(v.c_str(), &end);
+              return end != v.c_str() && *end == '\0' && std::isfinite(x) ? std::string() : "not a finite number: " + v;
+            },
+            ""));
+  }
+  for (const TextOption& t : texts) {
+    o.texts[t.name] = t.value;
+    app.add_option(t.name, o.texts[t.name], t.help)->type_name("FILE");
+  }
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    std::exit(code == 0 ? 0 : 2);
+  }
+  if (!params.empty()) {
+    try {
+      o.params = cablestiff::readParametersJson(params);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "--params: %s\n", e.what());
+      std::exit(2);
     }
-    const bool known = a == "--out" || a == "--params" || o.numbers.count(a) || o.texts.count(a);
-    if (!known) fail("unknown argument '" + a + "'");
-    if (i + 1 >= argc) fail("'" + a + "' needs a value");
-    const std::string v = argv[++i];
-    if (a == "--out") {
-      o.out = v;
-      continue;
-    }
-    if (o.texts.count(a)) {
-      o.texts[a] = v;
-      continue;
-    }
-    if (a == "--params") {
-      try {
-        o.params = cablestiff::readParametersJson(v);
-      } catch (const std::exception& e) {
-        fail(e.what());
-      }
-      continue;
-    }
-    char* end = nullptr;
-    const double x = std::strtod(v.c_str(), &end);
-    if (end == v.c_str() || *end != '\0' || !std::isfinite(x)) fail("'" + a + "' needs a finite number, got '" + v + "'");
-    o.numbers[a] = x;
   }
   std::filesystem::create_directories(o.out);
   return o;

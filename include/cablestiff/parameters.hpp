@@ -34,14 +34,20 @@ struct BeamModel {
   double b;  ///< damping [N s/m]
 };
 
-/// Paper eqs. 7-8: k = 3 E J / L^3, m = k / (2 pi f)^2, b = 2 zeta (2 pi f) m.
-inline BeamModel beamFromCantilever(const CantileverData& c) {
+/// Paper eq. 8: the reduced beam of tip stiffness k [N/m] with undamped eigenfrequency
+/// f [Hz] and damping ratio zeta: m = k / (2 pi f)^2, b = 2 zeta (2 pi f) m.
+inline BeamModel beamFromStiffness(double k, double f_undamped, double zeta) {
   const double pi = 3.14159265358979323846;
+  const double w = 2.0 * pi * f_undamped;
+  const double m = k / (w * w);
+  return {k, m, 2.0 * zeta * w * m};
+}
+
+/// Paper eqs. 7-8: k = 3 E J / L^3, then m and b as beamFromStiffness.
+inline BeamModel beamFromCantilever(const CantileverData& c) {
   const double k = 3.0 * c.youngs_modulus * c.second_moment /
                    (c.length * c.length * c.length);
-  const double w = 2.0 * pi * c.f_undamped;
-  const double m = k / (w * w);
-  return {k, m, 2.0 * c.zeta * w * m};
+  return beamFromStiffness(k, c.f_undamped, c.zeta);
 }
 
 /// All constants of the plant (docs/model.md). SI units throughout.
