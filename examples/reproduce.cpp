@@ -6,6 +6,7 @@
 // the paper's values), the CSV series and PNG figures behind every number, and report.md,
 // a table paper against library with the figures. --quick shortens the chirp (20 s
 // sweep) for tests.
+#include <cablestiff/analysis/chatter.hpp>
 #include <cablestiff/analysis/stiffness.hpp>
 #include <cablestiff/identification/beam.hpp>
 #include <cablestiff/identification/drives.hpp>
@@ -205,6 +206,21 @@ int main(int argc, char** argv) {
     s.set("stiffness.beam_alone.min_dynamic_n_per_m",
           stiffnessFigures(complianceModel(Variant::beam_alone, paper)).min_dynamic_stiffness);
 
+    // Chatter in orthogonal cutting at the TCP (K_f = 1e9 N/m^2, a light-alloy cut; the
+    // widths scale with 1 / K_f): the absolute stability limit of each variant's
+    // linearised compliance, and how much the cables under control raise it.
+    const double K_f = 1e9;
+    const std::vector<double> chatter_grid = logGrid(0.1, 200, 4000);
+    double b_beam = 0, b_torque = 0;
+    for (Variant v : {Variant::beam_alone, Variant::prestressed, Variant::torque_mode, Variant::position_mode}) {
+      const StabilityLobes l = orthogonalCuttingLobes(complianceModel(v, paper), chatter_grid, K_f);
+      s.set(std::string("chatter.") + variantName(v) + ".b_lim_abs_m", l.b_lim_abs_m);
+      if (v == Variant::beam_alone) b_beam = l.b_lim_abs_m;
+      if (v == Variant::torque_mode) b_torque = l.b_lim_abs_m;
+      std::printf("chatter, %s: absolute limit %.4g m at %.3f Hz\n", variantName(v), l.b_lim_abs_m, l.f_abs_hz);
+    }
+    s.set("chatter.controlled_over_beam", b_torque / b_beam);
+
     // The paper's own values (section 2.1, 4.1.1, 4.2.1).
     const double paper_values[][2] = {{10.8108, 0}, {4.635e-3, 0}, {10.8109, 0}, {4604.75, 0}, {0.998, 0}, {0.63, 0},
                                       {16432, 0}, {131, 0}, {7.98e-4, 0}, {8.74e-4, 0}, {0.15, 0}, {0.20, 0},
@@ -243,6 +259,11 @@ int main(int argc, char** argv) {
          s["tracking.sampled.position.peak_error_m"]);
     line("torque mode, continuous: peak tracking error [m]", "-", s["tracking.continuous.torque.peak_error_m"]);
     line("beam alone: peak tracking error [m]", "-", s["tracking.beam_alone.peak_error_m"]);
+    for (const char* v : {"beam_alone", "prestressed", "torque", "position"})
+      line(std::string("chatter, orthogonal cutting, K_f 1e9 N/m^2: absolute stable width [m], ") + v, "-",
+           s[std::string("chatter.") + v + ".b_lim_abs_m"]);
+    line("chatter: the torque-mode control's limit over the beam alone's", "raised (motivation, not quantified)",
+         s["chatter.controlled_over_beam"]);
     line("torque mode, sampled: F2 min [N] (pre-load 30 N)", "-", s["tracking.sampled.torque.F2_min_n"]);
     line("torque mode, sampled: F2 max [N]", "-", s["tracking.sampled.torque.F2_max_n"]);
     line("beam alone FRF peak [Hz]", "10.81", s["frf.beam_alone.peak_hz"]);

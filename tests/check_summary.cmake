@@ -141,6 +141,17 @@ pinned(stiffness.static_unbounded.ideal 1 0)
 pinned(stiffness.static_unbounded.disturbance_observer 1 0)
 pinned(stiffness.static_unbounded.observer 0 0)
 
+# Chatter in orthogonal cutting (K_f = 1e9 N/m^2) on the linearised compliances. The beam
+# alone is one mode, whose absolute limit has the closed form 2 k zeta (1 + zeta) / K_f
+# (k = 3 E J / L^3 = 4604.752879 N/m, zeta = 4.635e-3: 4.288390908e-8 m, to the summary's
+# 10 digits); the others pinned at 1e-8 relative (a golden-section search on the model:
+# its spread is rounding).
+pinned(chatter.beam_alone.b_lim_abs_m 4.288390908e-08 1e-17)
+pinned(chatter.prestressed.b_lim_abs_m 0.0001720431998 1.7e-12)
+pinned(chatter.torque.b_lim_abs_m 7.389498276e-06 7.4e-14)
+pinned(chatter.position.b_lim_abs_m 7.322685493e-06 7.3e-14)
+pinned(chatter.controlled_over_beam 172.3140086 1.7e-6)
+
 # Every key of summary.json other than the paper's own figures is checked above.
 function(leaves out)  # ARGN: the path of an object or value in the JSON
   string(JSON type TYPE "${json}" ${ARGN})

@@ -1,0 +1,144 @@
+#pragma once
+/// @file analysis/chatter.hpp
+/// Regenerative chatter in orthogonal cutting (Tlusty; Altintas, "Manufacturing
+/// Automation", ch. 3) from a compliance G = x / F at the tool in the chip-thickness
+/// direction [m/N]: the cutting force F = K_f b (x(t - T) - x(t)) on a tool of compliance
+/// G is stable for widths b below the lobes
+///   b_lim(f_c) = -1 / (2 K_f Re G(f_c))   where Re G(f_c) < 0,
+///   spindle period T of lobe k: 2 pi f_c T = eps + 2 pi k, eps = pi + 2 arg G(f_c)
+///   taken in (0, 2 pi] (3 pi + 2 arg G for a passive compliance),
+/// and the absolute limit -1 / (2 K_f min Re G).
+/// docs/stiffness.md, "Chatter stability lobes". Eigen only.
+
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "cablestiff/analysis/frf.hpp"
+#include "cablestiff/analysis/linear.hpp"
+
+namespace cablestiff {
+
+/// One lobe: the stable-width boundary over spindle speed, one point per frequency where
+/// Re G < 0, in the response's frequency order.
+struct ChatterLobe {
+  int index;                        ///< k: whole waves between passes
+  std::vector<double> speed_rpm;    ///< spindle speed [1/min] (one tooth: 60 / T)
+  std::vector<double> b_lim_m;      ///< limiting width of cut [m]
+  std::vector<double> f_chatter_hz; ///< chatter frequency [Hz]
+};
+
+/// The stability of orthogonal cutting on a compliance.
+struct StabilityLobes {
+  double b_lim_abs_m;  ///< absolute limit: stable at any speed below it [m]
+  double f_abs_hz;     ///< where min Re G lies [Hz] (refined between the grid's points)
+  std::vector<ChatterLobe> lobes;
+};
+
+namespace detail {
+
+/// The lobes of orthogonalCuttingLobes; refine(i) returns {min Re G, its frequency} near
+/// the grid's smallest real part at point i.
+template <class Refine>
+StabilityLobes cuttingLobes(const FrequencyResponse& G, double K_f, int lobes, int teeth, Refine&& refine) {
+  const auto fail = [](const std::string& what) { throw std::invalid_argument("cablestiff: chatter: " + what); };
+  if (!(K_f > 0) || !std::isfinite(K_f)) {
+    std::ostringstream os;
+    os << "the cutting coefficient K_f must be > 0 N/m^2 and finite, got " << K_f;
+    fail(os.str());
+  }
+  if (lobes < 1) fail("the number of lobes must be >= 1, got " + std::to_string(lobes));
+  if (teeth < 1) fail("the tooth count must be >= 1, got " + std::to_string(teeth));
+  const std::size_t n = G.f.size();
+  if (n < 3 || G.H.size() != n) fail("the compliance needs at least 3 points with a value each");
+  for (std::size_t i = 0; i < n; ++i)
+    if (!(G.f[i] > 0) || (i > 0 && !(G.f[i] > G.f[i - 1])) || !std::isfinite(G.H[i].real()) ||
+        !std::isfinite(G.H[i].imag())) {
+      std::ostringstream os;
+      os << "the compliance's point " << i << " (" << G.f[i] << " Hz, " << G.H[i]
+         << " m/N) is not finite, positive and above the one before";
+      fail(os.str());
+    }
+  std::size_t imin = 0;
+  for (std::size_t i = 1; i < n; ++i)
+    if (G.H[i].real() < G.H[imin].real()) imin = i;
+  if (!(G.H[imin].real() < 0)) {
+    std::ostringstream os;
+    os << "the compliance has no negative real part in " << G.f.front() << " - " << G.f.back()
+       << " Hz: no chatter there";
+    fail(os.str());
+  }
+  const auto [re_min, f_min] = refine(imin);
+  StabilityLobes s;
+  s.b_lim_abs_m = -1 / (2 * K_f * re_min);
+  s.f_abs_hz = f_min;
+  const double pi = 3.14159265358979323846;
+  for (int k = 0; k < lobes; ++k) {
+    ChatterLobe lobe{k, {}, {}, {}};
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!(G.H[i].real() < 0)) continue;
+      // The phase between the inner and the outer wave [rad], in (0, 2 pi] (3 pi + 2 arg G
+      // for a passive compliance, whose arg G lies in (-pi, -pi/2) there).
+      double eps = pi + 2 * std::arg(G.H[i]);
+      while (eps <= 0) eps += 2 * pi;
+      while (eps > 2 * pi) eps -= 2 * pi;
+      const double T = (eps + 2 * pi * k) / (2 * pi * G.f[i]);
+      lobe.speed_rpm.push_back(60 / (teeth * T));
+      lobe.b_lim_m.push_back(-1 / (2 * K_f * G.H[i].real()));
+      lobe.f_chatter_hz.push_back(G.f[i]);
+    }
+    s.lobes.push_back(std::move(lobe));
+  }
+  return s;
+}
+
+}  // namespace detail
+
+/// Lobes k = 0 .. lobes - 1 of orthogonal cutting with cutting coefficient K_f [N/m^2] on
+/// a compliance G [m/N] measured or read from CSV, teeth cutting edges per revolution
+/// (speed = 60 / (teeth T)). The absolute limit's min Re G is refined by the parabola
+/// through the grid's smallest value and its neighbours.
+/// @throws std::invalid_argument for a non-positive or non-finite K_f, lobes or teeth < 1,
+///         a response with fewer than 3 points, non-increasing or non-positive
+///         frequencies, or no negative real part in its band (naming the band).
+inline StabilityLobes orthogonalCuttingLobes(const FrequencyResponse& G, double K_f, int lobes = 10, int teeth = 1) {
+  return detail::cuttingLobes(G, K_f, lobes, teeth, [&](std::size_t i) {
+    std::pair<double, double> m{G.H[i].real(), G.f[i]};
+    if (i == 0 || i + 1 == G.f.size()) return m;
+    const double x0 = G.f[i - 1], x1 = G.f[i], x2 = G.f[i + 1];
+    const double y0 = G.H[i - 1].real(), y1 = G.H[i].real(), y2 = G.H[i + 1].real();
+    const double d01 = (y1 - y0) / (x1 - x0), d12 = (y2 - y1) / (x2 - x1), a = (d12 - d01) / (x2 - x0);
+    if (!(a > 0)) return m;
+    const double xv = 0.5 * (x0 + x1) - d01 / (2 * a);  // the vertex of y1 + (x - x1) (d01 + a (x - x0))
+    return std::pair<double, double>{std::min(y1, y1 + (xv - x1) * (d01 + a * (xv - x0))), xv};
+  });
+}
+
+/// The same on a linearised compliance evaluated on the grid f [Hz]; min Re G is found by
+/// golden-section search on the model between the grid's neighbours of its smallest value
+/// (to 1e-12 of the frequency).
+inline StabilityLobes orthogonalCuttingLobes(const LinearModel& G, const std::vector<double>& f, double K_f,
+                                             int lobes = 10, int teeth = 1) {
+  return detail::cuttingLobes(G.on(f), K_f, lobes, teeth, [&](std::size_t i) {
+    double lo = f[i == 0 ? 0 : i - 1], hi = f[std::min(i + 1, f.size() - 1)];
+    const double g = 0.5 * (std::sqrt(5.0) - 1);
+    double x1 = hi - g * (hi - lo), x2 = lo + g * (hi - lo);
+    double y1 = G.at(x1).real(), y2 = G.at(x2).real();
+    while (hi - lo > 1e-12 * hi) {
+      if (y1 < y2) {
+        hi = x2, x2 = x1, y2 = y1, x1 = hi - g * (hi - lo), y1 = G.at(x1).real();
+      } else {
+        lo = x1, x1 = x2, y1 = y2, x2 = lo + g * (hi - lo), y2 = G.at(x2).real();
+      }
+    }
+    const double fm = 0.5 * (lo + hi);
+    return std::pair<double, double>{std::min(G.at(fm).real(), G.at(f[i]).real()), fm};
+  });
+}
+
+}  // namespace cablestiff

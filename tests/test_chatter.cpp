@@ -1,0 +1,109 @@
+// Chatter stability lobes of orthogonal cutting (analysis/chatter.hpp) on a
+// single-degree-of-freedom compliance: the absolute limit's closed form, the lobes'
+// phase condition and the characteristic equation they solve; bad input named.
+#include <cablestiff/analysis/chatter.hpp>
+#include <cablestiff/analysis/compliance.hpp>
+#include <cablestiff/analysis/linear.hpp>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <complex>
+#include <cstdio>
+#include <vector>
+
+#include "support/error_message.hpp"
+
+using namespace cablestiff;
+
+namespace {
+
+const double pi = 3.14159265358979323846;
+
+// G = 1 / (k - m w^2 + i c w) of the paper's beam (k 4604.75 N/m, f_n 10.8109 Hz,
+// zeta 4.635e-3) on a logarithmic grid.
+struct Sdof {
+  double k = 4604.75, fn = 10.8109, zeta = 4.635e-3;
+  std::complex<double> at(double f) const {
+    const double r = f / fn;
+    return 1.0 / (k * std::complex<double>(1 - r * r, 2 * zeta * r));
+  }
+  FrequencyResponse on(const std::vector<double>& f) const {
+    FrequencyResponse g;
+    g.f = f;
+    for (double x : f) g.H.push_back(at(x));
+    return g;
+  }
+};
+
+}  // namespace
+
+TEST(Chatter, SdofAbsoluteLimitIsTheClosedForm) {
+  // min Re G = -1 / (4 k zeta (1 + zeta)) at r^2 = 1 + 2 zeta, so b_lim = 2 k zeta (1 + zeta) / K_f.
+  const double K_f = 1e9;
+  // The beam alone's linearised compliance x_n / f_tip, searched on the model.
+  const Parameters<double> P;
+  const double zeta = P.b / (2 * std::sqrt(P.k * P.m)), fn = std::sqrt(P.k / P.m) / (2 * pi);
+  const StabilityLobes lin = orthogonalCuttingLobes(complianceModel(Variant::beam_alone, P), logGrid(1, 100, 2000), K_f);
+  const double exact = 2 * P.k * zeta * (1 + zeta) / K_f;
+  std::printf("beam alone: absolute limit %.12e m, closed form %.12e m (%.2g relative) at %.6f Hz\n",
+              lin.b_lim_abs_m, exact, lin.b_lim_abs_m / exact - 1, lin.f_abs_hz);
+  EXPECT_NEAR(lin.b_lim_abs_m, exact, 1e-13 * exact);  // 2.2e-16 achieved
+  EXPECT_NEAR(lin.f_abs_hz, fn * std::sqrt(1 + 2 * zeta), 1e-9 * fn);
+  // A measured response has only its grid: the parabola through its three smallest points
+  // on 20 000 points over 1-100 Hz (20 across the dip's width zeta f_n) leaves 9.2e-6.
+  const Sdof s;
+  const StabilityLobes grid = orthogonalCuttingLobes(s.on(logGrid(1, 100, 20000)), K_f);
+  const double sdof = 2 * s.k * s.zeta * (1 + s.zeta) / K_f;
+  std::printf("SDOF on a grid: absolute limit %.9e m (closed form %.9e m, %.2g relative)\n", grid.b_lim_abs_m, sdof,
+              grid.b_lim_abs_m / sdof - 1);
+  EXPECT_NEAR(grid.b_lim_abs_m, sdof, 2e-5 * sdof);
+}
+
+TEST(Chatter, LobesSolveTheCharacteristicEquationAtTheAnalyticPhase) {
+  const Sdof s;
+  const double K_f = 1e9;
+  const FrequencyResponse g = s.on(logGrid(5, 30, 400));
+  const StabilityLobes l = orthogonalCuttingLobes(g, K_f, 4, 2);
+  ASSERT_EQ(l.lobes.size(), 4u);
+  double worst_speed = 0, worst_equation = 0;
+  for (const ChatterLobe& lobe : l.lobes) {
+    ASSERT_FALSE(lobe.speed_rpm.empty());
+    for (std::size_t i = 0; i < lobe.speed_rpm.size(); ++i) {
+      const double f = lobe.f_chatter_hz[i], r = f / s.fn;
+      // Phase of G in closed form: arg = -atan2(2 zeta r, 1 - r^2), in (-pi, -pi/2) above f_n.
+      const double phase = -std::atan2(2 * s.zeta * r, 1 - r * r);
+      const double T = (3 * pi + 2 * phase + 2 * pi * lobe.index) / (2 * pi * f);
+      const double rpm = 60 / (2 * T);  // two teeth
+      worst_speed = std::max(worst_speed, std::abs(lobe.speed_rpm[i] / rpm - 1));
+      // 1 + K_f b G (1 - e^{-i w T}) = 0 at the lobe's width and tooth period.
+      const double Tt = 60 / (2 * lobe.speed_rpm[i]), w = 2 * pi * f;
+      const std::complex<double> e =
+          1.0 + K_f * lobe.b_lim_m[i] * s.at(f) * (1.0 - std::exp(std::complex<double>(0, -w * Tt)));
+      worst_equation = std::max(worst_equation, std::abs(e));
+    }
+  }
+  std::printf("lobes: speeds within %.2g of the phase condition, characteristic equation within %.2g\n", worst_speed,
+              worst_equation);
+  EXPECT_LT(worst_speed, 1e-15);  // 2.2e-16 achieved
+  EXPECT_LT(worst_equation, 5e-14);  // 1.1e-14 achieved
+  // Only where Re G < 0: above the eigenfrequency.
+  for (double f : l.lobes[0].f_chatter_hz) EXPECT_GT(f, s.fn);
+}
+
+TEST(Chatter, BadInputIsNamed) {
+  const Sdof s;
+  const FrequencyResponse g = s.on(logGrid(1, 100, 100));
+  EXPECT_EQ(messageOf([&] { orthogonalCuttingLobes(g, -1e9); }),
+            "cablestiff: chatter: the cutting coefficient K_f must be > 0 N/m^2 and finite, got -1e+09");
+  EXPECT_EQ(messageOf([&] { orthogonalCuttingLobes(g, 1e9, 0); }),
+            "cablestiff: chatter: the number of lobes must be >= 1, got 0");
+  EXPECT_EQ(messageOf([&] { orthogonalCuttingLobes(g, 1e9, 10, 0); }),
+            "cablestiff: chatter: the tooth count must be >= 1, got 0");
+  EXPECT_EQ(messageOf([&] { orthogonalCuttingLobes(s.on(logGrid(1, 10, 50)), 1e9); }),
+            "cablestiff: chatter: the compliance has no negative real part in 1 - 10 Hz: no chatter there");
+  FrequencyResponse back = g;
+  std::swap(back.f[3], back.f[4]);
+  EXPECT_EQ(messageOf([&] { orthogonalCuttingLobes(back, 1e9); }).substr(0, 50),
+            "cablestiff: chatter: the compliance's point 4 (1.1");
+}
