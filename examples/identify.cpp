@@ -212,10 +212,16 @@ int main(int argc, char** argv) {
       f << ",\n  \"beam\": {\"f_damped_hz\": " << beam.f_damped << ", \"zeta\": " << beam.zeta
         << ", \"zeta_spread\": " << beam.zeta_spread << ", \"f_undamped_hz\": " << beam.f_undamped
         << ", \"periods\": " << beam.periods << ", \"k_source\": ";
-      if (statics)
-        f << "\"static record\", \"k_ci95\": [" << statics->ci_low << ", " << statics->ci_high << "]";
-      else
+      if (statics) {
+        // An interval of 1/k that reaches 0 leaves k unbounded above: null in JSON.
+        f << "\"static record\", \"k_ci95\": [" << statics->ci_low << ", ";
+        if (std::isfinite(statics->ci_high))
+          f << statics->ci_high << "]";
+        else
+          f << "null]";
+      } else {
         f << "\"computed from E, J, L (eq. 7)\"";
+      }
       f << "},\n  \"regression\": {\"rows\": " << g.rows
         << ", \"condition\": " << g.condition << ", \"residual_rms_n\": " << g.residual_rms
         << ", \"interval\": \"95 % moving-block bootstrap, SIMEX noise-bias correction\", \"x_n_noise_m\": ["

@@ -26,8 +26,8 @@ phase "build"
 ctest --test-dir build --output-on-failure -j "$jobs"
 phase "tests"
 
-# clang++ (installed with --checks) builds the sanitizer tree: a quarter faster than g++
-# there and in half the memory, and the tree's templates instantiated by the other compiler
+# clang++ (installed with --checks) builds the sanitizer tree: in 60-75 % of g++'s time
+# there and half its memory, and the tree's templates instantiated by the other compiler
 # (docs/verification.md, "Every public header alone").
 sanitize_cxx=$(command -v clang++ || command -v g++)
 scripts/configure.sh build-sanitize -DCMAKE_CXX_COMPILER="$sanitize_cxx" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \

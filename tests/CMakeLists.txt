@@ -114,6 +114,8 @@ if(NOT CABLESTIFF_SANITIZE AND CABLESTIFF_WITH_SUNDIALS AND TARGET cablestiff_js
     find_program(CABLESTIFF_GXX NAMES g++)
     if(CABLESTIFF_GXX)
       list(APPEND header_compilers gxx ${CABLESTIFF_GXX})
+    else()
+      message(STATUS "cablestiff: g++ not found: headers checked with clang++ only")
     endif()
   elseif(CABLESTIFF_CLANGXX)
     list(APPEND header_compilers clangxx ${CABLESTIFF_CLANGXX})
@@ -176,12 +178,13 @@ if(TARGET identify AND TARGET free_vibration)
     COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:free_vibration> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/example-params
             "-DARGS=--params;${identify_out}/identified.json" "-DFILES=free_vibration.csv"
             -P ${CMAKE_CURRENT_SOURCE_DIR}/run_example.cmake)
-  # With a static record (tests/data/beam_static.csv: 0-49 N in 4.9 N steps on a 4604.75
-  # N/m beam, 0.15 mm gauge zero, 1 um gauge noise, synthetic): k and its interval from it.
+  # With a static record (tests/data/beam_static.csv: 0 to 49.05 N in 4.905 N steps on a
+  # 4604.75 N/m beam, 0.15 mm gauge zero, 1 um gauge noise, synthetic): k, its interval and
+  # the parameters written with it (4604.63 N/m, not the 4604.75 of E, J, L).
   add_test(NAME example_identify_static
     COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:identify> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/example-identify-static
             "-DARGS=--static;${CMAKE_CURRENT_SOURCE_DIR}/data/beam_static.csv" "-DFILES=identified.json"
-            -DCONTAINS_FILE=identified.json "-DCONTAINS=\"k_source\": \"static record\", \"k_ci95\": \\[460[0-9.]+, 460[0-9.]+\\]"
+            -DCONTAINS_FILE=identified.json "-DCONTAINS=\"k\": 4604\\.6[0-9]+,.*\"k_source\": \"static record\", \"k_ci95\": \\[460[0-9]\\.[0-9]+, 460[0-9]\\.[0-9]+\\]"
             -P ${CMAKE_CURRENT_SOURCE_DIR}/run_example.cmake)
   set_tests_properties(example_identify_static PROPERTIES LABELS scenario TIMEOUT 600)
   set_tests_properties(example_identify PROPERTIES LABELS scenario TIMEOUT 600 FIXTURES_SETUP identified)

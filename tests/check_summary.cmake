@@ -80,7 +80,7 @@ foreach(entry beam.f_damped_hz:10.81071578 beam.f_undamped_hz:10.81083248 beam.z
   string(REPLACE ":" ";" entry ${entry})
   list(GET entry 0 key)
   list(GET entry 1 expected)
-  execute_process(COMMAND awk "BEGIN { printf \"%.3g\", 1e-6 * ${expected} }" OUTPUT_VARIABLE tol)
+  execute_process(COMMAND awk "BEGIN { t = 1e-6 * ${expected}; printf \"%.3g\", t < 0 ? -t : t }" OUTPUT_VARIABLE tol)
   pinned(${key} ${expected} ${tol})
 endforeach()
 
@@ -132,7 +132,7 @@ foreach(entry stiffness.beam_alone.min_dynamic_n_per_m:42.91177145
   string(REPLACE ":" ";" entry ${entry})
   list(GET entry 0 key)
   list(GET entry 1 expected)
-  execute_process(COMMAND awk "BEGIN { printf \"%.3g\", 1e-8 * ${expected} }" OUTPUT_VARIABLE tol)
+  execute_process(COMMAND awk "BEGIN { t = 1e-8 * ${expected}; printf \"%.3g\", t < 0 ? -t : t }" OUTPUT_VARIABLE tol)
   pinned(${key} ${expected} ${tol})
 endforeach()
 # The integral holds the true tip with ideal measurement and with the disturbance
@@ -162,6 +162,10 @@ function(leaves out)  # ARGN: the path of an object or value in the JSON
   endif()
   set(found "")
   string(JSON n LENGTH "${json}" ${ARGN})
+  if(n EQUAL 0)
+    set(${out} "" PARENT_SCOPE)
+    return()
+  endif()
   math(EXPR last "${n} - 1")
   foreach(i RANGE ${last})
     string(JSON member MEMBER "${json}" ${ARGN} ${i})

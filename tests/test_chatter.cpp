@@ -7,9 +7,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <complex>
 #include <cstdio>
+#include <utility>
 #include <vector>
 
 #include "support/error_message.hpp"
@@ -50,8 +52,9 @@ TEST(Chatter, SdofAbsoluteLimitIsTheClosedForm) {
               lin.b_lim_abs_m, exact, lin.b_lim_abs_m / exact - 1, lin.f_abs_hz);
   EXPECT_NEAR(lin.b_lim_abs_m, exact, 1e-13 * exact);  // 2.2e-16 achieved
   EXPECT_NEAR(lin.f_abs_hz, fn * std::sqrt(1 + 2 * zeta), 1e-9 * fn);
-  // A measured response has only its grid: the parabola through its three smallest points
-  // on 20 000 points over 1-100 Hz (20 across the dip's width zeta f_n) leaves 9.2e-6.
+  // A measured response has only its grid: the parabola through its smallest point and its
+  // neighbours on 20 000 points over 1-100 Hz (20 across the dip's width zeta f_n) leaves
+  // 9.2e-6.
   const Sdof s;
   const StabilityLobes grid = orthogonalCuttingLobes(s.on(logGrid(1, 100, 20000)), K_f);
   const double sdof = 2 * s.k * s.zeta * (1 + s.zeta) / K_f;
@@ -102,6 +105,14 @@ TEST(Chatter, BadInputIsNamed) {
             "cablestiff: chatter: the tooth count must be >= 1, got 0");
   EXPECT_EQ(messageOf([&] { orthogonalCuttingLobes(s.on(logGrid(1, 10, 50)), 1e9); }),
             "cablestiff: chatter: the compliance has no negative real part in 1 - 10 Hz: no chatter there");
+  EXPECT_EQ(messageOf([&] { orthogonalCuttingLobes(s.on(logGrid(11, 100, 50)), 1e9); }),
+            "cablestiff: chatter: the compliance's smallest real part lies at the band's edge (11 Hz of 11 - "
+            "100 Hz): the absolute limit may lie outside it; widen the band");
+  FrequencyResponse few = g;
+  few.H.pop_back();
+  EXPECT_EQ(messageOf([&] { orthogonalCuttingLobes(few, 1e9); }),
+            "cablestiff: chatter: the compliance needs at least 3 frequencies with a value each, got 100 "
+            "frequencies and 99 values");
   FrequencyResponse back = g;
   std::swap(back.f[3], back.f[4]);
   EXPECT_EQ(messageOf([&] { orthogonalCuttingLobes(back, 1e9); }).substr(0, 50),

@@ -71,7 +71,7 @@ TEST(Signal, ButterworthHasItsCutOffAndZeroPhaseForwardBackward) {
 
 TEST(Signal, FiltfiltPaddingsAgainstSciPy) {
   // SciPy 1.10 (Debian python3-scipy), signal.sosfiltfilt(signal.butter(4, 40, fs=1000,
-  // output='sos'), x) with its default padding 3 (2 sections + 1) = 15 samples, and with
+  // output='sos'), x) with its default padding 3 (2 x 2 sections + 1) = 15 samples, and with
   // padlen=75, this filter's default (three periods of the 40 Hz cut-off), on
   // x_i = sin(2 pi 15 i / 1000) + 0.3 cos(2 pi 70 i / 1000) + 0.01 i, i = 0..199.
   const double pi = 3.14159265358979323846;
@@ -435,6 +435,17 @@ TEST(StaticStiffness, IntervalsCoverTheTrueStiffnessAtTheirLevel) {
   EXPECT_LT(std::abs(mean), 3 * spread / std::sqrt(double(seeds)));
 }
 
+TEST(StaticStiffness, ThreeNoisyRowsCanLeaveTheIntervalOpenAbove) {
+  // One degree of freedom (t = 12.7): with 0, 1 and 2 N on the beam and a 0.2 mm gauge
+  // error the compliance's interval reaches 0, so k is bounded below only.
+  const StaticRecord r{{0.0, 1.0, 2.0}, {0.0, 1.0 / 4604.75 + 2e-4, 2.0 / 4604.75}};
+  const StaticStiffness s = identifyStaticStiffness(r);
+  EXPECT_NEAR(s.k, 4604.75, 1e-9 * 4604.75);  // the middle row has no lever on the slope
+  EXPECT_TRUE(std::isinf(s.ci_high));
+  EXPECT_GT(s.ci_low, 0.0);
+  EXPECT_LT(s.ci_low, s.k);
+}
+
 TEST(StaticStiffness, BadRecordsAreNamed) {
   StaticRecord r = weights(4604.75, 0, 1);
   r.deflection.pop_back();
@@ -450,9 +461,9 @@ TEST(StaticStiffness, BadRecordsAreNamed) {
   EXPECT_EQ(messageOf([&] { identifyStaticStiffness(r); }),
             "cablestiff: static stiffness: row 3 is not finite: load 29.43 N, deflection nan m");
   r = weights(4604.75, 0, 1);
-  for (double& f : r.load) f = 9.81;
+  for (double& f : r.load) f = 0.1;  // their mean is not exactly 0.1: the check must not rest on it
   EXPECT_EQ(messageOf([&] { identifyStaticStiffness(r); }),
-            "cablestiff: static stiffness: the loads do not differ (all 9.810000 N)");
+            "cablestiff: static stiffness: the loads do not differ (all 0.1 N)");
   r = weights(-4604.75, 0, 1);
   EXPECT_EQ(messageOf([&] { identifyStaticStiffness(r); }).substr(0, 77),
             "cablestiff: static stiffness: the deflection does not grow with the load (com");

@@ -296,12 +296,15 @@ TEST(Cvode, SundialsRobertsExampleMatchesItsPublishedOutput) {
   EXPECT_EQ(e[1].index, 0);
   EXPECT_EQ(e[1].direction, -1);
   // The same arithmetic as the example's, so CVODE takes the very same steps (its "Final
-  // Statistics"; a build that fuses multiply-adds, e.g. -march with FMA, may differ here).
+  // Statistics" in SUNDIALS 6.4, Debian 12's; another release's step heuristics, or a build
+  // that fuses multiply-adds, e.g. -march with FMA, may differ here).
   const IntegratorStatistics s = cv.statistics();
+#if SUNDIALS_VERSION_MAJOR == 6 && SUNDIALS_VERSION_MINOR == 4
   EXPECT_EQ(s.steps, 542);
   EXPECT_EQ(s.rhs_evals, 754);
   EXPECT_EQ(s.jac_evals, 11);
   EXPECT_EQ(s.error_test_failures, 22);
+#endif
 }
 
 namespace {
@@ -346,7 +349,9 @@ TEST(Cvode, PerComponentToleranceOfTheWrongSizeOrSignIsNamed) {
   };
   EXPECT_EQ(message(), "cablestiff: atol_components has 3 entries for a system of 2 states");
   o.atol_components = Eigen::Vector2d(1e-8, -1e-8);
-  EXPECT_EQ(message(), "cablestiff: atol_components[1] must be >= 0 and finite, got -1e-08");
+  EXPECT_EQ(message(), "cablestiff: atol_components[1] must be > 0 and finite, got -1e-08");
   o.atol_components = Eigen::Vector2d(std::numeric_limits<double>::infinity(), 1e-8);
-  EXPECT_EQ(message(), "cablestiff: atol_components[0] must be >= 0 and finite, got inf");
+  EXPECT_EQ(message(), "cablestiff: atol_components[0] must be > 0 and finite, got inf");
+  o.atol_components = Eigen::Vector2d(1e-8, 0.0);  // a zero weight breaks the error norm at a zero state
+  EXPECT_EQ(message(), "cablestiff: atol_components[1] must be > 0 and finite, got 0");
 }

@@ -64,8 +64,8 @@ TEST(Tracking, SampledTorqueModeWithObserverIsWithinThePapersFigure) {
   RecordProperty("sampled_position_peak_m", sci(position.peakError()));
   std::printf("sampled peak error: torque %.9e m, position %.9e m\n", torque.peakError(),
               position.peakError());
-  // The pre-load holds within 0.16 N (a cable force moves by kL times the tip's spread,
-  // 16432 N/m x 2e-11 m: 1e-6 N is the bound), neither cable slackens.
+  // The pre-load holds within 0.16 N (a cable force moves by its stiffness kL / L_i times
+  // the tip's spread, 16432 N / 1 m x 2e-11 m: 1e-6 N is the bound), neither cable slackens.
   EXPECT_NEAR(ClosedLoopResult::minOf(torque.F2), 29.88678439, 1e-6);
   EXPECT_NEAR(ClosedLoopResult::maxOf(torque.F2), 30.15671669, 1e-6);
   EXPECT_TRUE(torque.slack.empty());

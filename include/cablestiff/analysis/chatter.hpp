@@ -5,7 +5,7 @@
 /// direction [m/N]: the cutting force F = K_f b (x(t - T) - x(t)) on a tool of compliance
 /// G is stable for widths b below the lobes
 ///   b_lim(f_c) = -1 / (2 K_f Re G(f_c))   where Re G(f_c) < 0,
-///   spindle period T of lobe k: 2 pi f_c T = eps + 2 pi k, eps = pi + 2 arg G(f_c)
+///   tooth period T of lobe k: 2 pi f_c T = eps + 2 pi k, eps = pi + 2 arg G(f_c)
 ///   taken in (0, 2 pi] (3 pi + 2 arg G for a passive compliance),
 /// and the absolute limit -1 / (2 K_f min Re G).
 /// docs/stiffness.md, "Chatter stability lobes". Eigen only.
@@ -43,7 +43,7 @@ struct StabilityLobes {
 namespace detail {
 
 /// The lobes of orthogonalCuttingLobes; refine(i) returns {min Re G, its frequency} near
-/// the grid's smallest real part at point i.
+/// the grid's smallest real part at point i (an inner point).
 template <class Refine>
 StabilityLobes cuttingLobes(const FrequencyResponse& G, double K_f, int lobes, int teeth, Refine&& refine) {
   const auto fail = [](const std::string& what) { throw std::invalid_argument("cablestiff: chatter: " + what); };
@@ -55,10 +55,15 @@ StabilityLobes cuttingLobes(const FrequencyResponse& G, double K_f, int lobes, i
   if (lobes < 1) fail("the number of lobes must be >= 1, got " + std::to_string(lobes));
   if (teeth < 1) fail("the tooth count must be >= 1, got " + std::to_string(teeth));
   const std::size_t n = G.f.size();
-  if (n < 3 || G.H.size() != n) fail("the compliance needs at least 3 points with a value each");
+  if (n < 3 || G.H.size() != n) {
+    std::ostringstream os;
+    os << "the compliance needs at least 3 frequencies with a value each, got " << n << " frequencies and "
+       << G.H.size() << " values";
+    fail(os.str());
+  }
   for (std::size_t i = 0; i < n; ++i)
-    if (!(G.f[i] > 0) || (i > 0 && !(G.f[i] > G.f[i - 1])) || !std::isfinite(G.H[i].real()) ||
-        !std::isfinite(G.H[i].imag())) {
+    if (!(G.f[i] > 0) || !std::isfinite(G.f[i]) || (i > 0 && !(G.f[i] > G.f[i - 1])) ||
+        !std::isfinite(G.H[i].real()) || !std::isfinite(G.H[i].imag())) {
       std::ostringstream os;
       os << "the compliance's point " << i << " (" << G.f[i] << " Hz, " << G.H[i]
          << " m/N) is not finite, positive and above the one before";
@@ -71,6 +76,12 @@ StabilityLobes cuttingLobes(const FrequencyResponse& G, double K_f, int lobes, i
     std::ostringstream os;
     os << "the compliance has no negative real part in " << G.f.front() << " - " << G.f.back()
        << " Hz: no chatter there";
+    fail(os.str());
+  }
+  if (imin == 0 || imin + 1 == n) {
+    std::ostringstream os;
+    os << "the compliance's smallest real part lies at the band's edge (" << G.f[imin] << " Hz of " << G.f.front()
+       << " - " << G.f.back() << " Hz): the absolute limit may lie outside it; widen the band";
     fail(os.str());
   }
   const auto [re_min, f_min] = refine(imin);
@@ -108,24 +119,26 @@ StabilityLobes cuttingLobes(const FrequencyResponse& G, double K_f, int lobes, i
 ///         frequencies, or no negative real part in its band (naming the band).
 inline StabilityLobes orthogonalCuttingLobes(const FrequencyResponse& G, double K_f, int lobes = 10, int teeth = 1) {
   return detail::cuttingLobes(G, K_f, lobes, teeth, [&](std::size_t i) {
-    std::pair<double, double> m{G.H[i].real(), G.f[i]};
-    if (i == 0 || i + 1 == G.f.size()) return m;
+    const std::pair<double, double> m{G.H[i].real(), G.f[i]};
     const double x0 = G.f[i - 1], x1 = G.f[i], x2 = G.f[i + 1];
     const double y0 = G.H[i - 1].real(), y1 = G.H[i].real(), y2 = G.H[i + 1].real();
     const double d01 = (y1 - y0) / (x1 - x0), d12 = (y2 - y1) / (x2 - x1), a = (d12 - d01) / (x2 - x0);
     if (!(a > 0)) return m;
     const double xv = 0.5 * (x0 + x1) - d01 / (2 * a);  // the vertex of y1 + (x - x1) (d01 + a (x - x0))
-    return std::pair<double, double>{std::min(y1, y1 + (xv - x1) * (d01 + a * (xv - x0))), xv};
+    const double yv = y1 + (xv - x1) * (d01 + a * (xv - x0));
+    return yv < y1 ? std::pair<double, double>{yv, xv} : m;
   });
 }
 
 /// The same on a linearised compliance evaluated on the grid f [Hz]; min Re G is found by
 /// golden-section search on the model between the grid's neighbours of its smallest value
-/// (to 1e-12 of the frequency).
+/// (until the bracket is 1e-12 of the frequency; near a quadratic minimum the comparisons
+/// place it to about sqrt(machine epsilon) of the dip's width, its value to rounding).
 inline StabilityLobes orthogonalCuttingLobes(const LinearModel& G, const std::vector<double>& f, double K_f,
                                              int lobes = 10, int teeth = 1) {
-  return detail::cuttingLobes(G.on(f), K_f, lobes, teeth, [&](std::size_t i) {
-    double lo = f[i == 0 ? 0 : i - 1], hi = f[std::min(i + 1, f.size() - 1)];
+  const FrequencyResponse r = G.on(f);
+  return detail::cuttingLobes(r, K_f, lobes, teeth, [&](std::size_t i) {
+    double lo = f[i - 1], hi = f[i + 1];
     const double g = 0.5 * (std::sqrt(5.0) - 1);
     double x1 = hi - g * (hi - lo), x2 = lo + g * (hi - lo);
     double y1 = G.at(x1).real(), y2 = G.at(x2).real();
@@ -136,8 +149,8 @@ inline StabilityLobes orthogonalCuttingLobes(const LinearModel& G, const std::ve
         lo = x1, x1 = x2, y1 = y2, x2 = lo + g * (hi - lo), y2 = G.at(x2).real();
       }
     }
-    const double fm = 0.5 * (lo + hi);
-    return std::pair<double, double>{std::min(G.at(fm).real(), G.at(f[i]).real()), fm};
+    const double fm = 0.5 * (lo + hi), ym = G.at(fm).real();
+    return ym < r.H[i].real() ? std::pair<double, double>{ym, fm} : std::pair<double, double>{r.H[i].real(), f[i]};
   });
 }
 

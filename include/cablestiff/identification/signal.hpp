@@ -89,8 +89,8 @@ class ButterworthLowPass {
 };
 
 /// filtfilt's default reflection at each end [samples]: three periods of the cut-off, at
-/// least 3 (order + 1). SciPy's `filtfilt` and `sosfiltfilt` (and MATLAB's) reflect
-/// 3 x (filter length) = 3 (order + 1) samples, 15 for order 4, whatever the cut-off;
+/// least 3 (order + 1). SciPy's `filtfilt` and `sosfiltfilt` reflect 3 x (filter length)
+/// = 3 (order + 1) samples, 15 for order 4 (MATLAB's filtfilt 3 order), whatever the cut-off;
 /// against three periods (75 samples for 40 Hz at 1 kHz) that leaves a filter's start
 /// transient of about one period of the cut-off inside the record's ends.
 inline long filtfiltPadding(const ButterworthLowPass& f) {

@@ -7,6 +7,7 @@
 /// computes it from E, J and L, paper eq. 7): with k from here, m and b follow from
 /// eq. 8 (beamFromStiffness). docs/identification.md, "Beam stiffness from a static record".
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -18,7 +19,13 @@ namespace cablestiff {
 
 /// P(|T| <= t) of Student's t with nu degrees of freedom at theta = atan(t / sqrt(nu)): the
 /// finite series of Abramowitz & Stegun 26.7.3 (even nu) and 26.7.4 (odd nu).
+/// @throws std::invalid_argument for nu < 1.
 inline double studentTCentralProbability(double theta, int nu) {
+  if (nu < 1) {
+    std::ostringstream os;
+    os << "cablestiff: Student's t needs at least 1 degree of freedom, got " << nu;
+    throw std::invalid_argument(os.str());
+  }
   const double pi = 3.14159265358979323846;
   const double s = std::sin(theta), c2 = std::cos(theta) * std::cos(theta);
   if (nu % 2 == 0) {
@@ -35,11 +42,7 @@ inline double studentTCentralProbability(double theta, int nu) {
 /// the half-width of a 95 % interval in standard errors), by bisection in theta.
 /// @throws std::invalid_argument for nu < 1 or a level outside (0, 1).
 inline double studentTQuantile(double level, int nu) {
-  if (nu < 1) {
-    std::ostringstream os;
-    os << "cablestiff: Student's t needs at least 1 degree of freedom, got " << nu;
-    throw std::invalid_argument(os.str());
-  }
+  studentTCentralProbability(0.0, nu);  // checks nu
   if (!(level > 0) || !(level < 1)) {
     std::ostringstream os;
     os << "cablestiff: a confidence level lies in (0, 1), got " << level;
@@ -67,7 +70,7 @@ struct StaticStiffness {
   double ci_low;        ///< 95 % interval of k [N/m]
   double ci_high;       ///< infinite when the interval of 1/k reaches 0
   double offset;        ///< x0, the gauge's reading at zero load [m]
-  double residual_rms;  ///< [m]
+  double residual_rms;  ///< sqrt(sum of squared residuals / rows) [m]
   int rows;
 };
 
@@ -88,7 +91,7 @@ inline StaticStiffness identifyStaticStiffness(const StaticRecord& r) {
     fail(os.str());
   }
   if (n < 3) fail("the line x0 + F / k has two unknowns and its interval needs a third row, got " + std::to_string(n));
-  double fm = 0, xm = 0;
+  double fm = 0, xm = 0, fmin = r.load[0], fmax = r.load[0];
   for (std::size_t i = 0; i < n; ++i) {
     if (!std::isfinite(r.load[i]) || !std::isfinite(r.deflection[i])) {
       std::ostringstream os;
@@ -96,6 +99,12 @@ inline StaticStiffness identifyStaticStiffness(const StaticRecord& r) {
       fail(os.str());
     }
     fm += r.load[i], xm += r.deflection[i];
+    fmin = std::min(fmin, r.load[i]), fmax = std::max(fmax, r.load[i]);
+  }
+  if (fmin == fmax) {
+    std::ostringstream os;
+    os << "the loads do not differ (all " << fmin << " N)";
+    fail(os.str());
   }
   fm /= n, xm /= n;
   double sff = 0, sfx = 0;
@@ -103,7 +112,6 @@ inline StaticStiffness identifyStaticStiffness(const StaticRecord& r) {
     sff += (r.load[i] - fm) * (r.load[i] - fm);
     sfx += (r.load[i] - fm) * (r.deflection[i] - xm);
   }
-  if (!(sff > 0)) fail("the loads do not differ (all " + std::to_string(r.load[0]) + " N)");
   const double c = sfx / sff;  // compliance [m/N]
   if (!(c > 0)) {
     std::ostringstream os;

@@ -442,9 +442,9 @@ class SundialsIntegrator {
       throw std::invalid_argument(os.str());
     }
     for (Eigen::Index i = 0; i < a.size(); ++i)
-      if (!(a[i] >= 0) || !std::isfinite(a[i])) {
+      if (!(a[i] > 0) || !std::isfinite(a[i])) {
         std::ostringstream os;
-        os << "cablestiff: atol_components[" << i << "] must be >= 0 and finite, got " << a[i];
+        os << "cablestiff: atol_components[" << i << "] must be > 0 and finite, got " << a[i];
         throw std::invalid_argument(os.str());
       }
   }
