@@ -115,8 +115,9 @@ StabilityLobes cuttingLobes(const FrequencyResponse& G, double K_f, int lobes, i
 /// (speed = 60 / (teeth T)). The absolute limit's min Re G is refined by the parabola
 /// through the grid's smallest value and its neighbours.
 /// @throws std::invalid_argument for a non-positive or non-finite K_f, lobes or teeth < 1,
-///         a response with fewer than 3 points, non-increasing or non-positive
-///         frequencies, or no negative real part in its band (naming the band).
+///         a response with fewer than 3 points, non-increasing, non-positive or non-finite
+///         frequencies, no negative real part in its band, or its smallest real part at the
+///         band's edge (naming the band).
 inline StabilityLobes orthogonalCuttingLobes(const FrequencyResponse& G, double K_f, int lobes = 10, int teeth = 1) {
   return detail::cuttingLobes(G, K_f, lobes, teeth, [&](std::size_t i) {
     const std::pair<double, double> m{G.H[i].real(), G.f[i]};
