@@ -45,6 +45,18 @@ function(pinned key expected tol)
   holds(${key} ${v} "(v - ${expected} <= ${tol}) && (${expected} - v <= ${tol})" "within ${tol} of ${expected}")
 endfunction()
 
+# pinned() for KEY:VALUE entries, each within rel of its value's magnitude.
+function(pinned_relative rel)
+  foreach(entry IN LISTS ARGN)
+    string(REPLACE ":" ";" entry ${entry})
+    list(GET entry 0 key)
+    list(GET entry 1 expected)
+    execute_process(COMMAND awk "BEGIN { t = ${rel} * ${expected}; printf \"%.3g\", t < 0 ? -t : t }"
+                    OUTPUT_VARIABLE tol)
+    pinned(${key} ${expected} ${tol})
+  endforeach()
+endfunction()
+
 function(between key low high)
   value(${key} v)
   holds(${key} ${v} "(v >= ${low}) && (v <= ${high})" "in [${low}, ${high}]")
@@ -72,17 +84,11 @@ near(drives.bM2 paper.drives.bM2 7e-3)
 near(drives.kt2 paper.drives.kt2 2e-3)
 # And each pinned: the records are seeded, so a changed figure is a changed identifier
 # or plant; 1e-6 relative leaves room for the order of its arithmetic.
-foreach(entry beam.f_damped_hz:10.81071578 beam.f_undamped_hz:10.81083248 beam.zeta:0.004646314127
+pinned_relative(1e-6 beam.f_damped_hz:10.81071578 beam.f_undamped_hz:10.81083248 beam.zeta:0.004646314127
               beam.k:4604.752879 beam.m:0.9979948864 beam.b:0.6299497181 cable.kL:16439.7471
               cable.bL:130.8732131 drives.I1:0.0007980456744 drives.I2:0.0008746971745
               drives.bM1:0.03499709476 drives.bM2:0.004990777765 drives.kt1:0.1500267795
               drives.kt2:0.2000405713)
-  string(REPLACE ":" ";" entry ${entry})
-  list(GET entry 0 key)
-  list(GET entry 1 expected)
-  execute_process(COMMAND awk "BEGIN { t = 1e-6 * ${expected}; printf \"%.3g\", t < 0 ? -t : t }" OUTPUT_VARIABLE tol)
-  pinned(${key} ${expected} ${tol})
-endforeach()
 
 # Tracking (Figs. 10, 12) on the default moves: the paper's "about 5e-5 m" in torque mode,
 # and every figure pinned at about four times the default integrator's distance from an
@@ -122,19 +128,13 @@ between(frf.continuous.position.max_abs_db 0 2e-5)  # the inversion is exact: 5.
 # b sqrt(k/m - b^2 / 4m^2) = 42.7931 N/m and the grid's half-step of 0.124 % off it
 # (44.3 N/m).
 between(stiffness.beam_alone.min_dynamic_n_per_m 42.7931 44.3)
-foreach(entry stiffness.beam_alone.min_dynamic_n_per_m:42.91177145
+pinned_relative(1e-8 stiffness.beam_alone.min_dynamic_n_per_m:42.91177145
               stiffness.gain_at_0_01_hz.disturbance_observer:111.1369574
               stiffness.gain_at_0_01_hz.ideal:111.094129 stiffness.gain_at_0_01_hz.observer:56.64546007
               stiffness.min_dynamic_n_per_m.disturbance_observer:7000.917361
               stiffness.min_dynamic_n_per_m.ideal:7325.191449 stiffness.min_dynamic_n_per_m.observer:9944.641563
               stiffness.static_gain.disturbance_observer:111.1369574 stiffness.static_gain.ideal:111.094129
               stiffness.static_gain.observer:60.64959526)
-  string(REPLACE ":" ";" entry ${entry})
-  list(GET entry 0 key)
-  list(GET entry 1 expected)
-  execute_process(COMMAND awk "BEGIN { t = 1e-8 * ${expected}; printf \"%.3g\", t < 0 ? -t : t }" OUTPUT_VARIABLE tol)
-  pinned(${key} ${expected} ${tol})
-endforeach()
 # The integral holds the true tip with ideal measurement and with the disturbance
 # observer (unbounded static stiffness), not with the plain observer.
 pinned(stiffness.static_unbounded.ideal 1 0)
