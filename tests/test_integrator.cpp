@@ -169,6 +169,33 @@ TEST(Cvode, AutomaticAndDifferenceQuotientJacobiansAgree) {
   EXPECT_LT(std::abs(xa[idx::xn]), 5e-5);
 }
 
+TEST(Cvode, ADifferenceQuotientJacobianSystemTakesCvodesDifferenceQuotients) {
+  // The wrapper hides the templated rhs: with JacobianSource::automatic it must run
+  // exactly as the plain system run with JacobianSource::differenceQuotient (the same
+  // arithmetic: equal bits and counters), and not as the AD run.
+  const Parameters<double> p;
+  const auto rest = preloadedRest(p, 30.0);
+  const auto holding = rest.holding;
+  using Plant = TorqueModeSystem<FixedCart, std::function<DriveCurrents<double>(double)>>;
+  const Plant sys{p, FixedCart{}, [holding](double) { return holding; }};
+  PlantState<double> x0 = rest.state;
+  x0[idx::xn] = 5e-4;
+  IntegratorOptions opt;
+  opt.rtol = 1e-10;
+  opt.atol = 1e-13;
+  Integrator<DifferenceQuotientJacobian<Plant>> wrapped(DifferenceQuotientJacobian<Plant>{sys}, 0.0, x0, opt);
+  Integrator<Plant> ad(sys, 0.0, x0, opt);
+  opt.jacobian = JacobianSource::differenceQuotient;
+  Integrator<Plant> dq(sys, 0.0, x0, opt);
+  const PlantState<double> xw = wrapped.advanceTo(0.2), xd = dq.advanceTo(0.2), xa = ad.advanceTo(0.2);
+  EXPECT_EQ(xw, xd);
+  EXPECT_EQ(wrapped.statistics().steps, dq.statistics().steps);
+  EXPECT_EQ(wrapped.statistics().rhs_evals, dq.statistics().rhs_evals);
+  EXPECT_EQ(wrapped.statistics().jac_evals, dq.statistics().jac_evals);
+  EXPECT_NE(xw, xa);
+  EXPECT_LT((xw - xa).cwiseAbs().maxCoeff(), 1e-8);
+}
+
 TEST_P(EveryMethod, RestartAtADiscontinuityContinuesTheExactSolution) {
   // Harmonic oscillator, velocity reversed at t = 1: then x(t) = cos(2 - t) exactly.
   IntegratorOptions opt = options();

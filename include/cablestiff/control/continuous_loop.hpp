@@ -57,7 +57,7 @@ decltype(auto) modelAs(const CascadeModel<double>& model) {
 
 /// The continuous closed loop (controller, filters and observer integrated with the
 /// plant), a system for the integrator whose rhs is templated on the scalar, so that its
-/// Jacobian is exact. State layout: torque mode (plant 6, filters 3, estimate 6);
+/// linearisation is exact (analysis/loop_linearization.hpp). State layout: torque mode (plant 6, filters 3, estimate 6);
 /// position mode (tip 2, filters 3, tip estimate 2), the drives sitting at the filter
 /// states (their commands); the disturbance observer's tip-force estimate last.
 template <DriveMode Mode, class Traj, class Observer = LuenbergerObserver<Mode>>

@@ -344,7 +344,8 @@ std::vector<SlackInterval> integrateLoop(const System& sys, const typename Syste
   double g0[2];
   sys.roots(0.0, x0, g0);
   SlackTracker slack(o, 0.0, g0);
-  slack.take(integrateObserved(sys, 0.0, x0, sampleTimes(duration, o.record_period), inputBreakpoints(traj, o),
+  slack.take(integrateObserved(DifferenceQuotientJacobian<System>{sys}, 0.0, x0,
+                               sampleTimes(duration, o.record_period), inputBreakpoints(traj, o),
                                o.integrator, [&](double t, const typename System::State& x) {
                                  recordAt(t, x);
                                  if (o.progress) o.progress(t);
@@ -443,15 +444,16 @@ std::vector<SlackInterval> runSampled(const Parameters<double>& plant, const Tra
   double t_k = 0.0;
   const DriveCommand* cmd = &ctl.command();
   using Drive = std::conditional_t<torque, HeldCurrents, ServoRamp>;
-  using System = std::conditional_t<torque, TorqueModeSystem<CartFollowing<TrajectoryRef>, Drive>,
-                                    PositionModeSystem<CartFollowing<TrajectoryRef>, Drive>>;
+  using Plant = std::conditional_t<torque, TorqueModeSystem<CartFollowing<TrajectoryRef>, Drive>,
+                                   PositionModeSystem<CartFollowing<TrajectoryRef>, Drive>>;
+  using System = DifferenceQuotientJacobian<Plant>;
   Drive drive;
   if constexpr (torque) {
     drive = HeldCurrents{&cmd};
   } else {
     drive = ServoRamp{&cmd, &t_k};
   }
-  Integrator<System> cv(System{plant, CartFollowing<TrajectoryRef>{&traj, &o.tip_force}, drive}, 0.0, x0,
+  Integrator<System> cv(System{Plant{plant, CartFollowing<TrajectoryRef>{&traj, &o.tip_force}, drive}}, 0.0, x0,
                         o.integrator);
   double g0[2];
   cv.system().roots(0.0, x0, g0);

@@ -56,6 +56,7 @@ enum class RungeKuttaTable {
 /// Where CVODE's Newton iteration's Jacobian comes from.
 enum class JacobianSource {
   automatic,           ///< forward-mode AD of a templated rhs; difference quotients otherwise
+                       ///< (and for a DifferenceQuotientJacobian system)
   differenceQuotient,  ///< CVODE's internal difference quotients
 };
 
@@ -608,6 +609,17 @@ class Integrator {
   System system_;
   detail::SundialsIntegrator core_;
   State x_;
+};
+
+/// `System` with its double right-hand side only, so that CVODE's Newton iteration takes
+/// difference quotients even where `rhs` is a template on the scalar. The simulator
+/// integrates its closed loops so: their Jacobians by automatic differentiation would be
+/// compiled into every program that simulates, though only BDF and Adams runs (not the
+/// default) use them (docs/performance.md, "Build cost").
+template <class System>
+struct DifferenceQuotientJacobian : System {
+  using State = Eigen::Matrix<double, System::size, 1>;
+  void rhs(double t, const State& x, State& dxdt) const { System::rhs(t, x, dxdt); }
 };
 
 /// The number of uniform sample instants 0, period, 2 period, ... up to `duration` [s].
