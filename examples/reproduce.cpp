@@ -114,13 +114,15 @@ int main(int argc, char** argv) {
 
     // Figs. 10, 12: the default moves. The controller knows the stand (paper values).
     const MoveSequence moves = defaultMoves();
-    const auto track = [&](DriveMode mode, bool continuous) {
+    const auto track = [&](DriveMode mode, bool continuous, ServoReading reading = ServoReading::command) {
       ClosedLoopOptions o;
       o.mode = mode;
       o.continuous = continuous;
+      o.controller.servo_reading = reading;
       return simulate(paper, moves, o);
     };
     const ClosedLoopResult ts = track(DriveMode::torque, false), ps = track(DriveMode::position, false);
+    const ClosedLoopResult ps_ramp_end = track(DriveMode::position, false, ServoReading::rampEnd);
     const ClosedLoopResult tc = track(DriveMode::torque, true), pc = track(DriveMode::position, true);
     const Series ba = excite(Variant::beam_alone, paper, moves);
     double beam_peak = 0;
@@ -131,6 +133,8 @@ int main(int argc, char** argv) {
     s.set("tracking.sampled.torque.F2_max_n", ClosedLoopResult::maxOf(ts.F2));
     s.set("tracking.sampled.position.peak_error_m", ps.peakError());
     s.set("tracking.sampled.position.rms_error_m", ps.rmsError());
+    s.set("tracking.sampled.position_ramp_end.peak_error_m", ps_ramp_end.peakError());
+    s.set("tracking.sampled.position_ramp_end.rms_error_m", ps_ramp_end.rmsError());
     s.set("tracking.continuous.torque.peak_error_m", tc.peakError());
     s.set("tracking.continuous.position.peak_error_m", pc.peakError());
     s.set("tracking.beam_alone.peak_error_m", beam_peak);
@@ -257,6 +261,8 @@ int main(int argc, char** argv) {
     line("torque mode, sampled: peak tracking error [m]", "about 5e-5", s["tracking.sampled.torque.peak_error_m"]);
     line("position mode, sampled: peak tracking error [m]", "larger than torque mode (see note)",
          s["tracking.sampled.position.peak_error_m"]);
+    line("position mode, sampled, drives seen at the previous ramp's end: peak tracking error [m]", "-",
+         s["tracking.sampled.position_ramp_end.peak_error_m"]);
     line("torque mode, continuous: peak tracking error [m]", "-", s["tracking.continuous.torque.peak_error_m"]);
     line("beam alone: peak tracking error [m]", "-", s["tracking.beam_alone.peak_error_m"]);
     for (const char* v : {"beam_alone", "prestressed", "torque", "position"})

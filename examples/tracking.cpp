@@ -1,8 +1,9 @@
 // Trajectory tracking (paper Figs. 10 and 12, scenario "Trajectory tracking" of
 // docs/model.md): the default C1 moves in position mode and torque mode, the stand's
-// sampled 1 kHz loop with the observer. Writes tracking_<mode>.csv and
-// tracking_<mode>.png into --out (default results/) and prints a summary table, with the
-// continuous loop and the beam alone beside it.
+// sampled 1 kHz loop with the observer, recorded every 0.1 ms so that what happens between
+// the samples shows (the cable-force ripple). Writes tracking_<mode>.csv and
+// tracking_<mode>.png into --out (default results/) and prints a summary table, with
+// position mode's other servo reading, the continuous loop and the beam alone beside it.
 #include <cablestiff/analysis/feasibility.hpp>
 #include <cablestiff/analysis/variants.hpp>
 #include <cablestiff/sim/closed_loop.hpp>
@@ -56,10 +57,14 @@ int main(int argc, char** argv) {
   const MoveSequence traj = defaultMoves();
 
   ClosedLoopOptions o;
+  o.record_period = o.controller.sample_period / 10;
   o.mode = DriveMode::torque;
   const ClosedLoopResult torque = simulate(plant, traj, o);
   o.mode = DriveMode::position;
   const ClosedLoopResult position = simulate(plant, traj, o);
+  o.controller.servo_reading = ServoReading::rampEnd;
+  const ClosedLoopResult position_ramp_end = simulate(plant, traj, o);
+  o.controller.servo_reading = ServoReading::command;
   o.continuous = true;
   const ClosedLoopResult position_c = simulate(plant, traj, o);
   o.mode = DriveMode::torque;
@@ -85,9 +90,13 @@ int main(int argc, char** argv) {
               "F1 min", "F1 max", "F2 min", "F2 max", "|i1| max", "|i2| max");
   row("sampled, torque mode", torque);
   row("sampled, position mode", position);
+  row("  drives seen at ramp end", position_ramp_end);
   row("continuous, torque mode", torque_c);
   row("continuous, position mode", position_c);
   std::printf("%-26s %12.4e\n", "beam alone (no cables)", beam_peak);
+  std::printf("records every %.1f ms; position mode sees the drives at the command just issued "
+              "(ServoReading::command) or, one sample old, at the end of the previous ramp (rampEnd)\n",
+              o.record_period * 1e3);
   std::printf("paper (section 4.2.2): torque mode peak error about 5e-5 m\n");
   return 0;
 }

@@ -100,8 +100,10 @@ pinned(tracking.sampled.torque.peak_error_m 4.155094327e-05 2e-11)
 pinned(tracking.sampled.torque.rms_error_m 9.492326083e-06 2e-11)
 pinned(tracking.sampled.torque.F2_min_n 29.88678439 1e-6)
 pinned(tracking.sampled.torque.F2_max_n 30.15671669 1e-6)
-pinned(tracking.sampled.position.peak_error_m 3.131648597e-06 8e-11)
-pinned(tracking.sampled.position.rms_error_m 7.881988268e-07 8e-11)
+pinned(tracking.sampled.position.peak_error_m 3.312109341e-05 8e-11)
+pinned(tracking.sampled.position.rms_error_m 9.418704989e-06 8e-11)
+pinned(tracking.sampled.position_ramp_end.peak_error_m 3.131648597e-06 8e-11)
+pinned(tracking.sampled.position_ramp_end.rms_error_m 7.881988268e-07 8e-11)
 pinned(tracking.continuous.torque.peak_error_m 3.59814382e-05 5e-10)
 between(tracking.continuous.position.peak_error_m 0 4e-12)  # the inversion is exact
 # The beam alone lags by an order of magnitude more (rtol 1e-7 of its 5.3e-4 m: 1e-10 m).

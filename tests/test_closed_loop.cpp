@@ -491,17 +491,22 @@ TEST(Feasibility, ExtremaWithTheirTimesOverTheFiniteEntries) {
 }
 
 TEST(ClosedLoop, SensorNoiseAddsBoundedErrorAndTheObserverStaysStable) {
-  // 17-bit encoders and white x_n noise of 1 um and 10 um, sampled loop, default moves.
-  // Stable and linear: the estimate error stays below the noise level and the tracking
-  // error's mean square grows in proportion to the noise variance.
+  // White x_n noise of 1 um and 10 um (the same seed: one sequence, scaled), sampled loop,
+  // default moves. Stable: with 17-bit encoders the estimate error stays below the noise
+  // level. Linear: with exact encoders the error the noise adds to the noise-free run's,
+  // e - e0, scales with the noise, so its mean square grows 100-fold for 10x the noise;
+  // measured 99.995 (torque) and 100.000 (position), the departure the cable geometry's
+  // nonlinearity over 10 um: held to 0.05.
   for (DriveMode mode : {DriveMode::torque, DriveMode::position}) {
-    double ms[3] = {0, 0, 0};
     const double sigma[3] = {0.0, 1e-6, 1e-5};
+    std::vector<double> e[3];
     for (int k = 0; k < 3; ++k) {
       ClosedLoopOptions o;
       o.mode = mode;
       o.sensors.position_noise = sigma[k];
-      o.sensors.encoder_counts = k ? 131072.0 : 0.0;
+      e[k] = simulate(P, defaultMoves(), o).error;
+      if (!k) continue;
+      o.sensors.encoder_counts = 131072.0;
       const ClosedLoopResult r = simulate(P, defaultMoves(), o);
       double e2 = 0, peak = 0;
       for (std::size_t i = 0; i < r.t.size(); ++i) {
@@ -509,17 +514,21 @@ TEST(ClosedLoop, SensorNoiseAddsBoundedErrorAndTheObserverStaysStable) {
         e2 += d * d;
         peak = std::max(peak, std::abs(d));
       }
-      ms[k] = r.rmsError() * r.rmsError();
-      std::printf("%s, x_n noise %.0e m: peak error %.4e m, RMS %.4e m; x_n estimate error RMS %.3e m, peak %.3e m\n",
+      std::printf("%s, x_n noise %.0e m, 17-bit encoders: peak error %.4e m, RMS %.4e m; x_n estimate error RMS "
+                  "%.3e m, peak %.3e m\n",
                   mode == DriveMode::torque ? "torque" : "position", sigma[k], r.peakError(), r.rmsError(),
                   std::sqrt(e2 / r.t.size()), peak);
-      if (k) {
-        EXPECT_LT(std::sqrt(e2 / r.t.size()), sigma[k]);
-        EXPECT_LT(peak, 3 * sigma[k]);
-      }
+      EXPECT_LT(std::sqrt(e2 / r.t.size()), sigma[k]);
+      EXPECT_LT(peak, 3 * sigma[k]);
     }
-    const double growth_ratio = (ms[2] - ms[0]) / (ms[1] - ms[0]);
-    EXPECT_NEAR(growth_ratio, 100.0, 20.0) << "mean-square growth for 10x the noise";
+    double ms1 = 0, ms2 = 0;
+    for (std::size_t i = 0; i < e[0].size(); ++i) {
+      ms1 += (e[1][i] - e[0][i]) * (e[1][i] - e[0][i]);
+      ms2 += (e[2][i] - e[0][i]) * (e[2][i] - e[0][i]);
+    }
+    std::printf("%s: mean square of the added error grows %.4f-fold for 10x the noise\n",
+                mode == DriveMode::torque ? "torque" : "position", ms2 / ms1);
+    EXPECT_NEAR(ms2 / ms1, 100.0, 0.05) << "mean-square growth for 10x the noise";
   }
   ClosedLoopOptions c;
   c.continuous = true;

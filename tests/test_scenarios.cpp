@@ -56,10 +56,19 @@ TEST(Tracking, SampledTorqueModeWithObserverIsWithinThePapersFigure) {
   EXPECT_LE(torque.peakError(), 5e-5);
   EXPECT_NEAR(torque.peakError(), 4.155094327e-05, 2e-11);
   EXPECT_NEAR(torque.rmsError(), 9.492326083e-06, 2e-11);
-  // Position mode comes out more precise with ideal servos and the consistent sampled
-  // controller (docs/control.md; the paper's ordering is not asserted).
-  EXPECT_NEAR(position.peakError(), 3.131648597e-06, 8e-11);
-  EXPECT_NEAR(position.rmsError(), 7.881988268e-07, 8e-11);
+  // Position mode comes out slightly more precise with ideal servos and the consistent
+  // sampled controller (docs/control.md; the paper's ordering is not asserted).
+  EXPECT_NEAR(position.peakError(), 3.312109341e-05, 8e-11);
+  EXPECT_NEAR(position.rmsError(), 9.418704989e-06, 8e-11);
+  // The laws seeing the drives at the previous ramp's end instead (ServoReading::rampEnd):
+  // one-sample-old drive feedback that, on the symmetric stand, cancels most of the hold
+  // error; a tenth of the peak.
+  ClosedLoopOptions stale;
+  stale.mode = DriveMode::position;
+  stale.controller.servo_reading = ServoReading::rampEnd;
+  const ClosedLoopResult ramp_end = simulate(P, defaultMoves(), stale);
+  EXPECT_NEAR(ramp_end.peakError(), 3.131648597e-06, 8e-11);
+  EXPECT_NEAR(ramp_end.rmsError(), 7.881988268e-07, 8e-11);
   RecordProperty("sampled_torque_peak_m", sci(torque.peakError()));
   RecordProperty("sampled_position_peak_m", sci(position.peakError()));
   std::printf("sampled peak error: torque %.9e m, position %.9e m\n", torque.peakError(),
@@ -70,6 +79,7 @@ TEST(Tracking, SampledTorqueModeWithObserverIsWithinThePapersFigure) {
   EXPECT_NEAR(ClosedLoopResult::maxOf(torque.F2), 30.15671669, 1e-6);
   EXPECT_TRUE(torque.slack.empty());
   EXPECT_TRUE(position.slack.empty());
+  EXPECT_TRUE(ramp_end.slack.empty());
   EXPECT_GT(ClosedLoopResult::minOf(torque.F1), 0.0);
 }
 
@@ -108,6 +118,50 @@ TEST(Tracking, SampledLoopConvergesToTheContinuousOne) {
   EXPECT_GE(compensated[0] / compensated[3], 50.0);
   RecordProperty("ratio_1kHz_10kHz", sci(plain[0] / plain[3]));
   RecordProperty("ratio_1kHz_10kHz_compensated", sci(compensated[0] / compensated[3]));
+}
+
+TEST(Tracking, PositionModeConvergesToTheContinuousLoopInEitherServoReading) {
+  // Both readings of the drives at a sample converge to the continuous loop (where the
+  // drives sit at the filter states) in proportion to Ts: about 10x closer at 10 kHz than
+  // at 1 kHz. The ratios are deterministic (their spread, the integrator's 2e-11 m over
+  // 3e-6 m, is 1e-5); held to 1e-3.
+  const ClosedLoopResult cont = run(DriveMode::position, true);
+  for (ServoReading reading : {ServoReading::command, ServoReading::rampEnd}) {
+    double d[2];
+    for (int i = 0; i < 2; ++i) {
+      ClosedLoopOptions o;
+      o.mode = DriveMode::position;
+      o.controller.sample_period = i ? 1e-4 : 1e-3;
+      o.controller.servo_reading = reading;
+      d[i] = maxDifference(simulate(P, defaultMoves(), o).error, cont.error);
+    }
+    const bool command = reading == ServoReading::command;
+    std::printf("position mode, drives seen at the %s: max |e_sampled - e_continuous| %.6e m at 1 kHz, %.6e m at "
+                "10 kHz, ratio %.6f\n",
+                command ? "command" : "ramp's end", d[0], d[1], d[0] / d[1]);
+    EXPECT_NEAR(d[0] / d[1], command ? 10.990 : 8.799, 1e-3);
+  }
+}
+
+TEST(Tracking, PositionModeHoldsThePreloadAtTheSamplesAndRipplesBetweenThem) {
+  // At a sample the servos jump to the new command and the laws saw the drives there, so
+  // the cable force is F2d up to what the tip estimate's error in position and rate makes
+  // of it through the cable's stiffness and damping (1.5e-5 N; held to 5e-5 N); along the
+  // ramp between the samples it drifts by 0.0894 N (pinned to 1e-6 N, the cable-force
+  // figures' bound). Records at Ts / 10.
+  ClosedLoopOptions o;
+  o.mode = DriveMode::position;
+  o.record_period = o.controller.sample_period / 10;
+  const ClosedLoopResult r = simulate(P, defaultMoves(), o);
+  double at_samples = 0, between = 0;
+  for (std::size_t i = 0; i < r.t.size(); ++i) {
+    const double d = std::abs(r.F2[i] - 30.0);
+    (i % 10 == 0 ? at_samples : between) = std::max(i % 10 == 0 ? at_samples : between, d);
+  }
+  std::printf("position mode: largest |F2 - F2d| %.3e N at the samples, %.6e N between them\n", at_samples,
+              between);
+  EXPECT_LT(at_samples, 5e-5);
+  EXPECT_NEAR(between, 8.944410e-02, 1e-6);
 }
 
 TEST(Tracking, DefaultIntegratorEqualsATightToleranceRunTo1e9m) {

@@ -80,6 +80,17 @@ class TcpTrackingController {
   Eigen::Vector2d c_ = Eigen::Vector2d::Zero();
 };
 
+/// Position mode: the drives the laws see at a sample instant t_k.
+enum class ServoReading {
+  /// At the command just issued (the right limit at t_k): the ideal servos jump to
+  /// (phi_d,k, phi_d,k'), so the laws see the drives at the filter states, as the
+  /// continuous loop does (docs/control.md, "Drive modes").
+  command,
+  /// Where the previous ramp has taken them (the left limit at t_k): drive feedback one
+  /// sample old.
+  rampEnd,
+};
+
 /// Settings of the sampled cascade. The parameters it believes (its model) are not among
 /// them: the controller takes them as its first argument.
 struct CascadeSettings {
@@ -88,6 +99,7 @@ struct CascadeSettings {
   double F2d = 30.0;            ///< cable 2 pre-load [N]
   double sample_period = 1e-3;  ///< Ts [s]
   bool half_sample_compensation = false;  ///< evaluate at t_k + Ts/2 (torque) / chord slope (position), docs/control.md
+  ServoReading servo_reading = ServoReading::command;  ///< position mode: the drives the laws see
   /// Torque mode: the amplifiers' current limits |i1|, |i2| [A] (infinite: none); the
   /// commands are saturated there.
   double current_limit1 = INFINITY, current_limit2 = INFINITY;
@@ -401,9 +413,10 @@ class CascadeController {
     t_last_ = t0;
   }
 
-  // The state the laws see: torque mode the estimate; position mode the drives where the
-  // commanded ramp has taken them `elapsed` [s] after it began (the servos are ideal; at
-  // rest the ramp is flat) with the tip estimate.
+  // The state the laws see: torque mode the estimate; position mode the tip estimate with
+  // the drives where the commanded ramp has taken them `elapsed` [s] after it began (the
+  // servos are ideal; at rest the ramp is flat), which ServoReading::command replaces by
+  // the new command.
   PlantState<double> seenState(const Estimate& est, double elapsed) const {
     if constexpr (Mode == DriveMode::torque) {
       (void)elapsed;
@@ -438,17 +451,18 @@ class CascadeController {
                                const StepStatus& status) {
     const ReferenceOf<double> r_left = referenceAs<double>(traj.evaluate(t, Side::left));
     // 2. Filters from t_{k-1} to t_k (trapezoidal rule, exact for f affine in c).
-    const PlantForces<double> f = plantForces(model_.p, m, CartInput<double>{r_left.x, r_left.dx, 0.0});
-    preload_.advance(model_, h, out_.rates[1], f.right);
-    tcp_.advance(model_, h, Eigen::Vector2d(out_.rates[0], out_.rates[2]), m, r_left, f,
-                 settings_.anti_windup && command_.saturated1);
+    const PlantForces<double> f = advanceFilters(h, m, r_left);
     // 3. Outputs at t_k from the right limit of the reference: the same cable forces, the
-    //    beam's with the cart there.
+    //    beam's with the cart there (position mode at the command: the drives moved too).
     const ReferenceOf<double> r_right = referenceAs<double>(traj.evaluate(t, Side::right));
-    PlantForces<double> f_right = f;
-    f_right.beam = beamForce(model_.p, m[idx::xn], m[idx::dxn], r_right.x, r_right.dx);
     const DriveCommand previous = command_;
-    emit(evaluateCascade(model_, filters(), m, f_right, r_right, Mode));
+    if (servosAtCommand()) {
+      emit(evaluateCascade(model_, filters(), m, r_right, Mode, true));
+    } else {
+      PlantForces<double> f_right = f;
+      f_right.beam = beamForce(model_.p, m[idx::xn], m[idx::dxn], r_right.x, r_right.dx);
+      emit(evaluateCascade(model_, filters(), m, f_right, r_right, Mode));
+    }
     if (settings_.half_sample_compensation) compensate(t, m, traj);
     // 4. Hold: the new command, or with the delay the one computed a sample ago.
     applied_ = settings_.computation_delay ? previous : command_;
@@ -457,8 +471,56 @@ class CascadeController {
     return applied_;
   }
 
+  // Step 2: the trapezoidal step of the filters to t_k with the end slope f(c_k, m_k, r_k-);
+  // returns the model's forces at m_k. f is affine in c at fixed drives, so the step is one
+  // exact solve. Position mode at the command: the drives at t_k sit at c_k itself, so f
+  // depends on c_k through them too; the affine step is repeated from c_{k-1} with the
+  // drives at the last iterate until the iterates agree to round-off (a contraction of
+  // factor about h/2 times the rates' sensitivity to the drives: three solves on the stand
+  // in motion, docs/control.md; at most maxFilterIterations, and no exception).
+  PlantForces<double> advanceFilters(double h, const PlantState<double>& m, const ReferenceOf<double>& r_left) {
+    const CartInput<double> cart{r_left.x, r_left.dx, 0.0};
+    const bool hold_integral = settings_.anti_windup && command_.saturated1;
+    const auto affineStep = [&](const PlantState<double>& seen, const PlantForces<double>& f) {
+      preload_.advance(model_, h, out_.rates[1], f.right);
+      tcp_.advance(model_, h, Eigen::Vector2d(out_.rates[0], out_.rates[2]), seen, r_left, f, hold_integral);
+    };
+    PlantForces<double> f = plantForces(model_.p, m, cart);
+    if (!servosAtCommand()) {
+      affineStep(m, f);
+      return f;
+    }
+    const FilterState<double> start = filters();
+    FilterState<double> c = start;
+    PlantState<double> seen = m;  // first iterate: the drives at the ramp's end
+    for (int i = 0; i < maxFilterIterations; ++i) {
+      setFilters(start);
+      affineStep(seen, f);
+      const FilterState<double> next = filters();
+      const bool converged =
+          ((next - c).cwiseAbs().array() <= 1e-14 * next.cwiseAbs().array().max(1.0)).all();
+      c = next;
+      if (converged) break;
+      seen = m;
+      f = detail::evaluateFilters(model_, c, seen, r_left, true, ActuatorInjection<double>{}).forces;
+    }
+    return f;
+  }
+  static constexpr int maxFilterIterations = 20;
+
+  void setFilters(const FilterState<double>& c) {
+    preload_.setPhi2d(c[1]);
+    tcp_.setState(Eigen::Vector2d(c[0], c[2]));
+  }
+
   void output(const PlantState<double>& m, const ReferenceOf<double>& r) {
-    emit(evaluateCascade(model_, filters(), m, r, Mode, false));
+    emit(evaluateCascade(model_, filters(), m, r, Mode, servosAtCommand()));
+  }
+
+  // Position mode with ServoReading::command: the laws see the drives at the filter
+  // states, their rates from the laws themselves (evaluateCascade's servos_at_filters).
+  bool servosAtCommand() const {
+    return Mode == DriveMode::position && settings_.servo_reading == ServoReading::command;
   }
 
   // Keeps the cascade's output and forms the command from it.
