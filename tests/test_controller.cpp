@@ -186,3 +186,47 @@ TEST(CascadeController, ANegativeIntervalToleranceIsRejected) {
   s.interval_tolerance = -0.1;
   EXPECT_THROW(CascadeController<DriveMode::torque>(P, s), std::invalid_argument);
 }
+
+// Position mode at the command (ServoReading::command): at every sample the laws saw the
+// drives at the filter states with their own rates, and the filter step is the implicit
+// trapezoid of the filter equation with those drives at both ends,
+// c_k = c_{k-1} + h/2 (f(c_{k-1}, m_{k-1}, r_{k-1}+) + f(c_k, m_k(c_k), r_k-)), evaluated
+// here with the public filterRates; the residual is the iteration's round-off (measured
+// 1.6e-17 of the state), held to its stopping tolerance, 1e-14. The previous ramp's end
+// reading does not satisfy it (2.4e-5).
+TEST(CascadeController, PositionModeAtTheCommandSolvesTheTrapezoidWithTheDrivesAtTheFilters) {
+  const MoveSequence traj = defaultMoves();
+  for (ServoReading reading : {ServoReading::command, ServoReading::rampEnd}) {
+    CascadeSettings s;
+    s.servo_reading = reading;
+    CascadeController<DriveMode::position> ctl(P, s);
+    ctl.initialise(0.0, traj);
+    double worst = 0;
+    for (int k = 1; k <= 700; ++k) {
+      const double t = k * Ts;
+      const FilterState<double> c0 = ctl.filters();
+      const FilterState<double> f0 = ctl.lastOutput().rates;
+      ctl.step(t, Eigen::Matrix<double, 1, 1>(0.9 * traj.evaluate(t).x), traj);
+      const FilterState<double> c = ctl.filters();
+      const CascadeOutput<double>& out = ctl.lastOutput();
+      if (reading == ServoReading::command) {
+        EXPECT_EQ(out.seen[idx::phi1], c[0]);
+        EXPECT_EQ(out.seen[idx::phi2], c[1]);
+        EXPECT_EQ(out.seen[idx::dphi1], out.rates[0]);
+        EXPECT_EQ(out.seen[idx::dphi2], out.rates[1]);
+      }
+      PlantState<double> m = out.seen;  // the tip estimate at t_k; its drives replaced
+      const FilterState<double> f1 =
+          filterRates(ctl.model(), c, m, referenceAs<double>(traj.evaluate(t, Side::left)), true);
+      const FilterState<double> residual = c - c0 - Ts / 2 * (f0 + f1);
+      worst = std::max(worst, (residual.array().abs() / c.array().abs().max(1.0)).maxCoeff());
+    }
+    std::printf("%s: largest relative trapezoid residual with the drives at the filters %.3e\n",
+                reading == ServoReading::command ? "command" : "ramp end", worst);
+    if (reading == ServoReading::command) {
+      EXPECT_LT(worst, 1e-14);
+    } else {
+      EXPECT_GT(worst, 1e-6);
+    }
+  }
+}

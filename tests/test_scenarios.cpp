@@ -61,8 +61,8 @@ TEST(Tracking, SampledTorqueModeWithObserverIsWithinThePapersFigure) {
   EXPECT_NEAR(position.peakError(), 3.312109341e-05, 8e-11);
   EXPECT_NEAR(position.rmsError(), 9.418704989e-06, 8e-11);
   // The laws seeing the drives at the previous ramp's end instead (ServoReading::rampEnd):
-  // one-sample-old drive feedback that, on the symmetric stand, cancels most of the hold
-  // error; a tenth of the peak.
+  // one-sample-old drive feedback that, on this stand, cancels most of the hold error; a
+  // tenth of the peak.
   ClosedLoopOptions stale;
   stale.mode = DriveMode::position;
   stale.controller.servo_reading = ServoReading::rampEnd;
@@ -123,8 +123,9 @@ TEST(Tracking, SampledLoopConvergesToTheContinuousOne) {
 TEST(Tracking, PositionModeConvergesToTheContinuousLoopInEitherServoReading) {
   // Both readings of the drives at a sample converge to the continuous loop (where the
   // drives sit at the filter states) in proportion to Ts: about 10x closer at 10 kHz than
-  // at 1 kHz. The ratios are deterministic (their spread, the integrator's 2e-11 m over
-  // 3e-6 m, is 1e-5); held to 1e-3.
+  // at 1 kHz. The ratios are deterministic; their spread, the integrator's 2e-11 m over the
+  // 10 kHz distances 3.0e-6 m (command) and 3.6e-7 m (ramp end), is 1e-5 and 5e-4 of them:
+  // held to 1e-3 and 2e-3.
   const ClosedLoopResult cont = run(DriveMode::position, true);
   for (ServoReading reading : {ServoReading::command, ServoReading::rampEnd}) {
     double d[2];
@@ -139,7 +140,7 @@ TEST(Tracking, PositionModeConvergesToTheContinuousLoopInEitherServoReading) {
     std::printf("position mode, drives seen at the %s: max |e_sampled - e_continuous| %.6e m at 1 kHz, %.6e m at "
                 "10 kHz, ratio %.6f\n",
                 command ? "command" : "ramp's end", d[0], d[1], d[0] / d[1]);
-    EXPECT_NEAR(d[0] / d[1], command ? 10.990 : 8.799, 1e-3);
+    EXPECT_NEAR(d[0] / d[1], command ? 10.990 : 8.799, command ? 1e-3 : 2e-3);
   }
 }
 
@@ -153,10 +154,13 @@ TEST(Tracking, PositionModeHoldsThePreloadAtTheSamplesAndRipplesBetweenThem) {
   o.mode = DriveMode::position;
   o.record_period = o.controller.sample_period / 10;
   const ClosedLoopResult r = simulate(P, defaultMoves(), o);
+  const double Ts = o.controller.sample_period;
   double at_samples = 0, between = 0;
   for (std::size_t i = 0; i < r.t.size(); ++i) {
     const double d = std::abs(r.F2[i] - 30.0);
-    (i % 10 == 0 ? at_samples : between) = std::max(i % 10 == 0 ? at_samples : between, d);
+    const bool sample = std::abs(r.t[i] - Ts * std::round(r.t[i] / Ts)) < 1e-9 * Ts;
+    double& worst = sample ? at_samples : between;
+    worst = std::max(worst, d);
   }
   std::printf("position mode: largest |F2 - F2d| %.3e N at the samples, %.6e N between them\n", at_samples,
               between);

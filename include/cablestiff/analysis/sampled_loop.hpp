@@ -137,8 +137,7 @@ class SampledTorqueLoop {
   static const LoopSettings& checked(const LoopSettings& o) {
     if (o.mode != DriveMode::torque)
       throw std::invalid_argument(
-          "cablestiff: the sampled-loop map is for torque mode (position mode's laws see the previous servo "
-          "ramp's end, a state beyond plant, filters and estimate)");
+          "cablestiff: the sampled-loop map is for torque mode (not implemented for position mode)");
     if (o.controller.computation_delay || o.controller.half_sample_compensation)
       throw std::invalid_argument(
           "cablestiff: the sampled-loop map models neither the computation delay nor the half-sample "

@@ -5,7 +5,8 @@
 /// PreloadController (drive 2) and TcpTrackingController (drive 1) hold the filter states;
 /// CascadeController runs them with the observer in this order:
 ///   1. observer: RK4 prediction under the held input, correction with q_k;
-///   2. filters: trapezoidal rule from t_{k-1} to t_k (f affine in c: an exact solve);
+///   2. filters: trapezoidal rule from t_{k-1} to t_k (f affine in c: an exact solve;
+///      position mode at the command: repeated with the drives at c_k);
 ///   3. outputs from c_k, m_k and r_k+, with phi_d'' along the model's flow;
 ///   4. hold them until t_{k+1} (or, with the computation delay, from t_{k+1} to t_{k+2}).
 /// Steps 1 and 2 span the real interval t_k - t_{k-1}. step() allocates nothing and lets
@@ -84,7 +85,8 @@ class TcpTrackingController {
 enum class ServoReading {
   /// At the command just issued (the right limit at t_k): the ideal servos jump to
   /// (phi_d,k, phi_d,k'), so the laws see the drives at the filter states, as the
-  /// continuous loop does (docs/control.md, "Drive modes").
+  /// continuous loop does (docs/control.md, "Drive modes"). With the half-sample
+  /// compensation the servos move at the chord slope, the laws see phi_d'.
   command,
   /// Where the previous ramp has taken them (the left limit at t_k): drive feedback one
   /// sample old.
@@ -225,7 +227,8 @@ class CascadeController {
   }
 
   /// Starts from a given estimate and filter state at time t0 (position mode: the drives
-  /// resting at the filter angles), recomputing the output there.
+  /// at the filter angles, at rest with ServoReading::rampEnd, at the laws' rates with
+  /// ServoReading::command), recomputing the output there.
   template <class Traj>
   void setState(double t0, const Estimate& est, const FilterState<double>& c,
                 const Traj& traj) {
@@ -451,7 +454,8 @@ class CascadeController {
                                const StepStatus& status) {
     const ReferenceOf<double> r_left = referenceAs<double>(traj.evaluate(t, Side::left));
     // 2. Filters from t_{k-1} to t_k (trapezoidal rule, exact for f affine in c).
-    const PlantForces<double> f = advanceFilters(h, m, r_left);
+    const PlantForces<double> f = plantForces(model_.p, m, CartInput<double>{r_left.x, r_left.dx, 0.0});
+    advanceFilters(h, m, r_left, f);
     // 3. Outputs at t_k from the right limit of the reference: the same cable forces, the
     //    beam's with the cart there (position mode at the command: the drives moved too).
     const ReferenceOf<double> r_right = referenceAs<double>(traj.evaluate(t, Side::right));
@@ -471,40 +475,39 @@ class CascadeController {
     return applied_;
   }
 
-  // Step 2: the trapezoidal step of the filters to t_k with the end slope f(c_k, m_k, r_k-);
-  // returns the model's forces at m_k. f is affine in c at fixed drives, so the step is one
+  // Step 2: the trapezoidal step of the filters to t_k with the end slope f(c_k, m_k, r_k-),
+  // `f_m` the model's forces at m. f is affine in c at fixed drives, so the step is one
   // exact solve. Position mode at the command: the drives at t_k sit at c_k itself, so f
   // depends on c_k through them too; the affine step is repeated from c_{k-1} with the
-  // drives at the last iterate until the iterates agree to round-off (a contraction of
-  // factor about h/2 times the rates' sensitivity to the drives: three solves on the stand
-  // in motion, docs/control.md; at most maxFilterIterations, and no exception).
-  PlantForces<double> advanceFilters(double h, const PlantState<double>& m, const ReferenceOf<double>& r_left) {
-    const CartInput<double> cart{r_left.x, r_left.dx, 0.0};
+  // drives at the last iterate until two iterates agree to round-off (on the stand's
+  // default moves the second and third agree to 1e-14 at every sample; at most
+  // maxFilterIterations, and no exception).
+  void advanceFilters(double h, const PlantState<double>& m, const ReferenceOf<double>& r_left,
+                      const PlantForces<double>& f_m) {
     const bool hold_integral = settings_.anti_windup && command_.saturated1;
     const auto affineStep = [&](const PlantState<double>& seen, const PlantForces<double>& f) {
       preload_.advance(model_, h, out_.rates[1], f.right);
       tcp_.advance(model_, h, Eigen::Vector2d(out_.rates[0], out_.rates[2]), seen, r_left, f, hold_integral);
     };
-    PlantForces<double> f = plantForces(model_.p, m, cart);
     if (!servosAtCommand()) {
-      affineStep(m, f);
-      return f;
+      affineStep(m, f_m);
+      return;
     }
     const FilterState<double> start = filters();
     FilterState<double> c = start;
     PlantState<double> seen = m;  // first iterate: the drives at the ramp's end
+    PlantForces<double> f = f_m;
     for (int i = 0; i < maxFilterIterations; ++i) {
       setFilters(start);
       affineStep(seen, f);
       const FilterState<double> next = filters();
       const bool converged =
-          ((next - c).cwiseAbs().array() <= 1e-14 * next.cwiseAbs().array().max(1.0)).all();
+          i > 0 && ((next - c).cwiseAbs().array() <= 1e-14 * next.cwiseAbs().array().max(1.0)).all();
       c = next;
       if (converged) break;
       seen = m;
       f = detail::evaluateFilters(model_, c, seen, r_left, true, ActuatorInjection<double>{}).forces;
     }
-    return f;
   }
   static constexpr int maxFilterIterations = 20;
 
