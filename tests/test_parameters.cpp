@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 #include <string>
 
 using cablestiff::Parameters;
@@ -102,6 +103,26 @@ TEST(Parameters, ImpossibleGeometryThrows) {
         p.r1 = 0.02;
       },
       "impossible cable 1 geometry: L1^2");
+}
+
+TEST(Parameters, BeamFromStiffnessRefusesWhatIsNoBeamNamingIt) {
+  const auto message = [](double k, double f, double zeta) {
+    try {
+      cablestiff::beamFromStiffness(k, f, zeta);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(message(-1.0, 10.0, 0.01), "cablestiff: parameter k (beam tip stiffness [N/m]) must be > 0, got -1");
+  EXPECT_EQ(message(kNaN, 10.0, 0.01), "cablestiff: parameter k (beam tip stiffness [N/m]) must be finite, got nan");
+  EXPECT_EQ(message(4600.0, 0.0, 0.01),
+            "cablestiff: parameter f (beam undamped eigenfrequency [Hz]) must be > 0, got 0");
+  EXPECT_EQ(message(4600.0, kInf, 0.01),
+            "cablestiff: parameter f (beam undamped eigenfrequency [Hz]) must be finite, got inf");
+  EXPECT_EQ(message(4600.0, 10.0, -1e-3), "cablestiff: parameter zeta (beam damping ratio [-]) must be >= 0, got -0.001");
+  const cablestiff::BeamModel undamped = cablestiff::beamFromStiffness(4600.0, 10.0, 0.0);
+  EXPECT_EQ(undamped.b, 0.0);
 }
 
 TEST(Parameters, BeamFromCantileverIsEqs7And8) {

@@ -3,6 +3,7 @@
 /// Parameters of the stand: the paper's identified values (section 2.1) and the stand's
 /// geometry (not in the paper; docs/model.md, "Geometry and operating point") as defaults.
 
+#include <cmath>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -34,9 +35,41 @@ struct BeamModel {
   double b;  ///< damping [N s/m]
 };
 
+namespace detail {
+
+/// Throws std::invalid_argument "parameter <name> (<what>) must be <rule>, got <value>".
+[[noreturn]] inline void throwInvalid(const char* name, const char* what,
+                                      const char* rule, double got) {
+  std::ostringstream os;
+  os << "cablestiff: parameter " << name << " (" << what << ") must be " << rule
+     << ", got " << got;
+  throw std::invalid_argument(os.str());
+}
+
+inline void requireFinite(const char* name, const char* what, double v) {
+  if (!std::isfinite(v)) throwInvalid(name, what, "finite", v);
+}
+
+inline void requirePositive(const char* name, const char* what, double v) {
+  requireFinite(name, what, v);
+  if (!(v > 0.0)) throwInvalid(name, what, "> 0", v);
+}
+
+inline void requireNonNegative(const char* name, const char* what, double v) {
+  requireFinite(name, what, v);
+  if (!(v >= 0.0)) throwInvalid(name, what, ">= 0", v);
+}
+
+}  // namespace detail
+
 /// Paper eq. 8: the reduced beam of tip stiffness k [N/m] with undamped eigenfrequency
 /// f [Hz] and damping ratio zeta: m = k / (2 pi f)^2, b = 2 zeta (2 pi f) m.
+/// @throws std::invalid_argument naming k or f if not finite and > 0, or zeta if not
+///         finite and >= 0.
 inline BeamModel beamFromStiffness(double k, double f_undamped, double zeta) {
+  detail::requirePositive("k", "beam tip stiffness [N/m]", k);
+  detail::requirePositive("f", "beam undamped eigenfrequency [Hz]", f_undamped);
+  detail::requireNonNegative("zeta", "beam damping ratio [-]", zeta);
   const double pi = 3.14159265358979323846;
   const double w = 2.0 * pi * f_undamped;
   const double m = k / (w * w);
@@ -105,29 +138,6 @@ struct Parameters {
 };
 
 namespace detail {
-
-/// Throws std::invalid_argument "parameter <name> (<what>) must be <rule>, got <value>".
-[[noreturn]] inline void throwInvalid(const char* name, const char* what,
-                                      const char* rule, double got) {
-  std::ostringstream os;
-  os << "cablestiff: parameter " << name << " (" << what << ") must be " << rule
-     << ", got " << got;
-  throw std::invalid_argument(os.str());
-}
-
-inline void requireFinite(const char* name, const char* what, double v) {
-  if (!std::isfinite(v)) throwInvalid(name, what, "finite", v);
-}
-
-inline void requirePositive(const char* name, const char* what, double v) {
-  requireFinite(name, what, v);
-  if (!(v > 0.0)) throwInvalid(name, what, "> 0", v);
-}
-
-inline void requireNonNegative(const char* name, const char* what, double v) {
-  requireFinite(name, what, v);
-  if (!(v >= 0.0)) throwInvalid(name, what, ">= 0", v);
-}
 
 /// Cable i's free length at rest, L_i^2 = dx_i^2 + (yn - y_i)^2 - (r_i - r)^2 > 0.
 inline void requireRealCableLength(int i, double dx, double dy, double dr) {
