@@ -39,6 +39,7 @@ root=$(pwd)
 # The compile commands of a checkout, one line per file: directory, source, command.
 commands() {  # commands TREE
   # shellcheck disable=SC2086  # cmake_args is a list of words
+  rm -f "$1/$build/CMakeCache.txt"  # each run configures from its own arguments only
   cmake -S "$1" -B "$1/$build" -DCMAKE_BUILD_TYPE=Release -DCMAKE_EXPORT_COMPILE_COMMANDS=ON $cmake_args >/dev/null
   cmake -DFILE="$1/$build/compile_commands.json" -P "$root/scripts/compile-commands.cmake" 2>&1
 }

@@ -144,6 +144,24 @@ TEST(Tracking, PositionModeConvergesToTheContinuousLoopInEitherServoReading) {
   }
 }
 
+TEST(Tracking, PositionModeWithTheChordSlopeConvergesFaster) {
+  // The half-sample compensation commands the servos with the chord slope
+  // phi_d' + Ts/2 phi_d'' while the laws see phi_d' (docs/control.md): second order, 93x
+  // closer to the continuous loop at 10 kHz than at 1 kHz (the plain reading: 10.99x),
+  // and 32x closer than the plain reading at 1 kHz. The 1 kHz distance is pinned at four
+  // times the integrator's 2e-11 m; the ratio's spread, that over the 1.1e-8 m at
+  // 10 kHz, is 0.2: held to 0.5.
+  const ClosedLoopResult cont = run(DriveMode::position, true);
+  double d[2];
+  for (int i = 0; i < 2; ++i)
+    d[i] = maxDifference(run(DriveMode::position, false, defaultMoves(), i ? 1e-4 : 1e-3, true).error, cont.error);
+  std::printf("position mode, chord slope: max |e_sampled - e_continuous| %.6e m at 1 kHz, %.6e m at 10 kHz, "
+              "ratio %.6f\n",
+              d[0], d[1], d[0] / d[1]);
+  EXPECT_NEAR(d[0], 1.021297e-06, 8e-11);
+  EXPECT_NEAR(d[0] / d[1], 92.98, 0.5);
+}
+
 TEST(Tracking, PositionModeHoldsThePreloadAtTheSamplesAndRipplesBetweenThem) {
   // At a sample the servos jump to the new command and the laws saw the drives there, so
   // the cable force is F2d up to what the tip estimate's error in position and rate makes
