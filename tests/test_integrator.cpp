@@ -149,30 +149,10 @@ TEST(Cvode, PlainSystemUsesDifferenceQuotientJacobian) {
 
 TEST(Cvode, AutomaticAndDifferenceQuotientJacobiansAgree) {
   // Torque-mode plant released 0.5 mm off the pre-loaded rest, holding currents applied.
-  const Parameters<double> p;
-  const auto rest = preloadedRest(p, 30.0);
-  const auto holding = rest.holding;
-  auto sys = TorqueModeSystem<FixedCart, std::function<DriveCurrents<double>(double)>>{
-      p, FixedCart{}, [holding](double) { return holding; }};
-  PlantState<double> x0 = rest.state;
-  x0[idx::xn] = 5e-4;
-  IntegratorOptions opt;
-  opt.rtol = 1e-10;
-  opt.atol = 1e-13;
-  Integrator<decltype(sys)> ad(sys, 0.0, x0, opt);
-  opt.jacobian = JacobianSource::differenceQuotient;
-  Integrator<decltype(sys)> dq(sys, 0.0, x0, opt);
-  const PlantState<double> xa = ad.advanceTo(0.2), xd = dq.advanceTo(0.2);
-  EXPECT_LT((xa - xd).cwiseAbs().maxCoeff(), 1e-8);
-  EXPECT_GT(ad.statistics().jac_evals, 0);
-  // The cables damp the tip back to the rest position.
-  EXPECT_LT(std::abs(xa[idx::xn]), 5e-5);
-}
-
-TEST(Cvode, ADifferenceQuotientJacobianSystemTakesCvodesDifferenceQuotients) {
-  // The wrapper hides the templated rhs: with JacobianSource::automatic it must run
-  // exactly as the plain system run with JacobianSource::differenceQuotient (the same
-  // arithmetic: equal bits and counters), and not as the AD run.
+  // The DifferenceQuotientJacobian wrapper hides the templated rhs: with
+  // JacobianSource::automatic it must run exactly as the plain system with
+  // JacobianSource::differenceQuotient (the same arithmetic: equal bits and counters), and
+  // not as the AD run.
   const Parameters<double> p;
   const auto rest = preloadedRest(p, 30.0);
   const auto holding = rest.holding;
@@ -183,11 +163,15 @@ TEST(Cvode, ADifferenceQuotientJacobianSystemTakesCvodesDifferenceQuotients) {
   IntegratorOptions opt;
   opt.rtol = 1e-10;
   opt.atol = 1e-13;
-  Integrator<DifferenceQuotientJacobian<Plant>> wrapped(DifferenceQuotientJacobian<Plant>{sys}, 0.0, x0, opt);
   Integrator<Plant> ad(sys, 0.0, x0, opt);
+  Integrator<DifferenceQuotientJacobian<Plant>> wrapped(DifferenceQuotientJacobian<Plant>{sys}, 0.0, x0, opt);
   opt.jacobian = JacobianSource::differenceQuotient;
   Integrator<Plant> dq(sys, 0.0, x0, opt);
-  const PlantState<double> xw = wrapped.advanceTo(0.2), xd = dq.advanceTo(0.2), xa = ad.advanceTo(0.2);
+  const PlantState<double> xa = ad.advanceTo(0.2), xd = dq.advanceTo(0.2), xw = wrapped.advanceTo(0.2);
+  EXPECT_LT((xa - xd).cwiseAbs().maxCoeff(), 1e-8);
+  EXPECT_GT(ad.statistics().jac_evals, 0);
+  // The cables damp the tip back to the rest position.
+  EXPECT_LT(std::abs(xa[idx::xn]), 5e-5);
   EXPECT_EQ(xw, xd);
   EXPECT_EQ(wrapped.statistics().steps, dq.statistics().steps);
   EXPECT_EQ(wrapped.statistics().rhs_evals, dq.statistics().rhs_evals);

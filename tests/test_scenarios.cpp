@@ -21,12 +21,13 @@ namespace {
 const Parameters<double> P;
 
 ClosedLoopResult run(DriveMode mode, bool continuous, const MoveSequence& traj = defaultMoves(),
-                     double Ts = 1e-3, bool compensate = false) {
+                     double Ts = 1e-3, bool compensate = false, ServoReading reading = ServoReading::command) {
   ClosedLoopOptions o;
   o.mode = mode;
   o.continuous = continuous;
   o.controller.sample_period = Ts;
   o.controller.half_sample_compensation = compensate;
+  o.controller.servo_reading = reading;
   return simulate(P, traj, o);
 }
 
@@ -63,10 +64,7 @@ TEST(Tracking, SampledTorqueModeWithObserverIsWithinThePapersFigure) {
   // The laws seeing the drives at the previous ramp's end instead (ServoReading::rampEnd):
   // one-sample-old drive feedback that, on this stand, cancels most of the hold error; a
   // tenth of the peak.
-  ClosedLoopOptions stale;
-  stale.mode = DriveMode::position;
-  stale.controller.servo_reading = ServoReading::rampEnd;
-  const ClosedLoopResult ramp_end = simulate(P, defaultMoves(), stale);
+  const ClosedLoopResult ramp_end = run(DriveMode::position, false, defaultMoves(), 1e-3, false, ServoReading::rampEnd);
   EXPECT_NEAR(ramp_end.peakError(), 3.131648597e-06, 8e-11);
   EXPECT_NEAR(ramp_end.rmsError(), 7.881988268e-07, 8e-11);
   RecordProperty("sampled_torque_peak_m", sci(torque.peakError()));
@@ -129,13 +127,9 @@ TEST(Tracking, PositionModeConvergesToTheContinuousLoopInEitherServoReading) {
   const ClosedLoopResult cont = run(DriveMode::position, true);
   for (ServoReading reading : {ServoReading::command, ServoReading::rampEnd}) {
     double d[2];
-    for (int i = 0; i < 2; ++i) {
-      ClosedLoopOptions o;
-      o.mode = DriveMode::position;
-      o.controller.sample_period = i ? 1e-4 : 1e-3;
-      o.controller.servo_reading = reading;
-      d[i] = maxDifference(simulate(P, defaultMoves(), o).error, cont.error);
-    }
+    for (int i = 0; i < 2; ++i)
+      d[i] = maxDifference(run(DriveMode::position, false, defaultMoves(), i ? 1e-4 : 1e-3, false, reading).error,
+                           cont.error);
     const bool command = reading == ServoReading::command;
     std::printf("position mode, drives seen at the %s: max |e_sampled - e_continuous| %.6e m at 1 kHz, %.6e m at "
                 "10 kHz, ratio %.6f\n",

@@ -17,15 +17,22 @@
 
 namespace cablestiff {
 
-/// P(|T| <= t) of Student's t with nu degrees of freedom at theta = atan(t / sqrt(nu)): the
-/// finite series of Abramowitz & Stegun 26.7.3 (even nu) and 26.7.4 (odd nu).
+namespace detail {
 /// @throws std::invalid_argument for nu < 1.
-inline double studentTCentralProbability(double theta, int nu) {
+inline void requireDegreesOfFreedom(int nu) {
   if (nu < 1) {
     std::ostringstream os;
     os << "cablestiff: Student's t needs at least 1 degree of freedom, got " << nu;
     throw std::invalid_argument(os.str());
   }
+}
+}  // namespace detail
+
+/// P(|T| <= t) of Student's t with nu degrees of freedom at theta = atan(t / sqrt(nu)): the
+/// finite series of Abramowitz & Stegun 26.7.3 (even nu) and 26.7.4 (odd nu).
+/// @throws std::invalid_argument for nu < 1.
+inline double studentTCentralProbability(double theta, int nu) {
+  detail::requireDegreesOfFreedom(nu);
   const double pi = 3.14159265358979323846;
   const double s = std::sin(theta), c2 = std::cos(theta) * std::cos(theta);
   if (nu % 2 == 0) {
@@ -42,7 +49,7 @@ inline double studentTCentralProbability(double theta, int nu) {
 /// the half-width of a 95 % interval in standard errors), by bisection in theta.
 /// @throws std::invalid_argument for nu < 1 or a level outside (0, 1).
 inline double studentTQuantile(double level, int nu) {
-  studentTCentralProbability(0.0, nu);  // checks nu
+  detail::requireDegreesOfFreedom(nu);
   if (!(level > 0) || !(level < 1)) {
     std::ostringstream os;
     os << "cablestiff: a confidence level lies in (0, 1), got " << level;
