@@ -12,6 +12,8 @@ option(CABLESTIFF_INSTALL "Generate the install rules" ${PROJECT_IS_TOP_LEVEL})
 option(CABLESTIFF_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
 option(CABLESTIFF_SANITIZE "Build tests and examples with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(CABLESTIFF_BUILD_FUZZERS "Build the libFuzzer targets (needs clang, SUNDIALS and nlohmann_json)" OFF)
+set(CABLESTIFF_COMPILED_OPTIONS "" CACHE STRING
+    "Compile options of cablestiff::compiled alone, after the build type's (scripts/test.sh: -O1 for its sanitizer tree at -O0)")
 
 include(GNUInstallDirs)
 
@@ -71,12 +73,13 @@ endif()
 
 if(CABLESTIFF_COMPILED)
   add_library(cablestiff_compiled STATIC
-    src/loops_torque.cpp src/loops_position.cpp src/observer_design.cpp src/variants.cpp src/linear.cpp
+    src/loops_torque.cpp src/loops_position.cpp src/observer_design.cpp src/variants.cpp src/linear.cpp src/sampled_loop.cpp
     src/json.cpp)
   add_library(cablestiff::compiled ALIAS cablestiff_compiled)
   set_target_properties(cablestiff_compiled PROPERTIES EXPORT_NAME compiled OUTPUT_NAME cablestiff
                                                        POSITION_INDEPENDENT_CODE ON)
   target_compile_definitions(cablestiff_compiled PUBLIC CABLESTIFF_COMPILED)
+  target_compile_options(cablestiff_compiled PRIVATE ${CABLESTIFF_COMPILED_OPTIONS})
   target_link_libraries(cablestiff_compiled PUBLIC cablestiff_sundials
                                             PRIVATE $<BUILD_INTERFACE:cablestiff_project_options>
                                                     $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)

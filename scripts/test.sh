@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # Installs the dependencies, builds with warnings as errors, runs every test (every
-# public header alone with g++ and clang++ among them), then runs the fast unit tests
-# (label "unit") a second time under AddressSanitizer + UndefinedBehaviorSanitizer,
-# building only those with clang++ at -O1 (the sanitizers' usual level; a quarter less
-# compile time than -O2), and last each fuzz target for 15 s (scripts/fuzz.sh). Prints the
-# time of each phase.
+# public header alone with g++ and all of them together with clang++ among them), then
+# runs the fast unit tests (label "unit") a second time under AddressSanitizer +
+# UndefinedBehaviorSanitizer, building only those with clang++: the test programs at -O0
+# (half the compile time of -O1) and cablestiff::compiled, where they spend their run
+# time, at -O1 (the sanitizers' usual level). Last each fuzz target for 15 s
+# (scripts/fuzz.sh). Prints the time of each phase.
 # Usage: scripts/test.sh   (from anywhere in the checkout)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -30,8 +31,8 @@ phase "tests"
 # there and half its memory, and the tree's templates instantiated by the other compiler
 # (docs/verification.md, "Every public header alone").
 sanitize_cxx=$(command -v clang++ || command -v g++)
-scripts/configure.sh build-sanitize -DCMAKE_CXX_COMPILER="$sanitize_cxx" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
-  -DCABLESTIFF_SANITIZE=ON -DCABLESTIFF_BUILD_EXAMPLES=OFF -DCABLESTIFF_BUILD_BENCHMARKS=OFF -DCABLESTIFF_INSTALL=OFF
+scripts/configure.sh build-sanitize -DCMAKE_CXX_COMPILER="$sanitize_cxx" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O0 -g1 -DNDEBUG" \
+  -DCABLESTIFF_COMPILED_OPTIONS=-O1 -DCABLESTIFF_SANITIZE=ON -DCABLESTIFF_BUILD_EXAMPLES=OFF -DCABLESTIFF_BUILD_BENCHMARKS=OFF -DCABLESTIFF_INSTALL=OFF
 cmake --build build-sanitize -j "$jobs"
 phase "sanitizer build"
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \

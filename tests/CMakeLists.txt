@@ -35,7 +35,7 @@ cablestiff_add_test(test_control LABEL unit)
 cablestiff_add_test(test_controller LABEL unit)
 cablestiff_add_test(test_trajectory LABEL unit)
 cablestiff_add_test(test_closed_loop LABEL unit SUNDIALS)
-cablestiff_add_test(test_chatter LABEL unit)
+cablestiff_add_test(test_chatter LABEL unit SUNDIALS)
 # Replaces the global operator new: not under the sanitizers, which replace it too.
 if(NOT CABLESTIFF_SANITIZE)
   cablestiff_add_test(test_allocation LABEL unit)
@@ -104,21 +104,28 @@ if(NOT CABLESTIFF_SANITIZE)
   set_tests_properties(observer_concept_messages PROPERTIES LABELS unit TIMEOUT 300 COST 20)
 endif()
 
-# Every public header alone, in C++20, with g++ and with clang++ (when installed; with one
-# compiler only, also in C++17). scripts/test.sh builds the tree in C++17 with g++ and its
-# sanitizer tree with clang++, so that each compiler sees the headers in each standard.
+# Every public header alone in C++20 with the tree's compiler, and all of them together in
+# C++20 with the other one (clang++ or g++, when installed; with one compiler only, alone
+# in C++17 too). scripts/test.sh builds the tree in C++17 with g++ and its sanitizer tree
+# with clang++, so that each compiler sees the headers in each standard
+# (docs/verification.md, "Every public header").
 if(NOT CABLESTIFF_SANITIZE AND CABLESTIFF_WITH_SUNDIALS AND TARGET cablestiff_json)
-  set(header_compilers gxx ${CMAKE_CXX_COMPILER})
+  set(other_name "")
   if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
-    set(header_compilers clangxx ${CMAKE_CXX_COMPILER})
+    set(own_name clangxx)
     find_program(CABLESTIFF_GXX NAMES g++)
     if(CABLESTIFF_GXX)
-      list(APPEND header_compilers gxx ${CABLESTIFF_GXX})
+      set(other_name gxx)
+      set(other_compiler ${CABLESTIFF_GXX})
     else()
       message(STATUS "cablestiff: g++ not found: headers checked with clang++ only")
     endif()
-  elseif(CABLESTIFF_CLANGXX)
-    list(APPEND header_compilers clangxx ${CABLESTIFF_CLANGXX})
+  else()
+    set(own_name gxx)
+    if(CABLESTIFF_CLANGXX)
+      set(other_name clangxx)
+      set(other_compiler ${CABLESTIFF_CLANGXX})
+    endif()
   endif()
   list(GET _cablestiff_sundials 0 sundials_target)
   set(header_includes "${PROJECT_BINARY_DIR}/include")
@@ -126,23 +133,34 @@ if(NOT CABLESTIFF_SANITIZE AND CABLESTIFF_WITH_SUNDIALS AND TARGET cablestiff_js
     string(APPEND header_includes "|$<JOIN:$<TARGET_PROPERTY:${dependency},INTERFACE_INCLUDE_DIRECTORIES>,|>")
   endforeach()
   string(REPLACE ";" "|" header_implicit "${CMAKE_CXX_IMPLICIT_INCLUDE_DIRECTORIES}")
-  function(cablestiff_add_header_check name compiler std)
-    add_test(NAME headers_alone_${name}_cxx${std}
-      COMMAND ${CMAKE_COMMAND} -DCOMPILER=${compiler} -DSTD=${std} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
-              "-DINCLUDES=${header_includes}" "-DIMPLICIT=${header_implicit}" -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/headers-${name}-${std}
-              -P ${CMAKE_CURRENT_SOURCE_DIR}/check_headers.cmake)
-    set_tests_properties(headers_alone_${name}_cxx${std} PROPERTIES LABELS headers TIMEOUT 900 COST 200)
+  # The headers alone take about 130 s of one core: in two tests, one per core.
+  function(cablestiff_add_header_check how name compiler std)
+    set(together OFF)
+    set(shards 2)
+    if(how STREQUAL "together")
+      set(together ON)
+      set(shards 1)
+    endif()
+    math(EXPR last "${shards} - 1")
+    foreach(shard RANGE ${last})
+      set(test headers_${how}_${name}_cxx${std})
+      if(shards GREATER 1)
+        math(EXPR part "${shard} + 1")
+        string(APPEND test "_${part}of${shards}")
+      endif()
+      add_test(NAME ${test}
+        COMMAND ${CMAKE_COMMAND} -DCOMPILER=${compiler} -DSTD=${std} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                "-DINCLUDES=${header_includes}" "-DIMPLICIT=${header_implicit}" -DTOGETHER=${together}
+                -DSHARD=${shard} -DSHARDS=${shards} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/${test}
+                -P ${CMAKE_CURRENT_SOURCE_DIR}/check_headers.cmake)
+      set_tests_properties(${test} PROPERTIES LABELS headers TIMEOUT 900 COST 200)
+    endforeach()
   endfunction()
-  list(GET header_compilers 0 name)
-  list(GET header_compilers 1 compiler)
-  cablestiff_add_header_check(${name} ${compiler} 20)
-  list(LENGTH header_compilers entries)
-  if(entries EQUAL 4)
-    list(GET header_compilers 2 name)
-    list(GET header_compilers 3 compiler)
-    cablestiff_add_header_check(${name} ${compiler} 20)
+  cablestiff_add_header_check(alone ${own_name} ${CMAKE_CXX_COMPILER} 20)
+  if(other_name)
+    cablestiff_add_header_check(together ${other_name} ${other_compiler} 20)
   else()
-    cablestiff_add_header_check(${name} ${compiler} 17)
+    cablestiff_add_header_check(alone ${own_name} ${CMAKE_CXX_COMPILER} 17)
   endif()
 endif()
 
