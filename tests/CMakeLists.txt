@@ -45,6 +45,7 @@ cablestiff_add_test(test_frf LABEL unit SUNDIALS)
 cablestiff_add_test(test_stiffness LABEL unit SUNDIALS)
 cablestiff_add_test(test_design_study LABEL unit SUNDIALS)
 cablestiff_add_test(test_identification LABEL unit SUNDIALS)
+cablestiff_add_test(test_identification_mismatch LABEL scenario SUNDIALS)
 cablestiff_add_test(test_frequency_scenarios LABEL scenario SUNDIALS)
 
 # The installed package and add_subdirectory both serve a consumer project.

@@ -314,8 +314,8 @@ void report(const char* label, const Regression& r) {
   std::printf("%s: %ld rows, condition %.3g, residual rms %.3g of %.3g\n", label, r.rows, r.condition,
               r.residual_rms, r.y_rms);
   for (const Estimate& e : r.unknowns)
-    std::printf("  %-16s %14.7g   ls se %10.3g   95%% bootstrap [%.7g, %.7g]\n", e.name.c_str(), e.value,
-                e.ls_std_error, e.ci_low, e.ci_high);
+    std::printf("  %-16s %14.7g   ls se %10.3g   95%% bootstrap [%.7g, %.7g]   inflation %.3g\n", e.name.c_str(),
+                e.value, e.ls_std_error, e.ci_low, e.ci_high, e.inflation);
 }
 
 // (name, true value) of the identified cable and drive parameters: the paper's printed
@@ -370,6 +370,68 @@ TEST(CableDriveIdentification, RealisticNoiseWithinOnePercentAndCoveredByTheInte
     EXPECT_LE(e.ci_low, value) << name;
     EXPECT_GE(e.ci_high, value) << name;
   }
+}
+
+// Records of drives with Coulomb friction, noise-free, shortened to 10 s sweeps: with the
+// Coulomb unknowns in the law that made the records, the regression finds the friction and
+// every other value as it does without friction; with a velocity scale far above the
+// drives' speeds, where the law is a second viscous term, it says that it cannot separate
+// them.
+TEST(CableDriveIdentification, CoulombFrictionIsFoundOrSaidToBeInseparable) {
+  const Parameters<double> P;
+  SweepMismatch m;
+  m.coulomb1 = 0.008, m.coulomb2 = 0.006, m.coulomb_velocity = 0.01;
+  CurrentSweep c;
+  c.duration = 10;
+  c.drive = 1;
+  const DriveSweepRecord one = currentSweep(P, c, {}, 1e-3, m);
+  c.drive = 2;
+  const DriveSweepRecord two = currentSweep(P, c, {}, 1e-3, m);
+  RegressionOptions o;
+  o.coulomb = true;
+  o.replicates = 50;
+  const CableDriveIdentification id = identifyCableAndDrives(P, one, two, o);
+  report("cable, drives and Coulomb friction", id.regression);
+  // Achieved: tauC within 3.6e-4 relative, the others within 1.9e-3 (I1; kL 3.7e-6). The
+  // friction's law is formed from the velocity below 100 Hz and then low-passed, where the
+  // records' friction acts on the true velocity: the two differ near each reversal, which
+  // leaves more than the 7.4e-7 of records without friction. Bounds 1e-3 and 5e-3.
+  EXPECT_NEAR(id.coulomb[0], 0.008, 1e-3 * 0.008);
+  EXPECT_NEAR(id.coulomb[1], 0.006, 1e-3 * 0.006);
+  for (const auto& [name, value] : truth()) EXPECT_NEAR(find(id, name).value, value, 5e-3 * value) << name;
+  // The drives' speeds in these sweeps: the friction's column is about this far from the
+  // viscous one (inflation 1 for orthogonal columns).
+  EXPECT_GT(find(id, "tauC1").inflation, 1.0);
+  EXPECT_LT(find(id, "tauC1").inflation, detail::maxCoulombInflation);
+  RegressionOptions slow = o;
+  slow.coulomb_velocity = 100;  // tanh(phi' / 100) = phi' / 100 to 1e-4 at these speeds
+  const std::string said = messageOf([&] { identifyCableAndDrives(P, one, two, slow); });
+  EXPECT_NE(said.find("the records cannot separate drive 1's Coulomb friction from its other unknowns: variance "
+                      "inflation "),
+            std::string::npos)
+      << said;
+  EXPECT_NE(said.find("velocity scale of 100 rad/s"), std::string::npos) << said;
+  RegressionOptions zero = o;
+  zero.coulomb_velocity = 0;
+  EXPECT_NE(messageOf([&] { identifyCableAndDrives(P, one, two, zero); })
+                .find("Coulomb friction's velocity scale must be > 0 rad/s and finite, got 0"),
+            std::string::npos);
+}
+
+TEST(CableDriveIdentification, BadMismatchSettingsAreNamed) {
+  const Parameters<double> P;
+  const auto said = [&](SweepMismatch m) { return messageOf([&] { currentSweep(P, {}, {}, 1e-3, m); }); };
+  SweepMismatch m;
+  m.coulomb2 = -0.1;
+  EXPECT_NE(said(m).find("sweep mismatch coulomb2 [N m] must be >= 0 and finite, got -0.1"), std::string::npos);
+  m = {}, m.coulomb_velocity = 0;
+  EXPECT_NE(said(m).find("coulomb_velocity [rad/s] must be > 0 and finite, got 0"), std::string::npos);
+  m = {}, m.current_noise = std::nan("");
+  EXPECT_NE(said(m).find("current_noise [A] must be >= 0 and finite, got nan"), std::string::npos);
+  m = {}, m.cart_frequency = -1;
+  EXPECT_NE(said(m).find("cart_frequency [Hz] must be > 0 and finite, got -1"), std::string::npos);
+  m = {}, m.current_offset1 = INFINITY;
+  EXPECT_NE(said(m).find("current offsets must be finite, got inf A and 0 A"), std::string::npos);
 }
 
 TEST(StaticStiffness, StudentQuantilesAgainstClosedFormsAndSciPy) {

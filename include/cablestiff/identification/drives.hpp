@@ -42,6 +42,12 @@ struct RegressionOptions {
   double noise_band = 100.0;  ///< [Hz]; above the sweep's content
   int simex_replicates = 4;   ///< noisy copies per added level
   unsigned seed = 7;
+  /// Coulomb friction per drive as two more unknowns tauC1, tauC2 [N m], in eq. 10 as
+  /// tau_C tanh(phi' / coulomb_velocity). The records separate it from the viscous
+  /// damping only where the drives move faster than coulomb_velocity; where they do not,
+  /// identifyCableAndDrives says so (detail::maxCoulombInflation).
+  bool coulomb = false;
+  double coulomb_velocity = 0.01;  ///< [rad/s]
 };
 
 /// One estimated unknown.
@@ -51,6 +57,10 @@ struct Estimate {
   double ls_std_error;    ///< plain least squares (white-residual assumption)
   double ci_low, ci_high; ///< 95 % bootstrap percentile interval
   double noise_bias = 0;  ///< the SIMEX correction added to the plain estimate (0: none)
+  /// Variance inflation 1 / (1 - R^2), R^2 the share of this unknown's column that the
+  /// others explain: 1 for a column orthogonal to the rest; its standard error grows
+  /// with its square root.
+  double inflation = 1;
 };
 
 /// A solved regression y = A theta.
@@ -75,6 +85,13 @@ namespace detail {
 /// The joint regression of the paper stand's records has 293 (its tip equation alone 1.1e4,
 /// docs/identification.md).
 constexpr double maxRegressionCondition = 1e7;
+
+/// The largest variance inflation of a Coulomb friction unknown that identifyCableAndDrives
+/// accepts: beyond it the records explain 99 % of its column by the others (the viscous
+/// damping above all, which tau_C tanh(phi' / v_C) resembles where |phi'| < v_C), so its
+/// estimate trades against theirs. The paper stand's sweeps give about 5
+/// (docs/identification.md, "Under model mismatch").
+constexpr double maxCoulombInflation = 100;
 
 /// The columns' Euclidean norms, without overflow for large entries (stableNorm).
 /// @throws std::invalid_argument naming a column that is zero.
@@ -160,7 +177,7 @@ inline Regression solveRegression(const Eigen::MatrixXd& A, const Eigen::VectorX
   const Eigen::VectorXd g_inv_diag = G.inverse().diagonal();
   for (long j = 0; j < p; ++j)  // the intervals follow from the bootstrap
     r.unknowns.push_back(
-        {names[j], theta[j], sigma * std::sqrt(g_inv_diag[j]) / scale[j], theta[j], theta[j]});
+        {names[j], theta[j], sigma * std::sqrt(g_inv_diag[j]) / scale[j], theta[j], theta[j], 0, g_inv_diag[j]});
   detail::requireFiniteEstimates(r);
   // Bootstrap from per-block normal equations.
   const long nb = std::max<long>(2, n / std::max<long>(1, block_rows));
@@ -213,6 +230,10 @@ struct ProcessedRecord {
   long first, last;  ///< rows used: [first, last)
   std::vector<double> x, dx, xn, dxn, ddxn, phi1, dphi1, ddphi1, phi2, dphi2, ddphi2;
   std::vector<double> i1, i2;  ///< filtered like the positions, so that no regressor lags another
+  /// With RegressionOptions::coulomb: tanh(phi_i' / v_C) from the velocity below
+  /// noise_band, then filtered like the rest (the law is not linear, so it must be formed
+  /// before the low-pass that the equations' other terms pass through).
+  std::vector<double> coulomb1, coulomb2;
 };
 
 /// `p` with the tip position x_n (same length and step) filtered and differentiated
@@ -282,6 +303,21 @@ inline ProcessedRecord processRecord(const DriveSweepRecord& r, const Regression
   smooth(r.phi2, p.phi2, p.dphi2, &p.ddphi2);
   p.i1 = filtfilt(lp, r.i1);
   p.i2 = filtfilt(lp, r.i2);
+  if (o.coulomb) {
+    if (!(o.noise_band > o.cutoff) || !(o.noise_band < 0.5 / dt)) {
+      os << "Coulomb friction needs the velocity below noise_band, between the cut-off (" << o.cutoff
+         << " Hz) and the Nyquist frequency (" << 0.5 / dt << " Hz), got " << o.noise_band << " Hz";
+      detail::badDriveRecord(os.str());
+    }
+    const ButterworthLowPass wide(o.filter_order, o.noise_band, 1 / dt);
+    const auto law = [&](const std::vector<double>& phi) {
+      std::vector<double> s = derivative(filtfilt(wide, phi), dt);
+      for (double& v : s) v = std::tanh(v / o.coulomb_velocity);
+      return filtfilt(lp, s);
+    };
+    p.coulomb1 = law(r.phi1);
+    p.coulomb2 = law(r.phi2);
+  }
   p.first = first;
   p.last = static_cast<long>(n) - first;
   return p;
@@ -290,21 +326,31 @@ inline ProcessedRecord processRecord(const DriveSweepRecord& r, const Regression
 /// Result of the cable and drive identification.
 struct CableDriveIdentification {
   /// kL, bL, the offset forces kL*c1, kL*c2 (c_i: the stretch the model's zero misses,
-  /// from encoder zeros and unstretched lengths), I1, bM1, kt1, I2, bM2, kt2.
+  /// from encoder zeros and unstretched lengths), I1, bM1, kt1, I2, bM2, kt2, and with
+  /// RegressionOptions::coulomb tauC1, tauC2.
   Regression regression;
   Parameters<double> parameters;  ///< `known` with the identified values
   std::array<double, 2> x_n_noise{};  ///< the records' estimated x_n noise [m] (with the SIMEX correction)
+  std::array<double, 2> coulomb{};    ///< tauC1, tauC2 [N m] with RegressionOptions::coulomb (else 0)
 };
 
 namespace detail {
 
+/// The unknowns of the joint regression, in its columns' order.
+inline std::vector<std::string> cableDriveUnknowns(const RegressionOptions& o) {
+  std::vector<std::string> names = {"kL", "bL", "kL*c1", "kL*c2", "I1", "bM1", "kt1", "I2", "bM2", "kt2"};
+  if (o.coulomb) names.insert(names.end(), {"tauC1", "tauC2"});
+  return names;
+}
+
 /// The joint regression of both records (see identifyCableAndDrives).
 inline std::pair<Eigen::MatrixXd, Eigen::VectorXd> cableDriveRegression(const Parameters<double>& known,
-                                                                        const ProcessedRecord (&rec)[2]) {
+                                                                        const ProcessedRecord (&rec)[2],
+                                                                        const RegressionOptions& o) {
   long samples = 0;
   for (const auto& r : rec) samples += r.last - r.first;
-  // Unknowns: kL, bL, kL*c1, kL*c2, I1, bM1, kt1, I2, bM2, kt2.
-  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(3 * samples, 10);
+  // Unknowns: kL, bL, kL*c1, kL*c2, I1, bM1, kt1, I2, bM2, kt2 (, tauC1, tauC2).
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(3 * samples, o.coulomb ? 12 : 10);
   Eigen::VectorXd y = Eigen::VectorXd::Zero(3 * samples);
   long k = 0;
   for (int j = 0; j < 2; ++j) {
@@ -327,8 +373,13 @@ inline std::pair<Eigen::MatrixXd, Eigen::VectorXd> cableDriveRegression(const Pa
       A.row(k + 1).head<3>() << c1.xi / c1.L, c1.dxi / c1.L, 1 / c1.L;
       A.row(k + 1).segment<3>(4) << r.ddphi1[i] / known.r1, r.dphi1[i] / known.r1, -r.i1[i] / known.r1;
       // Eq. 10 / r2: (I2 phi2'' + bM2 phi2' - kt2 i2) / r2 - F2 = 0.
-      A.row(k + 2) << -c2.xi / c2.L, -c2.dxi / c2.L, 0, -1 / c2.L, 0, 0, 0, r.ddphi2[i] / known.r2,
-          r.dphi2[i] / known.r2, -r.i2[i] / known.r2;
+      A.row(k + 2).head<2>() << -c2.xi / c2.L, -c2.dxi / c2.L;
+      A(k + 2, 3) = -1 / c2.L;
+      A.row(k + 2).segment<3>(7) << r.ddphi2[i] / known.r2, r.dphi2[i] / known.r2, -r.i2[i] / known.r2;
+      if (o.coulomb) {  // + tau_Ci tanh(phi_i' / v_C) / r_i in eq. 10 / r_i
+        A(k + 1, 10) = r.coulomb1[i] / known.r1;
+        A(k + 2, 11) = r.coulomb2[i] / known.r2;
+      }
       if (!A.middleRows(k, 3).allFinite() || !y.segment(k, 3).allFinite())
         badDriveRecord("record " + std::to_string(j + 1) + ", row " + std::to_string(i) +
                        ": the filtered samples overflow the model's equations");
@@ -358,7 +409,8 @@ inline double whiteNoiseLevel(const std::vector<double>& x, double dt, double ba
 /// its cable and drive values are not used.
 /// @throws std::invalid_argument for invalid `known` parameters or options, a record that
 ///   processRecord rejects, a row whose tip position puts a cable out of its geometry
-///   (record and row named), or a regression the records do not determine.
+///   (record and row named), a regression the records do not determine, or (with
+///   RegressionOptions::coulomb) a Coulomb friction they do not separate from the rest.
 inline CableDriveIdentification identifyCableAndDrives(const Parameters<double>& known,
                                                        const DriveSweepRecord& sweep1,
                                                        const DriveSweepRecord& sweep2,
@@ -369,10 +421,15 @@ inline CableDriveIdentification identifyCableAndDrives(const Parameters<double>&
     os << "bootstrap block must be > 0 s and finite, got " << o.block;
     detail::badDriveRecord(os.str());
   }
+  if (o.coulomb && (!std::isfinite(o.coulomb_velocity) || !(o.coulomb_velocity > 0))) {
+    std::ostringstream os;
+    os << "Coulomb friction's velocity scale must be > 0 rad/s and finite, got " << o.coulomb_velocity;
+    detail::badDriveRecord(os.str());
+  }
   const ProcessedRecord rec[2] = {processRecord(sweep1, o), processRecord(sweep2, o)};
-  const std::vector<std::string> names = {"kL",  "bL",  "kL*c1", "kL*c2", "I1",
-                                          "bM1", "kt1", "I2",    "bM2",   "kt2"};
-  const auto [A, y] = detail::cableDriveRegression(known, rec);
+  const std::vector<std::string> names = detail::cableDriveUnknowns(o);
+  const long unknowns = static_cast<long>(names.size());
+  const auto [A, y] = detail::cableDriveRegression(known, rec, o);
   CableDriveIdentification id;
   // Three regression rows per sample; a block longer than the record is the record.
   const double block_samples = std::min(o.block / rec[0].dt, static_cast<double>(A.rows()) / 3);
@@ -385,14 +442,14 @@ inline CableDriveIdentification identifyCableAndDrives(const Parameters<double>&
                              detail::whiteNoiseLevel(sweep2.x_n, rec[1].dt, o.noise_band)};
     std::mt19937 rng(o.seed + 1);
     std::normal_distribution<double> g(0.0, 1.0);
-    Eigen::VectorXd mean[2] = {Eigen::VectorXd::Zero(10), Eigen::VectorXd::Zero(10)};
+    Eigen::VectorXd mean[2] = {Eigen::VectorXd::Zero(unknowns), Eigen::VectorXd::Zero(unknowns)};
     for (int level = 1; level <= 2; ++level)
       for (int b = 0; b < o.simex_replicates; ++b) {
         std::vector<double> noisy[2] = {sweep1.x_n, sweep2.x_n};
         for (int j = 0; j < 2; ++j)
           for (double& v : noisy[j]) v += std::sqrt(double(level)) * sigma[j] * g(rng);
         const ProcessedRecord pr[2] = {withTip(rec[0], noisy[0], o), withTip(rec[1], noisy[1], o)};
-        const auto [An, yn] = detail::cableDriveRegression(known, pr);
+        const auto [An, yn] = detail::cableDriveRegression(known, pr, o);
         const Eigen::VectorXd t = detail::scaledSolve(An, yn, detail::columnScale(An, names));
         if (!t.allFinite())
           detail::badDriveRecord("the noise-bias correction's regression with " +
@@ -401,15 +458,28 @@ inline CableDriveIdentification identifyCableAndDrives(const Parameters<double>&
         mean[level - 1] += t / o.simex_replicates;
       }
     id.x_n_noise = {sigma[0], sigma[1]};
-    for (int j = 0; j < 10; ++j) {
+    for (long j = 0; j < unknowns; ++j) {
       Estimate& e = id.regression.unknowns[j];
       e.noise_bias = 2 * e.value - 3 * mean[0][j] + mean[1][j];  // (3 t0 - 3 t1 + t2) - t0
       e.value += e.noise_bias, e.ci_low += e.noise_bias, e.ci_high += e.noise_bias;
     }
     detail::requireFiniteEstimates(id.regression);
   }
-  Parameters<double> p = known;
   const Regression& g = id.regression;
+  if (o.coulomb)
+    for (int d = 0; d < 2; ++d) {
+      const Estimate& e = g[d == 0 ? "tauC1" : "tauC2"];
+      if (!(e.inflation <= detail::maxCoulombInflation)) {
+        std::ostringstream os;
+        os << "the records cannot separate drive " << d + 1 << "'s Coulomb friction from its other unknowns: "
+           << "variance inflation " << e.inflation << " (at most " << detail::maxCoulombInflation
+           << "); its speed rarely exceeds the friction's velocity scale of " << o.coulomb_velocity
+           << " rad/s, where tau_C tanh(phi' / v_C) acts like viscous damping";
+        detail::badDriveRecord(os.str());
+      }
+      id.coulomb[d] = e.value;
+    }
+  Parameters<double> p = known;
   p.kL = g["kL"].value, p.bL = g["bL"].value;
   p.I1 = g["I1"].value, p.bM1 = g["bM1"].value, p.kt1 = g["kt1"].value;
   p.I2 = g["I2"].value, p.bM2 = g["bM2"].value, p.kt2 = g["kt2"].value;
