@@ -4,7 +4,7 @@ project(cablestiff VERSION 0.1.0
         LANGUAGES CXX)
 
 option(CABLESTIFF_WITH_SUNDIALS "Provide cablestiff::sundials, the CVODE/ARKODE integrators (needs SUNDIALS 6.4)" ON)
-option(CABLESTIFF_COMPILED "Build cablestiff::compiled: the closed loops, their linearisation and the observer design instantiated once (docs/performance.md)" ${PROJECT_IS_TOP_LEVEL})
+option(CABLESTIFF_COMPILED "Build cablestiff::compiled: the closed loops, their linearisation, the observer design and the identification compiled once (docs/performance.md)" ${PROJECT_IS_TOP_LEVEL})
 option(CABLESTIFF_BUILD_TESTS "Build the tests" ${PROJECT_IS_TOP_LEVEL})
 option(CABLESTIFF_BUILD_EXAMPLES "Build the example programs" ${PROJECT_IS_TOP_LEVEL})
 option(CABLESTIFF_BUILD_BENCHMARKS "Build the benchmarks (needs Google Benchmark)" ${PROJECT_IS_TOP_LEVEL})
@@ -73,7 +73,7 @@ endif()
 
 if(CABLESTIFF_COMPILED)
   add_library(cablestiff_compiled STATIC
-    src/loops_torque.cpp src/loops_position.cpp src/observer_design.cpp src/variants.cpp src/linear.cpp src/sampled_loop.cpp
+    src/loops_torque.cpp src/loops_position.cpp src/observer_design.cpp src/variants.cpp src/linear.cpp src/sampled_loop.cpp src/identification.cpp
     src/json.cpp)
   add_library(cablestiff::compiled ALIAS cablestiff_compiled)
   set_target_properties(cablestiff_compiled PROPERTIES EXPORT_NAME compiled OUTPUT_NAME cablestiff

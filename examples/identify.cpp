@@ -21,6 +21,8 @@
 #include <cablestiff/identification/static_stiffness.hpp>
 #include <cablestiff/io/csv.hpp>
 #include <cablestiff/io/json.hpp>
+#include <cablestiff/sim/integrator.hpp>
+#include <cablestiff/systems.hpp>
 
 #include <unsupported/Eigen/FFT>
 

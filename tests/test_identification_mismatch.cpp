@@ -86,7 +86,8 @@ void print(const char* label, const Study& s) {
     const auto it = s.find(name);
     if (it == s.end()) continue;
     const Tally& t = it->second;
-    std::printf("  %-6s %+9.4f %9.4f   %2d of %d\n", name.c_str(), 100 * t.bias(), 100 * t.spread(), t.covered, t.seeds);
+    std::printf("  %-6s %+9.4f %9.4f   %2d of %d\n", name.c_str(), 100 * t.bias(), 100 * t.spread(),
+                t.covered, t.seeds);
   }
 }
 
