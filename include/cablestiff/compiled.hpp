@@ -1,9 +1,8 @@
 #pragma once
 /// @file compiled.hpp
 /// The compiled mode. Header-only use instantiates the closed loops, their linearisation,
-/// the sampled loop's one-sample map, the uncontrolled variants' excitation, the observer
-/// design and the identification's experiments and regression in every translation unit
-/// that calls them. Linking the target cablestiff::compiled (CMake option
+/// the uncontrolled variants' excitation, the observer design and the identification's
+/// experiments and regression in every translation unit that calls them. Linking the target cablestiff::compiled (CMake option
 /// CABLESTIFF_COMPILED) defines CABLESTIFF_COMPILED: the headers then declare those
 /// instantiations `extern template` for double, and the library holds them once
 /// (docs/performance.md, "Build cost"). Each header lists its own instances in a macro

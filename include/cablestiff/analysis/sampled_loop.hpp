@@ -22,7 +22,6 @@
 #include <Eigen/LU>
 
 #include "cablestiff/analysis/loop_linearization.hpp"
-#include "cablestiff/compiled.hpp"
 #include "cablestiff/control/continuous_loop.hpp"
 #include "cablestiff/control/controller.hpp"
 #include "cablestiff/control/observer.hpp"
@@ -206,19 +205,5 @@ SampledLoopRest sampledLoopRest(const Parameters<double>& plant, const LoopSetti
   const Matrix Jz = loop.jacobian(z);
   return {z, Jz, Jz.eigenvalues().cwiseAbs().maxCoeff()};
 }
-
-/// The one-sample map, its Jacobian and rest with the default flow for one library
-/// observer (compiled.hpp; the map is of torque mode only, so MODE is unused).
-#define CABLESTIFF_SAMPLED_LOOP_INSTANCES(EXTERN, MODE, OBSERVER)                                            \
-  EXTERN template Eigen::VectorXd sampledLoopMap<OBSERVER, Rk4SampleFlow>(                                   \
-      const Parameters<double>&, const LoopSettings&, const Eigen::VectorXd&, const Rk4SampleFlow&);          \
-  EXTERN template Eigen::MatrixXd sampledLoopMapJacobian<OBSERVER, Rk4SampleFlow>(                           \
-      const Parameters<double>&, const LoopSettings&, const Eigen::VectorXd&, const Rk4SampleFlow&);          \
-  EXTERN template SampledLoopRest sampledLoopRest<OBSERVER, Rk4SampleFlow>(const Parameters<double>&,        \
-                                                                           const LoopSettings&,              \
-                                                                           const Rk4SampleFlow&);
-#ifdef CABLESTIFF_COMPILED
-CABLESTIFF_FOR_EACH_OBSERVER(CABLESTIFF_SAMPLED_LOOP_INSTANCES, extern, ::cablestiff::DriveMode::torque)
-#endif
 
 }  // namespace cablestiff
