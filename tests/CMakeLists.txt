@@ -109,7 +109,7 @@ endif()
 # C++20 with the other one (clang++ or g++, when installed; with one compiler only, alone
 # in C++17 too). scripts/test.sh builds the tree in C++17 with g++ and its sanitizer tree
 # with clang++, so that each compiler sees the headers in each standard
-# (docs/verification.md, "Every public header").
+# (docs/verification.md, "Every public header alone").
 if(NOT CABLESTIFF_SANITIZE AND CABLESTIFF_WITH_SUNDIALS AND TARGET cablestiff_json)
   set(other_name "")
   if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
