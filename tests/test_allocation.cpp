@@ -1,6 +1,10 @@
 // The controller step performs no heap allocation (it must fit a real-time loop):
 // a replaced global operator new counts allocations while the step runs.
 #include <cablestiff/control/controller.hpp>
+#include <cablestiff/mechanism/cascade.hpp>
+#include <cablestiff/mechanism/dynamics.hpp>
+#include <cablestiff/mechanism/presets.hpp>
+#include <cablestiff/mechanism/tension_distribution.hpp>
 
 #include <gtest/gtest.h>
 
@@ -47,6 +51,58 @@ TEST(RealTime, PositionModeStepDoesNotAllocate) {
   EXPECT_EQ(allocationsInSteps<DriveMode::position>(true), 0);
   EXPECT_EQ((allocationsInSteps<DriveMode::position, DisturbanceObserver>(false)), 0);
   EXPECT_EQ((allocationsInSteps<DriveMode::position, DisturbanceObserver>(true)), 0);
+}
+
+// A mechanism's equations with its workspace, and a tension distribution (including the
+// improved form's exact search, which an infeasible wrench reaches) allocate nothing.
+TEST(RealTime, MechanismEquationsAndTensionDistributionDoNotAllocate) {
+  const Mechanism<double> m = quill4();
+  MechanismData<double> data(m);
+  MechanismInput<double> u(m);
+  Eigen::Matrix<double, 12, 1> x = Eigen::Matrix<double, 12, 1>::Zero(), dx;
+  Eigen::MatrixXd A(2, 4);
+  Eigen::VectorXd w(2), f(4);
+  TensionDistributor improved(4, 2, TensionMethod::improved);
+  allocation_counter::allocations = 0;
+  allocation_counter::counting = true;
+  int feasible = 0;
+  for (int k = 0; k < 100; ++k) {
+    x[4] = 1e-4 * k;
+    mechanismRhs(m, data, x, u, dx);
+    structureMatrix(m, data, A);
+    w << 3.0 * k, -1.5 * k;  // up to 300 N: beyond the 100 N cables for the last ones
+    feasible += improved.distribute(A, w, f);
+  }
+  allocation_counter::counting = false;
+  EXPECT_EQ(allocation_counter::allocations, 0);
+  EXPECT_GT(feasible, 10);
+  EXPECT_LT(feasible, 90);
+}
+
+// The generic cascade's step, with the improved distribution and with the paper's.
+TEST(RealTime, MechanismCascadeStepDoesNotAllocate) {
+  for (TensionMethod method : {TensionMethod::improved, TensionMethod::preload}) {
+    const Mechanism<double> m = method == TensionMethod::preload ? paperStand() : quill4();
+    MechanismCascadeSettings s;
+    s.method = method;
+    MechanismCascade cascade(m, s);
+    const Eigen::VectorXd c = cascade.restFilter();
+    const MechanismLayout l(m);
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(l.states());
+    x.head(l.cables) = c.head(l.cables);
+    TipReference r(l.directions);
+    MechanismCascadeOutput out(l.cables, l.directions);
+    allocation_counter::allocations = 0;
+    allocation_counter::counting = true;
+    for (int k = 0; k < 100; ++k) {
+      x[l.mode(0, 0)] = 1e-6 * k;  // up to 0.1 mm: cable forces 30 +- 3 N
+      r.dddx[0] = 0.1 * k;
+      cascade.evaluate(c, x, r, out);
+    }
+    allocation_counter::counting = false;
+    EXPECT_EQ(allocation_counter::allocations, 0);
+    EXPECT_TRUE(out.feasible);
+  }
 }
 
 TEST(RealTime, TheCounterSeesAnAllocation) {

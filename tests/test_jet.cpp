@@ -33,6 +33,8 @@ TEST(Jet, ElementaryFunctionsHaveTheirDerivatives) {
   EXPECT_NEAR(exp(x).derivatives()[0], std::exp(a), 1e-15);
   EXPECT_NEAR(log(x).derivatives()[0], 1 / a, 1e-15);
   EXPECT_NEAR(atan(y).derivatives()[1], 1 / (1 + b * b), 1e-15);
+  EXPECT_NEAR(tanh(y).derivatives()[1], 1 / (std::cosh(b) * std::cosh(b)), 1e-15);
+  EXPECT_DOUBLE_EQ(tanh(y).value(), std::tanh(b));
   EXPECT_DOUBLE_EQ(abs(y).value(), -b);
   EXPECT_DOUBLE_EQ(abs(y).derivatives()[1], -1.0);
   // atan2 in all four quadrants, against central differences of std::atan2.

@@ -211,6 +211,13 @@ Jet<T, N> atan(const Jet<T, N>& a) {
   using std::atan;
   return detail::chain(a, atan(a.value()), T(1) / (T(1) + a.value() * a.value()));
 }
+/// d tanh(a) = 1 - tanh(a)^2.
+template <class T, int N>
+Jet<T, N> tanh(const Jet<T, N>& a) {
+  using std::tanh;
+  const T t = tanh(a.value());
+  return detail::chain(a, t, T(1) - t * t);
+}
 template <class T, int N>
 Jet<T, N> abs(const Jet<T, N>& a) {
   return a.value() < T(0) ? -a : a;

@@ -1,8 +1,9 @@
 #pragma once
 /// @file scalar.hpp
 /// Scalar helpers shared by every templated equation: value extraction and finiteness
-/// for plain floating-point types and automatic-differentiation jets, and the fixed-size
-/// automatic-differentiation type the library uses (no heap allocation).
+/// for plain floating-point types and automatic-differentiation jets, the dynamic-size
+/// Eigen aliases, and the fixed-size automatic-differentiation type the library uses (no
+/// heap allocation).
 
 #include <cmath>
 #include <type_traits>
@@ -12,6 +13,11 @@
 #include "cablestiff/jet.hpp"
 
 namespace cablestiff {
+
+template <class Scalar>
+using DynamicMatrix = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
+template <class Scalar>
+using DynamicVector = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;
 
 /// Forward-mode automatic-differentiation scalar with `N` derivative directions held in
 /// a fixed-size vector, so that arithmetic on it never allocates.

@@ -24,12 +24,9 @@
 #include <Eigen/Core>
 #include <Eigen/LU>
 
-namespace cablestiff {
+#include "cablestiff/scalar.hpp"
 
-template <class Scalar>
-using DynamicMatrix = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
-template <class Scalar>
-using DynamicVector = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;
+namespace cablestiff {
 
 namespace detail {
 // The design's products are evaluated coefficient by coefficient and its solves column by

@@ -1,0 +1,17 @@
+#pragma once
+/// @file mechanism.hpp
+/// Umbrella header of the generic mechanism (docs/mechanisms.md; needs only Eigen): its
+/// description and presets, equations of motion, energy, statics, tension distributions,
+/// the cascade and the system forms (plant, continuous loop) for the integrators.
+
+#include "cablestiff/mechanism/cable_geometry.hpp"
+#include "cablestiff/mechanism/cantilever.hpp"
+#include "cablestiff/mechanism/cascade.hpp"
+#include "cablestiff/mechanism/continuous_loop.hpp"
+#include "cablestiff/mechanism/dynamics.hpp"
+#include "cablestiff/mechanism/energy.hpp"
+#include "cablestiff/mechanism/model.hpp"
+#include "cablestiff/mechanism/presets.hpp"
+#include "cablestiff/mechanism/statics.hpp"
+#include "cablestiff/mechanism/system.hpp"
+#include "cablestiff/mechanism/tension_distribution.hpp"

@@ -1,0 +1,95 @@
+#pragma once
+/// @file mechanism/cable_geometry.hpp
+/// One cable's geometry in 3-D (docs/mechanisms.md, "Cable geometry"): the vector D from
+/// the drive pulley's centre to the tip pulley's centre in the pulley plane's frame
+/// (h along the plane axis u, v up, w out of the plane), the free length
+///   L = sqrt(h^2 + v^2 + w^2 - rho^2),  rho = r_i - r,
+/// and the stretch from the tip's motion chi = L - L0 + rho (a - a0), with the planar
+/// wrap angle a = atan(v/h) + atan(rho/Lp), Lp = sqrt(h^2 + v^2 - rho^2) (the paper's
+/// eq. 4 with the corrected wrap term when w = 0), its gradient and its Hessian.
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include <Eigen/Core>
+
+#include "cablestiff/mechanism/model.hpp"
+
+namespace cablestiff {
+
+/// The pulley plane's frame of cable i: u (horizontal, in the plane, towards the tip),
+/// up = (0, 1, 0), and the normal n = u x up.
+template <class Scalar>
+struct PulleyFrame {
+  Vector3<Scalar> u, n;
+};
+
+template <class Scalar>
+PulleyFrame<Scalar> pulleyFrame(const Mechanism<Scalar>& m, int i) {
+  const Vector3<Scalar> u = planeAxis(m, i);
+  return {u, Vector3<Scalar>(-u[2], Scalar(0), u[0])};
+}
+
+/// The geometry at one tip position, in the pulley frame.
+template <class Scalar>
+struct CableShape {
+  Scalar h, v, w;  ///< components of D [m]
+  Scalar L;        ///< free length [m]
+  Scalar Lp;       ///< free length in the plane [m]
+  Scalar angle;    ///< wrap angle a [rad]
+  Scalar g_h, g_v, g_w;  ///< gradient of chi = L + rho a along (u, up, n) [-]
+};
+
+/// The shape for D = (h, v, w) and rho = r_i - r.
+/// @throws std::domain_error where the planar geometry does not exist (h <= 0 or Lp^2 <= 0),
+///         naming the mechanism, the cable (0-based `cable` printed 1-based) and D.
+template <class Scalar>
+CableShape<Scalar> cableShape(const std::string& mechanism, int cable, const Scalar& h, const Scalar& v,
+                              const Scalar& w, const Scalar& rho) {
+  using std::atan;
+  using std::sqrt;
+  const Scalar s2 = h * h + v * v;
+  const Scalar Lp2 = s2 - rho * rho;
+  if (!(value(h) > 0.0) || !(value(Lp2) > 0.0)) {
+    std::ostringstream os;
+    os << "cablestiff: mechanism '" << mechanism << "': impossible cable " << cable + 1
+       << " geometry: (h, v, w) = (" << value(h) << ", " << value(v) << ", " << value(w)
+       << ") m in its pulley frame, h and h^2 + v^2 - rho^2 = " << value(Lp2) << " m^2 must be > 0";
+    throw std::domain_error(os.str());
+  }
+  CableShape<Scalar> c;
+  c.h = h, c.v = v, c.w = w;
+  c.Lp = sqrt(Lp2);
+  c.L = sqrt(Lp2 + w * w);
+  c.angle = atan(v / h) + atan(rho / c.Lp);
+  // d a/dh = -v/s2 - rho h/(s2 Lp), d a/dv = h/s2 - rho v/(s2 Lp).
+  const Scalar k = rho / (s2 * c.Lp);
+  c.g_h = h / c.L + rho * (-v / s2 - k * h);
+  c.g_v = v / c.L + rho * (h / s2 - k * v);
+  c.g_w = w / c.L;
+  return c;
+}
+
+/// Hessian of chi = L + rho a with respect to (h, v, w) [1/m]:
+///   L part (I - d d^T / L^2) / L, d = (h, v, w);
+///   atan(v/h) part [[2hv, v^2 - h^2], [v^2 - h^2, -2hv]] / s^4, s^2 = h^2 + v^2;
+///   atan(rho/Lp) = B(s^2) part 2 B' I + 4 B'' x x^T, x = (h, v),
+///   B' = -rho / (2 s^2 Lp), B'' = rho (2 Lp^2 + s^2) / (4 s^4 Lp^3).
+template <class Scalar>
+Eigen::Matrix<Scalar, 3, 3> cableShapeHessian(const CableShape<Scalar>& c, const Scalar& rho) {
+  const Vector3<Scalar> d(c.h, c.v, c.w);
+  Eigen::Matrix<Scalar, 3, 3> H = (Eigen::Matrix<Scalar, 3, 3>::Identity() - d * d.transpose() / (c.L * c.L)) / c.L;
+  const Scalar s2 = c.h * c.h + c.v * c.v, s4 = s2 * s2;
+  const Scalar B1 = -rho / (Scalar(2) * s2 * c.Lp);
+  const Scalar B2 = rho * (Scalar(2) * c.Lp * c.Lp + s2) / (Scalar(4) * s4 * c.Lp * c.Lp * c.Lp);
+  Eigen::Matrix<Scalar, 2, 2> Ha;
+  Ha << Scalar(2) * c.h * c.v / s4, (c.v * c.v - c.h * c.h) / s4, (c.v * c.v - c.h * c.h) / s4,
+      Scalar(-2) * c.h * c.v / s4;
+  const Eigen::Matrix<Scalar, 2, 1> x(c.h, c.v);
+  Ha += Scalar(2) * B1 * Eigen::Matrix<Scalar, 2, 2>::Identity() + Scalar(4) * B2 * x * x.transpose();
+  H.template topLeftCorner<2, 2>() += rho * Ha;
+  return H;
+}
+
+}  // namespace cablestiff

@@ -1,0 +1,141 @@
+#pragma once
+/// @file mechanism/continuous_loop.hpp
+/// A mechanism under the generic cascade in continuous time, as a system for the
+/// integrators (docs/mechanisms.md, "The cascade"): the plant's state, then the
+/// cascade's filter state. The cart follows the reference. The controller sees the
+/// drives' angles and rates and, for each direction, the tip's deflection w_j and its rate
+/// (the sum of the plant's modal coordinates): its one-mode model of a plant with more
+/// modes is what a spillover study runs.
+
+#include <sstream>
+#include <stdexcept>
+#include <type_traits>
+#include <utility>
+
+#include "cablestiff/mechanism/cascade.hpp"
+
+namespace cablestiff {
+
+/// The cascade could not distribute the tip force it asked for, at time t.
+class InfeasibleTensionsAt : public InfeasibleTensions {
+ public:
+  InfeasibleTensionsAt(double t, const InfeasibleTensions& e)
+      : InfeasibleTensions(message(t, e), e.wrench(), e.bounds()), t_(t) {}
+  double time() const { return t_; }  ///< [s]
+
+ private:
+  static std::string message(double t, const InfeasibleTensions& e) {
+    std::ostringstream os;
+    os << e.what() << " at t = " << t << " s";
+    return os.str();
+  }
+  double t_;
+};
+
+/// @tparam PlantSize  the plant's state length 2 (N + d M)
+/// @tparam FilterSize the cascade's filter length N + d
+/// @tparam ReferenceFn callable reference(t, TipReference& r) filling r (d entries each)
+template <int PlantSize, int FilterSize, class ReferenceFn>
+class MechanismLoop {
+ public:
+  static constexpr int size = PlantSize + FilterSize;
+  using State = Eigen::Matrix<double, size, 1>;
+  static_assert(std::is_invocable_v<const ReferenceFn&, double, TipReference&>,
+                "cablestiff: a tip reference is given as reference(t, TipReference& r)");
+
+  /// @throws std::invalid_argument if the sizes do not match the plant and the cascade,
+  ///         or the cascade's model has other cables or directions than the plant.
+  MechanismLoop(Mechanism<double> plant, MechanismCascade cascade, ReferenceFn reference)
+      : plant_(std::move(plant)),
+        cascade_(std::move(cascade)),
+        reference_(std::move(reference)),
+        data_(plant_),
+        layout_(plant_),
+        model_layout_(cascade_.model()),
+        input_(plant_),
+        r_(plant_.directionCount()),
+        out_(plant_.cableCount(), plant_.directionCount()),
+        seen_(Eigen::VectorXd::Zero(model_layout_.states())) {
+    if (layout_.states() != PlantSize || cascade_.filterSize() != FilterSize ||
+        model_layout_.cables != layout_.cables || model_layout_.directions != layout_.directions) {
+      std::ostringstream os;
+      os << "cablestiff: MechanismLoop<" << PlantSize << ", " << FilterSize << ">: the plant '" << plant_.name
+         << "' has " << layout_.states() << " states, the cascade " << cascade_.filterSize()
+         << " filter states, for " << model_layout_.cables << " cables and " << model_layout_.directions
+         << " directions against the plant's " << layout_.cables << " and " << layout_.directions;
+      throw std::invalid_argument(os.str());
+    }
+  }
+
+  /// The plant at the pre-loaded rest of the tensions the cascade's distribution gives a
+  /// zero wrench, the filters at theirs.
+  State restState() {
+    Eigen::VectorXd T;
+    const Eigen::VectorXd c = cascade_.restFilter(&T);
+    State x;
+    x << mechanismRest(plant_, T).state, c;
+    return x;
+  }
+
+  /// @throws InfeasibleTensionsAt where no tensions within the bounds give the wrench.
+  void rhs(double t, const State& x, State& dxdt) const {
+    reference_(t, r_);
+    seen(x);
+    cascade_.evaluate(x.template tail<FilterSize>(), seen_, r_, out_);
+    if (!out_.feasible) {
+      std::ostringstream os;
+      const TensionBounds& b = cascade_.settings().bounds;
+      os << "cablestiff: no cable tensions within [" << b.min << ", " << b.max << "] N give the tip force (";
+      for (Eigen::Index j = 0; j < out_.wrench.size(); ++j) os << (j ? ", " : "") << out_.wrench[j];
+      os << ") N";
+      throw InfeasibleTensionsAt(t, InfeasibleTensions(os.str(), out_.wrench, b));
+    }
+    input_.currents = out_.currents;
+    input_.cart = r_.x;
+    input_.cart_rate = r_.dx;
+    input_.cart_acceleration = r_.ddx;
+    Eigen::Matrix<double, PlantSize, 1> dp;
+    mechanismRhs(plant_, data_, x.template head<PlantSize>(), input_, dp);
+    dxdt << dp, out_.rates;
+  }
+
+  /// The last evaluation's cascade output and plant workspace (cable forces).
+  const MechanismCascadeOutput& output() const { return out_; }
+  const MechanismData<double>& plantData() const { return data_; }
+  const Mechanism<double>& plant() const { return plant_; }
+  /// The tip reference at time t.
+  const TipReference& reference(double t) const {
+    reference_(t, r_);
+    return r_;
+  }
+
+ private:
+  /// What the controller sees: the drives, and per direction the deflection and its rate.
+  void seen(const State& x) const {
+    for (int i = 0; i < layout_.cables; ++i) {
+      seen_[model_layout_.drive(i)] = x[layout_.drive(i)];
+      seen_[model_layout_.rate(model_layout_.drive(i))] = x[layout_.rate(layout_.drive(i))];
+    }
+    for (int j = 0; j < layout_.directions; ++j) {
+      double w = 0, dw = 0;
+      for (int n = 0; n < layout_.modes; ++n) {
+        w += x[layout_.mode(j, n)];
+        dw += x[layout_.rate(layout_.mode(j, n))];
+      }
+      seen_[model_layout_.mode(j, 0)] = w;
+      seen_[model_layout_.rate(model_layout_.mode(j, 0))] = dw;
+    }
+  }
+
+  Mechanism<double> plant_;
+  mutable MechanismCascade cascade_;
+  ReferenceFn reference_;
+  mutable MechanismData<double> data_;
+  MechanismLayout layout_, model_layout_;
+  mutable MechanismInput<double> input_;
+  mutable TipReference r_;
+  mutable MechanismCascadeOutput out_;
+  mutable Eigen::VectorXd seen_;
+};
+
+}  // namespace cablestiff

@@ -1,0 +1,195 @@
+#pragma once
+/// @file mechanism/dynamics.hpp
+/// Equations of motion of any Mechanism (docs/mechanisms.md, eqs. M1-M4), with the
+/// workspace (MechanismData) that makes their evaluation allocation-free:
+///   I_i phi_i''       = kt_i i_i - s_i r_i F_i - bM_i phi_i' - tau_C,i tanh(phi_i'/v_C,i)   (M2)
+///   m_n q_jn'' + c_n q_jn' + k_n q_jn = F_tip,j + f_ext,j - Gamma_n x_j''                   (M1)
+///   F_tip,j = -sum_i F_i g_i . e_j,  g_i = d chi_i / d P                                    (M3)
+///   F_i = (kL xi_i + bL xi_i') / L_i, xi_i = chi_i + s_i r_i phi_i (tension-only: >= 0)      (M4)
+/// s_i the cable's winding, e_j the direction's axis, P the tip pulley's centre.
+/// Units: m, m/s, rad, rad/s, N, A.
+
+#include <cmath>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "cablestiff/mechanism/cable_geometry.hpp"
+
+namespace cablestiff {
+
+namespace detail {
+template <class T>
+struct NonDeducedT {
+  using type = T;
+};
+/// T in a parameter that takes no part in template argument deduction.
+template <class T>
+using NonDeduced = typename NonDeducedT<T>::type;
+}  // namespace detail
+
+/// A state (or its derivative) of any length, fixed-size or dynamic, without a copy:
+/// the equations are compiled once per scalar, whatever the caller's vector type.
+template <class Scalar>
+using StateRef = Eigen::Ref<const DynamicVector<detail::NonDeduced<Scalar>>>;
+template <class Scalar>
+using StateOut = Eigen::Ref<DynamicVector<detail::NonDeduced<Scalar>>>;
+
+/// The inputs of a mechanism, sized for it: armature currents, the cart's motion along
+/// each direction and an external force on the tip.
+template <class Scalar = double>
+struct MechanismInput {
+  DynamicVector<Scalar> currents;      ///< i_i [A], N entries
+  DynamicVector<Scalar> cart;          ///< x_j [m], d entries
+  DynamicVector<Scalar> cart_rate;     ///< x_j' [m/s]
+  DynamicVector<Scalar> cart_acceleration;  ///< x_j'' [m/s^2]
+  DynamicVector<Scalar> tip_force;     ///< f_ext,j [N]
+
+  MechanismInput() = default;
+  /// All zero, sized for `m`.
+  template <class S>
+  explicit MechanismInput(const Mechanism<S>& m)
+      : currents(DynamicVector<Scalar>::Zero(m.cableCount())),
+        cart(DynamicVector<Scalar>::Zero(m.directionCount())),
+        cart_rate(cart),
+        cart_acceleration(cart),
+        tip_force(cart) {}
+
+  template <class Other>
+  MechanismInput<Other> cast() const {
+    MechanismInput<Other> o;
+    o.currents = currents.template cast<Other>();
+    o.cart = cart.template cast<Other>();
+    o.cart_rate = cart_rate.template cast<Other>();
+    o.cart_acceleration = cart_acceleration.template cast<Other>();
+    o.tip_force = tip_force.template cast<Other>();
+    return o;
+  }
+};
+
+/// Cable i at one instant.
+template <class Scalar>
+struct MechanismCable {
+  CableShape<Scalar> shape;
+  Vector3<Scalar> pull;  ///< g_i = d chi_i / d P, along the cable from drive to tip [-]
+  Scalar dL;             ///< L_i' [m/s]
+  Scalar chi, dchi;      ///< stretch from the tip's motion [m] and its rate [m/s]
+  Scalar xi, dxi;        ///< extension [m] and its rate [m/s] (M4)
+  Scalar elastic;        ///< (kL xi + bL xi') / L before the cable law [N]
+  Scalar force;          ///< F_i after the cable law [N]
+};
+
+/// The workspace of one mechanism: constants of the rest geometry and every quantity of
+/// the last evaluation (Pinocchio's Model/Data split: the description stays const).
+/// Built once per mechanism; evaluations then allocate nothing.
+template <class Scalar>
+struct MechanismData {
+  MechanismLayout layout;
+  std::vector<PulleyFrame<Scalar>> frames;  ///< per cable
+  std::vector<Scalar> rest_length, rest_angle, rho;  ///< L_i0 [m], a_i0 [rad], r_i - r [m]
+  std::vector<MechanismCable<Scalar>> cables;
+  Vector3<Scalar> tip, tip_rate;       ///< P [m], P' [m/s]
+  DynamicVector<Scalar> deflection;    ///< w_j = sum_n q_jn [m]
+  DynamicVector<Scalar> cable_pull;    ///< F_tip,j (M3) [N]
+
+  /// @throws std::invalid_argument if `m` is not a valid description (validate()).
+  explicit MechanismData(const Mechanism<Scalar>& m) : layout(m) {
+    validate(m);
+    const int N = m.cableCount();
+    for (int i = 0; i < N; ++i) {
+      frames.push_back(pulleyFrame(m, i));
+      const Scalar r = m.cables[static_cast<std::size_t>(i)].radius - m.tip_radius;
+      const Vector3<Scalar> D = m.tip_rest - m.cables[static_cast<std::size_t>(i)].anchor;
+      const CableShape<Scalar> s = cableShape(m.name, i, Scalar(D.dot(frames.back().u)), Scalar(D[1]),
+                                              Scalar(D.dot(frames.back().n)), r);
+      rho.push_back(r);
+      rest_length.push_back(s.L);
+      rest_angle.push_back(s.angle);
+    }
+    cables.resize(static_cast<std::size_t>(N));
+    deflection = DynamicVector<Scalar>::Zero(m.directionCount());
+    cable_pull = deflection;
+  }
+};
+
+/// Evaluates the tip and every cable (M3, M4) at state `s` (positions then rates, as
+/// MechanismLayout) and the cart's motion in `u`; results in `data`.
+/// @throws std::domain_error for an impossible cable geometry (see cableShape).
+template <class Scalar>
+void computeCables(const Mechanism<Scalar>& m, MechanismData<Scalar>& data, const StateRef<Scalar>& s,
+                   const MechanismInput<Scalar>& u) {
+  const MechanismLayout& l = data.layout;
+  data.tip = m.tip_rest;
+  data.tip_rate.setZero();
+  for (int j = 0; j < l.directions; ++j) {
+    Scalar w(0), dw(0);
+    for (int n = 0; n < l.modes; ++n) {
+      w += s[l.mode(j, n)];
+      dw += s[l.rate(l.mode(j, n))];
+    }
+    data.deflection[j] = w;
+    const Vector3<Scalar>& e = m.directions[static_cast<std::size_t>(j)].axis;
+    data.tip += e * (u.cart[j] + w);
+    data.tip_rate += e * (u.cart_rate[j] + dw);
+  }
+  data.cable_pull.setZero();
+  for (int i = 0; i < l.cables; ++i) {
+    const CableSpec<Scalar>& spec = m.cables[static_cast<std::size_t>(i)];
+    const PulleyFrame<Scalar>& f = data.frames[static_cast<std::size_t>(i)];
+    const std::size_t k = static_cast<std::size_t>(i);
+    MechanismCable<Scalar>& c = data.cables[k];
+    const Vector3<Scalar> D = data.tip - spec.anchor;
+    c.shape = cableShape(m.name, i, Scalar(D.dot(f.u)), Scalar(D[1]), Scalar(D.dot(f.n)), data.rho[k]);
+    c.pull = c.shape.g_h * f.u + c.shape.g_w * f.n;
+    c.pull[1] += c.shape.g_v;
+    c.dL = D.dot(data.tip_rate) / c.shape.L;  // L^2 = |D|^2 - rho^2
+    c.chi = c.shape.L - data.rest_length[k] + data.rho[k] * (c.shape.angle - data.rest_angle[k]);
+    c.dchi = c.pull.dot(data.tip_rate);
+    const Scalar wound = Scalar(spec.winding) * spec.radius;
+    c.xi = c.chi + wound * s[l.drive(i)];
+    c.dxi = c.dchi + wound * s[l.rate(l.drive(i))];
+    c.elastic = (spec.kL * c.xi + spec.bL * c.dxi) / c.shape.L;
+    c.force = spec.law == CableLaw::tensionOnly && value(c.elastic) < 0.0 ? Scalar(0) : c.elastic;
+    for (int j = 0; j < l.directions; ++j)
+      data.cable_pull[j] -= c.force * c.pull.dot(m.directions[static_cast<std::size_t>(j)].axis);
+  }
+}
+
+/// Drive i's friction torque bM phi' + tau_C tanh(phi'/v_C) [N m] (M2).
+template <class Scalar>
+Scalar driveFriction(const DriveSpec<Scalar>& d, const Scalar& rate) {
+  using std::tanh;
+  Scalar t = d.damping * rate;
+  if (value(d.coulomb) > 0.0) t += d.coulomb * tanh(rate / d.coulomb_velocity);
+  return t;
+}
+
+/// The state's time derivative (M1-M4) into `ds`; `data` holds the forces afterwards.
+/// @throws std::domain_error for an impossible cable geometry.
+template <class Scalar>
+void mechanismRhs(const Mechanism<Scalar>& m, MechanismData<Scalar>& data, const StateRef<Scalar>& s,
+                  const MechanismInput<Scalar>& u, StateOut<Scalar> ds) {
+  computeCables(m, data, s, u);
+  const MechanismLayout& l = data.layout;
+  const int P = l.positions();
+  for (int k = 0; k < P; ++k) ds[k] = s[P + k];
+  for (int i = 0; i < l.cables; ++i) {
+    const DriveSpec<Scalar>& d = m.drives[static_cast<std::size_t>(i)];
+    const CableSpec<Scalar>& c = m.cables[static_cast<std::size_t>(i)];
+    const Scalar rate = s[l.rate(l.drive(i))];
+    ds[l.rate(l.drive(i))] = (d.torque_constant * u.currents[i] -
+                              Scalar(c.winding) * c.radius * data.cables[static_cast<std::size_t>(i)].force -
+                              driveFriction(d, rate)) / d.inertia;
+  }
+  for (int j = 0; j < l.directions; ++j) {
+    const Scalar load = data.cable_pull[j] + u.tip_force[j];
+    for (int n = 0; n < l.modes; ++n) {
+      const StructureMode<Scalar>& mode = m.directions[static_cast<std::size_t>(j)].modes[static_cast<std::size_t>(n)];
+      const int q = l.mode(j, n);
+      ds[l.rate(q)] = (load - mode.damping * s[l.rate(q)] - mode.stiffness * s[q] -
+                       mode.participation * u.cart_acceleration[j]) / mode.mass;
+    }
+  }
+}
+
+}  // namespace cablestiff
