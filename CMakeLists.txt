@@ -74,7 +74,7 @@ endif()
 if(CABLESTIFF_COMPILED)
   add_library(cablestiff_compiled STATIC
     src/loops_torque.cpp src/loops_position.cpp src/observer_design.cpp src/variants.cpp src/linear.cpp src/identification.cpp
-    src/json.cpp)
+    src/mechanism.cpp src/json.cpp)
   add_library(cablestiff::compiled ALIAS cablestiff_compiled)
   set_target_properties(cablestiff_compiled PROPERTIES EXPORT_NAME compiled OUTPUT_NAME cablestiff
                                                        POSITION_INDEPENDENT_CODE ON)

@@ -7,6 +7,8 @@
 #include <cablestiff/analysis/frf.hpp>
 #include <cablestiff/excitation.hpp>
 #include <cablestiff/linearize.hpp>
+#include <cablestiff/mechanism/cascade.hpp>
+#include <cablestiff/mechanism/presets.hpp>
 #include <cablestiff/sim/closed_loop.hpp>
 
 #include <benchmark/benchmark.h>
@@ -59,6 +61,38 @@ void BM_ControllerObserverStep(benchmark::State& state) {
   state.SetLabel("torque mode, one sample: observer update + cascade");
 }
 BENCHMARK(BM_ControllerObserverStep);
+
+// The generic cascade's laws at one instant (mechanism/cascade.hpp, no observer): the
+// paper's stand with its preload distribution (arg 0), the four-cable quill with the
+// improved closed form (arg 1); heap allocations counted.
+void BM_MechanismCascadeStep(benchmark::State& state) {
+  const bool quill = state.range(0) == 1;
+  const Mechanism<double> m = quill ? quill4() : paperStand();
+  MechanismCascadeSettings s;
+  s.method = quill ? TensionMethod::improved : TensionMethod::preload;
+  MechanismCascade cascade(m, s);
+  const Eigen::VectorXd c = cascade.restFilter();
+  const MechanismLayout l(m);
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(l.states());
+  x.head(l.cables) = c.head(l.cables);
+  TipReference r(l.directions);
+  MechanismCascadeOutput out(l.cables, l.directions);
+  double t = 0;
+  long allocations = 0;
+  for (auto _ : state) {
+    t += 1e-3;
+    x[l.mode(0, 0)] = 1e-5 * std::sin(t);  // a new state every call
+    const long before = allocation_counter::allocations;
+    allocation_counter::counting = true;
+    cascade.evaluate(c, x, r, out);
+    allocation_counter::counting = false;
+    allocations += allocation_counter::allocations - before;
+    benchmark::DoNotOptimize(out.currents[0]);
+  }
+  state.counters["allocations"] = static_cast<double>(allocations);
+  state.SetLabel(quill ? "four-cable quill, improved closed form" : "paper stand, preload distribution");
+}
+BENCHMARK(BM_MechanismCascadeStep)->Arg(0)->Arg(1);
 
 template <bool Automatic>
 void BM_TorquePlantJacobian(benchmark::State& state) {

@@ -1,18 +1,24 @@
 // Reproduces the paper (issue "One command reproduces the paper"): the beam, cable and
 // drive identification from generated records (section 2.1), tracking in both modes
 // (Figs. 10, 12), the frequency responses of every variant (Figs. 9, 11) and the
-// stiffness study, into one folder (--out, default results/): summary.json (SI units;
+// stiffness study, and figures of the mechanisms beyond the stand (docs/mechanisms.md),
+// into one folder (--out, default results/): summary.json (SI units;
 // "sampled" is the stand's 1 kHz loop, "continuous" the continuous-time loop; paper.*
 // the paper's values), the CSV series and PNG figures behind every number, and report.md,
 // a table paper against library with the figures. --quick shortens the chirp (20 s
 // sweep) for tests.
 #include <cablestiff/analysis/chatter.hpp>
+#include <cablestiff/analysis/spillover.hpp>
 #include <cablestiff/analysis/stiffness.hpp>
 #include <cablestiff/identification/beam.hpp>
 #include <cablestiff/identification/drives.hpp>
 #include <cablestiff/identification/experiments.hpp>
 #include <cablestiff/io/csv.hpp>
+#include <cablestiff/mechanism/presets.hpp>
+#include <cablestiff/mechanism/tip_paths.hpp>
+#include <cablestiff/sim/mechanism_loop.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -225,6 +231,40 @@ int main(int argc, char** argv) {
     }
     s.set("chatter.controlled_over_beam", b_torque / b_beam);
 
+    // Mechanisms beyond the stand (docs/mechanisms.md): the three-mode cantilever's
+    // undamped frequencies, and the four-cable quill under the generic cascade (improved
+    // distribution in [10, 100] N around 30 N) on a 1 mm circle at 2 Hz, faded in over 0.5 s.
+    const Mechanism<double> cantilever = paperStandModal(3);
+    for (int n = 0; n < 3; ++n) {
+      const StructureMode<double>& q = cantilever.directions[0].modes[static_cast<std::size_t>(n)];
+      s.set("mechanisms.cantilever.f_hz." + std::to_string(n + 1), std::sqrt(q.stiffness / q.mass) / (2 * 3.14159265358979323846));
+    }
+    {
+      MechanismCascadeSettings quill_settings;
+      quill_settings.method = TensionMethod::improved;
+      IntegratorOptions quill_options;
+      quill_options.rtol = 1e-10;
+      quill_options.atol = 1e-13;
+      const Series circle = simulateMechanismLoop(
+          MechanismLoop<12, 6, FadedCircle>(quill4(), MechanismCascade(quill4(), quill_settings), FadedCircle{}), 2.0,
+          {}, 1e-3, quill_options);
+      double peak = 0, f_min = 1e300, f_max = -1e300;
+      for (const char* e : {"e_x", "e_z"})
+        for (double v : circle[e]) peak = std::max(peak, std::abs(v));
+      for (const char* F : {"F1", "F2", "F3", "F4"})
+        for (double v : circle[F]) f_min = std::min(f_min, v), f_max = std::max(f_max, v);
+      s.set("mechanisms.quill4.circle.peak_error_m", peak);
+      s.set("mechanisms.quill4.F_min_n", f_min);
+      s.set("mechanisms.quill4.F_max_n", f_max);
+      writeCsv(circle, out + "/quill4_circle.csv");
+      std::printf("quill, 1 mm circle at 2 Hz: peak TCP error %.3g m, cable forces %.4f..%.4f N\n", peak, f_min, f_max);
+    }
+    // Spillover: the stand's sampled cascade, built on the lumped beam, on the two-mode
+    // cantilever: the one-sample map's spectral radius at rest.
+    const double spillover = sampledCascadeRestOnMechanism<8>(paperStandModal(2), paper).spectral_radius;
+    s.set("mechanisms.spillover.m2.spectral_radius", spillover);
+    std::printf("spillover, sampled cascade on the two-mode cantilever: spectral radius %.9f\n", spillover);
+
     // The paper's own values (section 2.1, 4.1.1, 4.2.1).
     const double paper_values[][2] = {{10.8108, 0}, {4.635e-3, 0}, {10.8109, 0}, {4604.75, 0}, {0.998, 0}, {0.63, 0},
                                       {16432, 0}, {131, 0}, {7.98e-4, 0}, {8.74e-4, 0}, {0.15, 0}, {0.20, 0},
@@ -270,6 +310,14 @@ int main(int argc, char** argv) {
            s[std::string("chatter.") + v + ".b_lim_abs_m"]);
     line("chatter: the torque-mode control's limit over the beam alone's", "raised (motivation, not quantified)",
          s["chatter.controlled_over_beam"]);
+    for (int n = 1; n <= 3; ++n)
+      line("three-mode cantilever: undamped eigenfrequency " + std::to_string(n) + " [Hz]",
+           n == 1 ? "10.8109 (the beam's, Fig. 5)" : "-", s["mechanisms.cantilever.f_hz." + std::to_string(n)]);
+    line("four-cable quill, 1 mm circle at 2 Hz: peak TCP error [m]", "-", s["mechanisms.quill4.circle.peak_error_m"]);
+    line("four-cable quill, 1 mm circle: cable forces min [N] (pre-load 30 N)", "-", s["mechanisms.quill4.F_min_n"]);
+    line("four-cable quill, 1 mm circle: cable forces max [N]", "-", s["mechanisms.quill4.F_max_n"]);
+    line("the stand's sampled cascade on the two-mode cantilever: spectral radius (< 1: stable)", "-",
+         s["mechanisms.spillover.m2.spectral_radius"]);
     line("torque mode, sampled: F2 min [N] (pre-load 30 N)", "-", s["tracking.sampled.torque.F2_min_n"]);
     line("torque mode, sampled: F2 max [N]", "-", s["tracking.sampled.torque.F2_max_n"]);
     line("beam alone FRF peak [Hz]", "10.81", s["frf.beam_alone.peak_hz"]);

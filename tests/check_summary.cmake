@@ -154,6 +154,27 @@ pinned(chatter.torque.b_lim_abs_m 7.389498276e-06 7.4e-14)
 pinned(chatter.position.b_lim_abs_m 7.322685493e-06 7.3e-14)
 pinned(chatter.controlled_over_beam 172.3140086 1.7e-6)
 
+# Mechanisms (docs/mechanisms.md). The three-mode cantilever's undamped frequencies
+# against the independent Euler-Bernoulli figures f_1 (beta_n / beta_1)^2 (10.8109,
+# 67.7508, 189.7041 Hz, to half a unit of their last digit). The quill's 1 mm circle at
+# 2 Hz under its exact model: the continuous loop linearises exactly, so the TCP error is
+# the integrator's (rtol 1e-10: 6.6e-13 m; pinned below 3e-11 m, the test's bound), and
+# the cable forces stay in the window [10, 100] N, pinned at 1e-6 N (the forces move by
+# kL / L times the integrator's error).
+pinned(mechanisms.cantilever.f_hz.1 10.8109 5e-5)
+pinned(mechanisms.cantilever.f_hz.2 67.7508 5e-5)
+pinned(mechanisms.cantilever.f_hz.3 189.7041 5e-5)
+between(mechanisms.quill4.circle.peak_error_m 0 3e-11)
+between(mechanisms.quill4.F_min_n 10 100)
+between(mechanisms.quill4.F_max_n 10 100)
+pinned(mechanisms.quill4.F_min_n 29.91861 1e-5)
+pinned(mechanisms.quill4.F_max_n 30.08139 1e-5)
+# The stand's sampled cascade on the two-mode cantilever stays stable; its slowest pole
+# is the continuous loop's exp(s Ts) within 8e-7 (tests/test_spillover.cpp), pinned at
+# 1e-8 (the map's Jacobian by central differences: ~5e-9 of a column).
+between(mechanisms.spillover.m2.spectral_radius 0 1)
+pinned(mechanisms.spillover.m2.spectral_radius 0.997086899 1e-8)
+
 # Every key of summary.json other than the paper's own figures is checked above.
 function(leaves out)  # ARGN: the path of an object or value in the JSON
   string(JSON type TYPE "${json}" ${ARGN})

@@ -6,16 +6,13 @@
 #include <cmath>
 #include <random>
 
-#include "cablestiff/control/cascade.hpp"
 #include "cablestiff/jacobian.hpp"
-#include "cablestiff/mechanism/continuous_loop.hpp"
 #include "cablestiff/mechanism/energy.hpp"
 #include "cablestiff/mechanism/presets.hpp"
 #include "cablestiff/mechanism/statics.hpp"
 #include "cablestiff/mechanism/system.hpp"
 #include "cablestiff/plant.hpp"
 #include "cablestiff/sim/integrator.hpp"
-#include "cablestiff/trajectory.hpp"
 
 namespace cs = cablestiff;
 
@@ -350,7 +347,7 @@ TEST(Mechanism, FloatAndAutoDiffAgreeWithDouble) {
   // ~1e-3 kg m^2 rotors).
   EXPECT_LT((dfl.cast<double>() - d).norm(), 1e-4 * d.norm());
 
-  using AD = cs::AutoDiff<2>;
+  using AD = cs::JacobianScalar;  // the Jacobian tests' scalar: compiled once
   const cs::Mechanism<AD> ma = m.cast<AD>();
   cs::MechanismData<AD> da(ma);
   Eigen::Matrix<AD, 12, 1> xa = x.cast<AD>();
@@ -431,159 +428,6 @@ TEST(Mechanism, BadDescriptionsAreNamed) {
   // Rest tensions that do not balance.
   const cs::DynamicVector<double> unbalanced = cs::DynamicVector<double>::LinSpaced(4, 30, 60);
   EXPECT_THROW(cs::mechanismRest(cs::quill4(), unbalanced), std::invalid_argument);
-}
-
-// The generic cascade on the paper's stand is the paper's cascade (control/cascade.hpp):
-// the same filter rates and currents at random states, references and filter states.
-TEST(MechanismCascade, PaperStandIsThePapersCascade) {
-  const cs::Parameters<double> p;
-  const cs::CascadeModel<double> paper(p, cs::ControlGains{}, 30.0);
-  cs::MechanismCascadeSettings settings;
-  settings.bounds = {0, 1000, 30};  // the paper's laws have no window
-  cs::MechanismCascade generic(cs::paperStand(p), settings);
-  const cs::PreloadedRest<double> rest = cs::preloadedRest(p);
-  std::mt19937 rng(3);
-  std::uniform_real_distribution<double> U(-1.0, 1.0);
-  cs::MechanismCascadeOutput out(2, 1);
-  double worst_rate = 0, worst_current = 0;
-  for (int trial = 0; trial < 200; ++trial) {
-    cs::PlantState<double> m = rest.state;
-    m[cs::idx::phi1] += 0.01 * U(rng), m[cs::idx::phi2] += 0.01 * U(rng), m[cs::idx::xn] += 3e-4 * U(rng);
-    m[cs::idx::dphi1] = 0.5 * U(rng), m[cs::idx::dphi2] = 0.5 * U(rng), m[cs::idx::dxn] = 0.02 * U(rng);
-    const cs::ReferenceOf<double> r{1e-3 * U(rng), 0.02 * U(rng), 0.5 * U(rng), 20 * U(rng)};
-    const cs::FilterState<double> c(rest.state[cs::idx::phi1] + 0.01 * U(rng),
-                                    rest.state[cs::idx::phi2] + 0.01 * U(rng), 1e-6 * U(rng));
-    const cs::CascadeOutput<double> want =
-        cs::evaluateCascade(paper, c, m, r, cs::DriveMode::torque, false);
-    Eigen::Matrix<double, 6, 1> g;
-    g << m[0], m[1], m[2] - r.x, m[3], m[4], m[5] - r.dx;
-    cs::TipReference tr(1);
-    tr.x << r.x, tr.dx << r.dx, tr.ddx << r.ddx, tr.dddx << r.dddx;
-    generic.evaluate(c, g, tr, out);
-    ASSERT_TRUE(out.feasible) << trial;  // every cable taut: 30 N +- 15 N
-    for (int k = 0; k < 3; ++k)
-      worst_rate = std::max(worst_rate, std::abs(out.rates[k] - want.rates[k]) / (1 + std::abs(want.rates[k])));
-    worst_current = std::max({worst_current, std::abs(out.currents[0] - want.currents.i1),
-                              std::abs(out.currents[1] - want.currents.i2)});
-  }
-  std::printf("generic against the paper's cascade: rates %.2e, currents %.2e A\n", worst_rate, worst_current);
-  // The same laws in another order of arithmetic: 9e-15 and 2e-14 A measured.
-  EXPECT_LT(worst_rate, 1e-13);
-  EXPECT_LT(worst_current, 2e-13);  // [A]
-}
-
-// A circle of radius R [m] at f [Hz] in the x-z plane, faded in over the first `ramp`
-// seconds by the septic 35s^4 - 84s^5 + 70s^6 - 20s^7 (C3: every derivative the cascade
-// feeds forward is continuous).
-struct FadedCircle {
-  double R = 1e-3, f = 2.0, ramp = 0.5;
-  void operator()(double t, cs::TipReference& r) const {
-    const double w = 2 * 3.14159265358979323846 * f;
-    const double c = std::cos(w * t), s = std::sin(w * t);
-    // The circle through the rest point, (R (cos - 1), R sin), and its derivatives.
-    const double bx[4] = {R * (c - 1), -R * w * s, -R * w * w * c, R * w * w * w * s};
-    const double bz[4] = {R * s, R * w * c, -R * w * w * s, -R * w * w * w * c};
-    double e[4] = {1, 0, 0, 0};
-    if (t < ramp) {
-      const double u = t / ramp, u2 = u * u, u3 = u2 * u;
-      e[0] = u2 * u2 * (35 - 84 * u + 70 * u2 - 20 * u3);
-      e[1] = u3 * (140 - 420 * u + 420 * u2 - 140 * u3) / ramp;
-      e[2] = u2 * (420 - 1680 * u + 2100 * u2 - 840 * u3) / (ramp * ramp);
-      e[3] = u * (840 - 5040 * u + 8400 * u2 - 4200 * u3) / (ramp * ramp * ramp);
-    }
-    const double* b[2] = {bx, bz};
-    for (int j = 0; j < 2; ++j) {
-      // (e b)^(k) by Leibniz.
-      r.x[j] = e[0] * b[j][0];
-      r.dx[j] = e[1] * b[j][0] + e[0] * b[j][1];
-      r.ddx[j] = e[2] * b[j][0] + 2 * e[1] * b[j][1] + e[0] * b[j][2];
-      r.dddx[j] = e[3] * b[j][0] + 3 * e[2] * b[j][1] + 3 * e[1] * b[j][2] + e[0] * b[j][3];
-    }
-  }
-};
-
-// The paper's C3 moves along x, and half of them backwards along z at once.
-struct DiagonalMoves {
-  cs::MoveSequence moves = cs::defaultMoves(cs::MoveProfile::c3);
-  void operator()(double t, cs::TipReference& r) const {
-    const cs::Reference m = moves.evaluate(t);
-    r.x << m.x, -0.5 * m.x;
-    r.dx << m.dx, -0.5 * m.dx;
-    r.ddx << m.ddx, -0.5 * m.ddx;
-    r.dddx << m.dddx, -0.5 * m.dddx;
-  }
-};
-
-struct QuillRun {
-  double peak_error = 0, f_min = 1e300, f_max = -1e300;
-};
-
-template <class ReferenceFn>
-QuillRun runQuill(ReferenceFn reference, double duration, std::vector<double> breakpoints) {
-  cs::MechanismCascadeSettings s;
-  s.method = cs::TensionMethod::improved;  // [10, 100] N around 30 N
-  using Loop = cs::MechanismLoop<12, 6, ReferenceFn>;
-  Loop loop(cs::quill4(), cs::MechanismCascade(cs::quill4(), s), reference);
-  const typename Loop::State x0 = loop.restState();
-  cs::IntegratorOptions o;
-  o.rtol = 1e-10;
-  o.atol = 1e-13;
-  QuillRun run;
-  cs::MechanismData<double> data(loop.plant());
-  cs::integrateObserved(loop, 0.0, x0, cs::sampleTimes(duration, 1e-3), std::move(breakpoints), o,
-                        [&](double t, const typename Loop::State& x) {
-                          const cs::TipReference& r = loop.reference(t);
-                          cs::MechanismInput<double> u(loop.plant());
-                          u.cart = r.x, u.cart_rate = r.dx;
-                          const Eigen::Matrix<double, 12, 1> plant = x.template head<12>();
-                          cs::computeCables(loop.plant(), data, plant, u);
-                          // TCP error: the tip's deflection from the cart, which is at the reference.
-                          run.peak_error = std::max(run.peak_error, data.deflection.cwiseAbs().maxCoeff());
-                          for (const auto& c : data.cables)
-                            run.f_min = std::min(run.f_min, c.force), run.f_max = std::max(run.f_max, c.force);
-                        });
-  return run;
-}
-
-// The four-cable quill tracks a circle and a two-direction move with every cable force
-// inside [10 N, 100 N]; its exact model makes the continuous loop's error the
-// integrator's.
-TEST(MechanismCascade, QuillTracksACircleAndAMoveWithinTheTensionWindow) {
-  const QuillRun circle = runQuill(FadedCircle{}, 2.0, {});
-  std::printf("quill, 1 mm circle at 2 Hz: peak error %.3e m, cable forces %.6f..%.6f N\n", circle.peak_error,
-              circle.f_min, circle.f_max);
-  EXPECT_LT(circle.peak_error, 3e-11);  // the integrator's rtol 1e-10: 7e-13 and 7e-12 m measured
-  EXPECT_GT(circle.f_min, 10.0);
-  EXPECT_LT(circle.f_max, 100.0);
-  const DiagonalMoves moves;
-  const QuillRun move = runQuill(moves, moves.moves.duration(), moves.moves.breakpoints());
-  std::printf("quill, diagonal moves: peak error %.3e m, cable forces %.6f..%.6f N\n", move.peak_error,
-              move.f_min, move.f_max);
-  EXPECT_LT(move.peak_error, 3e-11);
-  EXPECT_GT(move.f_min, 10.0);
-  EXPECT_LT(move.f_max, 100.0);
-}
-
-// A wrench the window cannot give ends the run with the time, the wrench and the bounds.
-TEST(MechanismCascade, AnInfeasibleWrenchNamesTheTime) {
-  cs::MechanismCascadeSettings s;
-  s.method = cs::TensionMethod::improved;
-  s.bounds = {29.95, 30.05, 30};  // the circle needs 30 +- 0.08 N
-  using Loop = cs::MechanismLoop<12, 6, FadedCircle>;
-  Loop loop(cs::quill4(), cs::MechanismCascade(cs::quill4(), s), FadedCircle{});
-  const Loop::State x0 = loop.restState();
-  try {
-    cs::integrateObserved(loop, 0.0, x0, cs::sampleTimes(1.0, 1e-3), {}, cs::IntegratorOptions{},
-                          [](double, const Loop::State&) {});
-    ADD_FAILURE() << "no infeasible wrench";
-  } catch (const cs::InfeasibleTensionsAt& e) {
-    const std::string what = e.what();
-    EXPECT_NE(what.find("no cable tensions within [29.95, 30.05] N give the tip force ("), std::string::npos) << what;
-    EXPECT_NE(what.find(" at t = "), std::string::npos) << what;
-    EXPECT_GT(e.time(), 0.0);
-    EXPECT_LT(e.time(), 1.0);
-    EXPECT_EQ(e.wrench().size(), 2);
-  }
 }
 
 }  // namespace

@@ -72,6 +72,25 @@ struct Rk4SampleFlow {
 
 namespace detail {
 
+/// d next(z) / dz of a one-sample map `loop` (next(z)) by central differences, column j
+/// with the step h_j = 1e-3 max(1e-2, |z_j|) (units of z_j). For the stand the truncation
+/// error (h^2/6 of the map's third derivative) is then below 2e-10 of a column and the
+/// rounding (the map's, ~1e-13 in the state's units, over 2 h) below ~5e-9; smaller steps
+/// are worse (1e-6 of the state: ~1e-6 of a column).
+template <class Loop, class State>
+Eigen::Matrix<double, State::RowsAtCompileTime, State::RowsAtCompileTime> mapJacobian(const Loop& loop, const State& z) {
+  constexpr int n = State::RowsAtCompileTime;
+  Eigen::Matrix<double, n, n> J;
+  for (int j = 0; j < n; ++j) {
+    const double h = 1e-3 * std::max(1e-2, std::abs(z[j]));
+    State zp = z, zm = z;
+    zp[j] += h;
+    zm[j] -= h;
+    J.col(j) = (loop.next(zp) - loop.next(zm)) / (zp[j] - zm[j]);
+  }
+  return J;
+}
+
 /// The sampled torque loop with the reference resting at 0, for maps from one sample to
 /// the next. Flow: `flow(sys, x0, duration)` returns the state of the plant system `sys`
 /// (a TorqueModeSystem) `duration` [s] after x0.
@@ -116,22 +135,8 @@ class SampledTorqueLoop {
     return out;
   }
 
-  /// dz_{k+1}/dz_k by central differences, column j with the step
-  /// h_j = 1e-3 max(1e-2, |z_j|) (units of z_j). For the stand the truncation error
-  /// (h^2/6 of the map's third derivative) is then below 2e-10 of a column and the
-  /// rounding (the map's, ~1e-13 in the state's units, over 2 h) below ~5e-9; smaller
-  /// steps are worse (1e-6 of the state: ~1e-6 of a column).
-  Eigen::Matrix<double, size, size> jacobian(const State& z) const {
-    Eigen::Matrix<double, size, size> J;
-    for (int j = 0; j < size; ++j) {
-      const double h = 1e-3 * std::max(1e-2, std::abs(z[j]));
-      State zp = z, zm = z;
-      zp[j] += h;
-      zm[j] -= h;
-      J.col(j) = (next(zp) - next(zm)) / (zp[j] - zm[j]);
-    }
-    return J;
-  }
+  /// dz_{k+1}/dz_k by central differences (mapJacobian).
+  Eigen::Matrix<double, size, size> jacobian(const State& z) const { return mapJacobian(*this, z); }
 
  private:
   static const LoopSettings& checked(const LoopSettings& o) {
@@ -185,6 +190,25 @@ struct SampledLoopRest {
   double spectral_radius;    ///< the largest |eigenvalue| of the Jacobian
 };
 
+namespace detail {
+/// The fixed point of a one-sample map `loop` (next(z), jacobian(z)) by Newton's method
+/// from z0, with its Jacobian and spectral radius there.
+/// @throws std::runtime_error naming `what` if Newton's method does not converge in 20 steps.
+template <class Loop>
+SampledLoopRest mapRest(const Loop& loop, const typename Loop::State& z0, const char* what) {
+  using State = typename Loop::State;
+  using Matrix = Eigen::Matrix<double, Loop::size, Loop::size>;
+  // The map's rounding (about 1e-13 of the state) through (J - I)^-1, large with the
+  // spectral radius near 1 (0.997 for the stand), leaves up to ~1e-12 in Newton's step:
+  // it stops below 1e-11.
+  const State z = newton(
+      z0, [&](const State& x) { return State(loop.next(x) - x); },
+      [&](const State& x) { return Matrix(loop.jacobian(x) - Matrix::Identity()); }, 1e-11, 20, what);
+  const Matrix Jz = loop.jacobian(z);
+  return {z, Jz, Jz.eigenvalues().cwiseAbs().maxCoeff()};
+}
+}  // namespace detail
+
 /// The one-sample map's fixed point by Newton's method from the continuous loop's
 /// equilibrium (loopEquilibrium), with the Jacobian and spectral radius there.
 /// @throws std::runtime_error if Newton's method does not converge in 20 steps; as
@@ -193,17 +217,7 @@ template <template <DriveMode> class ObserverOf = LuenbergerObserver, class Flow
 SampledLoopRest sampledLoopRest(const Parameters<double>& plant, const LoopSettings& o, const Flow& flow = {}) {
   using Loop = detail::SampledTorqueLoop<ObserverOf, Flow>;
   const Loop loop(plant, o, flow);
-  using State = typename Loop::State;
-  using Matrix = Eigen::Matrix<double, Loop::size, Loop::size>;
-  // The map's rounding (about 1e-13 of the state) through (J - I)^-1, large with the
-  // spectral radius near 1 (0.997 for the stand), leaves up to ~1e-12 in Newton's step:
-  // it stops below 1e-11.
-  const State z = newton(
-      Loop::stateOf(loopEquilibrium<ObserverOf>(plant, o)), [&](const State& x) { return State(loop.next(x) - x); },
-      [&](const State& x) { return Matrix(loop.jacobian(x) - Matrix::Identity()); }, 1e-11, 20,
-      "the sampled loop's fixed point");
-  const Matrix Jz = loop.jacobian(z);
-  return {z, Jz, Jz.eigenvalues().cwiseAbs().maxCoeff()};
+  return detail::mapRest(loop, Loop::stateOf(loopEquilibrium<ObserverOf>(plant, o)), "the sampled loop's fixed point");
 }
 
 }  // namespace cablestiff

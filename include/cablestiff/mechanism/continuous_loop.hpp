@@ -55,7 +55,8 @@ class MechanismLoop {
         input_(plant_),
         r_(plant_.directionCount()),
         out_(plant_.cableCount(), plant_.directionCount()),
-        seen_(Eigen::VectorXd::Zero(model_layout_.states())) {
+        seen_(Eigen::VectorXd::Zero(model_layout_.states())),
+        tip_force_(Eigen::VectorXd::Zero(layout_.directions)) {
     if (layout_.states() != PlantSize || cascade_.filterSize() != FilterSize ||
         model_layout_.cables != layout_.cables || model_layout_.directions != layout_.directions) {
       std::ostringstream os;
@@ -91,6 +92,7 @@ class MechanismLoop {
       throw InfeasibleTensionsAt(t, InfeasibleTensions(os.str(), out_.wrench, b));
     }
     input_.currents = out_.currents;
+    input_.tip_force = tip_force_;
     input_.cart = r_.x;
     input_.cart_rate = r_.dx;
     input_.cart_acceleration = r_.ddx;
@@ -98,6 +100,10 @@ class MechanismLoop {
     mechanismRhs(plant_, data_, x.template head<PlantSize>(), input_, dp);
     dxdt << dp, out_.rates;
   }
+
+  /// The external force on the tip along each direction [N] (zero unless set): a
+  /// disturbance the controller does not know of.
+  Eigen::VectorXd& tipForce() { return tip_force_; }
 
   /// The last evaluation's cascade output and plant workspace (cable forces).
   const MechanismCascadeOutput& output() const { return out_; }
@@ -136,6 +142,7 @@ class MechanismLoop {
   mutable TipReference r_;
   mutable MechanismCascadeOutput out_;
   mutable Eigen::VectorXd seen_;
+  Eigen::VectorXd tip_force_;
 };
 
 }  // namespace cablestiff

@@ -1,0 +1,66 @@
+#pragma once
+/// @file sim/mechanism_loop.hpp
+/// Runs a mechanism's continuous loop (mechanism/continuous_loop.hpp) and records it
+/// (docs/mechanisms.md, "The cascade"). Needs SUNDIALS (sim/integrator.hpp).
+
+#include <algorithm>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "cablestiff/mechanism/continuous_loop.hpp"
+#include "cablestiff/series.hpp"
+#include "cablestiff/sim/integrator.hpp"
+
+namespace cablestiff {
+
+/// Integrates `loop` from its rest for `duration` [s], restarting at `breakpoints` (the
+/// reference's), and records every `record_period` [s]: t [s]; per direction <dir> the
+/// reference x_d_<dir> [m] and the TCP error e_<dir> = x_d - x_n [m]; per cable F<i> [N];
+/// per drive i<i> [A].
+/// @throws InfeasibleTensionsAt where the cascade finds no tensions; IntegrationError.
+template <class Loop>
+Series simulateMechanismLoop(Loop loop, double duration, std::vector<double> breakpoints, double record_period,
+                             const IntegratorOptions& options = {}) {
+  const Mechanism<double> plant = loop.plant();
+  const MechanismLayout l(plant);
+  const typename Loop::State x0 = loop.restState();
+  MechanismData<double> data(plant);
+  MechanismInput<double> u(plant);
+  std::vector<std::vector<double>> columns(static_cast<std::size_t>(1 + 2 * l.directions + 2 * l.cables));
+  Loop probe = loop;  // evaluates the currents at the recorded states
+  integrateObserved(std::move(loop), 0.0, x0, sampleTimes(duration, record_period), std::move(breakpoints), options,
+                    [&](double t, const typename Loop::State& x) {
+                      typename Loop::State dx;
+                      probe.rhs(t, x, dx);
+                      const TipReference& r = probe.reference(t);
+                      u.cart = r.x;
+                      u.cart_rate = r.dx;
+                      computeCables(plant, data, x.head(l.states()), u);
+                      std::size_t k = 0;
+                      columns[k++].push_back(t);
+                      for (int j = 0; j < l.directions; ++j) {
+                        columns[k++].push_back(r.x[j]);
+                        columns[k++].push_back(-data.deflection[j]);
+                      }
+                      for (int i = 0; i < l.cables; ++i) {
+                        columns[k++].push_back(data.cables[static_cast<std::size_t>(i)].force);
+                        columns[k++].push_back(probe.output().currents[i]);
+                      }
+                    });
+  Series s;
+  std::size_t k = 0;
+  s.add("t [s]", std::move(columns[k++]));
+  for (int j = 0; j < l.directions; ++j) {
+    const std::string& n = plant.directions[static_cast<std::size_t>(j)].name;
+    s.add("x_d_" + n + " [m]", std::move(columns[k++]));
+    s.add("e_" + n + " [m]", std::move(columns[k++]));
+  }
+  for (int i = 0; i < l.cables; ++i) {
+    s.add("F" + std::to_string(i + 1) + " [N]", std::move(columns[k++]));
+    s.add("i" + std::to_string(i + 1) + " [A]", std::move(columns[k++]));
+  }
+  return s;
+}
+
+}  // namespace cablestiff

@@ -1,0 +1,186 @@
+// The generic cascade (include/cablestiff/mechanism/cascade.hpp) against the paper's own
+// laws, its continuous loop on the four-cable quill, the loop's frequency responses and
+// the paper's cascade on the modal beam (spillover).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <cstdio>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "cablestiff/control/cascade.hpp"
+#include "cablestiff/mechanism/loop_linearization.hpp"
+#include "cablestiff/mechanism/presets.hpp"
+#include "cablestiff/mechanism/tip_paths.hpp"
+#include "cablestiff/sim/mechanism_loop.hpp"
+
+namespace cs = cablestiff;
+
+namespace {
+
+// The generic cascade on the paper's stand is the paper's cascade (control/cascade.hpp):
+// the same filter rates and currents at random states, references and filter states.
+TEST(MechanismCascade, PaperStandIsThePapersCascade) {
+  const cs::Parameters<double> p;
+  const cs::CascadeModel<double> paper(p, cs::ControlGains{}, 30.0);
+  cs::MechanismCascadeSettings settings;
+  settings.bounds = {0, 1000, 30};  // the paper's laws have no window
+  cs::MechanismCascade generic(cs::paperStand(p), settings);
+  const cs::PreloadedRest<double> rest = cs::preloadedRest(p);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  cs::MechanismCascadeOutput out(2, 1);
+  double worst_rate = 0, worst_current = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    cs::PlantState<double> m = rest.state;
+    m[cs::idx::phi1] += 0.01 * U(rng), m[cs::idx::phi2] += 0.01 * U(rng), m[cs::idx::xn] += 3e-4 * U(rng);
+    m[cs::idx::dphi1] = 0.5 * U(rng), m[cs::idx::dphi2] = 0.5 * U(rng), m[cs::idx::dxn] = 0.02 * U(rng);
+    const cs::ReferenceOf<double> r{1e-3 * U(rng), 0.02 * U(rng), 0.5 * U(rng), 20 * U(rng)};
+    const cs::FilterState<double> c(rest.state[cs::idx::phi1] + 0.01 * U(rng),
+                                    rest.state[cs::idx::phi2] + 0.01 * U(rng), 1e-6 * U(rng));
+    const cs::CascadeOutput<double> want =
+        cs::evaluateCascade(paper, c, m, r, cs::DriveMode::torque, false);
+    Eigen::Matrix<double, 6, 1> g;
+    g << m[0], m[1], m[2] - r.x, m[3], m[4], m[5] - r.dx;
+    cs::TipReference tr(1);
+    tr.x << r.x, tr.dx << r.dx, tr.ddx << r.ddx, tr.dddx << r.dddx;
+    generic.evaluate(c, g, tr, out);
+    ASSERT_TRUE(out.feasible) << trial;  // every cable taut: 30 N +- 15 N
+    for (int k = 0; k < 3; ++k)
+      worst_rate = std::max(worst_rate, std::abs(out.rates[k] - want.rates[k]) / (1 + std::abs(want.rates[k])));
+    worst_current = std::max({worst_current, std::abs(out.currents[0] - want.currents.i1),
+                              std::abs(out.currents[1] - want.currents.i2)});
+  }
+  std::printf("generic against the paper's cascade: rates %.2e, currents %.2e A\n", worst_rate, worst_current);
+  // The same laws in another order of arithmetic: 9e-15 and 2e-14 A measured.
+  EXPECT_LT(worst_rate, 1e-13);
+  EXPECT_LT(worst_current, 2e-13);  // [A]
+}
+
+struct QuillRun {
+  double peak_error = 0, f_min = 1e300, f_max = -1e300;
+};
+
+template <class ReferenceFn>
+QuillRun runQuill(ReferenceFn reference, double duration, std::vector<double> breakpoints) {
+  cs::MechanismCascadeSettings s;
+  s.method = cs::TensionMethod::improved;  // [10, 100] N around 30 N
+  cs::IntegratorOptions o;
+  o.rtol = 1e-10;
+  o.atol = 1e-13;
+  const cs::Series r = cs::simulateMechanismLoop(
+      cs::MechanismLoop<12, 6, ReferenceFn>(cs::quill4(), cs::MechanismCascade(cs::quill4(), s), reference), duration,
+      std::move(breakpoints), 1e-3, o);
+  QuillRun run;
+  for (const char* e : {"e_x", "e_z"})
+    for (double v : r[e]) run.peak_error = std::max(run.peak_error, std::abs(v));
+  for (const char* F : {"F1", "F2", "F3", "F4"})
+    for (double v : r[F]) run.f_min = std::min(run.f_min, v), run.f_max = std::max(run.f_max, v);
+  return run;
+}
+
+// The four-cable quill tracks a circle and a two-direction move with every cable force
+// inside [10 N, 100 N]; its exact model makes the continuous loop's error the
+// integrator's.
+TEST(MechanismCascade, QuillTracksACircleAndAMoveWithinTheTensionWindow) {
+  const QuillRun circle = runQuill(cs::FadedCircle{}, 2.0, {});
+  std::printf("quill, 1 mm circle at 2 Hz: peak error %.3e m, cable forces %.6f..%.6f N\n", circle.peak_error,
+              circle.f_min, circle.f_max);
+  EXPECT_LT(circle.peak_error, 3e-11);  // the integrator's rtol 1e-10: 7e-13 and 7e-12 m measured
+  EXPECT_GT(circle.f_min, 10.0);
+  EXPECT_LT(circle.f_max, 100.0);
+  // The paper's C3 moves along x, and half of them backwards along z at once.
+  const cs::MovesAlong moves{cs::defaultMoves(cs::MoveProfile::c3), Eigen::Vector2d(1.0, -0.5)};
+  const QuillRun move = runQuill(moves, moves.moves.duration(), moves.moves.breakpoints());
+  std::printf("quill, diagonal moves: peak error %.3e m, cable forces %.6f..%.6f N\n", move.peak_error,
+              move.f_min, move.f_max);
+  EXPECT_LT(move.peak_error, 3e-11);
+  EXPECT_GT(move.f_min, 10.0);
+  EXPECT_LT(move.f_max, 100.0);
+}
+
+// A wrench the window cannot give ends the run with the time, the wrench and the bounds.
+TEST(MechanismCascade, AnInfeasibleWrenchNamesTheTime) {
+  cs::MechanismCascadeSettings s;
+  s.method = cs::TensionMethod::improved;
+  s.bounds = {29.95, 30.05, 30};  // the circle needs 30 +- 0.08 N
+  using Loop = cs::MechanismLoop<12, 6, cs::FadedCircle>;
+  Loop loop(cs::quill4(), cs::MechanismCascade(cs::quill4(), s), cs::FadedCircle{});
+  const Loop::State x0 = loop.restState();
+  try {
+    cs::integrateObserved(loop, 0.0, x0, cs::sampleTimes(1.0, 1e-3), {}, cs::IntegratorOptions{},
+                          [](double, const Loop::State&) {});
+    ADD_FAILURE() << "no infeasible wrench";
+  } catch (const cs::InfeasibleTensionsAt& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("no cable tensions within [29.95, 30.05] N give the tip force ("), std::string::npos) << what;
+    EXPECT_NE(what.find(" at t = "), std::string::npos) << what;
+    EXPECT_GT(e.time(), 0.0);
+    EXPECT_LT(e.time(), 1.0);
+    EXPECT_EQ(e.wrench().size(), 2);
+  }
+}
+
+double decibels(std::complex<double> v) { return 20 * std::log10(std::abs(v)); }
+
+// From 0.1 Hz to 20 Hz the quill's reference-to-TCP response is the identity: the
+// continuous loop linearises the mechanism exactly, so what is left is the difference
+// quotients' error. At the symmetric rest x and z do not couple at all.
+TEST(MechanismCascade, QuillFollowsItsReferenceInBothDirections) {
+  cs::MechanismCascadeSettings s;
+  s.method = cs::TensionMethod::improved;
+  const cs::MechanismLoopLinearization lin =
+      cs::linearizeMechanismLoop<12, 6>(cs::quill4(), cs::MechanismCascade(cs::quill4(), s));
+  double diagonal = 0, off = 0;
+  for (int k = 0; k <= 40; ++k) {
+    const double f = 0.1 * std::pow(200.0, k / 40.0);
+    const Eigen::MatrixXcd H = cs::referenceToTcp(lin, f);
+    for (int j = 0; j < 2; ++j) {
+      diagonal = std::max(diagonal, std::abs(decibels(H(j, j))));
+      off = std::max(off, std::abs(H(j, 1 - j)));
+    }
+  }
+  std::printf("quill reference to TCP, 0.1-20 Hz: diagonal within %.2e dB of 0, off-diagonal |H| %.1e\n",
+              diagonal, off);
+  EXPECT_LT(diagonal, 5e-6);  // 1.6e-6 dB measured (the bound: 0.01 dB)
+  EXPECT_LT(off, 1e-12);      // 0 measured (the bound: -60 dB, 1e-3)
+  EXPECT_LT(cs::largestRealPart(lin), 0.0);
+}
+
+// Spillover: the paper's cascade, built on the lumped beam, on the uniform cantilever
+// with one, two and three modes, in continuous time. Even one mode differs from the lumped
+// beam (k_1 3 % stiffer, Gamma_1 = 1.566 m_1). Above every mode the tip is inertial: the
+// cascade's feed-forward tip force m x_d'' acts on every mode (each normalised to 1 at
+// the tip) while the cart drives mode n by -Gamma_n x_d'', so
+// |H| -> 1 - sum Gamma_n / m_n + m sum 1 / m_n (1 on the lumped beam itself).
+TEST(MechanismCascade, ThePapersCascadeOnTheModalBeam) {
+  const cs::MechanismCascade paper(cs::paperStand());
+  const double m = cs::Parameters<double>{}.m;
+  for (int M = 0; M <= 3; ++M) {  // 0: the lumped beam, the cascade's own model
+    const cs::Mechanism<double> plant = M == 0 ? cs::paperStand() : cs::paperStandModal(M);
+    const cs::MechanismLoopLinearization lin =
+        M <= 1 ? cs::linearizeMechanismLoop<6, 3>(plant, paper)
+               : M == 2 ? cs::linearizeMechanismLoop<8, 3>(plant, paper) : cs::linearizeMechanismLoop<10, 3>(plant, paper);
+    double asymptote = 1;
+    for (const auto& q : plant.directions[0].modes) asymptote += -q.participation / q.mass + m / q.mass;
+    const double high = std::abs(cs::referenceToTcp(lin, 1e6)(0, 0));
+    const double at20 = decibels(cs::referenceToTcp(lin, 20.0)(0, 0));
+    const double f2 = 67.7508;  // the cantilever's second mode [Hz]
+    std::printf("spillover M=%d: largest real part %.4f 1/s; |H| at 20 Hz %.4f dB, at %.2f Hz %.4f dB, at 1 MHz %.6f "
+                "(asymptote %.6f); compliance at %.2f Hz %.4e m/N\n",
+                M, cs::largestRealPart(lin), at20, f2, decibels(cs::referenceToTcp(lin, f2)(0, 0)), high, asymptote, f2,
+                std::abs(cs::tcpCompliance(lin, f2)(0, 0)));
+    EXPECT_LT(cs::largestRealPart(lin), -2.9) << M;  // stable, the integral's slow pole (-2.91 to -2.95 1/s)
+    EXPECT_NEAR(high / asymptote, 1.0, 2e-6) << M;   // the difference quotients' 1e-6
+    if (M == 0) {
+      EXPECT_LT(std::abs(at20), 5e-6);  // the exact model: the identity
+    } else {
+      EXPECT_GT(at20, 3.7) << M;  // 3.74, 4.76 and 4.84 dB: the identity is lost
+    }
+  }
+}
+
+}  // namespace
