@@ -4,9 +4,10 @@
 /// continuous in time, on the full state:
 ///   TCP law, per direction j (loop 2, eq. 30 with the integral part):
 ///     A_j = x_dj'' + Kp2 e_j + Kd2 e_j' + KI integral(e_j),   e_j = x_dj - x_n,j;
-///   the tip force that gives it on the controller's lumped beam (m, k, b):
-///     w_j = m A_j + k w_j + b w_j'        (w_j = x_n,j - x_j, the cart at the reference);
-///   a tension distribution:  A f = w  (TensionDistributor);
+///   the tip force W that gives it on the controller's lumped beam (m, k, b), with the
+///   deflection w_j = x_n,j - x_j (the cart at the reference):
+///     W_j = m A_j + k w_j + b w_j';
+///   a tension distribution:  A f = W  (TensionDistributor);
 ///   each cable's inverse filter (eqs. 23 and 34 in one form):
 ///     s_i r_i (bL phi_id' + kL phi_id) = T_i L_i - kL chi_i - bL chi_i';
 ///   each drive's inner loop (eqs. 29 and 40):
@@ -124,8 +125,9 @@ class MechanismCascade {
   }
 
   /// The laws at filter state c, measured state m (as MechanismLayout) and reference r;
-  /// the cart is taken at the reference. On an infeasible wrench `out.feasible` is false,
-  /// the rates and currents are left as they were.
+  /// the cart is taken at the reference. On an infeasible wrench `out.feasible` is false:
+  /// the wrench and the integrals' rates are set, the filters' other rates and the
+  /// currents are left as they were.
   void evaluate(const Eigen::Ref<const Eigen::VectorXd>& c, const Eigen::Ref<const Eigen::VectorXd>& m,
                 const TipReference& r, MechanismCascadeOutput& out) {
     const int N = layout_.cables, d = layout_.directions;

@@ -5,7 +5,8 @@
 /// cascade's filter state. The cart follows the reference. The controller sees the
 /// drives' angles and rates and, for each direction, the tip's deflection w_j and its rate
 /// (the sum of the plant's modal coordinates): its one-mode model of a plant with more
-/// modes is what a spillover study runs.
+/// modes is what a spillover study runs. A loop holds its workspace: one object serves one
+/// thread (copies are independent).
 
 #include <sstream>
 #include <stdexcept>

@@ -4,7 +4,8 @@
 /// `size` is the state's length fixed at compile time (2 (N + d M), checked against the
 /// mechanism), `rhs` is a template on the scalar so that CVODE's Jacobian can come from
 /// automatic differentiation. The inputs come from `inputs(t, u)`, which fills a
-/// MechanismInput<double> sized for the mechanism.
+/// MechanismInput<double> sized for the mechanism. A system holds its workspace: one
+/// object serves one thread (copies are independent).
 
 #include <sstream>
 #include <stdexcept>

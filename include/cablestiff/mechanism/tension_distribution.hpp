@@ -4,8 +4,9 @@
 /// tensions f that give the tip a desired force w (d entries), A f = w, where column i of
 /// the structure matrix A is the tip force per newton of tension in cable i (M3). Three
 /// methods:
-///   preload        the paper's: N = d + 1, one cable held at `mean`, the others from
-///                  the balance (a square system);
+///   preload        the paper's: N = d + 1, one cable held (at `mean`, or at what
+///                  setRegulatedTension() gives), the others from the balance (a
+///                  square system);
 ///   closedForm     Pott's closed form around the mean tension (Pott, Bruckmann and
 ///                  Mikelsons 2009): f = f_m + A^+ (w - A f_m), A^+ = A^T (A A^T)^-1;
 ///   improved       Pott's improved closed form (2013): a cable that leaves
