@@ -170,7 +170,7 @@ between(mechanisms.quill4.F_max_n 10 100)
 pinned(mechanisms.quill4.F_min_n 29.91861 1e-5)
 pinned(mechanisms.quill4.F_max_n 30.08139 1e-5)
 # The stand's sampled cascade on the two-mode cantilever stays stable; its slowest pole
-# is the continuous loop's exp(s Ts) within 8e-7 (tests/test_spillover.cpp), pinned at
+# is the continuous loop's exp(s Ts) within 8e-7 (tests/test_scenarios.cpp, Spillover), pinned at
 # 1e-8 (the map's Jacobian by central differences: ~5e-9 of a column).
 between(mechanisms.spillover.m2.spectral_radius 0 1)
 pinned(mechanisms.spillover.m2.spectral_radius 0.997086899 1e-8)

@@ -197,14 +197,16 @@ namespace detail {
 template <class Loop>
 SampledLoopRest mapRest(const Loop& loop, const typename Loop::State& z0, const char* what) {
   using State = typename Loop::State;
-  using Matrix = Eigen::Matrix<double, Loop::size, Loop::size>;
-  // The map's rounding (about 1e-13 of the state) through (J - I)^-1, large with the
-  // spectral radius near 1 (0.997 for the stand), leaves up to ~1e-12 in Newton's step:
-  // it stops below 1e-11.
+  // The solves and the eigenvalues on dynamic-size matrices: one instantiation for every
+  // map (a fixed-size 15-19 state LU and eigensolver each cost a translation unit tens of
+  // seconds). The map's rounding (about 1e-13 of the state) through (J - I)^-1, large
+  // with the spectral radius near 1 (0.997 for the stand), leaves up to ~1e-12 in
+  // Newton's step: it stops below 1e-11.
+  const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(Loop::size, Loop::size);
   const State z = newton(
       z0, [&](const State& x) { return State(loop.next(x) - x); },
-      [&](const State& x) { return Matrix(loop.jacobian(x) - Matrix::Identity()); }, 1e-11, 20, what);
-  const Matrix Jz = loop.jacobian(z);
+      [&](const State& x) { return Eigen::MatrixXd(loop.jacobian(x) - I); }, 1e-11, 20, what);
+  const Eigen::MatrixXd Jz = loop.jacobian(z);
   return {z, Jz, Jz.eigenvalues().cwiseAbs().maxCoeff()};
 }
 }  // namespace detail
