@@ -92,4 +92,15 @@ Eigen::Matrix<Scalar, 3, 3> cableShapeHessian(const CableShape<Scalar>& c, const
   return H;
 }
 
+/// The same Hessian with respect to the tip's position P in the world frame [1/m]:
+/// R H R^T with R = [u, up, n] of the cable's pulley frame.
+template <class Scalar>
+Eigen::Matrix<Scalar, 3, 3> cableHessian(const PulleyFrame<Scalar>& f, const CableShape<Scalar>& c, const Scalar& rho) {
+  Eigen::Matrix<Scalar, 3, 3> R;
+  R.col(0) = f.u;
+  R.col(1) = Vector3<Scalar>(Scalar(0), Scalar(1), Scalar(0));
+  R.col(2) = f.n;
+  return R * cableShapeHessian(c, rho) * R.transpose();
+}
+
 }  // namespace cablestiff

@@ -172,10 +172,7 @@ class MechanismCascade {
     for (int i = 0; i < N; ++i) {
       const std::size_t k = static_cast<std::size_t>(i);
       const MechanismCable<double>& cb = data_.cables[k];
-      const PulleyFrame<double>& fr = data_.frames[k];
-      Eigen::Matrix3d R;
-      R << fr.u, Vector3<double>(0, 1, 0), fr.n;
-      Hs_[k] = R * cableShapeHessian(cb.shape, data_.rho[k]) * R.transpose();
+      Hs_[k] = cableHessian(data_.frames[k], cb.shape, data_.rho[k]);
       for (int j = 0; j < d; ++j)
         dA_(j, i) = -(Hs_[k] * data_.tip_rate).dot(model_.directions[static_cast<std::size_t>(j)].axis);
     }

@@ -6,7 +6,7 @@
 ///   K_e = sum_i (kL/L_i) g_i g_i^T                       (elastic),
 ///   K_g = sum_i F_i (H_i - g_i (D_i/L_i)^T / L_i)        (tension-dependent),
 /// projected on the directions' axes, with the drives held and the cables' dampers at
-/// rest: H_i the Hessian of chi_i (cableShapeHessian), D_i / L_i the gradient of L_i.
+/// rest: H_i the Hessian of chi_i (cableHessian), D_i / L_i the gradient of L_i.
 /// The cable part is generally not symmetric: F = kL xi / L is not a potential force.
 
 #include <algorithm>
@@ -99,12 +99,7 @@ TipStiffness<Scalar> tipStiffness(const Mechanism<Scalar>& m, const MechanismDat
     const auto& c = data.cables[k];
     const Scalar F = spec.kL * c.xi / c.shape.L;
     if (spec.law == CableLaw::tensionOnly && value(F) < 0.0) continue;  // slack: no stiffness
-    const PulleyFrame<Scalar>& f = data.frames[k];
-    Eigen::Matrix<Scalar, 3, 3> R;
-    R.col(0) = f.u;
-    R.col(1) = Vector3<Scalar>(Scalar(0), Scalar(1), Scalar(0));
-    R.col(2) = f.n;
-    const Eigen::Matrix<Scalar, 3, 3> H = R * cableShapeHessian(c.shape, data.rho[k]) * R.transpose();
+    const Eigen::Matrix<Scalar, 3, 3> H = cableHessian(data.frames[k], c.shape, data.rho[k]);
     const Vector3<Scalar> gradL = (data.tip - spec.anchor) / c.shape.L;
     const Eigen::Matrix<Scalar, 3, 1> g = c.pull;
     K.elastic += E.transpose() * (spec.kL / c.shape.L * g * g.transpose()) * E;

@@ -25,18 +25,14 @@ Series simulateMechanismLoop(Loop loop, double duration, std::vector<double> bre
   const Mechanism<double> plant = loop.plant();
   const MechanismLayout l(plant);
   const typename Loop::State x0 = loop.restState();
-  MechanismData<double> data(plant);
-  MechanismInput<double> u(plant);
   std::vector<std::vector<double>> columns(static_cast<std::size_t>(1 + 2 * l.directions + 2 * l.cables));
-  Loop probe = loop;  // evaluates the currents at the recorded states
+  Loop probe = loop;  // evaluates the laws and the plant's forces at the recorded states
   integrateObserved(std::move(loop), 0.0, x0, sampleTimes(duration, record_period), std::move(breakpoints), options,
                     [&](double t, const typename Loop::State& x) {
                       typename Loop::State dx;
                       probe.rhs(t, x, dx);
                       const TipReference& r = probe.reference(t);
-                      u.cart = r.x;
-                      u.cart_rate = r.dx;
-                      computeCables(plant, data, x.head(l.states()), u);
+                      const MechanismData<double>& data = probe.plantData();
                       std::size_t k = 0;
                       columns[k++].push_back(t);
                       for (int j = 0; j < l.directions; ++j) {
