@@ -1,3 +1,8 @@
-// The compiled mode's frequency responses of a mechanism's loop (include/cablestiff/compiled.hpp).
+// The compiled mode's mechanism code that is not a template: the tension distributor, the
+// cascade and the frequency responses of a mechanism's loop (include/cablestiff/compiled.hpp).
+#include "cablestiff/mechanism/cascade.hpp"
+#include "cablestiff/mechanism/cascade-inl.hpp"
 #include "cablestiff/mechanism/loop_linearization.hpp"
 #include "cablestiff/mechanism/loop_linearization-inl.hpp"
+#include "cablestiff/mechanism/tension_distribution.hpp"
+#include "cablestiff/mechanism/tension_distribution-inl.hpp"

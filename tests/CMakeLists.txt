@@ -108,28 +108,22 @@ if(NOT CABLESTIFF_SANITIZE)
   set_tests_properties(observer_concept_messages PROPERTIES LABELS unit TIMEOUT 300 COST 20)
 endif()
 
-# Every public header alone in C++20 with the tree's compiler, and all of them together in
-# C++20 with the other one (clang++ or g++, when installed; with one compiler only, alone
-# in C++17 too). scripts/test.sh builds the tree in C++17 with g++ and its sanitizer tree
-# with clang++, so that each compiler sees the headers in each standard
-# (docs/verification.md, "Every public header alone").
+# Every public header alone in C++20 with clang++ (when installed: its -fsyntax-only takes
+# 70 % of g++'s time), and all of them together in C++20 with g++; with one compiler only,
+# that one checks them alone in C++20 and C++17. scripts/test.sh builds the tree in C++17
+# with g++ and its sanitizer tree with clang++, so that each compiler sees the headers in
+# each standard (docs/verification.md, "Every public header alone").
 if(NOT CABLESTIFF_SANITIZE AND CABLESTIFF_WITH_SUNDIALS AND TARGET cablestiff_json)
-  set(other_name "")
   if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
-    set(own_name clangxx)
     find_program(CABLESTIFF_GXX NAMES g++)
-    if(CABLESTIFF_GXX)
-      set(other_name gxx)
-      set(other_compiler ${CABLESTIFF_GXX})
-    else()
+    set(clang_compiler ${CMAKE_CXX_COMPILER})
+    set(gnu_compiler ${CABLESTIFF_GXX})
+    if(NOT CABLESTIFF_GXX)
       message(STATUS "cablestiff: g++ not found: headers checked with clang++ only")
     endif()
   else()
-    set(own_name gxx)
-    if(CABLESTIFF_CLANGXX)
-      set(other_name clangxx)
-      set(other_compiler ${CABLESTIFF_CLANGXX})
-    endif()
+    set(clang_compiler ${CABLESTIFF_CLANGXX})
+    set(gnu_compiler ${CMAKE_CXX_COMPILER})
   endif()
   list(GET _cablestiff_sundials 0 sundials_target)
   set(header_includes "${PROJECT_BINARY_DIR}/include")
@@ -137,7 +131,7 @@ if(NOT CABLESTIFF_SANITIZE AND CABLESTIFF_WITH_SUNDIALS AND TARGET cablestiff_js
     string(APPEND header_includes "|$<JOIN:$<TARGET_PROPERTY:${dependency},INTERFACE_INCLUDE_DIRECTORIES>,|>")
   endforeach()
   string(REPLACE ";" "|" header_implicit "${CMAKE_CXX_IMPLICIT_INCLUDE_DIRECTORIES}")
-  # The headers alone take about 130 s of one core: in two tests, one per core.
+  # The headers alone take about 110 s of one core with clang++: in two tests, one per core.
   function(cablestiff_add_header_check how name compiler std)
     set(together OFF)
     set(shards 2)
@@ -160,10 +154,15 @@ if(NOT CABLESTIFF_SANITIZE AND CABLESTIFF_WITH_SUNDIALS AND TARGET cablestiff_js
       set_tests_properties(${test} PROPERTIES LABELS headers TIMEOUT 900 COST 200)
     endforeach()
   endfunction()
-  cablestiff_add_header_check(alone ${own_name} ${CMAKE_CXX_COMPILER} 20)
-  if(other_name)
-    cablestiff_add_header_check(together ${other_name} ${other_compiler} 20)
+  if(clang_compiler AND gnu_compiler)
+    cablestiff_add_header_check(alone clangxx ${clang_compiler} 20)
+    cablestiff_add_header_check(together gxx ${gnu_compiler} 20)
   else()
+    set(own_name gxx)
+    if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+      set(own_name clangxx)
+    endif()
+    cablestiff_add_header_check(alone ${own_name} ${CMAKE_CXX_COMPILER} 20)
     cablestiff_add_header_check(alone ${own_name} ${CMAKE_CXX_COMPILER} 17)
   endif()
 endif()

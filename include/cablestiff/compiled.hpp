@@ -1,9 +1,10 @@
 #pragma once
 /// @file compiled.hpp
 /// The compiled mode. Header-only use instantiates the closed loops, their linearisation,
-/// the uncontrolled variants' excitation, the observer design and the identification's
-/// experiments and regression in every translation unit that calls them. Linking the target cablestiff::compiled (CMake option
-/// CABLESTIFF_COMPILED) defines CABLESTIFF_COMPILED: the headers then declare those
+/// the uncontrolled variants' excitation, the observer design, the identification's
+/// experiments and regression, and a mechanism's tension distributor, cascade and loop
+/// frequency responses in every translation unit that calls them. Linking the target
+/// cablestiff::compiled (CMake option CABLESTIFF_COMPILED) defines CABLESTIFF_COMPILED: the headers then declare those
 /// instantiations `extern template` for double, and the library holds them once
 /// (docs/performance.md, "Build cost"). Each header lists its own instances in a macro
 /// INSTANCES(EXTERN, ...) that expands to `EXTERN template ...;` declarations: with EXTERN

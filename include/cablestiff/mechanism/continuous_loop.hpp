@@ -14,6 +14,7 @@
 #include <utility>
 
 #include "cablestiff/mechanism/cascade.hpp"
+#include "cablestiff/mechanism/statics.hpp"
 
 namespace cablestiff {
 

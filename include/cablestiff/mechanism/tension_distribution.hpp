@@ -19,9 +19,6 @@
 /// nothing and throws nothing (the controller's real-time step); tensionsFor() is the
 /// throwing form for analysis.
 
-#include <cmath>
-#include <limits>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -29,6 +26,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 
+#include "cablestiff/compiled.hpp"
 #include "cablestiff/mechanism/dynamics.hpp"
 
 namespace cablestiff {
@@ -71,41 +69,7 @@ class TensionDistributor {
  public:
   /// @throws std::invalid_argument for d < 1, N < d + 1 (N = d + 1 for preload), bounds
   ///         not finite with 0 <= min < max and mean inside, or a regulated cable out of range.
-  TensionDistributor(int cables, int directions, TensionMethod method, TensionBounds bounds = {})
-      : N_(cables), d_(directions), method_(method), bounds_(bounds) {
-    if (directions < 1 || cables < directions + 1) {
-      std::ostringstream os;
-      os << "cablestiff: a tension distribution needs N >= d + 1 cables for d >= 1 directions, got N = "
-         << cables << ", d = " << directions;
-      throw std::invalid_argument(os.str());
-    }
-    if (method == TensionMethod::preload && cables != directions + 1) {
-      std::ostringstream os;
-      os << "cablestiff: the preload distribution needs N = d + 1 cables, got N = " << cables << ", d = " << directions;
-      throw std::invalid_argument(os.str());
-    }
-    detail::requireNonNegative("min", "tension bound F_min [N]", bounds.min);
-    detail::requireFinite("max", "tension bound F_max [N]", bounds.max);
-    if (!(bounds.max > bounds.min)) detail::throwInvalid("max", "tension bound F_max [N]", "> F_min", bounds.max);
-    detail::requireFinite("mean", "mean tension [N]", bounds.mean);
-    if (!(bounds.mean >= bounds.min && bounds.mean <= bounds.max))
-      detail::throwInvalid("mean", "mean tension [N]", "within [F_min, F_max]", bounds.mean);
-    if (bounds_.regulated < 0) bounds_.regulated = cables - 1;
-    if (bounds_.regulated >= cables) detail::throwInvalid("regulated", "regulated cable (0-based)", "< N", bounds.regulated);
-    free_.resize(N_);
-    AF_.resize(d_, N_);
-    fF_.resize(N_);
-    r_.resize(d_);
-    y_.resize(d_);
-    best_.resize(N_);
-    trial_.resize(N_);
-    state_.resize(N_);
-    best_state_.resize(N_);
-    active_ = Eigen::VectorXi::Zero(N_);
-    held_ = bounds_.mean;
-    gram_ = Eigen::LLT<Eigen::MatrixXd>(d_);
-    G_.resize(d_, d_);
-  }
+  CABLESTIFF_INLINE TensionDistributor(int cables, int directions, TensionMethod method, TensionBounds bounds = {});
 
   int cables() const { return N_; }
   int directions() const { return d_; }
@@ -123,34 +87,13 @@ class TensionDistributor {
 
   /// Tensions f (N) with A f = w within the bounds, for A (d x N) and w (d) [N].
   /// @return false, f untouched, where the method finds none. No allocation, no throw.
-  bool distribute(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::VectorXd>& w,
-                  Eigen::Ref<Eigen::VectorXd> f) {
-    switch (method_) {
-      case TensionMethod::preload:
-        state_.setZero();
-        state_[bounds_.regulated] = 1;  // held at held_
-        return finish(solveWith(A, w, trial_, /*held=*/true) && inside(trial_), f);
-      case TensionMethod::closedForm:
-        state_.setZero();
-        return finish(solveWith(A, w, trial_, false) && inside(trial_), f);
-      case TensionMethod::improved:
-        return finish(improved(A, w) || exact(A, w), f);
-    }
-    return false;
-  }
+  CABLESTIFF_INLINE bool distribute(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                                    const Eigen::Ref<const Eigen::VectorXd>& w, Eigen::Ref<Eigen::VectorXd> f);
 
   /// distribute(), throwing where it finds nothing.
   /// @throws InfeasibleTensions naming the wrench and the bounds.
-  Eigen::VectorXd tensionsFor(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::VectorXd>& w) {
-    Eigen::VectorXd f(N_);
-    if (distribute(A, w, f)) return f;
-    std::ostringstream os;
-    os << "cablestiff: no cable tensions within [" << bounds_.min << ", " << bounds_.max
-       << "] N give the tip force (";
-    for (Eigen::Index j = 0; j < w.size(); ++j) os << (j ? ", " : "") << w[j];
-    os << ") N";
-    throw InfeasibleTensions(os.str(), w, bounds_);
-  }
+  CABLESTIFF_INLINE Eigen::VectorXd tensionsFor(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                                                const Eigen::Ref<const Eigen::VectorXd>& w);
 
  private:
   // state_[i]: 0 free, -1 at min, +1 at max (preload: +1 means held at held_).
@@ -160,96 +103,25 @@ class TensionDistributor {
   }
 
   /// The answer in trial_ with its set in state_, if found, to f and active_.
-  bool finish(bool found, Eigen::Ref<Eigen::VectorXd> f) {
-    if (!found) return false;
-    f = trial_;
-    active_ = state_;
-    return true;
-  }
-
-  bool inside(const Eigen::Ref<const Eigen::VectorXd>& f) const {
-    const double tol = 1e-9 * bounds_.max;
-    for (int i = 0; i < N_; ++i)
-      if (!(f[i] >= bounds_.min - tol && f[i] <= bounds_.max + tol)) return false;
-    return true;
-  }
+  CABLESTIFF_INLINE bool finish(bool found, Eigen::Ref<Eigen::VectorXd> f);
+  CABLESTIFF_INLINE bool inside(const Eigen::Ref<const Eigen::VectorXd>& f) const;
 
   /// Solves A f = w with the cables of state_ != 0 fixed and the free ones
   /// f_F = mean + A_F^T (A_F A_F^T)^-1 (w - A_fixed f_fixed - A_F mean); false where fewer
   /// than d cables are free or A_F A_F^T is singular.
-  bool solveWith(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::VectorXd>& w,
-                 Eigen::Ref<Eigen::VectorXd> f, bool held) {
-    int k = 0;
-    r_ = w;
-    for (int i = 0; i < N_; ++i) {
-      if (state_[i] != 0) {
-        fF_[i] = fixedValue(i, held);
-        r_.noalias() -= A.col(i) * fF_[i];
-      } else {
-        free_[k] = i;
-        AF_.col(k++) = A.col(i);
-        r_.noalias() -= A.col(i) * bounds_.mean;
-      }
-    }
-    if (k < d_) return false;
-    G_.noalias() = AF_.leftCols(k) * AF_.leftCols(k).transpose();
-    gram_.compute(G_);
-    if (gram_.info() != Eigen::Success) return false;
-    y_ = r_;
-    gram_.solveInPlace(y_);
-    for (int c = 0; c < k; ++c) fF_[free_[c]] = bounds_.mean + AF_.col(c).dot(y_);
-    if (!fF_.allFinite()) return false;
-    // A singular system passes the Cholesky test with a tiny pivot: check the balance.
-    r_ = w;
-    r_.noalias() -= A * fF_;
-    if (!(r_.norm() <= 1e-9 * (1 + w.norm() + A.norm() * fF_.norm()))) return false;
-    f = fF_;
-    return true;
-  }
+  CABLESTIFF_INLINE bool solveWith(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                                   const Eigen::Ref<const Eigen::VectorXd>& w, Eigen::Ref<Eigen::VectorXd> f,
+                                   bool held);
 
   /// Pott's improved closed form; the answer in trial_, its set in state_.
-  bool improved(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::VectorXd>& w) {
-    state_.setZero();
-    for (int free = N_; free >= d_; --free) {
-      if (!solveWith(A, w, trial_, false)) return false;
-      int worst = -1;
-      double violation = 1e-9 * bounds_.max;
-      for (int i = 0; i < N_; ++i) {
-        if (state_[i] != 0) continue;
-        const double below = bounds_.min - trial_[i], above = trial_[i] - bounds_.max;
-        if (below > violation) worst = i, violation = below;
-        if (above > violation) worst = i, violation = above;
-      }
-      if (worst < 0) return true;
-      state_[worst] = trial_[worst] < bounds_.min ? -1 : 1;
-    }
-    return false;
-  }
+  CABLESTIFF_INLINE bool improved(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                                  const Eigen::Ref<const Eigen::VectorXd>& w);
 
   /// The tensions closest to the mean (2-norm) among every choice of cables at their
   /// bounds whose free cables' solution stays within them: the minimiser of the convex
   /// problem lies on one such face, so none found means none exists.
-  bool exact(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::VectorXd>& w) {
-    double best = std::numeric_limits<double>::infinity();
-    long combinations = 1;
-    for (int i = 0; i < N_; ++i) combinations *= 3;
-    for (long c = 0; c < combinations; ++c) {
-      long code = c;
-      int fixed = 0;
-      for (int i = 0; i < N_; ++i, code /= 3) {
-        state_[i] = static_cast<int>(code % 3) - 1;
-        fixed += state_[i] != 0;
-      }
-      if (N_ - fixed < d_) continue;
-      if (!solveWith(A, w, trial_, false) || !inside(trial_)) continue;
-      const double cost = (trial_.array() - bounds_.mean).matrix().squaredNorm();
-      if (cost < best) best = cost, best_ = trial_, best_state_ = state_;
-    }
-    if (!(best < std::numeric_limits<double>::infinity())) return false;
-    trial_ = best_;
-    state_ = best_state_;
-    return true;
-  }
+  CABLESTIFF_INLINE bool exact(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                               const Eigen::Ref<const Eigen::VectorXd>& w);
 
   int N_, d_;
   TensionMethod method_;
@@ -262,3 +134,7 @@ class TensionDistributor {
 };
 
 }  // namespace cablestiff
+
+#ifndef CABLESTIFF_COMPILED
+#include "cablestiff/mechanism/tension_distribution-inl.hpp"
+#endif

@@ -1,0 +1,177 @@
+#pragma once
+/// @file mechanism/cascade-inl.hpp
+/// The definitions of mechanism/cascade.hpp: included by that header for header-only use,
+/// compiled once into cablestiff::compiled otherwise (compiled.hpp).
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+#include <utility>
+
+#include <Eigen/Core>
+#include <Eigen/LU>
+
+#include "cablestiff/mechanism/cascade.hpp"
+#include "cablestiff/mechanism/statics.hpp"
+
+namespace cablestiff {
+
+CABLESTIFF_INLINE MechanismCascade::MechanismCascade(Mechanism<double> model, const MechanismCascadeSettings& s)
+    : model_(std::move(model)),
+      settings_(s),
+      data_(model_),
+      layout_(model_),
+      distributor_(model_.cableCount(), model_.directionCount(), s.method, s.bounds),
+      input_(model_) {
+  validate(s.gains);
+  if (layout_.modes != 1) {
+    std::ostringstream os;
+    os << "cablestiff: the cascade's model of mechanism '" << model_.name << "' has " << layout_.modes
+       << " modes per direction; it takes the lumped beam, one mode";
+    throw std::invalid_argument(os.str());
+  }
+  const int N = layout_.cables, d = layout_.directions;
+  A_.resize(d, N);
+  dA_.resize(d, N);
+  f_.resize(N);
+  df_.resize(N);
+  rhs_.resize(d);
+  sol_.resize(d);
+  y_.resize(d);
+  dy_.resize(d);
+  Hs_.resize(static_cast<std::size_t>(N));
+  free_.resize(N);
+  AF_.resize(d, N);
+  dAF_.resize(d, N);
+  G_.resize(d, d);
+  dG_.resize(d, d);
+  lu_ = Eigen::PartialPivLU<Eigen::MatrixXd>(d);
+  tip_acc_ = Vector3<double>::Zero();
+}
+
+CABLESTIFF_INLINE Eigen::VectorXd MechanismCascade::restFilter(Eigen::VectorXd* tensions) {
+  const int N = layout_.cables, d = layout_.directions;
+  computeCables(model_, data_, DynamicVector<double>::Zero(layout_.states()), MechanismInput<double>(model_));
+  structureMatrix(model_, data_, A_);
+  distributor_.setRegulatedTension(settings_.bounds.mean);
+  const Eigen::VectorXd T = distributor_.tensionsFor(A_, Eigen::VectorXd::Zero(d));
+  const MechanismRest<double> rest = mechanismRest(model_, T);
+  Eigen::VectorXd c = Eigen::VectorXd::Zero(N + d);
+  c.head(N) = rest.state.head(N);
+  if (tensions) *tensions = T;
+  return c;
+}
+
+CABLESTIFF_INLINE void MechanismCascade::evaluate(const Eigen::Ref<const Eigen::VectorXd>& c,
+                                                  const Eigen::Ref<const Eigen::VectorXd>& m, const TipReference& r,
+                                                  MechanismCascadeOutput& out) {
+  const int N = layout_.cables, d = layout_.directions;
+  const ControlGains& g = settings_.gains;
+  for (int j = 0; j < d; ++j) {
+    input_.cart[j] = r.x[j];
+    input_.cart_rate[j] = r.dx[j];
+    input_.cart_acceleration[j] = r.ddx[j];
+  }
+  computeCables(model_, data_, m, input_);
+  structureMatrix(model_, data_, A_);
+
+  // TCP law and the tip force it asks for; the model's tip acceleration (M1, the
+  // cables' pull at m and the cart at the reference).
+  tip_acc_.setZero();
+  for (int j = 0; j < d; ++j) {
+    const StructureMode<double>& b = model_.directions[static_cast<std::size_t>(j)].modes[0];
+    const double w = m[layout_.mode(j, 0)], dw = m[layout_.rate(layout_.mode(j, 0))];
+    const double ddw = (data_.cable_pull[j] - b.damping * dw - b.stiffness * w - b.participation * r.ddx[j]) / b.mass;
+    const double e = -w, de = -dw, dde = -ddw;
+    const double A = r.ddx[j] + g.tcp.kp() * e + g.tcp.kd() * de + g.ki * c[N + j];
+    const double dA = r.dddx[j] + g.tcp.kp() * de + g.tcp.kd() * dde + g.ki * e;
+    // m (A - x'') + c w' + k w + Gamma x'' is M1 solved for the tip force.
+    out.wrench[j] = b.mass * (A - r.ddx[j]) + b.damping * dw + b.stiffness * w + b.participation * r.ddx[j];
+    rhs_[j] = b.mass * (dA - r.dddx[j]) + b.damping * ddw + b.stiffness * dw + b.participation * r.dddx[j];
+    out.rates[N + j] = e;
+    tip_acc_ += model_.directions[static_cast<std::size_t>(j)].axis * (r.ddx[j] + ddw);
+  }
+  const bool preload = settings_.method == TensionMethod::preload;
+  const int reg = distributor_.bounds().regulated;
+  if (preload) distributor_.setRegulatedTension(data_.cables[static_cast<std::size_t>(reg)].force);
+  if (!distributor_.distribute(A_, out.wrench, f_)) {
+    out.feasible = false;
+    return;
+  }
+  out.feasible = true;
+  out.targets = f_;
+  if (preload) out.targets[reg] = settings_.bounds.mean;
+
+  // Cable i's filter and the parts of its derivative along the flow that need no
+  // drive acceleration: chi'' = g . P'' + P'^T H P', L' and the Hessians for A'.
+  for (int i = 0; i < N; ++i) {
+    const std::size_t k = static_cast<std::size_t>(i);
+    const MechanismCable<double>& cb = data_.cables[k];
+    Hs_[k] = cableHessian(data_.frames[k], cb.shape, data_.rho[k]);
+    for (int j = 0; j < d; ++j)
+      dA_(j, i) = -(Hs_[k] * data_.tip_rate).dot(model_.directions[static_cast<std::size_t>(j)].axis);
+  }
+  // The regulated drive first (its target is constant), then the distribution's rate.
+  const double regulated_rate = preload ? driveLaw(reg, c, m, out, 0.0, g.preload) : 0.0;
+  distributionRate(preload ? reg : -1, regulated_rate);
+  for (int i = 0; i < N; ++i)
+    if (!(preload && i == reg)) driveLaw(i, c, m, out, df_[i], g.drive1);
+}
+
+CABLESTIFF_INLINE double MechanismCascade::driveLaw(int i, const Eigen::Ref<const Eigen::VectorXd>& c,
+                                                   const Eigen::Ref<const Eigen::VectorXd>& m,
+                                                   MechanismCascadeOutput& out, double dT, const LoopGains& loop) {
+  const std::size_t k = static_cast<std::size_t>(i);
+  const CableSpec<double>& spec = model_.cables[k];
+  const DriveSpec<double>& drive = model_.drives[k];
+  const MechanismCable<double>& cb = data_.cables[k];
+  const double sr = spec.winding * spec.radius, L = cb.shape.L;
+  const double T = out.targets[i];
+  const double phid = c[i];
+  const double dphid = ((T * L - spec.kL * cb.chi - spec.bL * cb.dchi) / sr - spec.kL * phid) / spec.bL;
+  const double ddchi = cb.pull.dot(tip_acc_) + data_.tip_rate.dot(Hs_[k] * data_.tip_rate);
+  const double ddphid = ((dT * L + T * cb.dL - spec.kL * cb.dchi - spec.bL * ddchi) / sr - spec.kL * dphid) / spec.bL;
+  const double phi = m[layout_.drive(i)], dphi = m[layout_.rate(layout_.drive(i))];
+  const double e = phid - phi, de = dphid - dphi;
+  const double i_cmd = (drive.inertia * (ddphid + loop.kp() * e + loop.kd() * de) + driveFriction(drive, dphi) +
+                        sr * cb.force) / drive.torque_constant;
+  out.rates[i] = dphid;
+  out.currents[i] = i_cmd;
+  // F' = (kL xi' + bL xi'') / L - F L' / L, xi'' = chi'' + s r phi'' (M4, the model's drive).
+  const double ddphi = (drive.torque_constant * i_cmd - sr * cb.force - driveFriction(drive, dphi)) / drive.inertia;
+  return (spec.kL * cb.dxi + spec.bL * (ddchi + sr * ddphi)) / L - cb.elastic * cb.dL / L;
+}
+
+CABLESTIFF_INLINE void MechanismCascade::distributionRate(int reg, double regulated_rate) {
+  const int N = layout_.cables;
+  const Eigen::VectorXi& set = distributor_.activeSet();
+  const double mean = settings_.bounds.mean;
+  int k = 0;
+  sol_.setZero();  // r
+  Eigen::VectorXd& dr = rhs_;  // holds w' on entry
+  for (int i = 0; i < N; ++i) {
+    if (set[i] != 0) {
+      const double held = f_[i];
+      const double dheld = i == reg ? regulated_rate : 0.0;
+      dr.noalias() -= dA_.col(i) * held + A_.col(i) * dheld;
+    } else {
+      free_[k] = i;
+      AF_.col(k) = A_.col(i);
+      dAF_.col(k++) = dA_.col(i);
+      dr.noalias() -= dA_.col(i) * mean;
+    }
+  }
+  // r = A_F (f_F - f_m) for the answer in f_; y from G y = r.
+  for (int c = 0; c < k; ++c) sol_.noalias() += AF_.col(c) * (f_[free_[c]] - mean);
+  G_.noalias() = AF_.leftCols(k) * AF_.leftCols(k).transpose();
+  dG_.noalias() = dAF_.leftCols(k) * AF_.leftCols(k).transpose();
+  dG_.noalias() += AF_.leftCols(k) * dAF_.leftCols(k).transpose();
+  lu_.compute(G_);
+  y_ = lu_.solve(sol_);
+  dr.noalias() -= dG_ * y_;
+  dy_ = lu_.solve(dr);
+  df_.setZero();
+  for (int c = 0; c < k; ++c) df_[free_[c]] = dAF_.col(c).dot(y_) + AF_.col(c).dot(dy_);
+}
+
+}  // namespace cablestiff
