@@ -7,6 +7,7 @@
 #include <random>
 
 #include "cablestiff/jacobian.hpp"
+#include "cablestiff/mechanism/cable_geometry.hpp"
 #include "cablestiff/mechanism/energy.hpp"
 #include "cablestiff/mechanism/presets.hpp"
 #include "cablestiff/mechanism/statics.hpp"
@@ -310,6 +311,36 @@ TEST(Mechanism, StaticStiffnessIsTheLinearisations) {
   checkStiffness<6>(cs::paperStand());
   checkStiffness<10>(cs::paperStandModal(3));
   checkStiffness<12>(cs::quill4());
+}
+
+// The world-frame Hessian of chi, formed (cableHessian) and applied to a vector
+// (cableHessianTimes), against central differences of the analytic world gradient
+// R (g_h, g_v, g_w), with D off the pulley plane (w != 0) as when the quill's tip crosses it.
+TEST(Mechanism, CableHessianIsTheGradientsCentralDifference) {
+  const cs::Mechanism<double> m = cs::quill4();
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1, 1);
+  double worst = 0;
+  for (int i = 0; i < m.cableCount(); ++i) {
+    const cs::PulleyFrame<double> f = cs::pulleyFrame(m, i);
+    const Eigen::Matrix3d R = cs::pulleyRotation(f);
+    const double rho = m.cables[static_cast<std::size_t>(i)].radius - m.tip_radius;
+    const Eigen::Vector3d D(0.4 + 0.05 * u(rng), 0.03 * u(rng), 0.02 * u(rng));
+    const Eigen::Vector3d x(u(rng), u(rng), u(rng));
+    auto gradient = [&](const Eigen::Vector3d& P) {  // P: the tip's world offset
+      const Eigen::Vector3d d = D + R.transpose() * P;
+      const cs::CableShape<double> c = cs::cableShape<double>(m.name, i, d[0], d[1], d[2], rho);
+      return Eigen::Vector3d(R * Eigen::Vector3d(c.g_h, c.g_v, c.g_w));
+    };
+    const double h = 1e-6;
+    const Eigen::Vector3d fd = (gradient(h * x) - gradient(-h * x)) / (2 * h);
+    const cs::CableShape<double> c = cs::cableShape<double>(m.name, i, D[0], D[1], D[2], rho);
+    const Eigen::Vector3d times = cs::cableHessianTimes(f, c, rho, x);
+    worst = std::max(worst, (times - fd).norm() / fd.norm());
+    EXPECT_LT((cs::cableHessian(f, c, rho) * x - times).norm(), 1e-14 * times.norm());
+  }
+  std::printf("cable Hessian against central differences of the gradient: %.2e\n", worst);
+  EXPECT_LT(worst, 2e-10);  // 2.5e-11 measured; the rounding of the gradient, 1e-16/h, bounds it near 1e-10
 }
 
 // At the paper's rest the cables' stiffness is that of plant.hpp's locked-drive equations.

@@ -89,7 +89,7 @@ TEST(MechanismCascade, QuillTracksACircleAndAMoveWithinTheTensionWindow) {
   const QuillRun circle = runQuill(cs::FadedCircle{}, 2.0, {});
   std::printf("quill, 1 mm circle at 2 Hz: peak error %.3e m, cable forces %.6f..%.6f N\n", circle.peak_error,
               circle.f_min, circle.f_max);
-  EXPECT_LT(circle.peak_error, 3e-11);  // the integrator's rtol 1e-10: 7e-13 and 7e-12 m measured
+  EXPECT_LT(circle.peak_error, 3e-11);  // the integrator's rtol 1e-10: 1.5e-12 and 6.9e-12 m measured
   EXPECT_GT(circle.f_min, 10.0);
   EXPECT_LT(circle.f_max, 100.0);
   // The paper's C3 moves along x, and half of them backwards along z at once.

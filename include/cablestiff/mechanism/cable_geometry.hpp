@@ -92,15 +92,30 @@ Eigen::Matrix<Scalar, 3, 3> cableShapeHessian(const CableShape<Scalar>& c, const
   return H;
 }
 
-/// The same Hessian with respect to the tip's position P in the world frame [1/m]:
-/// R H R^T with R = [u, up, n] of the cable's pulley frame.
+/// R = [u, up, n]: pulley-frame components to world components.
 template <class Scalar>
-Eigen::Matrix<Scalar, 3, 3> cableHessian(const PulleyFrame<Scalar>& f, const CableShape<Scalar>& c, const Scalar& rho) {
+Eigen::Matrix<Scalar, 3, 3> pulleyRotation(const PulleyFrame<Scalar>& f) {
   Eigen::Matrix<Scalar, 3, 3> R;
   R.col(0) = f.u;
   R.col(1) = Vector3<Scalar>(Scalar(0), Scalar(1), Scalar(0));
   R.col(2) = f.n;
+  return R;
+}
+
+/// The same Hessian with respect to the tip's position P in the world frame [1/m]:
+/// R H R^T.
+template <class Scalar>
+Eigen::Matrix<Scalar, 3, 3> cableHessian(const PulleyFrame<Scalar>& f, const CableShape<Scalar>& c, const Scalar& rho) {
+  const Eigen::Matrix<Scalar, 3, 3> R = pulleyRotation(f);
   return R * cableShapeHessian(c, rho) * R.transpose();
+}
+
+/// cableHessian(f, c, rho) x without forming it: R (H (R^T x)) [1/m times x's unit].
+template <class Scalar>
+Vector3<Scalar> cableHessianTimes(const PulleyFrame<Scalar>& f, const CableShape<Scalar>& c, const Scalar& rho,
+                                  const Vector3<Scalar>& x) {
+  const Eigen::Matrix<Scalar, 3, 3> R = pulleyRotation(f);
+  return R * (cableShapeHessian(c, rho) * (R.transpose() * x));
 }
 
 }  // namespace cablestiff

@@ -9,7 +9,7 @@
 #include <utility>
 
 #include <Eigen/Core>
-#include <Eigen/LU>
+#include <Eigen/Cholesky>
 
 #include "cablestiff/mechanism/cascade.hpp"
 #include "cablestiff/mechanism/statics.hpp"
@@ -39,13 +39,13 @@ CABLESTIFF_INLINE MechanismCascade::MechanismCascade(Mechanism<double> model, co
   sol_.resize(d);
   y_.resize(d);
   dy_.resize(d);
-  Hs_.resize(static_cast<std::size_t>(N));
+  Hv_.resize(3, N);
   free_.resize(N);
   AF_.resize(d, N);
   dAF_.resize(d, N);
   G_.resize(d, d);
   dG_.resize(d, d);
-  lu_ = Eigen::PartialPivLU<Eigen::MatrixXd>(d);
+  gram_ = Eigen::LLT<Eigen::MatrixXd>(d);
   tip_acc_ = Vector3<double>::Zero();
 }
 
@@ -107,9 +107,8 @@ CABLESTIFF_INLINE void MechanismCascade::evaluate(const Eigen::Ref<const Eigen::
   for (int i = 0; i < N; ++i) {
     const std::size_t k = static_cast<std::size_t>(i);
     const MechanismCable<double>& cb = data_.cables[k];
-    Hs_[k] = cableHessian(data_.frames[k], cb.shape, data_.rho[k]);
-    for (int j = 0; j < d; ++j)
-      dA_(j, i) = -(Hs_[k] * data_.tip_rate).dot(model_.directions[static_cast<std::size_t>(j)].axis);
+    Hv_.col(i) = cableHessianTimes(data_.frames[k], cb.shape, data_.rho[k], data_.tip_rate);
+    for (int j = 0; j < d; ++j) dA_(j, i) = -Hv_.col(i).dot(model_.directions[static_cast<std::size_t>(j)].axis);
   }
   // The regulated drive first (its target is constant), then the distribution's rate.
   const double regulated_rate = preload ? driveLaw(reg, c, m, out, 0.0, g.preload) : 0.0;
@@ -129,16 +128,17 @@ CABLESTIFF_INLINE double MechanismCascade::driveLaw(int i, const Eigen::Ref<cons
   const double T = out.targets[i];
   const double phid = c[i];
   const double dphid = ((T * L - spec.kL * cb.chi - spec.bL * cb.dchi) / sr - spec.kL * phid) / spec.bL;
-  const double ddchi = cb.pull.dot(tip_acc_) + data_.tip_rate.dot(Hs_[k] * data_.tip_rate);
+  const double ddchi = cb.pull.dot(tip_acc_) + data_.tip_rate.dot(Hv_.col(i));
   const double ddphid = ((dT * L + T * cb.dL - spec.kL * cb.dchi - spec.bL * ddchi) / sr - spec.kL * dphid) / spec.bL;
   const double phi = m[layout_.drive(i)], dphi = m[layout_.rate(layout_.drive(i))];
   const double e = phid - phi, de = dphid - dphi;
-  const double i_cmd = (drive.inertia * (ddphid + loop.kp() * e + loop.kd() * de) + driveFriction(drive, dphi) +
-                        sr * cb.force) / drive.torque_constant;
+  const double friction = driveFriction(drive, dphi);
+  const double i_cmd = (drive.inertia * (ddphid + loop.kp() * e + loop.kd() * de) + friction + sr * cb.force) /
+                       drive.torque_constant;
   out.rates[i] = dphid;
   out.currents[i] = i_cmd;
   // F' = (kL xi' + bL xi'') / L - F L' / L, xi'' = chi'' + s r phi'' (M4, the model's drive).
-  const double ddphi = (drive.torque_constant * i_cmd - sr * cb.force - driveFriction(drive, dphi)) / drive.inertia;
+  const double ddphi = (drive.torque_constant * i_cmd - sr * cb.force - friction) / drive.inertia;
   return (spec.kL * cb.dxi + spec.bL * (ddchi + sr * ddphi)) / L - cb.elastic * cb.dL / L;
 }
 
@@ -166,10 +166,12 @@ CABLESTIFF_INLINE void MechanismCascade::distributionRate(int reg, double regula
   G_.noalias() = AF_.leftCols(k) * AF_.leftCols(k).transpose();
   dG_.noalias() = dAF_.leftCols(k) * AF_.leftCols(k).transpose();
   dG_.noalias() += AF_.leftCols(k) * dAF_.leftCols(k).transpose();
-  lu_.compute(G_);
-  y_ = lu_.solve(sol_);
+  gram_.compute(G_);  // positive definite: the distribution solved with this set
+  y_ = sol_;
+  gram_.solveInPlace(y_);
   dr.noalias() -= dG_ * y_;
-  dy_ = lu_.solve(dr);
+  dy_ = dr;
+  gram_.solveInPlace(dy_);
   df_.setZero();
   for (int c = 0; c < k; ++c) df_[free_[c]] = dAF_.col(c).dot(y_) + AF_.col(c).dot(dy_);
 }

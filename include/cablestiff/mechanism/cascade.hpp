@@ -19,10 +19,8 @@
 /// since the others' phi_d'' need its acceleration. The other drives take loop 3's gains.
 /// The controller's model is a Mechanism with one mode per direction.
 
-#include <vector>
-
 #include <Eigen/Core>
-#include <Eigen/LU>
+#include <Eigen/Cholesky>
 
 #include "cablestiff/compiled.hpp"
 #include "cablestiff/control/gains.hpp"
@@ -111,8 +109,8 @@ class MechanismCascade {
   Eigen::MatrixXd A_, dA_, AF_, dAF_, G_, dG_;
   Eigen::VectorXd f_, df_, rhs_, sol_, y_, dy_;
   Eigen::VectorXi free_;
-  std::vector<Eigen::Matrix3d> Hs_;
-  Eigen::PartialPivLU<Eigen::MatrixXd> lu_;
+  Eigen::Matrix3Xd Hv_;  // column i: cable i's world Hessian times the tip's velocity [1/s]
+  Eigen::LLT<Eigen::MatrixXd> gram_;
   Vector3<double> tip_acc_;
 };
 
