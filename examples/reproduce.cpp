@@ -248,16 +248,13 @@ int main(int argc, char** argv) {
       const Series circle = simulateMechanismLoop(
           MechanismLoop<12, 6, FadedCircle>(quill4(), MechanismCascade(quill4(), quill_settings), FadedCircle{}), 2.0,
           {}, 1e-3, quill_options);
-      double peak = 0, f_min = 1e300, f_max = -1e300;
-      for (const char* e : {"e_x", "e_z"})
-        for (double v : circle[e]) peak = std::max(peak, std::abs(v));
-      for (const char* F : {"F1", "F2", "F3", "F4"})
-        for (double v : circle[F]) f_min = std::min(f_min, v), f_max = std::max(f_max, v);
-      s.set("mechanisms.quill4.circle.peak_error_m", peak);
-      s.set("mechanisms.quill4.F_min_n", f_min);
-      s.set("mechanisms.quill4.F_max_n", f_max);
+      const MechanismRunFigures run = mechanismRunFigures(circle, quill4());
+      s.set("mechanisms.quill4.circle.peak_error_m", run.peak_error);
+      s.set("mechanisms.quill4.F_min_n", run.force_min);
+      s.set("mechanisms.quill4.F_max_n", run.force_max);
       writeCsv(circle, out + "/quill4_circle.csv");
-      std::printf("quill, 1 mm circle at 2 Hz: peak TCP error %.3g m, cable forces %.4f..%.4f N\n", peak, f_min, f_max);
+      std::printf("quill, 1 mm circle at 2 Hz: peak TCP error %.3g m, cable forces %.4f..%.4f N\n", run.peak_error,
+                  run.force_min, run.force_max);
     }
     // Spillover: the stand's sampled cascade, built on the lumped beam, on the two-mode
     // cantilever: the one-sample map's spectral radius at rest.

@@ -241,6 +241,15 @@ if(TARGET custom_controller)
   set_tests_properties(example_custom_controller PROPERTIES LABELS scenario TIMEOUT 300)
 endif()
 
+# The three mechanism presets side by side write their tables and figures.
+if(TARGET mechanisms)
+  add_test(NAME example_mechanisms
+    COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:mechanisms> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/example-mechanisms
+            "-DFILES=mechanisms_frf.csv;mechanisms_summary.csv;mechanisms_tracking_stand.csv;mechanisms_tracking_cantilever3.csv;mechanisms_tracking_quill4.csv;mechanisms_tracking_quill4_circle.csv"
+            "-DFIGURES=mechanisms_frf.png;mechanisms_tracking.png" -P ${CMAKE_CURRENT_SOURCE_DIR}/run_example.cmake)
+  set_tests_properties(example_mechanisms PROPERTIES LABELS scenario TIMEOUT 300)
+endif()
+
 # The controller in real time at 1 kHz for 5 s prints and writes its timing table (no
 # timing is asserted: the machine is shared).
 if(TARGET stand_loop)

@@ -60,12 +60,8 @@ TEST(MechanismCascade, PaperStandIsThePapersCascade) {
   EXPECT_LT(worst_current, 2e-13);  // [A]
 }
 
-struct QuillRun {
-  double peak_error = 0, f_min = 1e300, f_max = -1e300;
-};
-
 template <class ReferenceFn>
-QuillRun runQuill(ReferenceFn reference, double duration, std::vector<double> breakpoints) {
+cs::MechanismRunFigures runQuill(ReferenceFn reference, double duration, std::vector<double> breakpoints) {
   cs::MechanismCascadeSettings s;
   s.method = cs::TensionMethod::improved;  // [10, 100] N around 30 N
   cs::IntegratorOptions o;
@@ -74,32 +70,27 @@ QuillRun runQuill(ReferenceFn reference, double duration, std::vector<double> br
   const cs::Series r = cs::simulateMechanismLoop(
       cs::MechanismLoop<12, 6, ReferenceFn>(cs::quill4(), cs::MechanismCascade(cs::quill4(), s), reference), duration,
       std::move(breakpoints), 1e-3, o);
-  QuillRun run;
-  for (const char* e : {"e_x", "e_z"})
-    for (double v : r[e]) run.peak_error = std::max(run.peak_error, std::abs(v));
-  for (const char* F : {"F1", "F2", "F3", "F4"})
-    for (double v : r[F]) run.f_min = std::min(run.f_min, v), run.f_max = std::max(run.f_max, v);
-  return run;
+  return cs::mechanismRunFigures(r, cs::quill4());
 }
 
 // The four-cable quill tracks a circle and a two-direction move with every cable force
 // inside [10 N, 100 N]; its exact model makes the continuous loop's error the
 // integrator's.
 TEST(MechanismCascade, QuillTracksACircleAndAMoveWithinTheTensionWindow) {
-  const QuillRun circle = runQuill(cs::FadedCircle{}, 2.0, {});
+  const cs::MechanismRunFigures circle = runQuill(cs::FadedCircle{}, 2.0, {});
   std::printf("quill, 1 mm circle at 2 Hz: peak error %.3e m, cable forces %.6f..%.6f N\n", circle.peak_error,
-              circle.f_min, circle.f_max);
+              circle.force_min, circle.force_max);
   EXPECT_LT(circle.peak_error, 3e-11);  // the integrator's rtol 1e-10: 1.5e-12 and 6.9e-12 m measured
-  EXPECT_GT(circle.f_min, 10.0);
-  EXPECT_LT(circle.f_max, 100.0);
+  EXPECT_GT(circle.force_min, 10.0);
+  EXPECT_LT(circle.force_max, 100.0);
   // The paper's C3 moves along x, and half of them backwards along z at once.
   const cs::MovesAlong moves{cs::defaultMoves(cs::MoveProfile::c3), Eigen::Vector2d(1.0, -0.5)};
-  const QuillRun move = runQuill(moves, moves.moves.duration(), moves.moves.breakpoints());
+  const cs::MechanismRunFigures move = runQuill(moves, moves.moves.duration(), moves.moves.breakpoints());
   std::printf("quill, diagonal moves: peak error %.3e m, cable forces %.6f..%.6f N\n", move.peak_error,
-              move.f_min, move.f_max);
+              move.force_min, move.force_max);
   EXPECT_LT(move.peak_error, 3e-11);
-  EXPECT_GT(move.f_min, 10.0);
-  EXPECT_LT(move.f_max, 100.0);
+  EXPECT_GT(move.force_min, 10.0);
+  EXPECT_LT(move.force_max, 100.0);
 }
 
 // A wrench the window cannot give ends the run with the time, the wrench and the bounds.

@@ -4,6 +4,8 @@
 /// (docs/mechanisms.md, "The cascade"). Needs SUNDIALS (sim/integrator.hpp).
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <string>
 #include <utility>
 #include <vector>
@@ -57,6 +59,26 @@ Series simulateMechanismLoop(Loop loop, double duration, std::vector<double> bre
     s.add("i" + std::to_string(i + 1) + " [A]", std::move(columns[k++]));
   }
   return s;
+}
+
+/// What a run recorded by simulateMechanismLoop shows: the largest TCP error along any
+/// direction and the range of the cable forces.
+struct MechanismRunFigures {
+  double peak_error = 0;  ///< max over t and j of |e_j| [m]
+  double force_min = 0;   ///< [N]
+  double force_max = 0;   ///< [N]
+};
+
+/// The figures of `run`, the record of a loop on `plant`.
+inline MechanismRunFigures mechanismRunFigures(const Series& run, const Mechanism<double>& plant) {
+  MechanismRunFigures f;
+  f.force_min = std::numeric_limits<double>::infinity();
+  f.force_max = -f.force_min;
+  for (const TipDirection<double>& d : plant.directions)
+    for (double e : run["e_" + d.name]) f.peak_error = std::max(f.peak_error, std::abs(e));
+  for (int i = 1; i <= plant.cableCount(); ++i)
+    for (double F : run["F" + std::to_string(i)]) f.force_min = std::min(f.force_min, F), f.force_max = std::max(f.force_max, F);
+  return f;
 }
 
 }  // namespace cablestiff

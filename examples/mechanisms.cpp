@@ -1,0 +1,192 @@
+// The three mechanism presets side by side (docs/mechanisms.md): the paper's stand
+// (paperStand), the same stand on a three-mode cantilever (paperStandModal(3)) under the
+// stand's one-mode cascade, and the four-cable quill held in x and z (quill4). Each runs
+// its continuous loop under the generic cascade (full-state measurement) along the
+// paper's C3 moves (the quill: along x and, half as far, backwards along z; then a 1 mm
+// circle at 2 Hz), and is linearised at its pre-loaded rest for the reference-to-TCP
+// response and the TCP compliance, 0.1-200 Hz. Prints, per preset, the peak TCP error,
+// the cable-force range, the slowest pole and the static tip stiffness with the drives
+// held (structure, cables' elastic and geometric terms). Writes
+// mechanisms_frf.csv, mechanisms_summary.csv, mechanisms_tracking_<preset>.csv,
+// mechanisms_frf.png and mechanisms_tracking.png into --out (default results/).
+#include <cablestiff/analysis/linear.hpp>
+#include <cablestiff/io/csv.hpp>
+#include <cablestiff/mechanism.hpp>
+#include <cablestiff/mechanism/loop_linearization.hpp>
+#include <cablestiff/mechanism/tip_paths.hpp>
+#include <cablestiff/sim/mechanism_loop.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <cstdio>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "support/cli.hpp"
+#include "support/gnuplot.hpp"
+
+namespace {
+
+using namespace cablestiff;
+
+/// What the example reports of one preset.
+struct PresetResult {
+  std::string name, title;
+  int cables = 0, directions = 0;
+  MechanismRunFigures moves{};
+  double slowest = 0;           ///< max Re(eig A) [1/s]
+  Eigen::MatrixXd stiffness;    ///< static tip stiffness at the rest, drives held, d x d [N/m]
+  MechanismLoopLinearization linear;
+};
+
+double decibels(std::complex<double> h) { return 20 * std::log10(std::abs(h)); }
+
+/// Runs plant + cascade(model, method) along `reference` and linearises it at its rest.
+template <int PlantSize, int FilterSize, class Reference>
+PresetResult runPreset(std::string name, std::string title, const Mechanism<double>& plant,
+                       const Mechanism<double>& model, TensionMethod method, Reference reference, double duration,
+                       std::vector<double> breakpoints, const std::string& out) {
+  MechanismCascadeSettings settings;
+  settings.method = method;
+  PresetResult r;
+  r.name = std::move(name), r.title = std::move(title);
+  r.cables = plant.cableCount(), r.directions = plant.directionCount();
+  MechanismLoop<PlantSize, FilterSize, Reference> loop(plant, MechanismCascade(model, settings), reference);
+  const Series run = simulateMechanismLoop(loop, duration, std::move(breakpoints), 1e-3);
+  writeCsv(run, out + "/mechanisms_tracking_" + r.name + ".csv");
+  r.moves = mechanismRunFigures(run, plant);
+
+  MechanismData<double> data(plant);
+  const Eigen::Matrix<double, PlantSize, 1> rest = loop.restState().template head<PlantSize>();
+  computeCables(plant, data, rest, MechanismInput<double>(plant));
+  r.stiffness = tipStiffness(plant, data).total();
+  r.linear = linearizeMechanismLoop<PlantSize, FilterSize>(plant, MechanismCascade(model, settings));
+  r.slowest = largestRealPart(r.linear);
+  return r;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const auto opt = examples::parseOptions(
+      argc, argv,
+      "The paper's stand, the stand on a three-mode cantilever and the four-cable quill under the generic cascade: "
+      "tracking, cable forces, frequency responses and static stiffness side by side.");
+  const Parameters<double>& p = opt.params;
+  const MoveSequence c3 = defaultMoves(MoveProfile::c3);
+  const Mechanism<double> stand = paperStand(p), cantilever = paperStandModal(3, {}, p), quill = quill4(p);
+  const MovesAlong along_x{c3, Eigen::VectorXd::Ones(1)};
+  const MovesAlong diagonal{c3, Eigen::Vector2d(1.0, -0.5)};
+
+  std::vector<PresetResult> presets;
+  presets.push_back(runPreset<6, 3>("stand", "paper stand", stand, stand, TensionMethod::preload, along_x,
+                                    c3.duration(), c3.breakpoints(), opt.out));
+  presets.push_back(runPreset<10, 3>("cantilever3", "stand on the 3-mode cantilever", cantilever, stand,
+                                     TensionMethod::preload, along_x, c3.duration(), c3.breakpoints(), opt.out));
+  presets.push_back(runPreset<12, 6>("quill4", "four-cable quill", quill, quill, TensionMethod::improved, diagonal,
+                                     c3.duration(), c3.breakpoints(), opt.out));
+
+  // The quill's circle (C3 fade-in over 0.5 s, then 1 mm radius at 2 Hz).
+  MechanismCascadeSettings improved;
+  improved.method = TensionMethod::improved;
+  const Series circle =
+      simulateMechanismLoop(MechanismLoop<12, 6, FadedCircle>(quill, MechanismCascade(quill, improved), FadedCircle{}),
+                            2.0, {}, 1e-3);
+  writeCsv(circle, opt.out + "/mechanisms_tracking_quill4_circle.csv");
+  const MechanismRunFigures circle_figures = mechanismRunFigures(circle, quill);
+
+  std::printf("continuous loops under the generic cascade, full-state measurement, the C3 moves (%.1f s)\n",
+              c3.duration());
+  std::printf("%-32s %14s %22s %14s %18s\n", "preset", "peak |e| [m]", "cable forces [N]", "slowest [1/s]",
+              "K held [N/m]");
+  std::vector<double> index, peak, f_min, f_max, slowest, k_xx, k_zz;
+  for (std::size_t k = 0; k < presets.size(); ++k) {
+    const PresetResult& r = presets[k];
+    std::printf("%-32s %14.3e %10.4f..%10.4f %14.4f %18.6g\n", r.title.c_str(), r.moves.peak_error,
+                r.moves.force_min, r.moves.force_max, r.slowest, r.stiffness(0, 0));
+    index.push_back(static_cast<double>(k)), peak.push_back(r.moves.peak_error);
+    f_min.push_back(r.moves.force_min), f_max.push_back(r.moves.force_max), slowest.push_back(r.slowest);
+    k_xx.push_back(r.stiffness(0, 0)), k_zz.push_back(r.stiffness(r.stiffness.rows() - 1, r.stiffness.cols() - 1));
+  }
+  const Eigen::MatrixXd& Kq = presets[2].stiffness;
+  std::printf("quill static stiffness, drives held [N/m]: [[%.6g, %.3g], [%.3g, %.6g]]\n", Kq(0, 0), Kq(0, 1), Kq(1, 0), Kq(1, 1));
+  std::printf("quill, 1 mm circle at 2 Hz: peak |e| %.3e m, cable forces %.4f..%.4f N\n", circle_figures.peak_error,
+              circle_figures.force_min, circle_figures.force_max);
+  std::printf("(the stand and the quill: the cascade's model is the plant, so the error is the integrator's;\n"
+              " the cantilever: the cascade's lumped beam misses the second and third modes)\n");
+  Series summary;
+  summary.add("preset (0 stand, 1 cantilever3, 2 quill4)", index).add("peak |e| C3 moves [m]", peak);
+  summary.add("F_min [N]", f_min).add("F_max [N]", f_max).add("slowest pole [1/s]", slowest);
+  summary.add("K_xx drives held [N/m]", k_xx).add("K_zz drives held (quill; else K_xx) [N/m]", k_zz);
+  writeCsv(summary, opt.out + "/mechanisms_summary.csv");
+
+  // Frequency responses of the linearised loops: the reference-to-TCP response (x to x;
+  // the quill's x to z too) and the compliance at the TCP.
+  const std::vector<double> f = logGrid(0.1, 200.0, 400);
+  Series frf;
+  frf.add("f [Hz]", f);
+  for (const PresetResult& r : presets) {
+    std::vector<double> h, g;
+    for (double fk : f) {
+      h.push_back(decibels(referenceToTcp(r.linear, fk)(0, 0)));
+      g.push_back(std::abs(tcpCompliance(r.linear, fk)(0, 0)));
+    }
+    frf.add("|H_xx| " + r.name + " [dB]", h).add("|G_xx| " + r.name + " [m/N]", g);
+  }
+  std::vector<double> h_zx, g_zz;
+  for (double fk : f) {
+    h_zx.push_back(std::abs(referenceToTcp(presets[2].linear, fk)(1, 0)));
+    g_zz.push_back(std::abs(tcpCompliance(presets[2].linear, fk)(1, 1)));
+  }
+  frf.add("|H_zx| quill4 [-]", h_zx).add("|G_zz| quill4 [m/N]", g_zz);
+  writeCsv(frf, opt.out + "/mechanisms_frf.csv");
+  double worst_diagonal = 0;
+  const std::vector<double>& quill_h = frf["|H_xx| quill4"];
+  for (std::size_t k = 0; k < f.size() && f[k] <= 20.0; ++k) worst_diagonal = std::max(worst_diagonal, std::abs(quill_h[k]));
+  std::printf("quill reference to TCP, 0.1-20 Hz: |H_xx| within %.2e dB of 0 dB\n", worst_diagonal);
+  std::printf("wrote %s/mechanisms_frf.csv, mechanisms_summary.csv and mechanisms_tracking_*.csv\n", opt.out.c_str());
+
+  const std::string dir = opt.out, fcsv = "'" + dir + "/mechanisms_frf.csv'";
+  const char* colours[] = {"#1f77b4", "#d62728", "#2ca02c"};
+  std::string h_plots, g_plots;
+  for (std::size_t k = 0; k < presets.size(); ++k) {
+    const std::string lc = std::string(" lc rgb '") + colours[k] + "' title '" + presets[k].title + "'";
+    h_plots += (k ? ", " : "") + fcsv + " using 1:" + std::to_string(2 + 2 * k) + " skip 1 with lines lw 1.6" + lc;
+    g_plots += (k ? ", " : "") + fcsv + " using 1:" + std::to_string(3 + 2 * k) + " skip 1 with lines lw 1.6" + lc;
+  }
+  g_plots += ", " + fcsv + " using 1:9 skip 1 with lines lw 1.2 dt 2 lc rgb '#2ca02c' title 'four-cable quill, z'";
+  const std::string frf_png = dir + "/mechanisms_frf.png";
+  const std::string frf_script =
+      "set terminal pngcairo size 1000,900 font ',10'\nset output '" + frf_png + "'\n"
+      "set datafile separator ','\nset multiplot layout 2,1\nset logscale x\nset grid\nset xrange [0.1:200]\n"
+      "set xlabel 'f [Hz]'\nset ylabel '|x_n / x_d| [dB]'\nset key bottom left\n"
+      "set title 'Reference to TCP, continuous loops linearised at the rest'\nplot " + h_plots + "\n"
+      "set logscale y\nset format y '10^{%L}'\nset ylabel '|x_n / f_{tip}| [m/N]'\nset key top right\n"
+      "set title 'Compliance at the TCP'\nplot " + g_plots + "\nunset multiplot\n";
+  if (examples::plot(dir + "/mechanisms_frf.gp", frf_script)) std::printf("wrote %s\n", frf_png.c_str());
+
+  std::string e_plots, force_plots;
+  for (std::size_t k = 0; k < presets.size(); ++k) {
+    const std::string csv = "'" + dir + "/mechanisms_tracking_" + presets[k].name + ".csv'";
+    const std::string lc = std::string(" lc rgb '") + colours[k] + "'";
+    e_plots += (k ? ", " : "") + csv + " using 1:(abs($3)+1e-16) skip 1 with lines lw 1.4" + lc + " title '" +
+               presets[k].title + ", x'";
+    for (int i = 0; i < presets[k].cables; ++i) {
+      const int column = 2 + 2 * presets[k].directions + 2 * i;  // t, (x_d, e) per direction, (F, i) per cable
+      force_plots += std::string(force_plots.empty() ? "" : ", ") + csv + " using 1:" + std::to_string(column) +
+                     " skip 1 with lines lw 1.2" + lc + (i ? " notitle" : " title '" + presets[k].title + "'");
+    }
+  }
+  const std::string tracking_png = dir + "/mechanisms_tracking.png";
+  const std::string tracking_script =
+      "set terminal pngcairo size 1000,900 font ',10'\nset output '" + tracking_png + "'\n"
+      "set datafile separator ','\nset multiplot layout 2,1\nset grid\nset xlabel 't [s]'\n"
+      "set logscale y\nset format y '10^{%L}'\nset ylabel '|e| [m]'\nset key bottom right\n"
+      "set title 'TCP error along the C3 moves (full-state measurement)'\nplot " + e_plots + "\n"
+      "unset logscale y\nset format y '%g'\nset ylabel 'cable force [N]'\nset key top right\n"
+      "set title 'Cable forces'\nplot " + force_plots + "\nunset multiplot\n";
+  if (examples::plot(dir + "/mechanisms_tracking.gp", tracking_script)) std::printf("wrote %s\n", tracking_png.c_str());
+  return 0;
+}
