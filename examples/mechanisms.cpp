@@ -1,6 +1,7 @@
 // The three mechanism presets side by side (docs/mechanisms.md): the paper's stand
 // (paperStand), the same stand on a three-mode cantilever (paperStandModal(3)) under the
-// stand's one-mode cascade, and the four-cable quill held in x and z (quill4). Each runs
+// stand's one-mode cascade and under a cascade that knows its three modes, and the
+// four-cable quill held in x and z (quill4). Each runs
 // its continuous loop under the generic cascade (full-state measurement) along the
 // paper's C3 moves (the quill: along x and, half as far, backwards along z; then a 1 mm
 // circle at 2 Hz), and is linearised at its pre-loaded rest for the reference-to-TCP
@@ -87,6 +88,8 @@ int main(int argc, char** argv) {
                                      TensionMethod::preload, along_x, c3.duration(), c3.breakpoints(), opt.out));
   presets.push_back(runPreset<12, 6>("quill4", "four-cable quill", quill, quill, TensionMethod::improved, diagonal,
                                      c3.duration(), c3.breakpoints(), opt.out));
+  presets.push_back(runPreset<10, 3>("cantilever3_modal", "3-mode cantilever, modal cascade", cantilever, cantilever,
+                                     TensionMethod::preload, along_x, c3.duration(), c3.breakpoints(), opt.out));
 
   // The quill's circle (C3 fade-in over 0.5 s, then 1 mm radius at 2 Hz).
   MechanismCascadeSettings improved;
@@ -114,10 +117,10 @@ int main(int argc, char** argv) {
   std::printf("quill static stiffness, drives held [N/m]: [[%.6g, %.3g], [%.3g, %.6g]]\n", Kq(0, 0), Kq(0, 1), Kq(1, 0), Kq(1, 1));
   std::printf("quill, 1 mm circle at 2 Hz: peak |e| %.3e m, cable forces %.4f..%.4f N\n", circle_figures.peak_error,
               circle_figures.force_min, circle_figures.force_max);
-  std::printf("(the stand and the quill: the cascade's model is the plant, so the error is the integrator's;\n"
-              " the cantilever: the cascade's lumped beam misses the second and third modes)\n");
+  std::printf("(the stand, the quill and the modal cascade: the cascade's model is the plant, so the error is the\n"
+              " integrator's; the cantilever: the cascade's lumped beam misses the second and third modes)\n");
   Series summary;
-  summary.add("preset (0 stand, 1 cantilever3, 2 quill4)", index).add("peak |e| C3 moves [m]", peak);
+  summary.add("preset (0 stand, 1 cantilever3, 2 quill4, 3 cantilever3_modal)", index).add("peak |e| C3 moves [m]", peak);
   summary.add("F_min [N]", f_min).add("F_max [N]", f_max).add("slowest pole [1/s]", slowest);
   summary.add("K_xx drives held [N/m]", k_xx).add("K_zz drives held (quill; else K_xx) [N/m]", k_zz);
   writeCsv(summary, opt.out + "/mechanisms_summary.csv");
@@ -149,14 +152,15 @@ int main(int argc, char** argv) {
   std::printf("wrote %s/mechanisms_frf.csv, mechanisms_summary.csv and mechanisms_tracking_*.csv\n", opt.out.c_str());
 
   const std::string dir = opt.out, fcsv = "'" + dir + "/mechanisms_frf.csv'";
-  const char* colours[] = {"#1f77b4", "#d62728", "#2ca02c"};
+  const char* colours[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd"};
   std::string h_plots, g_plots;
   for (std::size_t k = 0; k < presets.size(); ++k) {
     const std::string lc = std::string(" lc rgb '") + colours[k] + "' title '" + presets[k].title + "'";
     h_plots += (k ? ", " : "") + fcsv + " using 1:" + std::to_string(2 + 2 * k) + " skip 1 with lines lw 1.6" + lc;
     g_plots += (k ? ", " : "") + fcsv + " using 1:" + std::to_string(3 + 2 * k) + " skip 1 with lines lw 1.6" + lc;
   }
-  g_plots += ", " + fcsv + " using 1:9 skip 1 with lines lw 1.2 dt 2 lc rgb '#2ca02c' title 'four-cable quill, z'";
+  const std::string g_zz_column = std::to_string(3 + 2 * presets.size());  // after f and (H, G) per preset, H_zx
+  g_plots += ", " + fcsv + " using 1:" + g_zz_column + " skip 1 with lines lw 1.2 dt 2 lc rgb '#2ca02c' title 'four-cable quill, z'";
   const std::string frf_png = dir + "/mechanisms_frf.png";
   const std::string frf_script =
       "set terminal pngcairo size 1000,900 font ',10'\nset output '" + frf_png + "'\n"

@@ -3,6 +3,8 @@
 // the paper's cascade on the modal beam (spillover).
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
 #include <cmath>
 #include <complex>
@@ -11,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "cablestiff/analysis/compliance.hpp"
+#include "cablestiff/analysis/linear.hpp"
 #include "cablestiff/control/cascade.hpp"
 #include "cablestiff/mechanism/loop_linearization.hpp"
 #include "cablestiff/mechanism/presets.hpp"
@@ -80,7 +84,7 @@ TEST(MechanismCascade, QuillTracksACircleAndAMoveWithinTheTensionWindow) {
   const cs::MechanismRunFigures circle = runQuill(cs::FadedCircle{}, 2.0, {});
   std::printf("quill, 1 mm circle at 2 Hz: peak error %.3e m, cable forces %.6f..%.6f N\n", circle.peak_error,
               circle.force_min, circle.force_max);
-  EXPECT_LT(circle.peak_error, 3e-11);  // the integrator's rtol 1e-10: 1.5e-12 and 6.9e-12 m measured
+  EXPECT_LT(circle.peak_error, 3e-11);  // the integrator's rtol 1e-10: 5.3e-13 and 4.2e-12 m measured
   EXPECT_GT(circle.force_min, 10.0);
   EXPECT_LT(circle.force_max, 100.0);
   // The paper's C3 moves along x, and half of them backwards along z at once.
@@ -168,10 +172,91 @@ TEST(MechanismCascade, ThePapersCascadeOnTheModalBeam) {
     EXPECT_NEAR(high / asymptote, 1.0, 2e-6) << M;   // the difference quotients' 1e-6
     if (M == 0) {
       EXPECT_LT(std::abs(at20), 5e-6);  // the exact model: the identity
+      // The TCP compliance equals the stand's own continuous torque loop with ideal
+      // measurement (analysis/compliance.hpp, the paper's equations and cascade).
+      cs::LoopSettings ideal;
+      ideal.ideal_measurement = true;
+      const cs::LinearModel stand = cs::complianceModel(cs::Variant::torque_mode, cs::Parameters<double>{}, ideal);
+      double worst = 0;
+      for (double f : {0.1, 1.0, 8.0, 30.0, f2})
+        worst = std::max(worst, std::abs(cs::tcpCompliance(lin, f)(0, 0) - stand.at(f)) / std::abs(stand.at(f)));
+      std::printf("  compliance against the stand's torque loop (ideal measurement): %.2e\n", worst);
+      EXPECT_LT(worst, 1e-6);  // the difference quotients' 1e-7 steps
     } else {
       EXPECT_GT(at20, 3.7) << M;  // 3.74, 4.76 and 4.84 dB: the identity is lost
     }
   }
+}
+
+// The same cantilevers under a cascade whose model has their modes: the TCP law then
+// solves w'' = sum_n q_n'' = A - x'' exactly, so the reference-to-TCP response is the
+// identity at every frequency and the remaining modal motion (the beam with its tip held)
+// stays stable and damped.
+TEST(MechanismCascade, ACascadeThatKnowsTheModesHoldsTheIdentity) {
+  const cs::MechanismCascade lumped(cs::paperStand());
+  for (int M = 2; M <= 3; ++M) {
+    const cs::Mechanism<double> plant = cs::paperStandModal(M);
+    const cs::MechanismCascade modal(plant);
+    const cs::MechanismLoopLinearization lin =
+        M == 2 ? cs::linearizeMechanismLoop<8, 3>(plant, modal) : cs::linearizeMechanismLoop<10, 3>(plant, modal);
+    const cs::MechanismLoopLinearization blind =
+        M == 2 ? cs::linearizeMechanismLoop<8, 3>(plant, lumped) : cs::linearizeMechanismLoop<10, 3>(plant, lumped);
+    double worst = 0;
+    for (double f : cs::logGrid(0.1, 1000.0, 200)) worst = std::max(worst, std::abs(decibels(cs::referenceToTcp(lin, f)(0, 0))));
+    const double f2 = 67.7508;  // the second mode [Hz]
+    std::printf("modal cascade M=%d: largest real part %.4f 1/s; |H| within %.2e dB of 0 dB, 0.1-1000 Hz; "
+                "compliance at %.2f Hz %.4e m/N (lumped cascade %.4e)\n",
+                M, cs::largestRealPart(lin), worst, f2, std::abs(cs::tcpCompliance(lin, f2)(0, 0)),
+                std::abs(cs::tcpCompliance(blind, f2)(0, 0)));
+    EXPECT_LT(worst, 1e-4) << M;  // the difference quotients' error: 1.4e-5 and 2.5e-5 dB measured
+    // What the identity leaves: the beam's motion with its tip held, sum_n q_n = 0, the
+    // modes coupled by the tip force alone. Its poles, from the reduced pencil
+    // Z^T (M s^2 + C s + K) Z on the null space Z of (1 ... 1), must be poles of the loop.
+    const auto& modes = plant.directions[0].modes;
+    Eigen::MatrixXd Z = Eigen::MatrixXd::Zero(M, M - 1);
+    Eigen::VectorXd mass(M), damping(M), stiffness(M);
+    for (int n = 0; n < M; ++n) {
+      const auto& q = modes[static_cast<std::size_t>(n)];
+      mass[n] = q.mass, damping[n] = q.damping, stiffness[n] = q.stiffness;
+      if (n > 0) Z(0, n - 1) = 1, Z(n, n - 1) = -1;
+    }
+    const Eigen::MatrixXd Mr = Z.transpose() * mass.asDiagonal() * Z, Cr = Z.transpose() * damping.asDiagonal() * Z,
+                          Kr = Z.transpose() * stiffness.asDiagonal() * Z;
+    Eigen::MatrixXd companion = Eigen::MatrixXd::Zero(2 * (M - 1), 2 * (M - 1));
+    companion.topRightCorner(M - 1, M - 1).setIdentity();
+    companion.bottomLeftCorner(M - 1, M - 1) = -Mr.ldlt().solve(Kr);
+    companion.bottomRightCorner(M - 1, M - 1) = -Mr.ldlt().solve(Cr);
+    const Eigen::VectorXcd held = companion.eigenvalues(), loop = lin.A.eigenvalues();
+    for (Eigen::Index k = 0; k < held.size(); ++k) {
+      double nearest = 1e300;
+      for (Eigen::Index l = 0; l < loop.size(); ++l) nearest = std::min(nearest, std::abs(loop[l] - held[k]));
+      std::printf("  tip held: pole %.4f %+.4fi 1/s (%.3f Hz), nearest loop pole %.2e away\n", held[k].real(),
+                  held[k].imag(), std::abs(held[k]) / (2 * 3.14159265358979), nearest / std::abs(held[k]));
+      EXPECT_LT(nearest, 1e-8 * std::abs(held[k])) << M;  // the difference quotients: 1.8e-9 measured
+    }
+    EXPECT_NEAR(cs::largestRealPart(lin), held.real().maxCoeff(), 1e-6) << M;  // the slowest: a held-tip mode
+  }
+  // In time: the C3 moves on the three-mode cantilever, tracked to the integrator's error
+  // (the lumped cascade's 5.6e-5 m: docs/mechanisms.md).
+  cs::IntegratorOptions o;
+  o.rtol = 1e-10;
+  o.atol = 1e-13;
+  const cs::MovesAlong moves{cs::defaultMoves(cs::MoveProfile::c3), Eigen::VectorXd::Ones(1)};
+  const cs::Mechanism<double> beam = cs::paperStandModal(3);
+  const cs::MechanismRunFigures run = cs::mechanismRunFigures(
+      cs::simulateMechanismLoop(cs::MechanismLoop<10, 3, cs::MovesAlong>(beam, cs::MechanismCascade(beam), moves),
+                                moves.moves.duration(), moves.moves.breakpoints(), 1e-3, o),
+      beam);
+  std::printf("modal cascade on the three-mode cantilever, C3 moves: peak error %.3e m, cable forces %.4f..%.4f N\n",
+              run.peak_error, run.force_min, run.force_max);
+  // 2.0e-14 m measured; the integrator's error moves by factors of 2-3 with the order of
+  // the arithmetic (docs/mechanisms.md, "The cascade").
+  EXPECT_LT(run.peak_error, 2e-13);
+  // A model with another number of modes than the plant (and not the lumped beam) is refused.
+  using Loop = cs::MechanismLoop<10, 3, cs::HeldTipReference>;
+  const cs::TipReference r(1);
+  EXPECT_THROW(Loop(cs::paperStandModal(3), cs::MechanismCascade(cs::paperStandModal(2)), cs::HeldTipReference{&r}),
+               std::invalid_argument);
 }
 
 }  // namespace

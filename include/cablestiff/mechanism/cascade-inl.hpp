@@ -24,12 +24,6 @@ CABLESTIFF_INLINE MechanismCascade::MechanismCascade(Mechanism<double> model, co
       distributor_(model_.cableCount(), model_.directionCount(), s.method, s.bounds),
       input_(model_) {
   validate(s.gains);
-  if (layout_.modes != 1) {
-    std::ostringstream os;
-    os << "cablestiff: the cascade's model of mechanism '" << model_.name << "' has " << layout_.modes
-       << " modes per direction; it takes the lumped beam, one mode";
-    throw std::invalid_argument(os.str());
-  }
   const int N = layout_.cables, d = layout_.directions;
   A_.resize(d, N);
   dA_.resize(d, N);
@@ -75,21 +69,31 @@ CABLESTIFF_INLINE void MechanismCascade::evaluate(const Eigen::Ref<const Eigen::
   computeCables(model_, data_, m, input_);
   structureMatrix(model_, data_, A_);
 
-  // TCP law and the tip force it asks for; the model's tip acceleration (M1, the
+  // TCP law and the tip force it asks for; the model's tip acceleration (M1 per mode, the
   // cables' pull at m and the cart at the reference).
   tip_acc_.setZero();
   for (int j = 0; j < d; ++j) {
-    const StructureMode<double>& b = model_.directions[static_cast<std::size_t>(j)].modes[0];
-    const double w = m[layout_.mode(j, 0)], dw = m[layout_.rate(layout_.mode(j, 0))];
-    const double ddw = (data_.cable_pull[j] - b.damping * dw - b.stiffness * w - b.participation * r.ddx[j]) / b.mass;
+    const TipDirection<double>& dir = model_.directions[static_cast<std::size_t>(j)];
+    // w = sum_n q_n; W enters mode n as W / m_n, so w'' = W sum_n 1/m_n - flex with
+    // flex = sum_n (c_n q_n' + k_n q_n + Gamma_n x'') / m_n [m/s^2], and dflex its rate.
+    double w = 0, dw = 0, ddw = 0, inverse_mass = 0, flex = 0, dflex = 0;
+    for (int n = 0; n < layout_.modes; ++n) {
+      const StructureMode<double>& b = dir.modes[static_cast<std::size_t>(n)];
+      const double q = m[layout_.mode(j, n)], dq = m[layout_.rate(layout_.mode(j, n))];
+      const double ddq = (data_.cable_pull[j] - b.damping * dq - b.stiffness * q - b.participation * r.ddx[j]) / b.mass;
+      w += q, dw += dq, ddw += ddq;
+      inverse_mass += 1 / b.mass;
+      flex += (b.damping * dq + b.stiffness * q + b.participation * r.ddx[j]) / b.mass;
+      dflex += (b.damping * ddq + b.stiffness * dq + b.participation * r.dddx[j]) / b.mass;
+    }
     const double e = -w, de = -dw, dde = -ddw;
     const double A = r.ddx[j] + g.tcp.kp() * e + g.tcp.kd() * de + g.ki * c[N + j];
     const double dA = r.dddx[j] + g.tcp.kp() * de + g.tcp.kd() * dde + g.ki * e;
-    // m (A - x'') + c w' + k w + Gamma x'' is M1 solved for the tip force.
-    out.wrench[j] = b.mass * (A - r.ddx[j]) + b.damping * dw + b.stiffness * w + b.participation * r.ddx[j];
-    rhs_[j] = b.mass * (dA - r.dddx[j]) + b.damping * ddw + b.stiffness * dw + b.participation * r.dddx[j];
+    // w'' = A - x'' solved for the tip force, and its rate.
+    out.wrench[j] = (A - r.ddx[j] + flex) / inverse_mass;
+    rhs_[j] = (dA - r.dddx[j] + dflex) / inverse_mass;
     out.rates[N + j] = e;
-    tip_acc_ += model_.directions[static_cast<std::size_t>(j)].axis * (r.ddx[j] + ddw);
+    tip_acc_ += dir.axis * (r.ddx[j] + ddw);
   }
   const bool preload = settings_.method == TensionMethod::preload;
   const int reg = distributor_.bounds().regulated;

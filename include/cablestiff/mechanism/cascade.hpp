@@ -4,9 +4,11 @@
 /// continuous in time, on the full state:
 ///   TCP law, per direction j (loop 2, eq. 30 with the integral part):
 ///     A_j = x_dj'' + Kp2 e_j + Kd2 e_j' + KI integral(e_j),   e_j = x_dj - x_n,j;
-///   the tip force W that gives it on the controller's lumped beam (m, k, b), with the
-///   deflection w_j = x_n,j - x_j (the cart at the reference):
-///     W_j = m A_j + k w_j + b w_j';
+///   the tip force W that gives it on the controller's model of the structure, M modes
+///   (m_n, c_n, k_n, Gamma_n) per direction with the TCP deflection w_j = sum_n q_jn =
+///   x_n,j - x_j (the cart at the reference), from w_j'' = A_j - x_j'' and M1:
+///     W_j = [A_j - x_j'' + sum_n (c_n q_jn' + k_n q_jn + Gamma_n x_j'') / m_n] / sum_n 1/m_n
+///   (the lumped beam, M = 1: m (A_j - x_j'') + c w_j' + k w_j + Gamma x_j'');
 ///   a tension distribution:  A f = W  (TensionDistributor);
 ///   each cable's inverse filter (eqs. 23 and 34 in one form):
 ///     s_i r_i (bL phi_id' + kL phi_id) = T_i L_i - kL chi_i - bL chi_i';
@@ -17,7 +19,8 @@
 /// distribution is the paper's: its regulated cable's filter aims at the pre-load, the
 /// balance takes that cable's present force, and its drive (loop 1) is computed first,
 /// since the others' phi_d'' need its acceleration. The other drives take loop 3's gains.
-/// The controller's model is a Mechanism with one mode per direction.
+/// The controller's model is a Mechanism: the lumped beam (M = 1) or as many modes as
+/// the plant (docs/mechanisms.md, "Spillover").
 
 #include <Eigen/Core>
 #include <Eigen/Cholesky>
@@ -63,9 +66,9 @@ struct MechanismCascadeOutput {
 /// nothing. Filter state c = (phi_1d..phi_Nd [rad], integral e_1..e_d [m s]).
 class MechanismCascade {
  public:
-  /// @param model the controller's belief of the mechanism (one mode per direction)
-  /// @throws std::invalid_argument for an invalid model, more than one mode, bad gains,
-  ///         bounds, or a method the cable count does not allow.
+  /// @param model the controller's belief of the mechanism
+  /// @throws std::invalid_argument for an invalid model, bad gains, bounds, or a method
+  ///         the cable count does not allow.
   CABLESTIFF_INLINE MechanismCascade(Mechanism<double> model, const MechanismCascadeSettings& s = {});
 
   const Mechanism<double>& model() const { return model_; }

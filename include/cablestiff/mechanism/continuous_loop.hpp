@@ -3,9 +3,10 @@
 /// A mechanism under the generic cascade in continuous time, as a system for the
 /// integrators (docs/mechanisms.md, "The cascade"): the plant's state, then the
 /// cascade's filter state. The cart follows the reference. The controller sees the
-/// drives' angles and rates and, for each direction, the tip's deflection w_j and its rate
-/// (the sum of the plant's modal coordinates): its one-mode model of a plant with more
-/// modes is what a spillover study runs. A loop holds its workspace: one object serves one
+/// drives' angles and rates and, for each direction, what its model holds: with one mode,
+/// the tip's deflection w_j and its rate (the sum of the plant's modal coordinates; on a
+/// plant with more modes, what a spillover study runs); with the plant's M modes, each
+/// modal coordinate and its rate. A loop holds its workspace: one object serves one
 /// thread (copies are independent).
 
 #include <sstream>
@@ -60,12 +61,14 @@ class MechanismLoop {
         seen_(Eigen::VectorXd::Zero(model_layout_.states())),
         tip_force_(Eigen::VectorXd::Zero(layout_.directions)) {
     if (layout_.states() != PlantSize || cascade_.filterSize() != FilterSize ||
-        model_layout_.cables != layout_.cables || model_layout_.directions != layout_.directions) {
+        model_layout_.cables != layout_.cables || model_layout_.directions != layout_.directions ||
+        (model_layout_.modes != 1 && model_layout_.modes != layout_.modes)) {
       std::ostringstream os;
       os << "cablestiff: MechanismLoop<" << PlantSize << ", " << FilterSize << ">: the plant '" << plant_.name
          << "' has " << layout_.states() << " states, the cascade " << cascade_.filterSize()
-         << " filter states, for " << model_layout_.cables << " cables and " << model_layout_.directions
-         << " directions against the plant's " << layout_.cables << " and " << layout_.directions;
+         << " filter states, for " << model_layout_.cables << " cables, " << model_layout_.directions
+         << " directions and " << model_layout_.modes << " modes against the plant's " << layout_.cables << ", "
+         << layout_.directions << " and " << layout_.modes << " (the cascade's model has one mode or the plant's)";
       throw std::invalid_argument(os.str());
     }
   }
@@ -118,20 +121,25 @@ class MechanismLoop {
   }
 
  private:
-  /// What the controller sees: the drives, and per direction the deflection and its rate.
+  /// What the controller sees: the drives, and per direction either every modal
+  /// coordinate and its rate (a model with the plant's modes) or, for a one-mode model,
+  /// the TCP deflection sum_n q_n and its rate.
   void seen(const State& x) const {
     for (int i = 0; i < layout_.cables; ++i) {
       seen_[model_layout_.drive(i)] = x[layout_.drive(i)];
       seen_[model_layout_.rate(model_layout_.drive(i))] = x[layout_.rate(layout_.drive(i))];
     }
+    const bool lumped = model_layout_.modes == 1;
     for (int j = 0; j < layout_.directions; ++j) {
-      double w = 0, dw = 0;
-      for (int n = 0; n < layout_.modes; ++n) {
-        w += x[layout_.mode(j, n)];
-        dw += x[layout_.rate(layout_.mode(j, n))];
+      for (int n = 0; n < model_layout_.modes; ++n) {
+        seen_[model_layout_.mode(j, n)] = 0;
+        seen_[model_layout_.rate(model_layout_.mode(j, n))] = 0;
       }
-      seen_[model_layout_.mode(j, 0)] = w;
-      seen_[model_layout_.rate(model_layout_.mode(j, 0))] = dw;
+      for (int n = 0; n < layout_.modes; ++n) {
+        const int into = lumped ? 0 : n;
+        seen_[model_layout_.mode(j, into)] += x[layout_.mode(j, n)];
+        seen_[model_layout_.rate(model_layout_.mode(j, into))] += x[layout_.rate(layout_.mode(j, n))];
+      }
     }
   }
 
