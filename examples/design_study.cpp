@@ -37,10 +37,10 @@ int main(int argc, char** argv) {
       argc, argv,
       "The design study: pre-load, geometry and gain sweep, and a Monte Carlo study of stands whose "
       "constants deviate.",
-      {{"--threads", 0.0, "threads of the sweep; 0: all cores"},
-       {"--samples", 200.0, "Monte Carlo stands"},
+      {{"--threads", 0.0, "threads of the sweep; 0: all cores", true},
+       {"--samples", 200.0, "Monte Carlo stands", true},
        {"--deviation", 0.1, "the stands' constants' largest relative deviation [-]"},
-       {"--seed", 1.0, "the deviations' random seed"}});
+       {"--seed", 1.0, "the deviations' random seed", true}});
   Design base;
   base.plant = base.model = opt.params;
   DesignStudySettings s;

@@ -87,7 +87,7 @@ int main(int argc, char** argv) {
   const auto opt = examples::parseOptions(
       argc, argv,
       "Every result of the paper the library reproduces, with summary.json and report.md.",
-      {{"--quick", 0.0, "1: a 20 s chirp instead of 100 s (the tests' run)"}});
+      {{"--quick", 0.0, "1: a 20 s chirp instead of 100 s (the tests' run)", true}});
   try {
     const std::string out = opt.out;
     const bool quick = opt.number("--quick") != 0;

@@ -129,7 +129,8 @@ int main(int argc, char** argv) {
                                           {{"--duration", 30.0, "how long it runs [s]"},
                                            {"--fifo", 0.0,
                                             "1: SCHED_FIFO, priority 80 for the controller, 70 for the plant "
-                                            "(needs the privilege)"}});
+                                            "(needs the privilege)",
+                                            true}});
   const double duration = opt.number("--duration");
   if (!(duration > 0) || !std::isfinite(duration)) {
     std::fprintf(stderr, "stand_loop: --duration must be > 0 s, got %g\n", duration);

@@ -221,6 +221,18 @@ if(TARGET stiffness)
   set_tests_properties(example_stiffness PROPERTIES LABELS scenario TIMEOUT 600)
 endif()
 
+# A bad number on an example's command line is refused with its value: a count that is
+# not a whole number, and a text where a number belongs.
+if(TARGET design_study AND TARGET stiffness)
+  add_test(NAME example_rejects_a_fractional_count
+    COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:design_study> "-DARGS=--samples;2.5"
+            "-DEXPECT=not a whole number within int's range: 2.5" -P ${CMAKE_CURRENT_SOURCE_DIR}/check_bad_argument.cmake)
+  add_test(NAME example_rejects_a_text_for_a_number
+    COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:stiffness> "-DARGS=--force;ten"
+            "-DEXPECT=not a finite number: ten" -P ${CMAKE_CURRENT_SOURCE_DIR}/check_bad_argument.cmake)
+  set_tests_properties(example_rejects_a_fractional_count example_rejects_a_text_for_a_number PROPERTIES LABELS unit)
+endif()
+
 # The design study example on a small Monte Carlo sample writes its tables and figures.
 if(TARGET design_study)
   add_test(NAME example_design_study

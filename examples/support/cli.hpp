@@ -17,11 +17,13 @@
 
 namespace examples {
 
-/// A numeric option: "--name", its default, what it is with its unit.
+/// A numeric option: "--name", its default, what it is with its unit, and whether it is a
+/// count (a whole number within int's range, as threads, samples, seeds and priorities).
 struct NumberOption {
   std::string name;
   double value;
   std::string help;
+  bool whole = false;
 };
 
 /// A text option (a file name): "--name", its default ("" for none), what it is.
@@ -54,13 +56,16 @@ inline Options parseOptions(int argc, char** argv, const std::string& descriptio
   for (const NumberOption& n : numbers) {
     o.numbers[n.name] = n.value;
     app.add_option(n.name, o.numbers[n.name], n.help)
-        ->type_name("NUMBER")
+        ->type_name(n.whole ? "INTEGER" : "NUMBER")
         ->capture_default_str()
         ->check(CLI::Validator(
-            [](std::string& v) {
+            [whole = n.whole](std::string& v) {
               char* end = nullptr;
               const double x = std::strtod(v.c_str(), &end);
-              return end != v.c_str() && *end == '\0' && std::isfinite(x) ? std::string() : "not a finite number: " + v;
+              if (end == v.c_str() || *end != '\0' || !std::isfinite(x)) return "not a finite number: " + v;
+              if (whole && !(x == std::floor(x) && std::abs(x) <= 2147483647.0))
+                return "not a whole number within int's range: " + v;
+              return std::string();
             },
             ""));
   }
