@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Installs the dependencies, builds with warnings as errors, runs every test (every
-# public header alone with g++ and all of them together with clang++ among them), then
+# public header alone with clang++ and all of them together with g++ among them), then
 # runs the fast unit tests (label "unit") a second time under AddressSanitizer +
 # UndefinedBehaviorSanitizer, building only those with clang++: the test programs at -O0
 # (half the compile time of -O1) and cablestiff::compiled, where they spend their run

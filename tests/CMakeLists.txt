@@ -131,7 +131,7 @@ if(NOT CABLESTIFF_SANITIZE AND CABLESTIFF_WITH_SUNDIALS AND TARGET cablestiff_js
     string(APPEND header_includes "|$<JOIN:$<TARGET_PROPERTY:${dependency},INTERFACE_INCLUDE_DIRECTORIES>,|>")
   endforeach()
   string(REPLACE ";" "|" header_implicit "${CMAKE_CXX_IMPLICIT_INCLUDE_DIRECTORIES}")
-  # The headers alone take about 110 s of one core with clang++: in two tests, one per core.
+  # The headers alone take about 160 s of one core with clang++: in two tests, one per core.
   function(cablestiff_add_header_check how name compiler std)
     set(together OFF)
     set(shards 2)
@@ -226,7 +226,7 @@ endif()
 if(TARGET design_study AND TARGET stiffness)
   add_test(NAME example_rejects_a_fractional_count
     COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:design_study> "-DARGS=--samples;2.5"
-            "-DEXPECT=not a whole number within int's range: 2.5" -P ${CMAKE_CURRENT_SOURCE_DIR}/check_bad_argument.cmake)
+            "-DEXPECT=not a whole number from 0 to 2147483647: 2.5" -P ${CMAKE_CURRENT_SOURCE_DIR}/check_bad_argument.cmake)
   add_test(NAME example_rejects_a_text_for_a_number
     COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:stiffness> "-DARGS=--force;ten"
             "-DEXPECT=not a finite number: ten" -P ${CMAKE_CURRENT_SOURCE_DIR}/check_bad_argument.cmake)
@@ -253,11 +253,12 @@ if(TARGET custom_controller)
   set_tests_properties(example_custom_controller PROPERTIES LABELS scenario TIMEOUT 300)
 endif()
 
-# The three mechanism presets side by side write their tables and figures.
+# The mechanism presets side by side (the cantilever under both cascades) write their
+# tables and figures.
 if(TARGET mechanisms)
   add_test(NAME example_mechanisms
     COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:mechanisms> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/example-mechanisms
-            "-DFILES=mechanisms_frf.csv;mechanisms_summary.csv;mechanisms_tracking_stand.csv;mechanisms_tracking_cantilever3.csv;mechanisms_tracking_quill4.csv;mechanisms_tracking_quill4_circle.csv"
+            "-DFILES=mechanisms_frf.csv;mechanisms_summary.csv;mechanisms_tracking_stand.csv;mechanisms_tracking_cantilever3.csv;mechanisms_tracking_cantilever3_modal.csv;mechanisms_tracking_quill4.csv;mechanisms_tracking_quill4_circle.csv"
             "-DFIGURES=mechanisms_frf.png;mechanisms_tracking.png" -P ${CMAKE_CURRENT_SOURCE_DIR}/run_example.cmake)
   set_tests_properties(example_mechanisms PROPERTIES LABELS scenario TIMEOUT 300)
 endif()

@@ -15,9 +15,22 @@
 #include <utility>
 #include <vector>
 
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
+
 using namespace cablestiff;
 
 namespace {
+
+#if defined(__GLIBC__)
+// Each seed's regressions build and free matrices of several MB (90,000 rows). glibc
+// gives such blocks back to the system at every free and faults their pages in again at
+// the next allocation; keeping them (thresholds of 256 MB and 1 GB, a 128 MB top pad)
+// runs the study in 40 % of the time, with the same figures (docs/performance.md).
+const bool kept_heap = mallopt(M_MMAP_THRESHOLD, 256 << 20) && mallopt(M_TRIM_THRESHOLD, 1 << 30) &&
+                       mallopt(M_TOP_PAD, 128 << 20);
+#endif
 
 // The stand as the study models it: the realistic sensors of test_identification.cpp
 // (10 um laser noise, 17-bit encoders, unknown zeros), and what the identifier does not

@@ -84,7 +84,9 @@ TEST(MechanismCascade, QuillTracksACircleAndAMoveWithinTheTensionWindow) {
   const cs::MechanismRunFigures circle = runQuill(cs::FadedCircle{}, 2.0, {});
   std::printf("quill, 1 mm circle at 2 Hz: peak error %.3e m, cable forces %.6f..%.6f N\n", circle.peak_error,
               circle.force_min, circle.force_max);
-  EXPECT_LT(circle.peak_error, 3e-11);  // the integrator's rtol 1e-10: 5.3e-13 and 4.2e-12 m measured
+  // The integrator's rtol 1e-10: 5.3e-13 (circle) and 4.2e-12 m (moves) measured; the
+  // error moves by factors of 2-3 with the order of the cascade's arithmetic.
+  EXPECT_LT(circle.peak_error, 5e-12);
   EXPECT_GT(circle.force_min, 10.0);
   EXPECT_LT(circle.force_max, 100.0);
   // The paper's C3 moves along x, and half of them backwards along z at once.
@@ -209,6 +211,12 @@ TEST(MechanismCascade, ACascadeThatKnowsTheModesHoldsTheIdentity) {
                 M, cs::largestRealPart(lin), worst, f2, std::abs(cs::tcpCompliance(lin, f2)(0, 0)),
                 std::abs(cs::tcpCompliance(blind, f2)(0, 0)));
     EXPECT_LT(worst, 1e-4) << M;  // the difference quotients' error: 1.4e-5 and 2.5e-5 dB measured
+    // The price: the TCP compliance at the second mode, 1.8279e-5 (M = 2) and 4.1011e-5 m/N
+    // (M = 3) against the lumped cascade's 6.2389e-6 (docs/mechanisms.md, "Spillover");
+    // linear figures, held to the difference quotients' 1e-6.
+    const double g_modal = std::abs(cs::tcpCompliance(lin, f2)(0, 0));
+    EXPECT_NEAR(g_modal, M == 2 ? 1.8279e-5 : 4.1011e-5, 1e-4 * g_modal) << M;
+    EXPECT_NEAR(std::abs(cs::tcpCompliance(blind, f2)(0, 0)), 6.2389e-6, 1e-4 * 6.2389e-6) << M;
     // What the identity leaves: the beam's motion with its tip held, sum_n q_n = 0, the
     // modes coupled by the tip force alone. Its poles, from the reduced pencil
     // Z^T (M s^2 + C s + K) Z on the null space Z of (1 ... 1), must be poles of the loop.
@@ -255,8 +263,12 @@ TEST(MechanismCascade, ACascadeThatKnowsTheModesHoldsTheIdentity) {
   // A model with another number of modes than the plant (and not the lumped beam) is refused.
   using Loop = cs::MechanismLoop<10, 3, cs::HeldTipReference>;
   const cs::TipReference r(1);
-  EXPECT_THROW(Loop(cs::paperStandModal(3), cs::MechanismCascade(cs::paperStandModal(2)), cs::HeldTipReference{&r}),
-               std::invalid_argument);
+  try {
+    Loop(cs::paperStandModal(3), cs::MechanismCascade(cs::paperStandModal(2)), cs::HeldTipReference{&r});
+    ADD_FAILURE() << "a two-mode model on a three-mode plant was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("2 modes against the plant's 2, 1 and 3"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

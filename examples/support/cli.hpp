@@ -18,7 +18,7 @@
 namespace examples {
 
 /// A numeric option: "--name", its default, what it is with its unit, and whether it is a
-/// count (a whole number within int's range, as threads, samples, seeds and priorities).
+/// count (a whole number from 0 to INT_MAX: threads, samples, seeds, switches).
 struct NumberOption {
   std::string name;
   double value;
@@ -63,8 +63,8 @@ inline Options parseOptions(int argc, char** argv, const std::string& descriptio
               char* end = nullptr;
               const double x = std::strtod(v.c_str(), &end);
               if (end == v.c_str() || *end != '\0' || !std::isfinite(x)) return "not a finite number: " + v;
-              if (whole && !(x == std::floor(x) && std::abs(x) <= 2147483647.0))
-                return "not a whole number within int's range: " + v;
+              if (whole && !(x == std::floor(x) && x >= 0 && x <= 2147483647.0))
+                return "not a whole number from 0 to 2147483647: " + v;
               return std::string();
             },
             ""));

@@ -3,9 +3,6 @@
 /// The definitions of mechanism/cascade.hpp: included by that header for header-only use,
 /// compiled once into cablestiff::compiled otherwise (compiled.hpp).
 
-#include <cmath>
-#include <sstream>
-#include <stdexcept>
 #include <utility>
 
 #include <Eigen/Core>
@@ -80,7 +77,7 @@ CABLESTIFF_INLINE void MechanismCascade::evaluate(const Eigen::Ref<const Eigen::
     for (int n = 0; n < layout_.modes; ++n) {
       const StructureMode<double>& b = dir.modes[static_cast<std::size_t>(n)];
       const double q = m[layout_.mode(j, n)], dq = m[layout_.rate(layout_.mode(j, n))];
-      const double ddq = (data_.cable_pull[j] - b.damping * dq - b.stiffness * q - b.participation * r.ddx[j]) / b.mass;
+      const double ddq = modeAcceleration(b, data_.cable_pull[j], q, dq, r.ddx[j]);
       w += q, dw += dq, ddw += ddq;
       inverse_mass += 1 / b.mass;
       flex += (b.damping * dq + b.stiffness * q + b.participation * r.ddx[j]) / b.mass;

@@ -155,6 +155,14 @@ void computeCables(const Mechanism<Scalar>& m, MechanismData<Scalar>& data, cons
   }
 }
 
+/// M1 for one mode: q'' = (W - c q' - k q - Gamma x'') / m [m/s^2], with W the tip force
+/// along the mode's direction [N] and x'' the cart's acceleration.
+template <class Scalar>
+Scalar modeAcceleration(const StructureMode<Scalar>& mode, const Scalar& load, const Scalar& q, const Scalar& dq,
+                        const Scalar& cart_acceleration) {
+  return (load - mode.damping * dq - mode.stiffness * q - mode.participation * cart_acceleration) / mode.mass;
+}
+
 /// Drive i's friction torque bM phi' + tau_C tanh(phi'/v_C) [N m] (M2).
 template <class Scalar>
 Scalar driveFriction(const DriveSpec<Scalar>& d, const Scalar& rate) {
@@ -186,8 +194,7 @@ void mechanismRhs(const Mechanism<Scalar>& m, MechanismData<Scalar>& data, const
     for (int n = 0; n < l.modes; ++n) {
       const StructureMode<Scalar>& mode = m.directions[static_cast<std::size_t>(j)].modes[static_cast<std::size_t>(n)];
       const int q = l.mode(j, n);
-      ds[l.rate(q)] = (load - mode.damping * s[l.rate(q)] - mode.stiffness * s[q] -
-                       mode.participation * u.cart_acceleration[j]) / mode.mass;
+      ds[l.rate(q)] = modeAcceleration(mode, load, s[q], s[l.rate(q)], u.cart_acceleration[j]);
     }
   }
 }
