@@ -44,6 +44,17 @@ struct PresetResult {
 
 double decibels(std::complex<double> h) { return 20 * std::log10(std::abs(h)); }
 
+/// A figure of two panels, `path`.png from `path`.gp: each panel's gnuplot settings and
+/// plot list (CSV with a header line).
+void twoPanelFigure(const std::string& path, const std::string& top, const std::string& top_plots,
+                    const std::string& bottom, const std::string& bottom_plots) {
+  const std::string png = path + ".png";
+  const std::string script = "set terminal pngcairo size 1000,900 font ',10'\nset output '" + png +
+                             "'\nset datafile separator ','\nset multiplot layout 2,1\nset grid\n" + top + "plot " +
+                             top_plots + "\n" + bottom + "plot " + bottom_plots + "\nunset multiplot\n";
+  if (examples::plot(path + ".gp", script)) std::printf("wrote %s\n", png.c_str());
+}
+
 /// Runs plant + cascade(model, method) along `reference` and linearises it at its rest.
 template <int PlantSize, int FilterSize, class Reference>
 PresetResult runPreset(std::string name, std::string title, const Mechanism<double>& plant,
@@ -161,15 +172,13 @@ int main(int argc, char** argv) {
   }
   const std::string g_zz_column = std::to_string(3 + 2 * presets.size());  // after f and (H, G) per preset, H_zx
   g_plots += ", " + fcsv + " using 1:" + g_zz_column + " skip 1 with lines lw 1.2 dt 2 lc rgb '#2ca02c' title 'four-cable quill, z'";
-  const std::string frf_png = dir + "/mechanisms_frf.png";
-  const std::string frf_script =
-      "set terminal pngcairo size 1000,900 font ',10'\nset output '" + frf_png + "'\n"
-      "set datafile separator ','\nset multiplot layout 2,1\nset logscale x\nset grid\nset xrange [0.1:200]\n"
-      "set xlabel 'f [Hz]'\nset ylabel '|x_n / x_d| [dB]'\nset key bottom left\n"
-      "set title 'Reference to TCP, continuous loops linearised at the rest'\nplot " + h_plots + "\n"
-      "set logscale y\nset format y '10^{%L}'\nset ylabel '|x_n / f_{tip}| [m/N]'\nset key top right\n"
-      "set title 'Compliance at the TCP'\nplot " + g_plots + "\nunset multiplot\n";
-  if (examples::plot(dir + "/mechanisms_frf.gp", frf_script)) std::printf("wrote %s\n", frf_png.c_str());
+  twoPanelFigure(dir + "/mechanisms_frf",
+                 "set logscale x\nset xrange [0.1:200]\nset xlabel 'f [Hz]'\nset ylabel '|x_n / x_d| [dB]'\n"
+                 "set key bottom left\nset title 'Reference to TCP, continuous loops linearised at the rest'\n",
+                 h_plots,
+                 "set logscale y\nset format y '10^{%L}'\nset ylabel '|x_n / f_{tip}| [m/N]'\nset key top right\n"
+                 "set title 'Compliance at the TCP'\n",
+                 g_plots);
 
   std::string e_plots, force_plots;
   for (std::size_t k = 0; k < presets.size(); ++k) {
@@ -183,14 +192,12 @@ int main(int argc, char** argv) {
                      " skip 1 with lines lw 1.2" + lc + (i ? " notitle" : " title '" + presets[k].title + "'");
     }
   }
-  const std::string tracking_png = dir + "/mechanisms_tracking.png";
-  const std::string tracking_script =
-      "set terminal pngcairo size 1000,900 font ',10'\nset output '" + tracking_png + "'\n"
-      "set datafile separator ','\nset multiplot layout 2,1\nset grid\nset xlabel 't [s]'\n"
-      "set logscale y\nset format y '10^{%L}'\nset ylabel '|e| [m]'\nset key bottom right\n"
-      "set title 'TCP error along the C3 moves (full-state measurement)'\nplot " + e_plots + "\n"
-      "unset logscale y\nset format y '%g'\nset ylabel 'cable force [N]'\nset key top right\n"
-      "set title 'Cable forces'\nplot " + force_plots + "\nunset multiplot\n";
-  if (examples::plot(dir + "/mechanisms_tracking.gp", tracking_script)) std::printf("wrote %s\n", tracking_png.c_str());
+  twoPanelFigure(dir + "/mechanisms_tracking",
+                 "set xlabel 't [s]'\nset logscale y\nset format y '10^{%L}'\nset ylabel '|e| [m]'\n"
+                 "set key bottom right\nset title 'TCP error along the C3 moves (full-state measurement)'\n",
+                 e_plots,
+                 "unset logscale y\nset format y '%g'\nset ylabel 'cable force [N]'\nset key top right\n"
+                 "set title 'Cable forces'\n",
+                 force_plots);
   return 0;
 }
