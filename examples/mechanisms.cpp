@@ -42,8 +42,6 @@ struct PresetResult {
   MechanismLoopLinearization linear;
 };
 
-double decibels(std::complex<double> h) { return 20 * std::log10(std::abs(h)); }
-
 /// A figure of two panels, `path`.png from `path`.gp: each panel's gnuplot settings and
 /// plot list (CSV with a header line).
 void twoPanelFigure(const std::string& path, const std::string& top, const std::string& top_plots,
@@ -144,7 +142,7 @@ int main(int argc, char** argv) {
   for (const PresetResult& r : presets) {
     std::vector<double> h, g;
     for (double fk : f) {
-      h.push_back(decibels(referenceToTcp(r.linear, fk)(0, 0)));
+      h.push_back(FrequencyResponse::db(referenceToTcp(r.linear, fk)(0, 0)));
       g.push_back(std::abs(tcpCompliance(r.linear, fk)(0, 0)));
     }
     frf.add("|H_xx| " + r.name + " [dB]", h).add("|G_xx| " + r.name + " [m/N]", g);

@@ -121,7 +121,6 @@ TEST(MechanismCascade, AnInfeasibleWrenchNamesTheTime) {
   }
 }
 
-double decibels(std::complex<double> v) { return 20 * std::log10(std::abs(v)); }
 
 // From 0.1 Hz to 20 Hz the quill's reference-to-TCP response is the identity: the
 // continuous loop linearises the mechanism exactly, so what is left is the difference
@@ -136,7 +135,7 @@ TEST(MechanismCascade, QuillFollowsItsReferenceInBothDirections) {
     const double f = 0.1 * std::pow(200.0, k / 40.0);
     const Eigen::MatrixXcd H = cs::referenceToTcp(lin, f);
     for (int j = 0; j < 2; ++j) {
-      diagonal = std::max(diagonal, std::abs(decibels(H(j, j))));
+      diagonal = std::max(diagonal, std::abs(cs::FrequencyResponse::db(H(j, j))));
       off = std::max(off, std::abs(H(j, 1 - j)));
     }
   }
@@ -164,11 +163,11 @@ TEST(MechanismCascade, ThePapersCascadeOnTheModalBeam) {
     double asymptote = 1;
     for (const auto& q : plant.directions[0].modes) asymptote += -q.participation / q.mass + m / q.mass;
     const double high = std::abs(cs::referenceToTcp(lin, 1e6)(0, 0));
-    const double at20 = decibels(cs::referenceToTcp(lin, 20.0)(0, 0));
+    const double at20 = cs::FrequencyResponse::db(cs::referenceToTcp(lin, 20.0)(0, 0));
     const double f2 = 67.7508;  // the cantilever's second mode [Hz]
     std::printf("spillover M=%d: largest real part %.4f 1/s; |H| at 20 Hz %.4f dB, at %.2f Hz %.4f dB, at 1 MHz %.6f "
                 "(asymptote %.6f); compliance at %.2f Hz %.4e m/N\n",
-                M, cs::largestRealPart(lin), at20, f2, decibels(cs::referenceToTcp(lin, f2)(0, 0)), high, asymptote, f2,
+                M, cs::largestRealPart(lin), at20, f2, cs::FrequencyResponse::db(cs::referenceToTcp(lin, f2)(0, 0)), high, asymptote, f2,
                 std::abs(cs::tcpCompliance(lin, f2)(0, 0)));
     EXPECT_LT(cs::largestRealPart(lin), -2.9) << M;  // stable, the integral's slow pole (-2.91 to -2.95 1/s)
     EXPECT_NEAR(high / asymptote, 1.0, 2e-6) << M;   // the difference quotients' 1e-6
@@ -204,7 +203,7 @@ TEST(MechanismCascade, ACascadeThatKnowsTheModesHoldsTheIdentity) {
     const cs::MechanismLoopLinearization blind =
         M == 2 ? cs::linearizeMechanismLoop<8, 3>(plant, lumped) : cs::linearizeMechanismLoop<10, 3>(plant, lumped);
     double worst = 0;
-    for (double f : cs::logGrid(0.1, 1000.0, 200)) worst = std::max(worst, std::abs(decibels(cs::referenceToTcp(lin, f)(0, 0))));
+    for (double f : cs::logGrid(0.1, 1000.0, 200)) worst = std::max(worst, std::abs(cs::FrequencyResponse::db(cs::referenceToTcp(lin, f)(0, 0))));
     const double f2 = 67.7508;  // the second mode [Hz]
     std::printf("modal cascade M=%d: largest real part %.4f 1/s; |H| within %.2e dB of 0 dB, 0.1-1000 Hz; "
                 "compliance at %.2f Hz %.4e m/N (lumped cascade %.4e)\n",

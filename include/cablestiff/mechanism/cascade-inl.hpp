@@ -22,6 +22,9 @@ CABLESTIFF_INLINE MechanismCascade::MechanismCascade(Mechanism<double> model, co
       input_(model_) {
   validate(s.gains);
   const int N = layout_.cables, d = layout_.directions;
+  inverse_mass_ = Eigen::VectorXd::Zero(d);
+  for (int j = 0; j < d; ++j)
+    for (const StructureMode<double>& b : model_.directions[static_cast<std::size_t>(j)].modes) inverse_mass_[j] += 1 / b.mass;
   A_.resize(d, N);
   dA_.resize(d, N);
   f_.resize(N);
@@ -73,13 +76,12 @@ CABLESTIFF_INLINE void MechanismCascade::evaluate(const Eigen::Ref<const Eigen::
     const TipDirection<double>& dir = model_.directions[static_cast<std::size_t>(j)];
     // w = sum_n q_n; W enters mode n as W / m_n, so w'' = W sum_n 1/m_n - flex with
     // flex = sum_n (c_n q_n' + k_n q_n + Gamma_n x'') / m_n [m/s^2], and dflex its rate.
-    double w = 0, dw = 0, ddw = 0, inverse_mass = 0, flex = 0, dflex = 0;
+    double w = 0, dw = 0, ddw = 0, flex = 0, dflex = 0;
     for (int n = 0; n < layout_.modes; ++n) {
       const StructureMode<double>& b = dir.modes[static_cast<std::size_t>(n)];
       const double q = m[layout_.mode(j, n)], dq = m[layout_.rate(layout_.mode(j, n))];
       const double ddq = modeAcceleration(b, data_.cable_pull[j], q, dq, r.ddx[j]);
       w += q, dw += dq, ddw += ddq;
-      inverse_mass += 1 / b.mass;
       flex += (b.damping * dq + b.stiffness * q + b.participation * r.ddx[j]) / b.mass;
       dflex += (b.damping * ddq + b.stiffness * dq + b.participation * r.dddx[j]) / b.mass;
     }
@@ -87,8 +89,8 @@ CABLESTIFF_INLINE void MechanismCascade::evaluate(const Eigen::Ref<const Eigen::
     const double A = r.ddx[j] + g.tcp.kp() * e + g.tcp.kd() * de + g.ki * c[N + j];
     const double dA = r.dddx[j] + g.tcp.kp() * de + g.tcp.kd() * dde + g.ki * e;
     // w'' = A - x'' solved for the tip force, and its rate.
-    out.wrench[j] = (A - r.ddx[j] + flex) / inverse_mass;
-    rhs_[j] = (dA - r.dddx[j] + dflex) / inverse_mass;
+    out.wrench[j] = (A - r.ddx[j] + flex) / inverse_mass_[j];
+    rhs_[j] = (dA - r.dddx[j] + dflex) / inverse_mass_[j];
     out.rates[N + j] = e;
     tip_acc_ += dir.axis * (r.ddx[j] + ddw);
   }

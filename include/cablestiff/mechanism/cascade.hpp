@@ -110,6 +110,7 @@ class MechanismCascade {
   TensionDistributor distributor_;
   MechanismInput<double> input_;
   Eigen::MatrixXd A_, dA_, AF_, dAF_, G_, dG_;
+  Eigen::VectorXd inverse_mass_;  // per direction sum_n 1/m_n of the model [1/kg]
   Eigen::VectorXd f_, df_, rhs_, sol_, y_, dy_;
   Eigen::VectorXi free_;
   Eigen::Matrix3Xd Hv_;  // column i: cable i's world Hessian times the tip's velocity [1/s]
