@@ -8,10 +8,15 @@
 # mode leaves out.
 # With -DSHARD=i -DSHARDS=n, only every n-th header from the i-th (0-based), so that n tests
 # share the work between cores.
+# Alone, a header that reaches <Eigen/Core> (the compiler's dependency list says which) is
+# compiled with <Eigen/Core> precompiled in front of it: the same translation unit but for
+# where Core comes in (parsing Eigen was three quarters of each check). A header that does
+# not reach it is compiled as it is, so that a missing Eigen include still fails.
 #   cmake -DCOMPILER=clang++ -DSTD=20 -DSOURCE_DIR=... -DINCLUDES="a|b" -DIMPLICIT="c|d"
 #         -DWORK_DIR=... [-DTOGETHER=ON] [-DSHARD=0 -DSHARDS=2] -P check_headers.cmake
 # IMPLICIT: the compilers' own include directories, left out of INCLUDES (an -isystem
 # /usr/include would reorder them and break libstdc++'s #include_next).
+cmake_policy(SET CMP0057 NEW)  # if(IN_LIST)
 string(REPLACE "|" ";" includes "${INCLUDES}")
 string(REPLACE "|" ";" implicit "${IMPLICIT}")
 list(REMOVE_DUPLICATES includes)
@@ -33,13 +38,11 @@ if(SHARDS)
 endif()
 file(MAKE_DIRECTORY ${WORK_DIR})
 string(TIMESTAMP start "%s")
+set(flags -std=c++${STD} -Wall -Wextra -Wpedantic -Werror -DCABLESTIFF_COMPILED -I${SOURCE_DIR}/include ${includes})
 set(failed "")
-function(check_unit name text what)  # compiles one translation unit; appends `what` to failed
-  file(WRITE ${WORK_DIR}/${name}.cpp "${text}")
-  execute_process(
-    COMMAND ${COMPILER} -std=c++${STD} -fsyntax-only -Wall -Wextra -Wpedantic -Werror
-            -DCABLESTIFF_COMPILED -I${SOURCE_DIR}/include ${includes} ${WORK_DIR}/${name}.cpp
-    RESULT_VARIABLE result OUTPUT_VARIABLE output ERROR_VARIABLE output)
+function(check_unit name prefix what)  # compiles ${name}.cpp after `prefix` flags; appends `what` to failed
+  execute_process(COMMAND ${COMPILER} ${flags} -fsyntax-only ${prefix} ${WORK_DIR}/${name}.cpp
+                  RESULT_VARIABLE result OUTPUT_VARIABLE output ERROR_VARIABLE output)
   if(NOT result EQUAL 0)
     set(failed ${failed} ${what} PARENT_SCOPE)
     message("${what} (${COMPILER}, C++${STD}):\n${output}")
@@ -48,12 +51,53 @@ endfunction()
 if(TOGETHER)
   list(TRANSFORM headers REPLACE "(.+)" "#include <\\1>\n" OUTPUT_VARIABLE lines)
   string(JOIN "" text ${lines})
-  check_unit(all_headers "${text}" "all headers together")
+  file(WRITE ${WORK_DIR}/all_headers.cpp "${text}")
+  check_unit(all_headers "" "all headers together")
 else()
+  set(units "")
   foreach(header IN LISTS headers)
     string(MAKE_C_IDENTIFIER ${header} name)
-    check_unit(${name} "#include <${header}>\n" ${header})
+    file(WRITE ${WORK_DIR}/${name}.cpp "#include <${header}>\n")
+    list(APPEND units ${WORK_DIR}/${name}.cpp)
   endforeach()
+  # One dependency scan of every unit (rules "name.o: files..."): which reach Eigen/Core.
+  execute_process(COMMAND ${COMPILER} ${flags} -M ${units} RESULT_VARIABLE scanned OUTPUT_VARIABLE rules ERROR_QUIET)
+  set(with_core "")
+  if(scanned EQUAL 0)
+    string(REPLACE "\\\n" " " rules "${rules}")
+    string(REPLACE "\n" ";" rules "${rules}")
+    foreach(rule IN LISTS rules)
+      if(rule MATCHES "^([A-Za-z0-9_]+)\\.o:")
+        set(unit ${CMAKE_MATCH_1})
+        if(rule MATCHES "/Eigen/Core( |$)")
+          list(APPEND with_core ${unit})
+        endif()
+      endif()
+    endforeach()
+  endif()
+  # The precompiled <Eigen/Core>: clang++ and g++ both take it through -include from
+  # core.hpp.pch and core.hpp.gch. Without it (it failed to build) every unit is compiled plain.
+  set(core ${WORK_DIR}/core.hpp)
+  file(WRITE ${core} "#include <Eigen/Core>\n")
+  execute_process(COMMAND ${COMPILER} --version OUTPUT_VARIABLE version ERROR_QUIET)
+  set(pch ${core}.gch)
+  if(version MATCHES "clang")
+    set(pch ${core}.pch)
+  endif()
+  execute_process(COMMAND ${COMPILER} ${flags} -x c++-header ${core} -o ${pch} RESULT_VARIABLE built
+                  OUTPUT_QUIET ERROR_QUIET)
+  if(NOT built EQUAL 0)
+    set(with_core "")
+  endif()
+  foreach(header IN LISTS headers)
+    string(MAKE_C_IDENTIFIER ${header} name)
+    if(name IN_LIST with_core)
+      check_unit(${name} "-include;${core}" ${header})
+    else()
+      check_unit(${name} "" ${header})
+    endif()
+  endforeach()
+  list(LENGTH with_core precompiled)
 endif()
 string(TIMESTAMP end "%s")
 math(EXPR seconds "${end} - ${start}")
@@ -64,5 +108,8 @@ if(TOGETHER)
 endif()
 if(failed)
   message(FATAL_ERROR "not every header compiles ${how} with ${COMPILER} in C++${STD}: ${failed}")
+endif()
+if(NOT TOGETHER)
+  set(how "alone, ${precompiled} of them after the precompiled <Eigen/Core>,")
 endif()
 message(STATUS "${count} headers compile ${how} with ${COMPILER} in C++${STD} (${seconds} s)")
