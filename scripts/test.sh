@@ -4,9 +4,10 @@
 # runs the fast unit tests (label "unit") a second time under AddressSanitizer +
 # UndefinedBehaviorSanitizer, building only those with clang++: the test programs at -O0
 # (half the compile time of -O1) and cablestiff::compiled, where they spend their run
-# time, at -O1 (the sanitizers' usual level). Last each fuzz target for 15 s
-# (scripts/fuzz.sh). Prints the time of each phase.
-# Usage: scripts/test.sh   (from anywhere in the checkout)
+# time, at -O1 (the sanitizers' usual level). Last each fuzz target for
+# CABLESTIFF_FUZZ_SECONDS (default 15; .ci/run sets 60) (scripts/fuzz.sh). Prints the time
+# of each phase.
+# Usage: [CABLESTIFF_FUZZ_SECONDS=S] scripts/test.sh   (from anywhere in the checkout)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs=$(nproc)
@@ -38,6 +39,8 @@ phase "sanitizer build"
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   ctest --test-dir build-sanitize --output-on-failure -j "$jobs" -L unit
 phase "sanitizer tests"
-scripts/fuzz.sh --time 15
+fuzz_seconds=${CABLESTIFF_FUZZ_SECONDS:-15}
+[[ "$fuzz_seconds" =~ ^[1-9][0-9]*$ ]] || { echo "test.sh: CABLESTIFF_FUZZ_SECONDS must be a whole number of seconds >= 1, got '$fuzz_seconds'" >&2; exit 2; }
+scripts/fuzz.sh --time "$fuzz_seconds"
 phase "fuzz"
 echo "test.sh: all phases took $SECONDS s"
