@@ -4,6 +4,7 @@
 #include <cablestiff/identification/drives.hpp>
 #include <cablestiff/identification/experiments.hpp>
 #include <cablestiff/identification/static_stiffness.hpp>
+#include <cablestiff/mechanism/cantilever.hpp>
 
 #include <gtest/gtest.h>
 
@@ -432,6 +433,42 @@ TEST(CableDriveIdentification, BadMismatchSettingsAreNamed) {
   EXPECT_NE(said(m).find("cart_frequency [Hz] must be > 0 and finite, got -1"), std::string::npos);
   m = {}, m.current_offset1 = INFINITY;
   EXPECT_NE(said(m).find("current offsets must be finite, got inf A and 0 A"), std::string::npos);
+  m = {}, m.beam_modes = 4;
+  EXPECT_NE(said(m).find("beam_modes must be 0 (the lumped beam) or 1 to 3 cantilever modes, got 4"),
+            std::string::npos);
+  m = {}, m.beam_modes = 2, m.beam.length = -1;
+  EXPECT_NE(said(m).find("parameter length (cantilever length [m]) must be > 0, got -1"), std::string::npos);
+}
+
+// The sweep on the stand's mechanism with one cantilever mode (paperStandModal(1), the
+// cart's frame, the drives' friction on its layout) against the paper's plant (eq. 1,
+// absolute x_n) whose lumped beam is that mode: the same equations written twice. The
+// cart is fixed, so the mode's participation (Gamma_1 = 1.57 m_1, not m_1) plays no part.
+TEST(CableDriveIdentification, OneCantileverModeSweepsAsItsLumpedBeam) {
+  SweepMismatch m;
+  m.coulomb1 = 0.008, m.coulomb2 = 0.006;
+  m.beam_modes = 1;
+  const StructureMode<double> mode = cantileverModes(m.beam, 1)[0];
+  Parameters<double> P;
+  P.m = mode.mass, P.k = mode.stiffness, P.b = mode.damping;
+  CurrentSweep c;
+  c.duration = 5;
+  const DriveSweepRecord modal = currentSweep(P, c, {}, 1e-3, m);
+  m.beam_modes = 0;
+  const DriveSweepRecord lumped = currentSweep(P, c, {}, 1e-3, m);
+  ASSERT_EQ(modal.t.size(), lumped.t.size());
+  const auto furthest = [](const std::vector<double>& a, const std::vector<double>& b) {
+    double d = 0, range = 0;
+    for (std::size_t j = 0; j < a.size(); ++j) d = std::max(d, std::abs(a[j] - b[j])), range = std::max(range, std::abs(b[j]));
+    std::printf("  largest difference %.3g of a largest value %.3g\n", d, range);
+    return d;
+  };
+  // Achieved: 1.0e-12 m of 1.2e-3 m, 1.0e-10 and 1.3e-10 rad of 0.25 rad: each
+  // integration's error at rtol 1e-10. Bounds five times that.
+  EXPECT_LT(furthest(modal.x_n, lumped.x_n), 5e-12);
+  EXPECT_LT(furthest(modal.phi1, lumped.phi1), 5e-10);
+  EXPECT_LT(furthest(modal.phi2, lumped.phi2), 7e-10);
+  EXPECT_EQ(modal.i1, lumped.i1);
 }
 
 TEST(StaticStiffness, StudentQuantilesAgainstClosedFormsAndSciPy) {

@@ -69,28 +69,34 @@ const std::vector<std::pair<std::string, double>>& truth() {
   return t;
 }
 
-// Both identifications on the same 20 pairs of records.
-std::pair<Study, Study> runStudy() {
+RegressionOptions withCoulomb() {
+  RegressionOptions o;
+  o.coulomb = true;
+  return o;
+}
+
+// One Study per identification option, all on the same 20 pairs of records; the stand's
+// beam has beam_modes cantilever modes (0: the identifier's own lumped beam).
+std::vector<Study> runStudy(int beam_modes, const std::vector<RegressionOptions>& identifications) {
   const Parameters<double> P;
-  Study plain, coulomb;
-  RegressionOptions with;
-  with.coulomb = true;
+  std::vector<Study> studies(identifications.size());
   for (unsigned seed = 1; seed <= 20; ++seed) {
     SensorModel s;
     s.position_noise = 10e-6, s.encoder_counts = 131072, s.encoder_zero1 = 0.7, s.encoder_zero2 = -1.3;
     CurrentSweep c;
+    SweepMismatch m = standMismatch(100 + 2 * seed);
+    m.beam_modes = beam_modes;
     s.seed = 2 * seed, c.drive = 1;
-    const DriveSweepRecord one = currentSweep(P, c, s, 1e-3, standMismatch(100 + 2 * seed));
-    s.seed = 2 * seed + 1, c.drive = 2;
-    const DriveSweepRecord two = currentSweep(P, c, s, 1e-3, standMismatch(101 + 2 * seed));
-    const CableDriveIdentification a = identifyCableAndDrives(P, one, two);
-    const CableDriveIdentification b = identifyCableAndDrives(P, one, two, with);
-    for (const auto& [name, value] : truth()) {
-      if (name.rfind("tauC", 0) != 0) plain[name].add(a.regression[name], value);
-      coulomb[name].add(b.regression[name], value);
+    const DriveSweepRecord one = currentSweep(P, c, s, 1e-3, m);
+    s.seed = 2 * seed + 1, c.drive = 2, m.seed = 101 + 2 * seed;
+    const DriveSweepRecord two = currentSweep(P, c, s, 1e-3, m);
+    for (std::size_t k = 0; k < identifications.size(); ++k) {
+      const CableDriveIdentification a = identifyCableAndDrives(P, one, two, identifications[k]);
+      for (const auto& [name, value] : truth())
+        if (identifications[k].coulomb || name.rfind("tauC", 0) != 0) studies[k][name].add(a.regression[name], value);
     }
   }
-  return {plain, coulomb};
+  return studies;
 }
 
 void print(const char* label, const Study& s) {
@@ -104,6 +110,19 @@ void print(const char* label, const Study& s) {
   }
 }
 
+struct Figure {
+  const char* name;
+  double bias_percent;
+  int covered;
+};
+
+// Each bias within 2 % of its spread over the seeds, each count within one seed.
+void check(const Study& study, const Figure& f, const char* label) {
+  const Tally& t = study.at(f.name);
+  EXPECT_NEAR(100 * t.bias(), f.bias_percent, 0.02 * 100 * t.spread()) << label << " " << f.name;
+  EXPECT_NEAR(t.covered, f.covered, 1) << label << " " << f.name;
+}
+
 }  // namespace
 
 // The figures are deterministic (seeded records, one standard library's normal
@@ -111,14 +130,10 @@ void print(const char* label, const Study& s) {
 // measured (2026-12-19), far below what a changed model or identifier moves it, and each
 // count of intervals holding the truth within one seed of it.
 TEST(IdentificationUnderMismatch, BiasAndCoverageOverTwentySeeds) {
-  const auto [plain, coulomb] = runStudy();
+  const std::vector<Study> studies = runStudy(0, {RegressionOptions{}, withCoulomb()});
+  const Study &plain = studies[0], &coulomb = studies[1];
   print("without Coulomb unknowns", plain);
   print("with Coulomb unknowns", coulomb);
-  struct Figure {
-    const char* name;
-    double bias_percent;
-    int covered;
-  };
   // Without the Coulomb unknowns the friction goes into the viscous damping (bM2 +77 %,
   // bM1 +17 %) and drags the rest by 1-4 %; the intervals hold almost none of the truths.
   const Figure without[] = {{"kL", -1.6572, 0},  {"bL", -3.7218, 0}, {"I1", -0.8207, 13}, {"bM1", 17.1551, 0},
@@ -129,11 +144,22 @@ TEST(IdentificationUnderMismatch, BiasAndCoverageOverTwentySeeds) {
   const Figure with[] = {{"kL", -0.0102, 18},  {"bL", -0.0986, 18}, {"I1", 0.1594, 10},   {"bM1", -0.1056, 15},
                          {"kt1", -0.0165, 18}, {"I2", 0.0605, 14},  {"bM2", -0.6824, 15}, {"kt2", -0.0283, 18},
                          {"tauC1", 0.1205, 19}, {"tauC2", 0.5393, 17}};
-  const auto check = [](const Study& study, const Figure& f, const char* label) {
-    const Tally& t = study.at(f.name);
-    EXPECT_NEAR(100 * t.bias(), f.bias_percent, 0.02 * 100 * t.spread()) << label << " " << f.name;
-    EXPECT_NEAR(t.covered, f.covered, 1) << label << " " << f.name;
-  };
   for (const Figure& f : without) check(plain, f, "without Coulomb unknowns");
   for (const Figure& f : with) check(coulomb, f, "with Coulomb unknowns");
+}
+
+// The same mismatch and seeds, but the stand's beam is the uniform cantilever's first two
+// modes (10.8 and 67.8 Hz) where the identifier's tip equation (eq. 9) has the lumped beam
+// k = 3 E J / L^3. The two modes' static tip compliance, 1/k_1 + 1/k_2 = 0.9954 / k, makes
+// the beam 0.46 % stiffer than k; the beam is the regression's only force scale, so every
+// force-like unknown comes out about that much low (docs/identification.md). The biases
+// are 5-10 spreads, so the intervals hold almost none of the truths.
+TEST(IdentificationUnderMismatch, TwoModeBeamOverTwentySeeds) {
+  const Study study = runStudy(2, {withCoulomb()})[0];
+  print("two-mode beam, with Coulomb unknowns", study);
+  const Figure two_modes[] = {{"kL", -0.5550, 0},   {"bL", -0.6416, 0},    {"I1", -0.3796, 0},
+                              {"bM1", -0.6506, 0},  {"kt1", -0.5633, 0},   {"I2", -0.4858, 0},
+                              {"bM2", -1.2341, 7},  {"kt2", -0.5751, 0},   {"tauC1", -0.4221, 14},
+                              {"tauC2", -0.0106, 20}};
+  for (const Figure& f : two_modes) check(study, f, "two-mode beam");
 }

@@ -47,12 +47,18 @@ struct SweepMismatch {
   /// frequency f [Hz]; its position is recorded exactly.
   double cart_amplitude = 0.0, cart_frequency = 0.7;
   unsigned seed = 1;  ///< the current sensors' noise stream
+  /// The beam: 0 keeps the lumped beam of eq. 1 (p.m, p.k, p.b); 1 to 3 put the first
+  /// beam_modes modes of the uniform cantilever `beam` in its place (docs/mechanisms.md,
+  /// "The M-mode cantilever"), with the tip at x + sum_n q_n.
+  int beam_modes = 0;
+  CantileverData beam{};
 };
 
 /// Simulates a current sweep on the torque-mode plant and samples it every dt; with a
-/// mismatch, on that plant (friction, the cart moving) and read by those current sensors.
+/// mismatch, on that plant (friction, the cart moving, a beam of several modes: then on
+/// the stand's mechanism, paperStandModal) and read by those current sensors.
 /// @throws std::invalid_argument for a drive other than 1 or 2, bad sweep settings or a
-///   bad mismatch setting (named).
+///   bad mismatch setting (named, the cantilever's data included).
 CABLESTIFF_INLINE DriveSweepRecord currentSweep(const Parameters<double>& p, const CurrentSweep& s = {},
                                                 const SensorModel& sensors = {}, double dt = 1e-3,
                                                 const SweepMismatch& mismatch = {});
