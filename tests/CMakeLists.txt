@@ -104,7 +104,8 @@ if(NOT CABLESTIFF_SANITIZE)
   set_tests_properties(analysis_without_sundials PROPERTIES LABELS package TIMEOUT 600 COST 60)
   add_test(NAME observer_concept_messages
     COMMAND ${CMAKE_COMMAND} -DCOMPILER=${CMAKE_CXX_COMPILER} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
-            "-DINCLUDES=${eigen_includes}" -P ${CMAKE_CURRENT_SOURCE_DIR}/check_concept_messages.cmake)
+            "-DINCLUDES=${eigen_includes}" -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/concept-messages
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_concept_messages.cmake)
   set_tests_properties(observer_concept_messages PROPERTIES LABELS unit TIMEOUT 300 COST 20)
 endif()
 

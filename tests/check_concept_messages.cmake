@@ -1,8 +1,9 @@
 # A type that does not model the observer, controller, recorder, continuous-law or
 # trajectory concept fails to compile with the library's one-line message: compiles
 # tests/concepts/bad_parts.cpp once per case and expects the compilation to fail with that
-# message among the compiler's errors.
-#   cmake -DCOMPILER=g++ -DSOURCE_DIR=... -DINCLUDES="a|b" -P check_concept_messages.cmake
+# message among the compiler's errors (<Eigen/Core> precompiled in front: the file's
+# parts do not depend on where Core comes in).
+#   cmake -DCOMPILER=g++ -DSOURCE_DIR=... -DINCLUDES="a|b" -DWORK_DIR=... -P check_concept_messages.cmake
 string(REPLACE "|" ";" includes "${INCLUDES}")
 list(REMOVE_ITEM includes /usr/include /usr/local/include)
 list(TRANSFORM includes PREPEND "-isystem")
@@ -15,13 +16,15 @@ set(cases
   "LAW_FOR_DOUBLE_ONLY|a continuous law's rate must be a template on the scalar S"
   "NOT_A_TRAJECTORY|a trajectory needs evaluate(t, side) returning Reference"
   "NEITHER_CONTROLLER_NOR_LAW|simulate takes the cascade's options, a sampled controller")
+include(${CMAKE_CURRENT_LIST_DIR}/precompiled_core.cmake)
+set(flags -std=c++17 -I${SOURCE_DIR}/include ${includes})
+cablestiff_precompiled_core(core ${COMPILER} ${WORK_DIR} ${flags})
 foreach(case IN LISTS cases)
   string(REPLACE "|" ";" case "${case}")
   list(GET case 0 macro)
   list(GET case 1 expected)
   execute_process(
-    COMMAND ${COMPILER} -std=c++17 -fsyntax-only -D${macro} -I${SOURCE_DIR}/include ${includes}
-            ${SOURCE_DIR}/tests/concepts/bad_parts.cpp
+    COMMAND ${COMPILER} ${flags} -fsyntax-only -D${macro} ${core} ${SOURCE_DIR}/tests/concepts/bad_parts.cpp
     RESULT_VARIABLE result OUTPUT_VARIABLE output ERROR_VARIABLE output)
   if(result EQUAL 0)
     message(FATAL_ERROR "${macro}: an observer that does not model the concept compiled")
