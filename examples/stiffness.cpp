@@ -3,11 +3,15 @@
 // mode, with the plain observer, the disturbance observer and ideal measurement), linearised at the rest and, for
 // the beam alone and the sampled torque loop, by simulation with a tip-force chirp.
 // Then the RMS and peak TCP deviation under a seeded random tip force, with and without
-// control. Writes compliance_linear.csv, compliance_simulated.csv, stiffness.csv,
-// disturbance_rejection.csv and compliance.png (log-log) into --out (default results/)
-// and prints the tables.
+// control. Last the chatter lobes of orthogonal cutting on the compliances of the beam
+// alone, the pre-stressed cables and both controlled modes (and on a measured compliance
+// read from CSV with --compliance). Writes compliance_linear.csv, compliance_simulated.csv,
+// stiffness.csv, disturbance_rejection.csv, chatter.csv, chatter_lobes_<case>.csv,
+// compliance.png and chatter_lobes.png into --out (default results/) and prints the tables.
+#include <cablestiff/analysis/chatter.hpp>
 #include <cablestiff/analysis/stiffness.hpp>
 #include <cablestiff/io/csv.hpp>
+#include <cablestiff/io/frf_csv.hpp>
 
 #include <cstdio>
 #include <string>
@@ -43,7 +47,9 @@ int main(int argc, char** argv) {
       "The compliance x_n / f_tip of every variant at the TCP, and its disturbance rejection.",
       {{"--force", 10.0, "the force chirp's amplitude [N]"},
        {"--sweep", 100.0, "its sweep [s]"},
-       {"--random-rms", 5.0, "the random force of the disturbance-rejection table, rms [N]"}});
+       {"--random-rms", 5.0, "the random force of the disturbance-rejection table, rms [N]"},
+       {"--cutting-coefficient", 1e9, "the chatter lobes' cutting coefficient K_f [N/m^2]"}},
+      {{"--compliance", "", "a measured compliance at the tool (CSV: f [Hz], Re G [m/N], Im G [m/N]): its lobes too"}});
   const Parameters<double> plant = opt.params;
   ClosedLoopOptions o;
 
@@ -168,5 +174,48 @@ int main(int argc, char** argv) {
       "set format y '10^{%L}'\nset xlabel 'f [Hz]'\nset ylabel '|x_n / f_{tip}| [m/N]'\n"
       "set xrange [0.01:200]\nset key top right\nset title 'Dynamic compliance at the TCP'\nplot " + plots + "\n";
   if (examples::plot(opt.out + "/compliance.gp", script)) std::printf("wrote %s\n", png.c_str());
+
+  // Chatter (docs/stiffness.md, "Chatter stability lobes"): one cutting edge per turn.
+  const double K_f = opt.number("--cutting-coefficient");
+  struct Lobed {
+    std::string name, title, colour;
+    StabilityLobes lobes;
+  };
+  std::vector<Lobed> lobed;
+  const std::vector<double> chatter_grid = logGrid(0.1, 200.0, 4000);
+  for (std::size_t i = 0; i < cases.size(); ++i)
+    if (!cases[i].ideal && !cases[i].disturbance_observer)
+      lobed.push_back(
+          {cases[i].name, cases[i].title, colours[i], orthogonalCuttingLobes(cases[i].model, chatter_grid, K_f)});
+  if (const std::string& path = opt.text("--compliance"); !path.empty())
+    lobed.push_back({"measured", "measured compliance", "#000000",
+                     orthogonalCuttingLobes(readFrequencyResponse(path), K_f)});
+  std::printf("\nChatter, orthogonal cutting, K_f %.3g N/m^2: the absolute limit of the width of cut\n", K_f);
+  std::printf("%-44s %14s %10s %10s\n", "variant", "b_lim [m]", "at [Hz]", "/ beam");
+  std::vector<double> ci, b_abs, f_abs;
+  std::string lobe_plots;
+  for (std::size_t i = 0; i < lobed.size(); ++i) {
+    const Lobed& l = lobed[i];
+    std::printf("%-44s %14.5g %10.3f %10.1f\n", l.title.c_str(), l.lobes.b_lim_abs_m, l.lobes.f_abs_hz,
+                l.lobes.b_lim_abs_m / lobed.front().lobes.b_lim_abs_m);
+    ci.push_back(static_cast<double>(i)), b_abs.push_back(l.lobes.b_lim_abs_m), f_abs.push_back(l.lobes.f_abs_hz);
+    const std::string csv = opt.out + "/chatter_lobes_" + l.name + ".csv";
+    writeCsv(lobeSeries(l.lobes), csv);
+    lobe_plots += (i ? ", '" : "'") + csv + "' using 2:3 skip 1 with points pt 7 ps 0.25 lc rgb '" + l.colour +
+                  "' title '" + l.title + "'";
+  }
+  Series chatter;
+  chatter.add("case (the table's order)", ci).add("b_lim absolute [m]", b_abs).add("at [Hz]", f_abs);
+  writeCsv(chatter, opt.out + "/chatter.csv");
+  std::printf("wrote %s/chatter.csv and chatter_lobes_<case>.csv\n", opt.out.c_str());
+  const std::string lobes_png = opt.out + "/chatter_lobes.png";
+  const std::string lobes_script =
+      "set terminal pngcairo size 1000,700 font ',10'\nset output '" + lobes_png + "'\n"
+      "set datafile separator ','\nset logscale xy\nset grid xtics mxtics ytics\n"
+      "set format y '10^{%L}'\nset xlabel 'spindle speed [1/min]'\nset ylabel 'limiting width of cut b_{lim} [m]'\n"
+      "set xrange [10:1e5]\nset yrange [1e-8:1e-2]\nset key top left\n"
+      "set title sprintf('Stability lobes, orthogonal cutting, K_f = %g N/m^2 (stable below)', " +
+      std::to_string(K_f) + ")\nplot " + lobe_plots + "\n";
+  if (examples::plot(opt.out + "/chatter_lobes.gp", lobes_script)) std::printf("wrote %s\n", lobes_png.c_str());
   return 0;
 }

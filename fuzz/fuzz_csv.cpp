@@ -1,6 +1,8 @@
-// libFuzzer target: readCsv (io/csv.hpp) on arbitrary text. An accepted series
-// must hold finite numbers or NaN in columns of equal length, and what writeCsv writes
-// must read back with the same names, the same bits and NaN where it was NaN.
+// libFuzzer target: readCsvTable (io/csv.hpp) on arbitrary text. An accepted series
+// must hold finite numbers or NaN in columns of equal length, a line for each row, and
+// what writeCsv writes must read back with the same names, the same bits and NaN where it
+// was NaN. The table as a frequency response (io/frf_csv.hpp): accepted, its frequencies
+// are finite, positive and increasing and its values finite.
 
 #include <cmath>
 #include <sstream>
@@ -8,16 +10,29 @@
 #include <string>
 
 #include "cablestiff/io/csv.hpp"
+#include "cablestiff/io/frf_csv.hpp"
 #include "fuzz_check.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const unsigned char* data, std::size_t size) {
   using namespace cablestiff;
   std::istringstream in(std::string(reinterpret_cast<const char*>(data), size));
-  Series t;
+  CsvTable table;
   try {
-    t = readCsv(in, "fuzz");
+    table = readCsvTable(in, "fuzz");
   } catch (const std::invalid_argument&) {
     return 0;
+  }
+  const Series& t = table.series;
+  if (table.lines.size() != t.rows()) fuzz::fail("row lines", double(table.lines.size()));
+  try {
+    const FrequencyResponse r = frequencyResponseFrom(table);
+    for (std::size_t i = 0; i < r.f.size(); ++i) {
+      fuzz::requireFinite("frequency", r.f[i]);
+      if (!(r.f[i] > 0) || (i > 0 && !(r.f[i] > r.f[i - 1]))) fuzz::fail("frequency order", r.f[i]);
+      fuzz::requireFinite("Re G", r.H[i].real());
+      fuzz::requireFinite("Im G", r.H[i].imag());
+    }
+  } catch (const std::invalid_argument&) {
   }
   for (std::size_t j = 0; j < t.cols(); ++j) {
     if (t.column(j).size() != t.rows()) fuzz::fail("column length", double(t.column(j).size()));

@@ -3,6 +3,7 @@
 // paper's stand (identification/experiments.hpp), in the targets' input formats.
 // Usage: make_seeds DIR
 
+#include <complex>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -12,6 +13,7 @@
 
 #include "cablestiff/identification/experiments.hpp"
 #include "cablestiff/io/csv.hpp"
+#include "cablestiff/io/frf_csv.hpp"
 #include "cablestiff/io/json.hpp"
 
 namespace {
@@ -61,6 +63,14 @@ int main(int argc, char** argv) {
   std::ostringstream csv;
   writeCsv(t, csv);
   write(dir / "fuzz_csv" / "table.csv", csv.str());
+  FrequencyResponse g;  // a compliance with a resonance at 10 Hz, as frf_csv.hpp reads it
+  for (double f : {1.0, 9.5, 10.0, 10.5, 40.0}) {
+    g.f.push_back(f);
+    g.H.push_back(1e-4 / std::complex<double>(1 - f * f / 100, 0.01 * f / 10));
+  }
+  std::ostringstream frf;
+  writeCsv(frequencyResponseSeries(g), frf);
+  write(dir / "fuzz_csv" / "compliance.csv", frf.str());
 
   // A 2 s release sampled every 5 ms (21 periods), then dt first (fuzz_beam_identification).
   const FreeVibrationRecord release = beamRelease(paper, 1e-3, 2.0, 5e-3, 1e-6);

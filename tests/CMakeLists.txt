@@ -217,8 +217,8 @@ endif()
 if(TARGET stiffness)
   add_test(NAME example_stiffness
     COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:stiffness> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/example-stiffness
-            "-DARGS=--sweep;20" "-DFILES=compliance_linear.csv;compliance_simulated.csv;stiffness.csv;disturbance_rejection.csv"
-            "-DFIGURES=compliance.png" -P ${CMAKE_CURRENT_SOURCE_DIR}/run_example.cmake)
+            "-DARGS=--sweep;20" "-DFILES=compliance_linear.csv;compliance_simulated.csv;stiffness.csv;disturbance_rejection.csv;chatter.csv;chatter_lobes_beam_alone.csv;chatter_lobes_prestressed.csv;chatter_lobes_position.csv;chatter_lobes_torque.csv"
+            "-DFIGURES=compliance.png;chatter_lobes.png" -P ${CMAKE_CURRENT_SOURCE_DIR}/run_example.cmake)
   set_tests_properties(example_stiffness PROPERTIES LABELS scenario TIMEOUT 600)
 endif()
 

@@ -1,9 +1,12 @@
 // Chatter stability lobes of orthogonal cutting (analysis/chatter.hpp) on a
 // single-degree-of-freedom compliance: the absolute limit's closed form, the lobes'
-// phase condition and the characteristic equation they solve; bad input named.
+// phase condition and the characteristic equation they solve; a compliance read from CSV
+// and the lobe table; bad input named.
 #include <cablestiff/analysis/chatter.hpp>
 #include <cablestiff/analysis/compliance.hpp>
 #include <cablestiff/analysis/linear.hpp>
+#include <cablestiff/io/csv.hpp>
+#include <cablestiff/io/frf_csv.hpp>
 
 #include <gtest/gtest.h>
 
@@ -11,6 +14,8 @@
 #include <cmath>
 #include <complex>
 #include <cstdio>
+#include <sstream>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -117,4 +122,63 @@ TEST(Chatter, BadInputIsNamed) {
   std::swap(back.f[3], back.f[4]);
   EXPECT_EQ(messageOf([&] { orthogonalCuttingLobes(back, 1e9); }).substr(0, 50),
             "cablestiff: chatter: the compliance's point 4 (1.1");
+}
+
+// A compliance written as CSV and read back is the same response bit for bit (17 digits),
+// so its lobes are the same; the lobe table holds every lobe point in order.
+TEST(Chatter, ComplianceFromCsvAndTheLobeTable) {
+  const Sdof s;
+  const FrequencyResponse g = s.on(logGrid(5, 30, 400));
+  std::stringstream csv;
+  writeCsv(frequencyResponseSeries(g), csv);
+  const FrequencyResponse back = frequencyResponseFrom(readCsvTable(csv, "g.csv"));
+  ASSERT_EQ(back.f, g.f);
+  ASSERT_EQ(back.H, g.H);
+  const StabilityLobes a = orthogonalCuttingLobes(g, 1e9, 3), b = orthogonalCuttingLobes(back, 1e9, 3);
+  EXPECT_EQ(a.b_lim_abs_m, b.b_lim_abs_m);
+  const Series t = lobeSeries(a);
+  std::size_t row = 0;
+  for (const ChatterLobe& lobe : a.lobes)
+    for (std::size_t i = 0; i < lobe.speed_rpm.size(); ++i, ++row) {
+      EXPECT_EQ(t["lobe"][row], lobe.index);
+      EXPECT_EQ(t["speed"][row], lobe.speed_rpm[i]);
+      EXPECT_EQ(t["b_lim"][row], lobe.b_lim_m[i]);
+      EXPECT_EQ(t["f_chatter"][row], lobe.f_chatter_hz[i]);
+    }
+  EXPECT_EQ(row, t.rows());
+  EXPECT_GT(row, 3u);
+  // Other column names and a response without units in its header.
+  std::stringstream plain("freq,real,imag\n10,1e-6,-2e-6\n\n20,-1e-6,-3e-6\n");
+  FrfColumns c;
+  c.f = "freq", c.re = "real", c.im = "imag";
+  const FrequencyResponse p = frequencyResponseFrom(readCsvTable(plain, "p.csv"), c);
+  EXPECT_EQ(p.f, (std::vector<double>{10, 20}));
+  EXPECT_EQ(p.H[1], std::complex<double>(-1e-6, -3e-6));
+}
+
+TEST(Chatter, BadComplianceCsvIsNamedByLineAndColumn) {
+  const auto said = [](const std::string& text, const FrfColumns& c = {}) {
+    return messageOf([&] {
+      std::stringstream in(text);
+      frequencyResponseFrom(readCsvTable(in, "g.csv"), c);
+    });
+  };
+  const std::string header = "f [Hz],Re G [m/N],Im G [m/N]\n";
+  EXPECT_EQ(said("\n" + header + "1,1e-6,0\n2,1e-6,0\n\n2,1e-6,0\n"),
+            "cablestiff: g.csv:6: column 1 ('f [Hz]'): 2 Hz is not above the previous row's 2 Hz");
+  EXPECT_EQ(said(header + "1,1e-6,0\n0.5,1e-6,0\n"),
+            "cablestiff: g.csv:3: column 1 ('f [Hz]'): 0.5 Hz is not above the previous row's 1 Hz");
+  EXPECT_EQ(said(header + "0,1e-6,0\n"), "cablestiff: g.csv:2: column 1 ('f [Hz]'): the frequency 0 Hz must be > 0 and finite");
+  EXPECT_EQ(said(header + "1,1e-6,nan\n"), "cablestiff: g.csv:2: column 3 ('Im G [m/N]'): not finite: nan");
+  EXPECT_EQ(said(header + "1,nan,0\n"), "cablestiff: g.csv:2: column 2 ('Re G [m/N]'): not finite: nan");
+  EXPECT_EQ(said("\nf [Hz],Re G [m/N]\n1,1e-6\n"),
+            "cablestiff: g.csv:2: no column 'Im G' (the header has 'f [Hz]', 'Re G [m/N]')");
+  EXPECT_EQ(said("f [kHz],Re G [m/N],Im G [m/N]\n1,1e-6,0\n"),
+            "cablestiff: g.csv:1: column 1 ('f [kHz]') is in kHz, expected Hz");
+  EXPECT_EQ(said("f [Hz],Re G [um/N],Im G [um/N]\n1,1,0\n"),
+            "cablestiff: g.csv:1: column 2 ('Re G [um/N]') is in um/N, expected m/N");
+  EXPECT_EQ(said(header), "cablestiff: g.csv:1: the response has no rows");
+  // A file that cannot be opened is not bad input but a failed operation: std::runtime_error.
+  EXPECT_EQ(messageOf([] { readFrequencyResponse("/nonexistent/g.csv"); }),
+            "not std::invalid_argument: cablestiff: cannot open '/nonexistent/g.csv' for reading");
 }

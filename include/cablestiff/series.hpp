@@ -43,6 +43,8 @@ class Series {
   const std::vector<double>& operator[](const std::string& name) const { return columns_[index(name)]; }
   const std::vector<double>& column(const std::string& name) const { return (*this)[name]; }
   bool has(const std::string& name) const { return find(name) < names_.size(); }
+  /// The position of column `name` (as operator[] finds it). @throws as operator[].
+  std::size_t columnIndex(const std::string& name) const { return index(name); }
 
   /// The unit of column `name`: the text in its name's brackets (empty if it has none).
   std::string unit(const std::string& name) const {

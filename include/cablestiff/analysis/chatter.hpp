@@ -8,7 +8,8 @@
 ///   tooth period T of lobe k: 2 pi f_c T = eps + 2 pi k, eps = pi + 2 arg G(f_c)
 ///   taken in (0, 2 pi] (3 pi + 2 arg G for a passive compliance),
 /// and the absolute limit -1 / (2 K_f min Re G).
-/// docs/stiffness.md, "Chatter stability lobes". Eigen only.
+/// docs/stiffness.md, "Chatter stability lobes"; a response read from CSV: io/frf_csv.hpp.
+/// Eigen only.
 
 #include <algorithm>
 #include <cmath>
@@ -21,6 +22,7 @@
 
 #include "cablestiff/analysis/frf.hpp"
 #include "cablestiff/analysis/linear.hpp"
+#include "cablestiff/series.hpp"
 
 namespace cablestiff {
 
@@ -153,6 +155,22 @@ inline StabilityLobes orthogonalCuttingLobes(const LinearModel& G, const std::ve
     const double fm = 0.5 * (lo + hi), ym = G.at(fm).real();
     return ym < r.H[i].real() ? std::pair<double, double>{ym, fm} : std::pair<double, double>{r.H[i].real(), f[i]};
   });
+}
+
+/// The lobes as one table, a row per point in lobe order: "lobe [-]" (k), "speed [rpm]",
+/// "b_lim [m]" and "f_chatter [Hz]" (for io/csv.hpp's writeCsv).
+inline Series lobeSeries(const StabilityLobes& s) {
+  std::vector<double> k, speed, b, f;
+  for (const ChatterLobe& lobe : s.lobes)
+    for (std::size_t i = 0; i < lobe.speed_rpm.size(); ++i) {
+      k.push_back(lobe.index);
+      speed.push_back(lobe.speed_rpm[i]);
+      b.push_back(lobe.b_lim_m[i]);
+      f.push_back(lobe.f_chatter_hz[i]);
+    }
+  Series t;
+  t.add("lobe [-]", k).add("speed [rpm]", speed).add("b_lim [m]", b).add("f_chatter [Hz]", f);
+  return t;
 }
 
 }  // namespace cablestiff

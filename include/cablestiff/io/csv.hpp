@@ -93,13 +93,30 @@ inline bool parseNumber(const std::string& v, double& x) {
 }
 }  // namespace detail::csv
 
+/// A series read from CSV with the line each row came from, so that a check of its values
+/// can name the line: blank lines are skipped, so row r is not always line r + 2.
+struct CsvTable {
+  std::string source;    ///< the file's path or the stream's name
+  long header_line = 0;  ///< 1-based
+  std::vector<long> lines;  ///< lines[r]: the 1-based line of row r
+  Series series;
+
+  /// "cablestiff: <source>:<line>: " for row `row`, or for the header line when row < 0.
+  std::string at(long row) const {
+    const long line = row < 0 ? header_line : lines.at(static_cast<std::size_t>(row));
+    return "cablestiff: " + source + ":" + std::to_string(line) + ": ";
+  }
+};
+
 /// Reads a series: a header line, then rows of as many numbers as there are names (finite,
 /// or nan for a value the series does not have, as writeCsv writes it).
 /// @param source a name for error messages (the file's path)
 /// @throws std::invalid_argument with the line number for a malformed line (wrong field
 ///   count, a field that is neither a finite number nor nan) or an empty input.
-inline Series readCsv(std::istream& is, const std::string& source = "input") {
+inline CsvTable readCsvTable(std::istream& is, const std::string& source = "input") {
   using namespace detail::csv;
+  CsvTable t;
+  t.source = source;
   std::vector<std::string> names;
   std::vector<std::vector<double>> columns;
   std::string line;
@@ -115,6 +132,7 @@ inline Series readCsv(std::istream& is, const std::string& source = "input") {
       for (const std::string& n : names)
         if (n.empty()) fail("empty column name in the header");
       columns.resize(names.size());
+      t.header_line = number;
       continue;
     }
     const std::vector<std::string> f = split(line);
@@ -127,19 +145,27 @@ inline Series readCsv(std::istream& is, const std::string& source = "input") {
         fail("field " + std::to_string(j + 1) + " ('" + names[j] + "') is not a finite number or nan: '" + v + "'");
       columns[j].push_back(x);
     }
+    t.lines.push_back(number);
   }
   if (names.empty()) throw std::invalid_argument("cablestiff: " + source + ": no header line");
-  Series s;
-  for (std::size_t j = 0; j < names.size(); ++j) s.add(std::move(names[j]), std::move(columns[j]));
-  return s;
+  for (std::size_t j = 0; j < names.size(); ++j) t.series.add(std::move(names[j]), std::move(columns[j]));
+  return t;
+}
+
+/// Reads a table from a file. @throws std::runtime_error if it cannot be opened.
+inline CsvTable readCsvTable(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) throw std::runtime_error("cablestiff: cannot open '" + path + "' for reading");
+  return readCsvTable(f, path);
+}
+
+/// The series of readCsvTable. @throws as readCsvTable.
+inline Series readCsv(std::istream& is, const std::string& source = "input") {
+  return readCsvTable(is, source).series;
 }
 
 /// Reads a series from a file. @throws std::runtime_error if it cannot be opened.
-inline Series readCsv(const std::string& path) {
-  std::ifstream f(path);
-  if (!f) throw std::runtime_error("cablestiff: cannot open '" + path + "' for reading");
-  return readCsv(f, path);
-}
+inline Series readCsv(const std::string& path) { return readCsvTable(path).series; }
 
 /// Writes the series to `os`.
 inline void writeCsv(const Series& s, std::ostream& os) {
