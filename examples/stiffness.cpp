@@ -193,29 +193,33 @@ int main(int argc, char** argv) {
   std::printf("\nChatter, orthogonal cutting, K_f %.3g N/m^2: the absolute limit of the width of cut\n", K_f);
   std::printf("%-44s %14s %10s %10s\n", "variant", "b_lim [m]", "at [Hz]", "/ beam");
   std::vector<double> ci, b_abs, f_abs;
+  std::string order;  // the case column's key
   std::string lobe_plots;
   for (std::size_t i = 0; i < lobed.size(); ++i) {
     const Lobed& l = lobed[i];
     std::printf("%-44s %14.5g %10.3f %10.1f\n", l.title.c_str(), l.lobes.b_lim_abs_m, l.lobes.f_abs_hz,
                 l.lobes.b_lim_abs_m / lobed.front().lobes.b_lim_abs_m);
     ci.push_back(static_cast<double>(i)), b_abs.push_back(l.lobes.b_lim_abs_m), f_abs.push_back(l.lobes.f_abs_hz);
+    order += (i ? ", " : "") + std::to_string(i) + " " + l.name;
     const std::string csv = opt.out + "/chatter_lobes_" + l.name + ".csv";
     writeCsv(lobeSeries(l.lobes), csv);
     lobe_plots += (i ? ", '" : "'") + csv + "' using 2:3 skip 1 with points pt 7 ps 0.25 lc rgb '" + l.colour +
                   "' title '" + l.title + "'";
   }
   Series chatter;
-  chatter.add("case (the table's order)", ci).add("b_lim absolute [m]", b_abs).add("at [Hz]", f_abs);
+  chatter.add("case (" + order + ")", ci).add("b_lim absolute [m]", b_abs).add("at [Hz]", f_abs);
   writeCsv(chatter, opt.out + "/chatter.csv");
   std::printf("wrote %s/chatter.csv and chatter_lobes_<case>.csv\n", opt.out.c_str());
+  char kf[32];
+  std::snprintf(kf, sizeof kf, "%g", K_f);
   const std::string lobes_png = opt.out + "/chatter_lobes.png";
   const std::string lobes_script =
       "set terminal pngcairo size 1000,700 font ',10'\nset output '" + lobes_png + "'\n"
       "set datafile separator ','\nset logscale xy\nset grid xtics mxtics ytics\n"
       "set format y '10^{%L}'\nset xlabel 'spindle speed [1/min]'\nset ylabel 'limiting width of cut b_{lim} [m]'\n"
       "set xrange [10:1e5]\nset yrange [1e-8:1e-2]\nset key top left\n"
-      "set title sprintf('Stability lobes, orthogonal cutting, K_f = %g N/m^2 (stable below)', " +
-      std::to_string(K_f) + ")\nplot " + lobe_plots + "\n";
+      "set title 'Stability lobes, orthogonal cutting, K_f = " + kf + " N/m^2 (stable below)'\nplot " + lobe_plots +
+      "\n";
   if (examples::plot(opt.out + "/chatter_lobes.gp", lobes_script)) std::printf("wrote %s\n", lobes_png.c_str());
   return 0;
 }

@@ -11,6 +11,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs=$(nproc)
+fuzz_seconds=${CABLESTIFF_FUZZ_SECONDS:-15}
+[[ "$fuzz_seconds" =~ ^[1-9][0-9]*$ ]] || { echo "test.sh: CABLESTIFF_FUZZ_SECONDS must be a whole number of seconds >= 1, got '$fuzz_seconds'" >&2; exit 2; }
 
 phase_start=$SECONDS
 phase() {  # phase NAME: the time since the last phase ended
@@ -39,8 +41,6 @@ phase "sanitizer build"
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   ctest --test-dir build-sanitize --output-on-failure -j "$jobs" -L unit
 phase "sanitizer tests"
-fuzz_seconds=${CABLESTIFF_FUZZ_SECONDS:-15}
-[[ "$fuzz_seconds" =~ ^[1-9][0-9]*$ ]] || { echo "test.sh: CABLESTIFF_FUZZ_SECONDS must be a whole number of seconds >= 1, got '$fuzz_seconds'" >&2; exit 2; }
 scripts/fuzz.sh --time "$fuzz_seconds"
 phase "fuzz"
 echo "test.sh: all phases took $SECONDS s"

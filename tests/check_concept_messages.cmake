@@ -16,6 +16,9 @@ set(cases
   "LAW_FOR_DOUBLE_ONLY|a continuous law's rate must be a template on the scalar S"
   "NOT_A_TRAJECTORY|a trajectory needs evaluate(t, side) returning Reference"
   "NEITHER_CONTROLLER_NOR_LAW|simulate takes the cascade's options, a sampled controller")
+if(NOT WORK_DIR)
+  message(FATAL_ERROR "check_concept_messages.cmake needs -DWORK_DIR=<folder for the precompiled header>")
+endif()
 include(${CMAKE_CURRENT_LIST_DIR}/precompiled_core.cmake)
 set(flags -std=c++17 -I${SOURCE_DIR}/include ${includes})
 cablestiff_precompiled_core(core ${COMPILER} ${WORK_DIR} ${flags})

@@ -136,6 +136,11 @@ TEST(Chatter, ComplianceFromCsvAndTheLobeTable) {
   ASSERT_EQ(back.H, g.H);
   const StabilityLobes a = orthogonalCuttingLobes(g, 1e9, 3), b = orthogonalCuttingLobes(back, 1e9, 3);
   EXPECT_EQ(a.b_lim_abs_m, b.b_lim_abs_m);
+  ASSERT_EQ(a.lobes.size(), b.lobes.size());
+  for (std::size_t k = 0; k < a.lobes.size(); ++k) {
+    EXPECT_EQ(a.lobes[k].speed_rpm, b.lobes[k].speed_rpm);
+    EXPECT_EQ(a.lobes[k].b_lim_m, b.lobes[k].b_lim_m);
+  }
   const Series t = lobeSeries(a);
   std::size_t row = 0;
   for (const ChatterLobe& lobe : a.lobes)
@@ -178,6 +183,17 @@ TEST(Chatter, BadComplianceCsvIsNamedByLineAndColumn) {
   EXPECT_EQ(said("f [Hz],Re G [um/N],Im G [um/N]\n1,1,0\n"),
             "cablestiff: g.csv:1: column 2 ('Re G [um/N]') is in um/N, expected m/N");
   EXPECT_EQ(said(header), "cablestiff: g.csv:1: the response has no rows");
+  FrfColumns same;
+  same.im = "Re G";
+  EXPECT_EQ(said(header + "1,1e-6,0\n", same),
+            "cablestiff: g.csv:1: the frequency, real and imaginary parts need three columns, got 'f', 'Re G' and "
+            "'Re G' in columns 1, 2 and 2");
+  // A table changed by hand after reading: its extra row is named by its number.
+  std::stringstream in(header + "1,1e-6,0\n");
+  CsvTable t = readCsvTable(in, "g.csv");
+  t.series = Series().add("f [Hz]", {1, 0.5}).add("Re G [m/N]", {1e-6, 1e-6}).add("Im G [m/N]", {0, 0});
+  EXPECT_EQ(messageOf([&] { frequencyResponseFrom(t); }),
+            "cablestiff: g.csv: row 2: column 1 ('f [Hz]'): 0.5 Hz is not above the previous row's 1 Hz");
   // A file that cannot be opened is not bad input but a failed operation: std::runtime_error.
   EXPECT_EQ(messageOf([] { readFrequencyResponse("/nonexistent/g.csv"); }),
             "not std::invalid_argument: cablestiff: cannot open '/nonexistent/g.csv' for reading");

@@ -433,11 +433,36 @@ TEST(CableDriveIdentification, BadMismatchSettingsAreNamed) {
   EXPECT_NE(said(m).find("cart_frequency [Hz] must be > 0 and finite, got -1"), std::string::npos);
   m = {}, m.current_offset1 = INFINITY;
   EXPECT_NE(said(m).find("current offsets must be finite, got inf A and 0 A"), std::string::npos);
-  m = {}, m.beam_modes = 4;
-  EXPECT_NE(said(m).find("beam_modes must be 0 (the lumped beam) or 1 to 3 cantilever modes, got 4"),
-            std::string::npos);
+  for (int modes : {4, -1}) {
+    m = {}, m.beam_modes = modes;
+    EXPECT_NE(said(m).find("beam_modes must be 0 (the lumped beam) or 1 to 3 cantilever modes, got " +
+                           std::to_string(modes)),
+              std::string::npos);
+  }
   m = {}, m.beam_modes = 2, m.beam.length = -1;
-  EXPECT_NE(said(m).find("parameter length (cantilever length [m]) must be > 0, got -1"), std::string::npos);
+  EXPECT_EQ(said(m), "cablestiff: sweep mismatch beam: parameter length (cantilever length [m]) must be > 0, got -1");
+}
+
+// The cart's motion that both plants are driven by: its rate and acceleration are the
+// position's and the rate's central differences (step 1e-4 s: a truncation of h^2/6 times
+// the next derivative, 3.2e-8 of the amplitude at 0.7 Hz; achieved 3.2e-8 and 2.9e-8).
+// Bound 4e-8: a wrong sign or factor would be of order 1.
+TEST(CableDriveIdentification, SweepCartRateAndAccelerationAreItsPositionsDerivatives) {
+  SweepMismatch m;
+  m.cart_amplitude = 1e-3, m.cart_frequency = 0.7;
+  const double h = 1e-4, w = 2 * kPi * 0.7;
+  double rate = 0, acceleration = 0;
+  for (double t : {0.1, 0.4, 0.9, 1.3}) {
+    const auto c = m.cart(t), before = m.cart(t - h), after = m.cart(t + h);
+    rate = std::max(rate, std::abs((after[0] - before[0]) / (2 * h) - c[1]));
+    acceleration = std::max(acceleration, std::abs((after[1] - before[1]) / (2 * h) - c[2]));
+  }
+  rate /= 5e-4 * w, acceleration /= 5e-4 * w * w;  // of their amplitudes A w / 2, A w^2 / 2
+  std::printf("cart: rate within %.2g, acceleration within %.2g of their amplitudes\n", rate, acceleration);
+  EXPECT_LT(rate, 4e-8);
+  EXPECT_LT(acceleration, 4e-8);
+  EXPECT_EQ(m.cart(0)[0], 0.0);  // at rest at t = 0
+  EXPECT_EQ(m.cart(0)[1], 0.0);
 }
 
 // The sweep on the stand's mechanism with one cantilever mode (paperStandModal(1), the
@@ -447,6 +472,7 @@ TEST(CableDriveIdentification, BadMismatchSettingsAreNamed) {
 TEST(CableDriveIdentification, OneCantileverModeSweepsAsItsLumpedBeam) {
   SweepMismatch m;
   m.coulomb1 = 0.008, m.coulomb2 = 0.006;
+  m.current_noise = 0.01, m.current_offset1 = 0.005;  // the same sensor stream on both paths
   m.beam_modes = 1;
   const StructureMode<double> mode = cantileverModes(m.beam, 1)[0];
   Parameters<double> P;
@@ -463,8 +489,8 @@ TEST(CableDriveIdentification, OneCantileverModeSweepsAsItsLumpedBeam) {
     std::printf("  largest difference %.3g of a largest value %.3g\n", d, range);
     return d;
   };
-  // Achieved: 1.0e-12 m of 1.2e-3 m, 1.0e-10 and 1.3e-10 rad of 0.25 rad: each
-  // integration's error at rtol 1e-10. Bounds five times that.
+  // Achieved: 1.2e-12 m of 1.2e-3 m, 1.2e-10 and 1.6e-10 rad of 0.25 rad: each
+  // integration's error at rtol 1e-10. Bounds about four times that.
   EXPECT_LT(furthest(modal.x_n, lumped.x_n), 5e-12);
   EXPECT_LT(furthest(modal.phi1, lumped.phi1), 5e-10);
   EXPECT_LT(furthest(modal.phi2, lumped.phi2), 7e-10);

@@ -150,10 +150,10 @@ TEST(IdentificationUnderMismatch, BiasAndCoverageOverTwentySeeds) {
 
 // The same mismatch and seeds, but the stand's beam is the uniform cantilever's first two
 // modes (10.8 and 67.8 Hz) where the identifier's tip equation (eq. 9) has the lumped beam
-// k = 3 E J / L^3. The two modes' static tip compliance, 1/k_1 + 1/k_2 = 0.9954 / k, makes
-// the beam 0.46 % stiffer than k; the beam is the regression's only force scale, so every
-// force-like unknown comes out about that much low (docs/identification.md). The biases
-// are 5-10 spreads, so the intervals hold almost none of the truths.
+// k = 3 E J / L^3. Against the lumped beam's figures above, every unknown moves by -0.539
+// to -0.552 %: one scale. The two modes' static tip compliance, 1/k_1 + 1/k_2 = 0.9954 / k,
+// makes the beam 0.46 % stiffer than k, and k is the regression's only force scale
+// (docs/identification.md). Most intervals then hold none of the truths.
 TEST(IdentificationUnderMismatch, TwoModeBeamOverTwentySeeds) {
   const Study study = runStudy(2, {withCoulomb()})[0];
   print("two-mode beam, with Coulomb unknowns", study);

@@ -75,30 +75,29 @@ inline void validate(const SweepMismatch& m) {
     throw std::invalid_argument("cablestiff: sweep mismatch beam_modes must be 0 (the lumped beam) or 1 to 3 "
                                 "cantilever modes, got " +
                                 std::to_string(m.beam_modes));
-  if (m.beam_modes > 0) cantileverModes(m.beam, m.beam_modes);  // names a non-physical cantilever
+  if (m.beam_modes > 0) {
+    try {
+      cantileverModes(m.beam, m.beam_modes);
+    } catch (const std::invalid_argument& e) {
+      const std::string what = e.what(), prefix = "cablestiff: ";
+      throw std::invalid_argument(prefix + "sweep mismatch beam: " +
+                                  (what.rfind(prefix, 0) == 0 ? what.substr(prefix.size()) : what));
+    }
+  }
 }
 
-/// A plant with Coulomb friction on the drives: drive i's acceleration (state entry
-/// rate[i]) loses tau[i] tanh(x[rate[i]] / velocity) / inertia[i]. Its rhs takes double
-/// only, so an integrator's Jacobian of it is by difference quotients (as
-/// DifferenceQuotientJacobian's).
+/// The torque-mode plant (eq. 1) with Coulomb friction on the drives: each drive's
+/// acceleration loses tau_C tanh(phi' / v_C) / I (tau_C [N m], v_C [rad/s], I [kg m^2]).
+/// Its rhs takes double only, so an integrator's Jacobian of it is by difference
+/// quotients (as DifferenceQuotientJacobian's).
 template <class Plant>
 struct WithDriveFriction : Plant {
   using State = Eigen::Matrix<double, Plant::size, 1>;
-  std::array<int, 2> rate;
-  std::array<double, 2> tau, inertia;
-  double velocity;
+  double coulomb1, coulomb2, velocity;
   void rhs(double t, const State& x, State& dxdt) const {
     Plant::rhs(t, x, dxdt);
-    for (int i = 0; i < 2; ++i) dxdt[rate[i]] -= tau[i] * std::tanh(x[rate[i]] / velocity) / inertia[i];
-  }
-};
-
-/// The cart's motion x = A (1 - cos w t) / 2 [m], its rate and acceleration.
-struct CartSwing {
-  double A, w;
-  std::array<double, 3> operator()(double t) const {
-    return {A * (1 - std::cos(w * t)) / 2, A * w * std::sin(w * t) / 2, A * w * w * std::cos(w * t) / 2};
+    dxdt[idx::dphi1] -= coulomb1 * std::tanh(x[idx::dphi1] / velocity) / this->params.I1;
+    dxdt[idx::dphi2] -= coulomb2 * std::tanh(x[idx::dphi2] / velocity) / this->params.I2;
   }
 };
 
@@ -106,33 +105,31 @@ struct CartSwing {
 using SweepSamples = std::vector<std::array<double, 3>>;
 
 /// The sweep on the stand of `p` with the first M modes of `m.beam` (paperStandModal) in
-/// the cart's frame, its drives with m's friction, from the pre-loaded rest (undeflected,
-/// so every q_n = 0 there).
+/// the cart's frame, its drives with m's Coulomb friction (M2), from the pre-loaded rest
+/// (undeflected, so every q_n = 0 there).
 template <int M, class Currents>
 SweepSamples modalSweep(const Parameters<double>& p, const SweepMismatch& m, const Currents& currents,
-                        const CartSwing& cart, const PreloadedRest<double>& rest, const std::vector<double>& t,
+                        const PreloadedRest<double>& rest, const std::vector<double>& t,
                         const std::vector<double>& breaks, const IntegratorOptions& o) {
-  const Mechanism<double> model = paperStandModal(M, m.beam, p);
+  Mechanism<double> model = paperStandModal(M, m.beam, p);
+  model.drives[0].coulomb = m.coulomb1, model.drives[1].coulomb = m.coulomb2;
+  model.drives[0].coulomb_velocity = model.drives[1].coulomb_velocity = m.coulomb_velocity;
   const MechanismLayout l(model);
-  const auto inputs = [currents, cart](double time, MechanismInput<double>& u) {
+  const auto inputs = [currents, m](double time, MechanismInput<double>& u) {
     const DriveCurrents<double> i = currents(time);
-    const std::array<double, 3> c = cart(time);
+    const std::array<double, 3> c = m.cart(time);
     u.currents[0] = i.i1, u.currents[1] = i.i2;
     u.cart[0] = c[0], u.cart_rate[0] = c[1], u.cart_acceleration[0] = c[2];
   };
-  using System = MechanismSystem<2 * (2 + M), decltype(inputs)>;
-  typename WithDriveFriction<System>::State x0 = WithDriveFriction<System>::State::Zero();
+  using Stand = MechanismSystem<2 * (2 + M), decltype(inputs)>;
+  using System = DifferenceQuotientJacobian<Stand>;
+  typename System::State x0 = System::State::Zero();
   x0[l.drive(0)] = rest.state[idx::phi1], x0[l.drive(1)] = rest.state[idx::phi2];
-  const WithDriveFriction<System> plant{System(model, inputs),
-                                        {l.rate(l.drive(0)), l.rate(l.drive(1))},
-                                        {m.coulomb1, m.coulomb2},
-                                        {p.I1, p.I2},
-                                        m.coulomb_velocity};
-  const auto out = integrate(plant, 0.0, x0, t, breaks, o);
+  const auto out = integrate(System{Stand(model, inputs)}, 0.0, x0, t, breaks, o);
   SweepSamples samples;
   for (std::size_t j = 0; j < t.size(); ++j) {
     const auto& x = out.x[j];
-    double tip = cart(t[j])[0];
+    double tip = m.cart(t[j])[0];
     for (int n = 0; n < M; ++n) tip += x[l.mode(0, n)];
     samples.push_back({tip, x[l.drive(0)], x[l.drive(1)]});
   }
@@ -157,9 +154,8 @@ CABLESTIFF_INLINE DriveSweepRecord currentSweep(const Parameters<double>& p, con
     const double di = shape.evaluate(t).x;
     return DriveCurrents<double>{hold.i1 + (drive == 1 ? di : 0.0), hold.i2 + (drive == 2 ? di : 0.0)};
   };
-  const detail::CartSwing swing{mismatch.cart_amplitude, 2 * detail::kPi * mismatch.cart_frequency};
-  const auto cart = [swing](double t) {
-    const std::array<double, 3> c = swing(t);
+  const auto cart = [mismatch](double t) {
+    const std::array<double, 3> c = mismatch.cart(t);
     return CartInput<double>{c[0], c[1], 0.0};
   };
   DriveSweepRecord r;
@@ -173,17 +169,14 @@ CABLESTIFF_INLINE DriveSweepRecord currentSweep(const Parameters<double>& p, con
     const auto modal = mismatch.beam_modes == 1   ? &detail::modalSweep<1, decltype(currents)>
                        : mismatch.beam_modes == 2 ? &detail::modalSweep<2, decltype(currents)>
                                                   : &detail::modalSweep<3, decltype(currents)>;
-    samples = modal(p, mismatch, currents, swing, rest, r.t, breaks, o);
+    samples = modal(p, mismatch, currents, rest, r.t, breaks, o);
   } else {
     using Plant = TorqueModeSystem<FixedCart, decltype(currents)>;
     using MovingPlant = TorqueModeSystem<decltype(cart), decltype(currents)>;
-    const bool exact = mismatch.coulomb1 == 0 && mismatch.coulomb2 == 0 && swing.A == 0;
+    const bool exact = mismatch.coulomb1 == 0 && mismatch.coulomb2 == 0 && mismatch.cart_amplitude == 0;
     const auto out = exact ? integrate(Plant{p, FixedCart{}, currents}, 0.0, rest.state, r.t, breaks, o)
-                           : integrate(detail::WithDriveFriction<MovingPlant>{{p, cart, currents},
-                                                                              {idx::dphi1, idx::dphi2},
-                                                                              {mismatch.coulomb1, mismatch.coulomb2},
-                                                                              {p.I1, p.I2},
-                                                                              mismatch.coulomb_velocity},
+                           : integrate(detail::WithDriveFriction<MovingPlant>{{p, cart, currents}, mismatch.coulomb1,
+                                                                              mismatch.coulomb2, mismatch.coulomb_velocity},
                                        0.0, rest.state, r.t, breaks, o);
     for (const auto& x : out.x) samples.push_back({x[idx::xn], x[idx::phi1], x[idx::phi2]});
   }
@@ -196,7 +189,7 @@ CABLESTIFF_INLINE DriveSweepRecord currentSweep(const Parameters<double>& p, con
   for (std::size_t j = 0; j < r.t.size(); ++j) {
     const auto& [x_n, phi1, phi2] = samples[j];
     const DriveCurrents<double> i = currents(r.t[j]);
-    r.x.push_back(swing(r.t[j])[0]);
+    r.x.push_back(mismatch.cart(r.t[j])[0]);
     r.x_n.push_back(read.position(x_n));
     r.phi1.push_back(read.angle(1, phi1));
     r.phi2.push_back(read.angle(2, phi2));

@@ -6,7 +6,11 @@
 /// Needs the cablestiff::sundials target. The definitions are in
 /// identification/experiments-inl.hpp (compiled.hpp).
 
+#include <array>
+#include <cmath>
+
 #include "cablestiff/compiled.hpp"
+#include "cablestiff/excitation.hpp"
 #include "cablestiff/identification/records.hpp"
 #include "cablestiff/parameters.hpp"
 #include "cablestiff/sensors.hpp"
@@ -52,6 +56,12 @@ struct SweepMismatch {
   /// "The M-mode cantilever"), with the tip at x + sum_n q_n.
   int beam_modes = 0;
   CantileverData beam{};
+
+  /// The cart's position [m], rate [m/s] and acceleration [m/s^2] at time t [s].
+  std::array<double, 3> cart(double t) const {
+    const double w = 2 * detail::kPi * cart_frequency, A = cart_amplitude;
+    return {A * (1 - std::cos(w * t)) / 2, A * w * std::sin(w * t) / 2, A * w * w * std::cos(w * t) / 2};
+  }
 };
 
 /// Simulates a current sweep on the torque-mode plant and samples it every dt; with a

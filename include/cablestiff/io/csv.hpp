@@ -101,9 +101,13 @@ struct CsvTable {
   std::vector<long> lines;  ///< lines[r]: the 1-based line of row r
   Series series;
 
-  /// "cablestiff: <source>:<line>: " for row `row`, or for the header line when row < 0.
+  /// "cablestiff: <source>:<line>: " for row `row`, or for the header line when row < 0;
+  /// "cablestiff: <source>: row <row + 1>: " for a row `lines` does not hold (a table
+  /// built or changed by hand).
   std::string at(long row) const {
-    const long line = row < 0 ? header_line : lines.at(static_cast<std::size_t>(row));
+    if (row >= 0 && static_cast<std::size_t>(row) >= lines.size())
+      return "cablestiff: " + source + ": row " + std::to_string(row + 1) + ": ";
+    const long line = row < 0 ? header_line : lines[static_cast<std::size_t>(row)];
     return "cablestiff: " + source + ":" + std::to_string(line) + ": ";
   }
 };

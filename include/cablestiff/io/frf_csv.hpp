@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "cablestiff/analysis/frf.hpp"
+#include "cablestiff/analysis/frequency_response.hpp"
 #include "cablestiff/io/csv.hpp"
 #include "cablestiff/series.hpp"
 
@@ -34,7 +34,7 @@ struct FrfColumns {
 /// @throws std::invalid_argument naming the source and line: a missing column or one in
 ///   another unit (the header's line), a frequency that is not finite and > 0 or not above
 ///   the one before, a real or imaginary part that is not finite (the row's line and the
-///   column's number and name), or fewer than one row.
+///   column's number and name), the real and imaginary parts in one column, or no rows.
 inline FrequencyResponse frequencyResponseFrom(const CsvTable& t, const FrfColumns& c = {}) {
   const Series& s = t.series;
   const auto column = [&](const std::string& name, const std::string& unit) {
@@ -51,6 +51,10 @@ inline FrequencyResponse frequencyResponseFrom(const CsvTable& t, const FrfColum
     return j;
   };
   const std::size_t jf = column(c.f, "Hz"), jr = column(c.re, c.unit), ji = column(c.im, c.unit);
+  if (jf == jr || jf == ji || jr == ji)
+    throw std::invalid_argument(t.at(-1) + "the frequency, real and imaginary parts need three columns, got '" + c.f +
+                                "', '" + c.re + "' and '" + c.im + "' in columns " + std::to_string(jf + 1) + ", " +
+                                std::to_string(jr + 1) + " and " + std::to_string(ji + 1));
   // Throws "<source>:<line>: column <j> ('<name>'): <parts...>" for row `row`.
   const auto fail = [&](std::size_t row, std::size_t j, const auto&... parts) {
     std::ostringstream os;
