@@ -73,8 +73,7 @@ class SampledCascadeOnMechanism {
     const Eigen::Matrix<double, PlantSize, 1> x1 =
         rk4Flow(sys, 0.0, Eigen::Matrix<double, PlantSize, 1>(z.template head<PlantSize>()), Ts, steps_);
     const MechanismLayout l(plant_);
-    double xn = 0;  // the cart rests at 0: the TCP is the deflection
-    for (int n = 0; n < l.modes; ++n) xn += x1[l.mode(0, n)];
+    const double xn = tipDeflection(l, x1, 0);  // the cart rests at 0: the TCP is the deflection
     const DriveCommand& cmd = ctl.step(Ts, Eigen::Vector3d(x1[l.drive(0)], x1[l.drive(1)], xn), rest);
     if (!cmd.status.regular())
       throw std::runtime_error("cablestiff: the sampled loop's controller did not take the sample from this state");

@@ -129,9 +129,7 @@ SweepSamples modalSweep(const Parameters<double>& p, const SweepMismatch& m, con
   SweepSamples samples;
   for (std::size_t j = 0; j < t.size(); ++j) {
     const auto& x = out.x[j];
-    double tip = m.cart(t[j])[0];
-    for (int n = 0; n < M; ++n) tip += x[l.mode(0, n)];
-    samples.push_back({tip, x[l.drive(0)], x[l.drive(1)]});
+    samples.push_back({m.cart(t[j])[0] + tipDeflection(l, x, 0), x[l.drive(0)], x[l.drive(1)]});
   }
   return samples;
 }

@@ -122,11 +122,7 @@ void computeCables(const Mechanism<Scalar>& m, MechanismData<Scalar>& data, cons
   data.tip = m.tip_rest;
   data.tip_rate.setZero();
   for (int j = 0; j < l.directions; ++j) {
-    Scalar w(0), dw(0);
-    for (int n = 0; n < l.modes; ++n) {
-      w += s[l.mode(j, n)];
-      dw += s[l.rate(l.mode(j, n))];
-    }
+    const Scalar w = tipDeflection(l, s, j), dw = tipDeflection(l, s, j, true);
     data.deflection[j] = w;
     const Vector3<Scalar>& e = m.directions[static_cast<std::size_t>(j)].axis;
     data.tip += e * (u.cart[j] + w);

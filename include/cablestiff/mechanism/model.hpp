@@ -133,6 +133,15 @@ struct MechanismLayout {
   int rate(int position) const { return positions() + position; }  ///< its time derivative
 };
 
+/// The tip's deflection in direction j of state `s`, w_j = sum_n q_jn [m] (M1), or with
+/// `rate` its rate w_j' [m/s]; the tip is at the cart's position plus it.
+template <class State>
+auto tipDeflection(const MechanismLayout& l, const State& s, int j, bool rate = false) {
+  std::decay_t<decltype(s[0])> w(0);
+  for (int n = 0; n < l.modes; ++n) w += s[rate ? l.rate(l.mode(j, n)) : l.mode(j, n)];
+  return w;
+}
+
 /// Name and unit of state entry `k` (e.g. "phi1" [rad], "q_x1" [m], "dq_z2" [m/s]).
 template <class Scalar>
 std::string stateName(const Mechanism<Scalar>& m, int k) {
