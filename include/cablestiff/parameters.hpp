@@ -4,6 +4,7 @@
 /// geometry (not in the paper; docs/model.md, "Geometry and operating point") as defaults.
 
 #include <cmath>
+#include <exception>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -36,6 +37,13 @@ struct BeamModel {
 };
 
 namespace detail {
+
+/// The message of a library error without its "cablestiff: " prefix, for an error that
+/// says where it arose ahead of it.
+inline std::string withoutPrefix(const std::exception& e) {
+  const std::string what = e.what(), prefix = "cablestiff: ";
+  return what.rfind(prefix, 0) == 0 ? what.substr(prefix.size()) : what;
+}
 
 /// Throws std::invalid_argument "parameter <name> (<what>) must be <rule>, got <value>".
 [[noreturn]] inline void throwInvalid(const char* name, const char* what,

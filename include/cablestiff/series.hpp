@@ -45,6 +45,12 @@ class Series {
   bool has(const std::string& name) const { return find(name) < names_.size(); }
   /// The position of column `name` (as operator[] finds it). @throws as operator[].
   std::size_t columnIndex(const std::string& name) const { return index(name); }
+  /// The column names for a message: "'t [s]', 'x_n [m]'".
+  std::string quotedNames() const {
+    std::string have;
+    for (const auto& n : names_) have += (have.empty() ? "'" : ", '") + n + "'";
+    return have;
+  }
 
   /// The unit of column `name`: the text in its name's brackets (empty if it has none).
   std::string unit(const std::string& name) const {
@@ -62,9 +68,7 @@ class Series {
   std::size_t index(const std::string& name) const {
     const std::size_t j = find(name);
     if (j < names_.size()) return j;
-    std::string have;
-    for (const auto& n : names_) have += (have.empty() ? "'" : ", '") + n + "'";
-    throw std::invalid_argument("cablestiff: the series has no column '" + name + "' (it has " + have + ")");
+    throw std::invalid_argument("cablestiff: the series has no column '" + name + "' (it has " + quotedNames() + ")");
   }
 
   std::vector<std::string> names_;

@@ -88,9 +88,8 @@ inline std::pair<Eigen::MatrixXd, Eigen::VectorXd> cableDriveRegression(const Pa
         c1 = cableState(known, Cable::left, r.xn[i], r.dxn[i], r.phi1[i], r.dphi1[i]);
         c2 = cableState(known, Cable::right, r.xn[i], r.dxn[i], r.phi2[i], r.dphi2[i]);
       } catch (const std::domain_error& e) {  // the tip at or beyond a drive
-        const std::string why = e.what(), prefix = "cablestiff: ";
         badDriveRecord("record " + std::to_string(j + 1) + ", row " + std::to_string(i) + ": " +
-                       (why.rfind(prefix, 0) == 0 ? why.substr(prefix.size()) : why));
+                       detail::withoutPrefix(e));
       }
       const double g1 = c1.cos_a / c1.L, g2 = c2.cos_a / c2.L;
       // Eq. 9: m xn'' + b (xn' - x') + k (xn - x) = F2 cos a2 - F1 cos a1, F_i = (kL (xi_i + c_i) + bL xi_i') / L_i.

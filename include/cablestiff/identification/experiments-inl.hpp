@@ -79,9 +79,7 @@ inline void validate(const SweepMismatch& m) {
     try {
       cantileverModes(m.beam, m.beam_modes);
     } catch (const std::invalid_argument& e) {
-      const std::string what = e.what(), prefix = "cablestiff: ";
-      throw std::invalid_argument(prefix + "sweep mismatch beam: " +
-                                  (what.rfind(prefix, 0) == 0 ? what.substr(prefix.size()) : what));
+      throw std::invalid_argument("cablestiff: sweep mismatch beam: " + withoutPrefix(e));
     }
   }
 }

@@ -38,11 +38,8 @@ struct FrfColumns {
 inline FrequencyResponse frequencyResponseFrom(const CsvTable& t, const FrfColumns& c = {}) {
   const Series& s = t.series;
   const auto column = [&](const std::string& name, const std::string& unit) {
-    if (!s.has(name)) {
-      std::string have;
-      for (const auto& n : s.names()) have += (have.empty() ? "'" : ", '") + n + "'";
-      throw std::invalid_argument(t.at(-1) + "no column '" + name + "' (the header has " + have + ")");
-    }
+    if (!s.has(name))
+      throw std::invalid_argument(t.at(-1) + "no column '" + name + "' (the header has " + s.quotedNames() + ")");
     const std::size_t j = s.columnIndex(name);
     const std::string u = s.unit(name);
     if (!u.empty() && u != unit)
