@@ -121,7 +121,6 @@ TEST(MechanismCascade, AnInfeasibleWrenchNamesTheTime) {
   }
 }
 
-
 // From 0.1 Hz to 20 Hz the quill's reference-to-TCP response is the identity: the
 // continuous loop linearises the mechanism exactly, so what is left is the difference
 // quotients' error. At the symmetric rest x and z do not couple at all.
@@ -212,7 +211,8 @@ TEST(MechanismCascade, ACascadeThatKnowsTheModesHoldsTheIdentity) {
     EXPECT_LT(worst, 1e-4) << M;  // the difference quotients' error: 1.4e-5 and 2.5e-5 dB measured
     // The price: the TCP compliance at the second mode, 1.8279e-5 (M = 2) and 4.1011e-5 m/N
     // (M = 3) against the lumped cascade's 6.2389e-6 (docs/mechanisms.md, "Spillover");
-    // linear figures, held to the difference quotients' 1e-6.
+    // linear figures (the difference quotients' error is 1e-6), held to the 1e-4 that
+    // these five-digit values carry.
     const double g_modal = std::abs(cs::tcpCompliance(lin, f2)(0, 0));
     EXPECT_NEAR(g_modal, M == 2 ? 1.8279e-5 : 4.1011e-5, 1e-4 * g_modal) << M;
     EXPECT_NEAR(std::abs(cs::tcpCompliance(blind, f2)(0, 0)), 6.2389e-6, 1e-4 * 6.2389e-6) << M;
