@@ -256,9 +256,10 @@ int main(int argc, char** argv) {
       std::printf("quill, 1 mm circle at 2 Hz: peak TCP error %.3g m, cable forces %.4f..%.4f N\n", run.peak_error,
                   run.force_min, run.force_max);
     }
-    // Spillover: the stand's sampled cascade, built on the lumped beam, on the two-mode
+    // Spillover: the paper's sampled cascade, built on the lumped beam, on the two-mode
     // cantilever: the one-sample map's spectral radius at rest.
-    const double spillover = sampledCascadeRestOnMechanism<8>(paperStandModal(2), paper).spectral_radius;
+    const double spillover =
+        sampledMechanismLoopRest(paperStandModal(2), MechanismController(paperStand(paper))).spectral_radius;
     s.set("mechanisms.spillover.m2.spectral_radius", spillover);
     std::printf("spillover, sampled cascade on the two-mode cantilever: spectral radius %.9f\n", spillover);
 

@@ -1,8 +1,13 @@
 // The compiled mode's mechanism code that is not a template: the tension distributor, the
-// cascade and the frequency responses of a mechanism's loop (include/cablestiff/compiled.hpp).
+// cascade, the sampled observer and controller, and the frequency responses of a
+// mechanism's loop (include/cablestiff/compiled.hpp).
 #include "cablestiff/mechanism/cascade.hpp"
 #include "cablestiff/mechanism/cascade-inl.hpp"
+#include "cablestiff/mechanism/controller.hpp"
+#include "cablestiff/mechanism/controller-inl.hpp"
 #include "cablestiff/mechanism/loop_linearization.hpp"
 #include "cablestiff/mechanism/loop_linearization-inl.hpp"
+#include "cablestiff/mechanism/observer.hpp"
+#include "cablestiff/mechanism/observer-inl.hpp"
 #include "cablestiff/mechanism/tension_distribution.hpp"
 #include "cablestiff/mechanism/tension_distribution-inl.hpp"

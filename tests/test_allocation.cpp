@@ -2,9 +2,11 @@
 // a replaced global operator new counts allocations while the step runs.
 #include <cablestiff/control/controller.hpp>
 #include <cablestiff/mechanism/cascade.hpp>
+#include <cablestiff/mechanism/controller.hpp>
 #include <cablestiff/mechanism/dynamics.hpp>
 #include <cablestiff/mechanism/presets.hpp>
 #include <cablestiff/mechanism/tension_distribution.hpp>
+#include <cablestiff/mechanism/tip_paths.hpp>
 
 #include <gtest/gtest.h>
 
@@ -102,6 +104,37 @@ TEST(RealTime, MechanismCascadeStepDoesNotAllocate) {
     allocation_counter::counting = false;
     EXPECT_EQ(allocation_counter::allocations, 0);
     EXPECT_TRUE(out.feasible);
+  }
+}
+
+// The generic sampled controller's step: on the quill (improved distribution, the
+// decoupled observer) along the circle and on the three-mode cantilever (the paper's
+// distribution, the Sylvester-designed observer) along the C3 moves, the tip measured
+// on its path; every 100th sample 0.5 Ts late, every 250th measurement NaN.
+TEST(RealTime, MechanismControllerStepDoesNotAllocate) {
+  for (bool quill : {true, false}) {
+    const Mechanism<double> m = quill ? quill4() : paperStandModal(3);
+    MechanismControllerSettings s;
+    s.cascade.method = quill ? TensionMethod::improved : TensionMethod::preload;
+    MechanismController ctl(m, s);
+    const FadedCircle circle;
+    const MovesAlong moves{defaultMoves(MoveProfile::c3), Eigen::VectorXd::Ones(1)};
+    const auto reference = [&](double t, TipReference& r) { quill ? circle(t, r) : moves(t, r); };
+    ctl.initialise(0.0, reference);
+    const MechanismLayout l(m);
+    Eigen::VectorXd y = ctl.observer().restState().head(l.cables + l.directions);
+    y.tail(l.directions).setZero();
+    int regular = 0;
+    allocation_counter::allocations = 0;
+    allocation_counter::counting = true;
+    for (int k = 1; k <= 1700; ++k) {
+      const double t = k * 1e-3 + (k % 100 == 0 ? 0.5e-3 : 0.0);
+      y[l.cables] = k % 250 == 0 ? std::nan("") : 0.0;
+      regular += ctl.step(t, y, reference).status.regular();
+    }
+    allocation_counter::counting = false;
+    EXPECT_EQ(allocation_counter::allocations, 0) << m.name;
+    EXPECT_GT(regular, 1600) << m.name;  // the late and the rejected ones aside
   }
 }
 

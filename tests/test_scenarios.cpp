@@ -6,6 +6,7 @@
 #include <cablestiff/analysis/spillover.hpp>
 #include <cablestiff/mechanism/loop_linearization.hpp>
 #include <cablestiff/mechanism/presets.hpp>
+#include <cablestiff/mechanism/tip_paths.hpp>
 #include <cablestiff/sim/closed_loop.hpp>
 
 #include <Eigen/Eigenvalues>
@@ -415,18 +416,20 @@ TEST(SampledLoopMap, RefusesWhatItDoesNotModel) {
   EXPECT_THROW(sampledLoopMap(P, o, Eigen::VectorXd(z.head<7>())), std::invalid_argument);  // position mode's size
 }
 
-// Spillover: the stand's sampled cascade, built on its lumped beam, on the M-mode
-// cantilever (analysis/spillover.hpp). On the stand itself the map is the stand's own
-// one-sample map above, an independent implementation of the plant.
+// Spillover: the paper's sampled cascade, built on its lumped beam (the generic
+// controller of mechanism/controller.hpp on paperStand()), on the M-mode cantilever
+// (analysis/spillover.hpp). On the stand itself the map is the stand's own one-sample map
+// above: an independent implementation of the plant, the controller and the observer.
 TEST(Spillover, OnTheStandItIsTheStandsSampledLoop) {
   const SampledLoopRest stand = sampledLoopRest(P, LoopSettings{});
-  const SampledLoopRest generic = sampledCascadeRestOnMechanism<6>(paperStand(P), P);
-  std::printf("stand's sampled loop: spectral radius %.12f, on the generic plant %.12f\n", stand.spectral_radius,
-              generic.spectral_radius);
+  const SampledLoopRest generic = sampledMechanismLoopRest(paperStand(P), MechanismController(paperStand(P)));
+  std::printf("stand's sampled loop: spectral radius %.12f, the generic controller on the generic plant %.12f\n",
+              stand.spectral_radius, generic.spectral_radius);
   // Both Jacobians by central differences, each within ~5e-9 of a column.
   EXPECT_NEAR(generic.spectral_radius, stand.spectral_radius, 2e-8);
   // The same rest: the drives, the TCP (the stand's x_n is the generic deflection with the
   // cart at 0), the filters and the estimate.
+  ASSERT_EQ(generic.state.size(), 15);
   for (int k = 0; k < 15; ++k) EXPECT_NEAR(generic.state[k], stand.state[k], 1e-12 * (1 + std::abs(stand.state[k]))) << k;
 }
 
@@ -434,8 +437,9 @@ TEST(Spillover, OnTheStandItIsTheStandsSampledLoop) {
 // the integral's, is sampled at exp(s Ts) (the continuous loop from the generic cascade
 // of mechanism/cascade.hpp, a second implementation of the same laws).
 TEST(Spillover, TheStandsCascadeOnTheModalBeam) {
-  const SampledLoopRest two = sampledCascadeRestOnMechanism<8>(paperStandModal(2), P);
-  const SampledLoopRest three = sampledCascadeRestOnMechanism<10>(paperStandModal(3), P);
+  const MechanismController lumped(paperStand(P));
+  const SampledLoopRest two = sampledMechanismLoopRest(paperStandModal(2), lumped);
+  const SampledLoopRest three = sampledMechanismLoopRest(paperStandModal(3), lumped);
   const MechanismCascade cascade(paperStand(P));
   const double s2 = largestRealPart(linearizeMechanismLoop<8, 3>(paperStandModal(2), cascade));
   const double s3 = largestRealPart(linearizeMechanismLoop<10, 3>(paperStandModal(3), cascade));
@@ -446,4 +450,53 @@ TEST(Spillover, TheStandsCascadeOnTheModalBeam) {
   EXPECT_NEAR(three.spectral_radius, std::exp(s3 * 1e-3), 3e-6);
   EXPECT_LT(two.spectral_radius, 1.0);
   EXPECT_LT(three.spectral_radius, 1.0);
+}
+
+// The slowest real pole of a continuous loop's linearisation [1/s].
+double slowestRealPole(const MechanismLoopLinearization& lin) {
+  const Eigen::VectorXcd s = lin.A.eigenvalues();
+  double slowest = -INFINITY;
+  for (Eigen::Index k = 0; k < s.size(); ++k)
+    if (std::abs(s[k].imag()) < 1e-9 * std::abs(s[k])) slowest = std::max(slowest, s[k].real());
+  return slowest;
+}
+
+// A controller and an observer that know the modes (the model is the plant), measuring
+// the drives and the TCP only, against the lumped ones on the M-mode cantilever: the
+// sampled map at rest and the C3 moves in time.
+TEST(Spillover, AControllerAndObserverThatKnowTheModes) {
+  const MechanismController lumped(paperStand(P));
+  const MoveSequence moves = defaultMoves(MoveProfile::c3);
+  const MovesAlong tip{moves, Eigen::VectorXd::Ones(1)};
+  const double s_int[2] = {
+      slowestRealPole(linearizeMechanismLoop<8, 3>(paperStandModal(2), MechanismCascade(paperStandModal(2)))),
+      slowestRealPole(linearizeMechanismLoop<10, 3>(paperStandModal(3), MechanismCascade(paperStandModal(3))))};
+  for (int M : {2, 3}) {
+    const Mechanism<double> plant = paperStandModal(M);
+    const MechanismController modal(plant);
+    const SampledLoopRest rest = sampledMechanismLoopRest(plant, modal);
+    // The slowest pole is the integral's, sampled: the continuous loop's with every mode
+    // measured (its slowest real pole) at exp(s Ts), as for the lumped cascade above.
+    std::printf("M=%d: the continuous loop's integral pole %.4f 1/s, exp(s Ts) %.9f\n", M, s_int[M - 2],
+                std::exp(s_int[M - 2] * 1e-3));
+    EXPECT_NEAR(rest.spectral_radius, std::exp(s_int[M - 2] * 1e-3), 3e-6);
+    const Eigen::VectorXcd z = rest.jacobian.eigenvalues();
+    std::printf("M=%d, the modes known: spectral radius %.9f; poles above 40 Hz with |z| > 0.9:", M,
+                rest.spectral_radius);
+    for (Eigen::Index k = 0; k < z.size(); ++k) {
+      const std::complex<double> s = std::log(z[k]) / 1e-3;
+      if (std::abs(z[k]) > 0.9 && s.imag() > 2 * 3.14159265 * 40)
+        std::printf(" %.2f Hz zeta %.4f;", std::abs(s) / (2 * 3.14159265358979), -s.real() / std::abs(s));
+    }
+    const MechanismRunFigures known = mechanismRunFigures(runSampledMechanismLoop(plant, modal, tip, 1.7), plant);
+    const MechanismRunFigures blind = mechanismRunFigures(runSampledMechanismLoop(plant, lumped, tip, 1.7), plant);
+    std::printf("\n  C3 moves: peak TCP error %.3e m (lumped %.3e m), cable forces %.3f..%.3f N (%.3f..%.3f N)\n",
+                known.peak_error, blind.peak_error, known.force_min, known.force_max, blind.force_min, blind.force_max);
+    EXPECT_LT(rest.spectral_radius, 1.0);
+    // The model of the modes halves the peak error on two modes (0.54 measured) and still
+    // lowers it on three (0.91).
+    EXPECT_LT(known.peak_error, (M == 2 ? 0.65 : 0.97) * blind.peak_error);
+    // And the cable forces swing less: 2.9 N against 7.9 N.
+    EXPECT_LT(known.force_max - known.force_min, 0.45 * (blind.force_max - blind.force_min));
+  }
 }

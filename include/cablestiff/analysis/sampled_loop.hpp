@@ -79,9 +79,9 @@ namespace detail {
 /// are worse (1e-6 of the state: ~1e-6 of a column).
 template <class Loop, class State>
 Eigen::Matrix<double, State::RowsAtCompileTime, State::RowsAtCompileTime> mapJacobian(const Loop& loop, const State& z) {
-  constexpr int n = State::RowsAtCompileTime;
-  Eigen::Matrix<double, n, n> J;
-  for (int j = 0; j < n; ++j) {
+  const Eigen::Index n = z.size();
+  Eigen::Matrix<double, State::RowsAtCompileTime, State::RowsAtCompileTime> J(n, n);
+  for (Eigen::Index j = 0; j < n; ++j) {
     const double h = 1e-3 * std::max(1e-2, std::abs(z[j]));
     State zp = z, zm = z;
     zp[j] += h;
@@ -202,7 +202,7 @@ SampledLoopRest mapRest(const Loop& loop, const typename Loop::State& z0, const 
   // seconds). The map's rounding (about 1e-13 of the state) through (J - I)^-1, large
   // with the spectral radius near 1 (0.997 for the stand), leaves up to ~1e-12 in
   // Newton's step: it stops below 1e-11.
-  const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(Loop::size, Loop::size);
+  const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(z0.size(), z0.size());
   const State z = newton(
       z0, [&](const State& x) { return State(loop.next(x) - x); },
       [&](const State& x) { return Eigen::MatrixXd(loop.jacobian(x) - I); }, 1e-11, 20, what);

@@ -1,117 +1,107 @@
 #pragma once
 /// @file analysis/spillover.hpp
-/// The stand's sampled torque cascade (control/controller.hpp, built on a lumped model of
-/// the stand) on a plant with more structure than it knows: any two-cable, one-direction
-/// mechanism, such as the M-mode cantilever (docs/mechanisms.md, "Spillover"). The
-/// controller measures phi1, phi2 and the TCP x_n = x + sum_n q_n. As in
-/// analysis/sampled_loop.hpp, the loop with the reference at rest is a map from one
-/// sample to the next,
-///   z_k = (plant's state, filters 3, estimate NX) right after the controller's step,
-/// the plant integrated over Ts under the held currents by classical RK4; its fixed point,
-/// Jacobian (central differences) and spectral radius say whether the loop rests and is
-/// locally stable. Needs only Eigen.
+/// A mechanism's sampled controller (mechanism/controller.hpp) on a plant with as much or
+/// more structure than its model knows, such as the M-mode cantilever under the lumped
+/// beam's cascade (docs/mechanisms.md, "Spillover"). The controller measures the drives
+/// and the TCP's deflections. As in analysis/sampled_loop.hpp, the loop with the
+/// reference at rest is a map from one sample to the next,
+///   z_k = (plant's state, filters N + d, estimate) right after the controller's step,
+/// the plant integrated over Ts under the held currents by classical RK4
+/// (mechanismFlow); its fixed point, Jacobian (central differences) and spectral radius
+/// say whether the loop rests and is locally stable. Needs only Eigen.
 
 #include <sstream>
 #include <stdexcept>
+#include <utility>
 
 #include <Eigen/Core>
 
 #include "cablestiff/analysis/sampled_loop.hpp"
-#include "cablestiff/mechanism/statics.hpp"
-#include "cablestiff/mechanism/system.hpp"
+#include "cablestiff/mechanism/sampled_loop.hpp"
 
 namespace cablestiff {
 
-namespace detail {
-/// The currents of the command the controller returned last, as a mechanism's input.
-struct HeldMechanismCurrents {
-  const DriveCommand* const* cmd;
-  void operator()(double /*t*/, MechanismInput<double>& u) const {
-    u.currents[0] = (*cmd)->currents.i1;
-    u.currents[1] = (*cmd)->currents.i2;
-  }
-};
-}  // namespace detail
-
-/// The one-sample map of the stand's sampled torque cascade on a mechanism plant.
-/// @tparam PlantSize the plant's state length 2 (2 + M)
-template <int PlantSize, template <DriveMode> class ObserverOf = LuenbergerObserver>
-class SampledCascadeOnMechanism {
+/// The one-sample map of a mechanism's sampled controller on a mechanism plant.
+class SampledMechanismLoop {
  public:
-  using Controller = CascadeController<DriveMode::torque, ObserverOf<DriveMode::torque>>;
-  using Observer = typename Controller::ObserverType;
-  static constexpr int size = PlantSize + 3 + Observer::NX;
-  using State = Eigen::Matrix<double, size, 1>;
-  using Plant = MechanismSystem<PlantSize, detail::HeldMechanismCurrents>;
+  using State = Eigen::VectorXd;
 
-  /// @param plant two cables, one direction (the stand's layout with any modes)
-  /// @param model the controller's lumped model of it
+  /// @param plant the same cables and directions as the controller's model, any modes
   /// @param steps RK4 steps per sample (128: within ~1e-13 of the flow for the stand)
-  /// @throws std::invalid_argument for another layout or invalid settings.
-  SampledCascadeOnMechanism(const Mechanism<double>& plant, const Parameters<double>& model,
-                            const CascadeSettings& settings = {}, int steps = 128)
-      : plant_(plant), controller_(model, settings), model_(model), settings_(settings), steps_(steps) {
-    if (plant.cableCount() != 2 || plant.directionCount() != 1) {
+  /// @throws std::invalid_argument for another layout.
+  SampledMechanismLoop(Mechanism<double> plant, MechanismController controller, int steps = 128)
+      : plant_(std::move(plant)), controller_(std::move(controller)), steps_(steps) {
+    const MechanismLayout p(plant_), m(controller_.cascade().model());
+    if (p.cables != m.cables || p.directions != m.directions) {
       std::ostringstream os;
-      os << "cablestiff: the stand's cascade drives two cables in one direction; mechanism '" << plant.name
-         << "' has " << plant.cableCount() << " and " << plant.directionCount();
+      os << "cablestiff: the controller drives " << m.cables << " cables in " << m.directions
+         << " directions, the plant '" << plant_.name << "' has " << p.cables << " and " << p.directions;
       throw std::invalid_argument(os.str());
     }
+    plant_size_ = p.states();
+    filter_size_ = m.cables + m.directions;
+    estimate_size_ = m.states();
   }
+
+  /// The length of z: plant, filters, estimate.
+  int size() const { return plant_size_ + filter_size_ + estimate_size_; }
 
   /// z_{k+1} from z_k (as SampledTorqueLoop::next: the controller restarted at z_k, the
   /// plant under its held currents over Ts, the controller's step with the measurement).
   /// @throws std::runtime_error if the controller did not take the sample.
   State next(const State& z) const {
-    const RestingReference rest;
+    const RestingTip rest;
     const double Ts = controller_.samplePeriod();
-    Controller ctl = controller_;
-    ctl.setState(0.0, typename Observer::State(z.template tail<Observer::NX>()),
-                 FilterState<double>(z.template segment<3>(PlantSize)), rest);
-    const DriveCommand* held = &ctl.command();
-    const Plant sys(plant_, detail::HeldMechanismCurrents{&held});
-    const Eigen::Matrix<double, PlantSize, 1> x1 =
-        rk4Flow(sys, 0.0, Eigen::Matrix<double, PlantSize, 1>(z.template head<PlantSize>()), Ts, steps_);
-    const MechanismLayout l(plant_);
-    const double xn = tipDeflection(l, x1, 0);  // the cart rests at 0: the TCP is the deflection
-    const DriveCommand& cmd = ctl.step(Ts, Eigen::Vector3d(x1[l.drive(0)], x1[l.drive(1)], xn), rest);
-    if (!cmd.status.regular())
+    MechanismController ctl = controller_;
+    ctl.setState(0.0, z.tail(estimate_size_), z.segment(plant_size_, filter_size_), rest);
+    MechanismData<double> data(plant_);
+    const MechanismLayout& l = data.layout;
+    const Eigen::VectorXd x1 =
+        mechanismFlow(plant_, data, ctl.command().currents, rest, 0.0, z.head(plant_size_), Ts, steps_);
+    Eigen::VectorXd y(l.cables + l.directions);
+    for (int i = 0; i < l.cables; ++i) y[i] = x1[l.drive(i)];
+    for (int j = 0; j < l.directions; ++j) y[l.cables + j] = tipDeflection(l, x1, j);
+    const MechanismCommand& cmd = ctl.step(Ts, y, rest);
+    if (!cmd.status.regular() || cmd.infeasible)
       throw std::runtime_error("cablestiff: the sampled loop's controller did not take the sample from this state");
-    State out;
+    State out(size());
     out << x1, ctl.filters(), ctl.observer().estimate();
     return out;
   }
 
   /// dz_{k+1}/dz_k by central differences (detail::mapJacobian).
-  Eigen::Matrix<double, size, size> jacobian(const State& z) const { return detail::mapJacobian(*this, z); }
+  Eigen::MatrixXd jacobian(const State& z) const { return detail::mapJacobian(*this, z); }
 
-  /// A start for the fixed point: the plant at the rest its cables' pre-load holds (the
-  /// controller model's F1 and F2d), the filters and estimate at the model's rest.
+  /// A start for the fixed point: the plant at the rest the controller's rest tensions
+  /// hold, the filters and the estimate at the controller's rest.
   State restGuess() const {
-    const PreloadedRest<double> r = preloadedRest(model_, settings_.F2d);
-    const Eigen::Vector2d T(r.F1, r.F2);
-    State z = State::Zero();
-    z.template head<PlantSize>() = mechanismRest(plant_, DynamicVector<double>(T)).state;
-    z.template segment<3>(PlantSize) << r.state[idx::phi1], r.state[idx::phi2], 0.0;
-    z.template segment<6>(PlantSize + 3) = r.state;
+    Eigen::VectorXd T;
+    MechanismCascade cascade(controller_.cascade().model(), controller_.cascade().settings());
+    const Eigen::VectorXd c = cascade.restFilter(&T);
+    State z(size());
+    z << mechanismRest(plant_, T).state, c, controller_.observer().restState();
     return z;
   }
 
  private:
+  /// The tip reference at rest at 0.
+  struct RestingTip {
+    void operator()(double /*t*/, TipReference& r) const {
+      r.x.setZero(), r.dx.setZero(), r.ddx.setZero(), r.dddx.setZero();
+    }
+  };
+
   Mechanism<double> plant_;
-  Controller controller_;
-  Parameters<double> model_;
-  CascadeSettings settings_;
+  MechanismController controller_;
   int steps_;
+  int plant_size_ = 0, filter_size_ = 0, estimate_size_ = 0;
 };
 
-/// The stand's sampled cascade (its model `model`) at rest on the mechanism `plant`: the
-/// one-sample map's fixed point by Newton's method, its Jacobian and spectral radius.
+/// `controller` at rest on the mechanism `plant`: the one-sample map's fixed point by
+/// Newton's method, its Jacobian and spectral radius.
 /// @throws std::runtime_error if Newton's method does not converge in 20 steps.
-template <int PlantSize, template <DriveMode> class ObserverOf = LuenbergerObserver>
-SampledLoopRest sampledCascadeRestOnMechanism(const Mechanism<double>& plant, const Parameters<double>& model,
-                                              const CascadeSettings& settings = {}) {
-  const SampledCascadeOnMechanism<PlantSize, ObserverOf> loop(plant, model, settings);
+inline SampledLoopRest sampledMechanismLoopRest(const Mechanism<double>& plant, const MechanismController& controller) {
+  const SampledMechanismLoop loop(plant, controller);
   return detail::mapRest(loop, loop.restGuess(), "the sampled loop's fixed point on the mechanism");
 }
 

@@ -38,15 +38,6 @@
 
 namespace cablestiff {
 
-/// Observer error poles: w [rad/s] per coordinate, common damping ratio (docs/control.md).
-struct ObserverPoles {
-  double w_phi1 = 378.0, w_phi2 = 454.0, w_xn = 529.0;
-  double zeta = 0.5;
-  /// The disturbance observer's tip-force pole s = -w_force [rad/s] (beyond the paper: a
-  /// force estimate settling in about 4 / w_force = 13 ms, below the x_n poles).
-  double w_force = 300.0;
-};
-
 /// Model of the observer in each drive mode (NQ measured coordinates, 2 NQ states).
 template <DriveMode Mode>
 struct ObserverModel;

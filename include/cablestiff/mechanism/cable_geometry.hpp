@@ -41,6 +41,13 @@ struct CableShape {
   Scalar g_h, g_v, g_w;  ///< gradient of chi = L + rho a along (u, up, n) [-]
 };
 
+/// Whether the planar geometry exists for D = (h, v, w) and rho = r_i - r: h > 0 and
+/// h^2 + v^2 - rho^2 > 0 (false for a value that is not a number).
+template <class Scalar>
+bool cableGeometryExists(const Scalar& h, const Scalar& v, const Scalar& rho) {
+  return value(h) > 0.0 && value(h * h + v * v - rho * rho) > 0.0;
+}
+
 /// The shape for D = (h, v, w) and rho = r_i - r.
 /// @throws std::domain_error where the planar geometry does not exist (h <= 0 or Lp^2 <= 0),
 ///         naming the mechanism, the cable (0-based `cable` printed 1-based) and D.
@@ -51,7 +58,7 @@ CableShape<Scalar> cableShape(const std::string& mechanism, int cable, const Sca
   using std::sqrt;
   const Scalar s2 = h * h + v * v;
   const Scalar Lp2 = s2 - rho * rho;
-  if (!(value(h) > 0.0) || !(value(Lp2) > 0.0)) {
+  if (!cableGeometryExists(h, v, rho)) {
     std::ostringstream os;
     os << "cablestiff: mechanism '" << mechanism << "': impossible cable " << cable + 1
        << " geometry: (h, v, w) = (" << value(h) << ", " << value(v) << ", " << value(w)

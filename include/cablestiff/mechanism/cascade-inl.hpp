@@ -177,6 +177,19 @@ CABLESTIFF_INLINE void MechanismCascade::distributionRate(int reg, double regula
   gram_.solveInPlace(dy_);
   df_.setZero();
   for (int c = 0; c < k; ++c) df_[free_[c]] = dAF_.col(c).dot(y_) + AF_.col(c).dot(dy_);
+  free_count_ = k;
+}
+
+CABLESTIFF_INLINE void MechanismCascade::integralSlopes(Eigen::Ref<Eigen::MatrixXd> B) {
+  B.setZero();
+  for (int c = 0; c < free_count_; ++c) {
+    const int i = free_[c];
+    const CableSpec<double>& spec = model_.cables[static_cast<std::size_t>(i)];
+    y_ = AF_.col(c);
+    gram_.solveInPlace(y_);  // row i of dT_F / dW (G symmetric)
+    const double dT = data_.cables[static_cast<std::size_t>(i)].shape.L / (spec.winding * spec.radius * spec.bL);
+    for (Eigen::Index j = 0; j < B.cols(); ++j) B(i, j) = dT * y_[j] * settings_.gains.ki / inverse_mass_[j];
+  }
 }
 
 }  // namespace cablestiff

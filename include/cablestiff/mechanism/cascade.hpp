@@ -87,6 +87,14 @@ class MechanismCascade {
   CABLESTIFF_INLINE void evaluate(const Eigen::Ref<const Eigen::VectorXd>& c, const Eigen::Ref<const Eigen::VectorXd>& m,
                                   const TipReference& r, MechanismCascadeOutput& out);
 
+  /// The slopes of the filter rates in the integrals at the last feasible evaluate():
+  /// B(i, j) = d phi_id' / d integral(e_j) [rad/s per m s], N x d. At a fixed measured
+  /// state and active set the rates are affine in the filter state: slope -kL_i / bL_i
+  /// of phi_id' in phi_id, B in the integrals (through the TCP law's KI, the tip force's
+  /// 1 / sum_n 1/m_n and the distribution's dT_F / dW = A_F^T (A_F A_F^T)^-1), zero for
+  /// the integrals' own rates. Allocates nothing.
+  CABLESTIFF_INLINE void integralSlopes(Eigen::Ref<Eigen::MatrixXd> B);
+
  private:
   /// Cable i's filter rate, its derivative along the flow and drive i's current, with the
   /// target's rate dT [N/s] and the inner loop's gains.
@@ -113,6 +121,7 @@ class MechanismCascade {
   Eigen::VectorXd inverse_mass_;  // per direction sum_n 1/m_n of the model [1/kg]
   Eigen::VectorXd f_, df_, rhs_, sol_, y_, dy_;
   Eigen::VectorXi free_;
+  int free_count_ = 0;  // cables the last distribution solved for
   Eigen::Matrix3Xd Hv_;  // column i: cable i's world Hessian times the tip's velocity [1/s]
   Eigen::LLT<Eigen::MatrixXd> gram_;
   Vector3<double> tip_acc_;

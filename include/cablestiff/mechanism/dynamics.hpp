@@ -151,6 +151,24 @@ void computeCables(const Mechanism<Scalar>& m, MechanismData<Scalar>& data, cons
   }
 }
 
+/// Whether every cable's geometry exists at state `s` with the cart at `cart` [m], so that
+/// computeCables would not throw. Allocates nothing and throws nothing: the check of a
+/// real-time caller (mechanism/observer.hpp).
+template <class Scalar>
+bool cablesReach(const Mechanism<Scalar>& m, const MechanismData<Scalar>& data, const StateRef<Scalar>& s,
+                 const DynamicVector<Scalar>& cart) {
+  const MechanismLayout& l = data.layout;
+  Vector3<Scalar> tip = m.tip_rest;
+  for (int j = 0; j < l.directions; ++j)
+    tip += m.directions[static_cast<std::size_t>(j)].axis * (cart[j] + tipDeflection(l, s, j));
+  for (int i = 0; i < l.cables; ++i) {
+    const std::size_t k = static_cast<std::size_t>(i);
+    const Vector3<Scalar> D = tip - m.cables[k].anchor;
+    if (!cableGeometryExists(Scalar(D.dot(data.frames[k].u)), Scalar(D[1]), data.rho[k])) return false;
+  }
+  return true;
+}
+
 /// M1 for one mode: q'' = (W - c q' - k q - Gamma x'') / m [m/s^2], with W the tip force
 /// along the mode's direction [N] and x'' the cart's acceleration.
 template <class Scalar>
@@ -193,6 +211,35 @@ void mechanismRhs(const Mechanism<Scalar>& m, MechanismData<Scalar>& data, const
       ds[l.rate(q)] = modeAcceleration(mode, load, s[q], s[l.rate(q)], u.cart_acceleration[j]);
     }
   }
+}
+
+/// One classical RK4 step of M1-M4 over h [s] from x into `out`, with the inputs u[0],
+/// u[1], u[2] at the step's start, middle and end; k is the workspace (four stage rates
+/// and a stage state), each sized for the state. The stages combine as
+/// control/observer.hpp's rk4 does.
+/// @return false, `out` untouched, where a stage's cables do not reach
+template <class S>
+bool mechanismRk4Step(const Mechanism<S>& m, MechanismData<S>& data, const MechanismInput<S> (&u)[3],
+                      const DynamicVector<S>& x, double h, DynamicVector<S> (&k)[5], DynamicVector<S>& out) {
+  DynamicVector<S>& y = k[4];
+  const auto rate = [&](int stage, const DynamicVector<S>& at, DynamicVector<S>& d) {
+    if (!cablesReach(m, data, at, u[stage].cart)) return false;
+    mechanismRhs(m, data, at, u[stage], d);
+    return true;
+  };
+  const auto along = [&](const DynamicVector<S>& d, double c) {  // y = x + c d
+    for (Eigen::Index i = 0; i < x.size(); ++i) y[i] = x[i] + c * d[i];
+  };
+  if (!rate(0, x, k[0])) return false;
+  along(k[0], h / 2);
+  if (!rate(1, y, k[1])) return false;
+  along(k[1], h / 2);
+  if (!rate(1, y, k[2])) return false;
+  along(k[2], h);
+  if (!rate(2, y, k[3])) return false;
+  for (Eigen::Index i = 0; i < x.size(); ++i)
+    out[i] = x[i] + (h / 6) * (k[0][i] + 2 * k[1][i] + 2 * k[2][i] + k[3][i]);
+  return true;
 }
 
 }  // namespace cablestiff

@@ -1,0 +1,192 @@
+#pragma once
+/// @file mechanism/controller-inl.hpp
+/// The definitions of mechanism/controller.hpp: included by that header for header-only
+/// use, compiled once into cablestiff::compiled otherwise (compiled.hpp).
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+#include <utility>
+
+#include <Eigen/Core>
+
+#include "cablestiff/mechanism/controller.hpp"
+
+namespace cablestiff {
+
+namespace detail {
+/// The tensions the cascade of `model` holds at its rest (its distribution of a zero wrench).
+inline Eigen::VectorXd cascadeRestTensions(const Mechanism<double>& model, const MechanismControllerSettings& s) {
+  Eigen::VectorXd T;
+  MechanismCascade(model, s.cascade).restFilter(&T);
+  return T;
+}
+
+inline const MechanismControllerSettings& checkedControllerSettings(const MechanismControllerSettings& s) {
+  if (!std::isfinite(s.sample_period) || !(s.sample_period > 0)) {
+    std::ostringstream os;
+    os << "cablestiff: the mechanism controller's sample period must be positive and finite, got "
+       << s.sample_period << " s";
+    throw std::invalid_argument(os.str());
+  }
+  if (!std::isfinite(s.interval_tolerance) || !(s.interval_tolerance >= 0)) {
+    std::ostringstream os;
+    os << "cablestiff: interval tolerance must be >= 0 and finite (a fraction of Ts), got " << s.interval_tolerance;
+    throw std::invalid_argument(os.str());
+  }
+  return s;
+}
+}  // namespace detail
+
+CABLESTIFF_INLINE MechanismController::MechanismController(Mechanism<double> model, const MechanismControllerSettings& s)
+    : MechanismController(model, s, observerPolesFor(model)) {}
+
+CABLESTIFF_INLINE MechanismController::MechanismController(Mechanism<double> model, const MechanismControllerSettings& s,
+                                                           const MechanismObserverPoles& poles)
+    : MechanismController(model, s,
+                          MechanismObserver(model, detail::cascadeRestTensions(model, detail::checkedControllerSettings(s)),
+                                            s.sample_period, poles)) {}
+
+CABLESTIFF_INLINE MechanismController::MechanismController(Mechanism<double> model, const MechanismControllerSettings& s,
+                                                           MechanismObserver observer)
+    : settings_(detail::checkedControllerSettings(s)),
+      cascade_(std::move(model), s.cascade),
+      rest_filter_(cascade_.restFilter()),
+      observer_(std::move(observer)),
+      data_(cascade_.model()) {
+  const MechanismLayout l = data_.layout, o(observer_.model());
+  if (o.cables != l.cables || o.directions != l.directions || o.modes != l.modes) {
+    std::ostringstream os;
+    os << "cablestiff: the observer's model '" << observer_.model().name << "' has " << o.cables << " cables, "
+       << o.directions << " directions and " << o.modes << " modes, the controller's '" << cascade_.model().name
+       << "' " << l.cables << ", " << l.directions << " and " << l.modes;
+    throw std::invalid_argument(os.str());
+  }
+  if (observer_.samplePeriod() != s.sample_period) {
+    std::ostringstream os;
+    os << "cablestiff: the observer was designed for a sample period of " << observer_.samplePeriod()
+       << " s, the controller samples at " << s.sample_period << " s";
+    throw std::invalid_argument(os.str());
+  }
+  const int N = l.cables, d = l.directions;
+  in_ = MechanismIntervalInputs(N, d);
+  r_ = TipReference(d);
+  out_ = MechanismCascadeOutput(N, d);
+  command_.currents = Eigen::VectorXd::Zero(N);
+  command_.saturated = Eigen::VectorXi::Zero(N);
+  c_ = rest_filter_;
+  c_before_ = c_;
+  rates_ = Eigen::VectorXd::Zero(N + d);
+  before_ = observer_.restState();
+  probe_ = Eigen::VectorXd::Zero(l.states());
+  slopes_ = Eigen::MatrixXd::Zero(N, d);
+  start(0.0, observer_.restState(), rest_filter_);
+}
+
+CABLESTIFF_INLINE void MechanismController::start(double t0, const Eigen::Ref<const Eigen::VectorXd>& estimate,
+                                                  const Eigen::Ref<const Eigen::VectorXd>& filters) {
+  const MechanismLayout& l = data_.layout;
+  if (estimate.size() != l.states() || filters.size() != l.cables + l.directions) {
+    std::ostringstream os;
+    os << "cablestiff: mechanism '" << cascade_.model().name << "': a start needs " << l.states()
+       << " estimated states and " << l.cables + l.directions << " filter states, got " << estimate.size() << " and "
+       << filters.size();
+    throw std::invalid_argument(os.str());
+  }
+  observer_.setEstimate(estimate);
+  if (!estimateUsable())
+    throw std::invalid_argument("cablestiff: mechanism '" + cascade_.model().name +
+                                "': the start's estimate is not finite or out of the cables' reach");
+  c_ = filters;
+  cascade_.evaluate(c_, observer_.estimate(), r_, out_);
+  if (!out_.feasible)
+    throw std::invalid_argument("cablestiff: mechanism '" + cascade_.model().name +
+                                "': no cable tensions within the bounds give the tip force at the start");
+  rates_ = out_.rates;
+  emit();
+  applied_ = command_;
+  applied_.status = StepStatus{};
+  t_last_ = t0;
+}
+
+CABLESTIFF_INLINE const MechanismCommand& MechanismController::update(double t, double h, const StepStatus& status) {
+  if (!estimateUsable()) return undo(status);
+  const int N = data_.layout.cables, d = data_.layout.directions;
+  const Eigen::VectorXd& m = observer_.estimate();
+  c_before_ = c_;  // restored if the tensions fail
+  cascade_.evaluate(c_, m, r_, out_);  // f(c_{k-1}) at the estimate
+  bool feasible = out_.feasible;
+  if (feasible) {
+    cascade_.integralSlopes(slopes_);
+    const MechanismCascadeSettings& cs = cascade_.settings();
+    bool windup = false;
+    for (int i = 0; i < N; ++i)
+      windup |= command_.saturated[i] && !(cs.method == TensionMethod::preload && i == cs.bounds.regulated);
+    const bool hold = settings_.anti_windup && windup;
+    for (int i = 0; i < N; ++i) {
+      const CableSpec<double>& spec = cascade_.model().cables[static_cast<std::size_t>(i)];
+      double s = h / 2 * (rates_[i] + out_.rates[i]);
+      for (int j = 0; j < d; ++j)
+        if (!hold) s += h / 2 * slopes_(i, j) * (h / 2 * (rates_[N + j] + out_.rates[N + j]));
+      c_[i] += s / (1 + h / 2 * spec.kL / spec.bL);
+    }
+    if (!hold)
+      for (int j = 0; j < d; ++j) c_[N + j] += h / 2 * (rates_[N + j] + out_.rates[N + j]);
+    cascade_.evaluate(c_, m, r_, out_);  // the outputs at t_k
+    feasible = out_.feasible;
+  }
+  if (!feasible) {
+    c_ = c_before_;
+    applied_.infeasible = true;
+  } else {
+    rates_ = out_.rates;
+    emit();
+    applied_ = command_;
+  }
+  applied_.status = status;
+  t_last_ = t;
+  return applied_;
+}
+
+CABLESTIFF_INLINE double MechanismController::interval(double t, StepStatus& status) const {
+  const double Ts = settings_.sample_period, h = t - t_last_;
+  status.sample_repeated = !(h > 0) || !std::isfinite(h);
+  if (std::abs(h - Ts) <= 1e-9 * Ts) return Ts;
+  status.interval_off = std::abs(h - Ts) > settings_.interval_tolerance * Ts;
+  return h;
+}
+
+CABLESTIFF_INLINE const MechanismCommand& MechanismController::held(const StepStatus& status) {
+  applied_.status = status;
+  return applied_;
+}
+
+CABLESTIFF_INLINE const MechanismCommand& MechanismController::undo(StepStatus status) {
+  observer_.setEstimate(before_);
+  status.estimate_invalid = true;
+  return held(status);
+}
+
+CABLESTIFF_INLINE bool MechanismController::measurementReachable(const Eigen::Ref<const Eigen::VectorXd>& y) {
+  const MechanismLayout& l = data_.layout;
+  probe_.setZero();
+  for (int j = 0; j < l.directions; ++j) probe_[l.mode(j, 0)] = y[l.cables + j];
+  return cablesReach(cascade_.model(), data_, probe_, r_.x);
+}
+
+CABLESTIFF_INLINE bool MechanismController::estimateUsable() {
+  const Eigen::VectorXd& x = observer_.estimate();
+  return x.allFinite() && cablesReach(cascade_.model(), data_, x, r_.x);
+}
+
+CABLESTIFF_INLINE void MechanismController::emit() {
+  command_.infeasible = false;
+  for (Eigen::Index i = 0; i < out_.currents.size(); ++i) {
+    const double limit = cascade_.model().drives[static_cast<std::size_t>(i)].current_limit;
+    command_.saturated[i] = std::abs(out_.currents[i]) > limit;
+    command_.currents[i] = std::clamp(out_.currents[i], -limit, limit);
+  }
+}
+
+}  // namespace cablestiff

@@ -1,0 +1,159 @@
+#pragma once
+/// @file mechanism/controller.hpp
+/// The sampled cascade of any mechanism in torque mode, for a real loop or the simulator
+/// (docs/mechanisms.md, "The sampled loop"): the drive angles and the TCP deflections in,
+/// currents out. The steps at sample t_k are those of the stand's controller
+/// (control/controller.hpp):
+///   1. observer (mechanism/observer.hpp): RK4 prediction under the held currents over
+///      the real interval since t_{k-1} (in pieces of at most Ts), correction with y_k;
+///   2. filters c = (phi_1d..phi_Nd, integral e_1..e_d): the trapezoidal rule from
+///      t_{k-1}, exact since the rates are affine in c at the estimate (slope -kL_i / bL_i
+///      of phi_id', MechanismCascade::integralSlopes in the integrals):
+///        dI_j   = h/2 (f_{k-1} + f(c_{k-1}))_{N+j},
+///        dphi_i = [h/2 (f_{k-1} + f(c_{k-1}))_i + h/2 sum_j B_ij dI_j] / (1 + h/2 kL_i / bL_i);
+///   3. the cascade (mechanism/cascade.hpp) at c_k, the estimate and the reference r(t_k),
+///      the currents cut at each drive's current limit;
+///   4. hold them until t_{k+1}.
+/// The reference is a callable reference(t, TipReference& r) whose x, x', x'' and x'''
+/// are continuous (mechanism/tip_paths.hpp), so that the laws need no left and right
+/// limits. step() allocates nothing and throws nothing: what it could not use is flagged.
+
+#include <algorithm>
+#include <cmath>
+#include <type_traits>
+
+#include <Eigen/Core>
+
+#include "cablestiff/compiled.hpp"
+#include "cablestiff/control/step_status.hpp"
+#include "cablestiff/mechanism/cascade.hpp"
+#include "cablestiff/mechanism/observer.hpp"
+
+namespace cablestiff {
+
+struct MechanismControllerSettings {
+  MechanismCascadeSettings cascade{};
+  double sample_period = 1e-3;  ///< Ts [s]
+  /// While a drive whose target follows the tip force is saturated, the integrals of the
+  /// TCP errors are held (conditional integration).
+  bool anti_windup = true;
+  /// A sample whose interval since the last one differs from Ts by more than this fraction
+  /// of Ts is flagged (StepStatus::interval_off); it is integrated over its real interval.
+  double interval_tolerance = 0.1;
+};
+
+/// What the controller gives the drives to hold until the next sample.
+struct MechanismCommand {
+  Eigen::VectorXd currents;   ///< after the drives' limits [A]
+  Eigen::VectorXi saturated;  ///< per drive: 1 where its limit cut the computed current
+  /// No tensions within the bounds gave the tip force the TCP law asked for: the filters
+  /// and the currents were held.
+  bool infeasible = false;
+  StepStatus status;  ///< what the step that returned this command found
+};
+
+class MechanismController {
+ public:
+  /// The cascade on `model` (what the controller believes: the lumped beam or the
+  /// plant's modes) with its observer's gain placed at `poles` (default: the stand's,
+  /// observerPolesFor).
+  /// @throws std::invalid_argument for an invalid model, settings or poles.
+  CABLESTIFF_INLINE explicit MechanismController(Mechanism<double> model, const MechanismControllerSettings& s = {});
+  CABLESTIFF_INLINE MechanismController(Mechanism<double> model, const MechanismControllerSettings& s,
+                                        const MechanismObserverPoles& poles);
+  /// With a given observer (its gain the user's); its model must have the cascade's layout
+  /// and its sample period must be s.sample_period.
+  CABLESTIFF_INLINE MechanismController(Mechanism<double> model, const MechanismControllerSettings& s,
+                                        MechanismObserver observer);
+
+  /// Starts at the pre-loaded rest at time t0: filters and estimate there, the currents
+  /// the cascade computes for the reference at t0.
+  template <class ReferenceFn>
+  void initialise(double t0, const ReferenceFn& reference) {
+    reference(t0, r_);
+    start(t0, observer_.restState(), rest_filter_);
+  }
+
+  /// Starts from a given estimate and filter state at time t0, computing the currents there.
+  template <class ReferenceFn>
+  void setState(double t0, const Eigen::Ref<const Eigen::VectorXd>& estimate,
+                const Eigen::Ref<const Eigen::VectorXd>& filters, const ReferenceFn& reference) {
+    reference(t0, r_);
+    start(t0, estimate, filters);
+  }
+
+  /// One sample at t with measurement y = (phi_1..phi_N [rad], w_1..w_d [m]), w_j the
+  /// TCP's deflection from the cart (x_n - x along direction j). Allocates nothing and
+  /// throws nothing: a measurement that is not finite or out of the cables' reach is not
+  /// used (the observer predicts only), a time that does not advance computes nothing, an
+  /// estimate the laws cannot use undoes the step; the command's status says which.
+  template <class ReferenceFn>
+  const MechanismCommand& step(double t, const Eigen::Ref<const Eigen::VectorXd>& y, const ReferenceFn& reference) {
+    static_assert(std::is_invocable_v<const ReferenceFn&, double, TipReference&>,
+                  "cablestiff: a tip reference is given as reference(t, TipReference& r)");
+    StepStatus status;
+    const double h = interval(t, status);
+    if (status.sample_repeated) return held(status);
+    before_ = observer_.estimate();
+    reference(t, r_);
+    status.measurement_rejected = !y.allFinite() || !measurementReachable(y);
+    const double Ts = settings_.sample_period;
+    const int n = h <= Ts ? 1 : static_cast<int>(std::min<double>(kMaxPieces, std::ceil(h / Ts - 1e-9)));
+    const double piece = h / n;
+    in_.currents = applied_.currents;
+    for (int j = 1; j <= n; ++j) {
+      const double end = t - (n - j) * piece;
+      reference(end - piece, in_.cart[0]);
+      reference(end - piece / 2, in_.cart[1]);
+      reference(end, in_.cart[2]);
+      const bool correct = j == n && !status.measurement_rejected;
+      if (!(correct ? observer_.step(y, in_, piece) : observer_.predict(in_, piece))) return undo(status);
+    }
+    return update(t, h, status);
+  }
+
+  /// What the drives hold until the next sample.
+  const MechanismCommand& command() const { return applied_; }
+  /// (phi_1d..phi_Nd [rad], integral e_1..e_d [m s]) at the last sample.
+  const Eigen::VectorXd& filters() const { return c_; }
+  /// The cascade's output at the last sample (wrench, targets, rates).
+  const MechanismCascadeOutput& output() const { return out_; }
+  const MechanismObserver& observer() const { return observer_; }
+  const MechanismCascade& cascade() const { return cascade_; }
+  double samplePeriod() const { return settings_.sample_period; }
+  double lastSampleTime() const { return t_last_; }
+
+ private:
+  static constexpr int kMaxPieces = 50;
+
+  CABLESTIFF_INLINE void start(double t0, const Eigen::Ref<const Eigen::VectorXd>& estimate,
+                               const Eigen::Ref<const Eigen::VectorXd>& filters);
+  /// Steps 2-4 at t with the estimate updated and the reference r(t) in r_.
+  CABLESTIFF_INLINE const MechanismCommand& update(double t, double h, const StepStatus& status);
+  CABLESTIFF_INLINE double interval(double t, StepStatus& status) const;
+  CABLESTIFF_INLINE const MechanismCommand& held(const StepStatus& status);
+  CABLESTIFF_INLINE const MechanismCommand& undo(StepStatus status);
+  CABLESTIFF_INLINE bool measurementReachable(const Eigen::Ref<const Eigen::VectorXd>& y);
+  CABLESTIFF_INLINE bool estimateUsable();
+  /// The currents of out_, cut at the limits, into command_.
+  CABLESTIFF_INLINE void emit();
+
+  MechanismControllerSettings settings_;
+  MechanismCascade cascade_;
+  Eigen::VectorXd rest_filter_;
+  MechanismObserver observer_;
+  MechanismData<double> data_;  // the reach checks
+  MechanismIntervalInputs in_;
+  TipReference r_;
+  MechanismCascadeOutput out_;
+  MechanismCommand command_, applied_;
+  Eigen::VectorXd c_, c_before_, rates_, before_, probe_;
+  Eigen::MatrixXd slopes_;
+  double t_last_ = 0;
+};
+
+}  // namespace cablestiff
+
+#ifndef CABLESTIFF_COMPILED
+#include "cablestiff/mechanism/controller-inl.hpp"
+#endif

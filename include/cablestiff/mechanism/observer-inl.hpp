@@ -1,0 +1,230 @@
+#pragma once
+/// @file mechanism/observer-inl.hpp
+/// The definitions of mechanism/observer.hpp: included by that header for header-only use,
+/// compiled once into cablestiff::compiled otherwise (compiled.hpp).
+
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+#include <Eigen/Core>
+#include <Eigen/LU>
+
+#include "cablestiff/jacobian.hpp"
+#include "cablestiff/mechanism/observer.hpp"
+#include "cablestiff/mechanism/statics.hpp"
+
+namespace cablestiff {
+
+namespace detail {
+
+inline void requireObserverPole(const std::string& part, double w) {
+  if (!std::isfinite(w) || !(w > 0)) {
+    std::ostringstream os;
+    os << "cablestiff: observer pole frequency w of " << part << " must be positive and finite, got " << w
+       << " rad/s";
+    throw std::invalid_argument(os.str());
+  }
+}
+
+inline void requireObserverSamplePeriod(double Ts) {
+  if (!std::isfinite(Ts) || !(Ts > 0)) {
+    std::ostringstream os;
+    os << "cablestiff: the mechanism observer's sample period must be positive and finite, got " << Ts << " s";
+    throw std::invalid_argument(os.str());
+  }
+}
+
+/// (a, b) of z^2 - a z + b, the images exp(s Ts) of s^2 + 2 zeta w s + w^2.
+inline std::pair<double, double> sampledPair(double w, double zeta, double Ts) {
+  const std::complex<double> z = std::exp(secondOrderPole(w, zeta) * Ts);
+  return {2 * z.real(), std::norm(z)};
+}
+
+}  // namespace detail
+
+CABLESTIFF_INLINE MechanismObserverPoles observerPolesFor(const Mechanism<double>& model, const ObserverPoles& stand) {
+  validate(model);
+  const int N = model.cableCount(), d = model.directionCount(), M = model.modeCount();
+  MechanismObserverPoles p;
+  p.drives.resize(N);
+  for (int i = 0; i < N; ++i) p.drives[i] = i % 2 == 0 ? stand.w_phi1 : stand.w_phi2;
+  p.directions = Eigen::VectorXd::Constant(d, stand.w_xn);
+  p.modes.resize(M - 1);
+  for (int n = 1; n < M; ++n) {
+    const StructureMode<double>& b = model.directions[0].modes[static_cast<std::size_t>(n)];
+    p.modes[n - 1] = std::sqrt(b.stiffness / b.mass);
+  }
+  p.zeta = stand.zeta;
+  return p;
+}
+
+CABLESTIFF_INLINE MechanismObserver::MechanismObserver(Mechanism<double> model, const Eigen::VectorXd& rest_tensions,
+                                                       double sample_period, Eigen::MatrixXd L)
+    : model_(std::move(model)),
+      Ts_(sample_period),
+      data_(model_),
+      rest_(mechanismRest(model_, rest_tensions)),
+      L_(std::move(L)) {
+  detail::requireObserverSamplePeriod(Ts_);
+  const int n = data_.layout.states(), ny = measurementSize();
+  if (L_.rows() != n || L_.cols() != ny) {
+    std::ostringstream os;
+    os << "cablestiff: mechanism '" << model_.name << "': the observer gain is " << L_.rows() << " x " << L_.cols()
+       << ", its state and measurement need " << n << " x " << ny;
+    throw std::invalid_argument(os.str());
+  }
+  for (Eigen::Index i = 0; i < L_.size(); ++i)
+    if (!std::isfinite(L_(i))) {
+      std::ostringstream os;
+      os << "cablestiff: mechanism '" << model_.name << "': observer gain entry " << i << " is not finite: " << L_(i);
+      throw std::invalid_argument(os.str());
+    }
+  x_ = rest_.state;
+  pred_ = x_;
+  e_ = Eigen::VectorXd::Zero(ny);
+  for (MechanismInput<double>& u : stage_) u = MechanismInput<double>(model_);
+  for (Eigen::VectorXd& k : k_) k = Eigen::VectorXd::Zero(n);
+}
+
+CABLESTIFF_INLINE MechanismObserver::MechanismObserver(Mechanism<double> model, const Eigen::VectorXd& rest_tensions,
+                                                       double sample_period, const MechanismObserverPoles& poles)
+    : MechanismObserver(model, rest_tensions, sample_period,
+                        placeMechanismObserverPoles(model, rest_tensions, sample_period, poles)) {}
+
+CABLESTIFF_INLINE void MechanismObserver::measure(const Eigen::Ref<const Eigen::VectorXd>& x,
+                                                  Eigen::Ref<Eigen::VectorXd> y) const {
+  const MechanismLayout& l = data_.layout;
+  for (int i = 0; i < l.cables; ++i) y[i] = x[l.drive(i)];
+  for (int j = 0; j < l.directions; ++j) y[l.cables + j] = tipDeflection(l, x, j);
+}
+
+CABLESTIFF_INLINE bool MechanismObserver::propagate(const MechanismIntervalInputs& in, double h) {
+  for (int s = 0; s < 3; ++s) {
+    stage_[s].currents = in.currents;
+    stage_[s].cart = in.cart[s].x;
+    stage_[s].cart_rate = in.cart[s].dx;
+    stage_[s].cart_acceleration = in.cart[s].ddx;
+  }
+  return mechanismRk4Step(model_, data_, stage_, x_, h, k_, pred_);
+}
+
+CABLESTIFF_INLINE bool MechanismObserver::predict(const MechanismIntervalInputs& in, double h) {
+  if (!propagate(in, h)) return false;
+  x_ = pred_;
+  return true;
+}
+
+CABLESTIFF_INLINE bool MechanismObserver::step(const Eigen::Ref<const Eigen::VectorXd>& y,
+                                               const MechanismIntervalInputs& in, double h) {
+  if (!propagate(in, h)) return false;
+  measure(pred_, e_);
+  for (Eigen::Index j = 0; j < e_.size(); ++j) e_[j] = y[j] - e_[j];
+  // x = x+ + L e, each row summed in the order of the stand's observer.
+  for (Eigen::Index i = 0; i < x_.size(); ++i) {
+    double s = L_(i, 0) * e_[0];
+    for (Eigen::Index j = 1; j < e_.size(); ++j) s += L_(i, j) * e_[j];
+    x_[i] = pred_[i] + s;
+  }
+  return true;
+}
+
+CABLESTIFF_INLINE Eigen::MatrixXd observerStepJacobian(const Mechanism<double>& model,
+                                                       const Eigen::VectorXd& rest_tensions, double sample_period) {
+  detail::requireObserverSamplePeriod(sample_period);
+  using AD = JacobianScalar;
+  const MechanismRest<double> rest = mechanismRest(model, rest_tensions);
+  const Mechanism<AD> ma = model.cast<AD>();
+  MechanismData<AD> data(ma);
+  MechanismInput<double> u(model);
+  u.currents = rest.holding;
+  const MechanismInput<AD> ua[3] = {u.cast<AD>(), u.cast<AD>(), u.cast<AD>()};
+  const int n = data.layout.states();
+  DynamicVector<AD> k[5], out(n);
+  for (DynamicVector<AD>& v : k) v.resize(n);
+  Eigen::MatrixXd J(n, n);
+  for (int first = 0; first < n; first += jacobianChunk) {
+    DynamicVector<AD> xa(n);
+    for (int i = 0; i < n; ++i)
+      xa[i] = i >= first && i < first + jacobianChunk ? AD::variable(rest.state[i], i - first) : AD(rest.state[i]);
+    if (!mechanismRk4Step(ma, data, ua, xa, sample_period, k, out))
+      throw std::invalid_argument("cablestiff: mechanism '" + model.name +
+                                  "': the cables do not reach within one step from the rest");
+    for (int j = first; j < std::min(n, first + jacobianChunk); ++j)
+      for (int i = 0; i < n; ++i) J(i, j) = out[i].derivatives()[j - first];
+  }
+  return J;
+}
+
+CABLESTIFF_INLINE Eigen::MatrixXd placeMechanismObserverPoles(const Mechanism<double>& model,
+                                                              const Eigen::VectorXd& rest_tensions,
+                                                              double sample_period,
+                                                              const MechanismObserverPoles& poles) {
+  validate(model);
+  const MechanismLayout l(model);
+  const int N = l.cables, d = l.directions, M = l.modes, n = l.states();
+  const auto requireCount = [&](const char* what, Eigen::Index got, int want) {
+    if (got != want) {
+      std::ostringstream os;
+      os << "cablestiff: mechanism '" << model.name << "': " << got << " observer poles for " << what << ", it has "
+         << want;
+      throw std::invalid_argument(os.str());
+    }
+  };
+  requireCount("the drives", poles.drives.size(), N);
+  requireCount("the directions", poles.directions.size(), d);
+  requireCount("the modes beyond the first", poles.modes.size(), M - 1);
+  for (int i = 0; i < N; ++i) detail::requireObserverPole(detail::partName("drive", i), poles.drives[i]);
+  for (int j = 0; j < d; ++j)
+    detail::requireObserverPole("direction '" + model.directions[static_cast<std::size_t>(j)].name + "'",
+                                poles.directions[j]);
+  for (int m = 0; m + 1 < M; ++m) detail::requireObserverPole("mode " + std::to_string(m + 2), poles.modes[m]);
+  if (!std::isfinite(poles.zeta) || !(poles.zeta >= 0) || !(poles.zeta < 1)) {
+    std::ostringstream os;
+    os << "cablestiff: observer damping zeta must be in [0, 1), got " << poles.zeta;
+    throw std::invalid_argument(os.str());
+  }
+  const Eigen::MatrixXd Phi = observerStepJacobian(model, rest_tensions, sample_period);
+  if (M == 1) {
+    Eigen::VectorXd w(N + d);
+    w << poles.drives, poles.directions;
+    return sampledDecoupledObserverGain(Phi, w, poles.zeta, sample_period);
+  }
+  // Error polynomials, lowest coefficient first: a drive's pair; a direction's product of
+  // its pairs.
+  Eigen::MatrixXd poly = Eigen::MatrixXd::Zero(N + d, 2 * M);
+  Eigen::VectorXi degree(N + d);
+  for (int i = 0; i < N; ++i) {
+    const auto [a, b] = detail::sampledPair(poles.drives[i], poles.zeta, sample_period);
+    poly.row(i).head<2>() << b, -a;
+    degree[i] = 2;
+  }
+  for (int j = 0; j < d; ++j) {
+    Eigen::VectorXd c = Eigen::VectorXd::Zero(2 * M + 1);  // monic, lowest first
+    c[0] = 1;
+    int deg = 0;
+    for (int m = 0; m < M; ++m) {
+      const auto [a, b] = detail::sampledPair(m == 0 ? poles.directions[j] : poles.modes[m - 1], poles.zeta,
+                                              sample_period);
+      Eigen::VectorXd next = Eigen::VectorXd::Zero(2 * M + 1);
+      for (int k = 0; k <= deg; ++k) next[k] += b * c[k], next[k + 1] -= a * c[k], next[k + 2] += c[k];
+      c = next;
+      deg += 2;
+    }
+    poly.row(N + j) = c.head(2 * M).transpose();
+    degree[N + j] = 2 * M;
+  }
+  Eigen::MatrixXd F, G, C = Eigen::MatrixXd::Zero(N + d, n);
+  companionErrorDynamics(poly, degree, F, G);
+  for (int i = 0; i < N; ++i) C(i, l.drive(i)) = 1;
+  for (int j = 0; j < d; ++j)
+    for (int m = 0; m < M; ++m) C(N + j, l.mode(j, m)) = 1;
+  const Eigen::MatrixXd Lt = luenbergerObserverGain(Phi, C, F, G);
+  return detail::solve(Eigen::FullPivLU<Eigen::MatrixXd>(Phi), Lt);
+}
+
+}  // namespace cablestiff

@@ -1,0 +1,126 @@
+#pragma once
+/// @file mechanism/observer.hpp
+/// The sampled observer of any mechanism in torque mode (docs/mechanisms.md, "The sampled
+/// loop"): a current estimator of the model's whole state (MechanismLayout) from what a
+/// stand measures, each drive's angle and the TCP's deflection along each direction,
+///   y = C x = (phi_1..phi_N, w_1..w_d),   w_j = sum_n q_jn   [rad, m];
+/// predict over the interval h: one classical RK4 step of M1-M4 under the held currents,
+/// the cart at the reference at the step's start, middle and end;
+/// correct:  x = x+ + L (y - C x+).
+/// The gain is the caller's or placeMechanismObserverPoles', designed on the one-step
+/// map's Jacobian Phi at the model's pre-loaded rest (automatic differentiation):
+///   one mode per direction (y is every coordinate): the decoupled construction of
+///   control/observer_design.hpp, each coordinate's error at the images exp(s Ts) of
+///   s^2 + 2 zeta w s + w^2 (on paperStand() the stand's own design);
+///   more modes: Luenberger's Sylvester equation, each drive's error at its pair and each
+///   direction's at the product of the TCP's pair and one pair per higher mode.
+/// The current estimator's gain is Phi^-1 times the predictor's.
+
+#include <Eigen/Core>
+
+#include "cablestiff/compiled.hpp"
+#include "cablestiff/control/observer_design.hpp"
+#include "cablestiff/mechanism/cascade.hpp"
+#include "cablestiff/mechanism/dynamics.hpp"
+#include "cablestiff/mechanism/statics.hpp"
+
+namespace cablestiff {
+
+/// The observer's error poles: w [rad/s] of each pair s^2 + 2 zeta w s + w^2.
+struct MechanismObserverPoles {
+  Eigen::VectorXd drives;      ///< per drive, N entries [rad/s]
+  Eigen::VectorXd directions;  ///< the TCP deflection's, per direction, d entries [rad/s]
+  Eigen::VectorXd modes;       ///< modes 2..M, alike in every direction, M - 1 entries [rad/s]
+  double zeta = 0.5;           ///< [-], in [0, 1)
+};
+
+/// The stand's observer poles carried to `model`: drives 1, 3, ... at w_phi1 and drives
+/// 2, 4, ... at w_phi2 (the presets alternate the paper's two drives), every direction
+/// at w_xn, and mode n >= 2 at its own undamped frequency sqrt(k_n / m_n) in the first
+/// direction.
+CABLESTIFF_INLINE MechanismObserverPoles observerPolesFor(const Mechanism<double>& model,
+                                                          const ObserverPoles& stand = {});
+
+/// The inputs over one sample interval: the currents the drives hold and the reference
+/// (where the cart is) at the interval's start, middle and end.
+struct MechanismIntervalInputs {
+  Eigen::VectorXd currents;  ///< [A], N entries
+  TipReference cart[3];
+
+  MechanismIntervalInputs() = default;
+  MechanismIntervalInputs(int cables, int directions)
+      : currents(Eigen::VectorXd::Zero(cables)), cart{TipReference(directions), TipReference(directions),
+                                                      TipReference(directions)} {}
+};
+
+/// The sampled observer. step() and predict() allocate nothing and throw nothing.
+class MechanismObserver {
+ public:
+  /// An observer of `model` with the gain L (2 (N + d M) rows, N + d columns), started at
+  /// the model's rest under `rest_tensions` [N].
+  /// @param sample_period the Ts [s] the gain is designed for (> 0)
+  /// @throws std::invalid_argument for an invalid model, rest tensions that leave the tip
+  ///         a net force, a bad sample period, or a gain of the wrong size or not finite.
+  CABLESTIFF_INLINE MechanismObserver(Mechanism<double> model, const Eigen::VectorXd& rest_tensions,
+                                      double sample_period, Eigen::MatrixXd L);
+  /// With the gain of placeMechanismObserverPoles for `poles`.
+  CABLESTIFF_INLINE MechanismObserver(Mechanism<double> model, const Eigen::VectorXd& rest_tensions,
+                                      double sample_period, const MechanismObserverPoles& poles);
+
+  const Mechanism<double>& model() const { return model_; }
+  const Eigen::MatrixXd& gain() const { return L_; }
+  double samplePeriod() const { return Ts_; }
+  int measurementSize() const { return data_.layout.cables + data_.layout.directions; }
+  const Eigen::VectorXd& estimate() const { return x_; }
+  void setEstimate(const Eigen::Ref<const Eigen::VectorXd>& x) { x_ = x; }
+  /// Back to the pre-loaded rest.
+  void reset() { x_ = rest_.state; }
+  /// The pre-loaded rest the observer starts at, and the currents that hold it [A].
+  const Eigen::VectorXd& restState() const { return rest_.state; }
+  const Eigen::VectorXd& restCurrents() const { return rest_.holding; }
+
+  /// y = C x of a state x in the model's layout (the drive angles, then each direction's
+  /// deflection).
+  CABLESTIFF_INLINE void measure(const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> y) const;
+
+  /// Predicts over h [s] from the last estimate and corrects with y.
+  /// @return false, the estimate unchanged, if a prediction stage left the cables' reach
+  CABLESTIFF_INLINE bool step(const Eigen::Ref<const Eigen::VectorXd>& y, const MechanismIntervalInputs& in,
+                              double h);
+  /// The prediction alone, for a sample whose measurement is not usable.
+  CABLESTIFF_INLINE bool predict(const MechanismIntervalInputs& in, double h);
+
+ private:
+  CABLESTIFF_INLINE bool propagate(const MechanismIntervalInputs& in, double h);
+
+  Mechanism<double> model_;
+  double Ts_;
+  MechanismData<double> data_;
+  MechanismRest<double> rest_;
+  Eigen::MatrixXd L_;
+  Eigen::VectorXd x_, pred_, e_;
+  MechanismInput<double> stage_[3];
+  Eigen::VectorXd k_[5];
+};
+
+/// The Jacobian of the observer's one-step map (one RK4 step over Ts under the holding
+/// currents, the cart at 0) at the rest under `rest_tensions`, exact by automatic
+/// differentiation.
+CABLESTIFF_INLINE Eigen::MatrixXd observerStepJacobian(const Mechanism<double>& model,
+                                                       const Eigen::VectorXd& rest_tensions, double sample_period);
+
+/// The current estimator's gain that places the error poles of MechanismObserver at
+/// `poles` (the file's comment), designed at the rest under `rest_tensions`.
+/// @throws std::invalid_argument for pole vectors of the wrong length, a pole frequency
+///         that is not positive and finite, zeta outside [0, 1), a bad sample period, or
+///         poles the state is not observable with.
+CABLESTIFF_INLINE Eigen::MatrixXd placeMechanismObserverPoles(const Mechanism<double>& model,
+                                                              const Eigen::VectorXd& rest_tensions,
+                                                              double sample_period,
+                                                              const MechanismObserverPoles& poles);
+
+}  // namespace cablestiff
+
+#ifndef CABLESTIFF_COMPILED
+#include "cablestiff/mechanism/observer-inl.hpp"
+#endif

@@ -1,0 +1,118 @@
+#pragma once
+/// @file mechanism/sampled_loop.hpp
+/// A mechanism under its sampled controller (mechanism/controller.hpp) in time
+/// (docs/mechanisms.md, "The sampled loop"): the plant continuous between the samples,
+/// integrated by fixed-step classical RK4 under the held currents with the cart at the
+/// reference (zero-order hold), the controller measuring at each sample t_k = k Ts. Needs
+/// only Eigen.
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <type_traits>
+#include <utility>
+
+#include <Eigen/Core>
+
+#include "cablestiff/mechanism/controller.hpp"
+#include "cablestiff/mechanism/run_record.hpp"
+#include "cablestiff/mechanism/statics.hpp"
+#include "cablestiff/series.hpp"
+
+namespace cablestiff {
+
+/// The plant's state `duration` [s] after x at t0 under `currents` [A], the cart at
+/// reference(t), by `steps` RK4 steps (mechanismRk4Step, the stage times t, t + h/2,
+/// t + h). For the stand over Ts = 1 ms, 128 steps are within ~1e-13 of the flow
+/// (analysis/sampled_loop.hpp, rk4Flow: the same arithmetic).
+/// @throws std::domain_error naming the time where the plant's cables stop reaching.
+template <class ReferenceFn>
+Eigen::VectorXd mechanismFlow(const Mechanism<double>& plant, MechanismData<double>& data,
+                              const Eigen::VectorXd& currents, const ReferenceFn& reference, double t0,
+                              Eigen::VectorXd x, double duration, int steps) {
+  static_assert(std::is_invocable_v<const ReferenceFn&, double, TipReference&>,
+                "cablestiff: a tip reference is given as reference(t, TipReference& r)");
+  if (steps < 1 || !std::isfinite(duration))
+    throw std::invalid_argument("cablestiff: mechanismFlow needs at least one step over a finite duration, got " +
+                                std::to_string(steps) + " steps over " + std::to_string(duration) + " s");
+  const int n = data.layout.states(), d = data.layout.directions;
+  MechanismInput<double> u[3] = {MechanismInput<double>(plant), MechanismInput<double>(plant),
+                                 MechanismInput<double>(plant)};
+  Eigen::VectorXd k[5], next(n);
+  for (Eigen::VectorXd& v : k) v.resize(n);
+  TipReference r(d);
+  const double h = duration / steps;
+  for (int s = 0; s < steps; ++s) {
+    const double t = t0 + s * h;
+    for (int i = 0; i < 3; ++i) {
+      reference(t + i * h / 2, r);
+      u[i].currents = currents;
+      u[i].cart = r.x;
+      u[i].cart_rate = r.dx;
+      u[i].cart_acceleration = r.ddx;
+    }
+    if (!mechanismRk4Step(plant, data, u, x, h, k, next)) {
+      std::ostringstream os;
+      os << "cablestiff: mechanism '" << plant.name << "': the cables stop reaching the tip between t = " << t
+         << " s and " << t + h << " s";
+      throw std::domain_error(os.str());
+    }
+    x.swap(next);
+  }
+  return x;
+}
+
+/// Runs `controller` on `plant` (the same cables and directions; the controller's model
+/// may have other modes) from the plant's rest under the controller's rest tensions,
+/// sampling every Ts for `duration` [s], the plant by `steps` RK4 steps per sample.
+/// Records at every sample, after the controller's step, the columns of
+/// MechanismRunRecord (mechanism/run_record.hpp), the currents those held from then on.
+/// @throws std::invalid_argument for another layout; std::runtime_error naming the time
+///         of a sample the controller did not take regularly or found no tensions for.
+template <class ReferenceFn>
+Series runSampledMechanismLoop(const Mechanism<double>& plant, MechanismController controller,
+                               const ReferenceFn& reference, double duration, int steps = 128) {
+  MechanismData<double> data(plant);
+  const MechanismLayout& l = data.layout;
+  const MechanismLayout model(controller.cascade().model());
+  if (model.cables != l.cables || model.directions != l.directions) {
+    std::ostringstream os;
+    os << "cablestiff: the controller drives " << model.cables << " cables in " << model.directions
+       << " directions, the plant '" << plant.name << "' has " << l.cables << " and " << l.directions;
+    throw std::invalid_argument(os.str());
+  }
+  Eigen::VectorXd tensions;
+  MechanismCascade(controller.cascade().model(), controller.cascade().settings()).restFilter(&tensions);
+  Eigen::VectorXd x = mechanismRest(plant, tensions).state;
+  controller.initialise(0.0, reference);
+  const double Ts = controller.samplePeriod();
+  const int samples = static_cast<int>(std::floor(duration / Ts + 1e-9));
+  MechanismRunRecord record(plant);
+  Eigen::VectorXd y(l.cables + l.directions);
+  TipReference r(l.directions);
+  MechanismInput<double> u(plant);
+  for (int k = 0; k <= samples; ++k) {
+    const double t = k * Ts;
+    if (k > 0) {
+      x = mechanismFlow(plant, data, controller.command().currents, reference, t - Ts, std::move(x), Ts, steps);
+      for (int i = 0; i < l.cables; ++i) y[i] = x[l.drive(i)];
+      for (int j = 0; j < l.directions; ++j) y[l.cables + j] = tipDeflection(l, x, j);
+      const MechanismCommand& cmd = controller.step(t, y, reference);
+      if (!cmd.status.regular() || cmd.infeasible) {
+        std::ostringstream os;
+        os << "cablestiff: the sampled controller did not take the sample at t = " << t << " s"
+           << (cmd.infeasible ? " (no tensions within the bounds)" : "");
+        throw std::runtime_error(os.str());
+      }
+    }
+    reference(t, r);
+    u.cart = r.x;
+    u.cart_rate = r.dx;
+    computeCables(plant, data, x, u);
+    record.add(t, r, data, controller.command().currents);
+  }
+  return record.series();
+}
+
+}  // namespace cablestiff

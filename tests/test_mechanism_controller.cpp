@@ -1,0 +1,261 @@
+// The sampled observer and controller of any mechanism (include/cablestiff/mechanism/
+// observer.hpp, controller.hpp): on the paper's stand against the stand's own
+// (control/observer.hpp, controller.hpp), a second implementation of the same design;
+// the error poles where they are placed; what a step reports; the errors bad input gets.
+#include <gtest/gtest.h>
+
+#include <Eigen/Eigenvalues>
+
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <cstdio>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "cablestiff/control/controller.hpp"
+#include "cablestiff/mechanism/cantilever.hpp"
+#include "cablestiff/mechanism/controller.hpp"
+#include "cablestiff/mechanism/presets.hpp"
+#include "cablestiff/mechanism/sampled_loop.hpp"
+#include "cablestiff/mechanism/tip_paths.hpp"
+#include "support/error_message.hpp"
+
+namespace cs = cablestiff;
+
+namespace {
+
+// The call throws std::invalid_argument whose message contains `text`.
+#define EXPECT_THAT_MESSAGE(call, text) EXPECT_NE(messageOf(call).find(text), std::string::npos) << messageOf(call)
+
+// The paper's laws have no tension window: the comparisons with the stand's controller
+// leave the generic one room.
+cs::MechanismControllerSettings unbounded(double Ts = 1e-3) {
+  cs::MechanismControllerSettings s;
+  s.cascade.bounds = {0, 1000, 30};
+  s.sample_period = Ts;
+  return s;
+}
+
+// The paper's distribution where it applies (N = d + 1), else the improved closed form.
+cs::MechanismControllerSettings settingsFor(const cs::Mechanism<double>& m) {
+  cs::MechanismControllerSettings s;
+  if (m.cableCount() > m.directionCount() + 1) s.cascade.method = cs::TensionMethod::improved;
+  return s;
+}
+
+// The reference at rest, for both controllers.
+struct AtRest {
+  cs::Reference evaluate(double /*t*/, cs::Side /*side*/ = cs::Side::right) const { return {0, 0, 0, 0}; }
+  void operator()(double /*t*/, cs::TipReference& r) const {
+    r.x.setZero(), r.dx.setZero(), r.ddx.setZero(), r.dddx.setZero();
+  }
+};
+
+// The measurement matrix C of an observer, column by column from measure().
+Eigen::MatrixXd measurementMatrix(const cs::MechanismObserver& o) {
+  const int n = static_cast<int>(o.restState().size()), ny = o.measurementSize();
+  Eigen::MatrixXd C(ny, n);
+  for (int k = 0; k < n; ++k) {
+    Eigen::VectorXd y(ny);
+    o.measure(Eigen::VectorXd::Unit(n, k), y);
+    C.col(k) = y;
+  }
+  return C;
+}
+
+// The one-mode design on the paper's stand is the stand's own: the same Jacobian of the
+// RK4 step (the generic equations in the cart's frame equal the stand's with the cart at
+// rest) through the same decoupled construction.
+TEST(MechanismObserver, OnThePapersStandItIsTheStandsDesign) {
+  const cs::Parameters<double> p;
+  const Eigen::MatrixXd stand =
+      cs::placeObserverPoles<cs::LuenbergerObserver<cs::DriveMode::torque>>(p, cs::ObserverPoles{}, 30.0, 1e-3);
+  const cs::MechanismController generic(cs::paperStand(p));
+  const double diff = (stand - generic.observer().gain()).cwiseAbs().maxCoeff() / stand.cwiseAbs().maxCoeff();
+  std::printf("observer gain on the paper's stand against the stand's: %.2e relative\n", diff);
+  EXPECT_LT(diff, 1e-13);  // rounding: 2.4e-15 measured
+}
+
+// The error dynamics (I - L C) Phi have the eigenvalues placed: exp(s Ts) of each pair,
+// for the decoupled (one mode) and the Sylvester (more modes) designs, one and two
+// directions.
+TEST(MechanismObserver, ErrorPolesAreWhereTheyArePlaced) {
+  cs::Mechanism<double> quill_modal = cs::quill4();
+  quill_modal.name = "four-cable quill on the 2-mode cantilever";
+  for (cs::TipDirection<double>& d : quill_modal.directions) d.modes = cs::cantileverModes(cs::CantileverData{}, 2);
+  const double Ts = 1e-3;
+  for (const cs::Mechanism<double>& m : {cs::paperStandModal(2), cs::paperStandModal(3), cs::quill4(), quill_modal}) {
+    const cs::MechanismController ctl(m, settingsFor(m));
+    const cs::MechanismObserver& o = ctl.observer();
+    Eigen::VectorXd T;
+    cs::MechanismCascade(m, settingsFor(m).cascade).restFilter(&T);
+    const Eigen::MatrixXd Phi = cs::observerStepJacobian(m, T, Ts);
+    const int n = static_cast<int>(Phi.rows());
+    const Eigen::VectorXcd z = ((Eigen::MatrixXd::Identity(n, n) - o.gain() * measurementMatrix(o)) * Phi).eigenvalues();
+    const cs::MechanismObserverPoles poles = cs::observerPolesFor(m);
+    std::vector<double> w(poles.drives.data(), poles.drives.data() + poles.drives.size());
+    for (Eigen::Index j = 0; j < poles.directions.size(); ++j) {
+      w.push_back(poles.directions[j]);
+      for (Eigen::Index k = 0; k < poles.modes.size(); ++k) w.push_back(poles.modes[k]);
+    }
+    ASSERT_EQ(2 * static_cast<int>(w.size()), n) << m.name;
+    std::vector<bool> used(static_cast<std::size_t>(n), false);
+    double worst = 0;
+    for (double wi : w)
+      for (int sign : {1, -1}) {  // each pair's conjugates, each matched to one eigenvalue
+        std::complex<double> s = cs::secondOrderPole(wi, poles.zeta);
+        if (sign < 0) s = std::conj(s);
+        const std::complex<double> target = std::exp(s * Ts);
+        int best = -1;
+        for (int k = 0; k < n; ++k)
+          if (!used[static_cast<std::size_t>(k)] && (best < 0 || std::abs(z[k] - target) < std::abs(z[best] - target)))
+            best = k;
+        used[static_cast<std::size_t>(best)] = true;
+        worst = std::max(worst, std::abs(z[best] - target));
+      }
+    std::printf("%s: observer error poles within %.2e of their images\n", m.name.c_str(), worst);
+    EXPECT_LT(worst, 1e-9) << m.name;
+  }
+}
+
+// Each controller in its own sampled loop on the same plant (the generic equations,
+// mechanismFlow): the generic controller on paperStand() against the stand's
+// CascadeController. From an offset at rest they are the same arithmetic but for its
+// order; along the C3 moves the two observers' RK4 predictions differ, the stand's in
+// the world frame and the generic one in the cart's, so the loops differ by O(Ts^4).
+struct LoopDifference {
+  double currents = 0, tcp = 0;
+};
+template <class Traj, class TipRef>
+LoopDifference againstTheStandsController(const Traj& traj, const TipRef& tip, double offset, double Ts) {
+  const cs::Mechanism<double> plant = cs::paperStand();
+  cs::MechanismController generic(plant, unbounded(Ts));
+  cs::CascadeSettings settings;
+  settings.sample_period = Ts;
+  cs::CascadeController<cs::DriveMode::torque> stand(cs::Parameters<double>{}, settings);
+  generic.initialise(0.0, tip);
+  stand.initialise(0.0, traj);
+  cs::MechanismData<double> data(plant);
+  Eigen::VectorXd x = generic.observer().restState();
+  x[2] += offset;
+  Eigen::VectorXd xs = x;
+  LoopDifference d;
+  const int samples = static_cast<int>(std::lround(1.7 / Ts));
+  for (int k = 1; k <= samples; ++k) {
+    const double t = k * Ts;
+    const Eigen::Vector2d held(stand.command().currents.i1, stand.command().currents.i2);
+    x = cs::mechanismFlow(plant, data, generic.command().currents, tip, t - Ts, x, Ts, 128);
+    xs = cs::mechanismFlow(plant, data, Eigen::VectorXd(held), tip, t - Ts, xs, Ts, 128);
+    const cs::MechanismCommand& g = generic.step(t, Eigen::Vector3d(x[0], x[1], x[2]), tip);
+    const cs::DriveCommand& c = stand.step(t, Eigen::Vector3d(xs[0], xs[1], xs[2] + traj.evaluate(t).x), traj);
+    EXPECT_TRUE(g.status.regular() && !g.infeasible && c.status.regular()) << t;
+    d.currents = std::max({d.currents, std::abs(g.currents[0] - c.currents.i1), std::abs(g.currents[1] - c.currents.i2)});
+    d.tcp = std::max(d.tcp, std::abs(x[2] - xs[2]));
+  }
+  return d;
+}
+
+TEST(MechanismController, OnThePapersStandItIsTheStandsController) {
+  const LoopDifference rest = againstTheStandsController(AtRest{}, AtRest{}, 1e-4, 1e-3);
+  const cs::MoveSequence moves = cs::defaultMoves(cs::MoveProfile::c3);
+  const cs::MovesAlong tip{moves, Eigen::VectorXd::Ones(1)};
+  const LoopDifference c3 = againstTheStandsController(moves, tip, 0.0, 1e-3);
+  const LoopDifference half = againstTheStandsController(moves, tip, 0.0, 0.5e-3);
+  std::printf("generic against the stand's controller: 0.1 mm off at rest %.2e A, %.2e m; C3 moves %.2e A, %.2e m; "
+              "at Ts/2 %.2e A, %.2e m (ratio %.1f)\n",
+              rest.currents, rest.tcp, c3.currents, c3.tcp, half.currents, half.tcp, c3.tcp / half.tcp);
+  EXPECT_LT(rest.currents, 5e-11);  // of 3.3 A: rounding, 4.9e-12 measured
+  EXPECT_LT(rest.tcp, 1e-14);       // 1.9e-16 measured
+  EXPECT_LT(c3.tcp, 1.5e-8);        // 5.5e-9 measured, of a peak TCP error of 1.2e-5 m
+  EXPECT_LT(c3.currents, 1.5e-4);   // 5.9e-5 measured, of 2.6 A
+  EXPECT_GT(c3.tcp / half.tcp, 12.0);  // O(Ts^4): 16; 18.6 measured
+}
+
+// What a step reports: a measurement that is not a number is not used (the observer
+// predicts), a time that does not advance computes nothing, a late sample is flagged and
+// integrated over its interval.
+TEST(MechanismController, StepReportsWhatItCouldNotUse) {
+  cs::MechanismController ctl(cs::quill4(), settingsFor(cs::quill4()));
+  const AtRest rest;
+  ctl.initialise(0.0, rest);
+  const Eigen::VectorXd y0 = Eigen::VectorXd(ctl.observer().restState()).head(6);
+  EXPECT_TRUE(ctl.step(1e-3, y0, rest).status.regular());
+
+  Eigen::VectorXd bad = y0;
+  bad[4] = std::numeric_limits<double>::quiet_NaN();
+  const cs::MechanismCommand& rejected = ctl.step(2e-3, bad, rest);
+  EXPECT_TRUE(rejected.status.measurement_rejected);
+  EXPECT_TRUE(ctl.observer().estimate().allFinite());
+
+  const Eigen::VectorXd before = ctl.command().currents;
+  const cs::MechanismCommand& repeated = ctl.step(2e-3, y0, rest);
+  EXPECT_TRUE(repeated.status.sample_repeated);
+  EXPECT_EQ(repeated.currents, before);
+  EXPECT_DOUBLE_EQ(ctl.lastSampleTime(), 2e-3);
+
+  const cs::MechanismCommand& late = ctl.step(4.5e-3, y0, rest);
+  EXPECT_TRUE(late.status.interval_off);
+  EXPECT_FALSE(late.status.measurement_rejected);
+  EXPECT_DOUBLE_EQ(ctl.lastSampleTime(), 4.5e-3);
+
+  Eigen::VectorXd far = y0;
+  far[4] = 0.7;  // the tip 0.7 m along x: beyond drive 2
+  EXPECT_TRUE(ctl.step(5.5e-3, far, rest).status.measurement_rejected);
+}
+
+// A tip force the window cannot give: the step says so and holds the filters and the
+// currents.
+TEST(MechanismController, InfeasibleTensionsHoldTheCommand) {
+  cs::MechanismControllerSettings s;
+  s.cascade.bounds = {29.95, 30.05, 30};
+  cs::MechanismController ctl(cs::paperStand(), s);
+  const AtRest rest;
+  ctl.initialise(0.0, rest);
+  const Eigen::VectorXd filters = ctl.filters(), currents = ctl.command().currents;
+  const Eigen::VectorXd y = (Eigen::VectorXd(3) << ctl.observer().restState().head(2), 1e-3).finished();
+  const cs::MechanismCommand& cmd = ctl.step(1e-3, y, rest);
+  EXPECT_TRUE(cmd.infeasible);
+  EXPECT_EQ(ctl.filters(), filters);
+  EXPECT_EQ(cmd.currents, currents);
+}
+
+TEST(MechanismController, BadInputNamesTheValue) {
+  const cs::Mechanism<double> stand = cs::paperStand();
+  cs::MechanismObserverPoles poles = cs::observerPolesFor(stand);
+  Eigen::VectorXd T;
+  cs::MechanismCascade(stand).restFilter(&T);
+  cs::MechanismObserverPoles three = poles;
+  three.drives = Eigen::Vector3d(378, 454, 400);
+  EXPECT_THAT_MESSAGE([&] { cs::MechanismObserver(stand, T, 1e-3, three); }, "3 observer poles for the drives, it has 2");
+  cs::MechanismObserverPoles zero = poles;
+  zero.directions[0] = 0;
+  EXPECT_THAT_MESSAGE([&] { cs::MechanismObserver(stand, T, 1e-3, zero); }, "direction 'x' must be positive and finite, got 0 rad/s");
+  cs::MechanismObserverPoles modal = cs::observerPolesFor(cs::paperStandModal(2));
+  modal.modes[0] = -1;
+  EXPECT_THAT_MESSAGE([&] { cs::MechanismObserver(cs::paperStandModal(2), T, 1e-3, modal); }, "mode 2 must be positive and finite, got -1 rad/s");
+  cs::MechanismObserverPoles damped = poles;
+  damped.zeta = 1;
+  EXPECT_THAT_MESSAGE([&] { cs::MechanismObserver(stand, T, 1e-3, damped); }, "zeta must be in [0, 1), got 1");
+  EXPECT_THAT_MESSAGE([&] { cs::MechanismObserver(stand, T, 0.0, poles); }, "sample period must be positive and finite, got 0 s");
+  EXPECT_THAT_MESSAGE([&] { cs::MechanismObserver(stand, T, 1e-3, Eigen::MatrixXd::Zero(6, 2)); }, "the observer gain is 6 x 2, its state and measurement need 6 x 3");
+  Eigen::MatrixXd nan = Eigen::MatrixXd::Zero(6, 3);
+  nan(4, 1) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THAT_MESSAGE([&] { cs::MechanismObserver(stand, T, 1e-3, nan); }, "observer gain entry 10 is not finite");
+  EXPECT_THAT_MESSAGE([&] { cs::MechanismObserver(stand, Eigen::Vector2d(30, 50), 1e-3, poles); }, "the rest tensions leave a net force");
+
+  const cs::MechanismObserver other(cs::paperStandModal(2), T, 1e-3, cs::observerPolesFor(cs::paperStandModal(2)));
+  EXPECT_THAT_MESSAGE([&] { cs::MechanismController(stand, {}, other); }, "has 2 cables, 1 directions and 2 modes, the controller's 'paper stand' 2, 1 and 1");
+  const cs::MechanismObserver slow(stand, T, 2e-3, poles);
+  EXPECT_THAT_MESSAGE([&] { cs::MechanismController(stand, {}, slow); }, "designed for a sample period of 0.002 s, the controller samples at 0.001 s");
+  cs::MechanismControllerSettings s;
+  s.sample_period = -1e-3;
+  EXPECT_THAT_MESSAGE([&] { cs::MechanismController(stand, s); }, "sample period must be positive and finite, got -0.001 s");
+  s = {};
+  s.interval_tolerance = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THAT_MESSAGE([&] { cs::MechanismController(stand, s); }, "interval tolerance must be >= 0");
+}
+
+}  // namespace
