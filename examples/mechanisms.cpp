@@ -9,7 +9,9 @@
 // the cable-force range, the slowest pole and the static tip stiffness with the drives
 // held (structure, cables' elastic and geometric terms). Writes
 // mechanisms_frf.csv, mechanisms_summary.csv, mechanisms_tracking_<preset>.csv,
-// mechanisms_frf.png and mechanisms_tracking.png into --out (default results/). Last the
+// mechanisms_frf.png and mechanisms_tracking.png into --out (default results/). Then the
+// same presets under their sampled controllers at 1 kHz, with the observer's estimate
+// (mechanisms_sampled_<preset>.csv). Last the
 // zero-order milling lobes on the quill's two-direction TCP compliance
 // (milling_lobes_quill4.csv), and the wrench-feasible workspaces and least stiffness of
 // the stand and the quill: workspace_stand.csv, workspace_quill4.csv and workspace.png.
@@ -19,6 +21,7 @@
 #include <cablestiff/io/csv.hpp>
 #include <cablestiff/mechanism.hpp>
 #include <cablestiff/mechanism/loop_linearization.hpp>
+#include <cablestiff/mechanism/sampled_loop.hpp>
 #include <cablestiff/mechanism/tip_paths.hpp>
 #include <cablestiff/sim/mechanism_loop.hpp>
 
@@ -138,6 +141,25 @@ int main(int argc, char** argv) {
   summary.add("F_min [N]", f_min).add("F_max [N]", f_max).add("slowest pole [1/s]", slowest);
   summary.add("K_xx drives held [N/m]", k_xx).add("K_zz drives held (quill; else K_xx) [N/m]", k_zz);
   writeCsv(summary, opt.out + "/mechanisms_summary.csv");
+
+  // The same presets under their sampled controllers at 1 kHz (mechanism/controller.hpp):
+  // the observer estimates the state from the drive angles and the TCP.
+  std::printf("\nsampled loops at 1 kHz, the observer's estimate from the drives and the TCP, the C3 moves\n");
+  std::printf("%-32s %14s %22s\n", "preset", "peak |e| [m]", "cable forces [N]");
+  const auto sampled = [&](const PresetResult& r, const Mechanism<double>& plant, const Mechanism<double>& model,
+                           TensionMethod method, const auto& reference) {
+    MechanismControllerSettings s;
+    s.cascade.method = method;
+    const Series run = runSampledMechanismLoop(plant, MechanismController(model, s), reference, c3.duration());
+    writeCsv(run, opt.out + "/mechanisms_sampled_" + r.name + ".csv");
+    const MechanismRunFigures fig = mechanismRunFigures(run, plant);
+    std::printf("%-32s %14.3e %10.4f..%10.4f\n", r.title.c_str(), fig.peak_error, fig.force_min, fig.force_max);
+  };
+  sampled(presets[0], stand, stand, TensionMethod::preload, along_x);
+  sampled(presets[1], cantilever, stand, TensionMethod::preload, along_x);
+  sampled(presets[2], quill, quill, TensionMethod::improved, diagonal);
+  sampled(presets[3], cantilever, cantilever, TensionMethod::preload, along_x);
+  std::printf("wrote %s/mechanisms_sampled_*.csv\n", opt.out.c_str());
 
   // Frequency responses of the linearised loops: the reference-to-TCP response (x to x;
   // the quill's x to z too) and the compliance at the TCP.

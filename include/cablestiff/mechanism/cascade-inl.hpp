@@ -40,6 +40,9 @@ CABLESTIFF_INLINE MechanismCascade::MechanismCascade(Mechanism<double> model, co
   G_.resize(d, d);
   dG_.resize(d, d);
   gram_ = Eigen::LLT<Eigen::MatrixXd>(d);
+  m_ = Eigen::VectorXd::Zero(layout_.states());
+  r_ = TipReference(d);
+  tcp_ = Eigen::MatrixXd::Zero(5, d);
   tip_acc_ = Vector3<double>::Zero();
 }
 
@@ -59,8 +62,14 @@ CABLESTIFF_INLINE Eigen::VectorXd MechanismCascade::restFilter(Eigen::VectorXd* 
 CABLESTIFF_INLINE void MechanismCascade::evaluate(const Eigen::Ref<const Eigen::VectorXd>& c,
                                                   const Eigen::Ref<const Eigen::VectorXd>& m, const TipReference& r,
                                                   MechanismCascadeOutput& out) {
+  prepare(m, r);
+  laws(c, out);
+}
+
+CABLESTIFF_INLINE void MechanismCascade::prepare(const Eigen::Ref<const Eigen::VectorXd>& m, const TipReference& r) {
   const int N = layout_.cables, d = layout_.directions;
-  const ControlGains& g = settings_.gains;
+  m_ = m;
+  r_.x = r.x, r_.dx = r.dx, r_.ddx = r.ddx, r_.dddx = r.dddx;
   for (int j = 0; j < d; ++j) {
     input_.cart[j] = r.x[j];
     input_.cart_rate[j] = r.dx[j];
@@ -69,7 +78,7 @@ CABLESTIFF_INLINE void MechanismCascade::evaluate(const Eigen::Ref<const Eigen::
   computeCables(model_, data_, m, input_);
   structureMatrix(model_, data_, A_);
 
-  // TCP law and the tip force it asks for; the model's tip acceleration (M1 per mode, the
+  // The TCP law's terms of the state; the model's tip acceleration (M1 per mode, the
   // cables' pull at m and the cart at the reference).
   tip_acc_.setZero();
   for (int j = 0; j < d; ++j) {
@@ -85,52 +94,80 @@ CABLESTIFF_INLINE void MechanismCascade::evaluate(const Eigen::Ref<const Eigen::
       flex += (b.damping * dq + b.stiffness * q + b.participation * r.ddx[j]) / b.mass;
       dflex += (b.damping * ddq + b.stiffness * dq + b.participation * r.dddx[j]) / b.mass;
     }
-    const double e = -w, de = -dw, dde = -ddw;
-    const double A = r.ddx[j] + g.tcp.kp() * e + g.tcp.kd() * de + g.ki * c[N + j];
-    const double dA = r.dddx[j] + g.tcp.kp() * de + g.tcp.kd() * dde + g.ki * e;
-    // w'' = A - x'' solved for the tip force, and its rate.
-    out.wrench[j] = (A - r.ddx[j] + flex) / inverse_mass_[j];
-    rhs_[j] = (dA - r.dddx[j] + dflex) / inverse_mass_[j];
-    out.rates[N + j] = e;
+    tcp_(0, j) = -w, tcp_(1, j) = -dw, tcp_(2, j) = -ddw, tcp_(3, j) = flex, tcp_(4, j) = dflex;
     tip_acc_ += dir.axis * (r.ddx[j] + ddw);
   }
-  const bool preload = settings_.method == TensionMethod::preload;
-  const int reg = distributor_.bounds().regulated;
-  if (preload) distributor_.setRegulatedTension(data_.cables[static_cast<std::size_t>(reg)].force);
-  if (!distributor_.distribute(A_, out.wrench, f_)) {
-    out.feasible = false;
-    return;
-  }
-  out.feasible = true;
-  out.targets = f_;
-  if (preload) out.targets[reg] = settings_.bounds.mean;
-
-  // Cable i's filter and the parts of its derivative along the flow that need no
-  // drive acceleration: chi'' = g . P'' + P'^T H P', L' and the Hessians for A'.
+  // The parts of each cable's chi'' that need no drive acceleration, chi'' = g . P'' +
+  // P'^T H P', and the Hessians for A'.
   for (int i = 0; i < N; ++i) {
     const std::size_t k = static_cast<std::size_t>(i);
     const MechanismCable<double>& cb = data_.cables[k];
     Hv_.col(i) = cableHessianTimes(data_.frames[k], cb.shape, data_.rho[k], data_.tip_rate);
     for (int j = 0; j < d; ++j) dA_(j, i) = -Hv_.col(i).dot(model_.directions[static_cast<std::size_t>(j)].axis);
   }
+}
+
+CABLESTIFF_INLINE bool MechanismCascade::distributeAt(const Eigen::Ref<const Eigen::VectorXd>& c,
+                                                      MechanismCascadeOutput& out) {
+  const int N = layout_.cables, d = layout_.directions;
+  const ControlGains& g = settings_.gains;
+  for (int j = 0; j < d; ++j) {
+    const double e = tcp_(0, j), de = tcp_(1, j), dde = tcp_(2, j);
+    const double A = r_.ddx[j] + g.tcp.kp() * e + g.tcp.kd() * de + g.ki * c[N + j];
+    const double dA = r_.dddx[j] + g.tcp.kp() * de + g.tcp.kd() * dde + g.ki * e;
+    // w'' = A - x'' solved for the tip force, and its rate.
+    out.wrench[j] = (A - r_.ddx[j] + tcp_(3, j)) / inverse_mass_[j];
+    rhs_[j] = (dA - r_.dddx[j] + tcp_(4, j)) / inverse_mass_[j];
+    out.rates[N + j] = e;
+  }
+  const bool preload = settings_.method == TensionMethod::preload;
+  const int reg = distributor_.bounds().regulated;
+  if (preload) distributor_.setRegulatedTension(data_.cables[static_cast<std::size_t>(reg)].force);
+  out.feasible = distributor_.distribute(A_, out.wrench, f_);
+  if (!out.feasible) return false;
+  out.targets = f_;
+  if (preload) out.targets[reg] = settings_.bounds.mean;
+  return true;
+}
+
+CABLESTIFF_INLINE bool MechanismCascade::filterRates(const Eigen::Ref<const Eigen::VectorXd>& c,
+                                                     MechanismCascadeOutput& out) {
+  if (!distributeAt(c, out)) return false;
+  for (int i = 0; i < layout_.cables; ++i) out.rates[i] = filterRate(i, c[i], out.targets[i]);
+  return true;
+}
+
+CABLESTIFF_INLINE void MechanismCascade::laws(const Eigen::Ref<const Eigen::VectorXd>& c, MechanismCascadeOutput& out) {
+  if (!distributeAt(c, out)) return;
+  const ControlGains& g = settings_.gains;
+  const bool preload = settings_.method == TensionMethod::preload;
+  const int reg = distributor_.bounds().regulated;
   // The regulated drive first (its target is constant), then the distribution's rate.
-  const double regulated_rate = preload ? driveLaw(reg, c, m, out, 0.0, g.preload) : 0.0;
+  const double regulated_rate = preload ? driveLaw(reg, c, out, 0.0, g.preload) : 0.0;
   distributionRate(preload ? reg : -1, regulated_rate);
-  for (int i = 0; i < N; ++i)
-    if (!(preload && i == reg)) driveLaw(i, c, m, out, df_[i], g.drive1);
+  for (int i = 0; i < layout_.cables; ++i)
+    if (!(preload && i == reg)) driveLaw(i, c, out, df_[i], g.drive1);
+}
+
+CABLESTIFF_INLINE double MechanismCascade::filterRate(int i, double phid, double T) const {
+  const std::size_t k = static_cast<std::size_t>(i);
+  const CableSpec<double>& spec = model_.cables[k];
+  const MechanismCable<double>& cb = data_.cables[k];
+  const double sr = spec.winding * spec.radius;
+  return ((T * cb.shape.L - spec.kL * cb.chi - spec.bL * cb.dchi) / sr - spec.kL * phid) / spec.bL;
 }
 
 CABLESTIFF_INLINE double MechanismCascade::driveLaw(int i, const Eigen::Ref<const Eigen::VectorXd>& c,
-                                                   const Eigen::Ref<const Eigen::VectorXd>& m,
                                                    MechanismCascadeOutput& out, double dT, const LoopGains& loop) {
   const std::size_t k = static_cast<std::size_t>(i);
   const CableSpec<double>& spec = model_.cables[k];
   const DriveSpec<double>& drive = model_.drives[k];
   const MechanismCable<double>& cb = data_.cables[k];
+  const Eigen::VectorXd& m = m_;
   const double sr = spec.winding * spec.radius, L = cb.shape.L;
   const double T = out.targets[i];
   const double phid = c[i];
-  const double dphid = ((T * L - spec.kL * cb.chi - spec.bL * cb.dchi) / sr - spec.kL * phid) / spec.bL;
+  const double dphid = filterRate(i, phid, T);
   const double ddchi = cb.pull.dot(tip_acc_) + data_.tip_rate.dot(Hv_.col(i));
   const double ddphid = ((dT * L + T * cb.dL - spec.kL * cb.dchi - spec.bL * ddchi) / sr - spec.kL * dphid) / spec.bL;
   const double phi = m[layout_.drive(i)], dphi = m[layout_.rate(layout_.drive(i))];
@@ -177,12 +214,18 @@ CABLESTIFF_INLINE void MechanismCascade::distributionRate(int reg, double regula
   gram_.solveInPlace(dy_);
   df_.setZero();
   for (int c = 0; c < k; ++c) df_[free_[c]] = dAF_.col(c).dot(y_) + AF_.col(c).dot(dy_);
-  free_count_ = k;
 }
 
 CABLESTIFF_INLINE void MechanismCascade::integralSlopes(Eigen::Ref<Eigen::MatrixXd> B) {
+  // The free cables of the last distribution and their Gram matrix G = A_F A_F^T.
+  const Eigen::VectorXi& set = distributor_.activeSet();
+  int k = 0;
+  for (int i = 0; i < layout_.cables; ++i)
+    if (set[i] == 0) free_[k] = i, AF_.col(k++) = A_.col(i);
+  G_.noalias() = AF_.leftCols(k) * AF_.leftCols(k).transpose();
+  gram_.compute(G_);
   B.setZero();
-  for (int c = 0; c < free_count_; ++c) {
+  for (int c = 0; c < k; ++c) {
     const int i = free_[c];
     const CableSpec<double>& spec = model_.cables[static_cast<std::size_t>(i)];
     y_ = AF_.col(c);

@@ -83,11 +83,22 @@ class MechanismCascade {
   /// The laws at filter state c, measured state m (as MechanismLayout) and reference r;
   /// the cart is taken at the reference. On an infeasible wrench `out.feasible` is false:
   /// the wrench and the integrals' rates are set, the filters' other rates and the
-  /// currents are left as they were.
+  /// currents are left as they were. The same as prepare(m, r), then laws(c, out).
   CABLESTIFF_INLINE void evaluate(const Eigen::Ref<const Eigen::VectorXd>& c, const Eigen::Ref<const Eigen::VectorXd>& m,
                                   const TipReference& r, MechanismCascadeOutput& out);
 
-  /// The slopes of the filter rates in the integrals at the last feasible evaluate():
+  /// What the laws need of the measured state m and the reference r, whatever the filter
+  /// state: the cables, the structure matrix, the TCP law's state terms (for a sampled
+  /// controller, which evaluates the laws at two filter states of one sample).
+  CABLESTIFF_INLINE void prepare(const Eigen::Ref<const Eigen::VectorXd>& m, const TipReference& r);
+  /// The laws at filter state c for the prepared state, as evaluate().
+  CABLESTIFF_INLINE void laws(const Eigen::Ref<const Eigen::VectorXd>& c, MechanismCascadeOutput& out);
+  /// The filter rates alone at c for the prepared state (the wrench, the distribution, the
+  /// targets and the rates of `out`; its currents left as they were).
+  /// @return false where the wrench has no tensions within the bounds
+  CABLESTIFF_INLINE bool filterRates(const Eigen::Ref<const Eigen::VectorXd>& c, MechanismCascadeOutput& out);
+
+  /// The slopes of the filter rates in the integrals at the last feasible distribution:
   /// B(i, j) = d phi_id' / d integral(e_j) [rad/s per m s], N x d. At a fixed measured
   /// state and active set the rates are affine in the filter state: slope -kL_i / bL_i
   /// of phi_id' in phi_id, B in the integrals (through the TCP law's KI, the tip force's
@@ -100,9 +111,12 @@ class MechanismCascade {
   /// target's rate dT [N/s] and the inner loop's gains.
   /// @return the cable force's rate F_i' [N/s] with drive i under that current (the
   ///         distribution's rate needs the regulated cable's)
-  CABLESTIFF_INLINE double driveLaw(int i, const Eigen::Ref<const Eigen::VectorXd>& c,
-                                    const Eigen::Ref<const Eigen::VectorXd>& m, MechanismCascadeOutput& out, double dT,
-                                    const LoopGains& loop);
+  CABLESTIFF_INLINE double driveLaw(int i, const Eigen::Ref<const Eigen::VectorXd>& c, MechanismCascadeOutput& out,
+                                    double dT, const LoopGains& loop);
+  /// Cable i's filter rate phi_id' at phi_id with target T [N] (the inverse filter).
+  CABLESTIFF_INLINE double filterRate(int i, double phid, double T) const;
+  /// The TCP law's tip force at the integrals of c, and the distribution of it into out.
+  CABLESTIFF_INLINE bool distributeAt(const Eigen::Ref<const Eigen::VectorXd>& c, MechanismCascadeOutput& out);
 
   /// df_ = d f / dt along the flow for the distribution's last active set: the free
   /// cables solve A_F f_F = w - A_B f_B (f_B the held ones) around the mean,
@@ -121,7 +135,9 @@ class MechanismCascade {
   Eigen::VectorXd inverse_mass_;  // per direction sum_n 1/m_n of the model [1/kg]
   Eigen::VectorXd f_, df_, rhs_, sol_, y_, dy_;
   Eigen::VectorXi free_;
-  int free_count_ = 0;  // cables the last distribution solved for
+  Eigen::VectorXd m_;  // the prepared measured state
+  TipReference r_;     // and reference
+  Eigen::MatrixXd tcp_;  // per direction (column): e, e', e'' [m, m/s, m/s^2], flex, flex' [m/s^2, m/s^3]
   Eigen::Matrix3Xd Hv_;  // column i: cable i's world Hessian times the tip's velocity [1/s]
   Eigen::LLT<Eigen::MatrixXd> gram_;
   Vector3<double> tip_acc_;

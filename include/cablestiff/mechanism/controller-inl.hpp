@@ -115,8 +115,8 @@ CABLESTIFF_INLINE const MechanismCommand& MechanismController::update(double t, 
   const int N = data_.layout.cables, d = data_.layout.directions;
   const Eigen::VectorXd& m = observer_.estimate();
   c_before_ = c_;  // restored if the tensions fail
-  cascade_.evaluate(c_, m, r_, out_);  // f(c_{k-1}) at the estimate
-  bool feasible = out_.feasible;
+  cascade_.prepare(m, r_);
+  bool feasible = cascade_.filterRates(c_, out_);  // f(c_{k-1}) at the estimate
   if (feasible) {
     cascade_.integralSlopes(slopes_);
     const MechanismCascadeSettings& cs = cascade_.settings();
@@ -133,7 +133,7 @@ CABLESTIFF_INLINE const MechanismCommand& MechanismController::update(double t, 
     }
     if (!hold)
       for (int j = 0; j < d; ++j) c_[N + j] += h / 2 * (rates_[N + j] + out_.rates[N + j]);
-    cascade_.evaluate(c_, m, r_, out_);  // the outputs at t_k
+    cascade_.laws(c_, out_);  // the outputs at t_k
     feasible = out_.feasible;
   }
   if (!feasible) {
