@@ -123,9 +123,9 @@ TEST(MechanismObserver, ErrorPolesAreWhereTheyArePlaced) {
 
 // Each controller in its own sampled loop on the same plant (the generic equations,
 // mechanismFlow): the generic controller on paperStand() against the stand's
-// CascadeController. From an offset at rest they are the same arithmetic but for its
-// order; along the C3 moves the two observers' RK4 predictions differ, the stand's in
-// the world frame and the generic one in the cart's, so the loops differ by O(Ts^4).
+// CascadeController, from an offset at rest and along the C3 moves, at Ts and Ts/2. Both
+// observers take their RK4 step in the world frame, so the two are the same arithmetic
+// but for its order.
 struct LoopDifference {
   double currents = 0, tcp = 0;
 };
@@ -165,13 +165,13 @@ TEST(MechanismController, OnThePapersStandItIsTheStandsController) {
   const LoopDifference c3 = againstTheStandsController(moves, tip, 0.0, 1e-3);
   const LoopDifference half = againstTheStandsController(moves, tip, 0.0, 0.5e-3);
   std::printf("generic against the stand's controller: 0.1 mm off at rest %.2e A, %.2e m; C3 moves %.2e A, %.2e m; "
-              "at Ts/2 %.2e A, %.2e m (ratio %.1f)\n",
-              rest.currents, rest.tcp, c3.currents, c3.tcp, half.currents, half.tcp, c3.tcp / half.tcp);
-  EXPECT_LT(rest.currents, 5e-11);  // of 3.3 A: rounding, 4.9e-12 measured
-  EXPECT_LT(rest.tcp, 1e-14);       // 1.9e-16 measured
-  EXPECT_LT(c3.tcp, 1.5e-8);        // 5.5e-9 measured, of a peak TCP error of 1.2e-5 m
-  EXPECT_LT(c3.currents, 1.5e-4);   // 5.9e-5 measured, of 2.6 A
-  EXPECT_GT(c3.tcp / half.tcp, 12.0);  // O(Ts^4): 16; 18.6 measured
+              "at Ts/2 %.2e A, %.2e m\n",
+              rest.currents, rest.tcp, c3.currents, c3.tcp, half.currents, half.tcp);
+  // Rounding: 4.6-6.1e-12 A of currents up to 3.3 A, 1.4-2.0e-16 m of the TCP.
+  for (const LoopDifference* d : {&rest, &c3, &half}) {
+    EXPECT_LT(d->currents, 3e-11);
+    EXPECT_LT(d->tcp, 1e-14);
+  }
 }
 
 // What a step reports: a measurement that is not a number is not used (the observer

@@ -493,7 +493,7 @@ TEST(Spillover, AControllerAndObserverThatKnowTheModes) {
     std::printf("\n  C3 moves: peak TCP error %.3e m (lumped %.3e m), cable forces %.3f..%.3f N (%.3f..%.3f N)\n",
                 known.peak_error, blind.peak_error, known.force_min, known.force_max, blind.force_min, blind.force_max);
     EXPECT_LT(rest.spectral_radius, 1.0);
-    // The model of the modes halves the peak error on two modes (0.54 measured) and still
+    // The model of the modes halves the peak error on two modes (0.55 measured) and still
     // lowers it on three (0.91).
     EXPECT_LT(known.peak_error, (M == 2 ? 0.65 : 0.97) * blind.peak_error);
     // And the cable forces swing less: 2.9 N against 7.9 N.

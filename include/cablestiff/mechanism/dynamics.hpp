@@ -213,20 +213,15 @@ void mechanismRhs(const Mechanism<Scalar>& m, MechanismData<Scalar>& data, const
   }
 }
 
-/// One classical RK4 step of M1-M4 over h [s] from x into `out`, with the inputs u[0],
-/// u[1], u[2] at the step's start, middle and end; k is the workspace (four stage rates
-/// and a stage state), each sized for the state. The stages combine as
-/// control/observer.hpp's rk4 does.
-/// @return false, `out` untouched, where a stage's cables do not reach
-template <class S>
-bool mechanismRk4Step(const Mechanism<S>& m, MechanismData<S>& data, const MechanismInput<S> (&u)[3],
-                      const DynamicVector<S>& x, double h, DynamicVector<S> (&k)[5], DynamicVector<S>& out) {
+/// One classical RK4 step over h [s] of x' = f from x into `out`, the rate given as
+/// rate(stage, at, d) -> bool (d = f at state `at`; stage 0, 1, 2 the step's start, middle
+/// and end; false where f does not exist there); k is the workspace (four stage rates and
+/// a stage state), each sized for the state. The stages combine as control/observer.hpp's
+/// rk4 does.
+/// @return false, `out` untouched, where a stage's rate does not exist
+template <class S, class Rate>
+bool rk4Step(const Rate& rate, const DynamicVector<S>& x, double h, DynamicVector<S> (&k)[5], DynamicVector<S>& out) {
   DynamicVector<S>& y = k[4];
-  const auto rate = [&](int stage, const DynamicVector<S>& at, DynamicVector<S>& d) {
-    if (!cablesReach(m, data, at, u[stage].cart)) return false;
-    mechanismRhs(m, data, at, u[stage], d);
-    return true;
-  };
   const auto along = [&](const DynamicVector<S>& d, double c) {  // y = x + c d
     for (Eigen::Index i = 0; i < x.size(); ++i) y[i] = x[i] + c * d[i];
   };
@@ -240,6 +235,20 @@ bool mechanismRk4Step(const Mechanism<S>& m, MechanismData<S>& data, const Mecha
   for (Eigen::Index i = 0; i < x.size(); ++i)
     out[i] = x[i] + (h / 6) * (k[0][i] + 2 * k[1][i] + 2 * k[2][i] + k[3][i]);
   return true;
+}
+
+/// One RK4 step (rk4Step) of M1-M4 with the inputs u[0], u[1], u[2] at the step's start,
+/// middle and end.
+/// @return false, `out` untouched, where a stage's cables do not reach
+template <class S>
+bool mechanismRk4Step(const Mechanism<S>& m, MechanismData<S>& data, const MechanismInput<S> (&u)[3],
+                      const DynamicVector<S>& x, double h, DynamicVector<S> (&k)[5], DynamicVector<S>& out) {
+  const auto rate = [&](int stage, const DynamicVector<S>& at, DynamicVector<S>& d) {
+    if (!cablesReach(m, data, at, u[stage].cart)) return false;
+    mechanismRhs(m, data, at, u[stage], d);
+    return true;
+  };
+  return rk4Step(rate, x, h, k, out);
 }
 
 }  // namespace cablestiff

@@ -86,6 +86,8 @@ CABLESTIFF_INLINE MechanismObserver::MechanismObserver(Mechanism<double> model, 
     }
   x_ = rest_.state;
   pred_ = x_;
+  world_ = x_;
+  cart_frame_ = x_;
   e_ = Eigen::VectorXd::Zero(ny);
   for (MechanismInput<double>& u : stage_) u = MechanismInput<double>(model_);
   for (Eigen::VectorXd& k : k_) k = Eigen::VectorXd::Zero(n);
@@ -104,13 +106,37 @@ CABLESTIFF_INLINE void MechanismObserver::measure(const Eigen::Ref<const Eigen::
 }
 
 CABLESTIFF_INLINE bool MechanismObserver::propagate(const MechanismIntervalInputs& in, double h) {
+  const MechanismLayout& l = data_.layout;
   for (int s = 0; s < 3; ++s) {
     stage_[s].currents = in.currents;
     stage_[s].cart = in.cart[s].x;
     stage_[s].cart_rate = in.cart[s].dx;
     stage_[s].cart_acceleration = in.cart[s].ddx;
   }
-  return mechanismRk4Step(model_, data_, stage_, x_, h, k_, pred_);
+  // In the world frame the first mode of each direction carries the cart's displacement,
+  // p_j1 = q_j1 + x_j (the equations and rates in the cart's frame, shifted).
+  const auto shift = [&](Eigen::VectorXd& v, const TipReference& cart, double sign) {
+    for (int j = 0; j < l.directions; ++j) {
+      v[l.mode(j, 0)] += sign * cart.x[j];
+      v[l.rate(l.mode(j, 0))] += sign * cart.dx[j];
+    }
+  };
+  const auto rate = [&](int s, const Eigen::VectorXd& p, Eigen::VectorXd& d) {
+    cart_frame_ = p;
+    shift(cart_frame_, in.cart[s], -1);
+    if (!cablesReach(model_, data_, cart_frame_, stage_[s].cart)) return false;
+    mechanismRhs(model_, data_, cart_frame_, stage_[s], d);
+    for (int j = 0; j < l.directions; ++j) {
+      d[l.mode(j, 0)] += in.cart[s].dx[j];
+      d[l.rate(l.mode(j, 0))] += in.cart[s].ddx[j];
+    }
+    return true;
+  };
+  world_ = x_;
+  shift(world_, in.cart[0], +1);
+  if (!rk4Step(rate, world_, h, k_, pred_)) return false;
+  shift(pred_, in.cart[2], -1);
+  return true;
 }
 
 CABLESTIFF_INLINE bool MechanismObserver::predict(const MechanismIntervalInputs& in, double h) {

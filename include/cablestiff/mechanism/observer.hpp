@@ -5,7 +5,10 @@
 /// stand measures, each drive's angle and the TCP's deflection along each direction,
 ///   y = C x = (phi_1..phi_N, w_1..w_d),   w_j = sum_n q_jn   [rad, m];
 /// predict over the interval h: one classical RK4 step of M1-M4 under the held currents,
-/// the cart at the reference at the step's start, middle and end;
+/// the cart at the reference at the step's start, middle and end, taken in the world
+/// frame as the stand's observer does (the first mode of each direction carries the
+/// cart's displacement; in the cart's frame the step differs by O(h^5) where the
+/// reference moves);
 /// correct:  x = x+ + L (y - C x+).
 /// The gain is the caller's or placeMechanismObserverPoles', designed on the one-step
 /// map's Jacobian Phi at the model's pre-loaded rest (automatic differentiation):
@@ -98,7 +101,7 @@ class MechanismObserver {
   MechanismData<double> data_;
   MechanismRest<double> rest_;
   Eigen::MatrixXd L_;
-  Eigen::VectorXd x_, pred_, e_;
+  Eigen::VectorXd x_, pred_, e_, world_, cart_frame_;
   MechanismInput<double> stage_[3];
   Eigen::VectorXd k_[5];
 };
