@@ -11,7 +11,9 @@
 // mechanisms_frf.csv, mechanisms_summary.csv, mechanisms_tracking_<preset>.csv,
 // mechanisms_frf.png and mechanisms_tracking.png into --out (default results/). Then the
 // same presets under their sampled controllers at 1 kHz, with the observer's estimate
-// (mechanisms_sampled_<preset>.csv). Last the
+// (mechanisms_sampled_<preset>.csv), the presets' mechanism files
+// (mechanism_<preset>.json) and, with --mechanism FILE, one's own mechanism under its
+// sampled controller (mechanisms_sampled_file.csv). Last the
 // zero-order milling lobes on the quill's two-direction TCP compliance
 // (milling_lobes_quill4.csv), and the wrench-feasible workspaces and least stiffness of
 // the stand and the quill: workspace_stand.csv, workspace_quill4.csv and workspace.png.
@@ -19,6 +21,7 @@
 #include <cablestiff/analysis/milling.hpp>
 #include <cablestiff/analysis/workspace.hpp>
 #include <cablestiff/io/csv.hpp>
+#include <cablestiff/io/mechanism_json.hpp>
 #include <cablestiff/mechanism.hpp>
 #include <cablestiff/mechanism/loop_linearization.hpp>
 #include <cablestiff/mechanism/sampled_loop.hpp>
@@ -29,6 +32,7 @@
 #include <cmath>
 #include <complex>
 #include <cstdio>
+#include <fstream>
 #include <string>
 #include <utility>
 #include <vector>
@@ -91,7 +95,11 @@ int main(int argc, char** argv) {
   const auto opt = examples::parseOptions(
       argc, argv,
       "The paper's stand, the stand on a three-mode cantilever and the four-cable quill under the generic cascade: "
-      "tracking, cable forces, frequency responses and static stiffness side by side.");
+      "tracking, cable forces, frequency responses and static stiffness side by side.",
+      {},
+      {{"--mechanism", "",
+        "a mechanism file of your own (JSON, as this program writes mechanism_<preset>.json): run under its sampled "
+        "controller too"}});
   const Parameters<double>& p = opt.params;
   const MoveSequence c3 = defaultMoves(MoveProfile::c3);
   const Mechanism<double> stand = paperStand(p), cantilever = paperStandModal(3, {}, p), quill = quill4(p);
@@ -160,6 +168,41 @@ int main(int argc, char** argv) {
   sampled(presets[2], quill, quill, TensionMethod::improved, diagonal);
   sampled(presets[3], cantilever, cantilever, TensionMethod::preload, along_x);
   std::printf("wrote %s/mechanisms_sampled_*.csv\n", opt.out.c_str());
+
+  // The presets' mechanism files (io/mechanism_json.hpp), templates for one's own; and one's
+  // own, if given, under its sampled controller along the C3 moves in its first direction.
+  for (const auto& [name, m] : {std::pair<const char*, const Mechanism<double>*>{"stand", &stand},
+                                {"cantilever3", &cantilever}, {"quill4", &quill}}) {
+    std::ofstream file(opt.out + "/mechanism_" + name + ".json");
+    writeMechanismJson(file, *m);
+    file << "\n";
+  }
+  std::printf("wrote %s/mechanism_stand.json, mechanism_cantilever3.json and mechanism_quill4.json\n",
+              opt.out.c_str());
+  if (!opt.text("--mechanism").empty()) {
+    Mechanism<double> mine;
+    try {
+      mine = readMechanismJson(opt.text("--mechanism"));
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "--mechanism: %s\n", e.what());
+      return 2;
+    }
+    const MechanismLayout l(mine);
+    const TensionMethod method = l.cables == l.directions + 1 ? TensionMethod::preload : TensionMethod::improved;
+    PresetResult r;
+    r.name = "file", r.title = mine.name;
+    const MovesAlong along_first{c3, Eigen::VectorXd::Unit(l.directions, 0)};
+    sampled(r, mine, mine, method, along_first);
+    MechanismData<double> data(mine);
+    Eigen::VectorXd T;
+    MechanismCascadeSettings settings;
+    settings.method = method;
+    MechanismCascade(mine, settings).restFilter(&T);
+    computeCables(mine, data, mechanismRest(mine, T).state, MechanismInput<double>(mine));
+    const Eigen::MatrixXd K = tipStiffness(mine, data).total();
+    std::printf("'%s': %d cables, %d directions, %d modes; tip stiffness at rest, drives held, K_00 = %.6g N/m\n",
+                mine.name.c_str(), l.cables, l.directions, l.modes, K(0, 0));
+  }
 
   // Frequency responses of the linearised loops: the reference-to-TCP response (x to x;
   // the quill's x to z too) and the compliance at the TCP.

@@ -1,5 +1,5 @@
 // Writes the fuzz targets' seed inputs into DIR/<target>/: the library's own parameters
-// file and CSV tables, a free-vibration record and two short drive sweeps of the
+// file, the mechanism presets' files and CSV tables, a free-vibration record and two short drive sweeps of the
 // paper's stand (identification/experiments.hpp), in the targets' input formats.
 // Usage: make_seeds DIR
 
@@ -15,6 +15,8 @@
 #include "cablestiff/io/csv.hpp"
 #include "cablestiff/io/frf_csv.hpp"
 #include "cablestiff/io/json.hpp"
+#include "cablestiff/io/mechanism_json.hpp"
+#include "cablestiff/mechanism/presets.hpp"
 
 namespace {
 
@@ -55,6 +57,20 @@ int main(int argc, char** argv) {
   const std::size_t depth = 50000;
   write(dir / "fuzz_parameters_json" / "deep.json",
         "{\"m\": " + std::string(depth, '[') + std::string(depth, ']') + "}");
+
+  Mechanism<double> quill = quill4();
+  quill.drives[0].current_limit = 10;
+  quill.drives[1].coulomb = 0.01;
+  quill.cables[2].law = CableLaw::tensionOnly;
+  const Mechanism<double> presets[] = {paperStand(), paperStandModal(3), quill};
+  const char* names[] = {"stand.json", "cantilever3.json", "quill4.json"};
+  for (int k = 0; k < 3; ++k) {
+    std::ostringstream os;
+    writeMechanismJson(os, presets[k]);
+    write(dir / "fuzz_mechanism_json" / names[k], os.str());
+  }
+  write(dir / "fuzz_mechanism_json" / "deep.json",
+        "{\"mechanism\": {\"tip\": " + std::string(depth, '[') + std::string(depth, ']') + "}}");
 
   Series t;
   t.add("t [s]", {0, 1e-3, 2e-3})

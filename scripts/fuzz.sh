@@ -7,7 +7,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 usage() { echo "usage: scripts/fuzz.sh [--runs N | --time SECONDS] [TARGET...]" >&2; exit 2; }
-all=(fuzz_parameters_json fuzz_csv fuzz_beam_identification fuzz_drive_identification)
+all=(fuzz_parameters_json fuzz_mechanism_json fuzz_csv fuzz_beam_identification fuzz_drive_identification)
 limit="-max_total_time=30"
 chosen=()
 while [ $# -gt 0 ]; do
@@ -28,10 +28,10 @@ CXX=${CXX_FUZZ:-clang++} cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DCMA
 cmake --build "$build" -j "$(nproc)"
 "$build/fuzz/make_seeds" "$build/seeds"
 
-# target and its largest input [bytes]: the JSON one must reach nesting deeper than a
+# target and its largest input [bytes]: the JSON ones must reach nesting deeper than a
 # recursive parser survives under ASan (about 8,000 levels).
 targets=()
-for entry in fuzz_parameters_json:262144 fuzz_csv:65536 fuzz_beam_identification:65536 fuzz_drive_identification:65536; do
+for entry in fuzz_parameters_json:262144 fuzz_mechanism_json:262144 fuzz_csv:65536 fuzz_beam_identification:65536 fuzz_drive_identification:65536; do
   if [ ${#chosen[@]} -eq 0 ] || [[ " ${chosen[*]} " == *" ${entry%%:*} "* ]]; then targets+=("$entry"); fi
 done
 run() {  # run TARGET MAX_LEN: one libFuzzer run, its log in build-fuzz/TARGET.log

@@ -33,6 +33,7 @@ cablestiff_add_test(test_plant LABEL unit)
 cablestiff_add_test(test_mechanism LABEL unit SUNDIALS)
 cablestiff_add_test(test_mechanism_cascade LABEL unit SUNDIALS)
 cablestiff_add_test(test_mechanism_controller LABEL unit)
+cablestiff_add_test(test_mechanism_file LABEL unit JSON)
 cablestiff_add_test(test_tension_distribution LABEL unit)
 cablestiff_add_test(test_workspace LABEL unit)
 cablestiff_add_test(test_integrator LABEL unit SUNDIALS)
@@ -300,6 +301,13 @@ if(TARGET mechanisms)
             "-DFILES=mechanisms_frf.csv;mechanisms_summary.csv;mechanisms_tracking_stand.csv;mechanisms_tracking_cantilever3.csv;mechanisms_tracking_cantilever3_modal.csv;mechanisms_tracking_quill4.csv;mechanisms_tracking_quill4_circle.csv;workspace_stand.csv;workspace_quill4.csv;milling_lobes_quill4.csv"
             "-DFIGURES=mechanisms_frf.png;mechanisms_tracking.png;workspace.png" -P ${CMAKE_CURRENT_SOURCE_DIR}/run_example.cmake)
   set_tests_properties(example_mechanisms PROPERTIES LABELS scenario TIMEOUT 300)
+  # One's own mechanism from its file: a third cable, tension-only, from above.
+  add_test(NAME example_mechanisms_from_a_file
+    COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:mechanisms> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/example-mechanisms-file
+            "-DARGS=--mechanism;${CMAKE_CURRENT_SOURCE_DIR}/data/mechanism_three_cables.json"
+            "-DFILES=mechanisms_sampled_file.csv;mechanism_stand.json;mechanism_quill4.json"
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/run_example.cmake)
+  set_tests_properties(example_mechanisms_from_a_file PROPERTIES LABELS scenario TIMEOUT 300)
 endif()
 
 # The controller in real time at 1 kHz for 5 s prints and writes its timing table (no

@@ -15,6 +15,7 @@
 #include <Eigen/Core>
 
 #include "cablestiff/mechanism/cable_geometry.hpp"
+#include "cablestiff/mechanism/parameter_table.hpp"
 
 namespace cablestiff {
 
