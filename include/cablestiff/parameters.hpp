@@ -6,6 +6,7 @@
 #include <cmath>
 #include <exception>
 #include <initializer_list>
+#include <random>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -83,6 +84,14 @@ inline void requirePositiveFinite(const char* context,
 }
 
 }  // namespace detail
+
+/// A Monte Carlo deviation factor 1 + delta u, u uniform in [-1, 1) from the raw
+/// mt19937_64 stream (53-bit fractions, so that a seed gives the same factors on every
+/// platform, which std::uniform_real_distribution does not promise).
+inline double deviationFactor(std::mt19937_64& rng, double delta) {
+  const double u = static_cast<double>(rng() >> 11) * 0x1.0p-53;  // [0, 1)
+  return 1 + delta * (2 * u - 1);
+}
 
 /// Paper eq. 8: the reduced beam of tip stiffness k [N/m] with undamped eigenfrequency
 /// f [Hz] and damping ratio zeta: m = k / (2 pi f)^2, b = 2 zeta (2 pi f) m.

@@ -8,7 +8,6 @@
 /// threads.
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <exception>
@@ -16,10 +15,10 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "cablestiff/analysis/feasibility.hpp"
+#include "cablestiff/analysis/parallel.hpp"
 #include "cablestiff/analysis/stiffness.hpp"
 
 namespace cablestiff {
@@ -90,27 +89,9 @@ inline DesignResult evaluateDesign(const Design& d, const DesignStudySettings& s
 /// Evaluates every design, spread over s.threads threads (each takes the next design
 /// not taken yet; results land at their design's index).
 inline std::vector<DesignResult> runDesignStudy(const std::vector<Design>& designs, const DesignStudySettings& s) {
-  if (s.threads < 0) {
-    std::ostringstream os;
-    os << "cablestiff: design study: threads must be >= 0 (0: all cores), got " << s.threads;
-    throw std::invalid_argument(os.str());
-  }
   std::vector<DesignResult> results(designs.size());
-  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
-  const std::size_t n = std::min<std::size_t>(s.threads > 0 ? static_cast<std::size_t>(s.threads) : cores,
-                                              std::max<std::size_t>(1, designs.size()));
-  std::atomic<std::size_t> next{0};
-  const auto work = [&] {
-    while (true) {
-      const std::size_t i = next.fetch_add(1);
-      if (i >= designs.size()) return;
-      results[i] = evaluateDesign(designs[i], s);
-    }
-  };
-  std::vector<std::thread> pool;
-  for (std::size_t k = 1; k < n; ++k) pool.emplace_back(work);
-  work();
-  for (std::thread& t : pool) t.join();
+  forEachIndex(designs.size(), s.threads, "design study",
+               [&](std::size_t i) { results[i] = evaluateDesign(designs[i], s); });
   return results;
 }
 
@@ -158,15 +139,12 @@ inline std::vector<Design> monteCarloDesigns(const Design& nominal, double delta
   }
   if (n < 0) throw std::invalid_argument("cablestiff: Monte Carlo sample count must be >= 0");
   std::mt19937_64 rng(seed);
-  const auto factor = [&] {
-    const double u = static_cast<double>(rng() >> 11) * 0x1.0p-53;  // [0, 1)
-    return 1 + delta * (2 * u - 1);
-  };
   std::vector<Design> out;
   for (int i = 0; i < n; ++i) {
     Design d = nominal;
     Parameters<double>& p = d.plant;
-    for (double* c : {&p.m, &p.k, &p.b, &p.kL, &p.bL, &p.I1, &p.I2, &p.kt1, &p.kt2, &p.bM1, &p.bM2}) *c *= factor();
+    for (double* c : {&p.m, &p.k, &p.b, &p.kL, &p.bL, &p.I1, &p.I2, &p.kt1, &p.kt2, &p.bM1, &p.bM2})
+      *c *= deviationFactor(rng, delta);
     out.push_back(d);
   }
   return out;

@@ -240,9 +240,8 @@ void setParameter(Mechanism<Scalar>& m, const std::string& key, const Scalar& v)
 }
 
 /// A Monte Carlo sample of `m`: each constant named in `deviations` (key, delta)
-/// multiplied by 1 + delta u, u uniform in [-1, 1) from the raw mt19937_64 stream (53-bit
-/// fractions, so that a seed gives the same sample on every platform), in the order
-/// given; the others as they are. Not validated: a sample of a geometry may not be a
+/// multiplied by deviationFactor (1 + delta u, u uniform in [-1, 1); a seed gives the same
+/// sample on every platform), in the order given; the others as they are. Not validated: a sample of a geometry may not be a
 /// mechanism (validate() it, or let its evaluation say why).
 /// @throws std::invalid_argument for an unknown key or a delta outside [0, 1).
 inline Mechanism<double> perturbedMechanism(Mechanism<double> m,
@@ -254,8 +253,7 @@ inline Mechanism<double> perturbedMechanism(Mechanism<double> m,
       os << "cablestiff: the deviation of '" << key << "' must be in [0, 1), got " << delta;
       throw std::invalid_argument(os.str());
     }
-    const double u = static_cast<double>(rng() >> 11) * 0x1.0p-53;  // [0, 1)
-    setParameter(m, key, parameter(m, key) * (1 + delta * (2 * u - 1)));
+    setParameter(m, key, parameter(m, key) * deviationFactor(rng, delta));
   }
   return m;
 }
