@@ -220,6 +220,20 @@ TEST(MechanismController, InfeasibleTensionsHoldTheCommand) {
   EXPECT_TRUE(cmd.infeasible);
   EXPECT_EQ(ctl.filters(), filters);
   EXPECT_EQ(cmd.currents, currents);
+
+  // In a run, the first such sample ends it with the time, the wrench and the bounds.
+  const cs::MovesAlong moves{cs::defaultMoves(cs::MoveProfile::c3), Eigen::VectorXd::Ones(1)};
+  try {
+    cs::runSampledMechanismLoop(cs::paperStand(), cs::MechanismController(cs::paperStand(), s), moves, 1.7);
+    ADD_FAILURE() << "no error for a window of 0.1 N";
+  } catch (const cs::InfeasibleTensionsAt& e) {
+    std::printf("%s\n", e.what());
+    EXPECT_NE(std::string(e.what()).find("no cable tensions within [29.95, 30.05] N give the tip force ("),
+              std::string::npos);
+    EXPECT_GT(e.time(), 0.0);
+    EXPECT_EQ(e.bounds().max, 30.05);
+    EXPECT_EQ(e.wrench().size(), 1);
+  }
 }
 
 TEST(MechanismController, BadInputNamesTheValue) {

@@ -19,22 +19,6 @@
 
 namespace cablestiff {
 
-/// The cascade could not distribute the tip force it asked for, at time t.
-class InfeasibleTensionsAt : public InfeasibleTensions {
- public:
-  InfeasibleTensionsAt(double t, const InfeasibleTensions& e)
-      : InfeasibleTensions(message(t, e), e.wrench(), e.bounds()), t_(t) {}
-  double time() const { return t_; }  ///< [s]
-
- private:
-  static std::string message(double t, const InfeasibleTensions& e) {
-    std::ostringstream os;
-    os << e.what() << " at t = " << t << " s";
-    return os.str();
-  }
-  double t_;
-};
-
 /// @tparam PlantSize  the plant's state length 2 (N + d M)
 /// @tparam FilterSize the cascade's filter length N + d
 /// @tparam ReferenceFn callable reference(t, TipReference& r) filling r (d entries each)
@@ -88,14 +72,7 @@ class MechanismLoop {
     reference_(t, r_);
     seen(x);
     cascade_.evaluate(x.template tail<FilterSize>(), seen_, r_, out_);
-    if (!out_.feasible) {
-      std::ostringstream os;
-      const TensionBounds& b = cascade_.settings().bounds;
-      os << "cablestiff: no cable tensions within [" << b.min << ", " << b.max << "] N give the tip force (";
-      for (Eigen::Index j = 0; j < out_.wrench.size(); ++j) os << (j ? ", " : "") << out_.wrench[j];
-      os << ") N";
-      throw InfeasibleTensionsAt(t, InfeasibleTensions(os.str(), out_.wrench, b));
-    }
+    if (!out_.feasible) throw InfeasibleTensionsAt(t, infeasibleTensions(out_.wrench, cascade_.settings().bounds));
     input_.currents = out_.currents;
     input_.tip_force = tip_force_;
     input_.cart = r_.x;

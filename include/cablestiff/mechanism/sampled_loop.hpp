@@ -68,8 +68,9 @@ Eigen::VectorXd mechanismFlow(const Mechanism<double>& plant, MechanismData<doub
 /// sampling every Ts for `duration` [s], the plant by `steps` RK4 steps per sample.
 /// Records at every sample, after the controller's step, the columns of
 /// MechanismRunRecord (mechanism/run_record.hpp), the currents those held from then on.
-/// @throws std::invalid_argument for another layout; std::runtime_error naming the time
-///         of a sample the controller did not take regularly or found no tensions for.
+/// @throws std::invalid_argument for another layout; InfeasibleTensionsAt where the
+///         controller found no tensions (the time, the wrench and the bounds);
+///         std::runtime_error naming the time of a sample it did not take regularly.
 template <class ReferenceFn>
 Series runSampledMechanismLoop(const Mechanism<double>& plant, MechanismController controller,
                                const ReferenceFn& reference, double duration, int steps = 128) {
@@ -99,10 +100,12 @@ Series runSampledMechanismLoop(const Mechanism<double>& plant, MechanismControll
       for (int i = 0; i < l.cables; ++i) y[i] = x[l.drive(i)];
       for (int j = 0; j < l.directions; ++j) y[l.cables + j] = tipDeflection(l, x, j);
       const MechanismCommand& cmd = controller.step(t, y, reference);
-      if (!cmd.status.regular() || cmd.infeasible) {
+      if (cmd.infeasible)
+        throw InfeasibleTensionsAt(
+            t, infeasibleTensions(controller.output().wrench, controller.cascade().settings().bounds));
+      if (!cmd.status.regular()) {
         std::ostringstream os;
-        os << "cablestiff: the sampled controller did not take the sample at t = " << t << " s"
-           << (cmd.infeasible ? " (no tensions within the bounds)" : "");
+        os << "cablestiff: the sampled controller did not take the sample at t = " << t << " s";
         throw std::runtime_error(os.str());
       }
     }

@@ -73,11 +73,7 @@ CABLESTIFF_INLINE Eigen::VectorXd TensionDistributor::tensionsFor(const Eigen::R
                                                                   const Eigen::Ref<const Eigen::VectorXd>& w) {
   Eigen::VectorXd f(N_);
   if (distribute(A, w, f)) return f;
-  std::ostringstream os;
-  os << "cablestiff: no cable tensions within [" << bounds_.min << ", " << bounds_.max << "] N give the tip force (";
-  for (Eigen::Index j = 0; j < w.size(); ++j) os << (j ? ", " : "") << w[j];
-  os << ") N";
-  throw InfeasibleTensions(os.str(), w, bounds_);
+  throw infeasibleTensions(w, bounds_);
 }
 
 CABLESTIFF_INLINE bool TensionDistributor::finish(bool found, Eigen::Ref<Eigen::VectorXd> f) {

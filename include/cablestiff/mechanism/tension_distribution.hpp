@@ -19,6 +19,7 @@
 /// nothing and throws nothing (the controller's real-time step); tensionsFor() is the
 /// throwing form for analysis.
 
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -52,6 +53,32 @@ class InfeasibleTensions : public std::runtime_error {
  private:
   Eigen::VectorXd wrench_;
   TensionBounds bounds_;
+};
+
+/// The error for a wrench w [N] that no tensions within `bounds` give: "no cable tensions
+/// within [min, max] N give the tip force (w_1, ...) N".
+inline InfeasibleTensions infeasibleTensions(const Eigen::VectorXd& w, const TensionBounds& bounds) {
+  std::ostringstream os;
+  os << "cablestiff: no cable tensions within [" << bounds.min << ", " << bounds.max << "] N give the tip force (";
+  for (Eigen::Index j = 0; j < w.size(); ++j) os << (j ? ", " : "") << w[j];
+  os << ") N";
+  return InfeasibleTensions(os.str(), w, bounds);
+}
+
+/// The cascade could not distribute the tip force it asked for, at time t.
+class InfeasibleTensionsAt : public InfeasibleTensions {
+ public:
+  InfeasibleTensionsAt(double t, const InfeasibleTensions& e)
+      : InfeasibleTensions(message(t, e), e.wrench(), e.bounds()), t_(t) {}
+  double time() const { return t_; }  ///< [s]
+
+ private:
+  static std::string message(double t, const InfeasibleTensions& e) {
+    std::ostringstream os;
+    os << e.what() << " at t = " << t << " s";
+    return os.str();
+  }
+  double t_;
 };
 
 /// The structure matrix A (d x N) at the state `data` was last evaluated at:
