@@ -60,7 +60,7 @@ struct DesignStudySettings {
 /// Evaluates one design (no exception escapes: a failure is reported in the result).
 inline DesignResult evaluateDesign(const Design& d, const DesignStudySettings& s) {
   DesignResult r;
-  try {
+  r.ok = reportingFailure(r.error, [&] {
     ClosedLoopOptions o = s.base;
     o.mode = s.mode;
     o.controller_model = d.model;
@@ -77,12 +77,7 @@ inline DesignResult evaluateDesign(const Design& d, const DesignStudySettings& s
     r.rms_error = run.rmsError();
     r.demand = feasibility(run);
     r.slack_intervals = run.slack.size();
-    r.ok = true;
-  } catch (const std::exception& e) {
-    r.error = e.what();
-  } catch (...) {
-    r.error = "unknown exception";
-  }
+  });
   return r;
 }
 

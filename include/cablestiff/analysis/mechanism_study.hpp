@@ -14,7 +14,6 @@
 
 #include <cmath>
 #include <cstdint>
-#include <exception>
 #include <random>
 #include <sstream>
 #include <stdexcept>
@@ -61,7 +60,7 @@ struct MechanismStudySettings {
 /// Evaluates one design (no exception escapes: a failure is reported in the result).
 inline MechanismDesignResult evaluateMechanismDesign(const MechanismDesign& d, const MechanismStudySettings& s) {
   MechanismDesignResult r;
-  try {
+  r.ok = reportingFailure(r.error, [&] {
     const MechanismController controller(d.model, d.controller);
     r.spectral_radius = sampledMechanismLoopRest(d.plant, controller).spectral_radius;
     const MovesAlong along{s.moves, Eigen::VectorXd::Unit(d.plant.directionCount(), 0)};
@@ -74,12 +73,7 @@ inline MechanismDesignResult evaluateMechanismDesign(const MechanismDesign& d, c
     const Eigen::MatrixXd K = tipStiffness(d.plant, data).total();
     r.least_stiffness =
         Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>((K + K.transpose()) / 2, Eigen::EigenvaluesOnly).eigenvalues()[0];
-    r.ok = true;
-  } catch (const std::exception& e) {
-    r.error = e.what();
-  } catch (...) {
-    r.error = "unknown exception";
-  }
+  });
   return r;
 }
 

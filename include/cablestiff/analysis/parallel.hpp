@@ -1,13 +1,17 @@
 #pragma once
 /// @file analysis/parallel.hpp
-/// The studies' thread pool: every index of a range to a function, each thread taking the
-/// next index not taken yet, so that the results land at their index whatever the threads.
+/// What the design studies share: a thread pool that gives every index of a range to a
+/// function, each thread taking the next index not taken yet, so that the results land
+/// at their index whatever the threads; and the evaluation of one design that reports a
+/// failure instead of throwing it.
 
 #include <algorithm>
 #include <atomic>
 #include <cstddef>
+#include <exception>
 #include <sstream>
 #include <stdexcept>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -37,6 +41,22 @@ void forEachIndex(std::size_t n, int threads, const char* what, F&& f) {
   for (std::size_t k = 1; k < count; ++k) pool.emplace_back(work);
   work();
   for (std::thread& t : pool) t.join();
+}
+
+/// Runs f(); an exception it throws is caught and its message kept in `error` (a study
+/// reports a design that fails, it does not stop).
+/// @return whether f returned
+template <class F>
+bool reportingFailure(std::string& error, F&& f) {
+  try {
+    f();
+    return true;
+  } catch (const std::exception& e) {
+    error = e.what();
+  } catch (...) {
+    error = "unknown exception";
+  }
+  return false;
 }
 
 }  // namespace cablestiff

@@ -48,6 +48,16 @@ parameterFields() {
   return f;
 }
 
+/// The whole of a text file.
+/// @throws std::runtime_error if it cannot be read.
+inline std::string readTextFile(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) throw std::runtime_error("cablestiff: cannot open '" + path + "' for reading");
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
 /// Parses JSON text; a key repeated in one object is an error.
 /// @throws std::invalid_argument naming source:line:column (a repeated key: the key).
 inline nlohmann::json parseJson(const std::string& text, const std::string& source) {
@@ -127,11 +137,7 @@ CABLESTIFF_INLINE Parameters<double> parseParametersJson(const std::string& text
 }
 
 CABLESTIFF_INLINE Parameters<double> readParametersJson(const std::string& path) {
-  std::ifstream f(path);
-  if (!f) throw std::runtime_error("cablestiff: cannot open '" + path + "' for reading");
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return parseParametersJson(ss.str(), path);
+  return parseParametersJson(detail::readTextFile(path), path);
 }
 
 }  // namespace cablestiff

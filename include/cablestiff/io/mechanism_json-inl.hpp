@@ -4,7 +4,6 @@
 /// compiled once into cablestiff::compiled otherwise (compiled.hpp).
 
 #include <cmath>
-#include <fstream>
 #include <limits>
 #include <set>
 #include <sstream>
@@ -144,11 +143,7 @@ CABLESTIFF_INLINE Mechanism<double> parseMechanismJson(const std::string& text, 
 }
 
 CABLESTIFF_INLINE Mechanism<double> readMechanismJson(const std::string& path) {
-  std::ifstream f(path);
-  if (!f) throw std::runtime_error("cablestiff: cannot open '" + path + "' for reading");
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return parseMechanismJson(ss.str(), path);
+  return parseMechanismJson(detail::readTextFile(path), path);
 }
 
 }  // namespace cablestiff
