@@ -8,17 +8,13 @@
 #include <cablestiff/excitation.hpp>
 #include <cablestiff/linearize.hpp>
 #include <cablestiff/mechanism/cascade.hpp>
-#include <cablestiff/mechanism/controller.hpp>
 #include <cablestiff/mechanism/presets.hpp>
-#include <cablestiff/mechanism/sampled_loop.hpp>
-#include <cablestiff/mechanism/tip_paths.hpp>
 #include <cablestiff/sim/closed_loop.hpp>
 
 #include <benchmark/benchmark.h>
 
 #include <cmath>
 #include <map>
-#include <vector>
 #include <utility>
 
 #include "support/allocation_counter.hpp"
@@ -97,55 +93,6 @@ void BM_MechanismCascadeStep(benchmark::State& state) {
   state.SetLabel(quill ? "four-cable quill, improved closed form" : "paper stand, preload distribution");
 }
 BENCHMARK(BM_MechanismCascadeStep)->Arg(0)->Arg(1);
-
-// The generic sampled controller's step (mechanism/controller.hpp: observer update and
-// cascade) along the C3 moves: the paper's stand (arg 0), the three-mode cantilever with
-// its modes known (arg 1), the four-cable quill (arg 2, improved closed form). The
-// measurements are those of the closed loop's run (mechanismFlow), replayed; heap
-// allocations counted.
-void BM_MechanismControllerStep(benchmark::State& state) {
-  const int which = static_cast<int>(state.range(0));
-  const Mechanism<double> m = which == 0 ? paperStand() : which == 1 ? paperStandModal(3) : quill4();
-  MechanismControllerSettings s;
-  s.cascade.method = which == 2 ? TensionMethod::improved : TensionMethod::preload;
-  const MovesAlong moves{defaultMoves(MoveProfile::c3), Eigen::VectorXd::Ones(m.directionCount())};
-  const MechanismLayout l(m);
-  const int samples = 1600;
-  std::vector<Eigen::VectorXd> y(samples + 1, Eigen::VectorXd(l.cables + l.directions));
-  MechanismController ctl(m, s);
-  ctl.initialise(0.0, moves);
-  {
-    MechanismController loop = ctl;
-    MechanismData<double> data(m);
-    Eigen::VectorXd x = loop.observer().restState();
-    for (int k = 1; k <= samples; ++k) {
-      x = mechanismFlow(m, data, loop.command().currents, moves, (k - 1) * 1e-3, x, 1e-3, 16);
-      loop.observer().measure(x, y[static_cast<std::size_t>(k)]);
-      loop.step(k * 1e-3, y[static_cast<std::size_t>(k)], moves);
-    }
-  }
-  const MechanismController start = ctl;
-  int k = 0;
-  long allocations = 0, irregular = 0;
-  for (auto _ : state) {
-    if (++k > samples) {
-      state.PauseTiming();
-      ctl = start, k = 1;
-      state.ResumeTiming();
-    }
-    const long before = allocation_counter::allocations;
-    allocation_counter::counting = true;
-    const MechanismCommand& c = ctl.step(k * 1e-3, y[static_cast<std::size_t>(k)], moves);
-    allocation_counter::counting = false;
-    allocations += allocation_counter::allocations - before;
-    irregular += !c.status.regular() || c.infeasible;
-    benchmark::DoNotOptimize(c.currents[0]);
-  }
-  state.counters["allocations"] = static_cast<double>(allocations);
-  state.counters["irregular"] = static_cast<double>(irregular);
-  state.SetLabel(which == 0 ? "paper stand" : which == 1 ? "3-mode cantilever, modes known" : "four-cable quill");
-}
-BENCHMARK(BM_MechanismControllerStep)->Arg(0)->Arg(1)->Arg(2);
 
 template <bool Automatic>
 void BM_TorquePlantJacobian(benchmark::State& state) {

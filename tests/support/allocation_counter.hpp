@@ -3,14 +3,10 @@
 // set (the controller step must make none). Include it in exactly one translation unit
 // of a program; not under the sanitizers, which replace these operators themselves.
 
-#include <atomic>
 #include <cstdlib>
 #include <new>
 
-namespace allocation_counter {
-inline std::atomic<long> allocations{0};
-inline std::atomic<bool> counting{false};
-}  // namespace allocation_counter
+#include "support/allocation_count.hpp"
 
 void* operator new(std::size_t n) {
   if (allocation_counter::counting) ++allocation_counter::allocations;
