@@ -6,7 +6,7 @@
 #include <cstdlib>
 #include <new>
 
-#include "support/allocation_count.hpp"
+#include "allocation_count.hpp"
 
 void* operator new(std::size_t n) {
   if (allocation_counter::counting) ++allocation_counter::allocations;
