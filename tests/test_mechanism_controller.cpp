@@ -125,7 +125,8 @@ TEST(MechanismObserver, ErrorPolesAreWhereTheyArePlaced) {
 // mechanismFlow): the generic controller on paperStand() against the stand's
 // CascadeController, from an offset at rest and along the C3 moves, at Ts and Ts/2. Both
 // observers take their RK4 step in the world frame, so the two are the same arithmetic
-// but for its order.
+// but for its order. Both plants take the same 8 RK4 steps per sample: what is compared
+// is the controllers, and the test stays short under the sanitizers.
 struct LoopDifference {
   double currents = 0, tcp = 0;
 };
@@ -147,8 +148,8 @@ LoopDifference againstTheStandsController(const Traj& traj, const TipRef& tip, d
   for (int k = 1; k <= samples; ++k) {
     const double t = k * Ts;
     const Eigen::Vector2d held(stand.command().currents.i1, stand.command().currents.i2);
-    x = cs::mechanismFlow(plant, data, generic.command().currents, tip, t - Ts, x, Ts, 128);
-    xs = cs::mechanismFlow(plant, data, Eigen::VectorXd(held), tip, t - Ts, xs, Ts, 128);
+    x = cs::mechanismFlow(plant, data, generic.command().currents, tip, t - Ts, x, Ts, 8);
+    xs = cs::mechanismFlow(plant, data, Eigen::VectorXd(held), tip, t - Ts, xs, Ts, 8);
     const cs::MechanismCommand& g = generic.step(t, Eigen::Vector3d(x[0], x[1], x[2]), tip);
     const cs::DriveCommand& c = stand.step(t, Eigen::Vector3d(xs[0], xs[1], xs[2] + traj.evaluate(t).x), traj);
     EXPECT_TRUE(g.status.regular() && !g.infeasible && c.status.regular()) << t;
@@ -167,7 +168,7 @@ TEST(MechanismController, OnThePapersStandItIsTheStandsController) {
   std::printf("generic against the stand's controller: 0.1 mm off at rest %.2e A, %.2e m; C3 moves %.2e A, %.2e m; "
               "at Ts/2 %.2e A, %.2e m\n",
               rest.currents, rest.tcp, c3.currents, c3.tcp, half.currents, half.tcp);
-  // Rounding: 4.6-6.1e-12 A of currents up to 3.3 A, 1.4-2.0e-16 m of the TCP.
+  // Rounding: 5.2-6.2e-12 A of currents up to 3.3 A, 1.2-2.5e-16 m of the TCP.
   for (const LoopDifference* d : {&rest, &c3, &half}) {
     EXPECT_LT(d->currents, 3e-11);
     EXPECT_LT(d->tcp, 1e-14);
