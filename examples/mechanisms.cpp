@@ -193,12 +193,11 @@ int main(int argc, char** argv) {
     r.name = "file", r.title = mine.name;
     const MovesAlong along_first{c3, Eigen::VectorXd::Unit(l.directions, 0)};
     sampled(r, mine, mine, method, along_first);
+    MechanismControllerSettings settings;
+    settings.cascade.method = method;
     MechanismData<double> data(mine);
-    Eigen::VectorXd T;
-    MechanismCascadeSettings settings;
-    settings.method = method;
-    MechanismCascade(mine, settings).restFilter(&T);
-    computeCables(mine, data, mechanismRest(mine, T).state, MechanismInput<double>(mine));
+    computeCables(mine, data, mechanismRest(mine, MechanismController(mine, settings).restTensions()).state,
+                  MechanismInput<double>(mine));
     const Eigen::MatrixXd K = tipStiffness(mine, data).total();
     std::printf("'%s': %d cables, %d directions, %d modes; tip stiffness at rest, drives held, K_00 = %.6g N/m\n",
                 mine.name.c_str(), l.cables, l.directions, l.modes, K(0, 0));

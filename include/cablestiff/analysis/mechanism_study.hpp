@@ -21,10 +21,9 @@
 #include <utility>
 #include <vector>
 
-#include <Eigen/Eigenvalues>
-
 #include "cablestiff/analysis/parallel.hpp"
 #include "cablestiff/analysis/spillover.hpp"
+#include "cablestiff/analysis/workspace.hpp"
 #include "cablestiff/mechanism/parameter_table.hpp"
 #include "cablestiff/mechanism/run_record.hpp"
 #include "cablestiff/mechanism/sampled_loop.hpp"
@@ -66,13 +65,10 @@ inline MechanismDesignResult evaluateMechanismDesign(const MechanismDesign& d, c
     const MovesAlong along{s.moves, Eigen::VectorXd::Unit(d.plant.directionCount(), 0)};
     r.tracking = mechanismRunFigures(runSampledMechanismLoop(d.plant, controller, along, s.moves.duration(), s.steps),
                                      d.plant);
-    Eigen::VectorXd T;
-    MechanismCascade(d.model, d.controller.cascade).restFilter(&T);
     MechanismData<double> data(d.plant);
-    computeCables(d.plant, data, mechanismRest(d.plant, T).state, MechanismInput<double>(d.plant));
-    const Eigen::MatrixXd K = tipStiffness(d.plant, data).total();
-    r.least_stiffness =
-        Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>((K + K.transpose()) / 2, Eigen::EigenvaluesOnly).eigenvalues()[0];
+    computeCables(d.plant, data, mechanismRest(d.plant, controller.restTensions()).state,
+                  MechanismInput<double>(d.plant));
+    r.least_stiffness = leastStiffness(tipStiffness(d.plant, data).total());
   });
   return r;
 }

@@ -10,7 +10,6 @@
 /// (mechanismFlow); its fixed point, Jacobian (central differences) and spectral radius
 /// say whether the loop rests and is locally stable. Needs only Eigen.
 
-#include <sstream>
 #include <stdexcept>
 #include <utility>
 
@@ -31,13 +30,8 @@ class SampledMechanismLoop {
   /// @throws std::invalid_argument for another layout.
   SampledMechanismLoop(Mechanism<double> plant, MechanismController controller, int steps = 128)
       : plant_(std::move(plant)), controller_(std::move(controller)), steps_(steps) {
+    detail::requireControllerFits(plant_, controller_);
     const MechanismLayout p(plant_), m(controller_.cascade().model());
-    if (p.cables != m.cables || p.directions != m.directions) {
-      std::ostringstream os;
-      os << "cablestiff: the controller drives " << m.cables << " cables in " << m.directions
-         << " directions, the plant '" << plant_.name << "' has " << p.cables << " and " << p.directions;
-      throw std::invalid_argument(os.str());
-    }
     plant_size_ = p.states();
     filter_size_ = m.cables + m.directions;
     estimate_size_ = m.states();
@@ -59,8 +53,7 @@ class SampledMechanismLoop {
     const Eigen::VectorXd x1 =
         mechanismFlow(plant_, data, ctl.command().currents, rest, 0.0, z.head(plant_size_), Ts, steps_);
     Eigen::VectorXd y(l.cables + l.directions);
-    for (int i = 0; i < l.cables; ++i) y[i] = x1[l.drive(i)];
-    for (int j = 0; j < l.directions; ++j) y[l.cables + j] = tipDeflection(l, x1, j);
+    measuredOutputs(l, x1, y);
     const MechanismCommand& cmd = ctl.step(Ts, y, rest);
     if (!cmd.status.regular() || cmd.infeasible)
       throw std::runtime_error("cablestiff: the sampled loop's controller did not take the sample from this state");
@@ -75,11 +68,9 @@ class SampledMechanismLoop {
   /// A start for the fixed point: the plant at the rest the controller's rest tensions
   /// hold, the filters and the estimate at the controller's rest.
   State restGuess() const {
-    Eigen::VectorXd T;
-    MechanismCascade cascade(controller_.cascade().model(), controller_.cascade().settings());
-    const Eigen::VectorXd c = cascade.restFilter(&T);
     State z(size());
-    z << mechanismRest(plant_, T).state, c, controller_.observer().restState();
+    z << mechanismRest(plant_, controller_.restTensions()).state, controller_.restFilters(),
+        controller_.observer().restState();
     return z;
   }
 

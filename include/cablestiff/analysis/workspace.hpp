@@ -30,6 +30,13 @@
 
 namespace cablestiff {
 
+/// The least stiffness of a tip stiffness matrix K [N/m] over directions: the smallest
+/// eigenvalue of its symmetric part (K is not symmetric in general).
+inline double leastStiffness(const Eigen::MatrixXd& K) {
+  const Eigen::MatrixXd symmetric = 0.5 * (K + K.transpose());
+  return Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(symmetric, Eigen::EigenvaluesOnly).eigenvalues().minCoeff();
+}
+
 /// Where the cart and the tip are: x_j and w_j [m], d entries each.
 struct WorkspacePose {
   Eigen::VectorXd cart;
@@ -173,11 +180,7 @@ inline std::vector<WorkspacePoint> wrenchFeasibleWorkspace(const Mechanism<doubl
       }
       computeCables(m, data, state, input);
       point.holding_state = state;
-      const Eigen::MatrixXd K = tipStiffness(m, data).total();
-      const Eigen::MatrixXd symmetric = 0.5 * (K + K.transpose());
-      point.least_stiffness = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(symmetric, Eigen::EigenvaluesOnly)
-                                  .eigenvalues()
-                                  .minCoeff();
+      point.least_stiffness = leastStiffness(tipStiffness(m, data).total());
     }
     out.push_back(point);
   }

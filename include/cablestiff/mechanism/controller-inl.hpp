@@ -52,7 +52,7 @@ CABLESTIFF_INLINE MechanismController::MechanismController(Mechanism<double> mod
                                                            MechanismObserver observer)
     : settings_(detail::checkedControllerSettings(s)),
       cascade_(std::move(model), s.cascade),
-      rest_filter_(cascade_.restFilter()),
+      rest_filter_(cascade_.restFilter(&rest_tensions_)),
       observer_(std::move(observer)),
       data_(cascade_.model()) {
   const MechanismLayout l = data_.layout, o(observer_.model());

@@ -120,6 +120,10 @@ class MechanismController {
   const MechanismCascadeOutput& output() const { return out_; }
   const MechanismObserver& observer() const { return observer_; }
   const MechanismCascade& cascade() const { return cascade_; }
+  /// The tensions the cascade's distribution gives a zero wrench, which hold the model at
+  /// its pre-loaded rest [N], and the filter state there.
+  const Eigen::VectorXd& restTensions() const { return rest_tensions_; }
+  const Eigen::VectorXd& restFilters() const { return rest_filter_; }
   double samplePeriod() const { return settings_.sample_period; }
   double lastSampleTime() const { return t_last_; }
 
@@ -140,7 +144,7 @@ class MechanismController {
 
   MechanismControllerSettings settings_;
   MechanismCascade cascade_;
-  Eigen::VectorXd rest_filter_;
+  Eigen::VectorXd rest_tensions_, rest_filter_;
   MechanismObserver observer_;
   MechanismData<double> data_;  // the reach checks
   MechanismIntervalInputs in_;

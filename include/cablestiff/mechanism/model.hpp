@@ -142,6 +142,14 @@ auto tipDeflection(const MechanismLayout& l, const State& s, int j, bool rate = 
   return w;
 }
 
+/// What a stand measures of state `s`: the drive angles, then the TCP's deflection along
+/// each direction, into y (N + d entries) [rad, m].
+template <class State, class Out>
+void measuredOutputs(const MechanismLayout& l, const State& s, Out&& y) {
+  for (int i = 0; i < l.cables; ++i) y[i] = s[l.drive(i)];
+  for (int j = 0; j < l.directions; ++j) y[l.cables + j] = tipDeflection(l, s, j);
+}
+
 /// Name and unit of state entry `k` (e.g. "phi1" [rad], "q_x1" [m], "dq_z2" [m/s]).
 template <class Scalar>
 std::string stateName(const Mechanism<Scalar>& m, int k) {

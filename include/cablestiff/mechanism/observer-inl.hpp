@@ -100,9 +100,7 @@ CABLESTIFF_INLINE MechanismObserver::MechanismObserver(Mechanism<double> model, 
 
 CABLESTIFF_INLINE void MechanismObserver::measure(const Eigen::Ref<const Eigen::VectorXd>& x,
                                                   Eigen::Ref<Eigen::VectorXd> y) const {
-  const MechanismLayout& l = data_.layout;
-  for (int i = 0; i < l.cables; ++i) y[i] = x[l.drive(i)];
-  for (int j = 0; j < l.directions; ++j) y[l.cables + j] = tipDeflection(l, x, j);
+  measuredOutputs(data_.layout, x, y);
 }
 
 CABLESTIFF_INLINE bool MechanismObserver::propagate(const MechanismIntervalInputs& in, double h) {

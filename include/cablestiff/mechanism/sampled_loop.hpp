@@ -63,6 +63,19 @@ Eigen::VectorXd mechanismFlow(const Mechanism<double>& plant, MechanismData<doub
   return x;
 }
 
+namespace detail {
+/// @throws std::invalid_argument unless `controller` drives `plant`'s cables and directions.
+inline void requireControllerFits(const Mechanism<double>& plant, const MechanismController& controller) {
+  const MechanismLayout p(plant), m(controller.cascade().model());
+  if (p.cables != m.cables || p.directions != m.directions) {
+    std::ostringstream os;
+    os << "cablestiff: the controller drives " << m.cables << " cables in " << m.directions
+       << " directions, the plant '" << plant.name << "' has " << p.cables << " and " << p.directions;
+    throw std::invalid_argument(os.str());
+  }
+}
+}  // namespace detail
+
 /// Runs `controller` on `plant` (the same cables and directions; the controller's model
 /// may have other modes) from the plant's rest under the controller's rest tensions,
 /// sampling every Ts for `duration` [s], the plant by `steps` RK4 steps per sample.
@@ -74,18 +87,10 @@ Eigen::VectorXd mechanismFlow(const Mechanism<double>& plant, MechanismData<doub
 template <class ReferenceFn>
 Series runSampledMechanismLoop(const Mechanism<double>& plant, MechanismController controller,
                                const ReferenceFn& reference, double duration, int steps = 128) {
+  detail::requireControllerFits(plant, controller);
   MechanismData<double> data(plant);
   const MechanismLayout& l = data.layout;
-  const MechanismLayout model(controller.cascade().model());
-  if (model.cables != l.cables || model.directions != l.directions) {
-    std::ostringstream os;
-    os << "cablestiff: the controller drives " << model.cables << " cables in " << model.directions
-       << " directions, the plant '" << plant.name << "' has " << l.cables << " and " << l.directions;
-    throw std::invalid_argument(os.str());
-  }
-  Eigen::VectorXd tensions;
-  MechanismCascade(controller.cascade().model(), controller.cascade().settings()).restFilter(&tensions);
-  Eigen::VectorXd x = mechanismRest(plant, tensions).state;
+  Eigen::VectorXd x = mechanismRest(plant, controller.restTensions()).state;
   controller.initialise(0.0, reference);
   const double Ts = controller.samplePeriod();
   const int samples = static_cast<int>(std::floor(duration / Ts + 1e-9));
@@ -97,8 +102,7 @@ Series runSampledMechanismLoop(const Mechanism<double>& plant, MechanismControll
     const double t = k * Ts;
     if (k > 0) {
       x = mechanismFlow(plant, data, controller.command().currents, reference, t - Ts, std::move(x), Ts, steps);
-      for (int i = 0; i < l.cables; ++i) y[i] = x[l.drive(i)];
-      for (int j = 0; j < l.directions; ++j) y[l.cables + j] = tipDeflection(l, x, j);
+      measuredOutputs(l, x, y);
       const MechanismCommand& cmd = controller.step(t, y, reference);
       if (cmd.infeasible)
         throw InfeasibleTensionsAt(
