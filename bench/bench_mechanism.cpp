@@ -1,8 +1,9 @@
-// Speed figures of the generic sampled controller (docs/performance.md), in a translation
+// Speed figures of the generic equations and sampled controller (docs/performance.md), in a translation
 // unit of their own: in the stand's (bench_cablestiff.cpp) its code slowed the stand's
 // benchmarks (docs/performance.md, "A translation unit's neighbours").
 #include <cablestiff/mechanism/controller.hpp>
 #include <cablestiff/mechanism/presets.hpp>
+#include <cablestiff/mechanism/statics.hpp>
 #include <cablestiff/mechanism/sampled_loop.hpp>
 #include <cablestiff/mechanism/tip_paths.hpp>
 
@@ -16,6 +17,29 @@
 namespace {
 
 using namespace cablestiff;
+
+// The equations of motion of any mechanism (mechanism/dynamics.hpp, M1-M4), at the state
+// of the stand's BM_TorquePlantRhs: the paper's stand (arg 0), the three-mode cantilever
+// (arg 1), the four-cable quill (arg 2).
+void BM_MechanismRhs(benchmark::State& state) {
+  const int which = static_cast<int>(state.range(0));
+  const Mechanism<double> m = which == 0 ? paperStand() : which == 1 ? paperStandModal(3) : quill4();
+  MechanismData<double> data(m);
+  const MechanismRest<double> rest = mechanismRest(m, Eigen::VectorXd(Eigen::VectorXd::Constant(m.cableCount(), 30.0)));
+  const MechanismLayout& l = data.layout;
+  MechanismInput<double> u(m);
+  u.currents = rest.holding;
+  u.cart.setConstant(1e-4);
+  Eigen::VectorXd x = rest.state, dx(l.states());
+  x[l.mode(0, 0)] += 1e-4, x[l.rate(l.mode(0, 0))] += 1e-3;
+  for (auto _ : state) {
+    mechanismRhs(m, data, x, u, dx);
+    benchmark::DoNotOptimize(dx.data());
+    x[l.rate(l.mode(0, 0))] += 1e-12;  // a new input every call
+  }
+  state.SetLabel(which == 0 ? "paper stand" : which == 1 ? "3-mode cantilever" : "four-cable quill");
+}
+BENCHMARK(BM_MechanismRhs)->Arg(0)->Arg(1)->Arg(2);
 
 // The generic sampled controller's step (mechanism/controller.hpp: observer update and
 // cascade) along the C3 moves: the paper's stand (arg 0), the three-mode cantilever with

@@ -329,12 +329,12 @@ TEST(Mechanism, CableHessianIsTheGradientsCentralDifference) {
     const Eigen::Vector3d x(u(rng), u(rng), u(rng));
     auto gradient = [&](const Eigen::Vector3d& P) {  // P: the tip's world offset
       const Eigen::Vector3d d = D + R.transpose() * P;
-      const cs::CableShape<double> c = cs::cableShape<double>(m.name, i, d[0], d[1], d[2], rho);
+      const cs::CableShape<double> c = cs::cableShape<double>(d[0], d[1], d[2], rho);
       return Eigen::Vector3d(R * Eigen::Vector3d(c.g_h, c.g_v, c.g_w));
     };
     const double h = 1e-6;
     const Eigen::Vector3d fd = (gradient(h * x) - gradient(-h * x)) / (2 * h);
-    const cs::CableShape<double> c = cs::cableShape<double>(m.name, i, D[0], D[1], D[2], rho);
+    const cs::CableShape<double> c = cs::cableShape<double>(D[0], D[1], D[2], rho);
     const Eigen::Vector3d times = cs::cableHessianTimes(f, c, rho, x);
     worst = std::max(worst, (times - fd).norm() / fd.norm());
     EXPECT_LT((cs::cableHessian(f, c, rho) * x - times).norm(), 1e-14 * times.norm());
@@ -456,6 +456,17 @@ TEST(Mechanism, BadDescriptionsAreNamed) {
     EXPECT_NE(std::string(e.what()).find("impossible cable 2 geometry: (h, v, w) = (-0.1, 0.15, 0)"),
               std::string::npos) << e.what();
   }
+  // The real-time form says so instead, its output untouched; where the cables reach it
+  // is mechanismRhs itself.
+  const cs::MechanismInput<double> u(p);
+  Eigen::Matrix<double, 6, 1> d = Eigen::Matrix<double, 6, 1>::Constant(7.0);
+  EXPECT_FALSE(cs::reachingMechanismRhs(p, data, x, u, d));
+  EXPECT_EQ(d, (Eigen::Matrix<double, 6, 1>::Constant(7.0)));
+  x[2] = 1e-3, x[5] = 0.1;
+  Eigen::Matrix<double, 6, 1> thrown;
+  cs::mechanismRhs(p, data, x, u, thrown);
+  EXPECT_TRUE(cs::reachingMechanismRhs(p, data, x, u, d));
+  EXPECT_EQ(d, thrown);
   // Rest tensions that do not balance.
   const cs::DynamicVector<double> unbalanced = cs::DynamicVector<double>::LinSpaced(4, 30, 60);
   EXPECT_THROW(cs::mechanismRest(cs::quill4(), unbalanced), std::invalid_argument);

@@ -84,8 +84,8 @@ TEST(MechanismCascade, QuillTracksACircleAndAMoveWithinTheTensionWindow) {
   const cs::MechanismRunFigures circle = runQuill(cs::FadedCircle{}, 2.0, {});
   std::printf("quill, 1 mm circle at 2 Hz: peak error %.3e m, cable forces %.6f..%.6f N\n", circle.peak_error,
               circle.force_min, circle.force_max);
-  // The integrator's rtol 1e-10: 5.3e-13 (circle) and 4.2e-12 m (moves) measured; the
-  // error moves by factors of 2-3 with the order of the cascade's arithmetic.
+  // The integrator's rtol 1e-10: 2.0e-12 (circle) and 6.7e-12 m (moves) measured; the
+  // error moves by factors of 2-4 with the order of the equations' arithmetic.
   EXPECT_LT(circle.peak_error, 5e-12);
   EXPECT_GT(circle.force_min, 10.0);
   EXPECT_LT(circle.force_max, 100.0);

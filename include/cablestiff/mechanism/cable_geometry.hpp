@@ -6,11 +6,14 @@
 ///   L = sqrt(h^2 + v^2 + w^2 - rho^2),  rho = r_i - r,
 /// and the stretch from the tip's motion chi = L - L0 + rho (a - a0), with the planar
 /// wrap angle a = atan(v/h) + atan(rho/Lp), Lp = sqrt(h^2 + v^2 - rho^2) (the paper's
-/// eq. 4 with the corrected wrap term when w = 0), its gradient and its Hessian.
+/// eq. 4 with the corrected wrap term when w = 0), its gradient and its Hessian. The
+/// angle is carried as its cosine and sine, formed without trigonometry, and a - a0 as
+/// one half-angle atan (wrapAngleChange), as the stand's cable.hpp does.
 
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+#include <string>
 
 #include <Eigen/Core>
 
@@ -34,10 +37,10 @@ PulleyFrame<Scalar> pulleyFrame(const Mechanism<Scalar>& m, int i) {
 /// The geometry at one tip position, in the pulley frame.
 template <class Scalar>
 struct CableShape {
-  Scalar h, v, w;  ///< components of D [m]
-  Scalar L;        ///< free length [m]
-  Scalar Lp;       ///< free length in the plane [m]
-  Scalar angle;    ///< wrap angle a [rad]
+  Scalar h, v, w;        ///< components of D [m]
+  Scalar L, inv_L;       ///< free length [m] and its reciprocal [1/m]
+  Scalar Lp;             ///< free length in the plane [m]
+  Scalar cos_a, sin_a;   ///< cosine and sine of the wrap angle a [-]
   Scalar g_h, g_v, g_w;  ///< gradient of chi = L + rho a along (u, up, n) [-]
 };
 
@@ -48,34 +51,49 @@ bool cableGeometryExists(const Scalar& h, const Scalar& v, const Scalar& rho) {
   return value(h) > 0.0 && value(h * h + v * v - rho * rho) > 0.0;
 }
 
-/// The shape for D = (h, v, w) and rho = r_i - r.
-/// @throws std::domain_error where the planar geometry does not exist (h <= 0 or Lp^2 <= 0),
-///         naming the mechanism, the cable (0-based `cable` printed 1-based) and D.
+namespace detail {
+/// The error of an impossible geometry, naming the mechanism, the cable (0-based `cable`
+/// printed 1-based) and D.
 template <class Scalar>
-CableShape<Scalar> cableShape(const std::string& mechanism, int cable, const Scalar& h, const Scalar& v,
-                              const Scalar& w, const Scalar& rho) {
-  using std::atan;
+std::domain_error impossibleCable(const std::string& mechanism, int cable, const Scalar& h, const Scalar& v,
+                                  const Scalar& w, const Scalar& rho) {
+  std::ostringstream os;
+  os << "cablestiff: mechanism '" << mechanism << "': impossible cable " << cable + 1 << " geometry: (h, v, w) = ("
+     << value(h) << ", " << value(v) << ", " << value(w) << ") m in its pulley frame, h and h^2 + v^2 - rho^2 = "
+     << value(h * h + v * v - rho * rho) << " m^2 must be > 0";
+  return std::domain_error(os.str());
+}
+}  // namespace detail
+
+/// The shape for D = (h, v, w) and rho = r_i - r, where cableGeometryExists(h, v, rho).
+/// With h, Lp > 0 the two angles of a have (cos, sin) = (h, v)/s and (Lp, rho)/s,
+/// s^2 = h^2 + v^2 = Lp^2 + rho^2, so cos a = (h Lp - v rho)/s^2, sin a = (v Lp + h rho)/s^2.
+template <class Scalar>
+CableShape<Scalar> cableShape(const Scalar& h, const Scalar& v, const Scalar& w, const Scalar& rho) {
   using std::sqrt;
   const Scalar s2 = h * h + v * v;
-  const Scalar Lp2 = s2 - rho * rho;
-  if (!cableGeometryExists(h, v, rho)) {
-    std::ostringstream os;
-    os << "cablestiff: mechanism '" << mechanism << "': impossible cable " << cable + 1
-       << " geometry: (h, v, w) = (" << value(h) << ", " << value(v) << ", " << value(w)
-       << ") m in its pulley frame, h and h^2 + v^2 - rho^2 = " << value(Lp2) << " m^2 must be > 0";
-    throw std::domain_error(os.str());
-  }
+  const Scalar inv_s2 = Scalar(1) / s2;
   CableShape<Scalar> c;
   c.h = h, c.v = v, c.w = w;
-  c.Lp = sqrt(Lp2);
-  c.L = sqrt(Lp2 + w * w);
-  c.angle = atan(v / h) + atan(rho / c.Lp);
+  c.Lp = sqrt(s2 - rho * rho);
+  c.L = sqrt(s2 - rho * rho + w * w);
+  c.cos_a = (h * c.Lp - v * rho) * inv_s2;
+  c.sin_a = (v * c.Lp + h * rho) * inv_s2;
   // d a/dh = -v/s2 - rho h/(s2 Lp), d a/dv = h/s2 - rho v/(s2 Lp).
-  const Scalar k = rho / (s2 * c.Lp);
-  c.g_h = h / c.L + rho * (-v / s2 - k * h);
-  c.g_v = v / c.L + rho * (h / s2 - k * v);
-  c.g_w = w / c.L;
+  c.inv_L = Scalar(1) / c.L;
+  const Scalar k = rho * inv_s2 / c.Lp;
+  c.g_h = h * c.inv_L + rho * (-v * inv_s2 - k * h);
+  c.g_v = v * c.inv_L + rho * (h * inv_s2 - k * v);
+  c.g_w = w * c.inv_L;
   return c;
+}
+
+/// a - a0 [rad] of the shape c from the rest's (cos a0, sin a0): the unit vector of
+/// a - a0, in (-pi, pi), gives it as 2 atan(sin / (1 + cos)), one atan.
+template <class Scalar>
+Scalar wrapAngleChange(const CableShape<Scalar>& c, const Scalar& cos_a0, const Scalar& sin_a0) {
+  using std::atan;
+  return Scalar(2) * atan((c.sin_a * cos_a0 - c.cos_a * sin_a0) / (1 + c.cos_a * cos_a0 + c.sin_a * sin_a0));
 }
 
 /// Hessian of chi = L + rho a with respect to (h, v, w) [1/m]:

@@ -34,12 +34,9 @@ CABLESTIFF_INLINE MechanismCascade::MechanismCascade(Mechanism<double> model, co
   y_.resize(d);
   dy_.resize(d);
   Hv_.resize(3, N);
-  free_.resize(N);
   AF_.resize(d, N);
   dAF_.resize(d, N);
-  G_.resize(d, d);
   dG_.resize(d, d);
-  gram_ = Eigen::LLT<Eigen::MatrixXd>(d);
   m_ = Eigen::VectorXd::Zero(layout_.states());
   r_ = TipReference(d);
   tcp_ = Eigen::MatrixXd::Zero(5, d);
@@ -186,8 +183,6 @@ CABLESTIFF_INLINE void MechanismCascade::distributionRate(int reg, double regula
   const int N = layout_.cables;
   const Eigen::VectorXi& set = distributor_.activeSet();
   const double mean = settings_.bounds.mean;
-  int k = 0;
-  sol_.setZero();  // r
   Eigen::VectorXd& dr = rhs_;  // holds w' on entry
   for (int i = 0; i < N; ++i) {
     if (set[i] != 0) {
@@ -195,41 +190,40 @@ CABLESTIFF_INLINE void MechanismCascade::distributionRate(int reg, double regula
       const double dheld = i == reg ? regulated_rate : 0.0;
       dr.noalias() -= dA_.col(i) * held + A_.col(i) * dheld;
     } else {
-      free_[k] = i;
-      AF_.col(k) = A_.col(i);
-      dAF_.col(k++) = dA_.col(i);
       dr.noalias() -= dA_.col(i) * mean;
     }
   }
+  // G is positive definite: the distribution solved with this set.
+  const Eigen::LLT<Eigen::MatrixXd>& gram = distributor_.activeGram(A_);
+  const int k = distributor_.freeCount();
+  const Eigen::VectorXi& free = distributor_.freeCables();
+  for (int c = 0; c < k; ++c) AF_.col(c) = A_.col(free[c]), dAF_.col(c) = dA_.col(free[c]);
   // r = A_F (f_F - f_m) for the answer in f_; y from G y = r.
-  for (int c = 0; c < k; ++c) sol_.noalias() += AF_.col(c) * (f_[free_[c]] - mean);
-  G_.noalias() = AF_.leftCols(k) * AF_.leftCols(k).transpose();
-  dG_.noalias() = dAF_.leftCols(k) * AF_.leftCols(k).transpose();
-  dG_.noalias() += AF_.leftCols(k) * dAF_.leftCols(k).transpose();
-  gram_.compute(G_);  // positive definite: the distribution solved with this set
+  sol_.setZero();
+  for (int c = 0; c < k; ++c) sol_.noalias() += AF_.col(c) * (f_[free[c]] - mean);
+  // G' = A_F' A_F^T + A_F A_F'^T = X + X^T.
+  detail::gramProduct(dAF_, AF_, k, dG_);
+  for (Eigen::Index a = 0; a < dG_.rows(); ++a)
+    for (Eigen::Index b = 0; b <= a; ++b) dG_(a, b) = dG_(b, a) = dG_(a, b) + dG_(b, a);
   y_ = sol_;
-  gram_.solveInPlace(y_);
+  gram.solveInPlace(y_);
   dr.noalias() -= dG_ * y_;
   dy_ = dr;
-  gram_.solveInPlace(dy_);
+  gram.solveInPlace(dy_);
   df_.setZero();
-  for (int c = 0; c < k; ++c) df_[free_[c]] = dAF_.col(c).dot(y_) + AF_.col(c).dot(dy_);
+  for (int c = 0; c < k; ++c) df_[free[c]] = dAF_.col(c).dot(y_) + AF_.col(c).dot(dy_);
 }
 
 CABLESTIFF_INLINE void MechanismCascade::integralSlopes(Eigen::Ref<Eigen::MatrixXd> B) {
   // The free cables of the last distribution and their Gram matrix G = A_F A_F^T.
-  const Eigen::VectorXi& set = distributor_.activeSet();
-  int k = 0;
-  for (int i = 0; i < layout_.cables; ++i)
-    if (set[i] == 0) free_[k] = i, AF_.col(k++) = A_.col(i);
-  G_.noalias() = AF_.leftCols(k) * AF_.leftCols(k).transpose();
-  gram_.compute(G_);
+  const Eigen::LLT<Eigen::MatrixXd>& gram = distributor_.activeGram(A_);
+  const Eigen::VectorXi& free = distributor_.freeCables();
   B.setZero();
-  for (int c = 0; c < k; ++c) {
-    const int i = free_[c];
+  for (int c = 0; c < distributor_.freeCount(); ++c) {
+    const int i = free[c];
     const CableSpec<double>& spec = model_.cables[static_cast<std::size_t>(i)];
-    y_ = AF_.col(c);
-    gram_.solveInPlace(y_);  // row i of dT_F / dW (G symmetric)
+    y_ = A_.col(i);
+    gram.solveInPlace(y_);  // row i of dT_F / dW (G symmetric)
     const double dT = data_.cables[static_cast<std::size_t>(i)].shape.L / (spec.winding * spec.radius * spec.bL);
     for (Eigen::Index j = 0; j < B.cols(); ++j) B(i, j) = dT * y_[j] * settings_.gains.ki / inverse_mass_[j];
   }

@@ -131,15 +131,13 @@ class MechanismCascade {
   MechanismLayout layout_;
   TensionDistributor distributor_;
   MechanismInput<double> input_;
-  Eigen::MatrixXd A_, dA_, AF_, dAF_, G_, dG_;
+  Eigen::MatrixXd A_, dA_, AF_, dAF_, dG_;
   Eigen::VectorXd inverse_mass_;  // per direction sum_n 1/m_n of the model [1/kg]
   Eigen::VectorXd f_, df_, rhs_, sol_, y_, dy_;
-  Eigen::VectorXi free_;
   Eigen::VectorXd m_;  // the prepared measured state
   TipReference r_;     // and reference
   Eigen::MatrixXd tcp_;  // per direction (column): e, e', e'' [m, m/s, m/s^2], flex, flex' [m/s^2, m/s^3]
   Eigen::Matrix3Xd Hv_;  // column i: cable i's world Hessian times the tip's velocity [1/s]
-  Eigen::LLT<Eigen::MatrixXd> gram_;
   Vector3<double> tip_acc_;
 };
 

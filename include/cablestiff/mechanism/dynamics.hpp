@@ -87,7 +87,8 @@ template <class Scalar>
 struct MechanismData {
   MechanismLayout layout;
   std::vector<PulleyFrame<Scalar>> frames;  ///< per cable
-  std::vector<Scalar> rest_length, rest_angle, rho;  ///< L_i0 [m], a_i0 [rad], r_i - r [m]
+  std::vector<Scalar> rest_length, rho;          ///< L_i0 [m], r_i - r [m]
+  std::vector<Scalar> rest_cos_a, rest_sin_a;    ///< cos a_i0, sin a_i0 of the wrap angle [-]
   std::vector<MechanismCable<Scalar>> cables;
   Vector3<Scalar> tip, tip_rate;       ///< P [m], P' [m/s]
   DynamicVector<Scalar> deflection;    ///< w_j = sum_n q_jn [m]
@@ -101,11 +102,13 @@ struct MechanismData {
       frames.push_back(pulleyFrame(m, i));
       const Scalar r = m.cables[static_cast<std::size_t>(i)].radius - m.tip_radius;
       const Vector3<Scalar> D = m.tip_rest - m.cables[static_cast<std::size_t>(i)].anchor;
-      const CableShape<Scalar> s = cableShape(m.name, i, Scalar(D.dot(frames.back().u)), Scalar(D[1]),
-                                              Scalar(D.dot(frames.back().n)), r);
+      const Scalar h = D.dot(frames.back().u), v = D[1], w = D.dot(frames.back().n);
+      if (!cableGeometryExists(h, v, r)) throw detail::impossibleCable(m.name, i, h, v, w, r);
+      const CableShape<Scalar> s = cableShape(h, v, w, r);
       rho.push_back(r);
       rest_length.push_back(s.L);
-      rest_angle.push_back(s.angle);
+      rest_cos_a.push_back(s.cos_a);
+      rest_sin_a.push_back(s.sin_a);
     }
     cables.resize(static_cast<std::size_t>(N));
     deflection = DynamicVector<Scalar>::Zero(m.directionCount());
@@ -113,11 +116,12 @@ struct MechanismData {
   }
 };
 
-/// Evaluates the tip and every cable (M3, M4) at state `s` (positions then rates, as
-/// MechanismLayout) and the cart's motion in `u`; results in `data`.
-/// @throws std::domain_error for an impossible cable geometry (see cableShape).
+namespace detail {
+/// The tip and every cable (M3, M4) at state `s` into `data`, up to the first cable whose
+/// geometry does not exist (cableGeometryExists).
+/// @return that cable's index, or -1 where every cable reaches
 template <class Scalar>
-void computeCables(const Mechanism<Scalar>& m, MechanismData<Scalar>& data, const StateRef<Scalar>& s,
+int evaluateCables(const Mechanism<Scalar>& m, MechanismData<Scalar>& data, const StateRef<Scalar>& s,
                    const MechanismInput<Scalar>& u) {
   const MechanismLayout& l = data.layout;
   data.tip = m.tip_rest;
@@ -136,25 +140,49 @@ void computeCables(const Mechanism<Scalar>& m, MechanismData<Scalar>& data, cons
     const std::size_t k = static_cast<std::size_t>(i);
     MechanismCable<Scalar>& c = data.cables[k];
     const Vector3<Scalar> D = data.tip - spec.anchor;
-    c.shape = cableShape(m.name, i, Scalar(D.dot(f.u)), Scalar(D[1]), Scalar(D.dot(f.n)), data.rho[k]);
+    const Scalar h = D.dot(f.u), v = D[1];
+    if (!cableGeometryExists(h, v, data.rho[k])) return i;
+    c.shape = cableShape(h, v, Scalar(D.dot(f.n)), data.rho[k]);
     c.pull = c.shape.g_h * f.u + c.shape.g_w * f.n;
     c.pull[1] += c.shape.g_v;
-    c.dL = D.dot(data.tip_rate) / c.shape.L;  // L^2 = |D|^2 - rho^2
-    c.chi = c.shape.L - data.rest_length[k] + data.rho[k] * (c.shape.angle - data.rest_angle[k]);
+    c.dL = D.dot(data.tip_rate) * c.shape.inv_L;  // L^2 = |D|^2 - rho^2
+    c.chi = c.shape.L - data.rest_length[k] +
+            data.rho[k] * wrapAngleChange(c.shape, data.rest_cos_a[k], data.rest_sin_a[k]);
     c.dchi = c.pull.dot(data.tip_rate);
     const Scalar wound = Scalar(spec.winding) * spec.radius;
     c.xi = c.chi + wound * s[l.drive(i)];
     c.dxi = c.dchi + wound * s[l.rate(l.drive(i))];
-    c.elastic = (spec.kL * c.xi + spec.bL * c.dxi) / c.shape.L;
+    c.elastic = (spec.kL * c.xi + spec.bL * c.dxi) * c.shape.inv_L;
     c.force = spec.law == CableLaw::tensionOnly && value(c.elastic) < 0.0 ? Scalar(0) : c.elastic;
     for (int j = 0; j < l.directions; ++j)
       data.cable_pull[j] -= c.force * c.pull.dot(m.directions[static_cast<std::size_t>(j)].axis);
   }
+  return -1;
+}
+
+/// The error for cable i, whose geometry evaluateCables found missing at data.tip.
+template <class Scalar>
+std::domain_error impossibleCable(const Mechanism<Scalar>& m, const MechanismData<Scalar>& data, int i) {
+  const std::size_t k = static_cast<std::size_t>(i);
+  const Vector3<Scalar> D = data.tip - m.cables[k].anchor;
+  return impossibleCable(m.name, i, Scalar(D.dot(data.frames[k].u)), Scalar(D[1]), Scalar(D.dot(data.frames[k].n)),
+                         data.rho[k]);
+}
+}  // namespace detail
+
+/// Evaluates the tip and every cable (M3, M4) at state `s` (positions then rates, as
+/// MechanismLayout) and the cart's motion in `u`; results in `data`.
+/// @throws std::domain_error for an impossible cable geometry, naming the cable and D.
+template <class Scalar>
+void computeCables(const Mechanism<Scalar>& m, MechanismData<Scalar>& data, const StateRef<Scalar>& s,
+                   const MechanismInput<Scalar>& u) {
+  const int i = detail::evaluateCables(m, data, s, u);
+  if (i >= 0) throw detail::impossibleCable(m, data, i);
 }
 
 /// Whether every cable's geometry exists at state `s` with the cart at `cart` [m], so that
 /// computeCables would not throw. Allocates nothing and throws nothing: the check of a
-/// real-time caller (mechanism/observer.hpp).
+/// real-time caller (mechanism/controller.hpp).
 template <class Scalar>
 bool cablesReach(const Mechanism<Scalar>& m, const MechanismData<Scalar>& data, const StateRef<Scalar>& s,
                  const DynamicVector<Scalar>& cart) {
@@ -187,12 +215,11 @@ Scalar driveFriction(const DriveSpec<Scalar>& d, const Scalar& rate) {
   return t;
 }
 
-/// The state's time derivative (M1-M4) into `ds`; `data` holds the forces afterwards.
-/// @throws std::domain_error for an impossible cable geometry.
+namespace detail {
+/// M1, M2 into `ds` from the cables that evaluateCables left in `data`.
 template <class Scalar>
-void mechanismRhs(const Mechanism<Scalar>& m, MechanismData<Scalar>& data, const StateRef<Scalar>& s,
-                  const MechanismInput<Scalar>& u, StateOut<Scalar> ds) {
-  computeCables(m, data, s, u);
+void accelerations(const Mechanism<Scalar>& m, const MechanismData<Scalar>& data, const StateRef<Scalar>& s,
+                   const MechanismInput<Scalar>& u, StateOut<Scalar> ds) {
   const MechanismLayout& l = data.layout;
   const int P = l.positions();
   for (int k = 0; k < P; ++k) ds[k] = s[P + k];
@@ -212,6 +239,26 @@ void mechanismRhs(const Mechanism<Scalar>& m, MechanismData<Scalar>& data, const
       ds[l.rate(q)] = modeAcceleration(mode, load, s[q], s[l.rate(q)], u.cart_acceleration[j]);
     }
   }
+}
+}  // namespace detail
+
+/// The state's time derivative (M1-M4) into `ds`; `data` holds the forces afterwards.
+/// @throws std::domain_error for an impossible cable geometry.
+template <class Scalar>
+void mechanismRhs(const Mechanism<Scalar>& m, MechanismData<Scalar>& data, const StateRef<Scalar>& s,
+                  const MechanismInput<Scalar>& u, StateOut<Scalar> ds) {
+  computeCables(m, data, s, u);
+  detail::accelerations(m, data, s, u, ds);
+}
+
+/// mechanismRhs for a real-time caller: allocates nothing and throws nothing.
+/// @return false, `ds` untouched, where a cable's geometry does not exist (cablesReach)
+template <class Scalar>
+bool reachingMechanismRhs(const Mechanism<Scalar>& m, MechanismData<Scalar>& data, const StateRef<Scalar>& s,
+                          const MechanismInput<Scalar>& u, StateOut<Scalar> ds) {
+  if (detail::evaluateCables(m, data, s, u) >= 0) return false;
+  detail::accelerations(m, data, s, u, ds);
+  return true;
 }
 
 /// One classical RK4 step over h [s] of x' = f from x into `out`, the rate given as
@@ -245,9 +292,7 @@ template <class S>
 bool mechanismRk4Step(const Mechanism<S>& m, MechanismData<S>& data, const MechanismInput<S> (&u)[3],
                       const DynamicVector<S>& x, double h, DynamicVector<S> (&k)[5], DynamicVector<S>& out) {
   const auto rate = [&](int stage, const DynamicVector<S>& at, DynamicVector<S>& d) {
-    if (!cablesReach(m, data, at, u[stage].cart)) return false;
-    mechanismRhs(m, data, at, u[stage], d);
-    return true;
+    return reachingMechanismRhs(m, data, at, u[stage], d);
   };
   return rk4Step(rate, x, h, k, out);
 }

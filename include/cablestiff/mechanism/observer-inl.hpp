@@ -122,8 +122,7 @@ CABLESTIFF_INLINE bool MechanismObserver::propagate(const MechanismIntervalInput
   const auto rate = [&](int s, const Eigen::VectorXd& p, Eigen::VectorXd& d) {
     cart_frame_ = p;
     shift(cart_frame_, in.cart[s], -1);
-    if (!cablesReach(model_, data_, cart_frame_, stage_[s].cart)) return false;
-    mechanismRhs(model_, data_, cart_frame_, stage_[s], d);
+    if (!reachingMechanismRhs(model_, data_, cart_frame_, stage_[s], d)) return false;
     for (int j = 0; j < l.directions; ++j) {
       d[l.mode(j, 0)] += in.cart[s].dx[j];
       d[l.rate(l.mode(j, 0))] += in.cart[s].ddx[j];

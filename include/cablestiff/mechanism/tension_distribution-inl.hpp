@@ -50,6 +50,28 @@ CABLESTIFF_INLINE TensionDistributor::TensionDistributor(int cables, int directi
   held_ = bounds_.mean;
   gram_ = Eigen::LLT<Eigen::MatrixXd>(d_);
   G_.resize(d_, d_);
+  gram_A_ = Eigen::MatrixXd::Zero(d_, N_);
+  gram_free_ = Eigen::VectorXi::Zero(N_);
+}
+
+CABLESTIFF_INLINE bool TensionDistributor::factorise(const Eigen::Ref<const Eigen::MatrixXd>& A, int k) {
+  if (k == gram_k_ && free_.head(k) == gram_free_.head(k) && A == gram_A_) return gram_ok_;
+  detail::gramProduct(AF_, AF_, k, G_);
+  gram_.compute(G_);
+  gram_ok_ = gram_.info() == Eigen::Success;
+  gram_A_ = A;
+  gram_free_.head(k) = free_.head(k);
+  gram_k_ = k;
+  return gram_ok_;
+}
+
+CABLESTIFF_INLINE const Eigen::LLT<Eigen::MatrixXd>& TensionDistributor::activeGram(
+    const Eigen::Ref<const Eigen::MatrixXd>& A) {
+  int k = 0;
+  for (int i = 0; i < N_; ++i)
+    if (active_[i] == 0) free_[k] = i, AF_.col(k++) = A.col(i);
+  factorise(A, k);
+  return gram_;
 }
 
 CABLESTIFF_INLINE bool TensionDistributor::distribute(const Eigen::Ref<const Eigen::MatrixXd>& A,
@@ -105,10 +127,7 @@ CABLESTIFF_INLINE bool TensionDistributor::solveWith(const Eigen::Ref<const Eige
       r_.noalias() -= A.col(i) * bounds_.mean;
     }
   }
-  if (k < d_) return false;
-  G_.noalias() = AF_.leftCols(k) * AF_.leftCols(k).transpose();
-  gram_.compute(G_);
-  if (gram_.info() != Eigen::Success) return false;
+  if (k < d_ || !factorise(A, k)) return false;
   y_ = r_;
   gram_.solveInPlace(y_);
   for (int c = 0; c < k; ++c) fF_[free_[c]] = bounds_.mean + AF_.col(c).dot(y_);

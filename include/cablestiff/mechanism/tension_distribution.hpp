@@ -91,6 +91,20 @@ void structureMatrix(const Mechanism<Scalar>& m, const MechanismData<Scalar>& da
       A(j, i) = -data.cables[static_cast<std::size_t>(i)].pull.dot(m.directions[static_cast<std::size_t>(j)].axis);
 }
 
+namespace detail {
+/// G = A_k B_k^T for the first k columns of A and B (d x N each), each entry summed over
+/// the columns in order: the Gram products of the distributions, without the dispatch a
+/// dynamic-size product costs at these sizes (d <= 3, N a few).
+inline void gramProduct(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, int k, Eigen::MatrixXd& G) {
+  for (Eigen::Index b = 0; b < G.cols(); ++b)
+    for (Eigen::Index a = 0; a < G.rows(); ++a) {
+      double s = 0;
+      for (int c = 0; c < k; ++c) s += A(a, c) * B(b, c);
+      G(a, b) = s;
+    }
+}
+}  // namespace detail
+
 /// Distributes wrenches over N cables for d directions with one method and window.
 class TensionDistributor {
  public:
@@ -117,6 +131,16 @@ class TensionDistributor {
   CABLESTIFF_INLINE bool distribute(const Eigen::Ref<const Eigen::MatrixXd>& A,
                                     const Eigen::Ref<const Eigen::VectorXd>& w, Eigen::Ref<Eigen::VectorXd> f);
 
+  /// The Cholesky factor of G = A_F A_F^T for the free cables of the last successful
+  /// distribute() (activeSet() == 0) at A (d x N), for a caller that needs the
+  /// distribution's derivatives; freeCables() then lists those cables, in order. The
+  /// factor distribute() computed is reused where A and the free cables are its own.
+  /// No allocation, no throw.
+  CABLESTIFF_INLINE const Eigen::LLT<Eigen::MatrixXd>& activeGram(const Eigen::Ref<const Eigen::MatrixXd>& A);
+  /// The free cables of the last activeGram(): their number and, in its first entries, their indices.
+  int freeCount() const { return gram_k_; }
+  const Eigen::VectorXi& freeCables() const { return gram_free_; }
+
   /// distribute(), throwing where it finds nothing.
   /// @throws InfeasibleTensions naming the wrench and the bounds.
   CABLESTIFF_INLINE Eigen::VectorXd tensionsFor(const Eigen::Ref<const Eigen::MatrixXd>& A,
@@ -140,6 +164,11 @@ class TensionDistributor {
                                    const Eigen::Ref<const Eigen::VectorXd>& w, Eigen::Ref<Eigen::VectorXd> f,
                                    bool held);
 
+  /// G = A_F A_F^T of the first k columns of AF_ (the cables free_ lists) factorised into
+  /// gram_, unless gram_ already holds it for these cables and this A.
+  /// @return whether G is positive definite
+  CABLESTIFF_INLINE bool factorise(const Eigen::Ref<const Eigen::MatrixXd>& A, int k);
+
   /// Pott's improved closed form; the answer in trial_, its set in state_.
   CABLESTIFF_INLINE bool improved(const Eigen::Ref<const Eigen::MatrixXd>& A,
                                   const Eigen::Ref<const Eigen::VectorXd>& w);
@@ -158,6 +187,11 @@ class TensionDistributor {
   Eigen::MatrixXd AF_, G_;
   Eigen::VectorXd fF_, r_, y_, best_, trial_;
   Eigen::LLT<Eigen::MatrixXd> gram_;
+  // What gram_ factorises: the A and the free cables it was computed for (gram_k_ < 0: none).
+  Eigen::MatrixXd gram_A_;
+  Eigen::VectorXi gram_free_;
+  int gram_k_ = -1;
+  bool gram_ok_ = false;
 };
 
 }  // namespace cablestiff
