@@ -109,17 +109,21 @@ TEST(RealTime, MechanismCascadeStepDoesNotAllocate) {
 
 // The generic sampled controller's step: on the quill (improved distribution, the
 // decoupled observer) along the circle and on the three-mode cantilever (the paper's
-// distribution, the Sylvester-designed observer) along the C3 moves, the tip measured
-// on its path; every 100th sample 0.5 Ts late, every 250th measurement NaN.
+// distribution, the Sylvester-designed observer) along the paper's C1 moves, the tip
+// measured on its path; every 100th sample 0.5 Ts late, every 250th measurement NaN;
+// plain, with the computation delay and with half-sample compensation.
 TEST(RealTime, MechanismControllerStepDoesNotAllocate) {
-  for (bool quill : {true, false}) {
+  for (int variant = 0; variant < 6; ++variant) {
+    const bool quill = variant % 2 == 0;
     const Mechanism<double> m = quill ? quill4() : paperStandModal(3);
     MechanismControllerSettings s;
     s.cascade.method = quill ? TensionMethod::improved : TensionMethod::preload;
+    s.computation_delay = variant / 2 == 1;
+    s.half_sample_compensation = variant / 2 == 2;
     MechanismController ctl(m, s);
     const FadedCircle circle;
-    const MovesAlong moves{defaultMoves(MoveProfile::c3), Eigen::VectorXd::Ones(1)};
-    const auto reference = [&](double t, TipReference& r) { quill ? circle(t, r) : moves(t, r); };
+    const MovesAlong moves{defaultMoves(MoveProfile::c1), Eigen::VectorXd::Ones(1)};
+    const auto reference = [&](double t, Side side, TipReference& r) { quill ? circle(t, r) : moves(t, side, r); };
     ctl.initialise(0.0, reference);
     const MechanismLayout l(m);
     Eigen::VectorXd y = ctl.observer().restState().head(l.cables + l.directions);

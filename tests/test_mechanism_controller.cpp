@@ -13,6 +13,7 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "cablestiff/control/controller.hpp"
@@ -123,19 +124,30 @@ TEST(MechanismObserver, ErrorPolesAreWhereTheyArePlaced) {
 
 // Each controller in its own sampled loop on the same plant (the generic equations,
 // mechanismFlow): the generic controller on paperStand() against the stand's
-// CascadeController, from an offset at rest and along the C3 moves, at Ts and Ts/2. Both
-// observers take their RK4 step in the world frame, so the two are the same arithmetic
-// but for its order. Both plants take the same 8 RK4 steps per sample: what is compared
-// is the controllers, and the test stays short under the sanitizers.
+// CascadeController, from an offset at rest and along the paper's moves (C1: the
+// acceleration jumps) and the C3 moves, at Ts and Ts/2, with the computation delay and
+// with half-sample compensation. Both observers take their RK4 step in the world frame,
+// so the two are the same arithmetic but for its order. Both plants take the same 8 RK4
+// steps per sample: what is compared is the controllers, and the test stays short under
+// the sanitizers.
 struct LoopDifference {
   double currents = 0, tcp = 0;
 };
+struct BeyondThePaper {
+  bool delay = false, half_sample = false;
+};
 template <class Traj, class TipRef>
-LoopDifference againstTheStandsController(const Traj& traj, const TipRef& tip, double offset, double Ts) {
+LoopDifference againstTheStandsController(const Traj& traj, const TipRef& tip, double offset, double Ts,
+                                          BeyondThePaper beyond = {}) {
   const cs::Mechanism<double> plant = cs::paperStand();
-  cs::MechanismController generic(plant, unbounded(Ts));
+  cs::MechanismControllerSettings generic_settings = unbounded(Ts);
+  generic_settings.computation_delay = beyond.delay;
+  generic_settings.half_sample_compensation = beyond.half_sample;
+  cs::MechanismController generic(plant, generic_settings);
   cs::CascadeSettings settings;
   settings.sample_period = Ts;
+  settings.computation_delay = beyond.delay;
+  settings.half_sample_compensation = beyond.half_sample;
   cs::CascadeController<cs::DriveMode::torque> stand(cs::Parameters<double>{}, settings);
   generic.initialise(0.0, tip);
   stand.initialise(0.0, traj);
@@ -161,17 +173,24 @@ LoopDifference againstTheStandsController(const Traj& traj, const TipRef& tip, d
 
 TEST(MechanismController, OnThePapersStandItIsTheStandsController) {
   const LoopDifference rest = againstTheStandsController(AtRest{}, AtRest{}, 1e-4, 1e-3);
-  const cs::MoveSequence moves = cs::defaultMoves(cs::MoveProfile::c3);
-  const cs::MovesAlong tip{moves, Eigen::VectorXd::Ones(1)};
-  const LoopDifference c3 = againstTheStandsController(moves, tip, 0.0, 1e-3);
-  const LoopDifference half = againstTheStandsController(moves, tip, 0.0, 0.5e-3);
-  std::printf("generic against the stand's controller: 0.1 mm off at rest %.2e A, %.2e m; C3 moves %.2e A, %.2e m; "
-              "at Ts/2 %.2e A, %.2e m\n",
-              rest.currents, rest.tcp, c3.currents, c3.tcp, half.currents, half.tcp);
-  // Rounding: 5.2-6.2e-12 A of currents up to 3.3 A, 1.2-2.5e-16 m of the TCP.
-  for (const LoopDifference* d : {&rest, &c3, &half}) {
-    EXPECT_LT(d->currents, 3e-11);
-    EXPECT_LT(d->tcp, 1e-14);
+  const cs::MoveSequence c3 = cs::defaultMoves(cs::MoveProfile::c3), c1 = cs::defaultMoves(cs::MoveProfile::c1);
+  const cs::MovesAlong tip3{c3, Eigen::VectorXd::Ones(1)}, tip1{c1, Eigen::VectorXd::Ones(1)};
+  const LoopDifference smooth = againstTheStandsController(c3, tip3, 0.0, 1e-3);
+  const LoopDifference half_period = againstTheStandsController(c3, tip3, 0.0, 0.5e-3);
+  const LoopDifference jumps = againstTheStandsController(c1, tip1, 0.0, 1e-3);
+  const LoopDifference delay = againstTheStandsController(c1, tip1, 0.0, 1e-3, {true, false});
+  const LoopDifference half_sample = againstTheStandsController(c1, tip1, 0.0, 1e-3, {false, true});
+  const LoopDifference half_sample3 = againstTheStandsController(c3, tip3, 0.0, 1e-3, {false, true});
+  const std::pair<const char*, const LoopDifference*> cases[] = {
+      {"0.1 mm off at rest", &rest},       {"C3 moves", &smooth},
+      {"C3 moves at Ts/2", &half_period},  {"the paper's C1 moves", &jumps},
+      {"C1, computation delay", &delay},   {"C1, half-sample compensation", &half_sample},
+      {"C3, half-sample compensation", &half_sample3}};
+  for (const auto& [name, d] : cases) {
+    std::printf("generic against the stand's controller, %s: %.2e A, %.2e m\n", name, d->currents, d->tcp);
+    // Rounding: 5.2-6.2e-12 A of currents up to 3.3 A, 1.2-2.5e-16 m of the TCP.
+    EXPECT_LT(d->currents, 3e-11) << name;
+    EXPECT_LT(d->tcp, 1e-14) << name;
   }
 }
 

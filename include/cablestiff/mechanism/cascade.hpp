@@ -22,12 +22,15 @@
 /// The controller's model is a Mechanism: the lumped beam (M = 1) or as many modes as
 /// the plant (docs/mechanisms.md, "Spillover").
 
+#include <type_traits>
+
 #include <Eigen/Core>
 #include <Eigen/Cholesky>
 
 #include "cablestiff/compiled.hpp"
 #include "cablestiff/control/gains.hpp"
 #include "cablestiff/mechanism/tension_distribution.hpp"
+#include "cablestiff/trajectory.hpp"
 
 namespace cablestiff {
 
@@ -38,7 +41,30 @@ struct TipReference {
   TipReference() = default;
   explicit TipReference(int directions)
       : x(Eigen::VectorXd::Zero(directions)), dx(x), ddx(x), dddx(x) {}
+
+  bool operator==(const TipReference& o) const { return x == o.x && dx == o.dx && ddx == o.ddx && dddx == o.dddx; }
+  bool operator!=(const TipReference& o) const { return !(*this == o); }
 };
+
+/// A tip reference is a callable that fills a TipReference r (d entries each) at time t:
+/// reference(t, r) where x_d and its first three derivatives are continuous, or
+/// reference(t, side, r) where some of them jump, giving at such a time the limit from
+/// before (Side::left) or after (Side::right).
+template <class ReferenceFn>
+inline constexpr bool isTipReference = std::is_invocable_v<const ReferenceFn&, double, TipReference&> ||
+                                       std::is_invocable_v<const ReferenceFn&, double, Side, TipReference&>;
+
+/// r = reference(t) from `side` (a continuous reference has one value).
+template <class ReferenceFn>
+void tipReferenceAt(const ReferenceFn& reference, double t, Side side, TipReference& r) {
+  static_assert(isTipReference<ReferenceFn>,
+                "cablestiff: a tip reference is given as reference(t, TipReference& r) or, where it jumps, "
+                "reference(t, Side side, TipReference& r)");
+  if constexpr (std::is_invocable_v<const ReferenceFn&, double, Side, TipReference&>)
+    reference(t, side, r);
+  else
+    reference(t, r);
+}
 
 struct MechanismCascadeSettings {
   ControlGains gains{};  ///< loop 1: the preload distribution's regulated drive; 2: TCP; 3: every other drive

@@ -21,14 +21,16 @@ namespace cablestiff {
 
 /// @tparam PlantSize  the plant's state length 2 (N + d M)
 /// @tparam FilterSize the cascade's filter length N + d
-/// @tparam ReferenceFn callable reference(t, TipReference& r) filling r (d entries each)
+/// @tparam ReferenceFn a tip reference (isTipReference, mechanism/cascade.hpp), evaluated
+///         from the right inside each interval between its breakpoints
 template <int PlantSize, int FilterSize, class ReferenceFn>
 class MechanismLoop {
  public:
   static constexpr int size = PlantSize + FilterSize;
   using State = Eigen::Matrix<double, size, 1>;
-  static_assert(std::is_invocable_v<const ReferenceFn&, double, TipReference&>,
-                "cablestiff: a tip reference is given as reference(t, TipReference& r)");
+  static_assert(isTipReference<ReferenceFn>,
+                "cablestiff: a tip reference is given as reference(t, TipReference& r) or, where it jumps, "
+                "reference(t, Side side, TipReference& r)");
 
   /// @throws std::invalid_argument if the sizes do not match the plant and the cascade,
   ///         or the cascade's model has other cables or directions than the plant.
@@ -69,7 +71,7 @@ class MechanismLoop {
 
   /// @throws InfeasibleTensionsAt where no tensions within the bounds give the wrench.
   void rhs(double t, const State& x, State& dxdt) const {
-    reference_(t, r_);
+    tipReferenceAt(reference_, t, Side::right, r_);
     seen(x);
     cascade_.evaluate(x.template tail<FilterSize>(), seen_, r_, out_);
     if (!out_.feasible) throw InfeasibleTensionsAt(t, infeasibleTensions(out_.wrench, cascade_.settings().bounds));
@@ -93,7 +95,7 @@ class MechanismLoop {
   const Mechanism<double>& plant() const { return plant_; }
   /// The tip reference at time t.
   const TipReference& reference(double t) const {
-    reference_(t, r_);
+    tipReferenceAt(reference_, t, Side::right, r_);
     return r_;
   }
 

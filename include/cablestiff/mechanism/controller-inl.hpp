@@ -30,6 +30,10 @@ inline const MechanismControllerSettings& checkedControllerSettings(const Mechan
        << s.sample_period << " s";
     throw std::invalid_argument(os.str());
   }
+  if (s.computation_delay && s.half_sample_compensation)
+    throw std::invalid_argument(
+        "cablestiff: the mechanism controller's computation delay and half-sample compensation exclude each other "
+        "(the compensation evaluates the laws for the interval the command is held in)");
   if (!std::isfinite(s.interval_tolerance) || !(s.interval_tolerance >= 0)) {
     std::ostringstream os;
     os << "cablestiff: interval tolerance must be >= 0 and finite (a fraction of Ts), got " << s.interval_tolerance;
@@ -69,12 +73,22 @@ CABLESTIFF_INLINE MechanismController::MechanismController(Mechanism<double> mod
        << " s, the controller samples at " << s.sample_period << " s";
     throw std::invalid_argument(os.str());
   }
-  const int N = l.cables, d = l.directions;
+  const int N = l.cables, d = l.directions, n = l.states();
   in_ = MechanismIntervalInputs(N, d);
   r_ = TipReference(d);
+  r_right_ = r_;
   out_ = MechanismCascadeOutput(N, d);
   command_.currents = Eigen::VectorXd::Zero(N);
   command_.saturated = Eigen::VectorXi::Zero(N);
+  delayed_ = command_;
+  half_ = MechanismIntervalInputs(N, d);
+  half_end_ = r_;
+  for (MechanismInput<double>& u : half_input_) u = MechanismInput<double>(cascade_.model());
+  half_out_ = out_;
+  joint_ = Eigen::VectorXd::Zero(n + N + d);
+  joint_end_ = joint_;
+  for (Eigen::VectorXd& k : joint_k_) k = joint_;
+  seen_ = Eigen::VectorXd::Zero(n);
   c_ = rest_filter_;
   c_before_ = c_;
   rates_ = Eigen::VectorXd::Zero(N + d);
@@ -104,8 +118,9 @@ CABLESTIFF_INLINE void MechanismController::start(double t0, const Eigen::Ref<co
     throw std::invalid_argument("cablestiff: mechanism '" + cascade_.model().name +
                                 "': no cable tensions within the bounds give the tip force at the start");
   rates_ = out_.rates;
-  emit();
+  emit(out_);
   applied_ = command_;
+  delayed_ = command_;
   applied_.status = StepStatus{};
   t_last_ = t0;
 }
@@ -133,16 +148,20 @@ CABLESTIFF_INLINE const MechanismCommand& MechanismController::update(double t, 
     }
     if (!hold)
       for (int j = 0; j < d; ++j) c_[N + j] += h / 2 * (rates_[N + j] + out_.rates[N + j]);
+    if (r_right_ != r_) cascade_.prepare(m, r_right_);
     cascade_.laws(c_, out_);  // the outputs at t_k
     feasible = out_.feasible;
   }
   if (!feasible) {
     c_ = c_before_;
+    applied_ = command_;
     applied_.infeasible = true;
   } else {
     rates_ = out_.rates;
-    emit();
-    applied_ = command_;
+    delayed_ = command_;  // computed a sample ago
+    emit(out_);
+    if (settings_.half_sample_compensation) compensate();
+    applied_ = settings_.computation_delay ? delayed_ : command_;
   }
   applied_.status = status;
   t_last_ = t;
@@ -180,13 +199,43 @@ CABLESTIFF_INLINE bool MechanismController::estimateUsable() {
   return x.allFinite() && cablesReach(cascade_.model(), data_, x, r_.x);
 }
 
-CABLESTIFF_INLINE void MechanismController::emit() {
+CABLESTIFF_INLINE void MechanismController::emit(const MechanismCascadeOutput& out) {
   command_.infeasible = false;
-  for (Eigen::Index i = 0; i < out_.currents.size(); ++i) {
+  for (Eigen::Index i = 0; i < out.currents.size(); ++i) {
     const double limit = cascade_.model().drives[static_cast<std::size_t>(i)].current_limit;
-    command_.saturated[i] = std::abs(out_.currents[i]) > limit;
-    command_.currents[i] = std::clamp(out_.currents[i], -limit, limit);
+    command_.saturated[i] = std::abs(out.currents[i]) > limit;
+    command_.currents[i] = std::clamp(out.currents[i], -limit, limit);
   }
+}
+
+CABLESTIFF_INLINE void MechanismController::compensate() {
+  const MechanismLayout& l = data_.layout;
+  const Mechanism<double>& model = cascade_.model();
+  const int n = l.states(), nc = l.cables + l.directions;
+  for (int s = 0; s < 3; ++s) {
+    half_input_[s].currents = command_.currents;
+    half_input_[s].cart = half_.cart[s].x;
+    half_input_[s].cart_rate = half_.cart[s].dx;
+    half_input_[s].cart_acceleration = half_.cart[s].ddx;
+  }
+  // The joint state (estimate in the world frame, filters), as the observer predicts.
+  const auto rate = [&](int s, const Eigen::VectorXd& z, Eigen::VectorXd& dz) {
+    if (!worldFrameRhs(model, data_, z.head(n), half_input_[s], seen_, dz.head(n))) return false;
+    cascade_.prepare(seen_, half_.cart[s]);
+    if (!cascade_.filterRates(z.tail(nc), half_out_)) return false;
+    dz.tail(nc) = half_out_.rates;
+    return true;
+  };
+  joint_.head(n) = observer_.estimate();
+  joint_.tail(nc) = c_;
+  shiftCartFrame(l, joint_.head(n), half_.cart[0].x, half_.cart[0].dx, +1);
+  if (!rk4Step(rate, joint_, settings_.sample_period / 2, joint_k_, joint_end_)) return;
+  seen_ = joint_end_.head(n);
+  shiftCartFrame(l, seen_, half_end_.x, half_end_.dx, -1);
+  if (!cablesReach(model, data_, seen_, half_end_.x)) return;
+  cascade_.prepare(seen_, half_end_);
+  cascade_.laws(joint_end_.tail(nc), half_out_);
+  if (half_out_.feasible) emit(half_out_);
 }
 
 }  // namespace cablestiff

@@ -14,9 +14,12 @@
 ///   3. the cascade (mechanism/cascade.hpp) at c_k, the estimate and the reference r(t_k),
 ///      the currents cut at each drive's current limit;
 ///   4. hold them until t_{k+1}.
-/// The reference is a callable reference(t, TipReference& r) whose x, x', x'' and x'''
-/// are continuous (mechanism/tip_paths.hpp), so that the laws need no left and right
-/// limits. step() allocates nothing and throws nothing: what it could not use is flagged.
+/// The reference is a tip reference (isTipReference, mechanism/cascade.hpp); where it
+/// jumps, the observer's stages take it from inside their interval, step 2's rates at t_k
+/// from the left and step 3 from the right. Beyond the paper (docs/mechanisms.md, "The
+/// sampled loop"): a one-sample computation delay, and half-sample compensation, which
+/// evaluates step 3 on the state and filters predicted to t_k + Ts/2. step() allocates
+/// nothing and throws nothing: what it could not use is flagged.
 
 #include <algorithm>
 #include <cmath>
@@ -37,6 +40,13 @@ struct MechanismControllerSettings {
   /// While a drive whose target follows the tip force is saturated, the integrals of the
   /// TCP errors are held (conditional integration).
   bool anti_windup = true;
+  /// The currents computed at t_k reach the drives at t_{k+1} (a real stand's one-sample
+  /// computation and bus delay); the observer predicts with what the drives got.
+  bool computation_delay = false;
+  /// The laws evaluated on the estimate and the filters predicted to t_k + Ts/2 (one RK4
+  /// half step of the controller's model and filters under the currents step 3 gave), so
+  /// that the held currents are those of the interval's middle.
+  bool half_sample_compensation = false;
   /// A sample whose interval since the last one differs from Ts by more than this fraction
   /// of Ts is flagged (StepStatus::interval_off); it is integrated over its real interval.
   double interval_tolerance = 0.1;
@@ -70,7 +80,7 @@ class MechanismController {
   /// the cascade computes for the reference at t0.
   template <class ReferenceFn>
   void initialise(double t0, const ReferenceFn& reference) {
-    reference(t0, r_);
+    tipReferenceAt(reference, t0, Side::right, r_);
     start(t0, observer_.restState(), rest_filter_);
   }
 
@@ -78,7 +88,7 @@ class MechanismController {
   template <class ReferenceFn>
   void setState(double t0, const Eigen::Ref<const Eigen::VectorXd>& estimate,
                 const Eigen::Ref<const Eigen::VectorXd>& filters, const ReferenceFn& reference) {
-    reference(t0, r_);
+    tipReferenceAt(reference, t0, Side::right, r_);
     start(t0, estimate, filters);
   }
 
@@ -89,13 +99,12 @@ class MechanismController {
   /// estimate the laws cannot use undoes the step; the command's status says which.
   template <class ReferenceFn>
   const MechanismCommand& step(double t, const Eigen::Ref<const Eigen::VectorXd>& y, const ReferenceFn& reference) {
-    static_assert(std::is_invocable_v<const ReferenceFn&, double, TipReference&>,
-                  "cablestiff: a tip reference is given as reference(t, TipReference& r)");
     StepStatus status;
     const double h = interval(t, status);
     if (status.sample_repeated) return held(status);
     before_ = observer_.estimate();
-    reference(t, r_);
+    tipReferenceAt(reference, t, Side::left, r_);
+    tipReferenceAt(reference, t, Side::right, r_right_);
     status.measurement_rejected = !y.allFinite() || !measurementReachable(y);
     const double Ts = settings_.sample_period;
     const int n = h <= Ts ? 1 : static_cast<int>(std::min<double>(kMaxPieces, std::ceil(h / Ts - 1e-9)));
@@ -103,20 +112,33 @@ class MechanismController {
     in_.currents = applied_.currents;
     for (int j = 1; j <= n; ++j) {
       const double end = t - (n - j) * piece;
-      reference(end - piece, in_.cart[0]);
-      reference(end - piece / 2, in_.cart[1]);
-      reference(end, in_.cart[2]);
+      tipReferenceAt(reference, end - piece, Side::right, in_.cart[0]);
+      tipReferenceAt(reference, end - piece / 2, Side::right, in_.cart[1]);
+      if (j < n)
+        tipReferenceAt(reference, end, Side::left, in_.cart[2]);
+      else
+        in_.cart[2] = r_;  // end == t
       const bool correct = j == n && !status.measurement_rejected;
       if (!(correct ? observer_.step(y, in_, piece) : observer_.predict(in_, piece))) return undo(status);
+    }
+    if (settings_.half_sample_compensation) {
+      const double half = Ts / 2;
+      half_.cart[0] = r_right_;
+      tipReferenceAt(reference, t + half / 2, Side::right, half_.cart[1]);
+      tipReferenceAt(reference, t + half, Side::left, half_.cart[2]);
+      tipReferenceAt(reference, t + half, Side::right, half_end_);
     }
     return update(t, h, status);
   }
 
   /// What the drives hold until the next sample.
   const MechanismCommand& command() const { return applied_; }
+  /// The command computed at the last sample (the same as command() without the delay).
+  const MechanismCommand& computed() const { return command_; }
   /// (phi_1d..phi_Nd [rad], integral e_1..e_d [m s]) at the last sample.
   const Eigen::VectorXd& filters() const { return c_; }
-  /// The cascade's output at the last sample (wrench, targets, rates).
+  /// The cascade's output at the last sample (wrench, targets, rates), before any
+  /// half-sample prediction.
   const MechanismCascadeOutput& output() const { return out_; }
   const MechanismObserver& observer() const { return observer_; }
   const MechanismCascade& cascade() const { return cascade_; }
@@ -132,27 +154,39 @@ class MechanismController {
 
   CABLESTIFF_INLINE void start(double t0, const Eigen::Ref<const Eigen::VectorXd>& estimate,
                                const Eigen::Ref<const Eigen::VectorXd>& filters);
-  /// Steps 2-4 at t with the estimate updated and the reference r(t) in r_.
+  /// Steps 2-4 at t with the estimate updated and the reference r(t) from the left in r_,
+  /// from the right in r_right_.
   CABLESTIFF_INLINE const MechanismCommand& update(double t, double h, const StepStatus& status);
+  /// command_ from the laws at the estimate and the filters one RK4 half step ahead,
+  /// the references of that half step in half_ and half_end_; left as it is where the
+  /// half step leaves the cables' reach or the tensions' window.
+  CABLESTIFF_INLINE void compensate();
   CABLESTIFF_INLINE double interval(double t, StepStatus& status) const;
   CABLESTIFF_INLINE const MechanismCommand& held(const StepStatus& status);
   CABLESTIFF_INLINE const MechanismCommand& undo(StepStatus status);
   CABLESTIFF_INLINE bool measurementReachable(const Eigen::Ref<const Eigen::VectorXd>& y);
   CABLESTIFF_INLINE bool estimateUsable();
-  /// The currents of out_, cut at the limits, into command_.
-  CABLESTIFF_INLINE void emit();
+  /// The currents of `out`, cut at the limits, into command_.
+  CABLESTIFF_INLINE void emit(const MechanismCascadeOutput& out);
 
   MechanismControllerSettings settings_;
   MechanismCascade cascade_;
   Eigen::VectorXd rest_tensions_, rest_filter_;
   MechanismObserver observer_;
-  MechanismData<double> data_;  // the reach checks
+  MechanismData<double> data_;  // the reach checks and the half step's equations
   MechanismIntervalInputs in_;
-  TipReference r_;
+  TipReference r_, r_right_;
   MechanismCascadeOutput out_;
-  MechanismCommand command_, applied_;
+  MechanismCommand command_, applied_, delayed_;
   Eigen::VectorXd c_, c_before_, rates_, before_, probe_;
   Eigen::MatrixXd slopes_;
+  // The half-sample prediction: its references, inputs, output and RK4 workspace of the
+  // joint state (estimate in the world frame, filters).
+  MechanismIntervalInputs half_;
+  TipReference half_end_;
+  MechanismInput<double> half_input_[3];
+  MechanismCascadeOutput half_out_;
+  Eigen::VectorXd joint_, joint_end_, seen_, joint_k_[5];
   double t_last_ = 0;
 };
 

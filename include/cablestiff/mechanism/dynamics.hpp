@@ -261,6 +261,36 @@ bool reachingMechanismRhs(const Mechanism<Scalar>& m, MechanismData<Scalar>& dat
   return true;
 }
 
+/// Between the cart's frame of MechanismLayout and the world frame, where the first mode
+/// of each direction carries the cart's displacement, p_j1 = q_j1 + x_j and
+/// p_j1' = q_j1' + x_j' (the frame the stand's models integrate in): adds sign times the
+/// cart's motion (`cart` [m], `cart_rate` [m/s]) to v; +1 to the world, -1 back.
+template <class Vector, class S>
+void shiftCartFrame(const MechanismLayout& l, Vector&& v, const DynamicVector<S>& cart,
+                    const DynamicVector<S>& cart_rate, double sign) {
+  for (int j = 0; j < l.directions; ++j) {
+    v[l.mode(j, 0)] += sign * cart[j];
+    v[l.rate(l.mode(j, 0))] += sign * cart_rate[j];
+  }
+}
+
+/// M1-M4 in the world frame (shiftCartFrame) at state p into d, the cart's motion in u;
+/// `cart_frame` holds p in the cart's frame afterwards. Allocates nothing, throws nothing.
+/// @return false, d untouched, where a cable's geometry does not exist
+template <class S>
+bool worldFrameRhs(const Mechanism<S>& m, MechanismData<S>& data, const StateRef<S>& p, const MechanismInput<S>& u,
+                   DynamicVector<S>& cart_frame, StateOut<S> d) {
+  const MechanismLayout& l = data.layout;
+  cart_frame = p;
+  shiftCartFrame(l, cart_frame, u.cart, u.cart_rate, -1);
+  if (!reachingMechanismRhs(m, data, cart_frame, u, d)) return false;
+  for (int j = 0; j < l.directions; ++j) {
+    d[l.mode(j, 0)] += u.cart_rate[j];
+    d[l.rate(l.mode(j, 0))] += u.cart_acceleration[j];
+  }
+  return true;
+}
+
 /// One classical RK4 step over h [s] of x' = f from x into `out`, the rate given as
 /// rate(stage, at, d) -> bool (d = f at state `at`; stage 0, 1, 2 the step's start, middle
 /// and end; false where f does not exist there); k is the workspace (four stage rates and

@@ -111,28 +111,13 @@ CABLESTIFF_INLINE bool MechanismObserver::propagate(const MechanismIntervalInput
     stage_[s].cart_rate = in.cart[s].dx;
     stage_[s].cart_acceleration = in.cart[s].ddx;
   }
-  // In the world frame the first mode of each direction carries the cart's displacement,
-  // p_j1 = q_j1 + x_j (the equations and rates in the cart's frame, shifted).
-  const auto shift = [&](Eigen::VectorXd& v, const TipReference& cart, double sign) {
-    for (int j = 0; j < l.directions; ++j) {
-      v[l.mode(j, 0)] += sign * cart.x[j];
-      v[l.rate(l.mode(j, 0))] += sign * cart.dx[j];
-    }
-  };
   const auto rate = [&](int s, const Eigen::VectorXd& p, Eigen::VectorXd& d) {
-    cart_frame_ = p;
-    shift(cart_frame_, in.cart[s], -1);
-    if (!reachingMechanismRhs(model_, data_, cart_frame_, stage_[s], d)) return false;
-    for (int j = 0; j < l.directions; ++j) {
-      d[l.mode(j, 0)] += in.cart[s].dx[j];
-      d[l.rate(l.mode(j, 0))] += in.cart[s].ddx[j];
-    }
-    return true;
+    return worldFrameRhs(model_, data_, p, stage_[s], cart_frame_, d);
   };
   world_ = x_;
-  shift(world_, in.cart[0], +1);
+  shiftCartFrame(l, world_, stage_[0].cart, stage_[0].cart_rate, +1);
   if (!rk4Step(rate, world_, h, k_, pred_)) return false;
-  shift(pred_, in.cart[2], -1);
+  shiftCartFrame(l, pred_, stage_[2].cart, stage_[2].cart_rate, -1);
   return true;
 }
 

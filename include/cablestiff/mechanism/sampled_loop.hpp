@@ -22,17 +22,16 @@
 
 namespace cablestiff {
 
-/// The plant's state `duration` [s] after x at t0 under `currents` [A], the cart at
-/// reference(t), by `steps` RK4 steps (mechanismRk4Step, the stage times t, t + h/2,
-/// t + h). For the stand over Ts = 1 ms, 128 steps are within ~1e-13 of the flow
-/// (analysis/sampled_loop.hpp, rk4Flow: the same arithmetic).
+/// The plant's state `duration` [s] after x at t0 under `currents` [A], the cart at the
+/// tip reference (isTipReference), by `steps` RK4 steps (mechanismRk4Step, the stage
+/// times t, t + h/2 from the right and t + h from the left). For the stand over Ts = 1 ms,
+/// 128 steps are within ~1e-13 of the flow (analysis/sampled_loop.hpp, rk4Flow: the same
+/// arithmetic).
 /// @throws std::domain_error naming the time where the plant's cables stop reaching.
 template <class ReferenceFn>
 Eigen::VectorXd mechanismFlow(const Mechanism<double>& plant, MechanismData<double>& data,
                               const Eigen::VectorXd& currents, const ReferenceFn& reference, double t0,
                               Eigen::VectorXd x, double duration, int steps) {
-  static_assert(std::is_invocable_v<const ReferenceFn&, double, TipReference&>,
-                "cablestiff: a tip reference is given as reference(t, TipReference& r)");
   if (steps < 1 || !std::isfinite(duration))
     throw std::invalid_argument("cablestiff: mechanismFlow needs at least one step over a finite duration, got " +
                                 std::to_string(steps) + " steps over " + std::to_string(duration) + " s");
@@ -46,7 +45,7 @@ Eigen::VectorXd mechanismFlow(const Mechanism<double>& plant, MechanismData<doub
   for (int s = 0; s < steps; ++s) {
     const double t = t0 + s * h;
     for (int i = 0; i < 3; ++i) {
-      reference(t + i * h / 2, r);
+      tipReferenceAt(reference, t + i * h / 2, i < 2 ? Side::right : Side::left, r);
       u[i].currents = currents;
       u[i].cart = r.x;
       u[i].cart_rate = r.dx;
@@ -113,7 +112,7 @@ Series runSampledMechanismLoop(const Mechanism<double>& plant, MechanismControll
         throw std::runtime_error(os.str());
       }
     }
-    reference(t, r);
+    tipReferenceAt(reference, t, Side::right, r);
     u.cart = r.x;
     u.cart_rate = r.dx;
     computeCables(plant, data, x, u);

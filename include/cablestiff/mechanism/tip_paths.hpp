@@ -41,13 +41,14 @@ struct FadedCircle {
   }
 };
 
-/// One move sequence along a fixed unit direction of the d directions: x_d = s(t) u.
+/// One move sequence along a fixed unit direction of the d directions: x_d = s(t) u. At a
+/// breakpoint its higher derivatives may jump (MoveProfile c1, c2): `side` picks the limit.
 struct MovesAlong {
   MoveSequence moves;
   Eigen::VectorXd direction;  ///< u, d entries
 
-  void operator()(double t, TipReference& r) const {
-    const Reference m = moves.evaluate(t);
+  void operator()(double t, Side side, TipReference& r) const {
+    const Reference m = moves.evaluate(t, side);
     r.x = m.x * direction;
     r.dx = m.dx * direction;
     r.ddx = m.ddx * direction;
