@@ -212,12 +212,8 @@ CABLESTIFF_INLINE void MechanismController::compensate() {
   const MechanismLayout& l = data_.layout;
   const Mechanism<double>& model = cascade_.model();
   const int n = l.states(), nc = l.cables + l.directions;
-  for (int s = 0; s < 3; ++s) {
-    half_input_[s].currents = command_.currents;
-    half_input_[s].cart = half_.cart[s].x;
-    half_input_[s].cart_rate = half_.cart[s].dx;
-    half_input_[s].cart_acceleration = half_.cart[s].ddx;
-  }
+  half_.currents = command_.currents;
+  half_.stages(half_input_);
   // The joint state (estimate in the world frame, filters), as the observer predicts.
   const auto rate = [&](int s, const Eigen::VectorXd& z, Eigen::VectorXd& dz) {
     if (!worldFrameRhs(model, data_, z.head(n), half_input_[s], seen_, dz.head(n))) return false;

@@ -105,12 +105,7 @@ CABLESTIFF_INLINE void MechanismObserver::measure(const Eigen::Ref<const Eigen::
 
 CABLESTIFF_INLINE bool MechanismObserver::propagate(const MechanismIntervalInputs& in, double h) {
   const MechanismLayout& l = data_.layout;
-  for (int s = 0; s < 3; ++s) {
-    stage_[s].currents = in.currents;
-    stage_[s].cart = in.cart[s].x;
-    stage_[s].cart_rate = in.cart[s].dx;
-    stage_[s].cart_acceleration = in.cart[s].ddx;
-  }
+  in.stages(stage_);
   const auto rate = [&](int s, const Eigen::VectorXd& p, Eigen::VectorXd& d) {
     return worldFrameRhs(model_, data_, p, stage_[s], cart_frame_, d);
   };

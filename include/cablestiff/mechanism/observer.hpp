@@ -54,6 +54,16 @@ struct MechanismIntervalInputs {
   MechanismIntervalInputs(int cables, int directions)
       : currents(Eigen::VectorXd::Zero(cables)), cart{TipReference(directions), TipReference(directions),
                                                       TipReference(directions)} {}
+
+  /// The equations' inputs at the interval's start, middle and end (no tip force).
+  void stages(MechanismInput<double> (&u)[3]) const {
+    for (int s = 0; s < 3; ++s) {
+      u[s].currents = currents;
+      u[s].cart = cart[s].x;
+      u[s].cart_rate = cart[s].dx;
+      u[s].cart_acceleration = cart[s].ddx;
+    }
+  }
 };
 
 /// The sampled observer. step() and predict() allocate nothing and throw nothing.
