@@ -13,12 +13,16 @@
 // same presets under their sampled controllers at 1 kHz, with the observer's estimate
 // (mechanisms_sampled_<preset>.csv), the presets' mechanism files
 // (mechanism_<preset>.json) and, with --mechanism FILE, one's own mechanism under its
-// sampled controller (mechanisms_sampled_file.csv). Last the
+// sampled controller (mechanisms_sampled_file.csv). The sampled loops' frequency
+// responses at the samples, each loop's one-sample map linearised at its rest
+// (mechanisms_sampled_frf.csv and .png, the largest response in 30-200 Hz printed: the
+// second mode's). Last the
 // zero-order milling lobes on the quill's two-direction TCP compliance
 // (milling_lobes_quill4.csv), and the wrench-feasible workspaces and least stiffness of
 // the stand and the quill: workspace_stand.csv, workspace_quill4.csv and workspace.png.
 #include <cablestiff/analysis/linear.hpp>
 #include <cablestiff/analysis/milling.hpp>
+#include <cablestiff/analysis/spillover.hpp>
 #include <cablestiff/analysis/workspace.hpp>
 #include <cablestiff/io/csv.hpp>
 #include <cablestiff/io/mechanism_json.hpp>
@@ -246,6 +250,60 @@ int main(int argc, char** argv) {
                  "set logscale y\nset format y '10^{%L}'\nset ylabel '|x_n / f_{tip}| [m/N]'\nset key top right\n"
                  "set title 'Compliance at the TCP'\n",
                  g_plots);
+
+  // The sampled loops at the samples (analysis/spillover.hpp): the reference-to-TCP
+  // response and the compliance in x, from each loop's one-sample map at its rest.
+  std::printf("\nsampled loops at 1 kHz, frequency responses at the samples: the highest peak in 30-200 Hz\n");
+  std::printf("%-32s %24s %28s\n", "preset", "|H_xx| [dB] at [Hz]", "|G_xx| [m/N] at [Hz]");
+  Series sampled_frf;
+  sampled_frf.add("f [Hz]", f);
+  const auto sampledResponse = [&](const PresetResult& r, const Mechanism<double>& plant, const Mechanism<double>& model,
+                                   TensionMethod method) {
+    MechanismControllerSettings s;
+    s.cascade.method = method;
+    const SampledMechanismLoop loop(plant, MechanismController(model, s));
+    const SampledLoopRest rest = sampledMechanismLoopRest(loop);
+    std::vector<double> h, g;
+    for (double fk : f) {
+      const SampledMechanismResponse q = sampledMechanismResponse(loop, rest, fk);
+      h.push_back(FrequencyResponse::db(q.reference_to_tcp(0, 0)));
+      g.push_back(std::abs(q.compliance(0, 0)));
+    }
+    // The highest local maximum of v in 30-200 Hz (a mode's peak), and where; NaN if none.
+    const auto peak = [&](const std::vector<double>& v) {
+      std::pair<double, double> best{NAN, NAN};
+      for (std::size_t k = 1; k + 1 < f.size(); ++k)
+        if (f[k] >= 30 && v[k] > v[k - 1] && v[k] > v[k + 1] && !(v[k] <= best.first)) best = {v[k], f[k]};
+      return best;
+    };
+    const auto [h_peak, f_h] = peak(h);
+    const auto [g_peak, f_g] = peak(g);
+    sampled_frf.add("|H_xx| " + r.name + " [dB]", h).add("|G_xx| " + r.name + " [m/N]", g);
+    if (std::isnan(h_peak) && std::isnan(g_peak))
+      std::printf("%-32s %24s %28s\n", r.title.c_str(), "no peak", "no peak");
+    else
+      std::printf("%-32s %12.2f at %8.2f %16.3e at %8.2f\n", r.title.c_str(), h_peak, f_h, g_peak, f_g);
+  };
+  sampledResponse(presets[0], stand, stand, TensionMethod::preload);
+  sampledResponse(presets[1], cantilever, stand, TensionMethod::preload);
+  sampledResponse(presets[2], quill, quill, TensionMethod::improved);
+  sampledResponse(presets[3], cantilever, cantilever, TensionMethod::preload);
+  writeCsv(sampled_frf, opt.out + "/mechanisms_sampled_frf.csv");
+  const std::string scsv = "'" + dir + "/mechanisms_sampled_frf.csv'";
+  std::string sh_plots, sg_plots;
+  for (std::size_t k = 0; k < presets.size(); ++k) {
+    const std::string lc = std::string(" lc rgb '") + colours[k] + "' title '" + presets[k].title + "'";
+    sh_plots += (k ? ", " : "") + scsv + " using 1:" + std::to_string(2 + 2 * k) + " skip 1 with lines lw 1.6" + lc;
+    sg_plots += (k ? ", " : "") + scsv + " using 1:" + std::to_string(3 + 2 * k) + " skip 1 with lines lw 1.6" + lc;
+  }
+  twoPanelFigure(dir + "/mechanisms_sampled_frf",
+                 "set logscale x\nset xrange [0.1:200]\nset xlabel 'f [Hz]'\nset ylabel '|x_n / x_d| [dB]'\n"
+                 "set key bottom left\nset title 'Reference to TCP, sampled loops at the samples, 1 kHz'\n",
+                 sh_plots,
+                 "set logscale y\nset format y '10^{%L}'\nset ylabel '|x_n / f_{tip}| [m/N]'\nset key top right\n"
+                 "set title 'Compliance at the TCP, sampled'\n",
+                 sg_plots);
+  std::printf("wrote %s/mechanisms_sampled_frf.csv\n", opt.out.c_str());
 
   std::string e_plots, force_plots;
   for (std::size_t k = 0; k < presets.size(); ++k) {

@@ -299,8 +299,8 @@ endif()
 if(TARGET mechanisms)
   add_test(NAME example_mechanisms
     COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:mechanisms> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/example-mechanisms
-            "-DFILES=mechanisms_frf.csv;mechanisms_summary.csv;mechanisms_tracking_stand.csv;mechanisms_tracking_cantilever3.csv;mechanisms_tracking_cantilever3_modal.csv;mechanisms_tracking_quill4.csv;mechanisms_tracking_quill4_circle.csv;workspace_stand.csv;workspace_quill4.csv;milling_lobes_quill4.csv"
-            "-DFIGURES=mechanisms_frf.png;mechanisms_tracking.png;workspace.png" -P ${CMAKE_CURRENT_SOURCE_DIR}/run_example.cmake)
+            "-DFILES=mechanisms_frf.csv;mechanisms_summary.csv;mechanisms_tracking_stand.csv;mechanisms_tracking_cantilever3.csv;mechanisms_tracking_cantilever3_modal.csv;mechanisms_tracking_quill4.csv;mechanisms_tracking_quill4_circle.csv;workspace_stand.csv;workspace_quill4.csv;milling_lobes_quill4.csv;mechanisms_sampled_frf.csv"
+            "-DFIGURES=mechanisms_frf.png;mechanisms_sampled_frf.png;mechanisms_tracking.png;workspace.png" -P ${CMAKE_CURRENT_SOURCE_DIR}/run_example.cmake)
   set_tests_properties(example_mechanisms PROPERTIES LABELS scenario TIMEOUT 300)
   # One's own mechanism from its file: a third cable, tension-only, from above.
   add_test(NAME example_mechanisms_from_a_file

@@ -452,6 +452,80 @@ TEST(Spillover, TheStandsCascadeOnTheModalBeam) {
   EXPECT_LT(three.spectral_radius, 1.0);
 }
 
+// The sampled loop's frequency response (sampledMechanismResponse: the one-sample map
+// linearised at its rest) against the nonlinear loop run in time: the lumped cascade on
+// the two-mode cantilever from its rest, a reference of 1 um (or a tip force of 0.1 N)
+// times sin(w t) from t = 0 (at f = 0: a constant one), the plant by the map's own 16 RK4
+// steps per sample. At the samples of the last 2 s of 7 s, when the start has died out
+// (the slowest pole, -2.9 1/s, leaves e^-14.5 = 5e-7 of it), the least-squares fit
+// a cos + b sin + c of the TCP is the steady state eps (Im H cos + Re H sin). At f = 0 it
+// is the mean, eps H, after 10 s (a step's slow part starts some 30 times larger than
+// what remains), from the runs with +eps and -eps: their difference leaves no second
+// order (the 0.1 N force's second order shifts G by 2.4e-5).
+TEST(Spillover, SampledResponseIsTheLoopsSteadyStateInTime) {
+  const Mechanism<double> plant = paperStandModal(2);
+  const SampledMechanismLoop loop(plant, MechanismController(paperStand(P)), 16);
+  const SampledLoopRest rest = sampledMechanismLoopRest(loop);
+  const MechanismLayout l(plant);
+  const int ps = l.states(), fs = l.cables + l.directions;
+  const Eigen::Index es = rest.state.size() - ps - fs;
+  const auto inTime = [&](double f, bool force, double sign) {
+    const double w = 2 * 3.14159265358979323846 * f, eps = sign * (force ? 0.1 : 1e-6);
+    const double phase = f > 0 ? 3.14159265358979323846 / 2 : 0.0;  // sin, or a constant
+    const auto reference = [&](double t, TipReference& r) {
+      const double a = force ? 0.0 : eps, c = std::cos(w * t - phase), s = std::sin(w * t - phase);
+      r.x[0] = a * c, r.dx[0] = -a * w * s, r.ddx[0] = -a * w * w * c, r.dddx[0] = a * w * w * w * s;
+    };
+    const auto tip_force = [&](double t, Eigen::VectorXd& F) { F[0] = force ? eps * std::cos(w * t - phase) : 0.0; };
+    MechanismController ctl = loop.controller();
+    ctl.setState(0.0, rest.state.tail(es), rest.state.segment(ps, fs), reference);
+    MechanismData<double> data(plant);
+    Eigen::VectorXd x = rest.state.head(ps), y(fs);
+    Eigen::Matrix3d AtA = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d Atb = Eigen::Vector3d::Zero();
+    TipReference r(1);
+    bool regular = true;
+    const int samples = f > 0 ? 7000 : 10000;
+    for (int k = 1; k <= samples; ++k) {
+      const double t = k * 1e-3;
+      x = mechanismFlow(plant, data, ctl.command().currents, reference, t - 1e-3, x, 1e-3, 16, tip_force);
+      measuredOutputs(l, x, y);
+      regular &= ctl.step(t, y, reference).status.regular();
+      if (k <= samples - 2000) continue;
+      reference(t, r);
+      const double tcp = (force ? 0.0 : r.x[0]) + x[l.mode(0, 0)] + x[l.mode(0, 1)] - (force ? 0.0 : eps);
+      const Eigen::Vector3d row(std::cos(w * t), std::sin(w * t), 1.0);
+      AtA += row * row.transpose();
+      Atb += row * tcp;
+    }
+    EXPECT_TRUE(regular);
+    if (f == 0) return std::complex<double>(Atb[2] / AtA(2, 2) / eps + (force ? 0.0 : 1.0), 0.0);
+    const Eigen::Vector3d fit = AtA.ldlt().solve(Atb);
+    return std::complex<double>(fit[1] / eps, fit[0] / eps);
+  };
+  for (double f : {0.0, 5.0, 67.75}) {
+    const SampledMechanismResponse response = sampledMechanismResponse(loop, rest, f);
+    for (bool force : {false, true}) {
+      const std::complex<double> H = force ? response.compliance(0, 0) : response.reference_to_tcp(0, 0);
+      const std::complex<double> measured =
+          f > 0 ? inTime(f, force, 1.0) : (inTime(f, force, 1.0) + inTime(f, force, -1.0)) / 2.0;
+      const double error = std::abs(measured - H) / std::abs(H);
+      std::printf("sampled %s at %.2f Hz: %.6e %+.6ei (in time %.6e %+.6ei), |H| %.4f dB, relative difference %.1e\n",
+                  force ? "compliance [m/N]" : "reference to TCP", f, H.real(), H.imag(), measured.real(),
+                  measured.imag(), 20 * std::log10(std::abs(H)), error);
+      EXPECT_LT(error, 1e-6);  // 1.5e-9 to 3.2e-7 measured: the start's residue
+    }
+    // At f = 0 the integral holds the TCP on the reference, whatever the plant: H = 1 to
+    // the map's Jacobian (~1e-9 of a column) through (I - Phi)^-1, whose integral pole
+    // sits 0.003 from 1. A constant tip force the plain observer does not see leaves the
+    // estimate off, and the integral holds the estimate (docs/stiffness.md): G(0) > 0.
+    if (f == 0) {
+      EXPECT_LT(std::abs(response.reference_to_tcp(0, 0) - 1.0), 1e-9);
+    }
+  }
+  EXPECT_THROW(sampledMechanismResponse(loop, rest, -1.0), std::invalid_argument);
+}
+
 // The slowest real pole of a continuous loop's linearisation [1/s].
 double slowestRealPole(const MechanismLoopLinearization& lin) {
   const Eigen::VectorXcd s = lin.A.eigenvalues();

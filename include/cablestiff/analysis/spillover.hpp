@@ -8,12 +8,17 @@
 ///   z_k = (plant's state, filters N + d, estimate) right after the controller's step,
 /// the plant integrated over Ts under the held currents by classical RK4
 /// (mechanismFlow); its fixed point, Jacobian (central differences) and spectral radius
-/// say whether the loop rests and is locally stable. Needs only Eigen.
+/// say whether the loop rests and is locally stable, and the map linearised there gives
+/// the loop's frequency responses at the samples. Needs only Eigen.
 
+#include <cmath>
+#include <complex>
 #include <stdexcept>
+#include <string>
 #include <utility>
 
 #include <Eigen/Core>
+#include <Eigen/LU>
 
 #include "cablestiff/analysis/sampled_loop.hpp"
 #include "cablestiff/mechanism/sampled_loop.hpp"
@@ -41,20 +46,25 @@ class SampledMechanismLoop {
   int size() const { return plant_size_ + filter_size_ + estimate_size_; }
 
   /// z_{k+1} from z_k (as SampledTorqueLoop::next: the controller restarted at z_k, the
-  /// plant under its held currents over Ts, the controller's step with the measurement).
+  /// plant under its held currents over Ts, the controller's step with the measurement),
+  /// the reference at rest.
   /// @throws std::runtime_error if the controller did not take the sample.
-  State next(const State& z) const {
-    const RestingTip rest;
+  State next(const State& z) const { return next(z, RestingTip{}, NoTipForce{}); }
+
+  /// The same with a tip reference and an external tip force (mechanismFlow) over the
+  /// sample, in the time since z_k's sample [s].
+  template <class ReferenceFn, class TipForceFn>
+  State next(const State& z, const ReferenceFn& reference, const TipForceFn& tip_force) const {
     const double Ts = controller_.samplePeriod();
     MechanismController ctl = controller_;
-    ctl.setState(0.0, z.tail(estimate_size_), z.segment(plant_size_, filter_size_), rest);
+    ctl.setState(0.0, z.tail(estimate_size_), z.segment(plant_size_, filter_size_), reference);
     MechanismData<double> data(plant_);
     const MechanismLayout& l = data.layout;
-    const Eigen::VectorXd x1 =
-        mechanismFlow(plant_, data, ctl.command().currents, rest, 0.0, z.head(plant_size_), Ts, steps_);
+    const Eigen::VectorXd x1 = mechanismFlow(plant_, data, ctl.command().currents, reference, 0.0,
+                                             z.head(plant_size_), Ts, steps_, tip_force);
     Eigen::VectorXd y(l.cables + l.directions);
     measuredOutputs(l, x1, y);
-    const MechanismCommand& cmd = ctl.step(Ts, y, rest);
+    const MechanismCommand& cmd = ctl.step(Ts, y, reference);
     if (!cmd.status.regular() || cmd.infeasible)
       throw std::runtime_error("cablestiff: the sampled loop's controller did not take the sample from this state");
     State out(size());
@@ -64,6 +74,11 @@ class SampledMechanismLoop {
 
   /// dz_{k+1}/dz_k by central differences (detail::mapJacobian).
   Eigen::MatrixXd jacobian(const State& z) const { return detail::mapJacobian(*this, z); }
+
+  const Mechanism<double>& plant() const { return plant_; }
+  const MechanismController& controller() const { return controller_; }
+  double samplePeriod() const { return controller_.samplePeriod(); }
+  int plantSize() const { return plant_size_; }
 
   /// A start for the fixed point: the plant at the rest the controller's rest tensions
   /// hold, the filters and the estimate at the controller's rest.
@@ -88,12 +103,102 @@ class SampledMechanismLoop {
   int plant_size_ = 0, filter_size_ = 0, estimate_size_ = 0;
 };
 
-/// `controller` at rest on the mechanism `plant`: the one-sample map's fixed point by
-/// Newton's method, its Jacobian and spectral radius.
+/// The loop at rest: the one-sample map's fixed point by Newton's method, its Jacobian
+/// and spectral radius.
 /// @throws std::runtime_error if Newton's method does not converge in 20 steps.
-inline SampledLoopRest sampledMechanismLoopRest(const Mechanism<double>& plant, const MechanismController& controller) {
-  const SampledMechanismLoop loop(plant, controller);
+inline SampledLoopRest sampledMechanismLoopRest(const SampledMechanismLoop& loop) {
   return detail::mapRest(loop, loop.restGuess(), "the sampled loop's fixed point on the mechanism");
+}
+
+/// `controller` at rest on the mechanism `plant` (the plant by 128 RK4 steps per sample).
+inline SampledLoopRest sampledMechanismLoopRest(const Mechanism<double>& plant, const MechanismController& controller) {
+  return sampledMechanismLoopRest(SampledMechanismLoop(plant, controller));
+}
+
+/// The sampled loop's steady response at the samples t_k to a reference and to an
+/// external tip force, each e^{j w t} along one direction (docs/mechanisms.md,
+/// "Spillover"), d x d, column j the input's direction.
+struct SampledMechanismResponse {
+  /// H_ij = x_n,i / x_d,j, the TCP (the cart at the reference plus the deflection) [-]
+  Eigen::MatrixXcd reference_to_tcp;
+  /// G_ij = w_i / f_ext,j, the deflection under a force the controller does not know [m/N]
+  Eigen::MatrixXcd compliance;
+};
+
+namespace detail {
+/// eps cos(w t - phase) along direction j, with its first three derivatives.
+struct HarmonicTip {
+  double eps, w, phase;
+  int j;
+  void operator()(double t, TipReference& r) const {
+    r.x.setZero(), r.dx.setZero(), r.ddx.setZero(), r.dddx.setZero();
+    const double c = std::cos(w * t - phase), s = std::sin(w * t - phase);
+    r.x[j] = eps * c, r.dx[j] = -eps * w * s, r.ddx[j] = -eps * w * w * c, r.dddx[j] = eps * w * w * w * s;
+  }
+};
+struct HarmonicForce {
+  double eps, w, phase;
+  int j;
+  void operator()(double t, Eigen::VectorXd& f) const {
+    f.setZero();
+    f[j] = eps * std::cos(w * t - phase);
+  }
+};
+}  // namespace detail
+
+/// The loop linearised at its rest z* (Jacobian Phi) with an input u(t) = e^{j w t}: over
+/// the sample from t_k the input is e^{j w t_k} (cos w tau + j sin w tau), tau = t - t_k,
+/// so that z_{k+1} - z* = Phi (z_k - z*) + e^{j w t_k} b, b = b_c + j b_s, with b_c and b_s
+/// the map's derivatives in the amplitude of cos w tau and sin w tau (central
+/// differences: 1e-6 m of reference, 1e-2 N of force). The steady state is
+/// z_k - z* = Z e^{j w t_k}, Z = (e^{j w Ts} I - Phi)^-1 b, and its TCP deflection
+/// w_i = sum_n q_in. At f = 0 this is the loop's static response.
+/// @param f_hz the frequency [Hz], >= 0 and finite
+/// @throws std::invalid_argument for another f_hz; std::runtime_error where the map
+///         does not exist around z*.
+inline SampledMechanismResponse sampledMechanismResponse(const SampledMechanismLoop& loop, const SampledLoopRest& rest,
+                                                         double f_hz) {
+  if (!std::isfinite(f_hz) || !(f_hz >= 0))
+    throw std::invalid_argument("cablestiff: a frequency response needs a frequency >= 0 Hz, got " +
+                                std::to_string(f_hz));
+  const MechanismLayout l(loop.plant());
+  const int d = l.directions;
+  const Eigen::Index n = rest.state.size();
+  const double w = 2 * 3.14159265358979323846 * f_hz;
+  const Eigen::MatrixXcd M =
+      std::exp(std::complex<double>(0.0, w * loop.samplePeriod())) * Eigen::MatrixXcd::Identity(n, n) -
+      rest.jacobian.cast<std::complex<double>>();
+  const Eigen::PartialPivLU<Eigen::MatrixXcd> lu(M);
+  const auto deflection = [&](const Eigen::VectorXcd& Z, int i) {
+    std::complex<double> s = 0;
+    for (int m = 0; m < l.modes; ++m) s += Z[l.mode(i, m)];
+    return s;
+  };
+  SampledMechanismResponse r{Eigen::MatrixXcd::Zero(d, d), Eigen::MatrixXcd::Zero(d, d)};
+  const double e_ref = 1e-6, e_force = 1e-2;  // [m], [N]
+  const detail::HarmonicTip at_rest{0.0, w, 0.0, 0};
+  for (int j = 0; j < d; ++j) {
+    Eigen::VectorXd b_ref[2], b_force[2];  // cos, sin
+    for (int part = 0; part < 2; ++part) {
+      const double phase = part * 3.14159265358979323846 / 2;
+      b_ref[part] = (loop.next(rest.state, detail::HarmonicTip{e_ref, w, phase, j}, NoTipForce{}) -
+                     loop.next(rest.state, detail::HarmonicTip{-e_ref, w, phase, j}, NoTipForce{})) /
+                    (2 * e_ref);
+      b_force[part] = (loop.next(rest.state, at_rest, detail::HarmonicForce{e_force, w, phase, j}) -
+                       loop.next(rest.state, at_rest, detail::HarmonicForce{-e_force, w, phase, j})) /
+                      (2 * e_force);
+    }
+    const std::complex<double> J(0.0, 1.0);
+    const Eigen::VectorXcd Zr = lu.solve(Eigen::VectorXcd(b_ref[0].cast<std::complex<double>>() +
+                                                          J * b_ref[1].cast<std::complex<double>>()));
+    const Eigen::VectorXcd Zf = lu.solve(Eigen::VectorXcd(b_force[0].cast<std::complex<double>>() +
+                                                          J * b_force[1].cast<std::complex<double>>()));
+    for (int i = 0; i < d; ++i) {
+      r.reference_to_tcp(i, j) = (i == j ? 1.0 : 0.0) + deflection(Zr, i);
+      r.compliance(i, j) = deflection(Zf, i);
+    }
+  }
+  return r;
 }
 
 }  // namespace cablestiff

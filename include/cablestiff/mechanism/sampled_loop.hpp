@@ -22,16 +22,23 @@
 
 namespace cablestiff {
 
+/// No external force on the tip: mechanismFlow's default.
+struct NoTipForce {};
+
 /// The plant's state `duration` [s] after x at t0 under `currents` [A], the cart at the
 /// tip reference (isTipReference), by `steps` RK4 steps (mechanismRk4Step, the stage
 /// times t, t + h/2 from the right and t + h from the left). For the stand over Ts = 1 ms,
 /// 128 steps are within ~1e-13 of the flow (analysis/sampled_loop.hpp, rk4Flow: the same
-/// arithmetic).
+/// arithmetic). `tip_force(t, f)`, if given, fills the external force on the tip along
+/// each direction f (d entries) [N].
 /// @throws std::domain_error naming the time where the plant's cables stop reaching.
-template <class ReferenceFn>
+template <class ReferenceFn, class TipForceFn = NoTipForce>
 Eigen::VectorXd mechanismFlow(const Mechanism<double>& plant, MechanismData<double>& data,
                               const Eigen::VectorXd& currents, const ReferenceFn& reference, double t0,
-                              Eigen::VectorXd x, double duration, int steps) {
+                              Eigen::VectorXd x, double duration, int steps, const TipForceFn& tip_force = {}) {
+  static_assert(std::is_same_v<TipForceFn, NoTipForce> ||
+                    std::is_invocable_v<const TipForceFn&, double, Eigen::VectorXd&>,
+                "cablestiff: a tip force is given as tip_force(t, Eigen::VectorXd& f)");
   if (steps < 1 || !std::isfinite(duration))
     throw std::invalid_argument("cablestiff: mechanismFlow needs at least one step over a finite duration, got " +
                                 std::to_string(steps) + " steps over " + std::to_string(duration) + " s");
@@ -50,6 +57,7 @@ Eigen::VectorXd mechanismFlow(const Mechanism<double>& plant, MechanismData<doub
       u[i].cart = r.x;
       u[i].cart_rate = r.dx;
       u[i].cart_acceleration = r.ddx;
+      if constexpr (!std::is_same_v<TipForceFn, NoTipForce>) tip_force(t + i * h / 2, u[i].tip_force);
     }
     if (!mechanismRk4Step(plant, data, u, x, h, k, next)) {
       std::ostringstream os;
