@@ -110,8 +110,9 @@ TEST(RealTime, MechanismCascadeStepDoesNotAllocate) {
 // The generic sampled controller's step: on the quill (improved distribution, the
 // decoupled observer) along the circle and on the three-mode cantilever (the paper's
 // distribution, the Sylvester-designed observer) along the paper's C1 moves, the tip
-// measured on its path; every 100th sample 0.5 Ts late, every 250th measurement NaN;
-// plain, with the computation delay and with half-sample compensation.
+// measured on its path; every 100th sample 0.5 Ts late, every 250th measurement NaN,
+// every 7th the true state (the rest; stepIdeal); plain, with the computation delay and
+// with half-sample compensation.
 TEST(RealTime, MechanismControllerStepDoesNotAllocate) {
   for (int variant = 0; variant < 6; ++variant) {
     const bool quill = variant % 2 == 0;
@@ -128,13 +129,14 @@ TEST(RealTime, MechanismControllerStepDoesNotAllocate) {
     const MechanismLayout l(m);
     Eigen::VectorXd y = ctl.observer().restState().head(l.cables + l.directions);
     y.tail(l.directions).setZero();
+    const Eigen::VectorXd rest = ctl.observer().restState();
     int regular = 0;
     allocation_counter::allocations = 0;
     allocation_counter::counting = true;
     for (int k = 1; k <= 1700; ++k) {
       const double t = k * 1e-3 + (k % 100 == 0 ? 0.5e-3 : 0.0);
       y[l.cables] = k % 250 == 0 ? std::nan("") : 0.0;
-      regular += ctl.step(t, y, reference).status.regular();
+      regular += (k % 7 == 0 ? ctl.stepIdeal(t, rest, reference) : ctl.step(t, y, reference)).status.regular();
     }
     allocation_counter::counting = false;
     EXPECT_EQ(allocation_counter::allocations, 0) << m.name;

@@ -125,8 +125,8 @@ TEST(MechanismObserver, ErrorPolesAreWhereTheyArePlaced) {
 // Each controller in its own sampled loop on the same plant (the generic equations,
 // mechanismFlow): the generic controller on paperStand() against the stand's
 // CascadeController, from an offset at rest and along the paper's moves (C1: the
-// acceleration jumps) and the C3 moves, at Ts and Ts/2, with the computation delay and
-// with half-sample compensation. Both observers take their RK4 step in the world frame,
+// acceleration jumps) and the C3 moves, at Ts and Ts/2, with the computation delay, with
+// half-sample compensation and with ideal measurement (stepIdeal: the true state). Both observers take their RK4 step in the world frame,
 // so the two are the same arithmetic but for its order. Both plants take the same 8 RK4
 // steps per sample: what is compared is the controllers, and the test stays short under
 // the sanitizers.
@@ -134,7 +134,7 @@ struct LoopDifference {
   double currents = 0, tcp = 0;
 };
 struct BeyondThePaper {
-  bool delay = false, half_sample = false;
+  bool delay = false, half_sample = false, ideal = false;
 };
 template <class Traj, class TipRef>
 LoopDifference againstTheStandsController(const Traj& traj, const TipRef& tip, double offset, double Ts,
@@ -162,8 +162,13 @@ LoopDifference againstTheStandsController(const Traj& traj, const TipRef& tip, d
     const Eigen::Vector2d held(stand.command().currents.i1, stand.command().currents.i2);
     x = cs::mechanismFlow(plant, data, generic.command().currents, tip, t - Ts, x, Ts, 8);
     xs = cs::mechanismFlow(plant, data, Eigen::VectorXd(held), tip, t - Ts, xs, Ts, 8);
-    const cs::MechanismCommand& g = generic.step(t, Eigen::Vector3d(x[0], x[1], x[2]), tip);
-    const cs::DriveCommand& c = stand.step(t, Eigen::Vector3d(xs[0], xs[1], xs[2] + traj.evaluate(t).x), traj);
+    const cs::Reference cart = traj.evaluate(t);
+    Eigen::Matrix<double, 6, 1> world = xs;  // the stand's x_n is absolute
+    world[2] += cart.x, world[5] += cart.dx;
+    const cs::MechanismCommand& g =
+        beyond.ideal ? generic.stepIdeal(t, x, tip) : generic.step(t, Eigen::Vector3d(x[0], x[1], x[2]), tip);
+    const cs::DriveCommand& c =
+        beyond.ideal ? stand.stepIdeal(t, world, traj) : stand.step(t, Eigen::Vector3d(world[0], world[1], world[2]), traj);
     EXPECT_TRUE(g.status.regular() && !g.infeasible && c.status.regular()) << t;
     d.currents = std::max({d.currents, std::abs(g.currents[0] - c.currents.i1), std::abs(g.currents[1] - c.currents.i2)});
     d.tcp = std::max(d.tcp, std::abs(x[2] - xs[2]));
@@ -181,11 +186,12 @@ TEST(MechanismController, OnThePapersStandItIsTheStandsController) {
   const LoopDifference delay = againstTheStandsController(c1, tip1, 0.0, 1e-3, {true, false});
   const LoopDifference half_sample = againstTheStandsController(c1, tip1, 0.0, 1e-3, {false, true});
   const LoopDifference half_sample3 = againstTheStandsController(c3, tip3, 0.0, 1e-3, {false, true});
+  const LoopDifference ideal = againstTheStandsController(c1, tip1, 0.0, 1e-3, {false, false, true});
   const std::pair<const char*, const LoopDifference*> cases[] = {
       {"0.1 mm off at rest", &rest},       {"C3 moves", &smooth},
       {"C3 moves at Ts/2", &half_period},  {"the paper's C1 moves", &jumps},
       {"C1, computation delay", &delay},   {"C1, half-sample compensation", &half_sample},
-      {"C3, half-sample compensation", &half_sample3}};
+      {"C3, half-sample compensation", &half_sample3}, {"C1, ideal measurement", &ideal}};
   for (const auto& [name, d] : cases) {
     std::printf("generic against the stand's controller, %s: %.2e A, %.2e m\n", name, d->currents, d->tcp);
     // Rounding: 5.2-6.2e-12 A of currents up to 3.3 A, 1.2-2.5e-16 m of the TCP.
@@ -224,6 +230,17 @@ TEST(MechanismController, StepReportsWhatItCouldNotUse) {
   Eigen::VectorXd far = y0;
   far[4] = 0.7;  // the tip 0.7 m along x: beyond drive 2
   EXPECT_TRUE(ctl.step(5.5e-3, far, rest).status.measurement_rejected);
+  EXPECT_TRUE(ctl.step(6.5e-3, Eigen::VectorXd(y0.head(5)), rest).status.measurement_rejected);
+
+  // The true state instead: used where it can be the estimate, rejected otherwise.
+  const Eigen::VectorXd x0 = ctl.observer().restState();
+  EXPECT_TRUE(ctl.stepIdeal(7.5e-3, x0, rest).status.regular());
+  EXPECT_EQ(ctl.observer().estimate(), x0);
+  Eigen::VectorXd nan_state = x0;
+  nan_state[3] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_TRUE(ctl.stepIdeal(8.5e-3, nan_state, rest).status.measurement_rejected);
+  EXPECT_TRUE(ctl.stepIdeal(9.5e-3, Eigen::VectorXd(x0.head(6)), rest).status.measurement_rejected);
+  EXPECT_TRUE(ctl.observer().estimate().allFinite());
 }
 
 // A tip force the window cannot give: the step says so and holds the filters and the

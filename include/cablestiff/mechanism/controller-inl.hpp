@@ -16,13 +16,6 @@
 namespace cablestiff {
 
 namespace detail {
-/// The tensions the cascade of `model` holds at its rest (its distribution of a zero wrench).
-inline Eigen::VectorXd cascadeRestTensions(const Mechanism<double>& model, const MechanismControllerSettings& s) {
-  Eigen::VectorXd T;
-  MechanismCascade(model, s.cascade).restFilter(&T);
-  return T;
-}
-
 inline const MechanismControllerSettings& checkedControllerSettings(const MechanismControllerSettings& s) {
   if (!std::isfinite(s.sample_period) || !(s.sample_period > 0)) {
     std::ostringstream os;
@@ -48,9 +41,13 @@ CABLESTIFF_INLINE MechanismController::MechanismController(Mechanism<double> mod
 
 CABLESTIFF_INLINE MechanismController::MechanismController(Mechanism<double> model, const MechanismControllerSettings& s,
                                                            const MechanismObserverPoles& poles)
-    : MechanismController(model, s,
-                          MechanismObserver(model, detail::cascadeRestTensions(model, detail::checkedControllerSettings(s)),
-                                            s.sample_period, poles)) {}
+    : settings_(detail::checkedControllerSettings(s)),
+      cascade_(std::move(model), s.cascade),
+      rest_filter_(cascade_.restFilter(&rest_tensions_)),
+      observer_(cascade_.model(), rest_tensions_, s.sample_period, poles),
+      data_(cascade_.model()) {
+  setUp();
+}
 
 CABLESTIFF_INLINE MechanismController::MechanismController(Mechanism<double> model, const MechanismControllerSettings& s,
                                                            MechanismObserver observer)
@@ -59,7 +56,12 @@ CABLESTIFF_INLINE MechanismController::MechanismController(Mechanism<double> mod
       rest_filter_(cascade_.restFilter(&rest_tensions_)),
       observer_(std::move(observer)),
       data_(cascade_.model()) {
+  setUp();
+}
+
+CABLESTIFF_INLINE void MechanismController::setUp() {
   const MechanismLayout l = data_.layout, o(observer_.model());
+  const MechanismControllerSettings& s = settings_;
   if (o.cables != l.cables || o.directions != l.directions || o.modes != l.modes) {
     std::ostringstream os;
     os << "cablestiff: the observer's model '" << observer_.model().name << "' has " << o.cables << " cables, "
@@ -187,16 +189,18 @@ CABLESTIFF_INLINE const MechanismCommand& MechanismController::undo(StepStatus s
   return held(status);
 }
 
-CABLESTIFF_INLINE bool MechanismController::measurementReachable(const Eigen::Ref<const Eigen::VectorXd>& y) {
+CABLESTIFF_INLINE bool MechanismController::measurementUsable(const Eigen::Ref<const Eigen::VectorXd>& y) {
   const MechanismLayout& l = data_.layout;
+  if (y.size() != l.cables + l.directions || !y.allFinite()) return false;
   probe_.setZero();
   for (int j = 0; j < l.directions; ++j) probe_[l.mode(j, 0)] = y[l.cables + j];
   return cablesReach(cascade_.model(), data_, probe_, r_.x);
 }
 
-CABLESTIFF_INLINE bool MechanismController::estimateUsable() {
-  const Eigen::VectorXd& x = observer_.estimate();
-  return x.allFinite() && cablesReach(cascade_.model(), data_, x, r_.x);
+CABLESTIFF_INLINE bool MechanismController::estimateUsable() { return stateUsable(observer_.estimate()); }
+
+CABLESTIFF_INLINE bool MechanismController::stateUsable(const Eigen::Ref<const Eigen::VectorXd>& x) {
+  return x.size() == data_.layout.states() && x.allFinite() && cablesReach(cascade_.model(), data_, x, r_.x);
 }
 
 CABLESTIFF_INLINE void MechanismController::emit(const MechanismCascadeOutput& out) {

@@ -94,41 +94,21 @@ class MechanismController {
 
   /// One sample at t with measurement y = (phi_1..phi_N [rad], w_1..w_d [m]), w_j the
   /// TCP's deflection from the cart (x_n - x along direction j). Allocates nothing and
-  /// throws nothing: a measurement that is not finite or out of the cables' reach is not
-  /// used (the observer predicts only), a time that does not advance computes nothing, an
+  /// throws nothing: a measurement of another length, not finite or out of the cables'
+  /// reach is not used (the observer predicts only), a time that does not advance computes nothing, an
   /// estimate the laws cannot use undoes the step; the command's status says which.
   template <class ReferenceFn>
   const MechanismCommand& step(double t, const Eigen::Ref<const Eigen::VectorXd>& y, const ReferenceFn& reference) {
-    StepStatus status;
-    const double h = interval(t, status);
-    if (status.sample_repeated) return held(status);
-    before_ = observer_.estimate();
-    tipReferenceAt(reference, t, Side::left, r_);
-    tipReferenceAt(reference, t, Side::right, r_right_);
-    status.measurement_rejected = !y.allFinite() || !measurementReachable(y);
-    const double Ts = settings_.sample_period;
-    const int n = h <= Ts ? 1 : static_cast<int>(std::min<double>(kMaxPieces, std::ceil(h / Ts - 1e-9)));
-    const double piece = h / n;
-    in_.currents = applied_.currents;
-    for (int j = 1; j <= n; ++j) {
-      const double end = t - (n - j) * piece;
-      tipReferenceAt(reference, end - piece, Side::right, in_.cart[0]);
-      tipReferenceAt(reference, end - piece / 2, Side::right, in_.cart[1]);
-      if (j < n)
-        tipReferenceAt(reference, end, Side::left, in_.cart[2]);
-      else
-        in_.cart[2] = r_;  // end == t
-      const bool correct = j == n && !status.measurement_rejected;
-      if (!(correct ? observer_.step(y, in_, piece) : observer_.predict(in_, piece))) return undo(status);
-    }
-    if (settings_.half_sample_compensation) {
-      const double half = Ts / 2;
-      half_.cart[0] = r_right_;
-      tipReferenceAt(reference, t + half / 2, Side::right, half_.cart[1]);
-      tipReferenceAt(reference, t + half, Side::left, half_.cart[2]);
-      tipReferenceAt(reference, t + half, Side::right, half_end_);
-    }
-    return update(t, h, status);
+    return sample(t, y, false, reference);
+  }
+
+  /// One sample with the model's true state x (as MechanismLayout, in the cart's frame)
+  /// instead of a measurement, for an analysis with ideal measurement: the estimate is set
+  /// to x. A state that is not finite, of another length or out of the cables' reach is
+  /// rejected as a measurement is (the observer predicts).
+  template <class ReferenceFn>
+  const MechanismCommand& stepIdeal(double t, const Eigen::Ref<const Eigen::VectorXd>& x, const ReferenceFn& reference) {
+    return sample(t, x, true, reference);
   }
 
   /// What the drives hold until the next sample.
@@ -152,6 +132,48 @@ class MechanismController {
  private:
   static constexpr int kMaxPieces = 50;
 
+  /// step() (v the measurement) or stepIdeal() (v the state).
+  template <class ReferenceFn>
+  const MechanismCommand& sample(double t, const Eigen::Ref<const Eigen::VectorXd>& v, bool ideal,
+                                 const ReferenceFn& reference) {
+    StepStatus status;
+    const double h = interval(t, status);
+    if (status.sample_repeated) return held(status);
+    before_ = observer_.estimate();
+    tipReferenceAt(reference, t, Side::left, r_);
+    tipReferenceAt(reference, t, Side::right, r_right_);
+    status.measurement_rejected = ideal ? !stateUsable(v) : !measurementUsable(v);
+    if (ideal && !status.measurement_rejected) {
+      observer_.setEstimate(v);
+    } else {
+      const double Ts = settings_.sample_period;
+      const int n = h <= Ts ? 1 : static_cast<int>(std::min<double>(kMaxPieces, std::ceil(h / Ts - 1e-9)));
+      const double piece = h / n;
+      in_.currents = applied_.currents;
+      for (int j = 1; j <= n; ++j) {
+        const double end = t - (n - j) * piece;
+        tipReferenceAt(reference, end - piece, Side::right, in_.cart[0]);
+        tipReferenceAt(reference, end - piece / 2, Side::right, in_.cart[1]);
+        if (j < n)
+          tipReferenceAt(reference, end, Side::left, in_.cart[2]);
+        else
+          in_.cart[2] = r_;  // end == t
+        const bool correct = j == n && !status.measurement_rejected;
+        if (!(correct ? observer_.step(v, in_, piece) : observer_.predict(in_, piece))) return undo(status);
+      }
+    }
+    if (settings_.half_sample_compensation) {
+      const double half = settings_.sample_period / 2;
+      half_.cart[0] = r_right_;
+      tipReferenceAt(reference, t + half / 2, Side::right, half_.cart[1]);
+      tipReferenceAt(reference, t + half, Side::left, half_.cart[2]);
+      tipReferenceAt(reference, t + half, Side::right, half_end_);
+    }
+    return update(t, h, status);
+  }
+
+  /// The checks of the observer against the cascade and the workspace, for the constructors.
+  CABLESTIFF_INLINE void setUp();
   CABLESTIFF_INLINE void start(double t0, const Eigen::Ref<const Eigen::VectorXd>& estimate,
                                const Eigen::Ref<const Eigen::VectorXd>& filters);
   /// Steps 2-4 at t with the estimate updated and the reference r(t) from the left in r_,
@@ -164,8 +186,11 @@ class MechanismController {
   CABLESTIFF_INLINE double interval(double t, StepStatus& status) const;
   CABLESTIFF_INLINE const MechanismCommand& held(const StepStatus& status);
   CABLESTIFF_INLINE const MechanismCommand& undo(StepStatus status);
-  CABLESTIFF_INLINE bool measurementReachable(const Eigen::Ref<const Eigen::VectorXd>& y);
+  /// Whether y can be used: N + d entries, finite, the TCP within the cables' reach.
+  CABLESTIFF_INLINE bool measurementUsable(const Eigen::Ref<const Eigen::VectorXd>& y);
   CABLESTIFF_INLINE bool estimateUsable();
+  /// Whether x can be the estimate: the model's length, finite, within the cables' reach.
+  CABLESTIFF_INLINE bool stateUsable(const Eigen::Ref<const Eigen::VectorXd>& x);
   /// The currents of `out`, cut at the limits, into command_.
   CABLESTIFF_INLINE void emit(const MechanismCascadeOutput& out);
 
