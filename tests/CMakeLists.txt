@@ -324,6 +324,7 @@ endif()
 if(TARGET reproduce)
   add_test(NAME reproduce_summary
     COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:reproduce> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/reproduce
-            "-DARGS=--quick;1" -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
+            "-DARGS=--quick;1" -DBEFORE=${CMAKE_CURRENT_SOURCE_DIR}/data/summary_paper_stand.json
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_summary.cmake)
   set_tests_properties(reproduce_summary PROPERTIES LABELS scenario TIMEOUT 900)
 endif()

@@ -206,6 +206,43 @@ foreach(key IN LISTS all_keys)
   endif()
 endforeach()
 
+# The paper's stand against the figures of the commit before the generic mechanisms
+# (6c67167, the same run: BEFORE, tests/data/summary_paper_stand.json), which the
+# stand's preset must keep: every one to 1e-9 relative. Two are round-off, where the
+# bounds above stand instead: position mode's continuous tracking error (the
+# integrator's, 1e-12 m; 4e-12 m) and its chirp-estimated distance from 0 dB (5.2e-6 dB;
+# 2e-5 dB), the inversion being exact.
+if(BEFORE)
+  set(now "${json}")
+  file(READ ${BEFORE} json)
+  leaves(before_keys)
+  set(pairs "")
+  foreach(key IN LISTS before_keys)
+    string(REPLACE "." ";" path ${key})
+    string(JSON old GET "${json}" ${path})
+    string(JSON new ERROR_VARIABLE err GET "${now}" ${path})
+    if(err)
+      message(FATAL_ERROR "summary.json: ${key}, a figure of the paper's stand, is missing")
+    endif()
+    set(floor 0)
+    if(key STREQUAL "tracking.continuous.position.peak_error_m")
+      set(floor 4e-12)
+    elseif(key STREQUAL "frf.continuous.position.max_abs_db")
+      set(floor 2e-5)
+    endif()
+    string(APPEND pairs "${key} ${old} ${new} ${floor}\n")
+  endforeach()
+  set(json "${now}")
+  file(WRITE ${OUT}/paper_stand_against_before.txt "${pairs}")
+  execute_process(
+    COMMAND awk "{ d = $3 - $2; if (d < 0) d = -d; a = $2 < 0 ? -$2 : $2; if (d > 1e-9 * a && d > $4) { print $1 \": \" $3 \" against \" $2 \" before\"; bad = 1 } } END { exit bad }"
+            ${OUT}/paper_stand_against_before.txt
+    OUTPUT_VARIABLE moved RESULT_VARIABLE bad)
+  if(bad)
+    message(FATAL_ERROR "summary.json: figures of the paper's stand moved by more than 1e-9 relative:\n${moved}")
+  endif()
+endif()
+
 file(READ ${OUT}/report.md report)
 foreach(fig tracking.png frf.png)
   if(NOT report MATCHES "\\(${fig}\\)")
