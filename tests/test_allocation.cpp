@@ -111,17 +111,17 @@ TEST(RealTime, MechanismCascadeStepDoesNotAllocate) {
 // decoupled observer) along the circle and on the three-mode cantilever (the paper's
 // distribution, the Sylvester-designed observer) along the paper's C1 moves, the tip
 // measured on its path; every 100th sample 0.5 Ts late, every 250th measurement NaN,
-// every 7th the true state (the rest; stepIdeal); plain, with the computation delay and
-// with half-sample compensation.
+// every 7th the true state (the rest; stepIdeal); plain, with the computation delay, with
+// half-sample compensation and with a tip-force estimate.
 TEST(RealTime, MechanismControllerStepDoesNotAllocate) {
-  for (int variant = 0; variant < 6; ++variant) {
+  for (int variant = 0; variant < 8; ++variant) {
     const bool quill = variant % 2 == 0;
     const Mechanism<double> m = quill ? quill4() : paperStandModal(3);
     MechanismControllerSettings s;
     s.cascade.method = quill ? TensionMethod::improved : TensionMethod::preload;
     s.computation_delay = variant / 2 == 1;
     s.half_sample_compensation = variant / 2 == 2;
-    MechanismController ctl(m, s);
+    MechanismController ctl(m, s, observerPolesFor(m, {}, variant / 2 == 3));
     const FadedCircle circle;
     const MovesAlong moves{defaultMoves(MoveProfile::c1), Eigen::VectorXd::Ones(1)};
     const auto reference = [&](double t, Side side, TipReference& r) { quill ? circle(t, r) : moves(t, side, r); };

@@ -55,10 +55,11 @@ struct AtRest {
   }
 };
 
-// The measurement matrix C of an observer, column by column from measure().
+// The measurement matrix C of an observer, column by column from measure(); a tip-force
+// estimate's columns zero.
 Eigen::MatrixXd measurementMatrix(const cs::MechanismObserver& o) {
   const int n = static_cast<int>(o.restState().size()), ny = o.measurementSize();
-  Eigen::MatrixXd C(ny, n);
+  Eigen::MatrixXd C = Eigen::MatrixXd::Zero(ny, n + o.tipForce().size());
   for (int k = 0; k < n; ++k) {
     Eigen::VectorXd y(ny);
     o.measure(Eigen::VectorXd::Unit(n, k), y);
@@ -76,40 +77,57 @@ TEST(MechanismObserver, OnThePapersStandItIsTheStandsDesign) {
       cs::placeObserverPoles<cs::LuenbergerObserver<cs::DriveMode::torque>>(p, cs::ObserverPoles{}, 30.0, 1e-3);
   const cs::MechanismController generic(cs::paperStand(p));
   const double diff = (stand - generic.observer().gain()).cwiseAbs().maxCoeff() / stand.cwiseAbs().maxCoeff();
-  std::printf("observer gain on the paper's stand against the stand's: %.2e relative\n", diff);
+  // With a tip-force estimate: the stand's DisturbanceObserver, by the same Sylvester
+  // design in the same scaled states.
+  const Eigen::MatrixXd stand_force =
+      cs::placeObserverPoles<cs::DisturbanceObserver<cs::DriveMode::torque>>(p, cs::ObserverPoles{}, 30.0, 1e-3);
+  const cs::MechanismController generic_force(cs::paperStand(p), {}, cs::observerPolesFor(cs::paperStand(p), {}, true));
+  ASSERT_EQ(generic_force.observer().gain().rows(), stand_force.rows());
+  const double diff_force = (stand_force - generic_force.observer().gain()).cwiseAbs().maxCoeff() /
+                            stand_force.cwiseAbs().maxCoeff();
+  std::printf("observer gain on the paper's stand against the stand's: %.2e relative; with the tip force %.2e\n",
+              diff, diff_force);
   EXPECT_LT(diff, 1e-13);  // rounding: 2.4e-15 measured
+  EXPECT_LT(diff_force, 1e-12);
 }
 
-// The error dynamics (I - L C) Phi have the eigenvalues placed: exp(s Ts) of each pair,
-// for the decoupled (one mode) and the Sylvester (more modes) designs, one and two
-// directions.
+// The error dynamics (I - L C) Phi have the eigenvalues placed: exp(s Ts) of each pair
+// (and of each tip-force pole), for the decoupled (one mode) and the Sylvester (more
+// modes, or the force) designs, one and two directions.
 TEST(MechanismObserver, ErrorPolesAreWhereTheyArePlaced) {
   cs::Mechanism<double> quill_modal = cs::quill4();
   quill_modal.name = "four-cable quill on the 2-mode cantilever";
   for (cs::TipDirection<double>& d : quill_modal.directions) d.modes = cs::cantileverModes(cs::CantileverData{}, 2);
   const double Ts = 1e-3;
-  for (const cs::Mechanism<double>& m : {cs::paperStandModal(2), cs::paperStandModal(3), cs::quill4(), quill_modal}) {
-    const cs::MechanismController ctl(m, settingsFor(m));
-    const cs::MechanismObserver& o = ctl.observer();
-    Eigen::VectorXd T;
-    cs::MechanismCascade(m, settingsFor(m).cascade).restFilter(&T);
-    const Eigen::MatrixXd Phi = cs::observerStepJacobian(m, T, Ts);
-    const int n = static_cast<int>(Phi.rows());
-    const Eigen::VectorXcd z = ((Eigen::MatrixXd::Identity(n, n) - o.gain() * measurementMatrix(o)) * Phi).eigenvalues();
-    const cs::MechanismObserverPoles poles = cs::observerPolesFor(m);
-    std::vector<double> w(poles.drives.data(), poles.drives.data() + poles.drives.size());
-    for (Eigen::Index j = 0; j < poles.directions.size(); ++j) {
-      w.push_back(poles.directions[j]);
-      for (Eigen::Index k = 0; k < poles.modes.size(); ++k) w.push_back(poles.modes[k]);
-    }
-    ASSERT_EQ(2 * static_cast<int>(w.size()), n) << m.name;
-    std::vector<bool> used(static_cast<std::size_t>(n), false);
-    double worst = 0;
-    for (double wi : w)
-      for (int sign : {1, -1}) {  // each pair's conjugates, each matched to one eigenvalue
-        std::complex<double> s = cs::secondOrderPole(wi, poles.zeta);
-        if (sign < 0) s = std::conj(s);
-        const std::complex<double> target = std::exp(s * Ts);
+  for (const cs::Mechanism<double>& m :
+       {cs::paperStand(), cs::paperStandModal(2), cs::paperStandModal(3), cs::quill4(), quill_modal})
+    for (bool force : {false, true}) {
+      if (!force && m.modeCount() == 1 && m.cableCount() == 2) continue;  // the stand's own design, above
+      const cs::MechanismObserverPoles poles = cs::observerPolesFor(m, {}, force);
+      const cs::MechanismController ctl(m, settingsFor(m), poles);
+      const cs::MechanismObserver& o = ctl.observer();
+      Eigen::VectorXd T;
+      cs::MechanismCascade(m, settingsFor(m).cascade).restFilter(&T);
+      const Eigen::MatrixXd Phi = cs::observerStepJacobian(m, T, Ts, force);
+      const int n = static_cast<int>(Phi.rows());
+      const Eigen::VectorXcd z =
+          ((Eigen::MatrixXd::Identity(n, n) - o.gain() * measurementMatrix(o)) * Phi).eigenvalues();
+      std::vector<std::complex<double>> targets;
+      std::vector<double> w(poles.drives.data(), poles.drives.data() + poles.drives.size());
+      for (Eigen::Index j = 0; j < poles.directions.size(); ++j) {
+        w.push_back(poles.directions[j]);
+        for (Eigen::Index k = 0; k < poles.modes.size(); ++k) w.push_back(poles.modes[k]);
+        if (force) targets.push_back(std::exp(-poles.tip_force * Ts));
+      }
+      for (double wi : w)  // each pair's conjugates
+        for (int sign : {1, -1}) {
+          std::complex<double> s = cs::secondOrderPole(wi, poles.zeta);
+          targets.push_back(std::exp((sign < 0 ? std::conj(s) : s) * Ts));
+        }
+      ASSERT_EQ(static_cast<int>(targets.size()), n) << m.name;
+      std::vector<bool> used(static_cast<std::size_t>(n), false);
+      double worst = 0;
+      for (const std::complex<double>& target : targets) {  // each matched to one eigenvalue
         int best = -1;
         for (int k = 0; k < n; ++k)
           if (!used[static_cast<std::size_t>(k)] && (best < 0 || std::abs(z[k] - target) < std::abs(z[best] - target)))
@@ -117,16 +135,22 @@ TEST(MechanismObserver, ErrorPolesAreWhereTheyArePlaced) {
         used[static_cast<std::size_t>(best)] = true;
         worst = std::max(worst, std::abs(z[best] - target));
       }
-    std::printf("%s: observer error poles within %.2e of their images\n", m.name.c_str(), worst);
-    EXPECT_LT(worst, 1e-9) << m.name;
-  }
+      std::printf("%s%s: observer error poles within %.2e of their images\n", m.name.c_str(),
+                  force ? ", tip force estimated" : "", worst);
+      // Up to 2.1e-10 measured; with the force 1.8e-9 (3 modes) and 3.7e-9 (the quill, whose
+      // two directions place the same poles: a double eigenvalue moves by about the square
+      // root of the rounding it sees).
+      EXPECT_LT(worst, force ? 1e-8 : 1e-9) << m.name;
+    }
 }
 
 // Each controller in its own sampled loop on the same plant (the generic equations,
 // mechanismFlow): the generic controller on paperStand() against the stand's
 // CascadeController, from an offset at rest and along the paper's moves (C1: the
 // acceleration jumps) and the C3 moves, at Ts and Ts/2, with the computation delay, with
-// half-sample compensation and with ideal measurement (stepIdeal: the true state). Both observers take their RK4 step in the world frame,
+// half-sample compensation, with ideal measurement (stepIdeal: the true state), and with
+// the tip-force estimate (the stand's DisturbanceObserver) under a constant 0.5 N on the
+// tip (the stand's cables run steeply: 0.5 N along x takes some 12 N off cable 1). Both observers take their RK4 step in the world frame,
 // so the two are the same arithmetic but for its order. Both plants take the same 8 RK4
 // steps per sample: what is compared is the controllers, and the test stays short under
 // the sanitizers.
@@ -135,20 +159,22 @@ struct LoopDifference {
 };
 struct BeyondThePaper {
   bool delay = false, half_sample = false, ideal = false;
+  double tip_force = 0;  ///< on the plant [N]; the generic observer estimates it where it is not 0
 };
-template <class Traj, class TipRef>
+template <class StandObserver = cs::LuenbergerObserver<cs::DriveMode::torque>, class Traj, class TipRef>
 LoopDifference againstTheStandsController(const Traj& traj, const TipRef& tip, double offset, double Ts,
                                           BeyondThePaper beyond = {}) {
   const cs::Mechanism<double> plant = cs::paperStand();
   cs::MechanismControllerSettings generic_settings = unbounded(Ts);
   generic_settings.computation_delay = beyond.delay;
   generic_settings.half_sample_compensation = beyond.half_sample;
-  cs::MechanismController generic(plant, generic_settings);
+  cs::MechanismController generic(plant, generic_settings, cs::observerPolesFor(plant, {}, beyond.tip_force != 0));
   cs::CascadeSettings settings;
   settings.sample_period = Ts;
   settings.computation_delay = beyond.delay;
   settings.half_sample_compensation = beyond.half_sample;
-  cs::CascadeController<cs::DriveMode::torque> stand(cs::Parameters<double>{}, settings);
+  cs::CascadeController<cs::DriveMode::torque, StandObserver> stand(cs::Parameters<double>{}, settings);
+  const auto tip_force = [&](double /*t*/, Eigen::VectorXd& f) { f[0] = beyond.tip_force; };
   generic.initialise(0.0, tip);
   stand.initialise(0.0, traj);
   cs::MechanismData<double> data(plant);
@@ -160,8 +186,8 @@ LoopDifference againstTheStandsController(const Traj& traj, const TipRef& tip, d
   for (int k = 1; k <= samples; ++k) {
     const double t = k * Ts;
     const Eigen::Vector2d held(stand.command().currents.i1, stand.command().currents.i2);
-    x = cs::mechanismFlow(plant, data, generic.command().currents, tip, t - Ts, x, Ts, 8);
-    xs = cs::mechanismFlow(plant, data, Eigen::VectorXd(held), tip, t - Ts, xs, Ts, 8);
+    x = cs::mechanismFlow(plant, data, generic.command().currents, tip, t - Ts, x, Ts, 8, tip_force);
+    xs = cs::mechanismFlow(plant, data, Eigen::VectorXd(held), tip, t - Ts, xs, Ts, 8, tip_force);
     const cs::Reference cart = traj.evaluate(t);
     Eigen::Matrix<double, 6, 1> world = xs;  // the stand's x_n is absolute
     world[2] += cart.x, world[5] += cart.dx;
@@ -187,11 +213,14 @@ TEST(MechanismController, OnThePapersStandItIsTheStandsController) {
   const LoopDifference half_sample = againstTheStandsController(c1, tip1, 0.0, 1e-3, {false, true});
   const LoopDifference half_sample3 = againstTheStandsController(c3, tip3, 0.0, 1e-3, {false, true});
   const LoopDifference ideal = againstTheStandsController(c1, tip1, 0.0, 1e-3, {false, false, true});
+  const LoopDifference force = againstTheStandsController<cs::DisturbanceObserver<cs::DriveMode::torque>>(
+      c1, tip1, 0.0, 1e-3, {false, false, false, 0.5});
   const std::pair<const char*, const LoopDifference*> cases[] = {
       {"0.1 mm off at rest", &rest},       {"C3 moves", &smooth},
       {"C3 moves at Ts/2", &half_period},  {"the paper's C1 moves", &jumps},
       {"C1, computation delay", &delay},   {"C1, half-sample compensation", &half_sample},
-      {"C3, half-sample compensation", &half_sample3}, {"C1, ideal measurement", &ideal}};
+      {"C3, half-sample compensation", &half_sample3}, {"C1, ideal measurement", &ideal},
+      {"C1 under 0.5 N, the tip force estimated", &force}};
   for (const auto& [name, d] : cases) {
     std::printf("generic against the stand's controller, %s: %.2e A, %.2e m\n", name, d->currents, d->tcp);
     // Rounding: 5.2-6.2e-12 A of currents up to 3.3 A, 1.2-2.5e-16 m of the TCP.

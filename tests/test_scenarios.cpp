@@ -526,6 +526,30 @@ TEST(Spillover, SampledResponseIsTheLoopsSteadyStateInTime) {
   EXPECT_THROW(sampledMechanismResponse(loop, rest, -1.0), std::invalid_argument);
 }
 
+// With a tip-force estimate the integral holds the true TCP under a constant force
+// (docs/stiffness.md, "Disturbance observer"): the sampled loop's static compliance
+// vanishes, on the stand and on the two-mode cantilever its observer does not know,
+// where the plain observer leaves 3.39e-6 m/N (above). At 0.01 Hz the integral has not
+// caught up: the stand's continuous loop there is 111.137 k stiff (summary.json,
+// stiffness.gain_at_0_01_hz.disturbance_observer), 1.95405e-6 m/N; sampling at 1 kHz
+// adds 7e-5 of it.
+TEST(Spillover, ATipForceEstimateHoldsTheTipUnderAConstantForce) {
+  const MechanismController controller(paperStand(P), {}, observerPolesFor(paperStand(P), {}, true));
+  for (const Mechanism<double>& plant : {paperStand(P), paperStandModal(2)}) {
+    const SampledMechanismLoop loop(plant, controller, 16);
+    const SampledLoopRest rest = sampledMechanismLoopRest(loop);
+    const SampledMechanismResponse zero = sampledMechanismResponse(loop, rest, 0.0);
+    const SampledMechanismResponse slow = sampledMechanismResponse(loop, rest, 0.01);
+    std::printf("%s, the tip force estimated: G(0) %.2e m/N, G(0.01 Hz) %.6e m/N, H(0) - 1 %.1e\n",
+                plant.name.c_str(), std::abs(zero.compliance(0, 0)), std::abs(slow.compliance(0, 0)),
+                std::abs(zero.reference_to_tcp(0, 0) - 1.0));
+    EXPECT_LT(rest.spectral_radius, 1.0);
+    EXPECT_LT(std::abs(zero.compliance(0, 0)), 1e-13);  // 1.8e-14 measured: rounding of 3.4e-6 through (I - Phi)^-1
+    EXPECT_LT(std::abs(zero.reference_to_tcp(0, 0) - 1.0), 1e-9);
+    EXPECT_NEAR(std::abs(slow.compliance(0, 0)), 1 / (111.1369574 * P.k), 3e-10);
+  }
+}
+
 // The slowest real pole of a continuous loop's linearisation [1/s].
 double slowestRealPole(const MechanismLoopLinearization& lin) {
   const Eigen::VectorXcd s = lin.A.eigenvalues();

@@ -5,7 +5,8 @@
 /// beam's cascade (docs/mechanisms.md, "Spillover"). The controller measures the drives
 /// and the TCP's deflections. As in analysis/sampled_loop.hpp, the loop with the
 /// reference at rest is a map from one sample to the next,
-///   z_k = (plant's state, filters N + d, estimate) right after the controller's step,
+///   z_k = (plant's state, filters N + d, estimate and any tip-force estimate) right after
+///   the controller's step,
 /// the plant integrated over Ts under the held currents by classical RK4
 /// (mechanismFlow); its fixed point, Jacobian (central differences) and spectral radius
 /// say whether the loop rests and is locally stable, and the map linearised there gives
@@ -39,7 +40,7 @@ class SampledMechanismLoop {
     const MechanismLayout p(plant_), m(controller_.cascade().model());
     plant_size_ = p.states();
     filter_size_ = m.cables + m.directions;
-    estimate_size_ = m.states();
+    estimate_size_ = m.states() + static_cast<int>(controller_.observer().tipForce().size());
   }
 
   /// The length of z: plant, filters, estimate.
@@ -68,7 +69,7 @@ class SampledMechanismLoop {
     if (!cmd.status.regular() || cmd.infeasible)
       throw std::runtime_error("cablestiff: the sampled loop's controller did not take the sample from this state");
     State out(size());
-    out << x1, ctl.filters(), ctl.observer().estimate();
+    out << x1, ctl.filters(), ctl.observer().estimate(), ctl.observer().tipForce();
     return out;
   }
 
@@ -81,11 +82,11 @@ class SampledMechanismLoop {
   int plantSize() const { return plant_size_; }
 
   /// A start for the fixed point: the plant at the rest the controller's rest tensions
-  /// hold, the filters and the estimate at the controller's rest.
+  /// hold, the filters and the estimate at the controller's rest, no tip-force estimate.
   State restGuess() const {
     State z(size());
     z << mechanismRest(plant_, controller_.restTensions()).state, controller_.restFilters(),
-        controller_.observer().restState();
+        controller_.observer().restState(), Eigen::VectorXd::Zero(controller_.observer().tipForce().size());
     return z;
   }
 

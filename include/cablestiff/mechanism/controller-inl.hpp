@@ -95,6 +95,7 @@ CABLESTIFF_INLINE void MechanismController::setUp() {
   c_before_ = c_;
   rates_ = Eigen::VectorXd::Zero(N + d);
   before_ = observer_.restState();
+  force_before_ = observer_.tipForce();
   probe_ = Eigen::VectorXd::Zero(l.states());
   slopes_ = Eigen::MatrixXd::Zero(N, d);
   start(0.0, observer_.restState(), rest_filter_);
@@ -103,14 +104,17 @@ CABLESTIFF_INLINE void MechanismController::setUp() {
 CABLESTIFF_INLINE void MechanismController::start(double t0, const Eigen::Ref<const Eigen::VectorXd>& estimate,
                                                   const Eigen::Ref<const Eigen::VectorXd>& filters) {
   const MechanismLayout& l = data_.layout;
-  if (estimate.size() != l.states() || filters.size() != l.cables + l.directions) {
+  const Eigen::Index n = l.states(), nf = observer_.tipForce().size();
+  if ((estimate.size() != n && estimate.size() != n + nf) || filters.size() != l.cables + l.directions) {
     std::ostringstream os;
-    os << "cablestiff: mechanism '" << cascade_.model().name << "': a start needs " << l.states()
-       << " estimated states and " << l.cables + l.directions << " filter states, got " << estimate.size() << " and "
-       << filters.size();
+    os << "cablestiff: mechanism '" << cascade_.model().name << "': a start needs " << n << " estimated states"
+       << (nf > 0 ? " (and " + std::to_string(nf) + " for the tip force)" : std::string()) << " and "
+       << l.cables + l.directions << " filter states, got " << estimate.size() << " and " << filters.size();
     throw std::invalid_argument(os.str());
   }
-  observer_.setEstimate(estimate);
+  observer_.setEstimate(estimate.head(n));
+  observer_.clearTipForce();
+  if (estimate.size() > n) observer_.setTipForce(estimate.tail(nf));
   if (!estimateUsable())
     throw std::invalid_argument("cablestiff: mechanism '" + cascade_.model().name +
                                 "': the start's estimate is not finite or out of the cables' reach");
@@ -185,6 +189,7 @@ CABLESTIFF_INLINE const MechanismCommand& MechanismController::held(const StepSt
 
 CABLESTIFF_INLINE const MechanismCommand& MechanismController::undo(StepStatus status) {
   observer_.setEstimate(before_);
+  observer_.setTipForce(force_before_);
   status.estimate_invalid = true;
   return held(status);
 }

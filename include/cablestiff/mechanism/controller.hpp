@@ -84,7 +84,9 @@ class MechanismController {
     start(t0, observer_.restState(), rest_filter_);
   }
 
-  /// Starts from a given estimate and filter state at time t0, computing the currents there.
+  /// Starts from a given estimate (the model's state, then the observer's tip-force
+  /// estimate if it has one; without it, no force) and filter state at time t0, computing
+  /// the currents there.
   template <class ReferenceFn>
   void setState(double t0, const Eigen::Ref<const Eigen::VectorXd>& estimate,
                 const Eigen::Ref<const Eigen::VectorXd>& filters, const ReferenceFn& reference) {
@@ -104,8 +106,8 @@ class MechanismController {
 
   /// One sample with the model's true state x (as MechanismLayout, in the cart's frame)
   /// instead of a measurement, for an analysis with ideal measurement: the estimate is set
-  /// to x. A state that is not finite, of another length or out of the cables' reach is
-  /// rejected as a measurement is (the observer predicts).
+  /// to x (a tip-force estimate to zero). A state that is not finite, of another length or
+  /// out of the cables' reach is rejected as a measurement is (the observer predicts).
   template <class ReferenceFn>
   const MechanismCommand& stepIdeal(double t, const Eigen::Ref<const Eigen::VectorXd>& x, const ReferenceFn& reference) {
     return sample(t, x, true, reference);
@@ -140,11 +142,13 @@ class MechanismController {
     const double h = interval(t, status);
     if (status.sample_repeated) return held(status);
     before_ = observer_.estimate();
+    force_before_ = observer_.tipForce();
     tipReferenceAt(reference, t, Side::left, r_);
     tipReferenceAt(reference, t, Side::right, r_right_);
     status.measurement_rejected = ideal ? !stateUsable(v) : !measurementUsable(v);
     if (ideal && !status.measurement_rejected) {
       observer_.setEstimate(v);
+      observer_.clearTipForce();
     } else {
       const double Ts = settings_.sample_period;
       const int n = h <= Ts ? 1 : static_cast<int>(std::min<double>(kMaxPieces, std::ceil(h / Ts - 1e-9)));
@@ -203,7 +207,7 @@ class MechanismController {
   TipReference r_, r_right_;
   MechanismCascadeOutput out_;
   MechanismCommand command_, applied_, delayed_;
-  Eigen::VectorXd c_, c_before_, rates_, before_, probe_;
+  Eigen::VectorXd c_, c_before_, rates_, before_, force_before_, probe_;
   Eigen::MatrixXd slopes_;
   // The half-sample prediction: its references, inputs, output and RK4 workspace of the
   // joint state (estimate in the world frame, filters).

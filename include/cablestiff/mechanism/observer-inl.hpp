@@ -47,7 +47,8 @@ inline std::pair<double, double> sampledPair(double w, double zeta, double Ts) {
 
 }  // namespace detail
 
-CABLESTIFF_INLINE MechanismObserverPoles observerPolesFor(const Mechanism<double>& model, const ObserverPoles& stand) {
+CABLESTIFF_INLINE MechanismObserverPoles observerPolesFor(const Mechanism<double>& model, const ObserverPoles& stand,
+                                                          bool tip_force) {
   validate(model);
   const int N = model.cableCount(), d = model.directionCount(), M = model.modeCount();
   MechanismObserverPoles p;
@@ -60,6 +61,7 @@ CABLESTIFF_INLINE MechanismObserverPoles observerPolesFor(const Mechanism<double
     p.modes[n - 1] = std::sqrt(b.stiffness / b.mass);
   }
   p.zeta = stand.zeta;
+  p.tip_force = tip_force ? stand.w_force : 0.0;
   return p;
 }
 
@@ -71,11 +73,12 @@ CABLESTIFF_INLINE MechanismObserver::MechanismObserver(Mechanism<double> model, 
       rest_(mechanismRest(model_, rest_tensions)),
       L_(std::move(L)) {
   detail::requireObserverSamplePeriod(Ts_);
-  const int n = data_.layout.states(), ny = measurementSize();
-  if (L_.rows() != n || L_.cols() != ny) {
+  const int n = data_.layout.states(), ny = measurementSize(), d = data_.layout.directions;
+  if ((L_.rows() != n && L_.rows() != n + d) || L_.cols() != ny) {
     std::ostringstream os;
     os << "cablestiff: mechanism '" << model_.name << "': the observer gain is " << L_.rows() << " x " << L_.cols()
-       << ", its state and measurement need " << n << " x " << ny;
+       << ", its state and measurement need " << n << " x " << ny << " (" << n + d
+       << " x " << ny << " with a tip-force estimate)";
     throw std::invalid_argument(os.str());
   }
   for (Eigen::Index i = 0; i < L_.size(); ++i)
@@ -85,12 +88,13 @@ CABLESTIFF_INLINE MechanismObserver::MechanismObserver(Mechanism<double> model, 
       throw std::invalid_argument(os.str());
     }
   x_ = rest_.state;
-  pred_ = x_;
-  world_ = x_;
+  f_ = Eigen::VectorXd::Zero(L_.rows() - n);
+  pred_ = Eigen::VectorXd::Zero(L_.rows());
+  world_ = pred_;
   cart_frame_ = x_;
   e_ = Eigen::VectorXd::Zero(ny);
   for (MechanismInput<double>& u : stage_) u = MechanismInput<double>(model_);
-  for (Eigen::VectorXd& k : k_) k = Eigen::VectorXd::Zero(n);
+  for (Eigen::VectorXd& k : k_) k = pred_;
 }
 
 CABLESTIFF_INLINE MechanismObserver::MechanismObserver(Mechanism<double> model, const Eigen::VectorXd& rest_tensions,
@@ -106,38 +110,47 @@ CABLESTIFF_INLINE void MechanismObserver::measure(const Eigen::Ref<const Eigen::
 CABLESTIFF_INLINE bool MechanismObserver::propagate(const MechanismIntervalInputs& in, double h) {
   const MechanismLayout& l = data_.layout;
   in.stages(stage_);
+  const int n = l.states(), nf = static_cast<int>(f_.size());
+  // The state (the model's, the tip force's) in the world frame; the force constant.
   const auto rate = [&](int s, const Eigen::VectorXd& p, Eigen::VectorXd& d) {
-    return worldFrameRhs(model_, data_, p, stage_[s], cart_frame_, d);
+    if (nf > 0) stage_[s].tip_force = p.tail(nf);
+    if (!worldFrameRhs(model_, data_, p.head(n), stage_[s], cart_frame_, d.head(n))) return false;
+    d.tail(nf).setZero();
+    return true;
   };
-  world_ = x_;
-  shiftCartFrame(l, world_, stage_[0].cart, stage_[0].cart_rate, +1);
+  world_.head(n) = x_;
+  world_.tail(nf) = f_;
+  shiftCartFrame(l, world_.head(n), stage_[0].cart, stage_[0].cart_rate, +1);
   if (!rk4Step(rate, world_, h, k_, pred_)) return false;
-  shiftCartFrame(l, pred_, stage_[2].cart, stage_[2].cart_rate, -1);
+  shiftCartFrame(l, pred_.head(n), stage_[2].cart, stage_[2].cart_rate, -1);
   return true;
 }
 
 CABLESTIFF_INLINE bool MechanismObserver::predict(const MechanismIntervalInputs& in, double h) {
   if (!propagate(in, h)) return false;
-  x_ = pred_;
+  x_ = pred_.head(x_.size());
+  f_ = pred_.tail(f_.size());
   return true;
 }
 
 CABLESTIFF_INLINE bool MechanismObserver::step(const Eigen::Ref<const Eigen::VectorXd>& y,
                                                const MechanismIntervalInputs& in, double h) {
   if (!propagate(in, h)) return false;
-  measure(pred_, e_);
+  const Eigen::Index n = x_.size();
+  measure(pred_.head(n), e_);
   for (Eigen::Index j = 0; j < e_.size(); ++j) e_[j] = y[j] - e_[j];
-  // x = x+ + L e, each row summed in the order of the stand's observer.
-  for (Eigen::Index i = 0; i < x_.size(); ++i) {
+  // (x, f) = (x, f)+ + L e, each row summed in the order of the stand's observer.
+  for (Eigen::Index i = 0; i < pred_.size(); ++i) {
     double s = L_(i, 0) * e_[0];
     for (Eigen::Index j = 1; j < e_.size(); ++j) s += L_(i, j) * e_[j];
-    x_[i] = pred_[i] + s;
+    (i < n ? x_[i] : f_[i - n]) = pred_[i] + s;
   }
   return true;
 }
 
 CABLESTIFF_INLINE Eigen::MatrixXd observerStepJacobian(const Mechanism<double>& model,
-                                                       const Eigen::VectorXd& rest_tensions, double sample_period) {
+                                                       const Eigen::VectorXd& rest_tensions, double sample_period,
+                                                       bool tip_force) {
   detail::requireObserverSamplePeriod(sample_period);
   using AD = JacobianScalar;
   const MechanismRest<double> rest = mechanismRest(model, rest_tensions);
@@ -145,19 +158,21 @@ CABLESTIFF_INLINE Eigen::MatrixXd observerStepJacobian(const Mechanism<double>& 
   MechanismData<AD> data(ma);
   MechanismInput<double> u(model);
   u.currents = rest.holding;
-  const MechanismInput<AD> ua[3] = {u.cast<AD>(), u.cast<AD>(), u.cast<AD>()};
-  const int n = data.layout.states();
+  const int n = data.layout.states(), nf = tip_force ? data.layout.directions : 0, na = n + nf;
   DynamicVector<AD> k[5], out(n);
   for (DynamicVector<AD>& v : k) v.resize(n);
-  Eigen::MatrixXd J(n, n);
-  for (int first = 0; first < n; first += jacobianChunk) {
+  Eigen::MatrixXd J = Eigen::MatrixXd::Identity(na, na);  // the force's rows: constant
+  for (int first = 0; first < na; first += jacobianChunk) {
+    const auto seed = [&](int i, double v) { return i >= first && i < first + jacobianChunk ? AD::variable(v, i - first) : AD(v); };
     DynamicVector<AD> xa(n);
-    for (int i = 0; i < n; ++i)
-      xa[i] = i >= first && i < first + jacobianChunk ? AD::variable(rest.state[i], i - first) : AD(rest.state[i]);
+    for (int i = 0; i < n; ++i) xa[i] = seed(i, rest.state[i]);
+    MechanismInput<AD> ua[3] = {u.cast<AD>(), u.cast<AD>(), u.cast<AD>()};
+    for (MechanismInput<AD>& v : ua)
+      for (int j = 0; j < nf; ++j) v.tip_force[j] = seed(n + j, 0.0);
     if (!mechanismRk4Step(ma, data, ua, xa, sample_period, k, out))
       throw std::invalid_argument("cablestiff: mechanism '" + model.name +
                                   "': the cables do not reach within one step from the rest");
-    for (int j = first; j < std::min(n, first + jacobianChunk); ++j)
+    for (int j = first; j < std::min(na, first + jacobianChunk); ++j)
       for (int i = 0; i < n; ++i) J(i, j) = out[i].derivatives()[j - first];
   }
   return J;
@@ -191,15 +206,18 @@ CABLESTIFF_INLINE Eigen::MatrixXd placeMechanismObserverPoles(const Mechanism<do
     os << "cablestiff: observer damping zeta must be in [0, 1), got " << poles.zeta;
     throw std::invalid_argument(os.str());
   }
-  const Eigen::MatrixXd Phi = observerStepJacobian(model, rest_tensions, sample_period);
-  if (M == 1) {
+  const bool force = poles.tip_force != 0.0;
+  if (force) detail::requireObserverPole("the tip force", poles.tip_force);
+  const Eigen::MatrixXd Phi = observerStepJacobian(model, rest_tensions, sample_period, force);
+  if (M == 1 && !force) {
     Eigen::VectorXd w(N + d);
     w << poles.drives, poles.directions;
     return sampledDecoupledObserverGain(Phi, w, poles.zeta, sample_period);
   }
   // Error polynomials, lowest coefficient first: a drive's pair; a direction's product of
-  // its pairs.
-  Eigen::MatrixXd poly = Eigen::MatrixXd::Zero(N + d, 2 * M);
+  // its pairs (and the force's real pole).
+  const int width = 2 * M + (force ? 1 : 0), na = n + (force ? d : 0);
+  Eigen::MatrixXd poly = Eigen::MatrixXd::Zero(N + d, width);
   Eigen::VectorXi degree(N + d);
   for (int i = 0; i < N; ++i) {
     const auto [a, b] = detail::sampledPair(poles.drives[i], poles.zeta, sample_period);
@@ -207,26 +225,46 @@ CABLESTIFF_INLINE Eigen::MatrixXd placeMechanismObserverPoles(const Mechanism<do
     degree[i] = 2;
   }
   for (int j = 0; j < d; ++j) {
-    Eigen::VectorXd c = Eigen::VectorXd::Zero(2 * M + 1);  // monic, lowest first
+    Eigen::VectorXd c = Eigen::VectorXd::Zero(width + 1);  // monic, lowest first
     c[0] = 1;
     int deg = 0;
+    const auto times = [&](const Eigen::VectorXd& factor) {  // c *= factor (monic, lowest first)
+      Eigen::VectorXd next = Eigen::VectorXd::Zero(width + 1);
+      for (int k = 0; k <= deg; ++k)
+        for (Eigen::Index q = 0; q < factor.size(); ++q) next[k + q] += factor[q] * c[k];
+      c = next;
+      deg += static_cast<int>(factor.size()) - 1;
+    };
     for (int m = 0; m < M; ++m) {
       const auto [a, b] = detail::sampledPair(m == 0 ? poles.directions[j] : poles.modes[m - 1], poles.zeta,
                                               sample_period);
-      Eigen::VectorXd next = Eigen::VectorXd::Zero(2 * M + 1);
-      for (int k = 0; k <= deg; ++k) next[k] += b * c[k], next[k + 1] -= a * c[k], next[k + 2] += c[k];
-      c = next;
-      deg += 2;
+      times(Eigen::Vector3d(b, -a, 1));
     }
-    poly.row(N + j) = c.head(2 * M).transpose();
-    degree[N + j] = 2 * M;
+    if (force) times(Eigen::Vector2d(-std::exp(-poles.tip_force * sample_period), 1));
+    poly.row(N + j) = c.head(width).transpose();
+    degree[N + j] = width;
   }
-  Eigen::MatrixXd F, G, C = Eigen::MatrixXd::Zero(N + d, n);
+  Eigen::MatrixXd F, G, C = Eigen::MatrixXd::Zero(N + d, na);
   companionErrorDynamics(poly, degree, F, G);
   for (int i = 0; i < N; ++i) C(i, l.drive(i)) = 1;
   for (int j = 0; j < d; ++j)
     for (int m = 0; m < M; ++m) C(N + j, l.mode(j, m)) = 1;
-  const Eigen::MatrixXd Lt = luenbergerObserverGain(Phi, C, F, G);
+  // Scaled states (positions as they are): each rate over its pair's w, each force over
+  // m w^2 of its direction's TCP pair (m = 1 / sum_n 1/m_n), which keeps the Sylvester
+  // solution well conditioned; C is unchanged by it.
+  Eigen::VectorXd scale = Eigen::VectorXd::Ones(na);
+  for (int i = 0; i < N; ++i) scale[l.rate(l.drive(i))] = 1 / poles.drives[i];
+  for (int j = 0; j < d; ++j) {
+    double inverse_mass = 0;
+    for (int m = 0; m < M; ++m) {
+      const StructureMode<double>& mode = model.directions[static_cast<std::size_t>(j)].modes[static_cast<std::size_t>(m)];
+      inverse_mass += 1 / mode.mass;
+      scale[l.rate(l.mode(j, m))] = 1 / (m == 0 ? poles.directions[j] : poles.modes[m - 1]);
+    }
+    if (force) scale[n + j] = inverse_mass / (poles.directions[j] * poles.directions[j]);
+  }
+  const Eigen::MatrixXd scaled = scale.asDiagonal() * Phi * scale.cwiseInverse().asDiagonal();
+  const Eigen::MatrixXd Lt = scale.cwiseInverse().asDiagonal() * luenbergerObserverGain(scaled, C, F, G);
   return detail::solve(Eigen::FullPivLU<Eigen::MatrixXd>(Phi), Lt);
 }
 

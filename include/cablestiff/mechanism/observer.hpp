@@ -10,13 +10,19 @@
 /// cart's displacement; in the cart's frame the step differs by O(h^5) where the
 /// reference moves);
 /// correct:  x = x+ + L (y - C x+).
+/// With a tip-force estimate (a disturbance observer, as control/observer.hpp's
+/// DisturbanceObserver), the state gains a constant force per direction, f' = 0, which the
+/// prediction applies to the tip; the laws see the model's state alone.
 /// The gain is the caller's or placeMechanismObserverPoles', designed on the one-step
 /// map's Jacobian Phi at the model's pre-loaded rest (automatic differentiation):
 ///   one mode per direction (y is every coordinate): the decoupled construction of
 ///   control/observer_design.hpp, each coordinate's error at the images exp(s Ts) of
 ///   s^2 + 2 zeta w s + w^2 (on paperStand() the stand's own design);
-///   more modes: Luenberger's Sylvester equation, each drive's error at its pair and each
-///   direction's at the product of the TCP's pair and one pair per higher mode.
+///   more modes, or a tip-force estimate: Luenberger's Sylvester equation, each drive's
+///   error at its pair and each direction's at the product of the TCP's pair, one pair per
+///   higher mode and the force's real pole, solved in scaled states (rates over their
+///   pole's w, the force over m w^2 of the direction's TCP pair, m = 1 / sum_n 1/m_n), as
+///   control/observer.hpp's disturbance design.
 /// The current estimator's gain is Phi^-1 times the predictor's.
 
 #include <Eigen/Core>
@@ -35,14 +41,17 @@ struct MechanismObserverPoles {
   Eigen::VectorXd directions;  ///< the TCP deflection's, per direction, d entries [rad/s]
   Eigen::VectorXd modes;       ///< modes 2..M, alike in every direction, M - 1 entries [rad/s]
   double zeta = 0.5;           ///< [-], in [0, 1)
+  /// w [rad/s] of each direction's tip-force estimate, its error at s = -w; 0: the
+  /// observer estimates no tip force.
+  double tip_force = 0.0;
 };
 
 /// The stand's observer poles carried to `model`: drives 1, 3, ... at w_phi1 and drives
 /// 2, 4, ... at w_phi2 (the presets alternate the paper's two drives), every direction
 /// at w_xn, and mode n >= 2 at its own undamped frequency sqrt(k_n / m_n) in the first
-/// direction.
+/// direction; with `tip_force`, a tip-force estimate at w_force.
 CABLESTIFF_INLINE MechanismObserverPoles observerPolesFor(const Mechanism<double>& model,
-                                                          const ObserverPoles& stand = {});
+                                                          const ObserverPoles& stand = {}, bool tip_force = false);
 
 /// The inputs over one sample interval: the currents the drives hold and the reference
 /// (where the cart is) at the interval's start, middle and end.
@@ -69,8 +78,9 @@ struct MechanismIntervalInputs {
 /// The sampled observer. step() and predict() allocate nothing and throw nothing.
 class MechanismObserver {
  public:
-  /// An observer of `model` with the gain L (2 (N + d M) rows, N + d columns), started at
-  /// the model's rest under `rest_tensions` [N].
+  /// An observer of `model` with the gain L (N + d columns; 2 (N + d M) rows, or d more
+  /// for a tip-force estimate), started at the model's rest under `rest_tensions` [N]
+  /// with no tip force.
   /// @param sample_period the Ts [s] the gain is designed for (> 0)
   /// @throws std::invalid_argument for an invalid model, rest tensions that leave the tip
   ///         a net force, a bad sample period, or a gain of the wrong size or not finite.
@@ -84,10 +94,17 @@ class MechanismObserver {
   const Eigen::MatrixXd& gain() const { return L_; }
   double samplePeriod() const { return Ts_; }
   int measurementSize() const { return data_.layout.cables + data_.layout.directions; }
+  /// The model's state (MechanismLayout), what the laws see.
   const Eigen::VectorXd& estimate() const { return x_; }
   void setEstimate(const Eigen::Ref<const Eigen::VectorXd>& x) { x_ = x; }
-  /// Back to the pre-loaded rest.
-  void reset() { x_ = rest_.state; }
+  /// Whether it estimates a tip force, and the estimate along each direction [N] (d
+  /// entries; none without).
+  bool estimatesTipForce() const { return f_.size() > 0; }
+  const Eigen::VectorXd& tipForce() const { return f_; }
+  void setTipForce(const Eigen::Ref<const Eigen::VectorXd>& f) { f_ = f; }
+  void clearTipForce() { f_.setZero(); }
+  /// Back to the pre-loaded rest, no tip force.
+  void reset() { x_ = rest_.state, f_.setZero(); }
   /// The pre-loaded rest the observer starts at, and the currents that hold it [A].
   const Eigen::VectorXd& restState() const { return rest_.state; }
   const Eigen::VectorXd& restCurrents() const { return rest_.holding; }
@@ -111,16 +128,19 @@ class MechanismObserver {
   MechanismData<double> data_;
   MechanismRest<double> rest_;
   Eigen::MatrixXd L_;
-  Eigen::VectorXd x_, pred_, e_, world_, cart_frame_;
+  Eigen::VectorXd x_, f_;                       // the model's state, the tip-force estimate
+  Eigen::VectorXd pred_, e_, world_, cart_frame_;  // pred_, world_: the model's state, then the force
   MechanismInput<double> stage_[3];
   Eigen::VectorXd k_[5];
 };
 
 /// The Jacobian of the observer's one-step map (one RK4 step over Ts under the holding
 /// currents, the cart at 0) at the rest under `rest_tensions`, exact by automatic
-/// differentiation.
+/// differentiation; with `tip_force`, of the state with a constant tip force per
+/// direction appended (zero at the rest).
 CABLESTIFF_INLINE Eigen::MatrixXd observerStepJacobian(const Mechanism<double>& model,
-                                                       const Eigen::VectorXd& rest_tensions, double sample_period);
+                                                       const Eigen::VectorXd& rest_tensions, double sample_period,
+                                                       bool tip_force = false);
 
 /// The current estimator's gain that places the error poles of MechanismObserver at
 /// `poles` (the file's comment), designed at the rest under `rest_tensions`.
