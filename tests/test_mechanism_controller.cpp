@@ -270,6 +270,18 @@ TEST(MechanismController, StepReportsWhatItCouldNotUse) {
   EXPECT_TRUE(ctl.stepIdeal(8.5e-3, nan_state, rest).status.measurement_rejected);
   EXPECT_TRUE(ctl.stepIdeal(9.5e-3, Eigen::VectorXd(x0.head(6)), rest).status.measurement_rejected);
   EXPECT_TRUE(ctl.observer().estimate().allFinite());
+
+  // A reference that jumps out of the cables' reach (its right limit at 10.5 ms 5 m along
+  // x): the step is undone, nothing thrown.
+  const auto jump = [](double t, cs::Side side, cs::TipReference& r) {
+    r.x.setZero(), r.dx.setZero(), r.ddx.setZero(), r.dddx.setZero();
+    if (t > 10.5e-3 || (t == 10.5e-3 && side == cs::Side::right)) r.x[0] = 5.0;
+  };
+  const Eigen::VectorXd filters = ctl.filters();
+  const cs::MechanismCommand& out_of_reach = ctl.step(10.5e-3, y0, jump);
+  EXPECT_TRUE(out_of_reach.status.estimate_invalid);
+  EXPECT_EQ(ctl.filters(), filters);
+  EXPECT_DOUBLE_EQ(ctl.lastSampleTime(), 9.5e-3);
 }
 
 // A tip force the window cannot give: the step says so and holds the filters and the
@@ -336,6 +348,15 @@ TEST(MechanismController, BadInputNamesTheValue) {
   s = {};
   s.interval_tolerance = std::numeric_limits<double>::quiet_NaN();
   EXPECT_THAT_MESSAGE([&] { cs::MechanismController(stand, s); }, "interval tolerance must be >= 0");
+  s = {};
+  s.computation_delay = s.half_sample_compensation = true;
+  EXPECT_THAT_MESSAGE([&] { cs::MechanismController(stand, s); }, "computation delay and half-sample compensation exclude each other");
+  // An estimate or a force of the wrong length.
+  cs::MechanismObserver o(stand, T, 1e-3, poles);
+  EXPECT_THAT_MESSAGE([&] { o.setEstimate(Eigen::VectorXd::Zero(5)); }, "an estimate has 6 states, got 5");
+  EXPECT_THAT_MESSAGE([&] { o.setTipForce(Eigen::VectorXd::Zero(1)); }, "tip-force estimate has 0 entries, got 1");
+  EXPECT_FALSE(o.step(Eigen::Vector2d(0, 0), cs::MechanismIntervalInputs(2, 1), 1e-3));
+  EXPECT_EQ(o.estimate(), o.restState());
 }
 
 }  // namespace

@@ -524,6 +524,10 @@ TEST(Spillover, SampledResponseIsTheLoopsSteadyStateInTime) {
     }
   }
   EXPECT_THROW(sampledMechanismResponse(loop, rest, -1.0), std::invalid_argument);
+  // The map holds no command: a controller that delays or compensates it is refused.
+  MechanismControllerSettings delayed;
+  delayed.computation_delay = true;
+  EXPECT_THROW(SampledMechanismLoop(plant, MechanismController(paperStand(P), delayed)), std::invalid_argument);
 }
 
 // With a tip-force estimate the integral holds the true TCP under a constant force

@@ -37,6 +37,12 @@ class SampledMechanismLoop {
   SampledMechanismLoop(Mechanism<double> plant, MechanismController controller, int steps = 128)
       : plant_(std::move(plant)), controller_(std::move(controller)), steps_(steps) {
     detail::requireControllerFits(plant_, controller_);
+    // The map's state holds no held command: the one a delay or the compensation would
+    // hold is not a function of z.
+    if (controller_.settings().computation_delay || controller_.settings().half_sample_compensation)
+      throw std::invalid_argument(
+          "cablestiff: the sampled loop's map is for a controller without computation delay and half-sample "
+          "compensation");
     const MechanismLayout p(plant_), m(controller_.cascade().model());
     plant_size_ = p.states();
     filter_size_ = m.cables + m.directions;

@@ -154,7 +154,13 @@ CABLESTIFF_INLINE const MechanismCommand& MechanismController::update(double t, 
     }
     if (!hold)
       for (int j = 0; j < d; ++j) c_[N + j] += h / 2 * (rates_[N + j] + out_.rates[N + j]);
-    if (r_right_ != r_) cascade_.prepare(m, r_right_);
+    if (r_right_ != r_) {  // the reference jumps at t_k: the laws from its right limit
+      if (!cablesReach(cascade_.model(), data_, m, r_right_.x)) {
+        c_ = c_before_;
+        return undo(status);
+      }
+      cascade_.prepare(m, r_right_);
+    }
     cascade_.laws(c_, out_);  // the outputs at t_k
     feasible = out_.feasible;
   }
@@ -223,7 +229,8 @@ CABLESTIFF_INLINE void MechanismController::compensate() {
   const int n = l.states(), nc = l.cables + l.directions;
   half_.currents = command_.currents;
   half_.stages(half_input_);
-  // The joint state (estimate in the world frame, filters), as the observer predicts.
+  // The joint state (estimate in the world frame, filters), as the observer predicts but
+  // with no tip force, as the stand's compensation (the laws do not use the force).
   const auto rate = [&](int s, const Eigen::VectorXd& z, Eigen::VectorXd& dz) {
     if (!worldFrameRhs(model, data_, z.head(n), half_input_[s], seen_, dz.head(n))) return false;
     cascade_.prepare(seen_, half_.cart[s]);

@@ -97,8 +97,9 @@ class MechanismController {
   /// One sample at t with measurement y = (phi_1..phi_N [rad], w_1..w_d [m]), w_j the
   /// TCP's deflection from the cart (x_n - x along direction j). Allocates nothing and
   /// throws nothing: a measurement of another length, not finite or out of the cables'
-  /// reach is not used (the observer predicts only), a time that does not advance computes nothing, an
-  /// estimate the laws cannot use undoes the step; the command's status says which.
+  /// reach is not used (the observer predicts only), a time that does not advance
+  /// computes nothing, an estimate the laws cannot use (or a reference whose right limit
+  /// at t leaves the cables' reach) undoes the step; the command's status says which.
   template <class ReferenceFn>
   const MechanismCommand& step(double t, const Eigen::Ref<const Eigen::VectorXd>& y, const ReferenceFn& reference) {
     return sample(t, y, false, reference);
@@ -128,6 +129,7 @@ class MechanismController {
   /// its pre-loaded rest [N], and the filter state there.
   const Eigen::VectorXd& restTensions() const { return rest_tensions_; }
   const Eigen::VectorXd& restFilters() const { return rest_filter_; }
+  const MechanismControllerSettings& settings() const { return settings_; }
   double samplePeriod() const { return settings_.sample_period; }
   double lastSampleTime() const { return t_last_; }
 

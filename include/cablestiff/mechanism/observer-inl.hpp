@@ -102,6 +102,26 @@ CABLESTIFF_INLINE MechanismObserver::MechanismObserver(Mechanism<double> model, 
     : MechanismObserver(model, rest_tensions, sample_period,
                         placeMechanismObserverPoles(model, rest_tensions, sample_period, poles)) {}
 
+CABLESTIFF_INLINE void MechanismObserver::setEstimate(const Eigen::Ref<const Eigen::VectorXd>& x) {
+  if (x.size() != x_.size()) {
+    std::ostringstream os;
+    os << "cablestiff: mechanism '" << model_.name << "': an estimate has " << x_.size() << " states, got "
+       << x.size();
+    throw std::invalid_argument(os.str());
+  }
+  x_ = x;
+}
+
+CABLESTIFF_INLINE void MechanismObserver::setTipForce(const Eigen::Ref<const Eigen::VectorXd>& f) {
+  if (f.size() != f_.size()) {
+    std::ostringstream os;
+    os << "cablestiff: mechanism '" << model_.name << "': the observer's tip-force estimate has " << f_.size()
+       << " entries, got " << f.size();
+    throw std::invalid_argument(os.str());
+  }
+  f_ = f;
+}
+
 CABLESTIFF_INLINE void MechanismObserver::measure(const Eigen::Ref<const Eigen::VectorXd>& x,
                                                   Eigen::Ref<Eigen::VectorXd> y) const {
   measuredOutputs(data_.layout, x, y);
@@ -135,7 +155,7 @@ CABLESTIFF_INLINE bool MechanismObserver::predict(const MechanismIntervalInputs&
 
 CABLESTIFF_INLINE bool MechanismObserver::step(const Eigen::Ref<const Eigen::VectorXd>& y,
                                                const MechanismIntervalInputs& in, double h) {
-  if (!propagate(in, h)) return false;
+  if (y.size() != measurementSize() || !propagate(in, h)) return false;
   const Eigen::Index n = x_.size();
   measure(pred_.head(n), e_);
   for (Eigen::Index j = 0; j < e_.size(); ++j) e_[j] = y[j] - e_[j];

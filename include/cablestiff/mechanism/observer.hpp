@@ -96,12 +96,14 @@ class MechanismObserver {
   int measurementSize() const { return data_.layout.cables + data_.layout.directions; }
   /// The model's state (MechanismLayout), what the laws see.
   const Eigen::VectorXd& estimate() const { return x_; }
-  void setEstimate(const Eigen::Ref<const Eigen::VectorXd>& x) { x_ = x; }
+  /// @throws std::invalid_argument for another length than the model's state's.
+  CABLESTIFF_INLINE void setEstimate(const Eigen::Ref<const Eigen::VectorXd>& x);
   /// Whether it estimates a tip force, and the estimate along each direction [N] (d
   /// entries; none without).
   bool estimatesTipForce() const { return f_.size() > 0; }
   const Eigen::VectorXd& tipForce() const { return f_; }
-  void setTipForce(const Eigen::Ref<const Eigen::VectorXd>& f) { f_ = f; }
+  /// @throws std::invalid_argument for another length than tipForce()'s.
+  CABLESTIFF_INLINE void setTipForce(const Eigen::Ref<const Eigen::VectorXd>& f);
   void clearTipForce() { f_.setZero(); }
   /// Back to the pre-loaded rest, no tip force.
   void reset() { x_ = rest_.state, f_.setZero(); }
@@ -114,7 +116,8 @@ class MechanismObserver {
   CABLESTIFF_INLINE void measure(const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> y) const;
 
   /// Predicts over h [s] from the last estimate and corrects with y.
-  /// @return false, the estimate unchanged, if a prediction stage left the cables' reach
+  /// @return false, the estimate unchanged, if y is not N + d long or a prediction stage
+  ///         left the cables' reach
   CABLESTIFF_INLINE bool step(const Eigen::Ref<const Eigen::VectorXd>& y, const MechanismIntervalInputs& in,
                               double h);
   /// The prediction alone, for a sample whose measurement is not usable.
