@@ -69,6 +69,31 @@ void twoPanelFigure(const std::string& path, const std::string& top, const std::
   if (examples::plot(path + ".gp", script)) std::printf("wrote %s\n", png.c_str());
 }
 
+/// The presets' line colours, in order.
+const char* const kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd"};
+
+/// The two-panel frequency-response figure `path`.png of the CSV `csv` (f, then |H_xx|
+/// [dB] and |G_xx| [m/N] per preset, in order), its panels titled `reference_title` and
+/// `compliance_title`; `more_compliance` is appended to the compliance panel's plots.
+void frfFigure(const std::string& path, const std::string& csv, const std::vector<PresetResult>& presets,
+               const std::string& reference_title, const std::string& compliance_title,
+               const std::string& more_compliance = "") {
+  const std::string q = "'" + csv + "'";
+  std::string h_plots, g_plots;
+  for (std::size_t k = 0; k < presets.size(); ++k) {
+    const std::string lc = std::string(" lc rgb '") + kColours[k] + "' title '" + presets[k].title + "'";
+    h_plots += (k ? ", " : "") + q + " using 1:" + std::to_string(2 + 2 * k) + " skip 1 with lines lw 1.6" + lc;
+    g_plots += (k ? ", " : "") + q + " using 1:" + std::to_string(3 + 2 * k) + " skip 1 with lines lw 1.6" + lc;
+  }
+  twoPanelFigure(path,
+                 "set logscale x\nset xrange [0.1:200]\nset xlabel 'f [Hz]'\nset ylabel '|x_n / x_d| [dB]'\n"
+                 "set key bottom left\nset title '" + reference_title + "'\n",
+                 h_plots,
+                 "set logscale y\nset format y '10^{%L}'\nset ylabel '|x_n / f_{tip}| [m/N]'\nset key top right\n"
+                 "set title '" + compliance_title + "'\n",
+                 g_plots + more_compliance);
+}
+
 /// Runs plant + cascade(model, method) along `reference` and linearises it at its rest.
 template <int PlantSize, int FilterSize, class Reference>
 PresetResult runPreset(std::string name, std::string title, const Mechanism<double>& plant,
@@ -234,22 +259,11 @@ int main(int argc, char** argv) {
   std::printf("wrote %s/mechanisms_frf.csv, mechanisms_summary.csv and mechanisms_tracking_*.csv\n", opt.out.c_str());
 
   const std::string dir = opt.out, fcsv = "'" + dir + "/mechanisms_frf.csv'";
-  const char* colours[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd"};
-  std::string h_plots, g_plots;
-  for (std::size_t k = 0; k < presets.size(); ++k) {
-    const std::string lc = std::string(" lc rgb '") + colours[k] + "' title '" + presets[k].title + "'";
-    h_plots += (k ? ", " : "") + fcsv + " using 1:" + std::to_string(2 + 2 * k) + " skip 1 with lines lw 1.6" + lc;
-    g_plots += (k ? ", " : "") + fcsv + " using 1:" + std::to_string(3 + 2 * k) + " skip 1 with lines lw 1.6" + lc;
-  }
   const std::string g_zz_column = std::to_string(3 + 2 * presets.size());  // after f and (H, G) per preset, H_zx
-  g_plots += ", " + fcsv + " using 1:" + g_zz_column + " skip 1 with lines lw 1.2 dt 2 lc rgb '#2ca02c' title 'four-cable quill, z'";
-  twoPanelFigure(dir + "/mechanisms_frf",
-                 "set logscale x\nset xrange [0.1:200]\nset xlabel 'f [Hz]'\nset ylabel '|x_n / x_d| [dB]'\n"
-                 "set key bottom left\nset title 'Reference to TCP, continuous loops linearised at the rest'\n",
-                 h_plots,
-                 "set logscale y\nset format y '10^{%L}'\nset ylabel '|x_n / f_{tip}| [m/N]'\nset key top right\n"
-                 "set title 'Compliance at the TCP'\n",
-                 g_plots);
+  frfFigure(dir + "/mechanisms_frf", dir + "/mechanisms_frf.csv", presets,
+            "Reference to TCP, continuous loops linearised at the rest", "Compliance at the TCP",
+            ", " + fcsv + " using 1:" + g_zz_column +
+                " skip 1 with lines lw 1.2 dt 2 lc rgb '#2ca02c' title 'four-cable quill, z'");
 
   // The sampled loops at the samples (analysis/spillover.hpp): the reference-to-TCP
   // response and the compliance in x, from each loop's one-sample map at its rest.
@@ -289,26 +303,14 @@ int main(int argc, char** argv) {
   sampledResponse(presets[2], quill, quill, TensionMethod::improved);
   sampledResponse(presets[3], cantilever, cantilever, TensionMethod::preload);
   writeCsv(sampled_frf, opt.out + "/mechanisms_sampled_frf.csv");
-  const std::string scsv = "'" + dir + "/mechanisms_sampled_frf.csv'";
-  std::string sh_plots, sg_plots;
-  for (std::size_t k = 0; k < presets.size(); ++k) {
-    const std::string lc = std::string(" lc rgb '") + colours[k] + "' title '" + presets[k].title + "'";
-    sh_plots += (k ? ", " : "") + scsv + " using 1:" + std::to_string(2 + 2 * k) + " skip 1 with lines lw 1.6" + lc;
-    sg_plots += (k ? ", " : "") + scsv + " using 1:" + std::to_string(3 + 2 * k) + " skip 1 with lines lw 1.6" + lc;
-  }
-  twoPanelFigure(dir + "/mechanisms_sampled_frf",
-                 "set logscale x\nset xrange [0.1:200]\nset xlabel 'f [Hz]'\nset ylabel '|x_n / x_d| [dB]'\n"
-                 "set key bottom left\nset title 'Reference to TCP, sampled loops at the samples, 1 kHz'\n",
-                 sh_plots,
-                 "set logscale y\nset format y '10^{%L}'\nset ylabel '|x_n / f_{tip}| [m/N]'\nset key top right\n"
-                 "set title 'Compliance at the TCP, sampled'\n",
-                 sg_plots);
+  frfFigure(dir + "/mechanisms_sampled_frf", dir + "/mechanisms_sampled_frf.csv", presets,
+            "Reference to TCP, sampled loops at the samples, 1 kHz", "Compliance at the TCP, sampled");
   std::printf("wrote %s/mechanisms_sampled_frf.csv\n", opt.out.c_str());
 
   std::string e_plots, force_plots;
   for (std::size_t k = 0; k < presets.size(); ++k) {
     const std::string csv = "'" + dir + "/mechanisms_tracking_" + presets[k].name + ".csv'";
-    const std::string lc = std::string(" lc rgb '") + colours[k] + "'";
+    const std::string lc = std::string(" lc rgb '") + kColours[k] + "'";
     e_plots += (k ? ", " : "") + csv + " using 1:(abs($3)+1e-16) skip 1 with lines lw 1.4" + lc + " title '" +
                presets[k].title + ", x'";
     for (int i = 0; i < presets[k].cables; ++i) {
