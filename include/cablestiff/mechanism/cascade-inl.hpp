@@ -34,7 +34,6 @@ CABLESTIFF_INLINE MechanismCascade::MechanismCascade(Mechanism<double> model, co
   y_.resize(d);
   dy_.resize(d);
   Hv_.resize(3, N);
-  AF_.resize(d, N);
   dAF_.resize(d, N);
   dG_.resize(d, d);
   m_ = Eigen::VectorXd::Zero(layout_.states());
@@ -197,12 +196,13 @@ CABLESTIFF_INLINE void MechanismCascade::distributionRate(int reg, double regula
   const Eigen::LLT<Eigen::MatrixXd>& gram = distributor_.activeGram(A_);
   const int k = distributor_.freeCount();
   const Eigen::VectorXi& free = distributor_.freeCables();
-  for (int c = 0; c < k; ++c) AF_.col(c) = A_.col(free[c]), dAF_.col(c) = dA_.col(free[c]);
+  const Eigen::MatrixXd& AF = distributor_.freeColumns();
+  for (int c = 0; c < k; ++c) dAF_.col(c) = dA_.col(free[c]);
   // r = A_F (f_F - f_m) for the answer in f_; y from G y = r.
   sol_.setZero();
-  for (int c = 0; c < k; ++c) sol_.noalias() += AF_.col(c) * (f_[free[c]] - mean);
+  for (int c = 0; c < k; ++c) sol_.noalias() += AF.col(c) * (f_[free[c]] - mean);
   // G' = A_F' A_F^T + A_F A_F'^T = X + X^T.
-  detail::gramProduct(dAF_, AF_, k, dG_);
+  detail::gramProduct(dAF_, AF, k, dG_);
   for (Eigen::Index a = 0; a < dG_.rows(); ++a)
     for (Eigen::Index b = 0; b <= a; ++b) dG_(a, b) = dG_(b, a) = dG_(a, b) + dG_(b, a);
   y_ = sol_;
@@ -211,7 +211,7 @@ CABLESTIFF_INLINE void MechanismCascade::distributionRate(int reg, double regula
   dy_ = dr;
   gram.solveInPlace(dy_);
   df_.setZero();
-  for (int c = 0; c < k; ++c) df_[free[c]] = dAF_.col(c).dot(y_) + AF_.col(c).dot(dy_);
+  for (int c = 0; c < k; ++c) df_[free[c]] = dAF_.col(c).dot(y_) + AF.col(c).dot(dy_);
 }
 
 CABLESTIFF_INLINE void MechanismCascade::integralSlopes(Eigen::Ref<Eigen::MatrixXd> B) {

@@ -157,7 +157,7 @@ class MechanismCascade {
   MechanismLayout layout_;
   TensionDistributor distributor_;
   MechanismInput<double> input_;
-  Eigen::MatrixXd A_, dA_, AF_, dAF_, dG_;
+  Eigen::MatrixXd A_, dA_, dAF_, dG_;
   Eigen::VectorXd inverse_mass_;  // per direction sum_n 1/m_n of the model [1/kg]
   Eigen::VectorXd f_, df_, rhs_, sol_, y_, dy_;
   Eigen::VectorXd m_;  // the prepared measured state

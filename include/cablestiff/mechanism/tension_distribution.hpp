@@ -137,9 +137,11 @@ class TensionDistributor {
   /// factor distribute() computed is reused where A and the free cables are its own.
   /// No allocation, no throw.
   CABLESTIFF_INLINE const Eigen::LLT<Eigen::MatrixXd>& activeGram(const Eigen::Ref<const Eigen::MatrixXd>& A);
-  /// The free cables of the last activeGram(): their number and, in its first entries, their indices.
+  /// The free cables of the last activeGram(): their number, in the first entries of
+  /// freeCables() their indices and in the first columns of freeColumns() theirs of A.
   int freeCount() const { return gram_k_; }
   const Eigen::VectorXi& freeCables() const { return gram_free_; }
+  const Eigen::MatrixXd& freeColumns() const { return AF_; }
 
   /// distribute(), throwing where it finds nothing.
   /// @throws InfeasibleTensions naming the wrench and the bounds.
