@@ -10,6 +10,7 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <string>
 #include <vector>
 
 #include "support/allocation_count.hpp"
@@ -43,26 +44,28 @@ BENCHMARK(BM_MechanismRhs)->Arg(0)->Arg(1)->Arg(2);
 
 // The generic sampled controller's step (mechanism/controller.hpp: observer update and
 // cascade) along the C3 moves: the paper's stand (arg 0), the three-mode cantilever with
-// its modes known (arg 1), the four-cable quill (arg 2, improved closed form). The
-// measurements are those of the closed loop's run (mechanismFlow), replayed; heap
-// allocations counted.
+// its modes known (arg 1), the four-cable quill (arg 2, improved closed form); in torque
+// mode (second arg 0) and in position mode with the servos read at the command (1: the
+// servo iteration). The measurements are those of the closed loop's run (mechanismFlow),
+// replayed; heap allocations counted.
 void BM_MechanismControllerStep(benchmark::State& state) {
   const int which = static_cast<int>(state.range(0));
+  const bool position = state.range(1) == 1;
   const Mechanism<double> m = which == 0 ? paperStand() : which == 1 ? paperStandModal(3) : quill4();
   MechanismControllerSettings s;
   s.cascade.method = which == 2 ? TensionMethod::improved : TensionMethod::preload;
+  s.drive_mode = position ? DriveMode::position : DriveMode::torque;
   const MovesAlong moves{defaultMoves(MoveProfile::c3), Eigen::VectorXd::Ones(m.directionCount())};
-  const MechanismLayout l(m);
   const int samples = 1600;
-  std::vector<Eigen::VectorXd> y(samples + 1, Eigen::VectorXd(l.cables + l.directions));
   MechanismController ctl(m, s);
+  std::vector<Eigen::VectorXd> y(samples + 1, Eigen::VectorXd(ctl.observer().measurementSize()));
   ctl.initialise(0.0, moves);
   {
     MechanismController loop = ctl;
     MechanismData<double> data(m);
     Eigen::VectorXd x = loop.observer().restState();
     for (int k = 1; k <= samples; ++k) {
-      x = mechanismFlow(m, data, loop.command().currents, moves, (k - 1) * 1e-3, x, 1e-3, 16);
+      x = mechanismFlow(m, data, loop.command(), moves, (k - 1) * 1e-3, x, 1e-3, 16);
       loop.observer().measure(x, y[static_cast<std::size_t>(k)]);
       loop.step(k * 1e-3, y[static_cast<std::size_t>(k)], moves);
     }
@@ -86,8 +89,9 @@ void BM_MechanismControllerStep(benchmark::State& state) {
   }
   state.counters["allocations"] = static_cast<double>(allocations);
   state.counters["irregular"] = static_cast<double>(irregular);
-  state.SetLabel(which == 0 ? "paper stand" : which == 1 ? "3-mode cantilever, modes known" : "four-cable quill");
+  state.SetLabel(std::string(which == 0 ? "paper stand" : which == 1 ? "3-mode cantilever, modes known" : "four-cable quill") +
+                 (position ? ", position mode" : ", torque mode"));
 }
-BENCHMARK(BM_MechanismControllerStep)->Arg(0)->Arg(1)->Arg(2);
+BENCHMARK(BM_MechanismControllerStep)->ArgsProduct({{0, 1, 2}, {0, 1}});
 
 }  // namespace

@@ -112,22 +112,28 @@ TEST(RealTime, MechanismCascadeStepDoesNotAllocate) {
 // distribution, the Sylvester-designed observer) along the paper's C1 moves, the tip
 // measured on its path; every 100th sample 0.5 Ts late, every 250th measurement NaN,
 // every 7th the true state (the rest; stepIdeal); plain, with the computation delay, with
-// half-sample compensation and with a tip-force estimate.
+// half-sample compensation and with a tip-force estimate; in position mode with the
+// servos read at the command (the servo iteration), and at the ramps' end with the chord
+// slope and the tip-force estimate.
 TEST(RealTime, MechanismControllerStepDoesNotAllocate) {
-  for (int variant = 0; variant < 8; ++variant) {
+  for (int variant = 0; variant < 12; ++variant) {
     const bool quill = variant % 2 == 0;
+    const int kind = variant / 2;
     const Mechanism<double> m = quill ? quill4() : paperStandModal(3);
     MechanismControllerSettings s;
     s.cascade.method = quill ? TensionMethod::improved : TensionMethod::preload;
-    s.computation_delay = variant / 2 == 1;
-    s.half_sample_compensation = variant / 2 == 2;
-    MechanismController ctl(m, s, observerPolesFor(m, {}, variant / 2 == 3));
+    s.computation_delay = kind == 1;
+    s.half_sample_compensation = kind == 2 || kind == 5;
+    s.drive_mode = kind >= 4 ? DriveMode::position : DriveMode::torque;
+    s.servo_reading = kind == 5 ? ServoReading::rampEnd : ServoReading::command;
+    MechanismController ctl(m, s, observerPolesFor(m, {}, kind == 3 || kind == 5));
     const FadedCircle circle;
     const MovesAlong moves{defaultMoves(MoveProfile::c1), Eigen::VectorXd::Ones(1)};
     const auto reference = [&](double t, Side side, TipReference& r) { quill ? circle(t, r) : moves(t, side, r); };
     ctl.initialise(0.0, reference);
     const MechanismLayout l(m);
-    Eigen::VectorXd y = ctl.observer().restState().head(l.cables + l.directions);
+    Eigen::VectorXd y = Eigen::VectorXd::Zero(ctl.observer().measurementSize());
+    ctl.observer().measure(ctl.observer().restState(), y);
     y.tail(l.directions).setZero();
     const Eigen::VectorXd rest = ctl.observer().restState();
     int regular = 0;
@@ -135,7 +141,7 @@ TEST(RealTime, MechanismControllerStepDoesNotAllocate) {
     allocation_counter::counting = true;
     for (int k = 1; k <= 1700; ++k) {
       const double t = k * 1e-3 + (k % 100 == 0 ? 0.5e-3 : 0.0);
-      y[l.cables] = k % 250 == 0 ? std::nan("") : 0.0;
+      y[y.size() - l.directions] = k % 250 == 0 ? std::nan("") : 0.0;
       regular += (k % 7 == 0 ? ctl.stepIdeal(t, rest, reference) : ctl.step(t, y, reference)).status.regular();
     }
     allocation_counter::counting = false;

@@ -55,15 +55,16 @@ struct AtRest {
   }
 };
 
-// The measurement matrix C of an observer, column by column from measure(); a tip-force
-// estimate's columns zero.
+// The measurement matrix C of an observer over its estimated states, column by column
+// from measure(); a tip-force estimate's columns zero.
 Eigen::MatrixXd measurementMatrix(const cs::MechanismObserver& o) {
   const int n = static_cast<int>(o.restState().size()), ny = o.measurementSize();
-  Eigen::MatrixXd C = Eigen::MatrixXd::Zero(ny, n + o.tipForce().size());
-  for (int k = 0; k < n; ++k) {
+  const Eigen::VectorXi est = cs::estimatedStates(cs::MechanismLayout(o.model()), o.driveMode());
+  Eigen::MatrixXd C = Eigen::MatrixXd::Zero(ny, est.size() + o.tipForce().size());
+  for (Eigen::Index a = 0; a < est.size(); ++a) {
     Eigen::VectorXd y(ny);
-    o.measure(Eigen::VectorXd::Unit(n, k), y);
-    C.col(k) = y;
+    o.measure(Eigen::VectorXd::Unit(n, est[a]), y);
+    C.col(a) = y;
   }
   return C;
 }
@@ -93,27 +94,33 @@ TEST(MechanismObserver, OnThePapersStandItIsTheStandsDesign) {
 
 // The error dynamics (I - L C) Phi have the eigenvalues placed: exp(s Ts) of each pair
 // (and of each tip-force pole), for the decoupled (one mode) and the Sylvester (more
-// modes, or the force) designs, one and two directions.
+// modes, or the force) designs, one and two directions, in torque mode (every state
+// estimated) and in position mode (the structure's alone).
 TEST(MechanismObserver, ErrorPolesAreWhereTheyArePlaced) {
   cs::Mechanism<double> quill_modal = cs::quill4();
   quill_modal.name = "four-cable quill on the 2-mode cantilever";
   for (cs::TipDirection<double>& d : quill_modal.directions) d.modes = cs::cantileverModes(cs::CantileverData{}, 2);
   const double Ts = 1e-3;
+  for (const cs::DriveMode mode : {cs::DriveMode::torque, cs::DriveMode::position})
   for (const cs::Mechanism<double>& m :
        {cs::paperStand(), cs::paperStandModal(2), cs::paperStandModal(3), cs::quill4(), quill_modal})
     for (bool force : {false, true}) {
-      if (!force && m.modeCount() == 1 && m.cableCount() == 2) continue;  // the stand's own design, above
+      const bool torque = mode == cs::DriveMode::torque;
+      if (torque && !force && m.modeCount() == 1 && m.cableCount() == 2) continue;  // the stand's own design, above
       const cs::MechanismObserverPoles poles = cs::observerPolesFor(m, {}, force);
-      const cs::MechanismController ctl(m, settingsFor(m), poles);
+      cs::MechanismControllerSettings s = settingsFor(m);
+      s.drive_mode = mode;
+      const cs::MechanismController ctl(m, s, poles);
       const cs::MechanismObserver& o = ctl.observer();
       Eigen::VectorXd T;
       cs::MechanismCascade(m, settingsFor(m).cascade).restFilter(&T);
-      const Eigen::MatrixXd Phi = cs::observerStepJacobian(m, T, Ts, force);
+      const Eigen::MatrixXd Phi = cs::observerStepJacobian(m, T, Ts, force, mode);
       const int n = static_cast<int>(Phi.rows());
       const Eigen::VectorXcd z =
           ((Eigen::MatrixXd::Identity(n, n) - o.gain() * measurementMatrix(o)) * Phi).eigenvalues();
       std::vector<std::complex<double>> targets;
-      std::vector<double> w(poles.drives.data(), poles.drives.data() + poles.drives.size());
+      std::vector<double> w;
+      if (torque) w.assign(poles.drives.data(), poles.drives.data() + poles.drives.size());
       for (Eigen::Index j = 0; j < poles.directions.size(); ++j) {
         w.push_back(poles.directions[j]);
         for (Eigen::Index k = 0; k < poles.modes.size(); ++k) w.push_back(poles.modes[k]);
@@ -135,8 +142,8 @@ TEST(MechanismObserver, ErrorPolesAreWhereTheyArePlaced) {
         used[static_cast<std::size_t>(best)] = true;
         worst = std::max(worst, std::abs(z[best] - target));
       }
-      std::printf("%s%s: observer error poles within %.2e of their images\n", m.name.c_str(),
-                  force ? ", tip force estimated" : "", worst);
+      std::printf("%s, %s mode%s: observer error poles within %.2e of their images\n", m.name.c_str(),
+                  torque ? "torque" : "position", force ? ", tip force estimated" : "", worst);
       // Up to 2.1e-10 measured; with the force 1.8e-9 (3 modes) and 3.7e-9 (the quill, whose
       // two directions place the same poles: a double eigenvalue moves by about the square
       // root of the rounding it sees).
@@ -146,74 +153,100 @@ TEST(MechanismObserver, ErrorPolesAreWhereTheyArePlaced) {
 
 // Each controller in its own sampled loop on the same plant (the generic equations,
 // mechanismFlow): the generic controller on paperStand() against the stand's
-// CascadeController, from an offset at rest and along the paper's moves (C1: the
-// acceleration jumps) and the C3 moves, at Ts and Ts/2, with the computation delay, with
-// half-sample compensation, with ideal measurement (stepIdeal: the true state), and with
-// the tip-force estimate (the stand's DisturbanceObserver) under a constant 0.5 N on the
-// tip (the stand's cables run steeply: 0.5 N along x takes some 12 N off cable 1). Both observers take their RK4 step in the world frame,
-// so the two are the same arithmetic but for its order. Both plants take the same 8 RK4
-// steps per sample: what is compared is the controllers, and the test stays short under
-// the sanitizers.
-struct LoopDifference {
-  double currents = 0, tcp = 0;
-};
-struct BeyondThePaper {
+// CascadeController, torque or position mode. Both observers take their RK4 step in the
+// world frame, so the two are the same arithmetic but for its order. Both plants take the
+// same 8 RK4 steps per sample: what is compared is the controllers, and the test stays
+// short under the sanitizers.
+struct LoopCase {
   bool delay = false, half_sample = false, ideal = false;
   double tip_force = 0;  ///< on the plant [N]; the generic observer estimates it where it is not 0
+  cs::ServoReading reading = cs::ServoReading::command;  ///< position mode
 };
-template <class StandObserver = cs::LuenbergerObserver<cs::DriveMode::torque>, class Traj, class TipRef>
+struct LoopDifference {
+  double command = 0;  ///< torque mode: currents [A]; position mode: servo angles [rad]
+  double rates = 0;    ///< position mode: servo rates [rad/s]
+  double tcp = 0;      ///< [m]
+  double largest_command = 0, largest_rate = 0;  ///< of the stand's commands
+};
+template <cs::DriveMode Mode, class StandObserver = cs::LuenbergerObserver<Mode>, class Traj, class TipRef>
 LoopDifference againstTheStandsController(const Traj& traj, const TipRef& tip, double offset, double Ts,
-                                          BeyondThePaper beyond = {}) {
+                                          const LoopCase& lc = {}) {
+  constexpr bool torque = Mode == cs::DriveMode::torque;
   const cs::Mechanism<double> plant = cs::paperStand();
   cs::MechanismControllerSettings generic_settings = unbounded(Ts);
-  generic_settings.computation_delay = beyond.delay;
-  generic_settings.half_sample_compensation = beyond.half_sample;
-  cs::MechanismController generic(plant, generic_settings, cs::observerPolesFor(plant, {}, beyond.tip_force != 0));
+  generic_settings.drive_mode = Mode;
+  generic_settings.servo_reading = lc.reading;
+  generic_settings.computation_delay = lc.delay;
+  generic_settings.half_sample_compensation = lc.half_sample;
+  cs::MechanismController generic(plant, generic_settings, cs::observerPolesFor(plant, {}, lc.tip_force != 0));
   cs::CascadeSettings settings;
   settings.sample_period = Ts;
-  settings.computation_delay = beyond.delay;
-  settings.half_sample_compensation = beyond.half_sample;
-  cs::CascadeController<cs::DriveMode::torque, StandObserver> stand(cs::Parameters<double>{}, settings);
-  const auto tip_force = [&](double /*t*/, Eigen::VectorXd& f) { f[0] = beyond.tip_force; };
+  settings.servo_reading = lc.reading;
+  settings.computation_delay = lc.delay;
+  settings.half_sample_compensation = lc.half_sample;
+  using Stand = cs::CascadeController<Mode, StandObserver>;
+  Stand stand(cs::Parameters<double>{}, settings);
+  const auto tip_force = [&](double /*t*/, Eigen::VectorXd& f) { f[0] = lc.tip_force; };
   generic.initialise(0.0, tip);
   stand.initialise(0.0, traj);
   cs::MechanismData<double> data(plant);
   Eigen::VectorXd x = generic.observer().restState();
   x[2] += offset;
   Eigen::VectorXd xs = x;
+  cs::MechanismCommand held = generic.command();  // the stand's command in the generic form
   LoopDifference d;
   const int samples = static_cast<int>(std::lround(1.7 / Ts));
   for (int k = 1; k <= samples; ++k) {
     const double t = k * Ts;
-    const Eigen::Vector2d held(stand.command().currents.i1, stand.command().currents.i2);
-    x = cs::mechanismFlow(plant, data, generic.command().currents, tip, t - Ts, x, Ts, 8, tip_force);
-    xs = cs::mechanismFlow(plant, data, Eigen::VectorXd(held), tip, t - Ts, xs, Ts, 8, tip_force);
+    const cs::DriveCommand& sc = stand.command();
+    held.currents << sc.currents.i1, sc.currents.i2;
+    held.servo_angles << sc.servo.phi1, sc.servo.phi2;
+    held.servo_rates << sc.servo.dphi1, sc.servo.dphi2;
+    x = cs::mechanismFlow(plant, data, generic.command(), tip, t - Ts, x, Ts, 8, tip_force);
+    xs = cs::mechanismFlow(plant, data, held, tip, t - Ts, xs, Ts, 8, tip_force);
     const cs::Reference cart = traj.evaluate(t);
-    Eigen::Matrix<double, 6, 1> world = xs;  // the stand's x_n is absolute
-    world[2] += cart.x, world[5] += cart.dx;
+    typename Stand::ObserverType::ModelState world;  // the stand's x_n is absolute
+    if constexpr (torque)
+      world = xs;
+    else
+      world << xs[2], xs[5];
+    world[torque ? 2 : 0] += cart.x;
+    world[torque ? 5 : 1] += cart.dx;
+    const typename Stand::Measurement q = world.template head<Stand::NQ>();
     const cs::MechanismCommand& g =
-        beyond.ideal ? generic.stepIdeal(t, x, tip) : generic.step(t, Eigen::Vector3d(x[0], x[1], x[2]), tip);
-    const cs::DriveCommand& c =
-        beyond.ideal ? stand.stepIdeal(t, world, traj) : stand.step(t, Eigen::Vector3d(world[0], world[1], world[2]), traj);
+        lc.ideal ? generic.stepIdeal(t, x, tip) : generic.step(t, Eigen::VectorXd(x.segment(3 - Stand::NQ, Stand::NQ)), tip);
+    const cs::DriveCommand& c = lc.ideal ? stand.stepIdeal(t, world, traj) : stand.step(t, q, traj);
     EXPECT_TRUE(g.status.regular() && !g.infeasible && c.status.regular()) << t;
-    d.currents = std::max({d.currents, std::abs(g.currents[0] - c.currents.i1), std::abs(g.currents[1] - c.currents.i2)});
+    const Eigen::Vector2d command = torque ? Eigen::Vector2d(c.currents.i1, c.currents.i2)
+                                           : Eigen::Vector2d(c.servo.phi1, c.servo.phi2);
+    const Eigen::Vector2d rates(c.servo.dphi1, c.servo.dphi2);
+    d.command = std::max(d.command, ((torque ? g.currents : g.servo_angles) - command).cwiseAbs().maxCoeff());
+    d.rates = std::max(d.rates, (g.servo_rates - rates).cwiseAbs().maxCoeff());
     d.tcp = std::max(d.tcp, std::abs(x[2] - xs[2]));
+    d.largest_command = std::max(d.largest_command, command.cwiseAbs().maxCoeff());
+    d.largest_rate = std::max(d.largest_rate, rates.cwiseAbs().maxCoeff());
   }
   return d;
 }
 
+// From an offset at rest and along the paper's moves (C1: the acceleration jumps) and
+// the C3 moves, at Ts and Ts/2, with the computation delay, with half-sample
+// compensation, with ideal measurement (stepIdeal: the true state), and with the
+// tip-force estimate (the stand's DisturbanceObserver) under a constant 0.5 N on the tip
+// (the stand's cables run steeply: 0.5 N along x takes some 12 N off cable 1).
 TEST(MechanismController, OnThePapersStandItIsTheStandsController) {
-  const LoopDifference rest = againstTheStandsController(AtRest{}, AtRest{}, 1e-4, 1e-3);
+  constexpr cs::DriveMode T = cs::DriveMode::torque;
+  const LoopDifference rest = againstTheStandsController<T>(AtRest{}, AtRest{}, 1e-4, 1e-3);
   const cs::MoveSequence c3 = cs::defaultMoves(cs::MoveProfile::c3), c1 = cs::defaultMoves(cs::MoveProfile::c1);
   const cs::MovesAlong tip3{c3, Eigen::VectorXd::Ones(1)}, tip1{c1, Eigen::VectorXd::Ones(1)};
-  const LoopDifference smooth = againstTheStandsController(c3, tip3, 0.0, 1e-3);
-  const LoopDifference half_period = againstTheStandsController(c3, tip3, 0.0, 0.5e-3);
-  const LoopDifference jumps = againstTheStandsController(c1, tip1, 0.0, 1e-3);
-  const LoopDifference delay = againstTheStandsController(c1, tip1, 0.0, 1e-3, {true, false});
-  const LoopDifference half_sample = againstTheStandsController(c1, tip1, 0.0, 1e-3, {false, true});
-  const LoopDifference half_sample3 = againstTheStandsController(c3, tip3, 0.0, 1e-3, {false, true});
-  const LoopDifference ideal = againstTheStandsController(c1, tip1, 0.0, 1e-3, {false, false, true});
-  const LoopDifference force = againstTheStandsController<cs::DisturbanceObserver<cs::DriveMode::torque>>(
+  const LoopDifference smooth = againstTheStandsController<T>(c3, tip3, 0.0, 1e-3);
+  const LoopDifference half_period = againstTheStandsController<T>(c3, tip3, 0.0, 0.5e-3);
+  const LoopDifference jumps = againstTheStandsController<T>(c1, tip1, 0.0, 1e-3);
+  const LoopDifference delay = againstTheStandsController<T>(c1, tip1, 0.0, 1e-3, {true, false});
+  const LoopDifference half_sample = againstTheStandsController<T>(c1, tip1, 0.0, 1e-3, {false, true});
+  const LoopDifference half_sample3 = againstTheStandsController<T>(c3, tip3, 0.0, 1e-3, {false, true});
+  const LoopDifference ideal = againstTheStandsController<T>(c1, tip1, 0.0, 1e-3, {false, false, true});
+  const LoopDifference force = againstTheStandsController<T, cs::DisturbanceObserver<T>>(
       c1, tip1, 0.0, 1e-3, {false, false, false, 0.5});
   const std::pair<const char*, const LoopDifference*> cases[] = {
       {"0.1 mm off at rest", &rest},       {"C3 moves", &smooth},
@@ -222,11 +255,86 @@ TEST(MechanismController, OnThePapersStandItIsTheStandsController) {
       {"C3, half-sample compensation", &half_sample3}, {"C1, ideal measurement", &ideal},
       {"C1 under 0.5 N, the tip force estimated", &force}};
   for (const auto& [name, d] : cases) {
-    std::printf("generic against the stand's controller, %s: %.2e A, %.2e m\n", name, d->currents, d->tcp);
-    // Rounding: 5.2-6.2e-12 A of currents up to 3.3 A, 1.2-2.5e-16 m of the TCP.
-    EXPECT_LT(d->currents, 3e-11) << name;
+    std::printf("generic against the stand's controller, %s: %.2e A, %.2e m (currents up to %.2f A)\n", name,
+                d->command, d->tcp, d->largest_command);
+    // Rounding: 5.0-5.8e-12 A of currents up to 3.3 A, 1.2-5.0e-16 m of the TCP.
+    EXPECT_LT(d->command, 3e-11) << name;
     EXPECT_LT(d->tcp, 1e-14) << name;
   }
+}
+
+// Position mode in the same way, against CascadeController<position>: the servos read at
+// the command (the fixed-point trapezoidal step) and at the ramps' end, from an offset at
+// rest, along the C1 and C3 moves, at Ts/2, with the chord-slope compensation, with ideal
+// measurement and with the tip-force estimate under 0.5 N.
+TEST(MechanismController, InPositionModeOnThePapersStandItIsTheStandsController) {
+  constexpr cs::DriveMode P = cs::DriveMode::position;
+  const cs::MoveSequence c3 = cs::defaultMoves(cs::MoveProfile::c3), c1 = cs::defaultMoves(cs::MoveProfile::c1);
+  const cs::MovesAlong tip3{c3, Eigen::VectorXd::Ones(1)}, tip1{c1, Eigen::VectorXd::Ones(1)};
+  LoopCase ramp_end, chord, chord_ramp_end, ideal, force;
+  ramp_end.reading = chord_ramp_end.reading = cs::ServoReading::rampEnd;
+  chord.half_sample = chord_ramp_end.half_sample = true;
+  ideal.ideal = true;
+  force.tip_force = 0.5;
+  const LoopDifference cases[] = {
+      againstTheStandsController<P>(AtRest{}, AtRest{}, 1e-4, 1e-3),
+      againstTheStandsController<P>(c3, tip3, 0.0, 1e-3),
+      againstTheStandsController<P>(c3, tip3, 0.0, 0.5e-3),
+      againstTheStandsController<P>(c1, tip1, 0.0, 1e-3),
+      againstTheStandsController<P>(c1, tip1, 0.0, 1e-3, ramp_end),
+      againstTheStandsController<P>(c1, tip1, 0.0, 1e-3, chord),
+      againstTheStandsController<P>(c3, tip3, 0.0, 1e-3, chord_ramp_end),
+      againstTheStandsController<P>(c1, tip1, 0.0, 1e-3, ideal),
+      againstTheStandsController<P, cs::DisturbanceObserver<P>>(c1, tip1, 0.0, 1e-3, force)};
+  const char* const names[] = {"0.1 mm off at rest",
+                               "C3 moves",
+                               "C3 moves at Ts/2",
+                               "the paper's C1 moves",
+                               "C1, the servos read at the ramps' end",
+                               "C1, chord-slope compensation",
+                               "C3, chord slope, read at the ramps' end",
+                               "C1, ideal measurement",
+                               "C1 under 0.5 N, the tip force estimated"};
+  for (int k = 0; k < 9; ++k) {
+    const LoopDifference& d = cases[k];
+    std::printf("generic against the stand's servo controller, %s: %.2e rad, %.2e rad/s, %.2e m "
+                "(angles up to %.3f rad, rates up to %.3f rad/s)\n",
+                names[k], d.command, d.rates, d.tcp, d.largest_command, d.largest_rate);
+    // Rounding and the servo iteration's stop at 1e-14 rad: 2.8-4.7e-14 rad of angles up
+    // to 0.22 rad, 2.9-4.4e-12 rad/s of rates up to 2.9 rad/s, 2.7-4.6e-16 m of the TCP.
+    EXPECT_LT(d.command, 2e-13) << names[k];
+    EXPECT_LT(d.rates, 2e-11) << names[k];
+    EXPECT_LT(d.tcp, 2e-15) << names[k];
+  }
+}
+
+// The generic sampled loop (runSampledMechanismLoop: RK4 plant, 128 steps per sample)
+// on paperStand() along the paper's default moves gives the paper pipeline's tracking
+// figures (simulate: the stand's plant under SUNDIALS, its own controller), as the
+// frozen summary (tests/data/summary_paper_stand.json) and Tracking.* hold them. The
+// stand's runs are 4.7e-12 m (torque) and 1.9e-11 m (position) from their rtol 1e-12
+// runs (test_scenarios.cpp); the bounds are those tests'.
+TEST(MechanismController, TheGenericSampledLoopGivesThePapersTrackingFigures) {
+  const cs::MoveSequence moves = cs::defaultMoves();
+  const cs::MovesAlong tip{moves, Eigen::VectorXd::Ones(1)};
+  const auto peak = [&](cs::DriveMode mode, cs::ServoReading reading) {
+    cs::MechanismControllerSettings s = unbounded();
+    s.drive_mode = mode;
+    s.servo_reading = reading;
+    const cs::Mechanism<double> stand = cs::paperStand();
+    return cs::mechanismRunFigures(cs::runSampledMechanismLoop(stand, cs::MechanismController(stand, s), tip,
+                                                               moves.duration()),
+                                   stand)
+        .peak_error;
+  };
+  const double torque = peak(cs::DriveMode::torque, cs::ServoReading::command);
+  const double position = peak(cs::DriveMode::position, cs::ServoReading::command);
+  const double ramp_end = peak(cs::DriveMode::position, cs::ServoReading::rampEnd);
+  std::printf("generic sampled loop, peak TCP error: torque %.9e m, position %.9e m, at the ramps' end %.9e m\n",
+              torque, position, ramp_end);
+  EXPECT_NEAR(torque, 4.155094327e-05, 2e-11);
+  EXPECT_NEAR(position, 3.312109341e-05, 8e-11);
+  EXPECT_NEAR(ramp_end, 3.131648597e-06, 8e-11);
 }
 
 // What a step reports: a measurement that is not a number is not used (the observer
@@ -332,7 +440,7 @@ TEST(MechanismController, BadInputNamesTheValue) {
   damped.zeta = 1;
   EXPECT_THAT_MESSAGE([&] { cs::MechanismObserver(stand, T, 1e-3, damped); }, "zeta must be in [0, 1), got 1");
   EXPECT_THAT_MESSAGE([&] { cs::MechanismObserver(stand, T, 0.0, poles); }, "sample period must be positive and finite, got 0 s");
-  EXPECT_THAT_MESSAGE([&] { cs::MechanismObserver(stand, T, 1e-3, Eigen::MatrixXd::Zero(6, 2)); }, "the observer gain is 6 x 2, its state and measurement need 6 x 3");
+  EXPECT_THAT_MESSAGE([&] { cs::MechanismObserver(stand, T, 1e-3, Eigen::MatrixXd::Zero(6, 2)); }, "the observer gain is 6 x 2, its torque-mode states and measurement need 6 x 3");
   Eigen::MatrixXd nan = Eigen::MatrixXd::Zero(6, 3);
   nan(4, 1) = std::numeric_limits<double>::quiet_NaN();
   EXPECT_THAT_MESSAGE([&] { cs::MechanismObserver(stand, T, 1e-3, nan); }, "observer gain entry 10 is not finite");

@@ -43,6 +43,9 @@ class SampledMechanismLoop {
       throw std::invalid_argument(
           "cablestiff: the sampled loop's map is for a controller without computation delay and half-sample "
           "compensation");
+    // Nor a servo ramp: the map's state holds the drives the torque-mode plant integrates.
+    if (controller_.settings().drive_mode != DriveMode::torque)
+      throw std::invalid_argument("cablestiff: the sampled loop's map is for a controller in torque mode");
     const MechanismLayout p(plant_), m(controller_.cascade().model());
     plant_size_ = p.states();
     filter_size_ = m.cables + m.directions;

@@ -17,17 +17,12 @@
 
 #include <Eigen/Core>
 
+#include "cablestiff/control/drive_mode.hpp"
 #include "cablestiff/control/gains.hpp"
 #include "cablestiff/plant.hpp"
 #include "cablestiff/trajectory.hpp"
 
 namespace cablestiff {
-
-/// How the drives are commanded (paper 4.1 and 4.2).
-enum class DriveMode {
-  position,  ///< ideal position servos take (phi_d, phi_d')
-  torque,    ///< the drives take the armature currents
-};
 
 template <class Scalar>
 using FilterState = Eigen::Matrix<Scalar, 3, 1>;  ///< (phi1d [rad], phi2d [rad], integral e2 [m s])

@@ -23,6 +23,7 @@
 #include <Eigen/LU>
 
 #include "cablestiff/control/cascade.hpp"
+#include "cablestiff/control/drive_mode.hpp"
 #include "cablestiff/control/observer.hpp"
 #include "cablestiff/control/step_status.hpp"
 
@@ -80,18 +81,6 @@ class TcpTrackingController {
 
  private:
   Eigen::Vector2d c_ = Eigen::Vector2d::Zero();
-};
-
-/// Position mode: the drives the laws see at a sample instant t_k.
-enum class ServoReading {
-  /// At the command just issued (the right limit at t_k): the ideal servos jump to
-  /// (phi_d,k, phi_d,k'), so the laws see the drives at the filter states, as the
-  /// continuous loop does (docs/control.md, "Drive modes"). With the half-sample
-  /// compensation the servos move at the chord slope, the laws see phi_d'.
-  command,
-  /// Where the previous ramp has taken them (the left limit at t_k): drive feedback one
-  /// sample old.
-  rampEnd,
 };
 
 /// Settings of the sampled cascade. The parameters it believes (its model) are not among

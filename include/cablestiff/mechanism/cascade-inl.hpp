@@ -73,7 +73,20 @@ CABLESTIFF_INLINE void MechanismCascade::prepare(const Eigen::Ref<const Eigen::V
   }
   computeCables(model_, data_, m, input_);
   structureMatrix(model_, data_, A_);
+  // The Hessians for A' and each cable's chi'' = g . P'' + P'^T H P'.
+  for (int i = 0; i < N; ++i) {
+    const std::size_t k = static_cast<std::size_t>(i);
+    const MechanismCable<double>& cb = data_.cables[k];
+    Hv_.col(i) = cableHessianTimes(data_.frames[k], cb.shape, data_.rho[k], data_.tip_rate);
+    for (int j = 0; j < d; ++j) dA_(j, i) = -Hv_.col(i).dot(model_.directions[static_cast<std::size_t>(j)].axis);
+  }
+  stateTerms();
+}
 
+CABLESTIFF_INLINE void MechanismCascade::stateTerms() {
+  const int d = layout_.directions;
+  const Eigen::VectorXd& m = m_;
+  const TipReference& r = r_;
   // The TCP law's terms of the state; the model's tip acceleration (M1 per mode, the
   // cables' pull at m and the cart at the reference).
   tip_acc_.setZero();
@@ -93,14 +106,11 @@ CABLESTIFF_INLINE void MechanismCascade::prepare(const Eigen::Ref<const Eigen::V
     tcp_(0, j) = -w, tcp_(1, j) = -dw, tcp_(2, j) = -ddw, tcp_(3, j) = flex, tcp_(4, j) = dflex;
     tip_acc_ += dir.axis * (r.ddx[j] + ddw);
   }
-  // The parts of each cable's chi'' that need no drive acceleration, chi'' = g . P'' +
-  // P'^T H P', and the Hessians for A'.
-  for (int i = 0; i < N; ++i) {
-    const std::size_t k = static_cast<std::size_t>(i);
-    const MechanismCable<double>& cb = data_.cables[k];
-    Hv_.col(i) = cableHessianTimes(data_.frames[k], cb.shape, data_.rho[k], data_.tip_rate);
-    for (int j = 0; j < d; ++j) dA_(j, i) = -Hv_.col(i).dot(model_.directions[static_cast<std::size_t>(j)].axis);
-  }
+}
+
+CABLESTIFF_INLINE void MechanismCascade::moveDrives() {
+  recomputeCableForces(model_, data_, m_);
+  stateTerms();
 }
 
 CABLESTIFF_INLINE bool MechanismCascade::distributeAt(const Eigen::Ref<const Eigen::VectorXd>& c,
@@ -133,16 +143,32 @@ CABLESTIFF_INLINE bool MechanismCascade::filterRates(const Eigen::Ref<const Eige
   return true;
 }
 
-CABLESTIFF_INLINE void MechanismCascade::laws(const Eigen::Ref<const Eigen::VectorXd>& c, MechanismCascadeOutput& out) {
+CABLESTIFF_INLINE void MechanismCascade::laws(const Eigen::Ref<const Eigen::VectorXd>& c, MechanismCascadeOutput& out,
+                                              DriveMode mode) {
   if (!distributeAt(c, out)) return;
   const ControlGains& g = settings_.gains;
   const bool preload = settings_.method == TensionMethod::preload;
   const int reg = distributor_.bounds().regulated;
   // The regulated drive first (its target is constant), then the distribution's rate.
-  const double regulated_rate = preload ? driveLaw(reg, c, out, 0.0, g.preload) : 0.0;
+  const double regulated_rate = preload ? driveLaw(reg, c, out, 0.0, g.preload, mode) : 0.0;
   distributionRate(preload ? reg : -1, regulated_rate);
   for (int i = 0; i < layout_.cables; ++i)
-    if (!(preload && i == reg)) driveLaw(i, c, out, df_[i], g.drive1);
+    if (!(preload && i == reg)) driveLaw(i, c, out, df_[i], g.drive1, mode);
+}
+
+CABLESTIFF_INLINE bool MechanismCascade::seatServos(const Eigen::Ref<const Eigen::VectorXd>& c,
+                                                    MechanismCascadeOutput& out) {
+  const int N = layout_.cables;
+  for (int i = 0; i < N; ++i) m_[layout_.drive(i)] = c[i];
+  if (settings_.method == TensionMethod::preload) {  // its filter rate needs the tip's motion alone
+    const int reg = distributor_.bounds().regulated;
+    m_[layout_.rate(layout_.drive(reg))] = filterRate(reg, c[reg], settings_.bounds.mean);
+    moveDrives();
+  }
+  if (!filterRates(c, out)) return false;
+  for (int i = 0; i < N; ++i) m_[layout_.rate(layout_.drive(i))] = out.rates[i];
+  moveDrives();
+  return true;
 }
 
 CABLESTIFF_INLINE double MechanismCascade::filterRate(int i, double phid, double T) const {
@@ -154,7 +180,8 @@ CABLESTIFF_INLINE double MechanismCascade::filterRate(int i, double phid, double
 }
 
 CABLESTIFF_INLINE double MechanismCascade::driveLaw(int i, const Eigen::Ref<const Eigen::VectorXd>& c,
-                                                   MechanismCascadeOutput& out, double dT, const LoopGains& loop) {
+                                                   MechanismCascadeOutput& out, double dT, const LoopGains& loop,
+                                                   DriveMode mode) {
   const std::size_t k = static_cast<std::size_t>(i);
   const CableSpec<double>& spec = model_.cables[k];
   const DriveSpec<double>& drive = model_.drives[k];
@@ -166,15 +193,22 @@ CABLESTIFF_INLINE double MechanismCascade::driveLaw(int i, const Eigen::Ref<cons
   const double dphid = filterRate(i, phid, T);
   const double ddchi = cb.pull.dot(tip_acc_) + data_.tip_rate.dot(Hv_.col(i));
   const double ddphid = ((dT * L + T * cb.dL - spec.kL * cb.dchi - spec.bL * ddchi) / sr - spec.kL * dphid) / spec.bL;
-  const double phi = m[layout_.drive(i)], dphi = m[layout_.rate(layout_.drive(i))];
-  const double e = phid - phi, de = dphid - dphi;
-  const double friction = driveFriction(drive, dphi);
-  const double i_cmd = (drive.inertia * (ddphid + loop.kp() * e + loop.kd() * de) + friction + sr * cb.force) /
-                       drive.torque_constant;
   out.rates[i] = dphid;
-  out.currents[i] = i_cmd;
-  // F' = (kL xi' + bL xi'') / L - F L' / L, xi'' = chi'' + s r phi'' (M4, the model's drive).
-  const double ddphi = (drive.torque_constant * i_cmd - sr * cb.force - friction) / drive.inertia;
+  out.accelerations[i] = ddphid;
+  // F' = (kL xi' + bL xi'') / L - F L' / L, xi'' = chi'' + s r phi'' (M4; the model's drive
+  // under the current, or the servo).
+  double ddphi = ddphid;
+  if (mode == DriveMode::torque) {
+    const double phi = m[layout_.drive(i)], dphi = m[layout_.rate(layout_.drive(i))];
+    const double e = phid - phi, de = dphid - dphi;
+    const double friction = driveFriction(drive, dphi);
+    const double i_cmd = (drive.inertia * (ddphid + loop.kp() * e + loop.kd() * de) + friction + sr * cb.force) /
+                         drive.torque_constant;
+    out.currents[i] = i_cmd;
+    ddphi = (drive.torque_constant * i_cmd - sr * cb.force - friction) / drive.inertia;
+  } else {
+    out.currents[i] = 0;
+  }
   return (spec.kL * cb.dxi + spec.bL * (ddchi + sr * ddphi)) / L - cb.elastic * cb.dL / L;
 }
 

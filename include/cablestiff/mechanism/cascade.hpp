@@ -28,6 +28,7 @@
 #include <Eigen/Cholesky>
 
 #include "cablestiff/compiled.hpp"
+#include "cablestiff/control/drive_mode.hpp"
 #include "cablestiff/control/gains.hpp"
 #include "cablestiff/mechanism/tension_distribution.hpp"
 #include "cablestiff/trajectory.hpp"
@@ -75,7 +76,8 @@ struct MechanismCascadeSettings {
 /// What the cascade computes at one instant.
 struct MechanismCascadeOutput {
   Eigen::VectorXd rates;     ///< filter rates (phi_1d'..phi_Nd', e_1..e_d)
-  Eigen::VectorXd currents;  ///< i_i [A]
+  Eigen::VectorXd accelerations;  ///< phi_id'' along the model's flow [rad/s^2]
+  Eigen::VectorXd currents;  ///< i_i [A]; position mode: zero
   Eigen::VectorXd wrench;    ///< the tip force the TCP law asks for, w [N]
   Eigen::VectorXd targets;   ///< the cable forces the filters aim at, T_i [N]
   bool feasible = false;     ///< false: no tensions within the bounds give `wrench`
@@ -83,6 +85,7 @@ struct MechanismCascadeOutput {
   MechanismCascadeOutput() = default;
   MechanismCascadeOutput(int cables, int directions)
       : rates(Eigen::VectorXd::Zero(cables + directions)),
+        accelerations(Eigen::VectorXd::Zero(cables)),
         currents(Eigen::VectorXd::Zero(cables)),
         wrench(Eigen::VectorXd::Zero(directions)),
         targets(Eigen::VectorXd::Zero(cables)) {}
@@ -117,8 +120,20 @@ class MechanismCascade {
   /// state: the cables, the structure matrix, the TCP law's state terms (for a sampled
   /// controller, which evaluates the laws at two filter states of one sample).
   CABLESTIFF_INLINE void prepare(const Eigen::Ref<const Eigen::VectorXd>& m, const TipReference& r);
-  /// The laws at filter state c for the prepared state, as evaluate().
-  CABLESTIFF_INLINE void laws(const Eigen::Ref<const Eigen::VectorXd>& c, MechanismCascadeOutput& out);
+  /// The laws at filter state c for the prepared state, as evaluate(). Position mode: the
+  /// drives are ideal servos (phi_i'' = phi_id''), no currents.
+  CABLESTIFF_INLINE void laws(const Eigen::Ref<const Eigen::VectorXd>& c, MechanismCascadeOutput& out,
+                              DriveMode mode = DriveMode::torque);
+  /// Position mode with the servos at the command (ServoReading::command): moves the
+  /// prepared state's drives to the filter states, each at its angle phi_id and rate
+  /// phi_id' (the laws' own at c); the tip and the reference as prepared, so that the
+  /// cables' geometry stands and only their forces are evaluated again. The preload
+  /// distribution's other targets need the regulated cable's force, so its drive is
+  /// placed first.
+  /// @return false where the wrench has no tensions within the bounds (`out` as filterRates)
+  CABLESTIFF_INLINE bool seatServos(const Eigen::Ref<const Eigen::VectorXd>& c, MechanismCascadeOutput& out);
+  /// The prepared state (seatServos: with the servos at the filter states).
+  const Eigen::VectorXd& preparedState() const { return m_; }
   /// The filter rates alone at c for the prepared state (the wrench, the distribution, the
   /// targets and the rates of `out`; its currents left as they were).
   /// @return false where the wrench has no tensions within the bounds
@@ -133,12 +148,16 @@ class MechanismCascade {
   CABLESTIFF_INLINE void integralSlopes(Eigen::Ref<Eigen::MatrixXd> B);
 
  private:
-  /// Cable i's filter rate, its derivative along the flow and drive i's current, with the
-  /// target's rate dT [N/s] and the inner loop's gains.
-  /// @return the cable force's rate F_i' [N/s] with drive i under that current (the
-  ///         distribution's rate needs the regulated cable's)
+  /// Cable i's filter rate, its derivative along the flow and drive i's current (torque
+  /// mode), with the target's rate dT [N/s] and the inner loop's gains.
+  /// @return the cable force's rate F_i' [N/s] with drive i under that current, or at the
+  ///         servo's acceleration (the distribution's rate needs the regulated cable's)
   CABLESTIFF_INLINE double driveLaw(int i, const Eigen::Ref<const Eigen::VectorXd>& c, MechanismCascadeOutput& out,
-                                    double dT, const LoopGains& loop);
+                                    double dT, const LoopGains& loop, DriveMode mode);
+  /// The TCP law's terms of the prepared state and the model's tip acceleration there.
+  CABLESTIFF_INLINE void stateTerms();
+  /// The cables' forces and stateTerms again after the prepared state's drives moved.
+  CABLESTIFF_INLINE void moveDrives();
   /// Cable i's filter rate phi_id' at phi_id with target T [N] (the inverse filter).
   CABLESTIFF_INLINE double filterRate(int i, double phid, double T) const;
   /// The TCP law's tip force at the integrals of c, and the distribution of it into out.

@@ -23,6 +23,10 @@ inline const MechanismControllerSettings& checkedControllerSettings(const Mechan
        << s.sample_period << " s";
     throw std::invalid_argument(os.str());
   }
+  if (s.computation_delay && s.drive_mode == DriveMode::position)
+    throw std::invalid_argument(
+        "cablestiff: the mechanism controller's computation delay is modelled in torque mode (position mode "
+        "holds no currents to delay)");
   if (s.computation_delay && s.half_sample_compensation)
     throw std::invalid_argument(
         "cablestiff: the mechanism controller's computation delay and half-sample compensation exclude each other "
@@ -44,7 +48,7 @@ CABLESTIFF_INLINE MechanismController::MechanismController(Mechanism<double> mod
     : settings_(detail::checkedControllerSettings(s)),
       cascade_(std::move(model), s.cascade),
       rest_filter_(cascade_.restFilter(&rest_tensions_)),
-      observer_(cascade_.model(), rest_tensions_, s.sample_period, poles),
+      observer_(cascade_.model(), rest_tensions_, s.sample_period, poles, s.drive_mode),
       data_(cascade_.model()) {
   setUp();
 }
@@ -69,6 +73,11 @@ CABLESTIFF_INLINE void MechanismController::setUp() {
        << "' " << l.cables << ", " << l.directions << " and " << l.modes;
     throw std::invalid_argument(os.str());
   }
+  if (observer_.driveMode() != s.drive_mode)
+    throw std::invalid_argument(std::string("cablestiff: the observer is designed for ") +
+                                (observer_.driveMode() == DriveMode::torque ? "torque" : "position") +
+                                " mode, the controller runs in " +
+                                (s.drive_mode == DriveMode::torque ? "torque" : "position") + " mode");
   if (observer_.samplePeriod() != s.sample_period) {
     std::ostringstream os;
     os << "cablestiff: the observer was designed for a sample period of " << observer_.samplePeriod()
@@ -77,11 +86,15 @@ CABLESTIFF_INLINE void MechanismController::setUp() {
   }
   const int N = l.cables, d = l.directions, n = l.states();
   in_ = MechanismIntervalInputs(N, d);
+  in_.drive_mode = s.drive_mode;
   r_ = TipReference(d);
   r_right_ = r_;
   out_ = MechanismCascadeOutput(N, d);
   command_.currents = Eigen::VectorXd::Zero(N);
   command_.saturated = Eigen::VectorXi::Zero(N);
+  command_.drive_mode = s.drive_mode;
+  command_.servo_angles = Eigen::VectorXd::Zero(N);
+  command_.servo_rates = command_.servo_angles;
   delayed_ = command_;
   half_ = MechanismIntervalInputs(N, d);
   half_end_ = r_;
@@ -93,6 +106,7 @@ CABLESTIFF_INLINE void MechanismController::setUp() {
   seen_ = Eigen::VectorXd::Zero(n);
   c_ = rest_filter_;
   c_before_ = c_;
+  c_iterate_ = c_;
   rates_ = Eigen::VectorXd::Zero(N + d);
   before_ = observer_.restState();
   force_before_ = observer_.tipForce();
@@ -112,15 +126,20 @@ CABLESTIFF_INLINE void MechanismController::start(double t0, const Eigen::Ref<co
        << l.cables + l.directions << " filter states, got " << estimate.size() << " and " << filters.size();
     throw std::invalid_argument(os.str());
   }
-  observer_.setEstimate(estimate.head(n));
+  seen_ = estimate.head(n);
+  if (settings_.drive_mode == DriveMode::position)  // the servos at rest at the filter angles
+    for (int i = 0; i < l.cables; ++i) {
+      seen_[l.drive(i)] = filters[i];
+      seen_[l.rate(l.drive(i))] = 0;
+    }
+  observer_.setEstimate(seen_);
   observer_.clearTipForce();
   if (estimate.size() > n) observer_.setTipForce(estimate.tail(nf));
   if (!estimateUsable())
     throw std::invalid_argument("cablestiff: mechanism '" + cascade_.model().name +
                                 "': the start's estimate is not finite or out of the cables' reach");
   c_ = filters;
-  cascade_.evaluate(c_, observer_.estimate(), r_, out_);
-  if (!out_.feasible)
+  if (!lawsAt(observer_.estimate(), r_, false))
     throw std::invalid_argument("cablestiff: mechanism '" + cascade_.model().name +
                                 "': no cable tensions within the bounds give the tip force at the start");
   rates_ = out_.rates;
@@ -133,36 +152,23 @@ CABLESTIFF_INLINE void MechanismController::start(double t0, const Eigen::Ref<co
 
 CABLESTIFF_INLINE const MechanismCommand& MechanismController::update(double t, double h, const StepStatus& status) {
   if (!estimateUsable()) return undo(status);
-  const int N = data_.layout.cables, d = data_.layout.directions;
+  const int N = data_.layout.cables;
   const Eigen::VectorXd& m = observer_.estimate();
+  const MechanismCascadeSettings& cs = cascade_.settings();
+  bool windup = false;
+  for (int i = 0; i < N; ++i)
+    windup |= command_.saturated[i] && !(cs.method == TensionMethod::preload && i == cs.bounds.regulated);
+  const bool hold = settings_.anti_windup && windup;
   c_before_ = c_;  // restored if the tensions fail
   cascade_.prepare(m, r_);
-  bool feasible = cascade_.filterRates(c_, out_);  // f(c_{k-1}) at the estimate
+  bool feasible = servosAtCommand() ? servoIteration(h, hold) : trapezoidalStep(h, hold);
   if (feasible) {
-    cascade_.integralSlopes(slopes_);
-    const MechanismCascadeSettings& cs = cascade_.settings();
-    bool windup = false;
-    for (int i = 0; i < N; ++i)
-      windup |= command_.saturated[i] && !(cs.method == TensionMethod::preload && i == cs.bounds.regulated);
-    const bool hold = settings_.anti_windup && windup;
-    for (int i = 0; i < N; ++i) {
-      const CableSpec<double>& spec = cascade_.model().cables[static_cast<std::size_t>(i)];
-      double s = h / 2 * (rates_[i] + out_.rates[i]);
-      for (int j = 0; j < d; ++j)
-        if (!hold) s += h / 2 * slopes_(i, j) * (h / 2 * (rates_[N + j] + out_.rates[N + j]));
-      c_[i] += s / (1 + h / 2 * spec.kL / spec.bL);
+    const bool jump = r_right_ != r_;  // the laws from the reference's right limit
+    if (jump && !cablesReach(cascade_.model(), data_, m, r_right_.x)) {
+      c_ = c_before_;
+      return undo(status);
     }
-    if (!hold)
-      for (int j = 0; j < d; ++j) c_[N + j] += h / 2 * (rates_[N + j] + out_.rates[N + j]);
-    if (r_right_ != r_) {  // the reference jumps at t_k: the laws from its right limit
-      if (!cablesReach(cascade_.model(), data_, m, r_right_.x)) {
-        c_ = c_before_;
-        return undo(status);
-      }
-      cascade_.prepare(m, r_right_);
-    }
-    cascade_.laws(c_, out_);  // the outputs at t_k
-    feasible = out_.feasible;
+    feasible = lawsAt(m, r_right_, !jump);  // the outputs at t_k
   }
   if (!feasible) {
     c_ = c_before_;
@@ -172,12 +178,58 @@ CABLESTIFF_INLINE const MechanismCommand& MechanismController::update(double t, 
     rates_ = out_.rates;
     delayed_ = command_;  // computed a sample ago
     emit(out_);
-    if (settings_.half_sample_compensation) compensate();
+    if (settings_.half_sample_compensation && settings_.drive_mode == DriveMode::torque) compensate();
     applied_ = settings_.computation_delay ? delayed_ : command_;
   }
   applied_.status = status;
   t_last_ = t;
   return applied_;
+}
+
+CABLESTIFF_INLINE bool MechanismController::trapezoidalStep(double h, bool hold_integrals) {
+  const int N = data_.layout.cables, d = data_.layout.directions;
+  if (!cascade_.filterRates(c_before_, out_)) return false;  // f(c_{k-1}) at the prepared state
+  cascade_.integralSlopes(slopes_);
+  for (int i = 0; i < N; ++i) {
+    const CableSpec<double>& spec = cascade_.model().cables[static_cast<std::size_t>(i)];
+    double s = h / 2 * (rates_[i] + out_.rates[i]);
+    for (int j = 0; j < d; ++j)
+      if (!hold_integrals) s += h / 2 * slopes_(i, j) * (h / 2 * (rates_[N + j] + out_.rates[N + j]));
+    c_[i] = c_before_[i] + s / (1 + h / 2 * spec.kL / spec.bL);
+  }
+  for (int j = 0; j < d; ++j)
+    c_[N + j] = c_before_[N + j] + (hold_integrals ? 0.0 : h / 2 * (rates_[N + j] + out_.rates[N + j]));
+  return true;
+}
+
+CABLESTIFF_INLINE bool MechanismController::servoIteration(double h, bool hold_integrals) {
+  // The first iterate sees the drives at the ramps' end (the estimate); on the stand's
+  // default moves the second and third agree to 1e-14 at every sample.
+  for (int it = 0; it < kMaxServoIterations; ++it) {
+    if (!trapezoidalStep(h, hold_integrals)) return false;
+    bool converged = it > 0;
+    for (Eigen::Index k = 0; converged && k < c_.size(); ++k)
+      converged = std::abs(c_[k] - c_iterate_[k]) <= 1e-14 * std::max(std::abs(c_[k]), 1.0);
+    c_iterate_ = c_;
+    if (converged) break;
+    if (!cascade_.seatServos(c_, out_)) return false;
+  }
+  return true;
+}
+
+CABLESTIFF_INLINE bool MechanismController::lawsAt(const Eigen::VectorXd& m, const TipReference& r, bool prepared) {
+  if (!prepared) cascade_.prepare(m, r);
+  if (servosAtCommand() && !cascade_.seatServos(c_, out_)) return false;
+  cascade_.laws(c_, out_, settings_.drive_mode);
+  return out_.feasible;
+}
+
+CABLESTIFF_INLINE void MechanismController::servosAt(double elapsed, Eigen::VectorXd& x) const {
+  const MechanismLayout& l = data_.layout;
+  for (int i = 0; i < l.cables; ++i) {
+    x[l.drive(i)] = applied_.servo_angles[i] + elapsed * applied_.servo_rates[i];
+    x[l.rate(l.drive(i))] = applied_.servo_rates[i];
+  }
 }
 
 CABLESTIFF_INLINE double MechanismController::interval(double t, StepStatus& status) const {
@@ -202,9 +254,10 @@ CABLESTIFF_INLINE const MechanismCommand& MechanismController::undo(StepStatus s
 
 CABLESTIFF_INLINE bool MechanismController::measurementUsable(const Eigen::Ref<const Eigen::VectorXd>& y) {
   const MechanismLayout& l = data_.layout;
-  if (y.size() != l.cables + l.directions || !y.allFinite()) return false;
+  const int ny = observer_.measurementSize(), first = ny - l.directions;  // the deflections last
+  if (y.size() != ny || !y.allFinite()) return false;
   probe_.setZero();
-  for (int j = 0; j < l.directions; ++j) probe_[l.mode(j, 0)] = y[l.cables + j];
+  for (int j = 0; j < l.directions; ++j) probe_[l.mode(j, 0)] = y[first + j];
   return cablesReach(cascade_.model(), data_, probe_, r_.x);
 }
 
@@ -216,6 +269,14 @@ CABLESTIFF_INLINE bool MechanismController::stateUsable(const Eigen::Ref<const E
 
 CABLESTIFF_INLINE void MechanismController::emit(const MechanismCascadeOutput& out) {
   command_.infeasible = false;
+  if (settings_.drive_mode == DriveMode::position) {
+    const double chord = settings_.half_sample_compensation ? settings_.sample_period / 2 : 0.0;
+    for (Eigen::Index i = 0; i < out.currents.size(); ++i) {
+      command_.servo_angles[i] = c_[i];
+      command_.servo_rates[i] = out.rates[i] + chord * out.accelerations[i];
+    }
+    return;
+  }
   for (Eigen::Index i = 0; i < out.currents.size(); ++i) {
     const double limit = cascade_.model().drives[static_cast<std::size_t>(i)].current_limit;
     command_.saturated[i] = std::abs(out.currents[i]) > limit;

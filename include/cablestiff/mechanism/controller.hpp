@@ -1,25 +1,30 @@
 #pragma once
 /// @file mechanism/controller.hpp
-/// The sampled cascade of any mechanism in torque mode, for a real loop or the simulator
-/// (docs/mechanisms.md, "The sampled loop"): the drive angles and the TCP deflections in,
-/// currents out. The steps at sample t_k are those of the stand's controller
-/// (control/controller.hpp):
-///   1. observer (mechanism/observer.hpp): RK4 prediction under the held currents over
+/// The sampled cascade of any mechanism, for a real loop or the simulator
+/// (docs/mechanisms.md, "The sampled loop"). Torque mode: the drive angles and the TCP
+/// deflections in, currents out; position mode: the TCP deflections in, a ramp for each
+/// ideal servo out (its angle phi_id,k and slope phi_id',k). The steps at sample t_k are
+/// those of the stand's controller (control/controller.hpp):
+///   1. observer (mechanism/observer.hpp): RK4 prediction under the held command over
 ///      the real interval since t_{k-1} (in pieces of at most Ts), correction with y_k;
 ///   2. filters c = (phi_1d..phi_Nd, integral e_1..e_d): the trapezoidal rule from
 ///      t_{k-1}, exact since the rates are affine in c at the estimate (slope -kL_i / bL_i
 ///      of phi_id', MechanismCascade::integralSlopes in the integrals):
 ///        dI_j   = h/2 (f_{k-1} + f(c_{k-1}))_{N+j},
 ///        dphi_i = [h/2 (f_{k-1} + f(c_{k-1}))_i + h/2 sum_j B_ij dI_j] / (1 + h/2 kL_i / bL_i);
+///      position mode with the servos read at the command (ServoReading::command), the
+///      drives at t_k sit at c_k itself: the exact step is repeated from c_{k-1} with the
+///      drives at the last iterate until two iterates agree to 1e-14;
 ///   3. the cascade (mechanism/cascade.hpp) at c_k, the estimate and the reference r(t_k),
-///      the currents cut at each drive's current limit;
+///      the currents cut at each drive's current limit (position mode: the ramps);
 ///   4. hold them until t_{k+1}.
 /// The reference is a tip reference (isTipReference, mechanism/cascade.hpp); where it
 /// jumps, the observer's stages take it from inside their interval, step 2's rates at t_k
 /// from the left and step 3 from the right. Beyond the paper (docs/mechanisms.md, "The
-/// sampled loop"): a one-sample computation delay, and half-sample compensation, which
-/// evaluates step 3 on the state and filters predicted to t_k + Ts/2. step() allocates
-/// nothing and throws nothing: what it could not use is flagged.
+/// sampled loop"): a one-sample computation delay (torque mode), and half-sample
+/// compensation, which evaluates step 3 on the state and filters predicted to t_k + Ts/2
+/// (position mode: the ramps' slopes are the chord phi_d' + Ts/2 phi_d''). step()
+/// allocates nothing and throws nothing: what it could not use is flagged.
 
 #include <algorithm>
 #include <cmath>
@@ -28,6 +33,7 @@
 #include <Eigen/Core>
 
 #include "cablestiff/compiled.hpp"
+#include "cablestiff/control/drive_mode.hpp"
 #include "cablestiff/control/step_status.hpp"
 #include "cablestiff/mechanism/cascade.hpp"
 #include "cablestiff/mechanism/observer.hpp"
@@ -37,15 +43,21 @@ namespace cablestiff {
 struct MechanismControllerSettings {
   MechanismCascadeSettings cascade{};
   double sample_period = 1e-3;  ///< Ts [s]
+  /// Torque: the drives take currents. Position: they are ideal servos, each following
+  /// the ramp phi_id,k + phi_id',k (t - t_k) until t_{k+1}.
+  DriveMode drive_mode = DriveMode::torque;
+  /// Position mode: the drives the laws see at t_k.
+  ServoReading servo_reading = ServoReading::command;
   /// While a drive whose target follows the tip force is saturated, the integrals of the
   /// TCP errors are held (conditional integration).
   bool anti_windup = true;
-  /// The currents computed at t_k reach the drives at t_{k+1} (a real stand's one-sample
-  /// computation and bus delay); the observer predicts with what the drives got.
+  /// Torque mode: the currents computed at t_k reach the drives at t_{k+1} (a real stand's
+  /// one-sample computation and bus delay); the observer predicts with what the drives got.
   bool computation_delay = false;
   /// The laws evaluated on the estimate and the filters predicted to t_k + Ts/2 (one RK4
   /// half step of the controller's model and filters under the currents step 3 gave), so
-  /// that the held currents are those of the interval's middle.
+  /// that the held currents are those of the interval's middle; position mode: each
+  /// ramp's slope is the chord phi_d' + Ts/2 phi_d''.
   bool half_sample_compensation = false;
   /// A sample whose interval since the last one differs from Ts by more than this fraction
   /// of Ts is flagged (StepStatus::interval_off); it is integrated over its real interval.
@@ -54,7 +66,10 @@ struct MechanismControllerSettings {
 
 /// What the controller gives the drives to hold until the next sample.
 struct MechanismCommand {
-  Eigen::VectorXd currents;   ///< after the drives' limits [A]
+  DriveMode drive_mode = DriveMode::torque;
+  Eigen::VectorXd currents;   ///< torque mode: after the drives' limits [A]; position mode zero
+  /// Position mode: each servo's angle at t_k and its ramp's slope until t_{k+1} [rad, rad/s].
+  Eigen::VectorXd servo_angles, servo_rates;
   Eigen::VectorXi saturated;  ///< per drive: 1 where its limit cut the computed current
   /// No tensions within the bounds gave the tip force the TCP law asked for: the filters
   /// and the currents were held.
@@ -76,7 +91,7 @@ class MechanismController {
   CABLESTIFF_INLINE MechanismController(Mechanism<double> model, const MechanismControllerSettings& s,
                                         MechanismObserver observer);
 
-  /// Starts at the pre-loaded rest at time t0: filters and estimate there, the currents
+  /// Starts at the pre-loaded rest at time t0: filters and estimate there, the command
   /// the cascade computes for the reference at t0.
   template <class ReferenceFn>
   void initialise(double t0, const ReferenceFn& reference) {
@@ -86,7 +101,8 @@ class MechanismController {
 
   /// Starts from a given estimate (the model's state, then the observer's tip-force
   /// estimate if it has one; without it, no force) and filter state at time t0, computing
-  /// the currents there.
+  /// the command there. Position mode: the servos start at rest at the filter angles (the
+  /// estimate's drive entries are replaced).
   template <class ReferenceFn>
   void setState(double t0, const Eigen::Ref<const Eigen::VectorXd>& estimate,
                 const Eigen::Ref<const Eigen::VectorXd>& filters, const ReferenceFn& reference) {
@@ -94,8 +110,9 @@ class MechanismController {
     start(t0, estimate, filters);
   }
 
-  /// One sample at t with measurement y = (phi_1..phi_N [rad], w_1..w_d [m]), w_j the
-  /// TCP's deflection from the cart (x_n - x along direction j). Allocates nothing and
+  /// One sample at t with measurement y = (phi_1..phi_N [rad], w_1..w_d [m]) (position
+  /// mode: w alone), w_j the TCP's deflection from the cart (x_n - x along direction j),
+  /// as MechanismObserver::measure. Allocates nothing and
   /// throws nothing: a measurement of another length, not finite or out of the cables'
   /// reach is not used (the observer predicts only), a time that does not advance
   /// computes nothing, an estimate the laws cannot use (or a reference whose right limit
@@ -107,8 +124,9 @@ class MechanismController {
 
   /// One sample with the model's true state x (as MechanismLayout, in the cart's frame)
   /// instead of a measurement, for an analysis with ideal measurement: the estimate is set
-  /// to x (a tip-force estimate to zero). A state that is not finite, of another length or
-  /// out of the cables' reach is rejected as a measurement is (the observer predicts).
+  /// to x (a tip-force estimate to zero; position mode: the drives where the ramps took
+  /// them). A state that is not finite, of another length or out of the cables' reach is
+  /// rejected as a measurement is (the observer predicts).
   template <class ReferenceFn>
   const MechanismCommand& stepIdeal(double t, const Eigen::Ref<const Eigen::VectorXd>& x, const ReferenceFn& reference) {
     return sample(t, x, true, reference);
@@ -135,6 +153,7 @@ class MechanismController {
 
  private:
   static constexpr int kMaxPieces = 50;
+  static constexpr int kMaxServoIterations = 20;
 
   /// step() (v the measurement) or stepIdeal() (v the state).
   template <class ReferenceFn>
@@ -149,15 +168,19 @@ class MechanismController {
     tipReferenceAt(reference, t, Side::right, r_right_);
     status.measurement_rejected = ideal ? !stateUsable(v) : !measurementUsable(v);
     if (ideal && !status.measurement_rejected) {
-      observer_.setEstimate(v);
+      seen_ = v;
+      if (settings_.drive_mode == DriveMode::position) servosAt(h, seen_);
+      observer_.setEstimate(seen_);
       observer_.clearTipForce();
     } else {
       const double Ts = settings_.sample_period;
       const int n = h <= Ts ? 1 : static_cast<int>(std::min<double>(kMaxPieces, std::ceil(h / Ts - 1e-9)));
       const double piece = h / n;
       in_.currents = applied_.currents;
+      in_.servo_rates = applied_.servo_rates;
       for (int j = 1; j <= n; ++j) {
         const double end = t - (n - j) * piece;
+        in_.servo_angles = applied_.servo_angles + ((j - 1) * piece) * applied_.servo_rates;
         tipReferenceAt(reference, end - piece, Side::right, in_.cart[0]);
         tipReferenceAt(reference, end - piece / 2, Side::right, in_.cart[1]);
         if (j < n)
@@ -185,6 +208,22 @@ class MechanismController {
   /// Steps 2-4 at t with the estimate updated and the reference r(t) from the left in r_,
   /// from the right in r_right_.
   CABLESTIFF_INLINE const MechanismCommand& update(double t, double h, const StepStatus& status);
+  /// Step 2's exact trapezoidal step over h from c_before_ into c_, at the prepared state;
+  /// false where its distribution is infeasible.
+  CABLESTIFF_INLINE bool trapezoidalStep(double h, bool hold_integrals);
+  /// Step 2 in position mode at the command: trapezoidalStep repeated with the servos at
+  /// the last iterate (the file's comment).
+  CABLESTIFF_INLINE bool servoIteration(double h, bool hold_integrals);
+  /// The laws at c_, estimate m and reference r into out_, the drives as the mode and the
+  /// servo reading have them (`prepared`: the cascade is prepared at m and r, or at its
+  /// tip with other drives).
+  CABLESTIFF_INLINE bool lawsAt(const Eigen::VectorXd& m, const TipReference& r, bool prepared);
+  /// Position mode, the servos read at the command: the laws see the drives at the filters.
+  bool servosAtCommand() const {
+    return settings_.drive_mode == DriveMode::position && settings_.servo_reading == ServoReading::command;
+  }
+  /// Position mode: x's drive entries where the held ramps are `elapsed` [s] after t_{k-1}.
+  CABLESTIFF_INLINE void servosAt(double elapsed, Eigen::VectorXd& x) const;
   /// command_ from the laws at the estimate and the filters one RK4 half step ahead,
   /// the references of that half step in half_ and half_end_; left as it is where the
   /// half step leaves the cables' reach or the tensions' window.
@@ -192,12 +231,13 @@ class MechanismController {
   CABLESTIFF_INLINE double interval(double t, StepStatus& status) const;
   CABLESTIFF_INLINE const MechanismCommand& held(const StepStatus& status);
   CABLESTIFF_INLINE const MechanismCommand& undo(StepStatus status);
-  /// Whether y can be used: N + d entries, finite, the TCP within the cables' reach.
+  /// Whether y can be used: the observer's measurement size, finite, the TCP within the
+  /// cables' reach.
   CABLESTIFF_INLINE bool measurementUsable(const Eigen::Ref<const Eigen::VectorXd>& y);
   CABLESTIFF_INLINE bool estimateUsable();
   /// Whether x can be the estimate: the model's length, finite, within the cables' reach.
   CABLESTIFF_INLINE bool stateUsable(const Eigen::Ref<const Eigen::VectorXd>& x);
-  /// The currents of `out`, cut at the limits, into command_.
+  /// The command of `out` into command_: the currents cut at the limits, or the ramps.
   CABLESTIFF_INLINE void emit(const MechanismCascadeOutput& out);
 
   MechanismControllerSettings settings_;
@@ -209,7 +249,7 @@ class MechanismController {
   TipReference r_, r_right_;
   MechanismCascadeOutput out_;
   MechanismCommand command_, applied_, delayed_;
-  Eigen::VectorXd c_, c_before_, rates_, before_, force_before_, probe_;
+  Eigen::VectorXd c_, c_before_, c_iterate_, rates_, before_, force_before_, probe_;
   Eigen::MatrixXd slopes_;
   // The half-sample prediction: its references, inputs, output and RK4 workspace of the
   // joint state (estimate in the world frame, filters).

@@ -14,6 +14,7 @@
 
 #include <Eigen/Core>
 
+#include "cablestiff/control/drive_mode.hpp"
 #include "cablestiff/mechanism/cable_geometry.hpp"
 #include "cablestiff/mechanism/parameter_table.hpp"
 
@@ -37,9 +38,12 @@ template <class Scalar>
 using StateOut = Eigen::Ref<DynamicVector<detail::NonDeduced<Scalar>>>;
 
 /// The inputs of a mechanism, sized for it: armature currents, the cart's motion along
-/// each direction and an external force on the tip.
+/// each direction and an external force on the tip. In position mode the drives are
+/// ideal servos instead: the state's drive angles and rates are theirs, moving at
+/// constant rate (phi_i'' = 0: the sampled servo ramp), and the currents are not used.
 template <class Scalar = double>
 struct MechanismInput {
+  DriveMode drive_mode = DriveMode::torque;
   DynamicVector<Scalar> currents;      ///< i_i [A], N entries
   DynamicVector<Scalar> cart;          ///< x_j [m], d entries
   DynamicVector<Scalar> cart_rate;     ///< x_j' [m/s]
@@ -59,6 +63,7 @@ struct MechanismInput {
   template <class Other>
   MechanismInput<Other> cast() const {
     MechanismInput<Other> o;
+    o.drive_mode = drive_mode;
     o.currents = currents.template cast<Other>();
     o.cart = cart.template cast<Other>();
     o.cart_rate = cart_rate.template cast<Other>();
@@ -117,6 +122,22 @@ struct MechanismData {
 };
 
 namespace detail {
+/// Cable i's extension and force (M4) at the drives of `s`, its geometry as `data` has
+/// it, its pull added to data.cable_pull (M3).
+template <class Scalar>
+void cableForce(const Mechanism<Scalar>& m, MechanismData<Scalar>& data, const StateRef<Scalar>& s, int i) {
+  const MechanismLayout& l = data.layout;
+  const CableSpec<Scalar>& spec = m.cables[static_cast<std::size_t>(i)];
+  MechanismCable<Scalar>& c = data.cables[static_cast<std::size_t>(i)];
+  const Scalar wound = Scalar(spec.winding) * spec.radius;
+  c.xi = c.chi + wound * s[l.drive(i)];
+  c.dxi = c.dchi + wound * s[l.rate(l.drive(i))];
+  c.elastic = (spec.kL * c.xi + spec.bL * c.dxi) * c.shape.inv_L;
+  c.force = spec.law == CableLaw::tensionOnly && value(c.elastic) < 0.0 ? Scalar(0) : c.elastic;
+  for (int j = 0; j < l.directions; ++j)
+    data.cable_pull[j] -= c.force * c.pull.dot(m.directions[static_cast<std::size_t>(j)].axis);
+}
+
 /// The tip and every cable (M3, M4) at state `s` into `data`, up to the first cable whose
 /// geometry does not exist (cableGeometryExists).
 /// @return that cable's index, or -1 where every cable reaches
@@ -149,16 +170,11 @@ int evaluateCables(const Mechanism<Scalar>& m, MechanismData<Scalar>& data, cons
     c.chi = c.shape.L - data.rest_length[k] +
             data.rho[k] * wrapAngleChange(c.shape, data.rest_cos_a[k], data.rest_sin_a[k]);
     c.dchi = c.pull.dot(data.tip_rate);
-    const Scalar wound = Scalar(spec.winding) * spec.radius;
-    c.xi = c.chi + wound * s[l.drive(i)];
-    c.dxi = c.dchi + wound * s[l.rate(l.drive(i))];
-    c.elastic = (spec.kL * c.xi + spec.bL * c.dxi) * c.shape.inv_L;
-    c.force = spec.law == CableLaw::tensionOnly && value(c.elastic) < 0.0 ? Scalar(0) : c.elastic;
-    for (int j = 0; j < l.directions; ++j)
-      data.cable_pull[j] -= c.force * c.pull.dot(m.directions[static_cast<std::size_t>(j)].axis);
+    cableForce(m, data, s, i);
   }
   return -1;
 }
+
 
 /// The error for cable i, whose geometry evaluateCables found missing at data.tip.
 template <class Scalar>
@@ -169,6 +185,14 @@ std::domain_error impossibleCable(const Mechanism<Scalar>& m, const MechanismDat
                          data.rho[k]);
 }
 }  // namespace detail
+
+/// The cables' forces (M3, M4) at the drives of `s`, their geometry (the tip's) as the
+/// last evaluation left it in `data`: what changes where only the drives move.
+template <class Scalar>
+void recomputeCableForces(const Mechanism<Scalar>& m, MechanismData<Scalar>& data, const StateRef<Scalar>& s) {
+  data.cable_pull.setZero();
+  for (int i = 0; i < data.layout.cables; ++i) detail::cableForce(m, data, s, i);
+}
 
 /// Evaluates the tip and every cable (M3, M4) at state `s` (positions then rates, as
 /// MechanismLayout) and the cart's motion in `u`; results in `data`.
@@ -216,7 +240,8 @@ Scalar driveFriction(const DriveSpec<Scalar>& d, const Scalar& rate) {
 }
 
 namespace detail {
-/// M1, M2 into `ds` from the cables that evaluateCables left in `data`.
+/// M1, M2 into `ds` from the cables that evaluateCables left in `data` (position mode:
+/// the servos' accelerations zero).
 template <class Scalar>
 void accelerations(const Mechanism<Scalar>& m, const MechanismData<Scalar>& data, const StateRef<Scalar>& s,
                    const MechanismInput<Scalar>& u, StateOut<Scalar> ds) {
@@ -224,6 +249,10 @@ void accelerations(const Mechanism<Scalar>& m, const MechanismData<Scalar>& data
   const int P = l.positions();
   for (int k = 0; k < P; ++k) ds[k] = s[P + k];
   for (int i = 0; i < l.cables; ++i) {
+    if (u.drive_mode == DriveMode::position) {
+      ds[l.rate(l.drive(i))] = Scalar(0);
+      continue;
+    }
     const DriveSpec<Scalar>& d = m.drives[static_cast<std::size_t>(i)];
     const CableSpec<Scalar>& c = m.cables[static_cast<std::size_t>(i)];
     const Scalar rate = s[l.rate(l.drive(i))];

@@ -65,20 +65,33 @@ CABLESTIFF_INLINE MechanismObserverPoles observerPolesFor(const Mechanism<double
   return p;
 }
 
+CABLESTIFF_INLINE Eigen::VectorXi estimatedStates(const MechanismLayout& l, DriveMode mode) {
+  const int first = mode == DriveMode::torque ? 0 : l.cables, count = l.positions() - first;
+  Eigen::VectorXi k(2 * count);
+  for (int p = 0; p < count; ++p) {
+    k[p] = first + p;
+    k[count + p] = l.rate(first + p);
+  }
+  return k;
+}
+
 CABLESTIFF_INLINE MechanismObserver::MechanismObserver(Mechanism<double> model, const Eigen::VectorXd& rest_tensions,
-                                                       double sample_period, Eigen::MatrixXd L)
+                                                       double sample_period, Eigen::MatrixXd L, DriveMode mode)
     : model_(std::move(model)),
       Ts_(sample_period),
+      mode_(mode),
       data_(model_),
       rest_(mechanismRest(model_, rest_tensions)),
       L_(std::move(L)) {
   detail::requireObserverSamplePeriod(Ts_);
   const int n = data_.layout.states(), ny = measurementSize(), d = data_.layout.directions;
-  if ((L_.rows() != n && L_.rows() != n + d) || L_.cols() != ny) {
+  const Eigen::VectorXi estimated = estimatedStates(data_.layout, mode_);
+  const int ne = static_cast<int>(estimated.size());
+  if ((L_.rows() != ne && L_.rows() != ne + d) || L_.cols() != ny) {
     std::ostringstream os;
     os << "cablestiff: mechanism '" << model_.name << "': the observer gain is " << L_.rows() << " x " << L_.cols()
-       << ", its state and measurement need " << n << " x " << ny << " (" << n + d
-       << " x " << ny << " with a tip-force estimate)";
+       << ", its " << (mode_ == DriveMode::torque ? "torque" : "position") << "-mode states and measurement need "
+       << ne << " x " << ny << " (" << ne + d << " x " << ny << " with a tip-force estimate)";
     throw std::invalid_argument(os.str());
   }
   for (Eigen::Index i = 0; i < L_.size(); ++i)
@@ -88,8 +101,10 @@ CABLESTIFF_INLINE MechanismObserver::MechanismObserver(Mechanism<double> model, 
       throw std::invalid_argument(os.str());
     }
   x_ = rest_.state;
-  f_ = Eigen::VectorXd::Zero(L_.rows() - n);
-  pred_ = Eigen::VectorXd::Zero(L_.rows());
+  f_ = Eigen::VectorXd::Zero(L_.rows() - ne);
+  rows_.resize(L_.rows());
+  rows_ << estimated, Eigen::VectorXi::LinSpaced(f_.size(), n, n + static_cast<int>(f_.size()) - 1);
+  pred_ = Eigen::VectorXd::Zero(n + f_.size());
   world_ = pred_;
   cart_frame_ = x_;
   e_ = Eigen::VectorXd::Zero(ny);
@@ -98,9 +113,10 @@ CABLESTIFF_INLINE MechanismObserver::MechanismObserver(Mechanism<double> model, 
 }
 
 CABLESTIFF_INLINE MechanismObserver::MechanismObserver(Mechanism<double> model, const Eigen::VectorXd& rest_tensions,
-                                                       double sample_period, const MechanismObserverPoles& poles)
+                                                       double sample_period, const MechanismObserverPoles& poles,
+                                                       DriveMode mode)
     : MechanismObserver(model, rest_tensions, sample_period,
-                        placeMechanismObserverPoles(model, rest_tensions, sample_period, poles)) {}
+                        placeMechanismObserverPoles(model, rest_tensions, sample_period, poles, mode), mode) {}
 
 CABLESTIFF_INLINE void MechanismObserver::setEstimate(const Eigen::Ref<const Eigen::VectorXd>& x) {
   if (x.size() != x_.size()) {
@@ -124,11 +140,20 @@ CABLESTIFF_INLINE void MechanismObserver::setTipForce(const Eigen::Ref<const Eig
 
 CABLESTIFF_INLINE void MechanismObserver::measure(const Eigen::Ref<const Eigen::VectorXd>& x,
                                                   Eigen::Ref<Eigen::VectorXd> y) const {
-  measuredOutputs(data_.layout, x, y);
+  const MechanismLayout& l = data_.layout;
+  if (mode_ == DriveMode::torque) {
+    measuredOutputs(l, x, y);
+    return;
+  }
+  for (int j = 0; j < l.directions; ++j) y[j] = tipDeflection(l, x, j);
 }
 
 CABLESTIFF_INLINE bool MechanismObserver::propagate(const MechanismIntervalInputs& in, double h) {
   const MechanismLayout& l = data_.layout;
+  const Eigen::Index N = l.cables;
+  if (in.drive_mode != mode_ || in.currents.size() != N ||
+      (mode_ == DriveMode::position && (in.servo_angles.size() != N || in.servo_rates.size() != N)))
+    return false;
   in.stages(stage_);
   const int n = l.states(), nf = static_cast<int>(f_.size());
   // The state (the model's, the tip force's) in the world frame; the force constant.
@@ -139,10 +164,17 @@ CABLESTIFF_INLINE bool MechanismObserver::propagate(const MechanismIntervalInput
     return true;
   };
   world_.head(n) = x_;
+  if (mode_ == DriveMode::position)  // the servos' ramp from their motion at the start
+    for (int i = 0; i < l.cables; ++i) {
+      world_[l.drive(i)] = in.servo_angles[i];
+      world_[l.rate(l.drive(i))] = in.servo_rates[i];
+    }
   world_.tail(nf) = f_;
   shiftCartFrame(l, world_.head(n), stage_[0].cart, stage_[0].cart_rate, +1);
   if (!rk4Step(rate, world_, h, k_, pred_)) return false;
   shiftCartFrame(l, pred_.head(n), stage_[2].cart, stage_[2].cart_rate, -1);
+  if (mode_ == DriveMode::position)  // the ramps' end as they are, not as RK4 sums them
+    for (int i = 0; i < l.cables; ++i) pred_[l.drive(i)] = in.servo_angles[i] + h * in.servo_rates[i];
   return true;
 }
 
@@ -159,10 +191,13 @@ CABLESTIFF_INLINE bool MechanismObserver::step(const Eigen::Ref<const Eigen::Vec
   const Eigen::Index n = x_.size();
   measure(pred_.head(n), e_);
   for (Eigen::Index j = 0; j < e_.size(); ++j) e_[j] = y[j] - e_[j];
-  // (x, f) = (x, f)+ + L e, each row summed in the order of the stand's observer.
-  for (Eigen::Index i = 0; i < pred_.size(); ++i) {
-    double s = L_(i, 0) * e_[0];
-    for (Eigen::Index j = 1; j < e_.size(); ++j) s += L_(i, j) * e_[j];
+  // (x, f) = (x, f)+ + L e on the estimated entries, each row summed in the order of the
+  // stand's observer; the servos' entries (position mode) as predicted.
+  x_ = pred_.head(n);
+  for (Eigen::Index r = 0; r < L_.rows(); ++r) {
+    double s = L_(r, 0) * e_[0];
+    for (Eigen::Index j = 1; j < e_.size(); ++j) s += L_(r, j) * e_[j];
+    const int i = rows_[r];
     (i < n ? x_[i] : f_[i - n]) = pred_[i] + s;
   }
   return true;
@@ -170,30 +205,33 @@ CABLESTIFF_INLINE bool MechanismObserver::step(const Eigen::Ref<const Eigen::Vec
 
 CABLESTIFF_INLINE Eigen::MatrixXd observerStepJacobian(const Mechanism<double>& model,
                                                        const Eigen::VectorXd& rest_tensions, double sample_period,
-                                                       bool tip_force) {
+                                                       bool tip_force, DriveMode mode) {
   detail::requireObserverSamplePeriod(sample_period);
   using AD = JacobianScalar;
   const MechanismRest<double> rest = mechanismRest(model, rest_tensions);
   const Mechanism<AD> ma = model.cast<AD>();
   MechanismData<AD> data(ma);
   MechanismInput<double> u(model);
+  u.drive_mode = mode;
   u.currents = rest.holding;
-  const int n = data.layout.states(), nf = tip_force ? data.layout.directions : 0, na = n + nf;
+  const Eigen::VectorXi est = estimatedStates(data.layout, mode);
+  const int n = data.layout.states(), ne = static_cast<int>(est.size());
+  const int nf = tip_force ? data.layout.directions : 0, na = ne + nf;
   DynamicVector<AD> k[5], out(n);
   for (DynamicVector<AD>& v : k) v.resize(n);
   Eigen::MatrixXd J = Eigen::MatrixXd::Identity(na, na);  // the force's rows: constant
   for (int first = 0; first < na; first += jacobianChunk) {
     const auto seed = [&](int i, double v) { return i >= first && i < first + jacobianChunk ? AD::variable(v, i - first) : AD(v); };
-    DynamicVector<AD> xa(n);
-    for (int i = 0; i < n; ++i) xa[i] = seed(i, rest.state[i]);
+    DynamicVector<AD> xa = rest.state.cast<AD>();  // the servos (position mode) at rest
+    for (int a = 0; a < ne; ++a) xa[est[a]] = seed(a, rest.state[est[a]]);
     MechanismInput<AD> ua[3] = {u.cast<AD>(), u.cast<AD>(), u.cast<AD>()};
     for (MechanismInput<AD>& v : ua)
-      for (int j = 0; j < nf; ++j) v.tip_force[j] = seed(n + j, 0.0);
+      for (int j = 0; j < nf; ++j) v.tip_force[j] = seed(ne + j, 0.0);
     if (!mechanismRk4Step(ma, data, ua, xa, sample_period, k, out))
       throw std::invalid_argument("cablestiff: mechanism '" + model.name +
                                   "': the cables do not reach within one step from the rest");
     for (int j = first; j < std::min(na, first + jacobianChunk); ++j)
-      for (int i = 0; i < n; ++i) J(i, j) = out[i].derivatives()[j - first];
+      for (int a = 0; a < ne; ++a) J(a, j) = out[est[a]].derivatives()[j - first];
   }
   return J;
 }
@@ -201,10 +239,11 @@ CABLESTIFF_INLINE Eigen::MatrixXd observerStepJacobian(const Mechanism<double>& 
 CABLESTIFF_INLINE Eigen::MatrixXd placeMechanismObserverPoles(const Mechanism<double>& model,
                                                               const Eigen::VectorXd& rest_tensions,
                                                               double sample_period,
-                                                              const MechanismObserverPoles& poles) {
+                                                              const MechanismObserverPoles& poles, DriveMode mode) {
   validate(model);
   const MechanismLayout l(model);
-  const int N = l.cables, d = l.directions, M = l.modes, n = l.states();
+  const bool torque = mode == DriveMode::torque;
+  const int N = l.cables, d = l.directions, M = l.modes, Nq = torque ? N : 0;  // Nq: drives measured
   const auto requireCount = [&](const char* what, Eigen::Index got, int want) {
     if (got != want) {
       std::ostringstream os;
@@ -213,10 +252,10 @@ CABLESTIFF_INLINE Eigen::MatrixXd placeMechanismObserverPoles(const Mechanism<do
       throw std::invalid_argument(os.str());
     }
   };
-  requireCount("the drives", poles.drives.size(), N);
+  if (torque) requireCount("the drives", poles.drives.size(), N);
   requireCount("the directions", poles.directions.size(), d);
   requireCount("the modes beyond the first", poles.modes.size(), M - 1);
-  for (int i = 0; i < N; ++i) detail::requireObserverPole(detail::partName("drive", i), poles.drives[i]);
+  for (int i = 0; i < Nq; ++i) detail::requireObserverPole(detail::partName("drive", i), poles.drives[i]);
   for (int j = 0; j < d; ++j)
     detail::requireObserverPole("direction '" + model.directions[static_cast<std::size_t>(j)].name + "'",
                                 poles.directions[j]);
@@ -228,18 +267,21 @@ CABLESTIFF_INLINE Eigen::MatrixXd placeMechanismObserverPoles(const Mechanism<do
   }
   const bool force = poles.tip_force != 0.0;
   if (force) detail::requireObserverPole("the tip force", poles.tip_force);
-  const Eigen::MatrixXd Phi = observerStepJacobian(model, rest_tensions, sample_period, force);
+  const Eigen::MatrixXd Phi = observerStepJacobian(model, rest_tensions, sample_period, force, mode);
   if (M == 1 && !force) {
-    Eigen::VectorXd w(N + d);
-    w << poles.drives, poles.directions;
+    Eigen::VectorXd w(Nq + d);
+    w << poles.drives.head(Nq), poles.directions;
     return sampledDecoupledObserverGain(Phi, w, poles.zeta, sample_period);
   }
+  // The estimated states' positions: the drives' (torque mode), then the modes'; a layout
+  // position p (>= the first estimated) sits at p - first, its rate `count` further on.
+  const int first = torque ? 0 : N, count = l.positions() - first, ne = 2 * count;
   // Error polynomials, lowest coefficient first: a drive's pair; a direction's product of
   // its pairs (and the force's real pole).
-  const int width = 2 * M + (force ? 1 : 0), na = n + (force ? d : 0);
-  Eigen::MatrixXd poly = Eigen::MatrixXd::Zero(N + d, width);
-  Eigen::VectorXi degree(N + d);
-  for (int i = 0; i < N; ++i) {
+  const int width = 2 * M + (force ? 1 : 0), na = ne + (force ? d : 0);
+  Eigen::MatrixXd poly = Eigen::MatrixXd::Zero(Nq + d, width);
+  Eigen::VectorXi degree(Nq + d);
+  for (int i = 0; i < Nq; ++i) {
     const auto [a, b] = detail::sampledPair(poles.drives[i], poles.zeta, sample_period);
     poly.row(i).head<2>() << b, -a;
     degree[i] = 2;
@@ -261,27 +303,27 @@ CABLESTIFF_INLINE Eigen::MatrixXd placeMechanismObserverPoles(const Mechanism<do
       times(Eigen::Vector3d(b, -a, 1));
     }
     if (force) times(Eigen::Vector2d(-std::exp(-poles.tip_force * sample_period), 1));
-    poly.row(N + j) = c.head(width).transpose();
-    degree[N + j] = width;
+    poly.row(Nq + j) = c.head(width).transpose();
+    degree[Nq + j] = width;
   }
-  Eigen::MatrixXd F, G, C = Eigen::MatrixXd::Zero(N + d, na);
+  Eigen::MatrixXd F, G, C = Eigen::MatrixXd::Zero(Nq + d, na);
   companionErrorDynamics(poly, degree, F, G);
-  for (int i = 0; i < N; ++i) C(i, l.drive(i)) = 1;
+  for (int i = 0; i < Nq; ++i) C(i, l.drive(i) - first) = 1;
   for (int j = 0; j < d; ++j)
-    for (int m = 0; m < M; ++m) C(N + j, l.mode(j, m)) = 1;
+    for (int m = 0; m < M; ++m) C(Nq + j, l.mode(j, m) - first) = 1;
   // Scaled states (positions as they are): each rate over its pair's w, each force over
   // m w^2 of its direction's TCP pair (m = 1 / sum_n 1/m_n), which keeps the Sylvester
   // solution well conditioned; C is unchanged by it.
   Eigen::VectorXd scale = Eigen::VectorXd::Ones(na);
-  for (int i = 0; i < N; ++i) scale[l.rate(l.drive(i))] = 1 / poles.drives[i];
+  for (int i = 0; i < Nq; ++i) scale[count + l.drive(i) - first] = 1 / poles.drives[i];
   for (int j = 0; j < d; ++j) {
     double inverse_mass = 0;
     for (int m = 0; m < M; ++m) {
-      const StructureMode<double>& mode = model.directions[static_cast<std::size_t>(j)].modes[static_cast<std::size_t>(m)];
-      inverse_mass += 1 / mode.mass;
-      scale[l.rate(l.mode(j, m))] = 1 / (m == 0 ? poles.directions[j] : poles.modes[m - 1]);
+      const StructureMode<double>& mode_jm = model.directions[static_cast<std::size_t>(j)].modes[static_cast<std::size_t>(m)];
+      inverse_mass += 1 / mode_jm.mass;
+      scale[count + l.mode(j, m) - first] = 1 / (m == 0 ? poles.directions[j] : poles.modes[m - 1]);
     }
-    if (force) scale[n + j] = inverse_mass / (poles.directions[j] * poles.directions[j]);
+    if (force) scale[ne + j] = inverse_mass / (poles.directions[j] * poles.directions[j]);
   }
   const Eigen::MatrixXd scaled = scale.asDiagonal() * Phi * scale.cwiseInverse().asDiagonal();
   const Eigen::MatrixXd Lt = scale.cwiseInverse().asDiagonal() * luenbergerObserverGain(scaled, C, F, G);

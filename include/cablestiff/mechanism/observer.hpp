@@ -1,10 +1,15 @@
 #pragma once
 /// @file mechanism/observer.hpp
-/// The sampled observer of any mechanism in torque mode (docs/mechanisms.md, "The sampled
-/// loop"): a current estimator of the model's whole state (MechanismLayout) from what a
-/// stand measures, each drive's angle and the TCP's deflection along each direction,
+/// The sampled observer of any mechanism (docs/mechanisms.md, "The sampled loop"): a
+/// current estimator of the model's state (MechanismLayout) from what a stand measures.
+/// Torque mode: the whole state from each drive's angle and the TCP's deflection along
+/// each direction,
 ///   y = C x = (phi_1..phi_N, w_1..w_d),   w_j = sum_n q_jn   [rad, m];
-/// predict over the interval h: one classical RK4 step of M1-M4 under the held currents,
+/// position mode: the structure's coordinates from the deflections alone, y = (w_1..w_d),
+/// the drives being the ideal servos' ramps, known from the commands (the state's drive
+/// entries are theirs).
+/// predict over the interval h: one classical RK4 step of M1-M4 under the held currents
+/// (position mode: along the servo ramps),
 /// the cart at the reference at the step's start, middle and end, taken in the world
 /// frame as the stand's observer does (the first mode of each direction carries the
 /// cart's displacement; in the cart's frame the step differs by O(h^5) where the
@@ -15,11 +20,11 @@
 /// prediction applies to the tip; the laws see the model's state alone.
 /// The gain is the caller's or placeMechanismObserverPoles', designed on the one-step
 /// map's Jacobian Phi at the model's pre-loaded rest (automatic differentiation):
-///   one mode per direction (y is every coordinate): the decoupled construction of
+///   one mode per direction (y is every estimated position): the decoupled construction of
 ///   control/observer_design.hpp, each coordinate's error at the images exp(s Ts) of
 ///   s^2 + 2 zeta w s + w^2 (on paperStand() the stand's own design);
 ///   more modes, or a tip-force estimate: Luenberger's Sylvester equation, each drive's
-///   error at its pair and each direction's at the product of the TCP's pair, one pair per
+///   error (torque mode) at its pair and each direction's at the product of the TCP's pair, one pair per
 ///   higher mode and the force's real pole, solved in scaled states (rates over their
 ///   pole's w, the force over m w^2 of the direction's TCP pair, m = 1 / sum_n 1/m_n), as
 ///   control/observer.hpp's disturbance design.
@@ -37,7 +42,7 @@ namespace cablestiff {
 
 /// The observer's error poles: w [rad/s] of each pair s^2 + 2 zeta w s + w^2.
 struct MechanismObserverPoles {
-  Eigen::VectorXd drives;      ///< per drive, N entries [rad/s]
+  Eigen::VectorXd drives;      ///< per drive, N entries [rad/s]; not used in position mode
   Eigen::VectorXd directions;  ///< the TCP deflection's, per direction, d entries [rad/s]
   Eigen::VectorXd modes;       ///< modes 2..M, alike in every direction, M - 1 entries [rad/s]
   double zeta = 0.5;           ///< [-], in [0, 1)
@@ -53,20 +58,24 @@ struct MechanismObserverPoles {
 CABLESTIFF_INLINE MechanismObserverPoles observerPolesFor(const Mechanism<double>& model,
                                                           const ObserverPoles& stand = {}, bool tip_force = false);
 
-/// The inputs over one sample interval: the currents the drives hold and the reference
-/// (where the cart is) at the interval's start, middle and end.
+/// The inputs over one sample interval: what the drives hold (torque mode the currents,
+/// position mode the servo ramp from its angles and rates at the interval's start) and
+/// the reference (where the cart is) at the interval's start, middle and end.
 struct MechanismIntervalInputs {
+  DriveMode drive_mode = DriveMode::torque;
   Eigen::VectorXd currents;  ///< [A], N entries
+  Eigen::VectorXd servo_angles, servo_rates;  ///< [rad, rad/s], N entries
   TipReference cart[3];
 
   MechanismIntervalInputs() = default;
   MechanismIntervalInputs(int cables, int directions)
-      : currents(Eigen::VectorXd::Zero(cables)), cart{TipReference(directions), TipReference(directions),
-                                                      TipReference(directions)} {}
+      : currents(Eigen::VectorXd::Zero(cables)), servo_angles(currents), servo_rates(currents),
+        cart{TipReference(directions), TipReference(directions), TipReference(directions)} {}
 
   /// The equations' inputs at the interval's start, middle and end (no tip force).
   void stages(MechanismInput<double> (&u)[3]) const {
     for (int s = 0; s < 3; ++s) {
+      u[s].drive_mode = drive_mode;
       u[s].currents = currents;
       u[s].cart = cart[s].x;
       u[s].cart_rate = cart[s].dx;
@@ -78,22 +87,28 @@ struct MechanismIntervalInputs {
 /// The sampled observer. step() and predict() allocate nothing and throw nothing.
 class MechanismObserver {
  public:
-  /// An observer of `model` with the gain L (N + d columns; 2 (N + d M) rows, or d more
-  /// for a tip-force estimate), started at the model's rest under `rest_tensions` [N]
+  /// An observer of `model` with the gain L (one column per measured entry, N + d in
+  /// torque mode and d in position mode; one row per estimated state, 2 (N + d M) in
+  /// torque mode and 2 d M in position mode, in the order of estimatedStates(), and d
+  /// more for a tip-force estimate), started at the model's rest under `rest_tensions` [N]
   /// with no tip force.
   /// @param sample_period the Ts [s] the gain is designed for (> 0)
   /// @throws std::invalid_argument for an invalid model, rest tensions that leave the tip
   ///         a net force, a bad sample period, or a gain of the wrong size or not finite.
   CABLESTIFF_INLINE MechanismObserver(Mechanism<double> model, const Eigen::VectorXd& rest_tensions,
-                                      double sample_period, Eigen::MatrixXd L);
+                                      double sample_period, Eigen::MatrixXd L, DriveMode mode = DriveMode::torque);
   /// With the gain of placeMechanismObserverPoles for `poles`.
   CABLESTIFF_INLINE MechanismObserver(Mechanism<double> model, const Eigen::VectorXd& rest_tensions,
-                                      double sample_period, const MechanismObserverPoles& poles);
+                                      double sample_period, const MechanismObserverPoles& poles,
+                                      DriveMode mode = DriveMode::torque);
 
   const Mechanism<double>& model() const { return model_; }
   const Eigen::MatrixXd& gain() const { return L_; }
   double samplePeriod() const { return Ts_; }
-  int measurementSize() const { return data_.layout.cables + data_.layout.directions; }
+  DriveMode driveMode() const { return mode_; }
+  int measurementSize() const {
+    return (mode_ == DriveMode::torque ? data_.layout.cables : 0) + data_.layout.directions;
+  }
   /// The model's state (MechanismLayout), what the laws see.
   const Eigen::VectorXd& estimate() const { return x_; }
   /// @throws std::invalid_argument for another length than the model's state's.
@@ -111,16 +126,17 @@ class MechanismObserver {
   const Eigen::VectorXd& restState() const { return rest_.state; }
   const Eigen::VectorXd& restCurrents() const { return rest_.holding; }
 
-  /// y = C x of a state x in the model's layout (the drive angles, then each direction's
-  /// deflection).
+  /// y = C x of a state x in the model's layout (torque mode the drive angles, then each
+  /// direction's deflection; position mode the deflections).
   CABLESTIFF_INLINE void measure(const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> y) const;
 
   /// Predicts over h [s] from the last estimate and corrects with y.
-  /// @return false, the estimate unchanged, if y is not N + d long or a prediction stage
-  ///         left the cables' reach
+  /// @return false, the estimate unchanged, if y is not measurementSize() long, the
+  ///         inputs are not sized for the model and this drive mode, or a prediction
+  ///         stage left the cables' reach
   CABLESTIFF_INLINE bool step(const Eigen::Ref<const Eigen::VectorXd>& y, const MechanismIntervalInputs& in,
                               double h);
-  /// The prediction alone, for a sample whose measurement is not usable.
+  /// The prediction alone, for a sample whose measurement is not usable (false as step()).
   CABLESTIFF_INLINE bool predict(const MechanismIntervalInputs& in, double h);
 
  private:
@@ -128,22 +144,29 @@ class MechanismObserver {
 
   Mechanism<double> model_;
   double Ts_;
+  DriveMode mode_;
   MechanismData<double> data_;
   MechanismRest<double> rest_;
   Eigen::MatrixXd L_;
+  Eigen::VectorXi rows_;  // the entry of (state, tip force) each row of L corrects
   Eigen::VectorXd x_, f_;                       // the model's state, the tip-force estimate
   Eigen::VectorXd pred_, e_, world_, cart_frame_;  // pred_, world_: the model's state, then the force
   MechanismInput<double> stage_[3];
   Eigen::VectorXd k_[5];
 };
 
+/// The states a sampled observer estimates, as indices of MechanismLayout: torque mode
+/// all of them; position mode the structure's positions, then their rates.
+CABLESTIFF_INLINE Eigen::VectorXi estimatedStates(const MechanismLayout& l, DriveMode mode);
+
 /// The Jacobian of the observer's one-step map (one RK4 step over Ts under the holding
-/// currents, the cart at 0) at the rest under `rest_tensions`, exact by automatic
-/// differentiation; with `tip_force`, of the state with a constant tip force per
-/// direction appended (zero at the rest).
+/// currents, or with the servos at rest, the cart at 0) at the rest under
+/// `rest_tensions`, in the estimated states (estimatedStates), exact by automatic
+/// differentiation; with `tip_force`, with a constant tip force per direction appended
+/// (zero at the rest).
 CABLESTIFF_INLINE Eigen::MatrixXd observerStepJacobian(const Mechanism<double>& model,
                                                        const Eigen::VectorXd& rest_tensions, double sample_period,
-                                                       bool tip_force = false);
+                                                       bool tip_force = false, DriveMode mode = DriveMode::torque);
 
 /// The current estimator's gain that places the error poles of MechanismObserver at
 /// `poles` (the file's comment), designed at the rest under `rest_tensions`.
@@ -153,7 +176,8 @@ CABLESTIFF_INLINE Eigen::MatrixXd observerStepJacobian(const Mechanism<double>& 
 CABLESTIFF_INLINE Eigen::MatrixXd placeMechanismObserverPoles(const Mechanism<double>& model,
                                                               const Eigen::VectorXd& rest_tensions,
                                                               double sample_period,
-                                                              const MechanismObserverPoles& poles);
+                                                              const MechanismObserverPoles& poles,
+                                                              DriveMode mode = DriveMode::torque);
 
 }  // namespace cablestiff
 

@@ -25,17 +25,22 @@ namespace cablestiff {
 /// No external force on the tip: mechanismFlow's default.
 struct NoTipForce {};
 
-/// The plant's state `duration` [s] after x at t0 under `currents` [A], the cart at the
-/// tip reference (isTipReference), by `steps` RK4 steps (mechanismRk4Step, the stage
-/// times t, t + h/2 from the right and t + h from the left). For the stand over Ts = 1 ms,
-/// 128 steps are within ~1e-13 of the flow (analysis/sampled_loop.hpp, rk4Flow: the same
-/// arithmetic). `tip_force(t, f)`, if given, fills the external force on the tip along
-/// each direction f (d entries) [N].
-/// @throws std::domain_error naming the time where the plant's cables stop reaching.
-template <class ReferenceFn, class TipForceFn = NoTipForce>
-Eigen::VectorXd mechanismFlow(const Mechanism<double>& plant, MechanismData<double>& data,
-                              const Eigen::VectorXd& currents, const ReferenceFn& reference, double t0,
-                              Eigen::VectorXd x, double duration, int steps, const TipForceFn& tip_force = {}) {
+namespace detail {
+/// Position mode: x's drive entries at the servos' angles and rates of `held` (they jump
+/// there at the sample); torque mode nothing.
+inline void seatServos(const MechanismLayout& l, const MechanismCommand& held, Eigen::VectorXd& x) {
+  if (held.drive_mode != DriveMode::position) return;
+  for (int i = 0; i < l.cables; ++i) {
+    x[l.drive(i)] = held.servo_angles[i];
+    x[l.rate(l.drive(i))] = held.servo_rates[i];
+  }
+}
+
+/// mechanismFlow in either drive mode (position: x's drive entries are the servos', ramping).
+template <class ReferenceFn, class TipForceFn>
+Eigen::VectorXd flow(const Mechanism<double>& plant, MechanismData<double>& data, DriveMode mode,
+                     const Eigen::VectorXd& currents, const ReferenceFn& reference, double t0, Eigen::VectorXd x,
+                     double duration, int steps, const TipForceFn& tip_force) {
   static_assert(std::is_same_v<TipForceFn, NoTipForce> ||
                     std::is_invocable_v<const TipForceFn&, double, Eigen::VectorXd&>,
                 "cablestiff: a tip force is given as tip_force(t, Eigen::VectorXd& f)");
@@ -53,6 +58,7 @@ Eigen::VectorXd mechanismFlow(const Mechanism<double>& plant, MechanismData<doub
     const double t = t0 + s * h;
     for (int i = 0; i < 3; ++i) {
       tipReferenceAt(reference, t + i * h / 2, i < 2 ? Side::right : Side::left, r);
+      u[i].drive_mode = mode;
       u[i].currents = currents;
       u[i].cart = r.x;
       u[i].cart_rate = r.dx;
@@ -68,6 +74,34 @@ Eigen::VectorXd mechanismFlow(const Mechanism<double>& plant, MechanismData<doub
     x.swap(next);
   }
   return x;
+}
+}  // namespace detail
+
+/// The plant's state `duration` [s] after x at t0 under `currents` [A], the cart at the
+/// tip reference (isTipReference), by `steps` RK4 steps (mechanismRk4Step, the stage
+/// times t, t + h/2 from the right and t + h from the left). For the stand over Ts = 1 ms,
+/// 128 steps are within ~1e-13 of the flow (analysis/sampled_loop.hpp, rk4Flow: the same
+/// arithmetic). `tip_force(t, f)`, if given, fills the external force on the tip along
+/// each direction f (d entries) [N].
+/// @throws std::domain_error naming the time where the plant's cables stop reaching.
+template <class ReferenceFn, class TipForceFn = NoTipForce>
+Eigen::VectorXd mechanismFlow(const Mechanism<double>& plant, MechanismData<double>& data,
+                              const Eigen::VectorXd& currents, const ReferenceFn& reference, double t0,
+                              Eigen::VectorXd x, double duration, int steps, const TipForceFn& tip_force = {}) {
+  return detail::flow(plant, data, DriveMode::torque, currents, reference, t0, std::move(x), duration, steps,
+                      tip_force);
+}
+
+/// The same under a sampled controller's held command: its currents, or in position
+/// mode its servo ramps from their angles and rates at t0 (x's drive entries are set to
+/// them; the ramps are exact under RK4).
+template <class ReferenceFn, class TipForceFn = NoTipForce>
+Eigen::VectorXd mechanismFlow(const Mechanism<double>& plant, MechanismData<double>& data,
+                              const MechanismCommand& held, const ReferenceFn& reference, double t0,
+                              Eigen::VectorXd x, double duration, int steps, const TipForceFn& tip_force = {}) {
+  detail::seatServos(data.layout, held, x);
+  return detail::flow(plant, data, held.drive_mode, held.currents, reference, t0, std::move(x), duration, steps,
+                      tip_force);
 }
 
 namespace detail {
@@ -87,7 +121,8 @@ inline void requireControllerFits(const Mechanism<double>& plant, const Mechanis
 /// may have other modes) from the plant's rest under the controller's rest tensions,
 /// sampling every Ts for `duration` [s], the plant by `steps` RK4 steps per sample.
 /// Records at every sample, after the controller's step, the columns of
-/// MechanismRunRecord (mechanism/run_record.hpp), the currents those held from then on.
+/// MechanismRunRecord (mechanism/run_record.hpp), the currents those held from then on
+/// (position mode: zero; the drives are the servos').
 /// @throws std::invalid_argument for another layout; InfeasibleTensionsAt where the
 ///         controller found no tensions (the time, the wrench and the bounds);
 ///         std::runtime_error naming the time of a sample it did not take regularly.
@@ -102,14 +137,14 @@ Series runSampledMechanismLoop(const Mechanism<double>& plant, MechanismControll
   const double Ts = controller.samplePeriod();
   const int samples = static_cast<int>(std::floor(duration / Ts + 1e-9));
   MechanismRunRecord record(plant);
-  Eigen::VectorXd y(l.cables + l.directions);
+  Eigen::VectorXd y(controller.observer().measurementSize());
   TipReference r(l.directions);
   MechanismInput<double> u(plant);
   for (int k = 0; k <= samples; ++k) {
     const double t = k * Ts;
     if (k > 0) {
-      x = mechanismFlow(plant, data, controller.command().currents, reference, t - Ts, std::move(x), Ts, steps);
-      measuredOutputs(l, x, y);
+      x = mechanismFlow(plant, data, controller.command(), reference, t - Ts, std::move(x), Ts, steps);
+      controller.observer().measure(x, y);
       const MechanismCommand& cmd = controller.step(t, y, reference);
       if (cmd.infeasible)
         throw InfeasibleTensionsAt(
@@ -120,6 +155,7 @@ Series runSampledMechanismLoop(const Mechanism<double>& plant, MechanismControll
         throw std::runtime_error(os.str());
       }
     }
+    detail::seatServos(l, controller.command(), x);
     tipReferenceAt(reference, t, Side::right, r);
     u.cart = r.x;
     u.cart_rate = r.dx;
