@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "cablestiff/analysis/compliance.hpp"
@@ -64,22 +65,25 @@ TEST(MechanismCascade, PaperStandIsThePapersCascade) {
   EXPECT_LT(worst_current, 2e-13);  // [A]
 }
 
-template <class ReferenceFn>
+template <cs::DriveMode Mode = cs::DriveMode::torque, class ReferenceFn>
 cs::MechanismRunFigures runQuill(ReferenceFn reference, double duration, std::vector<double> breakpoints) {
+  constexpr int plant_size = Mode == cs::DriveMode::torque ? 12 : 4;
   cs::MechanismCascadeSettings s;
   s.method = cs::TensionMethod::improved;  // [10, 100] N around 30 N
   cs::IntegratorOptions o;
   o.rtol = 1e-10;
   o.atol = 1e-13;
   const cs::Series r = cs::simulateMechanismLoop(
-      cs::MechanismLoop<12, 6, ReferenceFn>(cs::quill4(), cs::MechanismCascade(cs::quill4(), s), reference), duration,
+      cs::MechanismLoop<plant_size, 6, ReferenceFn, Mode>(cs::quill4(), cs::MechanismCascade(cs::quill4(), s), reference),
+      duration,
       std::move(breakpoints), 1e-3, o);
   return cs::mechanismRunFigures(r, cs::quill4());
 }
 
 // The four-cable quill tracks a circle and a two-direction move with every cable force
 // inside [10 N, 100 N]; its exact model makes the continuous loop's error the
-// integrator's.
+// integrator's. In position mode the same: the servos sit where torque mode's inner loops
+// hold the drives (at the filter states), so the cable forces are torque mode's.
 TEST(MechanismCascade, QuillTracksACircleAndAMoveWithinTheTensionWindow) {
   const cs::MechanismRunFigures circle = runQuill(cs::FadedCircle{}, 2.0, {});
   std::printf("quill, 1 mm circle at 2 Hz: peak error %.3e m, cable forces %.6f..%.6f N\n", circle.peak_error,
@@ -97,6 +101,19 @@ TEST(MechanismCascade, QuillTracksACircleAndAMoveWithinTheTensionWindow) {
   EXPECT_LT(move.peak_error, 3e-11);
   EXPECT_GT(move.force_min, 10.0);
   EXPECT_LT(move.force_max, 100.0);
+  const cs::MechanismRunFigures servo_circle = runQuill<cs::DriveMode::position>(cs::FadedCircle{}, 2.0, {});
+  const cs::MechanismRunFigures servo_move =
+      runQuill<cs::DriveMode::position>(moves, moves.moves.duration(), moves.moves.breakpoints());
+  std::printf("quill in position mode: circle %.3e m, %.6f..%.6f N; moves %.3e m, %.6f..%.6f N\n",
+              servo_circle.peak_error, servo_circle.force_min, servo_circle.force_max, servo_move.peak_error,
+              servo_move.force_min, servo_move.force_max);
+  // The structure's four states alone: 4.7e-14 m (circle) and 2.4e-14 m (moves) measured.
+  EXPECT_LT(servo_circle.peak_error, 2e-13);
+  EXPECT_LT(servo_move.peak_error, 1e-13);
+  for (const auto& [servo, torque] : {std::make_pair(servo_circle, circle), std::make_pair(servo_move, move)}) {
+    EXPECT_NEAR(servo.force_min, torque.force_min, 1e-6);
+    EXPECT_NEAR(servo.force_max, torque.force_max, 1e-6);
+  }
 }
 
 // A wrench the window cannot give ends the run with the time, the wrench and the bounds.
@@ -121,28 +138,91 @@ TEST(MechanismCascade, AnInfeasibleWrenchNamesTheTime) {
   }
 }
 
+// The largest |dB| of the diagonal and the largest |H| off it, 0.1-20 Hz.
+std::pair<double, double> identityDistance(const cs::MechanismLoopLinearization& lin) {
+  double diagonal = 0, off = 0;
+  for (int k = 0; k <= 40; ++k) {
+    const double f = 0.1 * std::pow(200.0, k / 40.0);
+    const Eigen::MatrixXcd H = cs::referenceToTcp(lin, f);
+    for (Eigen::Index j = 0; j < H.rows(); ++j)
+      for (Eigen::Index i = 0; i < H.cols(); ++i)
+        if (i == j)
+          diagonal = std::max(diagonal, std::abs(cs::FrequencyResponse::db(H(j, j))));
+        else
+          off = std::max(off, std::abs(H(j, i)));
+  }
+  return {diagonal, off};
+}
+
 // From 0.1 Hz to 20 Hz the quill's reference-to-TCP response is the identity: the
 // continuous loop linearises the mechanism exactly, so what is left is the difference
-// quotients' error. At the symmetric rest x and z do not couple at all.
+// quotients' error. At the symmetric rest x and z do not couple at all. So in position
+// mode, where the servos sit at the filter states.
 TEST(MechanismCascade, QuillFollowsItsReferenceInBothDirections) {
   cs::MechanismCascadeSettings s;
   s.method = cs::TensionMethod::improved;
   const cs::MechanismLoopLinearization lin =
       cs::linearizeMechanismLoop<12, 6>(cs::quill4(), cs::MechanismCascade(cs::quill4(), s));
-  double diagonal = 0, off = 0;
-  for (int k = 0; k <= 40; ++k) {
-    const double f = 0.1 * std::pow(200.0, k / 40.0);
-    const Eigen::MatrixXcd H = cs::referenceToTcp(lin, f);
-    for (int j = 0; j < 2; ++j) {
-      diagonal = std::max(diagonal, std::abs(cs::FrequencyResponse::db(H(j, j))));
-      off = std::max(off, std::abs(H(j, 1 - j)));
-    }
-  }
-  std::printf("quill reference to TCP, 0.1-20 Hz: diagonal within %.2e dB of 0, off-diagonal |H| %.1e\n",
-              diagonal, off);
+  const cs::MechanismLoopLinearization servo =
+      cs::linearizeMechanismLoop<4, 6, cs::DriveMode::position>(cs::quill4(), cs::MechanismCascade(cs::quill4(), s));
+  const auto [diagonal, off] = identityDistance(lin);
+  const auto [servo_diagonal, servo_off] = identityDistance(servo);
+  std::printf("quill reference to TCP, 0.1-20 Hz: diagonal within %.2e dB of 0, off-diagonal |H| %.1e; "
+              "position mode %.2e dB, %.1e\n",
+              diagonal, off, servo_diagonal, servo_off);
   EXPECT_LT(diagonal, 5e-6);  // 1.6e-6 dB measured (the bound: 0.01 dB)
   EXPECT_LT(off, 1e-12);      // 0 measured (the bound: -60 dB, 1e-3)
+  EXPECT_LT(servo_diagonal, 2e-7);  // 4.8e-8 dB measured
+  EXPECT_LT(servo_off, 1e-12);
   EXPECT_LT(cs::largestRealPart(lin), 0.0);
+  EXPECT_LT(cs::largestRealPart(servo), 0.0);
+}
+
+// The generic continuous loop in position mode on the paper's stand is the paper's
+// (control/cascade.hpp with the servos at the filters, plant.hpp's positionModeRhs): the
+// same rates of the tip and the filters at random states, references and filter states;
+// and its reference-to-TCP response is the identity as the stand's continuous position
+// loop's (reproduce: frf.continuous.position.max_abs_db 5.2e-6 dB from a chirp).
+TEST(MechanismLoop, InPositionModeOnThePapersStandItIsThePapersLoop) {
+  const cs::Parameters<double> p;
+  const cs::CascadeModel<double> paper(p, cs::ControlGains{}, 30.0);
+  cs::MechanismCascadeSettings settings;
+  settings.bounds = {0, 1000, 30};  // the paper's laws have no window
+  cs::TipReference tr(1);
+  using Loop = cs::MechanismLoop<2, 3, cs::HeldTipReference, cs::DriveMode::position>;
+  Loop generic(cs::paperStand(p), cs::MechanismCascade(cs::paperStand(p), settings), cs::HeldTipReference{&tr});
+  const cs::PreloadedRest<double> rest = cs::preloadedRest(p);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  double worst = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const cs::ReferenceOf<double> r{1e-3 * U(rng), 0.02 * U(rng), 0.5 * U(rng), 20 * U(rng)};
+    const cs::TipState<double> tip(rest.state[cs::idx::xn] + 3e-4 * U(rng), 0.02 * U(rng));
+    const cs::FilterState<double> c(rest.state[cs::idx::phi1] + 0.01 * U(rng),
+                                    rest.state[cs::idx::phi2] + 0.01 * U(rng), 1e-6 * U(rng));
+    const cs::CascadeOutput<double> want =
+        cs::evaluateCascade(paper, c, cs::positionModeState(cs::DriveMotion<double>{}, tip), r,
+                            cs::DriveMode::position, true);
+    const cs::DriveMotion<double> servos{want.seen[cs::idx::phi1], want.seen[cs::idx::dphi1],
+                                         want.seen[cs::idx::phi2], want.seen[cs::idx::dphi2]};
+    const cs::TipState<double> dtip = cs::positionModeRhs(p, tip, cs::CartInput<double>{r.x, r.dx, 0.0}, servos);
+    tr.x << r.x, tr.dx << r.dx, tr.ddx << r.ddx, tr.dddx << r.dddx;
+    Loop::State x, dx;
+    x << tip[0] - r.x, tip[1] - r.dx, c;  // the generic tip in the cart's frame
+    generic.rhs(0.0, x, dx);
+    const double scale[5] = {1 + std::abs(dtip[0]), 1 + std::abs(dtip[1]), 1 + std::abs(want.rates[0]),
+                             1 + std::abs(want.rates[1]), 1 + std::abs(want.rates[2])};
+    const double got[5] = {dx[0] + r.dx, dx[1] + r.ddx, dx[2], dx[3], dx[4]};
+    const double ref[5] = {dtip[0], dtip[1], want.rates[0], want.rates[1], want.rates[2]};
+    for (int k = 0; k < 5; ++k) worst = std::max(worst, std::abs(got[k] - ref[k]) / scale[k]);
+  }
+  const double diagonal = identityDistance(cs::linearizeMechanismLoop<2, 3, cs::DriveMode::position>(
+                                               cs::paperStand(p), cs::MechanismCascade(cs::paperStand(p), settings)))
+                              .first;
+  std::printf("generic continuous position loop against the paper's: %.2e relative; reference to TCP within "
+              "%.2e dB of 0\n", worst, diagonal);
+  EXPECT_LT(worst, 5e-14);    // the same laws in another order of arithmetic: 1.1e-14 measured
+  EXPECT_LT(diagonal, 1e-6);  // the difference quotients' error: 2.5e-7 dB measured
 }
 
 // Spillover: the paper's cascade, built on the lumped beam, on the uniform cantilever

@@ -59,7 +59,7 @@ struct AtRest {
 // from measure(); a tip-force estimate's columns zero.
 Eigen::MatrixXd measurementMatrix(const cs::MechanismObserver& o) {
   const int n = static_cast<int>(o.restState().size()), ny = o.measurementSize();
-  const Eigen::VectorXi est = cs::estimatedStates(cs::MechanismLayout(o.model()), o.driveMode());
+  const Eigen::VectorXi est = cs::integratedStates(cs::MechanismLayout(o.model()), o.driveMode());
   Eigen::MatrixXd C = Eigen::MatrixXd::Zero(ny, est.size() + o.tipForce().size());
   for (Eigen::Index a = 0; a < est.size(); ++a) {
     Eigen::VectorXd y(ny);

@@ -35,10 +35,10 @@ struct MechanismLoopLinearization {
 };
 
 /// Linearises plant + cascade at the rest of the cascade's distribution.
-/// @tparam PlantSize, FilterSize as MechanismLoop.
-template <int PlantSize, int FilterSize>
+/// @tparam PlantSize, FilterSize, Mode as MechanismLoop.
+template <int PlantSize, int FilterSize, DriveMode Mode = DriveMode::torque>
 MechanismLoopLinearization linearizeMechanismLoop(const Mechanism<double>& plant, const MechanismCascade& cascade) {
-  using Loop = MechanismLoop<PlantSize, FilterSize, HeldTipReference>;
+  using Loop = MechanismLoop<PlantSize, FilterSize, HeldTipReference, Mode>;
   using State = typename Loop::State;
   constexpr int n = Loop::size;
   const MechanismLayout l(plant);
@@ -85,8 +85,9 @@ MechanismLoopLinearization linearizeMechanismLoop(const Mechanism<double>& plant
     lin.B_force.col(j) = (fp - fm) / (2 * h);
   }
   lin.C = Eigen::MatrixXd::Zero(d, n);
-  for (int j = 0; j < d; ++j)
-    for (int m = 0; m < l.modes; ++m) lin.C(j, l.mode(j, m)) = 1.0;
+  const Eigen::VectorXi states = integratedStates(l, Mode);
+  for (int k = 0; k < PlantSize; ++k)
+    if (states[k] >= l.cables && states[k] < l.positions()) lin.C((states[k] - l.cables) / l.modes, k) = 1.0;
   return lin;
 }
 

@@ -16,6 +16,7 @@
 
 #include <Eigen/Core>
 
+#include "cablestiff/control/drive_mode.hpp"
 #include "cablestiff/parameters.hpp"
 #include "cablestiff/scalar.hpp"
 
@@ -132,6 +133,19 @@ struct MechanismLayout {
   int mode(int j, int n) const { return cables + j * modes + n; }  ///< q_jn
   int rate(int position) const { return positions() + position; }  ///< its time derivative
 };
+
+/// The entries of MechanismLayout that a drive mode's equations integrate: torque mode all
+/// of them; position mode the structure's positions, then their rates (the servos' are
+/// their commands). What a sampled observer estimates and a continuous loop integrates.
+inline Eigen::VectorXi integratedStates(const MechanismLayout& l, DriveMode mode) {
+  const int first = mode == DriveMode::torque ? 0 : l.cables, count = l.positions() - first;
+  Eigen::VectorXi k(2 * count);
+  for (int p = 0; p < count; ++p) {
+    k[p] = first + p;
+    k[count + p] = l.rate(first + p);
+  }
+  return k;
+}
 
 /// The tip's deflection in direction j of state `s`, w_j = sum_n q_jn [m] (M1), or with
 /// `rate` its rate w_j' [m/s]; the tip is at the cart's position plus it.

@@ -65,16 +65,6 @@ CABLESTIFF_INLINE MechanismObserverPoles observerPolesFor(const Mechanism<double
   return p;
 }
 
-CABLESTIFF_INLINE Eigen::VectorXi estimatedStates(const MechanismLayout& l, DriveMode mode) {
-  const int first = mode == DriveMode::torque ? 0 : l.cables, count = l.positions() - first;
-  Eigen::VectorXi k(2 * count);
-  for (int p = 0; p < count; ++p) {
-    k[p] = first + p;
-    k[count + p] = l.rate(first + p);
-  }
-  return k;
-}
-
 CABLESTIFF_INLINE MechanismObserver::MechanismObserver(Mechanism<double> model, const Eigen::VectorXd& rest_tensions,
                                                        double sample_period, Eigen::MatrixXd L, DriveMode mode)
     : model_(std::move(model)),
@@ -85,7 +75,7 @@ CABLESTIFF_INLINE MechanismObserver::MechanismObserver(Mechanism<double> model, 
       L_(std::move(L)) {
   detail::requireObserverSamplePeriod(Ts_);
   const int n = data_.layout.states(), ny = measurementSize(), d = data_.layout.directions;
-  const Eigen::VectorXi estimated = estimatedStates(data_.layout, mode_);
+  const Eigen::VectorXi estimated = integratedStates(data_.layout, mode_);
   const int ne = static_cast<int>(estimated.size());
   if ((L_.rows() != ne && L_.rows() != ne + d) || L_.cols() != ny) {
     std::ostringstream os;
@@ -214,7 +204,7 @@ CABLESTIFF_INLINE Eigen::MatrixXd observerStepJacobian(const Mechanism<double>& 
   MechanismInput<double> u(model);
   u.drive_mode = mode;
   u.currents = rest.holding;
-  const Eigen::VectorXi est = estimatedStates(data.layout, mode);
+  const Eigen::VectorXi est = integratedStates(data.layout, mode);
   const int n = data.layout.states(), ne = static_cast<int>(est.size());
   const int nf = tip_force ? data.layout.directions : 0, na = ne + nf;
   DynamicVector<AD> k[5], out(n);

@@ -89,7 +89,7 @@ class MechanismObserver {
  public:
   /// An observer of `model` with the gain L (one column per measured entry, N + d in
   /// torque mode and d in position mode; one row per estimated state, 2 (N + d M) in
-  /// torque mode and 2 d M in position mode, in the order of estimatedStates(), and d
+  /// torque mode and 2 d M in position mode, in the order of integratedStates(), and d
   /// more for a tip-force estimate), started at the model's rest under `rest_tensions` [N]
   /// with no tip force.
   /// @param sample_period the Ts [s] the gain is designed for (> 0)
@@ -155,13 +155,9 @@ class MechanismObserver {
   Eigen::VectorXd k_[5];
 };
 
-/// The states a sampled observer estimates, as indices of MechanismLayout: torque mode
-/// all of them; position mode the structure's positions, then their rates.
-CABLESTIFF_INLINE Eigen::VectorXi estimatedStates(const MechanismLayout& l, DriveMode mode);
-
 /// The Jacobian of the observer's one-step map (one RK4 step over Ts under the holding
 /// currents, or with the servos at rest, the cart at 0) at the rest under
-/// `rest_tensions`, in the estimated states (estimatedStates), exact by automatic
+/// `rest_tensions`, in the estimated states (integratedStates), exact by automatic
 /// differentiation; with `tip_force`, with a constant tip force per direction appended
 /// (zero at the rest).
 CABLESTIFF_INLINE Eigen::MatrixXd observerStepJacobian(const Mechanism<double>& model,
