@@ -240,10 +240,10 @@ CABLESTIFF_INLINE void MechanismCascade::distributionRate(int reg, double regula
   for (Eigen::Index a = 0; a < dG_.rows(); ++a)
     for (Eigen::Index b = 0; b <= a; ++b) dG_(a, b) = dG_(b, a) = dG_(a, b) + dG_(b, a);
   y_ = sol_;
-  gram.solveInPlace(y_);
+  detail::solveGram(gram, y_);
   dr.noalias() -= dG_ * y_;
   dy_ = dr;
-  gram.solveInPlace(dy_);
+  detail::solveGram(gram, dy_);
   df_.setZero();
   for (int c = 0; c < k; ++c) df_[free[c]] = dAF_.col(c).dot(y_) + AF.col(c).dot(dy_);
 }
@@ -257,7 +257,7 @@ CABLESTIFF_INLINE void MechanismCascade::integralSlopes(Eigen::Ref<Eigen::Matrix
     const int i = free[c];
     const CableSpec<double>& spec = model_.cables[static_cast<std::size_t>(i)];
     y_ = A_.col(i);
-    gram.solveInPlace(y_);  // row i of dT_F / dW (G symmetric)
+    detail::solveGram(gram, y_);  // row i of dT_F / dW (G symmetric)
     const double dT = data_.cables[static_cast<std::size_t>(i)].shape.L / (spec.winding * spec.radius * spec.bL);
     for (Eigen::Index j = 0; j < B.cols(); ++j) B(i, j) = dT * y_[j] * settings_.gains.ki / inverse_mass_[j];
   }

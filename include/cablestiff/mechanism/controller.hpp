@@ -176,11 +176,12 @@ class MechanismController {
       const double Ts = settings_.sample_period;
       const int n = h <= Ts ? 1 : static_cast<int>(std::min<double>(kMaxPieces, std::ceil(h / Ts - 1e-9)));
       const double piece = h / n;
+      const bool servos = settings_.drive_mode == DriveMode::position;
       in_.currents = applied_.currents;
       in_.servo_rates = applied_.servo_rates;
       for (int j = 1; j <= n; ++j) {
         const double end = t - (n - j) * piece;
-        in_.servo_angles = applied_.servo_angles + ((j - 1) * piece) * applied_.servo_rates;
+        if (servos) in_.servo_angles = applied_.servo_angles + ((j - 1) * piece) * applied_.servo_rates;
         tipReferenceAt(reference, end - piece, Side::right, in_.cart[0]);
         tipReferenceAt(reference, end - piece / 2, Side::right, in_.cart[1]);
         if (j < n)

@@ -183,7 +183,12 @@ CABLESTIFF_INLINE bool MechanismObserver::step(const Eigen::Ref<const Eigen::Vec
   for (Eigen::Index j = 0; j < e_.size(); ++j) e_[j] = y[j] - e_[j];
   // (x, f) = (x, f)+ + L e on the estimated entries, each row summed in the order of the
   // stand's observer; the servos' entries (position mode) as predicted.
-  x_ = pred_.head(n);
+  if (mode_ == DriveMode::position)
+    for (int i = 0; i < data_.layout.cables; ++i) {
+      const int k = data_.layout.drive(i);
+      x_[k] = pred_[k];
+      x_[data_.layout.rate(k)] = pred_[data_.layout.rate(k)];
+    }
   for (Eigen::Index r = 0; r < L_.rows(); ++r) {
     double s = L_(r, 0) * e_[0];
     for (Eigen::Index j = 1; j < e_.size(); ++j) s += L_(r, j) * e_[j];

@@ -129,7 +129,7 @@ CABLESTIFF_INLINE bool TensionDistributor::solveWith(const Eigen::Ref<const Eige
   }
   if (k < d_ || !factorise(A, k)) return false;
   y_ = r_;
-  gram_.solveInPlace(y_);
+  detail::solveGram(gram_, y_);
   for (int c = 0; c < k; ++c) fF_[free_[c]] = bounds_.mean + AF_.col(c).dot(y_);
   if (!fF_.allFinite()) return false;
   // A singular system passes the Cholesky test with a tiny pivot: check the balance.

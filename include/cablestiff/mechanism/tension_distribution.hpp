@@ -103,6 +103,22 @@ inline void gramProduct(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, int 
       G(a, b) = s;
     }
 }
+
+/// y = G^-1 y with the Cholesky factor L of G (gram.matrixL()): the forward and the back
+/// substitution as plain loops, column by column as Eigen's triangular solves, without
+/// their dispatch at these sizes.
+inline void solveGram(const Eigen::LLT<Eigen::MatrixXd>& gram, Eigen::VectorXd& y) {
+  const Eigen::MatrixXd& L = gram.matrixLLT();  // L in the lower triangle
+  const Eigen::Index n = y.size();
+  for (Eigen::Index i = 0; i < n; ++i) {
+    y[i] /= L(i, i);
+    for (Eigen::Index r = i + 1; r < n; ++r) y[r] -= L(r, i) * y[i];
+  }
+  for (Eigen::Index i = n - 1; i >= 0; --i) {
+    y[i] /= L(i, i);
+    for (Eigen::Index r = 0; r < i; ++r) y[r] -= L(i, r) * y[i];
+  }
+}
 }  // namespace detail
 
 /// Distributes wrenches over N cables for d directions with one method and window.
