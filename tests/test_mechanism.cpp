@@ -238,6 +238,38 @@ TEST(Mechanism, EnergyBalanceOfThePaperStand) { checkPresetEnergy<6>(cs::paperSt
 TEST(Mechanism, EnergyBalanceOfTheThreeModeCantilever) { checkPresetEnergy<10>(cs::paperStandModal(3)); }
 TEST(Mechanism, EnergyBalanceOfTheQuill) { checkPresetEnergy<12>(cs::quill4()); }
 
+// In position mode the servos hold phi'' = 0: their work replaces the currents' in the
+// balance. dE/dt along the flow by central differences in time (the state along its
+// rate, the cart along its motion) against mechanismPower's rate, at a disturbed rest
+// with the cart moving and a tip force, on every kind of preset.
+TEST(Mechanism, InPositionModeTheServosWorkIsTheEnergysRate) {
+  for (const cs::Mechanism<double>& m : {cs::paperStand(), cs::paperStandModal(3), cs::quill4()}) {
+    const cs::MechanismLayout l(m);
+    cs::MechanismData<double> data(m);
+    cs::MechanismInput<double> u(m);
+    TestInputs{}(0.37, u);
+    u.drive_mode = cs::DriveMode::position;
+    Eigen::VectorXd x = cs::mechanismRest(m, balancedTensions(m)).state, dx(l.states());
+    for (int j = 0; j < l.directions; ++j) x[l.mode(j, 0)] += 1e-3 * (j + 1), x[l.rate(l.mode(j, 0))] = 0.01;
+    for (int i = 0; i < l.cables; ++i) x[l.rate(l.drive(i))] = 0.3 * (i % 2 ? -1 : 1);
+    cs::mechanismRhs(m, data, x, u, dx);
+    const double rate = cs::mechanismPower(m, data, x, u).rate();
+    const auto energyAt = [&](double h) {
+      cs::MechanismInput<double> v = u;
+      v.cart += h * u.cart_rate;
+      const Eigen::VectorXd y = x + h * dx;
+      cs::computeCables(m, data, y, v);
+      return cs::mechanismEnergy(m, data, y).total();
+    };
+    const double h = 1e-5;  // [s]
+    const double fd = (energyAt(h) - energyAt(-h)) / (2 * h);
+    std::printf("%s, position mode: dE/dt %.9e W, central difference %.9e W\n", m.name.c_str(), rate, fd);
+    // The difference's rounding, which grows as 1 / h (3e-8 W at h = 1e-7 s), dominates
+    // its truncation: 1e-10 to 4e-10 W measured of rates near 0.5 W.
+    EXPECT_NEAR(fd, rate, 2e-9) << m.name;
+  }
+}
+
 template <int Size>
 void checkJacobian(const cs::Mechanism<double>& m) {
   cs::MechanismSystem<Size, TestInputs> sys(m);

@@ -334,7 +334,7 @@ TEST(MechanismController, TheGenericSampledLoopGivesThePapersTrackingFigures) {
               torque, position, ramp_end);
   EXPECT_NEAR(torque, 4.155094327e-05, 2e-11);
   EXPECT_NEAR(position, 3.312109341e-05, 8e-11);
-  EXPECT_NEAR(ramp_end, 3.131648597e-06, 8e-11);
+  EXPECT_NEAR(ramp_end, 3.131648597e-06, 1e-11);  // 2.7e-12 measured
 }
 
 // What a step reports: a measurement that is not a number is not used (the observer
@@ -379,6 +379,17 @@ TEST(MechanismController, StepReportsWhatItCouldNotUse) {
   EXPECT_TRUE(ctl.stepIdeal(9.5e-3, Eigen::VectorXd(x0.head(6)), rest).status.measurement_rejected);
   EXPECT_TRUE(ctl.observer().estimate().allFinite());
 
+  // Position mode measures the deflections alone: a NaN or a measurement of the torque
+  // mode's length is not used.
+  cs::MechanismControllerSettings servo = settingsFor(cs::quill4());
+  servo.drive_mode = cs::DriveMode::position;
+  cs::MechanismController positioned(cs::quill4(), servo);
+  positioned.initialise(0.0, rest);
+  EXPECT_TRUE(positioned.step(1e-3, Eigen::Vector2d(0, 0), rest).status.regular());
+  EXPECT_TRUE(positioned.step(2e-3, Eigen::Vector2d(std::nan(""), 0), rest).status.measurement_rejected);
+  EXPECT_TRUE(positioned.step(3e-3, y0, rest).status.measurement_rejected);
+  EXPECT_TRUE(positioned.observer().estimate().allFinite());
+
   // A reference that jumps out of the cables' reach (its right limit at 10.5 ms 5 m along
   // x): the step is undone, nothing thrown.
   const auto jump = [](double t, cs::Side side, cs::TipReference& r) {
@@ -406,6 +417,24 @@ TEST(MechanismController, InfeasibleTensionsHoldTheCommand) {
   EXPECT_TRUE(cmd.infeasible);
   EXPECT_EQ(ctl.filters(), filters);
   EXPECT_EQ(cmd.currents, currents);
+
+  // Position mode: the servos' ramps go on from where they are at the sample (bumpless),
+  // the filters held.
+  cs::MechanismControllerSettings servo = s;
+  servo.drive_mode = cs::DriveMode::position;
+  cs::MechanismController positioned(cs::paperStand(), servo);
+  const auto moving = [](double t, cs::TipReference& r) {  // 1 mm/s along x
+    r.x.setConstant(1e-3 * t), r.dx.setConstant(1e-3), r.ddx.setZero(), r.dddx.setZero();
+  };
+  positioned.initialise(0.0, moving);
+  const cs::MechanismCommand before = positioned.command();
+  const Eigen::VectorXd servo_filters = positioned.filters();
+  ASSERT_GT(before.servo_rates.cwiseAbs().maxCoeff(), 0.0);
+  const cs::MechanismCommand& held = positioned.step(1e-3, Eigen::VectorXd::Constant(1, 1e-3), moving);
+  EXPECT_TRUE(held.infeasible);
+  EXPECT_EQ(positioned.filters(), servo_filters);
+  EXPECT_EQ(held.servo_rates, before.servo_rates);
+  EXPECT_EQ(held.servo_angles, Eigen::VectorXd(before.servo_angles + 1e-3 * before.servo_rates));
 
   // In a run, the first such sample ends it with the time, the wrench and the bounds.
   const cs::MovesAlong moves{cs::defaultMoves(cs::MoveProfile::c3), Eigen::VectorXd::Ones(1)};
@@ -465,6 +494,31 @@ TEST(MechanismController, BadInputNamesTheValue) {
   EXPECT_THAT_MESSAGE([&] { o.setTipForce(Eigen::VectorXd::Zero(1)); }, "tip-force estimate has 0 entries, got 1");
   EXPECT_FALSE(o.step(Eigen::Vector2d(0, 0), cs::MechanismIntervalInputs(2, 1), 1e-3));
   EXPECT_EQ(o.estimate(), o.restState());
+  // Inputs not sized for the model, or for another drive mode: no step.
+  cs::MechanismIntervalInputs short_cart(2, 1);
+  short_cart.cart[1].x.resize(0);
+  EXPECT_FALSE(o.step(Eigen::Vector3d(0, 0, 0), short_cart, 1e-3));
+  cs::MechanismIntervalInputs servo_inputs(2, 1);
+  servo_inputs.drive_mode = cs::DriveMode::position;
+  EXPECT_FALSE(o.predict(servo_inputs, 1e-3));
+  EXPECT_EQ(o.estimate(), o.restState());
+
+  // Position mode: its gain's size, the observer's mode, no computation delay, a command
+  // of the wrong size in a flow.
+  EXPECT_THAT_MESSAGE([&] { cs::MechanismObserver(stand, T, 1e-3, Eigen::MatrixXd::Zero(2, 3), cs::DriveMode::position); },
+                      "the observer gain is 2 x 3, its position-mode states and measurement need 2 x 1");
+  cs::MechanismControllerSettings servo;
+  servo.drive_mode = cs::DriveMode::position;
+  EXPECT_THAT_MESSAGE([&] { cs::MechanismController(stand, servo, o); },
+                      "the observer is designed for torque mode, the controller runs in position mode");
+  servo.computation_delay = true;
+  EXPECT_THAT_MESSAGE([&] { cs::MechanismController(stand, servo); }, "computation delay is modelled in torque mode");
+  cs::MechanismCommand wrong = cs::MechanismController(stand).command();
+  wrong.drive_mode = cs::DriveMode::position;
+  wrong.servo_angles.resize(1);
+  cs::MechanismData<double> data(stand);
+  EXPECT_THAT_MESSAGE([&] { cs::mechanismFlow(stand, data, wrong, AtRest{}, 0.0, o.restState(), 1e-3, 4); },
+                      "a command for 2 drives has 2 currents, 1 servo angles and 2 servo rates");
 }
 
 }  // namespace

@@ -13,7 +13,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <complex>
 #include <cstdio>
+#include <initializer_list>
 #include <random>
 #include <sstream>
 #include <string>
@@ -462,13 +464,20 @@ TEST(Spillover, TheStandsCascadeOnTheModalBeam) {
 // is the mean, eps H, after 10 s (a step's slow part starts some 30 times larger than
 // what remains), from the runs with +eps and -eps: their difference leaves no second
 // order (the 0.1 N force's second order shifts G by 2.4e-5).
-TEST(Spillover, SampledResponseIsTheLoopsSteadyStateInTime) {
-  const Mechanism<double> plant = paperStandModal(2);
-  const SampledMechanismLoop loop(plant, MechanismController(paperStand(P)), 16);
+namespace {
+// The check for one loop: H and G from the map against the loop in time at `frequencies`.
+void sampledResponseAgainstTheLoopInTime(const SampledMechanismLoop& loop, std::initializer_list<double> frequencies) {
+  const Mechanism<double>& plant = loop.plant();
   const SampledLoopRest rest = sampledMechanismLoopRest(loop);
   const MechanismLayout l(plant);
-  const int ps = l.states(), fs = l.cables + l.directions;
+  const int ps = loop.plantSize(), fs = l.cables + l.directions;
   const Eigen::Index es = rest.state.size() - ps - fs;
+  const MechanismController& start = loop.controller();
+  // The estimate in its layout (position mode: the servos' entries are the filters').
+  Eigen::VectorXd estimate = Eigen::VectorXd::Zero(start.observer().restState().size() + start.observer().tipForce().size());
+  const Eigen::VectorXi estimated = integratedStates(MechanismLayout(start.observer().model()), start.settings().drive_mode);
+  for (Eigen::Index k = 0; k < estimated.size(); ++k) estimate[estimated[k]] = rest.state[ps + fs + k];
+  estimate.tail(es - estimated.size()) = rest.state.tail(es - estimated.size());
   const auto inTime = [&](double f, bool force, double sign) {
     const double w = 2 * 3.14159265358979323846 * f, eps = sign * (force ? 0.1 : 1e-6);
     const double phase = f > 0 ? 3.14159265358979323846 / 2 : 0.0;  // sin, or a constant
@@ -477,10 +486,12 @@ TEST(Spillover, SampledResponseIsTheLoopsSteadyStateInTime) {
       r.x[0] = a * c, r.dx[0] = -a * w * s, r.ddx[0] = -a * w * w * c, r.dddx[0] = a * w * w * w * s;
     };
     const auto tip_force = [&](double t, Eigen::VectorXd& F) { F[0] = force ? eps * std::cos(w * t - phase) : 0.0; };
-    MechanismController ctl = loop.controller();
-    ctl.setState(0.0, rest.state.tail(es), rest.state.segment(ps, fs), reference);
+    MechanismController ctl = start;
+    ctl.setState(0.0, estimate, rest.state.segment(ps, fs), reference);
     MechanismData<double> data(plant);
-    Eigen::VectorXd x = rest.state.head(ps), y(fs);
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(l.states()), y(ctl.observer().measurementSize());
+    for (int k = 0; k < l.states(); ++k)
+      if (loop.plantEntry(k) >= 0) x[k] = rest.state[loop.plantEntry(k)];
     Eigen::Matrix3d AtA = Eigen::Matrix3d::Zero();
     Eigen::Vector3d Atb = Eigen::Vector3d::Zero();
     TipReference r(1);
@@ -488,12 +499,13 @@ TEST(Spillover, SampledResponseIsTheLoopsSteadyStateInTime) {
     const int samples = f > 0 ? 7000 : 10000;
     for (int k = 1; k <= samples; ++k) {
       const double t = k * 1e-3;
-      x = mechanismFlow(plant, data, ctl.command().currents, reference, t - 1e-3, x, 1e-3, 16, tip_force);
-      measuredOutputs(l, x, y);
+      x = mechanismFlow(plant, data, ctl.command(), reference, t - 1e-3, x, 1e-3, 16, tip_force);
+      measuredOutputs(l, x, y, ctl.settings().drive_mode);
       regular &= ctl.step(t, y, reference).status.regular();
       if (k <= samples - 2000) continue;
       reference(t, r);
-      const double tcp = (force ? 0.0 : r.x[0]) + x[l.mode(0, 0)] + x[l.mode(0, 1)] - (force ? 0.0 : eps);
+      double tcp = (force ? 0.0 : r.x[0] - eps);
+      for (int m = 0; m < l.modes; ++m) tcp += x[l.mode(0, m)];
       const Eigen::Vector3d row(std::cos(w * t), std::sin(w * t), 1.0);
       AtA += row * row.transpose();
       Atb += row * tcp;
@@ -503,7 +515,7 @@ TEST(Spillover, SampledResponseIsTheLoopsSteadyStateInTime) {
     const Eigen::Vector3d fit = AtA.ldlt().solve(Atb);
     return std::complex<double>(fit[1] / eps, fit[0] / eps);
   };
-  for (double f : {0.0, 5.0, 67.75}) {
+  for (double f : frequencies) {
     const SampledMechanismResponse response = sampledMechanismResponse(loop, rest, f);
     for (bool force : {false, true}) {
       const std::complex<double> H = force ? response.compliance(0, 0) : response.reference_to_tcp(0, 0);
@@ -523,11 +535,35 @@ TEST(Spillover, SampledResponseIsTheLoopsSteadyStateInTime) {
       EXPECT_LT(std::abs(response.reference_to_tcp(0, 0) - 1.0), 1e-9);
     }
   }
+}
+}  // namespace
+
+TEST(Spillover, SampledResponseIsTheLoopsSteadyStateInTime) {
+  const Mechanism<double> plant = paperStandModal(2);
+  const SampledMechanismLoop loop(plant, MechanismController(paperStand(P)), 16);
+  sampledResponseAgainstTheLoopInTime(loop, {0.0, 5.0, 67.75});
+  const SampledLoopRest rest = sampledMechanismLoopRest(loop);
   EXPECT_THROW(sampledMechanismResponse(loop, rest, -1.0), std::invalid_argument);
-  // The map holds no command: a controller that delays or compensates it is refused.
+  // The map holds no command: a controller that delays or compensates it is refused, and
+  // in position mode one that reads the servos at the ramps' end.
   MechanismControllerSettings delayed;
   delayed.computation_delay = true;
   EXPECT_THROW(SampledMechanismLoop(plant, MechanismController(paperStand(P), delayed)), std::invalid_argument);
+  MechanismControllerSettings ramp_end;
+  ramp_end.drive_mode = DriveMode::position;
+  ramp_end.servo_reading = ServoReading::rampEnd;
+  EXPECT_THROW(SampledMechanismLoop(plant, MechanismController(paperStand(P), ramp_end)), std::invalid_argument);
+}
+
+// The same in position mode (the servos read at the command): the map's state holds the
+// plant's and the estimate's structure alone.
+TEST(Spillover, InPositionModeTheSampledResponseIsTheLoopsSteadyStateInTime) {
+  MechanismControllerSettings s;
+  s.drive_mode = DriveMode::position;
+  const SampledMechanismLoop loop(paperStandModal(2), MechanismController(paperStand(P), s), 16);
+  std::printf("position mode on the two-mode cantilever: spectral radius %.9f\n",
+              sampledMechanismLoopRest(loop).spectral_radius);
+  sampledResponseAgainstTheLoopInTime(loop, {0.0, 5.0, 67.75});
 }
 
 // With a tip-force estimate the integral holds the true TCP under a constant force
@@ -592,9 +628,14 @@ TEST(Spillover, AControllerAndObserverThatKnowTheModes) {
     }
     const MechanismRunFigures known = mechanismRunFigures(runSampledMechanismLoop(plant, modal, tip, 1.7), plant);
     const MechanismRunFigures blind = mechanismRunFigures(runSampledMechanismLoop(plant, lumped, tip, 1.7), plant);
-    std::printf("\n  C3 moves: peak TCP error %.3e m (lumped %.3e m), cable forces %.3f..%.3f N (%.3f..%.3f N)\n",
+    std::printf("\n  C3 moves: peak TCP error %.9e m (lumped %.9e m), cable forces %.3f..%.3f N (%.3f..%.3f N)\n",
                 known.peak_error, blind.peak_error, known.force_min, known.force_max, blind.force_min, blind.force_max);
     EXPECT_LT(rest.spectral_radius, 1.0);
+    // The runs are deterministic (RK4 plant): pinned to 1e-12 m, room for the order of the
+    // arithmetic (rounding moves them by some 1e-16 m), so that what the controllers
+    // measure of the plant's modes cannot change unseen.
+    EXPECT_NEAR(known.peak_error, M == 2 ? 2.610711278e-05 : 4.377213809e-05, 1e-12);
+    EXPECT_NEAR(blind.peak_error, M == 2 ? 4.783788407e-05 : 4.788174792e-05, 1e-12);
     // The model of the modes halves the peak error on two modes (0.55 measured) and still
     // lowers it on three (0.91).
     EXPECT_LT(known.peak_error, (M == 2 ? 0.65 : 0.97) * blind.peak_error);

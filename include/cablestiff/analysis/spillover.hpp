@@ -6,8 +6,9 @@
 /// and the TCP's deflections. As in analysis/sampled_loop.hpp, the loop with the
 /// reference at rest is a map from one sample to the next,
 ///   z_k = (plant's state, filters N + d, estimate and any tip-force estimate) right after
-///   the controller's step,
-/// the plant integrated over Ts under the held currents by classical RK4
+///   the controller's step (position mode: the plant's and the estimate's structure
+///   alone, integratedStates; the servos are at the filters),
+/// the plant integrated over Ts under the held command by classical RK4
 /// (mechanismFlow); its fixed point, Jacobian (central differences) and spectral radius
 /// say whether the loop rests and is locally stable, and the map linearised there gives
 /// the loop's frequency responses at the samples. Needs only Eigen.
@@ -43,20 +44,24 @@ class SampledMechanismLoop {
       throw std::invalid_argument(
           "cablestiff: the sampled loop's map is for a controller without computation delay and half-sample "
           "compensation");
-    // Nor a servo ramp: the map's state holds the drives the torque-mode plant integrates.
-    if (controller_.settings().drive_mode != DriveMode::torque)
-      throw std::invalid_argument("cablestiff: the sampled loop's map is for a controller in torque mode");
+    // Nor the drives at the ramps' end: what the laws see then is the previous command.
+    const MechanismControllerSettings& s = controller_.settings();
+    if (s.drive_mode == DriveMode::position && s.servo_reading != ServoReading::command)
+      throw std::invalid_argument(
+          "cablestiff: the sampled loop's map in position mode is for the servos read at the command");
     const MechanismLayout p(plant_), m(controller_.cascade().model());
-    plant_size_ = p.states();
+    plant_states_ = integratedStates(p, s.drive_mode);
+    model_states_ = integratedStates(m, s.drive_mode);
+    plant_size_ = static_cast<int>(plant_states_.size());
     filter_size_ = m.cables + m.directions;
-    estimate_size_ = m.states() + static_cast<int>(controller_.observer().tipForce().size());
+    estimate_size_ = static_cast<int>(model_states_.size() + controller_.observer().tipForce().size());
   }
 
   /// The length of z: plant, filters, estimate.
   int size() const { return plant_size_ + filter_size_ + estimate_size_; }
 
   /// z_{k+1} from z_k (as SampledTorqueLoop::next: the controller restarted at z_k, the
-  /// plant under its held currents over Ts, the controller's step with the measurement),
+  /// plant under its held command over Ts, the controller's step with the measurement),
   /// the reference at rest.
   /// @throws std::runtime_error if the controller did not take the sample.
   State next(const State& z) const { return next(z, RestingTip{}, NoTipForce{}); }
@@ -67,19 +72,21 @@ class SampledMechanismLoop {
   State next(const State& z, const ReferenceFn& reference, const TipForceFn& tip_force) const {
     const double Ts = controller_.samplePeriod();
     MechanismController ctl = controller_;
-    ctl.setState(0.0, z.tail(estimate_size_), z.segment(plant_size_, filter_size_), reference);
+    const Eigen::Index ns = model_states_.size(), nf = estimate_size_ - ns;
+    Eigen::VectorXd estimate = Eigen::VectorXd::Zero(controller_.observer().restState().size() + nf);
+    for (Eigen::Index k = 0; k < ns; ++k) estimate[model_states_[k]] = z[plant_size_ + filter_size_ + k];
+    estimate.tail(nf) = z.tail(nf);
+    ctl.setState(0.0, estimate, z.segment(plant_size_, filter_size_), reference);
     MechanismData<double> data(plant_);
-    const MechanismLayout& l = data.layout;
-    const Eigen::VectorXd x1 = mechanismFlow(plant_, data, ctl.command().currents, reference, 0.0,
-                                             z.head(plant_size_), Ts, steps_, tip_force);
-    Eigen::VectorXd y(l.cables + l.directions);
-    measuredOutputs(l, x1, y);
+    Eigen::VectorXd x0 = Eigen::VectorXd::Zero(data.layout.states());  // the servos: mechanismFlow's
+    for (int k = 0; k < plant_size_; ++k) x0[plant_states_[k]] = z[k];
+    const Eigen::VectorXd x1 = mechanismFlow(plant_, data, ctl.command(), reference, 0.0, x0, Ts, steps_, tip_force);
+    Eigen::VectorXd y(ctl.observer().measurementSize());
+    measuredOutputs(data.layout, x1, y, controller_.settings().drive_mode);  // the plant's modes
     const MechanismCommand& cmd = ctl.step(Ts, y, reference);
     if (!cmd.status.regular() || cmd.infeasible)
       throw std::runtime_error("cablestiff: the sampled loop's controller did not take the sample from this state");
-    State out(size());
-    out << x1, ctl.filters(), ctl.observer().estimate(), ctl.observer().tipForce();
-    return out;
+    return pack(x1, ctl.filters(), ctl.observer().estimate(), ctl.observer().tipForce());
   }
 
   /// dz_{k+1}/dz_k by central differences (detail::mapJacobian).
@@ -89,17 +96,34 @@ class SampledMechanismLoop {
   const MechanismController& controller() const { return controller_; }
   double samplePeriod() const { return controller_.samplePeriod(); }
   int plantSize() const { return plant_size_; }
+  /// Where the plant's state entry k (MechanismLayout) sits in z; -1 where z does not hold
+  /// it (a servo in position mode).
+  int plantEntry(int k) const {
+    for (int i = 0; i < plant_size_; ++i)
+      if (plant_states_[i] == k) return i;
+    return -1;
+  }
 
   /// A start for the fixed point: the plant at the rest the controller's rest tensions
   /// hold, the filters and the estimate at the controller's rest, no tip-force estimate.
   State restGuess() const {
-    State z(size());
-    z << mechanismRest(plant_, controller_.restTensions()).state, controller_.restFilters(),
-        controller_.observer().restState(), Eigen::VectorXd::Zero(controller_.observer().tipForce().size());
-    return z;
+    return pack(mechanismRest(plant_, controller_.restTensions()).state, controller_.restFilters(),
+                controller_.observer().restState(), Eigen::VectorXd::Zero(controller_.observer().tipForce().size()));
   }
 
  private:
+  /// z from the plant's state, the filters, the estimate (in their layouts) and the
+  /// tip-force estimate.
+  State pack(const Eigen::VectorXd& x, const Eigen::VectorXd& filters, const Eigen::VectorXd& estimate,
+             const Eigen::VectorXd& force) const {
+    State z(size());
+    for (int k = 0; k < plant_size_; ++k) z[k] = x[plant_states_[k]];
+    z.segment(plant_size_, filter_size_) = filters;
+    for (Eigen::Index k = 0; k < model_states_.size(); ++k) z[plant_size_ + filter_size_ + k] = estimate[model_states_[k]];
+    z.tail(force.size()) = force;
+    return z;
+  }
+
   /// The tip reference at rest at 0.
   struct RestingTip {
     void operator()(double /*t*/, TipReference& r) const {
@@ -111,6 +135,7 @@ class SampledMechanismLoop {
   MechanismController controller_;
   int steps_;
   int plant_size_ = 0, filter_size_ = 0, estimate_size_ = 0;
+  Eigen::VectorXi plant_states_, model_states_;  // the layouts' entries z holds
 };
 
 /// The loop at rest: the one-sample map's fixed point by Newton's method, its Jacobian
@@ -181,7 +206,7 @@ inline SampledMechanismResponse sampledMechanismResponse(const SampledMechanismL
   const Eigen::PartialPivLU<Eigen::MatrixXcd> lu(M);
   const auto deflection = [&](const Eigen::VectorXcd& Z, int i) {
     std::complex<double> s = 0;
-    for (int m = 0; m < l.modes; ++m) s += Z[l.mode(i, m)];
+    for (int m = 0; m < l.modes; ++m) s += Z[loop.plantEntry(l.mode(i, m))];
     return s;
   };
   SampledMechanismResponse r{Eigen::MatrixXcd::Zero(d, d), Eigen::MatrixXcd::Zero(d, d)};

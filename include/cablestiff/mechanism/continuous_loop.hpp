@@ -93,11 +93,10 @@ class MechanismLoop {
     if (!feasible || !out_.feasible)
       throw InfeasibleTensionsAt(t, infeasibleTensions(out_.wrench, cascade_.settings().bounds));
     if constexpr (Mode == DriveMode::position) {  // the plant's servos where the laws saw them
-      const Eigen::VectorXd& at = cascade_.preparedState();
-      for (int i = 0; i < layout_.cables; ++i) {
-        full_[layout_.drive(i)] = at[model_layout_.drive(i)];
-        full_[layout_.rate(layout_.drive(i))] = at[model_layout_.rate(model_layout_.drive(i))];
-      }
+      const Eigen::VectorXd& at = cascade_.preparedState();  // the model's layout
+      const int N = layout_.cables;
+      placeServos(layout_, at.segment(model_layout_.drive(0), N), at.segment(model_layout_.rate(model_layout_.drive(0)), N),
+                  full_);
     }
     input_.currents = out_.currents;
     input_.tip_force = tip_force_;

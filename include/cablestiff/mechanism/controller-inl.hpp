@@ -128,10 +128,7 @@ CABLESTIFF_INLINE void MechanismController::start(double t0, const Eigen::Ref<co
   }
   seen_ = estimate.head(n);
   if (settings_.drive_mode == DriveMode::position)  // the servos at rest at the filter angles
-    for (int i = 0; i < l.cables; ++i) {
-      seen_[l.drive(i)] = filters[i];
-      seen_[l.rate(l.drive(i))] = 0;
-    }
+    placeServos(l, filters.head(l.cables), Eigen::VectorXd::Zero(l.cables), seen_);
   observer_.setEstimate(seen_);
   observer_.clearTipForce();
   if (estimate.size() > n) observer_.setTipForce(estimate.tail(nf));
@@ -172,6 +169,9 @@ CABLESTIFF_INLINE const MechanismCommand& MechanismController::update(double t, 
   }
   if (!feasible) {
     c_ = c_before_;
+    // Held: the currents, or the servos' ramps go on (bumpless: they are where the ramp
+    // has taken them at t_k).
+    if (settings_.drive_mode == DriveMode::position) command_.servo_angles += h * command_.servo_rates;
     applied_ = command_;
     applied_.infeasible = true;
   } else {
@@ -225,11 +225,7 @@ CABLESTIFF_INLINE bool MechanismController::lawsAt(const Eigen::VectorXd& m, con
 }
 
 CABLESTIFF_INLINE void MechanismController::servosAt(double elapsed, Eigen::VectorXd& x) const {
-  const MechanismLayout& l = data_.layout;
-  for (int i = 0; i < l.cables; ++i) {
-    x[l.drive(i)] = applied_.servo_angles[i] + elapsed * applied_.servo_rates[i];
-    x[l.rate(l.drive(i))] = applied_.servo_rates[i];
-  }
+  placeServos(data_.layout, applied_.servo_angles + elapsed * applied_.servo_rates, applied_.servo_rates, x);
 }
 
 CABLESTIFF_INLINE double MechanismController::interval(double t, StepStatus& status) const {

@@ -6,6 +6,9 @@
 ///             + sum_i kL xi_i+^2 / (2 L_i),   xi+ = xi (tension-only: max(xi, 0));
 ///   input   = sum_i kt_i i_i phi_i' + sum_jn q_jn' (f_ext,j - Gamma_n x_j'')
 ///             + sum_i F_i g_i . (sum_j e_j x_j')    (the cart's work on the cables);
+///             in position mode the servos' work, their torque holding phi_i'' = 0,
+///             sum_i (s_i r_i F_i + bM_i phi_i' + tau_C,i tanh(phi_i'/v_C,i)) phi_i', in
+///             place of the currents';
 ///   dissipated = sum_i (bM_i phi_i'^2 + tau_C,i tanh(phi_i'/v_C,i) phi_i')
 ///             + sum_jn c_n q_jn'^2 + sum_i (F_i - kL xi_i+ / L_i) xi_i';
 ///   length  = -sum_i kL xi_i+^2 L_i' / (2 L_i^2).
@@ -78,7 +81,10 @@ MechanismPower<Scalar> mechanismPower(const Mechanism<Scalar>& m, const Mechanis
     const Scalar w = s[l.rate(l.drive(i))];
     const Scalar xi = detail::storedExtension(spec, c.xi);
     const Scalar elastic = spec.kL * xi / c.shape.L;
-    p.input += drive.torque_constant * u.currents[i] * w + c.force * c.pull.dot(cart_rate);
+    const Scalar torque = u.drive_mode == DriveMode::position
+                              ? Scalar(spec.winding) * spec.radius * c.force + driveFriction(drive, w)
+                              : drive.torque_constant * u.currents[i];
+    p.input += torque * w + c.force * c.pull.dot(cart_rate);
     p.dissipated += driveFriction(drive, w) * w + (c.force - elastic) * c.dxi;
     p.length -= elastic * xi * c.dL / (2 * c.shape.L);
   }

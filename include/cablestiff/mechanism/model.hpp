@@ -147,6 +147,16 @@ inline Eigen::VectorXi integratedStates(const MechanismLayout& l, DriveMode mode
   return k;
 }
 
+/// Position mode: the drive entries of state x at the servos' angles [rad] and rates
+/// [rad/s] (N entries each, vectors or expressions).
+template <class Angles, class Rates, class State>
+void placeServos(const MechanismLayout& l, const Angles& angles, const Rates& rates, State&& x) {
+  for (int i = 0; i < l.cables; ++i) {
+    x[l.drive(i)] = angles[i];
+    x[l.rate(l.drive(i))] = rates[i];
+  }
+}
+
 /// The tip's deflection in direction j of state `s`, w_j = sum_n q_jn [m] (M1), or with
 /// `rate` its rate w_j' [m/s]; the tip is at the cart's position plus it.
 template <class State>
@@ -157,11 +167,13 @@ auto tipDeflection(const MechanismLayout& l, const State& s, int j, bool rate = 
 }
 
 /// What a stand measures of state `s`: the drive angles, then the TCP's deflection along
-/// each direction, into y (N + d entries) [rad, m].
+/// each direction, into y (N + d entries) [rad, m]; in position mode the deflections
+/// alone (d entries: the drives are the commanded servos').
 template <class State, class Out>
-void measuredOutputs(const MechanismLayout& l, const State& s, Out&& y) {
-  for (int i = 0; i < l.cables; ++i) y[i] = s[l.drive(i)];
-  for (int j = 0; j < l.directions; ++j) y[l.cables + j] = tipDeflection(l, s, j);
+void measuredOutputs(const MechanismLayout& l, const State& s, Out&& y, DriveMode mode = DriveMode::torque) {
+  const int first = mode == DriveMode::torque ? l.cables : 0;
+  for (int i = 0; i < first; ++i) y[i] = s[l.drive(i)];
+  for (int j = 0; j < l.directions; ++j) y[first + j] = tipDeflection(l, s, j);
 }
 
 /// Name and unit of state entry `k` (e.g. "phi1" [rad], "q_x1" [m], "dq_z2" [m/s]).

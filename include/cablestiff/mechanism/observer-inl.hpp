@@ -130,20 +130,17 @@ CABLESTIFF_INLINE void MechanismObserver::setTipForce(const Eigen::Ref<const Eig
 
 CABLESTIFF_INLINE void MechanismObserver::measure(const Eigen::Ref<const Eigen::VectorXd>& x,
                                                   Eigen::Ref<Eigen::VectorXd> y) const {
-  const MechanismLayout& l = data_.layout;
-  if (mode_ == DriveMode::torque) {
-    measuredOutputs(l, x, y);
-    return;
-  }
-  for (int j = 0; j < l.directions; ++j) y[j] = tipDeflection(l, x, j);
+  measuredOutputs(data_.layout, x, y, mode_);
 }
 
 CABLESTIFF_INLINE bool MechanismObserver::propagate(const MechanismIntervalInputs& in, double h) {
   const MechanismLayout& l = data_.layout;
-  const Eigen::Index N = l.cables;
+  const Eigen::Index N = l.cables, d = l.directions;
   if (in.drive_mode != mode_ || in.currents.size() != N ||
       (mode_ == DriveMode::position && (in.servo_angles.size() != N || in.servo_rates.size() != N)))
     return false;
+  for (const TipReference& r : in.cart)
+    if (r.x.size() != d || r.dx.size() != d || r.ddx.size() != d) return false;
   in.stages(stage_);
   const int n = l.states(), nf = static_cast<int>(f_.size());
   // The state (the model's, the tip force's) in the world frame; the force constant.
@@ -155,10 +152,7 @@ CABLESTIFF_INLINE bool MechanismObserver::propagate(const MechanismIntervalInput
   };
   world_.head(n) = x_;
   if (mode_ == DriveMode::position)  // the servos' ramp from their motion at the start
-    for (int i = 0; i < l.cables; ++i) {
-      world_[l.drive(i)] = in.servo_angles[i];
-      world_[l.rate(l.drive(i))] = in.servo_rates[i];
-    }
+    placeServos(l, in.servo_angles, in.servo_rates, world_);
   world_.tail(nf) = f_;
   shiftCartFrame(l, world_.head(n), stage_[0].cart, stage_[0].cart_rate, +1);
   if (!rk4Step(rate, world_, h, k_, pred_)) return false;

@@ -28,12 +28,16 @@ struct NoTipForce {};
 namespace detail {
 /// Position mode: x's drive entries at the servos' angles and rates of `held` (they jump
 /// there at the sample); torque mode nothing.
-inline void seatServos(const MechanismLayout& l, const MechanismCommand& held, Eigen::VectorXd& x) {
-  if (held.drive_mode != DriveMode::position) return;
-  for (int i = 0; i < l.cables; ++i) {
-    x[l.drive(i)] = held.servo_angles[i];
-    x[l.rate(l.drive(i))] = held.servo_rates[i];
-  }
+/// @throws std::invalid_argument for a command not sized for the layout
+inline void holdServos(const MechanismLayout& l, const MechanismCommand& held, Eigen::VectorXd& x) {
+  const bool servos = held.drive_mode == DriveMode::position;
+  if (held.currents.size() != l.cables ||
+      (servos && (held.servo_angles.size() != l.cables || held.servo_rates.size() != l.cables)))
+    throw std::invalid_argument("cablestiff: a command for " + std::to_string(l.cables) + " drives has " +
+                                std::to_string(held.currents.size()) + " currents, " +
+                                std::to_string(held.servo_angles.size()) + " servo angles and " +
+                                std::to_string(held.servo_rates.size()) + " servo rates");
+  if (servos) placeServos(l, held.servo_angles, held.servo_rates, x);
 }
 
 /// mechanismFlow in either drive mode (position: x's drive entries are the servos', ramping).
@@ -95,11 +99,12 @@ Eigen::VectorXd mechanismFlow(const Mechanism<double>& plant, MechanismData<doub
 /// The same under a sampled controller's held command: its currents, or in position
 /// mode its servo ramps from their angles and rates at t0 (x's drive entries are set to
 /// them; the ramps are exact under RK4).
+/// @throws std::invalid_argument for a command not sized for the plant
 template <class ReferenceFn, class TipForceFn = NoTipForce>
 Eigen::VectorXd mechanismFlow(const Mechanism<double>& plant, MechanismData<double>& data,
                               const MechanismCommand& held, const ReferenceFn& reference, double t0,
                               Eigen::VectorXd x, double duration, int steps, const TipForceFn& tip_force = {}) {
-  detail::seatServos(data.layout, held, x);
+  detail::holdServos(data.layout, held, x);
   return detail::flow(plant, data, held.drive_mode, held.currents, reference, t0, std::move(x), duration, steps,
                       tip_force);
 }
@@ -144,7 +149,7 @@ Series runSampledMechanismLoop(const Mechanism<double>& plant, MechanismControll
     const double t = k * Ts;
     if (k > 0) {
       x = mechanismFlow(plant, data, controller.command(), reference, t - Ts, std::move(x), Ts, steps);
-      controller.observer().measure(x, y);
+      measuredOutputs(l, x, y, controller.settings().drive_mode);  // the plant's modes
       const MechanismCommand& cmd = controller.step(t, y, reference);
       if (cmd.infeasible)
         throw InfeasibleTensionsAt(
@@ -155,7 +160,7 @@ Series runSampledMechanismLoop(const Mechanism<double>& plant, MechanismControll
         throw std::runtime_error(os.str());
       }
     }
-    detail::seatServos(l, controller.command(), x);
+    detail::holdServos(l, controller.command(), x);
     tipReferenceAt(reference, t, Side::right, r);
     u.cart = r.x;
     u.cart_rate = r.dx;
