@@ -418,8 +418,8 @@ TEST(MechanismController, InfeasibleTensionsHoldTheCommand) {
   EXPECT_EQ(ctl.filters(), filters);
   EXPECT_EQ(cmd.currents, currents);
 
-  // Position mode: the servos' ramps go on from where they are at the sample (bumpless),
-  // the filters held.
+  // Position mode: the servos stop where their ramps have taken them at the sample
+  // (bumpless), the filters held; a second such sample leaves them there.
   cs::MechanismControllerSettings servo = s;
   servo.drive_mode = cs::DriveMode::position;
   cs::MechanismController positioned(cs::paperStand(), servo);
@@ -433,8 +433,12 @@ TEST(MechanismController, InfeasibleTensionsHoldTheCommand) {
   const cs::MechanismCommand& held = positioned.step(1e-3, Eigen::VectorXd::Constant(1, 1e-3), moving);
   EXPECT_TRUE(held.infeasible);
   EXPECT_EQ(positioned.filters(), servo_filters);
-  EXPECT_EQ(held.servo_rates, before.servo_rates);
-  EXPECT_EQ(held.servo_angles, Eigen::VectorXd(before.servo_angles + 1e-3 * before.servo_rates));
+  EXPECT_EQ(held.servo_rates, Eigen::VectorXd::Zero(2));
+  const Eigen::VectorXd stopped = before.servo_angles + 1e-3 * before.servo_rates;
+  EXPECT_EQ(held.servo_angles, stopped);
+  const cs::MechanismCommand& again = positioned.step(2e-3, Eigen::VectorXd::Constant(1, 1e-3), moving);
+  EXPECT_TRUE(again.infeasible);
+  EXPECT_EQ(again.servo_angles, stopped);
 
   // In a run, the first such sample ends it with the time, the wrench and the bounds.
   const cs::MovesAlong moves{cs::defaultMoves(cs::MoveProfile::c3), Eigen::VectorXd::Ones(1)};

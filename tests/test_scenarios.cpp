@@ -465,8 +465,10 @@ TEST(Spillover, TheStandsCascadeOnTheModalBeam) {
 // what remains), from the runs with +eps and -eps: their difference leaves no second
 // order (the 0.1 N force's second order shifts G by 2.4e-5).
 namespace {
-// The check for one loop: H and G from the map against the loop in time at `frequencies`.
-void sampledResponseAgainstTheLoopInTime(const SampledMechanismLoop& loop, std::initializer_list<double> frequencies) {
+// The check for one loop: H and G from the map against the loop in time at `frequencies`,
+// to `bound` relative.
+void sampledResponseAgainstTheLoopInTime(const SampledMechanismLoop& loop, std::initializer_list<double> frequencies,
+                                         double bound) {
   const Mechanism<double>& plant = loop.plant();
   const SampledLoopRest rest = sampledMechanismLoopRest(loop);
   const MechanismLayout l(plant);
@@ -525,7 +527,7 @@ void sampledResponseAgainstTheLoopInTime(const SampledMechanismLoop& loop, std::
       std::printf("sampled %s at %.2f Hz: %.6e %+.6ei (in time %.6e %+.6ei), |H| %.4f dB, relative difference %.1e\n",
                   force ? "compliance [m/N]" : "reference to TCP", f, H.real(), H.imag(), measured.real(),
                   measured.imag(), 20 * std::log10(std::abs(H)), error);
-      EXPECT_LT(error, 1e-6);  // 1.5e-9 to 3.2e-7 measured: the start's residue
+      EXPECT_LT(error, bound);
     }
     // At f = 0 the integral holds the TCP on the reference, whatever the plant: H = 1 to
     // the map's Jacobian (~1e-9 of a column) through (I - Phi)^-1, whose integral pole
@@ -541,7 +543,7 @@ void sampledResponseAgainstTheLoopInTime(const SampledMechanismLoop& loop, std::
 TEST(Spillover, SampledResponseIsTheLoopsSteadyStateInTime) {
   const Mechanism<double> plant = paperStandModal(2);
   const SampledMechanismLoop loop(plant, MechanismController(paperStand(P)), 16);
-  sampledResponseAgainstTheLoopInTime(loop, {0.0, 5.0, 67.75});
+  sampledResponseAgainstTheLoopInTime(loop, {0.0, 5.0, 67.75}, 1e-6);  // 1.5e-9 to 3.2e-7 measured: the start's residue
   const SampledLoopRest rest = sampledMechanismLoopRest(loop);
   EXPECT_THROW(sampledMechanismResponse(loop, rest, -1.0), std::invalid_argument);
   // The map holds no command: a controller that delays or compensates it is refused, and
@@ -556,14 +558,20 @@ TEST(Spillover, SampledResponseIsTheLoopsSteadyStateInTime) {
 }
 
 // The same in position mode (the servos read at the command): the map's state holds the
-// plant's and the estimate's structure alone.
+// plant's and the estimate's structure alone. Its slowest pole is the integral's, the
+// continuous position loop's sampled at exp(s Ts), as in torque mode.
 TEST(Spillover, InPositionModeTheSampledResponseIsTheLoopsSteadyStateInTime) {
   MechanismControllerSettings s;
   s.drive_mode = DriveMode::position;
   const SampledMechanismLoop loop(paperStandModal(2), MechanismController(paperStand(P), s), 16);
-  std::printf("position mode on the two-mode cantilever: spectral radius %.9f\n",
-              sampledMechanismLoopRest(loop).spectral_radius);
-  sampledResponseAgainstTheLoopInTime(loop, {0.0, 5.0, 67.75});
+  const double radius = sampledMechanismLoopRest(loop).spectral_radius;
+  const double pole = largestRealPart(
+      linearizeMechanismLoop<4, 3, DriveMode::position>(paperStandModal(2), MechanismCascade(paperStand(P))));
+  std::printf("position mode on the two-mode cantilever: spectral radius %.9f (continuous exp(s Ts) %.9f)\n", radius,
+              std::exp(pole * 1e-3));
+  // 2.5e-6 measured (torque mode 8e-7): the sampling's own shift of the loop's pole.
+  EXPECT_NEAR(radius, std::exp(pole * 1e-3), 5e-6);
+  sampledResponseAgainstTheLoopInTime(loop, {0.0, 5.0, 67.75}, 1e-8);  // 1.3e-11 to 2.7e-9 measured
 }
 
 // With a tip-force estimate the integral holds the true TCP under a constant force

@@ -3,7 +3,7 @@
 /// A mechanism's sampled controller (mechanism/controller.hpp) on a plant with as much or
 /// more structure than its model knows, such as the M-mode cantilever under the lumped
 /// beam's cascade (docs/mechanisms.md, "Spillover"). The controller measures the drives
-/// and the TCP's deflections. As in analysis/sampled_loop.hpp, the loop with the
+/// (torque mode) and the TCP's deflections. As in analysis/sampled_loop.hpp, the loop with the
 /// reference at rest is a map from one sample to the next,
 ///   z_k = (plant's state, filters N + d, estimate and any tip-force estimate) right after
 ///   the controller's step (position mode: the plant's and the estimate's structure

@@ -169,9 +169,12 @@ CABLESTIFF_INLINE const MechanismCommand& MechanismController::update(double t, 
   }
   if (!feasible) {
     c_ = c_before_;
-    // Held: the currents, or the servos' ramps go on (bumpless: they are where the ramp
-    // has taken them at t_k).
-    if (settings_.drive_mode == DriveMode::position) command_.servo_angles += h * command_.servo_rates;
+    // Held: the currents; or the servos stop where their ramps have taken them at t_k
+    // (bumpless, and bounded over a run of such samples).
+    if (settings_.drive_mode == DriveMode::position) {
+      command_.servo_angles += h * command_.servo_rates;
+      command_.servo_rates.setZero();
+    }
     applied_ = command_;
     applied_.infeasible = true;
   } else {

@@ -68,11 +68,14 @@ struct MechanismControllerSettings {
 struct MechanismCommand {
   DriveMode drive_mode = DriveMode::torque;
   Eigen::VectorXd currents;   ///< torque mode: after the drives' limits [A]; position mode zero
-  /// Position mode: each servo's angle at t_k and its ramp's slope until t_{k+1} [rad, rad/s].
+  /// Position mode: each servo's angle at the sample that computed the command
+  /// (lastSampleTime(); a held command's is that of the last sample taken) and its ramp's
+  /// slope from then on [rad, rad/s].
   Eigen::VectorXd servo_angles, servo_rates;
   Eigen::VectorXi saturated;  ///< per drive: 1 where its limit cut the computed current
   /// No tensions within the bounds gave the tip force the TCP law asked for: the filters
-  /// and the currents were held.
+  /// and the currents were held (position mode: the servos stop where their ramps took
+  /// them at this sample).
   bool infeasible = false;
   StepStatus status;  ///< what the step that returned this command found
 };

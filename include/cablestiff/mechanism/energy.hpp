@@ -14,7 +14,7 @@
 ///   length  = -sum_i kL xi_i+^2 L_i' / (2 L_i^2).
 /// The cable law F = kL xi / L has a stiffness that changes with the free length, so it
 /// is not a potential force: `length` is the power that change feeds in. With the cart
-/// at rest, no current and no damping, E - integral of `length` is constant.
+/// at rest, no current (torque mode) and no damping, E - integral of `length` is constant.
 
 #include "cablestiff/mechanism/dynamics.hpp"
 

@@ -170,7 +170,7 @@ auto tipDeflection(const MechanismLayout& l, const State& s, int j, bool rate = 
 /// each direction, into y (N + d entries) [rad, m]; in position mode the deflections
 /// alone (d entries: the drives are the commanded servos').
 template <class State, class Out>
-void measuredOutputs(const MechanismLayout& l, const State& s, Out&& y, DriveMode mode = DriveMode::torque) {
+void measuredOutputs(const MechanismLayout& l, const State& s, Out&& y, DriveMode mode) {
   const int first = mode == DriveMode::torque ? l.cables : 0;
   for (int i = 0; i < first; ++i) y[i] = s[l.drive(i)];
   for (int j = 0; j < l.directions; ++j) y[first + j] = tipDeflection(l, s, j);

@@ -51,6 +51,9 @@ Eigen::VectorXd flow(const Mechanism<double>& plant, MechanismData<double>& data
   if (steps < 1 || !std::isfinite(duration))
     throw std::invalid_argument("cablestiff: mechanismFlow needs at least one step over a finite duration, got " +
                                 std::to_string(steps) + " steps over " + std::to_string(duration) + " s");
+  if (currents.size() != data.layout.cables)
+    throw std::invalid_argument("cablestiff: mechanism '" + plant.name + "' has " + std::to_string(data.layout.cables) +
+                                " drives, the flow got " + std::to_string(currents.size()) + " currents");
   const int n = data.layout.states(), d = data.layout.directions;
   MechanismInput<double> u[3] = {MechanismInput<double>(plant), MechanismInput<double>(plant),
                                  MechanismInput<double>(plant)};
@@ -87,7 +90,8 @@ Eigen::VectorXd flow(const Mechanism<double>& plant, MechanismData<double>& data
 /// 128 steps are within ~1e-13 of the flow (analysis/sampled_loop.hpp, rk4Flow: the same
 /// arithmetic). `tip_force(t, f)`, if given, fills the external force on the tip along
 /// each direction f (d entries) [N].
-/// @throws std::domain_error naming the time where the plant's cables stop reaching.
+/// @throws std::domain_error naming the time where the plant's cables stop reaching;
+///         std::invalid_argument for currents not one per drive.
 template <class ReferenceFn, class TipForceFn = NoTipForce>
 Eigen::VectorXd mechanismFlow(const Mechanism<double>& plant, MechanismData<double>& data,
                               const Eigen::VectorXd& currents, const ReferenceFn& reference, double t0,
