@@ -472,14 +472,6 @@ void sampledResponseAgainstTheLoopInTime(const SampledMechanismLoop& loop, std::
   const Mechanism<double>& plant = loop.plant();
   const SampledLoopRest rest = sampledMechanismLoopRest(loop);
   const MechanismLayout l(plant);
-  const int ps = loop.plantSize(), fs = l.cables + l.directions;
-  const Eigen::Index es = rest.state.size() - ps - fs;
-  const MechanismController& start = loop.controller();
-  // The estimate in its layout (position mode: the servos' entries are the filters').
-  Eigen::VectorXd estimate = Eigen::VectorXd::Zero(start.observer().restState().size() + start.observer().tipForce().size());
-  const Eigen::VectorXi estimated = integratedStates(MechanismLayout(start.observer().model()), start.settings().drive_mode);
-  for (Eigen::Index k = 0; k < estimated.size(); ++k) estimate[estimated[k]] = rest.state[ps + fs + k];
-  estimate.tail(es - estimated.size()) = rest.state.tail(es - estimated.size());
   const auto inTime = [&](double f, bool force, double sign) {
     const double w = 2 * 3.14159265358979323846 * f, eps = sign * (force ? 0.1 : 1e-6);
     const double phase = f > 0 ? 3.14159265358979323846 / 2 : 0.0;  // sin, or a constant
@@ -488,12 +480,10 @@ void sampledResponseAgainstTheLoopInTime(const SampledMechanismLoop& loop, std::
       r.x[0] = a * c, r.dx[0] = -a * w * s, r.ddx[0] = -a * w * w * c, r.dddx[0] = a * w * w * w * s;
     };
     const auto tip_force = [&](double t, Eigen::VectorXd& F) { F[0] = force ? eps * std::cos(w * t - phase) : 0.0; };
-    MechanismController ctl = start;
-    ctl.setState(0.0, estimate, rest.state.segment(ps, fs), reference);
+    MechanismController ctl = loop.controller();
+    ctl.setState(0.0, loop.estimate(rest.state), loop.filters(rest.state), reference);
     MechanismData<double> data(plant);
-    Eigen::VectorXd x = Eigen::VectorXd::Zero(l.states()), y(ctl.observer().measurementSize());
-    for (int k = 0; k < l.states(); ++k)
-      if (loop.plantEntry(k) >= 0) x[k] = rest.state[loop.plantEntry(k)];
+    Eigen::VectorXd x = loop.plantState(rest.state), y(ctl.observer().measurementSize());
     Eigen::Matrix3d AtA = Eigen::Matrix3d::Zero();
     Eigen::Vector3d Atb = Eigen::Vector3d::Zero();
     TipReference r(1);

@@ -72,15 +72,10 @@ class SampledMechanismLoop {
   State next(const State& z, const ReferenceFn& reference, const TipForceFn& tip_force) const {
     const double Ts = controller_.samplePeriod();
     MechanismController ctl = controller_;
-    const Eigen::Index ns = model_states_.size(), nf = estimate_size_ - ns;
-    Eigen::VectorXd estimate = Eigen::VectorXd::Zero(controller_.observer().restState().size() + nf);
-    for (Eigen::Index k = 0; k < ns; ++k) estimate[model_states_[k]] = z[plant_size_ + filter_size_ + k];
-    estimate.tail(nf) = z.tail(nf);
-    ctl.setState(0.0, estimate, z.segment(plant_size_, filter_size_), reference);
+    ctl.setState(0.0, estimate(z), filters(z), reference);
     MechanismData<double> data(plant_);
-    Eigen::VectorXd x0 = Eigen::VectorXd::Zero(data.layout.states());  // the servos: mechanismFlow's
-    for (int k = 0; k < plant_size_; ++k) x0[plant_states_[k]] = z[k];
-    const Eigen::VectorXd x1 = mechanismFlow(plant_, data, ctl.command(), reference, 0.0, x0, Ts, steps_, tip_force);
+    const Eigen::VectorXd x1 =
+        mechanismFlow(plant_, data, ctl.command(), reference, 0.0, plantState(z), Ts, steps_, tip_force);
     Eigen::VectorXd y(ctl.observer().measurementSize());
     measuredOutputs(data.layout, x1, y, controller_.settings().drive_mode);  // the plant's modes
     const MechanismCommand& cmd = ctl.step(Ts, y, reference);
@@ -96,6 +91,23 @@ class SampledMechanismLoop {
   const MechanismController& controller() const { return controller_; }
   double samplePeriod() const { return controller_.samplePeriod(); }
   int plantSize() const { return plant_size_; }
+  /// The parts of z: the plant's state in its layout (position mode: the servos' entries
+  /// zero, a flow's command sets them), the filters, and the estimate in the model's
+  /// layout with any tip-force estimate after it (setState's; position mode: the servos'
+  /// entries zero, the start puts them at the filters).
+  Eigen::VectorXd plantState(const State& z) const {
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(MechanismLayout(plant_).states());
+    for (int k = 0; k < plant_size_; ++k) x[plant_states_[k]] = z[k];
+    return x;
+  }
+  Eigen::VectorXd filters(const State& z) const { return z.segment(plant_size_, filter_size_); }
+  Eigen::VectorXd estimate(const State& z) const {
+    const Eigen::Index ns = model_states_.size(), nf = estimate_size_ - ns;
+    Eigen::VectorXd e = Eigen::VectorXd::Zero(controller_.observer().restState().size() + nf);
+    for (Eigen::Index k = 0; k < ns; ++k) e[model_states_[k]] = z[plant_size_ + filter_size_ + k];
+    e.tail(nf) = z.tail(nf);
+    return e;
+  }
   /// Where the plant's state entry k (MechanismLayout) sits in z; -1 where z does not hold
   /// it (a servo in position mode).
   int plantEntry(int k) const {

@@ -11,6 +11,9 @@ enum class DriveMode {
   torque,    ///< the drives take the armature currents
 };
 
+/// "torque" or "position", for messages.
+inline const char* driveModeName(DriveMode mode) { return mode == DriveMode::torque ? "torque" : "position"; }
+
 /// Position mode: the drives the laws see at a sample instant t_k.
 enum class ServoReading {
   /// At the command just issued (the right limit at t_k): the ideal servos jump to

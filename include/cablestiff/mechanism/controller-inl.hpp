@@ -75,9 +75,8 @@ CABLESTIFF_INLINE void MechanismController::setUp() {
   }
   if (observer_.driveMode() != s.drive_mode)
     throw std::invalid_argument(std::string("cablestiff: the observer is designed for ") +
-                                (observer_.driveMode() == DriveMode::torque ? "torque" : "position") +
-                                " mode, the controller runs in " +
-                                (s.drive_mode == DriveMode::torque ? "torque" : "position") + " mode");
+                                driveModeName(observer_.driveMode()) + " mode, the controller runs in " +
+                                driveModeName(s.drive_mode) + " mode");
   if (observer_.samplePeriod() != s.sample_period) {
     std::ostringstream os;
     os << "cablestiff: the observer was designed for a sample period of " << observer_.samplePeriod()

@@ -80,7 +80,7 @@ CABLESTIFF_INLINE MechanismObserver::MechanismObserver(Mechanism<double> model, 
   if ((L_.rows() != ne && L_.rows() != ne + d) || L_.cols() != ny) {
     std::ostringstream os;
     os << "cablestiff: mechanism '" << model_.name << "': the observer gain is " << L_.rows() << " x " << L_.cols()
-       << ", its " << (mode_ == DriveMode::torque ? "torque" : "position") << "-mode states and measurement need "
+       << ", its " << driveModeName(mode_) << "-mode states and measurement need "
        << ne << " x " << ny << " (" << ne + d << " x " << ny << " with a tip-force estimate)";
     throw std::invalid_argument(os.str());
   }
