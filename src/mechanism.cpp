@@ -1,8 +1,10 @@
 // The compiled mode's mechanism code that is not a template: the tension distributor, the
-// cascade, the sampled observer and controller, and the frequency responses of a
+// cascade, the sampled and continuous observers, the controller, and the frequency responses of a
 // mechanism's loop (include/cablestiff/compiled.hpp).
 #include "cablestiff/mechanism/cascade.hpp"
 #include "cablestiff/mechanism/cascade-inl.hpp"
+#include "cablestiff/mechanism/continuous_observer.hpp"
+#include "cablestiff/mechanism/continuous_observer-inl.hpp"
 #include "cablestiff/mechanism/controller.hpp"
 #include "cablestiff/mechanism/controller-inl.hpp"
 #include "cablestiff/mechanism/loop_linearization.hpp"

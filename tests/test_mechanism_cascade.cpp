@@ -17,10 +17,12 @@
 #include "cablestiff/analysis/compliance.hpp"
 #include "cablestiff/analysis/linear.hpp"
 #include "cablestiff/control/cascade.hpp"
+#include "cablestiff/control/continuous_loop.hpp"
 #include "cablestiff/mechanism/loop_linearization.hpp"
 #include "cablestiff/mechanism/presets.hpp"
 #include "cablestiff/mechanism/tip_paths.hpp"
 #include "cablestiff/sim/mechanism_loop.hpp"
+#include "support/error_message.hpp"
 
 namespace cs = cablestiff;
 
@@ -65,18 +67,32 @@ TEST(MechanismCascade, PaperStandIsThePapersCascade) {
   EXPECT_LT(worst_current, 2e-13);  // [A]
 }
 
-template <cs::DriveMode Mode = cs::DriveMode::torque, class ReferenceFn>
-cs::MechanismRunFigures runQuill(ReferenceFn reference, double duration, std::vector<double> breakpoints) {
-  constexpr int plant_size = Mode == cs::DriveMode::torque ? 12 : 4;
+cs::MechanismCascadeSettings quillSettings() {
   cs::MechanismCascadeSettings s;
   s.method = cs::TensionMethod::improved;  // [10, 100] N around 30 N
+  return s;
+}
+
+// The quill's continuous loop in drive mode Mode on `reference`; with EstimateSize > 0 the
+// laws see the estimate of the continuous observer at the stand's poles (with a tip-force
+// estimate where EstimateSize holds one).
+template <cs::DriveMode Mode = cs::DriveMode::torque, int EstimateSize = 0, class ReferenceFn>
+cs::MechanismRunFigures runQuill(ReferenceFn reference, double duration, std::vector<double> breakpoints) {
+  constexpr int plant_size = Mode == cs::DriveMode::torque ? 12 : 4;
+  const cs::MechanismCascade cascade(cs::quill4(), quillSettings());
   cs::IntegratorOptions o;
   o.rtol = 1e-10;
   o.atol = 1e-13;
-  const cs::Series r = cs::simulateMechanismLoop(
-      cs::MechanismLoop<plant_size, 6, ReferenceFn, Mode>(cs::quill4(), cs::MechanismCascade(cs::quill4(), s), reference),
-      duration,
-      std::move(breakpoints), 1e-3, o);
+  using Loop = cs::MechanismLoop<plant_size, 6, ReferenceFn, Mode, EstimateSize>;
+  const auto loop = [&] {
+    if constexpr (EstimateSize == 0) {
+      return Loop(cs::quill4(), cascade, reference);
+    } else {
+      const cs::MechanismObserverPoles poles = cs::observerPolesFor(cs::quill4(), {}, EstimateSize > plant_size);
+      return Loop(cs::quill4(), cascade, cs::continuousObserverFor(cascade, poles, Mode), reference);
+    }
+  };
+  const cs::Series r = cs::simulateMechanismLoop(loop(), duration, std::move(breakpoints), 1e-3, o);
   return cs::mechanismRunFigures(r, cs::quill4());
 }
 
@@ -113,6 +129,22 @@ TEST(MechanismCascade, QuillTracksACircleAndAMoveWithinTheTensionWindow) {
   for (const auto& [servo, torque] : {std::make_pair(servo_circle, circle), std::make_pair(servo_move, move)}) {
     EXPECT_NEAR(servo.force_min, torque.force_min, 1e-6);
     EXPECT_NEAR(servo.force_max, torque.force_max, 1e-6);
+  }
+  // With a continuous observer of the exact model, started at the rest as the plant, the
+  // estimate's error is not excited: the same tracking and forces, in both modes, with
+  // and without a tip-force estimate.
+  const cs::MechanismRunFigures observed[4] = {runQuill<cs::DriveMode::torque, 12>(cs::FadedCircle{}, 2.0, {}),
+                                               runQuill<cs::DriveMode::torque, 14>(cs::FadedCircle{}, 2.0, {}),
+                                               runQuill<cs::DriveMode::position, 4>(cs::FadedCircle{}, 2.0, {}),
+                                               runQuill<cs::DriveMode::position, 6>(cs::FadedCircle{}, 2.0, {})};
+  for (int k = 0; k < 4; ++k) {
+    const cs::MechanismRunFigures& without = k < 2 ? circle : servo_circle;
+    std::printf("quill circle with the continuous observer (%s mode%s): peak error %.3e m, %.6f..%.6f N\n",
+                k < 2 ? "torque" : "position", k % 2 ? ", tip force" : "", observed[k].peak_error,
+                observed[k].force_min, observed[k].force_max);
+    EXPECT_LT(observed[k].peak_error, k < 2 ? 5e-12 : 2e-13) << k;  // the integrator's, as without
+    EXPECT_NEAR(observed[k].force_min, without.force_min, 1e-6) << k;
+    EXPECT_NEAR(observed[k].force_max, without.force_max, 1e-6) << k;
   }
 }
 
@@ -159,8 +191,7 @@ std::pair<double, double> identityDistance(const cs::MechanismLoopLinearization&
 // quotients' error. At the symmetric rest x and z do not couple at all. So in position
 // mode, where the servos sit at the filter states.
 TEST(MechanismCascade, QuillFollowsItsReferenceInBothDirections) {
-  cs::MechanismCascadeSettings s;
-  s.method = cs::TensionMethod::improved;
+  const cs::MechanismCascadeSettings s = quillSettings();
   const cs::MechanismLoopLinearization lin =
       cs::linearizeMechanismLoop<12, 6>(cs::quill4(), cs::MechanismCascade(cs::quill4(), s));
   const cs::MechanismLoopLinearization servo =
@@ -176,6 +207,26 @@ TEST(MechanismCascade, QuillFollowsItsReferenceInBothDirections) {
   EXPECT_LT(servo_off, 1e-12);
   EXPECT_LT(cs::largestRealPart(lin), 0.0);
   EXPECT_LT(cs::largestRealPart(servo), 0.0);
+  // With a continuous observer of the exact model (a tip-force estimate too) the
+  // reference does not excite the estimate's error: still the identity, and the loop
+  // stable with the observer's poles added.
+  const cs::MechanismCascade cascade(cs::quill4(), s);
+  const auto observer = [&](cs::DriveMode mode) {
+    return cs::continuousObserverFor(cascade, cs::observerPolesFor(cs::quill4(), {}, true), mode);
+  };
+  const cs::MechanismLoopLinearization observed[2] = {
+      cs::linearizeMechanismLoop<12, 6, cs::DriveMode::torque, 14>(cs::quill4(), cascade, observer(cs::DriveMode::torque)),
+      cs::linearizeMechanismLoop<4, 6, cs::DriveMode::position, 6>(cs::quill4(), cascade,
+                                                                   observer(cs::DriveMode::position))};
+  for (int k = 0; k < 2; ++k) {
+    const auto [observed_diagonal, observed_off] = identityDistance(observed[k]);
+    std::printf("  with the continuous observer (%s mode): diagonal within %.2e dB, off-diagonal %.1e; slowest pole "
+                "%.4f 1/s\n", k == 0 ? "torque" : "position", observed_diagonal, observed_off,
+                cs::largestRealPart(observed[k]));
+    EXPECT_LT(observed_diagonal, k == 0 ? 5e-6 : 2e-7) << k;  // as without
+    EXPECT_LT(observed_off, 1e-12) << k;
+    EXPECT_LT(cs::largestRealPart(observed[k]), 0.0) << k;
+  }
 }
 
 // The generic continuous loop in position mode on the paper's stand is the paper's
@@ -225,6 +276,253 @@ TEST(MechanismLoop, InPositionModeOnThePapersStandItIsThePapersLoop) {
   EXPECT_LT(diagonal, 1e-6);  // the difference quotients' error: 2.5e-7 dB measured
 }
 
+// The stand's continuous loop with an observer (control/continuous_loop.hpp) and the
+// generic one at random states on paperStand(): the stand's state mapped into the generic
+// layout (the first mode and the estimate's in the cart's frame), the rates mapped back.
+// Returns the largest difference of an entry over that entry's largest |rate| (the
+// estimate's rates reach 2.8e3 where the injection L e is large).
+template <cs::DriveMode Mode, template <cs::DriveMode> class ObserverOf, int E>
+double againstTheStandsObservedLoop(const cs::ContinuousMechanismObserver& observer, unsigned seed) {
+  constexpr bool torque = Mode == cs::DriveMode::torque;
+  constexpr int NP = torque ? 6 : 2, n = NP + 3 + E;
+  const cs::Parameters<double> p;
+  cs::MechanismCascadeSettings settings;
+  settings.bounds = {0, 1000, 30};  // the paper's laws have no window
+  const cs::RestingReference resting;
+  const auto stand = cs::makeContinuousLoop<Mode, ObserverOf>(p, cs::LoopSettings{}, resting);
+  static_assert(decltype(stand)::size == n);
+  cs::TipReference tr(1);
+  using Loop = cs::MechanismLoop<NP, 3, cs::HeldTipReference, Mode, E>;
+  Loop generic(cs::paperStand(p), cs::MechanismCascade(cs::paperStand(p), settings), observer,
+               cs::HeldTipReference{&tr});
+  const cs::PreloadedRest<double> rest = cs::preloadedRest(p);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  // The entries of the first mode's position and rate in the plant and in the estimate.
+  const int q = torque ? 2 : 0, dq = torque ? 5 : 1, eq = NP + 3 + q, edq = NP + 3 + dq;
+  // On a grid of 2^-40 (m, m/s) the frames' sums and differences are exact, so that both
+  // loops see the same tip: the laws' inverse filter divides the TCP law's demand (up to
+  // 2e4 N m at these states) by r1 bL = 1.31 N s, so one ulp of the tip moves the rates
+  // by up to 1.4e-12 rad/s, far more than their own rounding.
+  const auto grid = [](double v) { return std::ldexp(std::round(std::ldexp(v, 40)), -40); };
+  double worst = 0;
+  Eigen::Matrix<double, n, 1> error = Eigen::Matrix<double, n, 1>::Zero(), scale = error;
+  for (int trial = 0; trial < 200; ++trial) {
+    const cs::ReferenceOf<double> r{grid(1e-3 * U(rng)), grid(0.02 * U(rng)), 0.5 * U(rng), 20 * U(rng)};
+    Eigen::Matrix<double, n, 1> xs, dxs, x, dx;
+    const double perturbation[6] = {0.01, 0.01, 3e-4, 0.5, 0.5, 0.02};  // [rad, rad, m, rad/s, rad/s, m/s]
+    Eigen::Matrix<double, 6, 1> plant = rest.state;
+    for (int k = 0; k < 6; ++k) plant[k] += perturbation[k] * U(rng);
+    if (torque) {
+      xs.template head<6>() = plant;
+    } else {
+      xs << plant[cs::idx::xn], plant[cs::idx::dxn], Eigen::Matrix<double, n - 2, 1>::Zero();
+    }
+    xs.template segment<3>(NP) << rest.state[cs::idx::phi1] + 0.01 * U(rng), rest.state[cs::idx::phi2] + 0.01 * U(rng),
+        1e-6 * U(rng);
+    for (int k = 0; k < NP; ++k) {  // the estimate off the plant by a tenth of the spread
+      const int from = torque ? k : (k == 0 ? cs::idx::xn : cs::idx::dxn);
+      xs[NP + 3 + k] = xs[k] + 0.1 * perturbation[from] * U(rng);
+    }
+    for (int k : {q, dq, eq, edq}) xs[k] = grid(xs[k]);
+    if (E > 2 * (torque ? 3 : 1)) xs[n - 1] = 0.5 * U(rng);  // the tip-force estimate [N]
+    stand.dynamics(stand.model, xs, r, cs::ActuatorInjection<double>{}, dxs);
+    x = xs;
+    x[q] -= r.x, x[dq] -= r.dx, x[eq] -= r.x, x[edq] -= r.dx;
+    tr.x << r.x, tr.dx << r.dx, tr.ddx << r.ddx, tr.dddx << r.dddx;
+    generic.rhs(0.0, x, dx);
+    dx[q] += r.dx, dx[dq] += r.ddx, dx[eq] += r.dx, dx[edq] += r.ddx;
+    for (int k = 0; k < n; ++k) {
+      error[k] = std::max(error[k], std::abs(dx[k] - dxs[k]));
+      scale[k] = std::max(scale[k], std::abs(dxs[k]));
+    }
+  }
+  for (int k = 0; k < n; ++k) worst = std::max(worst, error[k] / scale[k]);
+  return worst;
+}
+
+// The largest |G_generic / G_stand - 1| of the TCP compliance from 0.01 to 200 Hz and at
+// 0 Hz; with a tip-force estimate the integral holds the true tip, G(0) = 0, and the
+// static figure is |G_generic(0)| over the largest |G_stand|.
+double complianceAgainst(const cs::MechanismLoopLinearization& lin, const cs::LinearModel& stand, bool holds_the_tip) {
+  double worst = 0, largest = 0;
+  for (double f : cs::logGrid(0.01, 200.0, 60)) {
+    worst = std::max(worst, std::abs(cs::tcpCompliance(lin, f)(0, 0) / stand.at(f) - 1.0));
+    largest = std::max(largest, std::abs(stand.at(f)));
+  }
+  const std::complex<double> at0 = cs::tcpCompliance(lin, 0.0)(0, 0);
+  return std::max(worst, holds_the_tip ? std::abs(at0) / largest : std::abs(at0 / stand.at(0.0) - 1.0));
+}
+
+// The generic continuous loop with a continuous observer on the paper's stand is the
+// stand's continuous loop with its observer, plain (LuenbergerObserver) and with a
+// tip-force estimate (DisturbanceObserver), in both drive modes: the same gain, the same
+// rates at random states of the plant, the filters and the estimate, and the same TCP
+// compliance (reproduce: stiffness.*.observer, stiffness.*.disturbance_observer).
+TEST(MechanismLoop, WithAContinuousObserverOnThePapersStandItIsThePapersLoop) {
+  using cs::DriveMode;
+  const cs::Parameters<double> p;
+  const cs::Mechanism<double> stand = cs::paperStand(p);
+  cs::MechanismCascadeSettings settings;
+  settings.bounds = {0, 1000, 30};
+  const cs::MechanismCascade cascade(stand, settings);
+  const auto observer = [&](bool force, DriveMode mode) {
+    return cs::continuousObserverFor(cascade, cs::observerPolesFor(stand, {}, force), mode);
+  };
+  const auto gainAgainst = [](const Eigen::MatrixXd& generic, const Eigen::MatrixXd& paper) {
+    return (generic - paper).cwiseAbs().maxCoeff() / paper.cwiseAbs().maxCoeff();
+  };
+  const double gains[4] = {
+      gainAgainst(observer(false, DriveMode::torque).gain(),
+                  cs::placeObserverPoles<cs::LuenbergerObserver<DriveMode::torque>>(p, {}, 30.0)),
+      gainAgainst(observer(true, DriveMode::torque).gain(),
+                  cs::placeObserverPoles<cs::DisturbanceObserver<DriveMode::torque>>(p, {}, 30.0)),
+      gainAgainst(observer(false, DriveMode::position).gain(),
+                  cs::placeObserverPoles<cs::LuenbergerObserver<DriveMode::position>>(p, {}, 30.0)),
+      gainAgainst(observer(true, DriveMode::position).gain(),
+                  cs::placeObserverPoles<cs::DisturbanceObserver<DriveMode::position>>(p, {}, 30.0))};
+  const double rates[4] = {
+      againstTheStandsObservedLoop<DriveMode::torque, cs::LuenbergerObserver, 6>(observer(false, DriveMode::torque), 7),
+      againstTheStandsObservedLoop<DriveMode::torque, cs::DisturbanceObserver, 7>(observer(true, DriveMode::torque), 8),
+      againstTheStandsObservedLoop<DriveMode::position, cs::LuenbergerObserver, 2>(observer(false, DriveMode::position),
+                                                                                  9),
+      againstTheStandsObservedLoop<DriveMode::position, cs::DisturbanceObserver, 3>(observer(true, DriveMode::position),
+                                                                                   10)};
+  const cs::LoopSettings o;
+  const double compliance[4] = {
+      complianceAgainst(cs::linearizeMechanismLoop<6, 3, DriveMode::torque, 6>(stand, cascade,
+                                                                               observer(false, DriveMode::torque)),
+                        cs::complianceModel(cs::Variant::torque_mode, p, o), false),
+      complianceAgainst(cs::linearizeMechanismLoop<6, 3, DriveMode::torque, 7>(stand, cascade,
+                                                                               observer(true, DriveMode::torque)),
+                        cs::complianceModel<cs::DisturbanceObserver>(cs::Variant::torque_mode, p, o), true),
+      complianceAgainst(cs::linearizeMechanismLoop<2, 3, DriveMode::position, 2>(stand, cascade,
+                                                                                 observer(false, DriveMode::position)),
+                        cs::complianceModel(cs::Variant::position_mode, p, o), false),
+      complianceAgainst(cs::linearizeMechanismLoop<2, 3, DriveMode::position, 3>(stand, cascade,
+                                                                                 observer(true, DriveMode::position)),
+                        cs::complianceModel<cs::DisturbanceObserver>(cs::Variant::position_mode, p, o), true)};
+  const char* names[4] = {"torque, plain", "torque, tip force", "position, plain", "position, tip force"};
+  for (int k = 0; k < 4; ++k) {
+    std::printf("continuous observer, %s: gain %.2e, rates %.2e, compliance %.2e relative to the stand's\n", names[k],
+                gains[k], rates[k], compliance[k]);
+    // The same design in another order of arithmetic: up to 4.4e-15 measured.
+    EXPECT_LT(gains[k], 3e-14) << names[k];
+    // The same equations in another order of arithmetic: 2.2e-15 to 2.1e-14 measured.
+    EXPECT_LT(rates[k], 1e-13) << names[k];
+    // The difference quotients' error against the stand's exact linearisation: 2.2e-7
+    // (torque mode) and 2.8e-10 (position mode) measured; 1e-6 as for the loop without an
+    // observer (ThePapersCascadeOnTheModalBeam).
+    EXPECT_LT(compliance[k], 1e-6) << names[k];
+  }
+}
+
+// The largest distance, relative to its own size, of a pole of the loop with the
+// continuous observer from the poles of the loop without it and the observer's error
+// poles (each matched to one).
+template <int P, int F, cs::DriveMode Mode, int E>
+double separationDistance(const cs::Mechanism<double>& plant, const cs::MechanismCascade& cascade, bool force) {
+  const cs::ContinuousMechanismObserver observer =
+      cs::continuousObserverFor(cascade, cs::observerPolesFor(cascade.model(), {}, force), Mode);
+  Eigen::VectorXd T;
+  cs::MechanismCascade(cascade).restFilter(&T);
+  const Eigen::VectorXcd with = cs::linearizeMechanismLoop<P, F, Mode, E>(plant, cascade, observer).A.eigenvalues();
+  const Eigen::VectorXcd without = cs::linearizeMechanismLoop<P, F, Mode>(plant, cascade).A.eigenvalues();
+  const Eigen::VectorXcd error =
+      cs::observerErrorDynamics(cascade.model(), T, 0.0, observer.gain(), Mode).eigenvalues();
+  Eigen::VectorXcd want(without.size() + error.size());
+  want << without, error;
+  EXPECT_EQ(want.size(), with.size());
+  std::vector<bool> used(static_cast<std::size_t>(with.size()), false);
+  double worst = 0;
+  for (Eigen::Index k = 0; k < want.size(); ++k) {
+    Eigen::Index best = -1;
+    for (Eigen::Index j = 0; j < with.size(); ++j)
+      if (!used[static_cast<std::size_t>(j)] && (best < 0 || std::abs(with[j] - want[k]) < std::abs(with[best] - want[k])))
+        best = j;
+    used[static_cast<std::size_t>(best)] = true;
+    worst = std::max(worst, std::abs(with[best] - want[k]) / std::abs(want[k]));
+  }
+  return worst;
+}
+
+// The separation principle, a second method for the loop with an observer: where the
+// observer's model is the plant, the linearised loop in (plant, filters, estimate error)
+// is block triangular, the error's dynamics A - L C alone. So its poles are those of the
+// loop without the observer and the observer's error poles.
+TEST(MechanismLoop, WithAnExactModelTheObserverSeparates) {
+  using cs::DriveMode;
+  const cs::MechanismCascade paper(cs::paperStand()), two(cs::paperStandModal(2)), three(cs::paperStandModal(3));
+  const cs::MechanismCascade quill(cs::quill4(), quillSettings());
+  const std::pair<const char*, double> cases[] = {
+      {"stand, torque", separationDistance<6, 3, DriveMode::torque, 6>(cs::paperStand(), paper, false)},
+      {"stand, torque, tip force", separationDistance<6, 3, DriveMode::torque, 7>(cs::paperStand(), paper, true)},
+      {"stand, position", separationDistance<2, 3, DriveMode::position, 2>(cs::paperStand(), paper, false)},
+      {"stand, position, tip force", separationDistance<2, 3, DriveMode::position, 3>(cs::paperStand(), paper, true)},
+      {"2-mode cantilever, torque", separationDistance<8, 3, DriveMode::torque, 8>(cs::paperStandModal(2), two, false)},
+      {"3-mode cantilever, torque, tip force",
+       separationDistance<10, 3, DriveMode::torque, 11>(cs::paperStandModal(3), three, true)},
+      {"3-mode cantilever, position, tip force",
+       separationDistance<6, 3, DriveMode::position, 7>(cs::paperStandModal(3), three, true)},
+      {"quill, torque", separationDistance<12, 6, DriveMode::torque, 12>(cs::quill4(), quill, false)},
+      {"quill, torque, tip force", separationDistance<12, 6, DriveMode::torque, 14>(cs::quill4(), quill, true)},
+      {"quill, position, tip force", separationDistance<4, 6, DriveMode::position, 6>(cs::quill4(), quill, true)}};
+  for (const auto& [name, distance] : cases) {
+    std::printf("separation, %s: poles within %.2e (relative) of the loop's and the observer's\n", name, distance);
+    // The difference quotients' error (1e-9 of the Jacobian's entries) over the poles'
+    // conditioning: up to 2.7e-8 measured; in torque mode with a tip-force estimate, whose
+    // gain's force rows reach 8e7, 2.9e-6 (stand), 2.6e-5 (three modes), 3.4e-8 (quill).
+    const bool stiff = std::string(name).find("torque, tip force") != std::string::npos;
+    EXPECT_LT(distance, stiff ? 1e-4 : 3e-7) << name;
+  }
+}
+
+// A continuous observer that does not fit its loop, or a gain that does not fit its
+// model, is refused with what it has and what was needed.
+TEST(MechanismLoop, AnObserverThatDoesNotFitNamesItsSizes) {
+  using cs::DriveMode;
+  const cs::Mechanism<double> stand = cs::paperStand();
+  const cs::MechanismCascade cascade(stand);
+  const cs::TipReference r(1);
+  const cs::ContinuousMechanismObserver plain = cs::continuousObserverFor(cascade, cs::observerPolesFor(stand));
+  const std::string wrong_size = messageOf([&] {
+    cs::MechanismLoop<6, 3, cs::HeldTipReference, DriveMode::torque, 7>(stand, cascade, plain, cs::HeldTipReference{&r});
+  });
+  EXPECT_NE(wrong_size.find("its observer (torque mode) estimates 6 states from 3 measured; the cascade's model 'paper "
+                            "stand' has 6 (7 with a tip force per direction)"),
+            std::string::npos)
+      << wrong_size;
+  const cs::ContinuousMechanismObserver servo =
+      cs::continuousObserverFor(cascade, cs::observerPolesFor(stand), DriveMode::position);
+  const std::string wrong_mode = messageOf([&] {
+    cs::MechanismLoop<6, 3, cs::HeldTipReference, DriveMode::torque, 2>(stand, cascade, servo, cs::HeldTipReference{&r});
+  });
+  EXPECT_NE(wrong_mode.find("its observer (position mode) estimates 2 states from 1 measured"), std::string::npos)
+      << wrong_mode;
+  // An observer of the two-mode model under the lumped cascade: its estimate is not the
+  // model the laws see.
+  const cs::Mechanism<double> modal = cs::paperStandModal(2);
+  const cs::ContinuousMechanismObserver modal_observer =
+      cs::continuousObserverFor(cs::MechanismCascade(modal), cs::observerPolesFor(modal));
+  const std::string wrong_model = messageOf([&] {
+    cs::MechanismLoop<8, 3, cs::HeldTipReference, DriveMode::torque, 8>(modal, cascade, modal_observer,
+                                                                        cs::HeldTipReference{&r});
+  });
+  EXPECT_NE(wrong_model.find("estimates 8 states from 3 measured; the cascade's model 'paper stand' has 6"),
+            std::string::npos)
+      << wrong_model;
+  Eigen::VectorXd T;
+  cs::MechanismCascade(stand).restFilter(&T);
+  const std::string gain = messageOf([&] { cs::ContinuousMechanismObserver(stand, T, Eigen::MatrixXd::Zero(6, 2)); });
+  EXPECT_NE(gain.find("the observer gain is 6 x 2, its torque-mode states and measurement need 6 x 3"),
+            std::string::npos)
+      << gain;
+  const std::string period =
+      messageOf([&] { cs::placeMechanismObserverPoles(stand, T, -1e-3, cs::observerPolesFor(stand)); });
+  EXPECT_NE(period.find("sample period must be >= 0 (0: continuous) and finite, got -0.001 s"), std::string::npos)
+      << period;
+}
+
 // Spillover: the paper's cascade, built on the lumped beam, on the uniform cantilever
 // with one, two and three modes, in continuous time. Even one mode differs from the lumped
 // beam (k_1 3 % stiffer, Gamma_1 = 1.566 m_1). Above every mode the tip is inertial: the
@@ -250,6 +548,18 @@ TEST(MechanismCascade, ThePapersCascadeOnTheModalBeam) {
                 std::abs(cs::tcpCompliance(lin, f2)(0, 0)));
     EXPECT_LT(cs::largestRealPart(lin), -2.9) << M;  // stable, the integral's slow pole (-2.91 to -2.95 1/s)
     EXPECT_NEAR(high / asymptote, 1.0, 2e-6) << M;   // the difference quotients' 1e-6
+    // The laws on the estimate of the paper's continuous observer (the lumped model, its
+    // w_xn pair for the TCP): stable on every cantilever too, the same slow pole.
+    const cs::ContinuousMechanismObserver observer = cs::continuousObserverFor(paper, cs::observerPolesFor(cs::paperStand()));
+    const cs::MechanismLoopLinearization observed =
+        M <= 1 ? cs::linearizeMechanismLoop<6, 3, cs::DriveMode::torque, 6>(plant, paper, observer)
+               : M == 2 ? cs::linearizeMechanismLoop<8, 3, cs::DriveMode::torque, 6>(plant, paper, observer)
+                        : cs::linearizeMechanismLoop<10, 3, cs::DriveMode::torque, 6>(plant, paper, observer);
+    std::printf("  with the paper's continuous observer: largest real part %.4f 1/s; |H| at 20 Hz %.4f dB; compliance "
+                "at %.2f Hz %.4e m/N\n",
+                cs::largestRealPart(observed), cs::FrequencyResponse::db(cs::referenceToTcp(observed, 20.0)(0, 0)), f2,
+                std::abs(cs::tcpCompliance(observed, f2)(0, 0)));
+    EXPECT_LT(cs::largestRealPart(observed), -2.9) << M;  // -2.91 to -2.94 1/s measured
     if (M == 0) {
       EXPECT_LT(std::abs(at20), 5e-6);  // the exact model: the identity
       // The TCP compliance equals the stand's own continuous torque loop with ideal

@@ -18,6 +18,7 @@
 
 #include "cablestiff/control/controller.hpp"
 #include "cablestiff/mechanism/cantilever.hpp"
+#include "cablestiff/mechanism/continuous_observer.hpp"
 #include "cablestiff/mechanism/controller.hpp"
 #include "cablestiff/mechanism/presets.hpp"
 #include "cablestiff/mechanism/sampled_loop.hpp"
@@ -57,18 +58,6 @@ struct AtRest {
 
 // The measurement matrix C of an observer over its estimated states, column by column
 // from measure(); a tip-force estimate's columns zero.
-Eigen::MatrixXd measurementMatrix(const cs::MechanismObserver& o) {
-  const int n = static_cast<int>(o.restState().size()), ny = o.measurementSize();
-  const Eigen::VectorXi est = cs::integratedStates(cs::MechanismLayout(o.model()), o.driveMode());
-  Eigen::MatrixXd C = Eigen::MatrixXd::Zero(ny, est.size() + o.tipForce().size());
-  for (Eigen::Index a = 0; a < est.size(); ++a) {
-    Eigen::VectorXd y(ny);
-    o.measure(Eigen::VectorXd::Unit(n, est[a]), y);
-    C.col(a) = y;
-  }
-  return C;
-}
-
 // The one-mode design on the paper's stand is the stand's own: the same Jacobian of the
 // RK4 step (the generic equations in the cart's frame equal the stand's with the cart at
 // rest) through the same decoupled construction.
@@ -92,44 +81,46 @@ TEST(MechanismObserver, OnThePapersStandItIsTheStandsDesign) {
   EXPECT_LT(diff_force, 1e-12);
 }
 
-// The error dynamics (I - L C) Phi have the eigenvalues placed: exp(s Ts) of each pair
-// (and of each tip-force pole), for the decoupled (one mode) and the Sylvester (more
-// modes, or the force) designs, one and two directions, in torque mode (every state
-// estimated) and in position mode (the structure's alone).
+// The error dynamics (observerErrorDynamics) have the eigenvalues placed: sampled, those
+// of (I - L C) Phi at exp(s Ts) of each pair (and of each tip-force pole); continuous
+// (Ts = 0, ContinuousMechanismObserver), those of A - L C at s itself. For the decoupled (one mode)
+// and the Sylvester (more modes, or the force) designs, one and two directions, in torque
+// mode (every state estimated) and in position mode (the structure's alone).
 TEST(MechanismObserver, ErrorPolesAreWhereTheyArePlaced) {
   cs::Mechanism<double> quill_modal = cs::quill4();
   quill_modal.name = "four-cable quill on the 2-mode cantilever";
   for (cs::TipDirection<double>& d : quill_modal.directions) d.modes = cs::cantileverModes(cs::CantileverData{}, 2);
-  const double Ts = 1e-3;
+  for (const double Ts : {1e-3, 0.0})
   for (const cs::DriveMode mode : {cs::DriveMode::torque, cs::DriveMode::position})
   for (const cs::Mechanism<double>& m :
        {cs::paperStand(), cs::paperStandModal(2), cs::paperStandModal(3), cs::quill4(), quill_modal})
     for (bool force : {false, true}) {
-      const bool torque = mode == cs::DriveMode::torque;
-      if (torque && !force && m.modeCount() == 1 && m.cableCount() == 2) continue;  // the stand's own design, above
+      const bool torque = mode == cs::DriveMode::torque, sampled = Ts > 0;
+      // The stand's own designs: OnThePapersStandItIsTheStandsDesign and (continuous)
+      // MechanismLoop.WithAContinuousObserverOnThePapersStandItIsThePapersLoop.
+      if (torque && !force && m.modeCount() == 1 && m.cableCount() == 2) continue;
       const cs::MechanismObserverPoles poles = cs::observerPolesFor(m, {}, force);
       cs::MechanismControllerSettings s = settingsFor(m);
       s.drive_mode = mode;
-      const cs::MechanismController ctl(m, s, poles);
-      const cs::MechanismObserver& o = ctl.observer();
       Eigen::VectorXd T;
-      cs::MechanismCascade(m, settingsFor(m).cascade).restFilter(&T);
-      const Eigen::MatrixXd Phi = cs::observerStepJacobian(m, T, Ts, force, mode);
-      const int n = static_cast<int>(Phi.rows());
-      const Eigen::VectorXcd z =
-          ((Eigen::MatrixXd::Identity(n, n) - o.gain() * measurementMatrix(o)) * Phi).eigenvalues();
+      cs::MechanismCascade(m, s.cascade).restFilter(&T);
+      const Eigen::MatrixXd L = sampled ? cs::MechanismController(m, s, poles).observer().gain()
+                                        : cs::continuousObserverFor(cs::MechanismCascade(m, s.cascade), poles, mode).gain();
+      const Eigen::VectorXcd z = cs::observerErrorDynamics(m, T, Ts, L, mode).eigenvalues();
+      const int n = static_cast<int>(z.size());
+      const auto image = [&](std::complex<double> p) { return sampled ? std::exp(p * Ts) : p; };
       std::vector<std::complex<double>> targets;
       std::vector<double> w;
       if (torque) w.assign(poles.drives.data(), poles.drives.data() + poles.drives.size());
       for (Eigen::Index j = 0; j < poles.directions.size(); ++j) {
         w.push_back(poles.directions[j]);
         for (Eigen::Index k = 0; k < poles.modes.size(); ++k) w.push_back(poles.modes[k]);
-        if (force) targets.push_back(std::exp(-poles.tip_force * Ts));
+        if (force) targets.push_back(image(-poles.tip_force));
       }
       for (double wi : w)  // each pair's conjugates
         for (int sign : {1, -1}) {
-          std::complex<double> s = cs::secondOrderPole(wi, poles.zeta);
-          targets.push_back(std::exp((sign < 0 ? std::conj(s) : s) * Ts));
+          std::complex<double> p = cs::secondOrderPole(wi, poles.zeta);
+          targets.push_back(image(sign < 0 ? std::conj(p) : p));
         }
       ASSERT_EQ(static_cast<int>(targets.size()), n) << m.name;
       std::vector<bool> used(static_cast<std::size_t>(n), false);
@@ -140,14 +131,17 @@ TEST(MechanismObserver, ErrorPolesAreWhereTheyArePlaced) {
           if (!used[static_cast<std::size_t>(k)] && (best < 0 || std::abs(z[k] - target) < std::abs(z[best] - target)))
             best = k;
         used[static_cast<std::size_t>(best)] = true;
-        worst = std::max(worst, std::abs(z[best] - target));
+        // Sampled: the distance of z; continuous: relative to |s|.
+        worst = std::max(worst, std::abs(z[best] - target) / (sampled ? 1.0 : std::abs(target)));
       }
-      std::printf("%s, %s mode%s: observer error poles within %.2e of their images\n", m.name.c_str(),
-                  torque ? "torque" : "position", force ? ", tip force estimated" : "", worst);
-      // Up to 2.1e-10 measured; with the force 1.8e-9 (3 modes) and 3.7e-9 (the quill, whose
-      // two directions place the same poles: a double eigenvalue moves by about the square
-      // root of the rounding it sees).
-      EXPECT_LT(worst, force ? 1e-8 : 1e-9) << m.name;
+      std::printf("%s, %s mode%s, %s: observer error poles within %.2e of their %s\n", m.name.c_str(),
+                  torque ? "torque" : "position", force ? ", tip force estimated" : "",
+                  sampled ? "sampled" : "continuous", worst, sampled ? "images" : "places (relative)");
+      // Sampled: up to 2.1e-10 measured; with the force 1.8e-9 (3 modes) and 3.7e-9 (the
+      // quill, whose two directions place the same poles: a double eigenvalue moves by about
+      // the square root of the rounding it sees). Continuous, relative to |s|: up to 5.3e-10;
+      // with the force 9.4e-9 (3 modes: seven poles in one companion block).
+      EXPECT_LT(worst, force ? (sampled ? 1e-8 : 3e-8) : 1e-9) << m.name;
     }
 }
 

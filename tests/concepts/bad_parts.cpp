@@ -1,11 +1,14 @@
-// Observers, a controller, a recorder, a continuous law and a trajectory that do not model
-// their concept (tests/check_concept_messages.cmake compiles this file once per case and
-// expects the library's message for it).
+// Observers (a stand's and a mechanism loop's), a controller, a recorder, a continuous
+// law and a trajectory that do not model their concept (tests/check_concept_messages.cmake
+// compiles this file once per case and expects the library's message for it).
 #include <cablestiff/control/controller.hpp>
 #if defined(RECORDER_WRONG_ARGUMENT) || defined(NEITHER_CONTROLLER_NOR_LAW)
 #include <cablestiff/sim/closed_loop.hpp>
 #elif defined(LAW_FOR_DOUBLE_ONLY)
 #include <cablestiff/control/continuous_law.hpp>
+#elif defined(MECHANISM_OBSERVER_WITHOUT_RATE)
+#include <cablestiff/mechanism/continuous_loop.hpp>
+#include <cablestiff/mechanism/loop_linearization.hpp>
 #endif
 
 using namespace cablestiff;
@@ -63,6 +66,14 @@ struct BadLaw {  // its rate is not a template on the scalar: the loop could not
   }
   Eigen::Matrix<double, 0, 1> restState() const { return {}; }
 };
+#elif defined(MECHANISM_OBSERVER_WITHOUT_RATE)
+struct BadMechanismObserver {  // the estimate's layout, but no rate(z, y, x, u, dz)
+  int size() const { return 6; }
+  int measurementSize() const { return 3; }
+  DriveMode driveMode() const { return DriveMode::torque; }
+  Eigen::VectorXd restEstimate() const { return Eigen::VectorXd::Zero(6); }
+  void modelState(const Eigen::VectorXd&, Eigen::VectorXd&) const {}
+};
 #endif
 
 int main() {
@@ -75,6 +86,8 @@ int main() {
 #elif defined(NEITHER_CONTROLLER_NOR_LAW)
   Neither part;
   return simulate(Parameters<double>{}, defaultMoves(), part).t.empty() ? 0 : 1;
+#elif defined(MECHANISM_OBSERVER_WITHOUT_RATE)
+  return sizeof(MechanismLoop<6, 3, HeldTipReference, DriveMode::torque, 6, BadMechanismObserver>) > 0 ? 0 : 1;
 #elif defined(NOT_A_TRAJECTORY)
   const BadTrajectory bad;
   const TrajectoryRef view = bad;

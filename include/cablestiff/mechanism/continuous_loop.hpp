@@ -1,16 +1,19 @@
 #pragma once
 /// @file mechanism/continuous_loop.hpp
 /// A mechanism under the generic cascade in continuous time, as a system for the
-/// integrators (docs/mechanisms.md, "The cascade"): the plant's state, then the
-/// cascade's filter state. The cart follows the reference. The controller sees the
-/// drives' angles and rates and, for each direction, what its model holds: with one mode,
-/// the tip's deflection w_j and its rate (the sum of the plant's modal coordinates; on a
-/// plant with more modes, what a spillover study runs); with the plant's M modes, each
-/// modal coordinate and its rate. In position mode the drives are ideal servos at the
-/// filter states (phi_i = phi_id, phi_i' = phi_id', the laws' own rates:
-/// MechanismCascade::seatServos), so the plant's state is the structure's alone
-/// (integratedStates: the modes' positions, then their rates). A loop holds its
-/// workspace: one object serves one thread (copies are independent).
+/// integrators (docs/mechanisms.md, "The cascade"): the plant's state, the cascade's
+/// filter state, then the continuous observer's estimate if the loop has one. The cart
+/// follows the reference. Without an observer the controller sees the drives' angles and
+/// rates and, for each direction, what its model holds: with one mode, the tip's
+/// deflection w_j and its rate (the sum of the plant's modal coordinates; on a plant with
+/// more modes, what a spillover study runs); with the plant's M modes, each modal
+/// coordinate and its rate. With an observer (mechanism/continuous_observer.hpp) the
+/// laws see its estimate, and it sees what a stand measures of the plant. In position
+/// mode the drives are ideal servos at the filter states (phi_i = phi_id,
+/// phi_i' = phi_id', the laws' own rates: MechanismCascade::seatServos), so the plant's
+/// state is the structure's alone (integratedStates: the modes' positions, then their
+/// rates). A loop holds its workspace: one object serves one thread (copies are
+/// independent).
 
 #include <sstream>
 #include <stdexcept>
@@ -18,6 +21,7 @@
 #include <utility>
 
 #include "cablestiff/mechanism/cascade.hpp"
+#include "cablestiff/mechanism/continuous_observer.hpp"
 #include "cablestiff/mechanism/statics.hpp"
 
 namespace cablestiff {
@@ -27,73 +31,72 @@ namespace cablestiff {
 /// @tparam ReferenceFn a tip reference (isTipReference, mechanism/cascade.hpp), evaluated
 ///         from the right inside each interval between its breakpoints
 /// @tparam Mode how the drives are commanded
-template <int PlantSize, int FilterSize, class ReferenceFn, DriveMode Mode = DriveMode::torque>
+/// @tparam EstimateSize the observer's estimate length (0: no observer, the laws see the
+///         plant's state)
+/// @tparam Observer its type (isContinuousMechanismObserver)
+template <int PlantSize, int FilterSize, class ReferenceFn, DriveMode Mode = DriveMode::torque, int EstimateSize = 0,
+          class Observer = ContinuousMechanismObserver>
 class MechanismLoop {
+  struct NoObserver {};
+  using ObserverSlot = std::conditional_t<(EstimateSize > 0), Observer, NoObserver>;
+
  public:
   static constexpr DriveMode mode = Mode;
-  static constexpr int size = PlantSize + FilterSize;
+  static constexpr int size = PlantSize + FilterSize + EstimateSize;
+  static constexpr int estimate = PlantSize + FilterSize;  ///< index of the estimate's first entry
   using State = Eigen::Matrix<double, size, 1>;
   static_assert(isTipReference<ReferenceFn>,
                 "cablestiff: a tip reference is given as reference(t, TipReference& r) or, where it jumps, "
                 "reference(t, Side side, TipReference& r)");
+  static_assert(EstimateSize == 0 || isContinuousMechanismObserver<Observer>,
+                "cablestiff: a mechanism loop's observer needs size(), measurementSize(), driveMode(), "
+                "restEstimate(), modelState(z, x) and rate(z, y, x, u, dz), as ContinuousMechanismObserver's");
 
+  /// The loop without an observer (EstimateSize 0).
   /// @throws std::invalid_argument if the sizes do not match the plant and the cascade,
   ///         or the cascade's model has other cables or directions than the plant.
+  template <int E = EstimateSize, class = std::enable_if_t<E == 0>>
   MechanismLoop(Mechanism<double> plant, MechanismCascade cascade, ReferenceFn reference)
-      : plant_(std::move(plant)),
-        cascade_(std::move(cascade)),
-        reference_(std::move(reference)),
-        data_(plant_),
-        layout_(plant_),
-        model_layout_(cascade_.model()),
-        input_(plant_),
-        r_(plant_.directionCount()),
-        out_(plant_.cableCount(), plant_.directionCount()),
-        seen_(Eigen::VectorXd::Zero(model_layout_.states())),
-        tip_force_(Eigen::VectorXd::Zero(layout_.directions)),
-        plant_states_(integratedStates(layout_, Mode)),
-        full_(Eigen::VectorXd::Zero(layout_.states())),
-        dfull_(full_) {
-    input_.drive_mode = Mode;
-    if (plant_states_.size() != PlantSize || cascade_.filterSize() != FilterSize ||
-        model_layout_.cables != layout_.cables || model_layout_.directions != layout_.directions ||
-        (model_layout_.modes != 1 && model_layout_.modes != layout_.modes)) {
-      std::ostringstream os;
-      os << "cablestiff: MechanismLoop<" << PlantSize << ", " << FilterSize << ">: the plant '" << plant_.name
-         << "' has " << plant_states_.size() << (Mode == DriveMode::torque ? "" : " position-mode")
-         << " states, the cascade " << cascade_.filterSize()
-         << " filter states, for " << model_layout_.cables << " cables, " << model_layout_.directions
-         << " directions and " << model_layout_.modes << " modes against the plant's " << layout_.cables << ", "
-         << layout_.directions << " and " << layout_.modes << " (the cascade's model has one mode or the plant's)";
-      throw std::invalid_argument(os.str());
-    }
-  }
+      : MechanismLoop(std::move(plant), std::move(cascade), ObserverSlot{}, std::move(reference), 0) {}
+  /// The loop with a continuous observer of the cascade's model (continuousObserverFor).
+  /// @throws std::invalid_argument as above, and for an observer of another drive mode,
+  ///         an estimate not EstimateSize long or not the cascade model's (its integrated
+  ///         states, with or without a tip force per direction), or a measurement other
+  ///         than the plant's (measuredOutputs).
+  template <int E = EstimateSize, class = std::enable_if_t<(E > 0)>>
+  MechanismLoop(Mechanism<double> plant, MechanismCascade cascade, Observer observer, ReferenceFn reference)
+      : MechanismLoop(std::move(plant), std::move(cascade), std::move(observer), std::move(reference), 0) {}
 
   /// The plant at the pre-loaded rest of the tensions the cascade's distribution gives a
-  /// zero wrench, the filters at theirs.
+  /// zero wrench, the filters at theirs, the estimate at the observer's rest.
   State restState() {
     Eigen::VectorXd T;
     const Eigen::VectorXd c = cascade_.restFilter(&T);
     const Eigen::VectorXd rest = mechanismRest(plant_, T).state;
     State x;
     for (int k = 0; k < PlantSize; ++k) x[k] = rest[plant_states_[k]];
-    x.template tail<FilterSize>() = c;
+    x.template segment<FilterSize>(PlantSize) = c;
+    if constexpr (EstimateSize > 0) x.template tail<EstimateSize>() = observer_.restEstimate();
     return x;
   }
 
-  /// @throws InfeasibleTensionsAt where no tensions within the bounds give the wrench.
+  /// @throws InfeasibleTensionsAt where no tensions within the bounds give the wrench;
+  ///         std::domain_error where a cable has no geometry (mechanismRhs).
   void rhs(double t, const State& x, State& dxdt) const {
     tipReferenceAt(reference_, t, Side::right, r_);
-    const auto c = x.template tail<FilterSize>();
+    const auto c = x.template segment<FilterSize>(PlantSize);
     for (int k = 0; k < PlantSize; ++k) full_[plant_states_[k]] = x[k];
-    seen(full_);
+    if constexpr (EstimateSize > 0)
+      observer_.modelState(x.template tail<EstimateSize>(), seen_);
+    else
+      seen(full_);
     cascade_.prepare(seen_, r_);
     const bool feasible = Mode == DriveMode::torque || cascade_.seatServos(c, out_);
     if (feasible) cascade_.laws(c, out_, Mode);
     if (!feasible || !out_.feasible)
       throw InfeasibleTensionsAt(t, infeasibleTensions(out_.wrench, cascade_.settings().bounds));
+    const Eigen::VectorXd& at = cascade_.preparedState();  // what the laws saw (the model's layout)
     if constexpr (Mode == DriveMode::position) {  // the plant's servos where the laws saw them
-      const Eigen::VectorXd& at = cascade_.preparedState();  // the model's layout
       const int N = layout_.cables;
       placeServos(layout_, at.segment(model_layout_.drive(0), N), at.segment(model_layout_.rate(model_layout_.drive(0)), N),
                   full_);
@@ -105,9 +108,12 @@ class MechanismLoop {
     input_.cart_acceleration = r_.ddx;
     mechanismRhs(plant_, data_, full_, input_, dfull_);
     for (int k = 0; k < PlantSize; ++k) dxdt[k] = dfull_[plant_states_[k]];
-    dxdt.template tail<FilterSize>() = out_.rates;
+    dxdt.template segment<FilterSize>(PlantSize) = out_.rates;
+    if constexpr (EstimateSize > 0) {
+      measuredOutputs(layout_, full_, y_, Mode);
+      observer_.rate(x.template tail<EstimateSize>(), y_, at, input_, dxdt.template tail<EstimateSize>());
+    }
   }
-
 
   /// The external force on the tip along each direction [N] (zero unless set): a
   /// disturbance the controller does not know of.
@@ -122,11 +128,63 @@ class MechanismLoop {
     tipReferenceAt(reference_, t, Side::right, r_);
     return r_;
   }
+  /// The observer (EstimateSize > 0).
+  template <int E = EstimateSize, class = std::enable_if_t<(E > 0)>>
+  const Observer& observer() const {
+    return observer_;
+  }
 
  private:
-  /// What the controller sees of the plant's state x (MechanismLayout): the drives, and per
-  /// direction either every modal coordinate and its rate (a model with the plant's modes)
-  /// or, for a one-mode model, the TCP deflection sum_n q_n and its rate.
+  MechanismLoop(Mechanism<double> plant, MechanismCascade cascade, ObserverSlot observer, ReferenceFn reference, int)
+      : plant_(std::move(plant)),
+        cascade_(std::move(cascade)),
+        observer_(std::move(observer)),
+        reference_(std::move(reference)),
+        data_(plant_),
+        layout_(plant_),
+        model_layout_(cascade_.model()),
+        input_(plant_),
+        r_(plant_.directionCount()),
+        out_(plant_.cableCount(), plant_.directionCount()),
+        seen_(Eigen::VectorXd::Zero(model_layout_.states())),
+        tip_force_(Eigen::VectorXd::Zero(layout_.directions)),
+        plant_states_(integratedStates(layout_, Mode)),
+        full_(Eigen::VectorXd::Zero(layout_.states())),
+        dfull_(full_),
+        y_(Eigen::VectorXd::Zero((Mode == DriveMode::torque ? layout_.cables : 0) + layout_.directions)) {
+    input_.drive_mode = Mode;
+    if (plant_states_.size() != PlantSize || cascade_.filterSize() != FilterSize ||
+        model_layout_.cables != layout_.cables || model_layout_.directions != layout_.directions ||
+        (model_layout_.modes != 1 && model_layout_.modes != layout_.modes)) {
+      std::ostringstream os;
+      os << "cablestiff: MechanismLoop<" << PlantSize << ", " << FilterSize << ">: the plant '" << plant_.name
+         << "' has " << plant_states_.size() << (Mode == DriveMode::torque ? "" : " position-mode")
+         << " states, the cascade " << cascade_.filterSize()
+         << " filter states, for " << model_layout_.cables << " cables, " << model_layout_.directions
+         << " directions and " << model_layout_.modes << " modes against the plant's " << layout_.cables << ", "
+         << layout_.directions << " and " << layout_.modes << " (the cascade's model has one mode or the plant's)";
+      throw std::invalid_argument(os.str());
+    }
+    if constexpr (EstimateSize > 0) {
+      const Eigen::Index ne = integratedStates(model_layout_, Mode).size(), d = layout_.directions;
+      if (observer_.driveMode() != Mode || observer_.size() != EstimateSize ||
+          (EstimateSize != ne && EstimateSize != ne + d) || observer_.measurementSize() != y_.size() ||
+          observer_.restEstimate().size() != EstimateSize) {
+        std::ostringstream os;
+        os << "cablestiff: MechanismLoop<" << PlantSize << ", " << FilterSize << ", " << driveModeName(Mode) << ", "
+           << EstimateSize << ">: its observer (" << driveModeName(observer_.driveMode()) << " mode) estimates "
+           << observer_.size() << " states from " << observer_.measurementSize() << " measured; the cascade's model '"
+           << cascade_.model().name << "' has " << ne << " (" << ne + d
+           << " with a tip force per direction), the plant '" << plant_.name << "' gives " << y_.size();
+        throw std::invalid_argument(os.str());
+      }
+    }
+  }
+
+  /// What the controller sees of the plant's state x (MechanismLayout) without an
+  /// observer: the drives, and per direction either every modal coordinate and its rate
+  /// (a model with the plant's modes) or, for a one-mode model, the TCP deflection
+  /// sum_n q_n and its rate.
   void seen(const Eigen::VectorXd& x) const {
     for (int i = 0; i < layout_.cables; ++i) {
       seen_[model_layout_.drive(i)] = x[layout_.drive(i)];
@@ -148,6 +206,7 @@ class MechanismLoop {
 
   Mechanism<double> plant_;
   mutable MechanismCascade cascade_;
+  ObserverSlot observer_;
   ReferenceFn reference_;
   mutable MechanismData<double> data_;
   MechanismLayout layout_, model_layout_;
@@ -158,6 +217,7 @@ class MechanismLoop {
   Eigen::VectorXd tip_force_;
   Eigen::VectorXi plant_states_;  // the entries of MechanismLayout the loop's plant state holds
   mutable Eigen::VectorXd full_, dfull_;  // the plant's state in MechanismLayout, its rate
+  mutable Eigen::VectorXd y_;             // what the observer measures of the plant
 };
 
 }  // namespace cablestiff

@@ -10,6 +10,8 @@
 /// s = j 2 pi f:
 ///   reference to TCP   H(s) = I + C (sI - A)^-1 (B_0 + s B_1 + s^2 B_2 + s^3 B_3),
 ///   TCP compliance     G(s) = C (sI - A)^-1 B_f [m/N].
+/// The state is the loop's: the plant's, the filters', and a continuous observer's
+/// estimate where the laws see one.
 
 #include <complex>
 #include <vector>
@@ -34,17 +36,15 @@ struct MechanismLoopLinearization {
   Eigen::MatrixXd C;                 ///< d x n: the TCP's deflection from the cart
 };
 
-/// Linearises plant + cascade at the rest of the cascade's distribution.
-/// @tparam PlantSize, FilterSize, Mode as MechanismLoop.
-template <int PlantSize, int FilterSize, DriveMode Mode = DriveMode::torque>
-MechanismLoopLinearization linearizeMechanismLoop(const Mechanism<double>& plant, const MechanismCascade& cascade) {
-  using Loop = MechanismLoop<PlantSize, FilterSize, HeldTipReference, Mode>;
+namespace detail {
+/// The linearisation of `loop` (a MechanismLoop on the reference `r`, held at zero) at
+/// its rest.
+template <class Loop>
+MechanismLoopLinearization linearizeLoop(Loop& loop, TipReference& r, int plant_size) {
   using State = typename Loop::State;
   constexpr int n = Loop::size;
-  const MechanismLayout l(plant);
+  const MechanismLayout l(loop.plant());
   const int d = l.directions;
-  TipReference r(d);
-  Loop loop(plant, cascade, HeldTipReference{&r});
   const State x0 = loop.restState();
   auto f = [&](const State& x) {
     State dx;
@@ -85,10 +85,32 @@ MechanismLoopLinearization linearizeMechanismLoop(const Mechanism<double>& plant
     lin.B_force.col(j) = (fp - fm) / (2 * h);
   }
   lin.C = Eigen::MatrixXd::Zero(d, n);
-  const Eigen::VectorXi states = integratedStates(l, Mode);
-  for (int k = 0; k < PlantSize; ++k)
+  const Eigen::VectorXi states = integratedStates(l, Loop::mode);
+  for (int k = 0; k < plant_size; ++k)
     if (states[k] >= l.cables && states[k] < l.positions()) lin.C((states[k] - l.cables) / l.modes, k) = 1.0;
   return lin;
+}
+}  // namespace detail
+
+/// Linearises plant + cascade at the rest of the cascade's distribution.
+/// @tparam PlantSize, FilterSize, Mode as MechanismLoop.
+template <int PlantSize, int FilterSize, DriveMode Mode = DriveMode::torque>
+MechanismLoopLinearization linearizeMechanismLoop(const Mechanism<double>& plant, const MechanismCascade& cascade) {
+  TipReference r(plant.directionCount());
+  MechanismLoop<PlantSize, FilterSize, HeldTipReference, Mode> loop(plant, cascade, HeldTipReference{&r});
+  return detail::linearizeLoop(loop, r, PlantSize);
+}
+
+/// The same with the laws on the estimate of a continuous observer (the loop's state then
+/// ends in the estimate, at the observer's rest).
+/// @tparam PlantSize, FilterSize, Mode, EstimateSize as MechanismLoop.
+template <int PlantSize, int FilterSize, DriveMode Mode, int EstimateSize, class Observer>
+MechanismLoopLinearization linearizeMechanismLoop(const Mechanism<double>& plant, const MechanismCascade& cascade,
+                                                  const Observer& observer) {
+  TipReference r(plant.directionCount());
+  MechanismLoop<PlantSize, FilterSize, HeldTipReference, Mode, EstimateSize, Observer> loop(plant, cascade, observer,
+                                                                                           HeldTipReference{&r});
+  return detail::linearizeLoop(loop, r, PlantSize);
 }
 
 /// H(j 2 pi f), reference to TCP, d x d.

@@ -31,18 +31,33 @@ inline void requireObserverPole(const std::string& part, double w) {
   }
 }
 
-inline void requireObserverSamplePeriod(double Ts) {
-  if (!std::isfinite(Ts) || !(Ts > 0)) {
+/// A sample period Ts [s]: positive and finite, or with `continuous` also 0.
+inline void requireObserverSamplePeriod(double Ts, bool continuous = false) {
+  if (!std::isfinite(Ts) || !(Ts > 0 || (continuous && Ts == 0))) {
     std::ostringstream os;
-    os << "cablestiff: the mechanism observer's sample period must be positive and finite, got " << Ts << " s";
+    os << "cablestiff: the mechanism observer's sample period must be "
+       << (continuous ? ">= 0 (0: continuous)" : "positive") << " and finite, got " << Ts << " s";
     throw std::invalid_argument(os.str());
   }
 }
 
-/// (a, b) of z^2 - a z + b, the images exp(s Ts) of s^2 + 2 zeta w s + w^2.
-inline std::pair<double, double> sampledPair(double w, double zeta, double Ts) {
-  const std::complex<double> z = std::exp(secondOrderPole(w, zeta) * Ts);
-  return {2 * z.real(), std::norm(z)};
+CABLESTIFF_INLINE void requireObserverGain(const Mechanism<double>& model, const Eigen::MatrixXd& L, DriveMode mode) {
+  const MechanismLayout l(model);
+  const Eigen::Index ne = integratedStates(l, mode).size(), d = l.directions;
+  const Eigen::Index ny = (mode == DriveMode::torque ? l.cables : 0) + d;
+  if ((L.rows() != ne && L.rows() != ne + d) || L.cols() != ny) {
+    std::ostringstream os;
+    os << "cablestiff: mechanism '" << model.name << "': the observer gain is " << L.rows() << " x " << L.cols()
+       << ", its " << driveModeName(mode) << "-mode states and measurement need " << ne << " x " << ny << " ("
+       << ne + d << " x " << ny << " with a tip-force estimate)";
+    throw std::invalid_argument(os.str());
+  }
+  for (Eigen::Index i = 0; i < L.size(); ++i)
+    if (!std::isfinite(L(i))) {
+      std::ostringstream os;
+      os << "cablestiff: mechanism '" << model.name << "': observer gain entry " << i << " is not finite: " << L(i);
+      throw std::invalid_argument(os.str());
+    }
 }
 
 }  // namespace detail
@@ -74,22 +89,10 @@ CABLESTIFF_INLINE MechanismObserver::MechanismObserver(Mechanism<double> model, 
       rest_(mechanismRest(model_, rest_tensions)),
       L_(std::move(L)) {
   detail::requireObserverSamplePeriod(Ts_);
-  const int n = data_.layout.states(), ny = measurementSize(), d = data_.layout.directions;
+  detail::requireObserverGain(model_, L_, mode_);
+  const int n = data_.layout.states(), ny = measurementSize();
   const Eigen::VectorXi estimated = integratedStates(data_.layout, mode_);
   const int ne = static_cast<int>(estimated.size());
-  if ((L_.rows() != ne && L_.rows() != ne + d) || L_.cols() != ny) {
-    std::ostringstream os;
-    os << "cablestiff: mechanism '" << model_.name << "': the observer gain is " << L_.rows() << " x " << L_.cols()
-       << ", its " << driveModeName(mode_) << "-mode states and measurement need "
-       << ne << " x " << ny << " (" << ne + d << " x " << ny << " with a tip-force estimate)";
-    throw std::invalid_argument(os.str());
-  }
-  for (Eigen::Index i = 0; i < L_.size(); ++i)
-    if (!std::isfinite(L_(i))) {
-      std::ostringstream os;
-      os << "cablestiff: mechanism '" << model_.name << "': observer gain entry " << i << " is not finite: " << L_(i);
-      throw std::invalid_argument(os.str());
-    }
   x_ = rest_.state;
   f_ = Eigen::VectorXd::Zero(L_.rows() - ne);
   rows_.resize(L_.rows());
@@ -192,10 +195,10 @@ CABLESTIFF_INLINE bool MechanismObserver::step(const Eigen::Ref<const Eigen::Vec
   return true;
 }
 
-CABLESTIFF_INLINE Eigen::MatrixXd observerStepJacobian(const Mechanism<double>& model,
-                                                       const Eigen::VectorXd& rest_tensions, double sample_period,
-                                                       bool tip_force, DriveMode mode) {
-  detail::requireObserverSamplePeriod(sample_period);
+CABLESTIFF_INLINE Eigen::MatrixXd observerJacobian(const Mechanism<double>& model, const Eigen::VectorXd& rest_tensions,
+                                                   double sample_period, bool tip_force, DriveMode mode) {
+  detail::requireObserverSamplePeriod(sample_period, true);
+  const bool sampled = sample_period > 0;
   using AD = JacobianScalar;
   const MechanismRest<double> rest = mechanismRest(model, rest_tensions);
   const Mechanism<AD> ma = model.cast<AD>();
@@ -208,7 +211,9 @@ CABLESTIFF_INLINE Eigen::MatrixXd observerStepJacobian(const Mechanism<double>& 
   const int nf = tip_force ? data.layout.directions : 0, na = ne + nf;
   DynamicVector<AD> k[5], out(n);
   for (DynamicVector<AD>& v : k) v.resize(n);
-  Eigen::MatrixXd J = Eigen::MatrixXd::Identity(na, na);  // the force's rows: constant
+  // The force's rows: constant (f' = 0).
+  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(na, na);
+  if (sampled) J.setIdentity();
   for (int first = 0; first < na; first += jacobianChunk) {
     const auto seed = [&](int i, double v) { return i >= first && i < first + jacobianChunk ? AD::variable(v, i - first) : AD(v); };
     DynamicVector<AD> xa = rest.state.cast<AD>();  // the servos (position mode) at rest
@@ -216,13 +221,40 @@ CABLESTIFF_INLINE Eigen::MatrixXd observerStepJacobian(const Mechanism<double>& 
     MechanismInput<AD> ua[3] = {u.cast<AD>(), u.cast<AD>(), u.cast<AD>()};
     for (MechanismInput<AD>& v : ua)
       for (int j = 0; j < nf; ++j) v.tip_force[j] = seed(ne + j, 0.0);
-    if (!mechanismRk4Step(ma, data, ua, xa, sample_period, k, out))
-      throw std::invalid_argument("cablestiff: mechanism '" + model.name +
-                                  "': the cables do not reach within one step from the rest");
+    if (sampled ? !mechanismRk4Step(ma, data, ua, xa, sample_period, k, out)
+                : !reachingMechanismRhs(ma, data, xa, ua[0], out))
+      throw std::invalid_argument("cablestiff: mechanism '" + model.name + "': the cables do not reach " +
+                                  (sampled ? "within one step from the rest" : "at the rest"));
     for (int j = first; j < std::min(na, first + jacobianChunk); ++j)
       for (int a = 0; a < ne; ++a) J(a, j) = out[est[a]].derivatives()[j - first];
   }
   return J;
+}
+
+CABLESTIFF_INLINE Eigen::MatrixXd observerMeasurementMatrix(const Mechanism<double>& model, bool tip_force,
+                                                            DriveMode mode) {
+  const MechanismLayout l(model);
+  const Eigen::VectorXi est = integratedStates(l, mode);
+  const Eigen::Index ny = (mode == DriveMode::torque ? l.cables : 0) + l.directions;
+  Eigen::MatrixXd C = Eigen::MatrixXd::Zero(ny, est.size() + (tip_force ? l.directions : 0));
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(l.states());
+  for (Eigen::Index a = 0; a < est.size(); ++a) {
+    x[est[a]] = 1;
+    measuredOutputs(l, x, C.col(a), mode);
+    x[est[a]] = 0;
+  }
+  return C;
+}
+
+CABLESTIFF_INLINE Eigen::MatrixXd observerErrorDynamics(const Mechanism<double>& model,
+                                                        const Eigen::VectorXd& rest_tensions, double sample_period,
+                                                        const Eigen::MatrixXd& L, DriveMode mode) {
+  detail::requireObserverGain(model, L, mode);
+  const bool force = L.rows() > integratedStates(MechanismLayout(model), mode).size();
+  const Eigen::MatrixXd J = observerJacobian(model, rest_tensions, sample_period, force, mode);
+  const Eigen::MatrixXd LC = L * observerMeasurementMatrix(model, force, mode);
+  if (sample_period > 0) return (Eigen::MatrixXd::Identity(J.rows(), J.cols()) - LC) * J;
+  return J - LC;
 }
 
 CABLESTIFF_INLINE Eigen::MatrixXd placeMechanismObserverPoles(const Mechanism<double>& model,
@@ -256,12 +288,21 @@ CABLESTIFF_INLINE Eigen::MatrixXd placeMechanismObserverPoles(const Mechanism<do
   }
   const bool force = poles.tip_force != 0.0;
   if (force) detail::requireObserverPole("the tip force", poles.tip_force);
-  const Eigen::MatrixXd Phi = observerStepJacobian(model, rest_tensions, sample_period, force, mode);
+  const bool sampled = sample_period > 0;  // Phi: the one-step map's Jacobian, or A (continuous)
+  const Eigen::MatrixXd Phi = observerJacobian(model, rest_tensions, sample_period, force, mode);
   if (M == 1 && !force) {
     Eigen::VectorXd w(Nq + d);
     w << poles.drives.head(Nq), poles.directions;
-    return sampledDecoupledObserverGain(Phi, w, poles.zeta, sample_period);
+    return sampled ? sampledDecoupledObserverGain(Phi, w, poles.zeta, sample_period)
+                   : decoupledObserverGain(Phi, w, poles.zeta);
   }
+  // Each pole's image: exp(s Ts) sampled; continuous s itself, in time scaled by w0.
+  const double w0 = sampled ? 1.0 : poles.directions[0];
+  const auto image = [&](std::complex<double> s) { return sampled ? std::exp(s * sample_period) : s / w0; };
+  const auto pair = [&](double w) {  // (b, -a, 1) of z^2 - a z + b at the images of s^2 + 2 zeta w s + w^2
+    const std::complex<double> z = image(secondOrderPole(w, poles.zeta));
+    return Eigen::Vector3d(std::norm(z), -2 * z.real(), 1);
+  };
   // The estimated states' positions: the drives' (torque mode), then the modes'; a layout
   // position p (>= the first estimated) sits at p - first, its rate `count` further on.
   const int first = torque ? 0 : N, count = l.positions() - first, ne = 2 * count;
@@ -271,8 +312,7 @@ CABLESTIFF_INLINE Eigen::MatrixXd placeMechanismObserverPoles(const Mechanism<do
   Eigen::MatrixXd poly = Eigen::MatrixXd::Zero(Nq + d, width);
   Eigen::VectorXi degree(Nq + d);
   for (int i = 0; i < Nq; ++i) {
-    const auto [a, b] = detail::sampledPair(poles.drives[i], poles.zeta, sample_period);
-    poly.row(i).head<2>() << b, -a;
+    poly.row(i).head<2>() = pair(poles.drives[i]).head<2>().transpose();
     degree[i] = 2;
   }
   for (int j = 0; j < d; ++j) {
@@ -286,12 +326,8 @@ CABLESTIFF_INLINE Eigen::MatrixXd placeMechanismObserverPoles(const Mechanism<do
       c = next;
       deg += static_cast<int>(factor.size()) - 1;
     };
-    for (int m = 0; m < M; ++m) {
-      const auto [a, b] = detail::sampledPair(m == 0 ? poles.directions[j] : poles.modes[m - 1], poles.zeta,
-                                              sample_period);
-      times(Eigen::Vector3d(b, -a, 1));
-    }
-    if (force) times(Eigen::Vector2d(-std::exp(-poles.tip_force * sample_period), 1));
+    for (int m = 0; m < M; ++m) times(pair(m == 0 ? poles.directions[j] : poles.modes[m - 1]));
+    if (force) times(Eigen::Vector2d(-image(-poles.tip_force).real(), 1));
     poly.row(Nq + j) = c.head(width).transpose();
     degree[Nq + j] = width;
   }
@@ -314,9 +350,9 @@ CABLESTIFF_INLINE Eigen::MatrixXd placeMechanismObserverPoles(const Mechanism<do
     }
     if (force) scale[ne + j] = inverse_mass / (poles.directions[j] * poles.directions[j]);
   }
-  const Eigen::MatrixXd scaled = scale.asDiagonal() * Phi * scale.cwiseInverse().asDiagonal();
-  const Eigen::MatrixXd Lt = scale.cwiseInverse().asDiagonal() * luenbergerObserverGain(scaled, C, F, G);
-  return detail::solve(Eigen::FullPivLU<Eigen::MatrixXd>(Phi), Lt);
+  const Eigen::MatrixXd scaled = scale.asDiagonal() * Phi * scale.cwiseInverse().asDiagonal() / w0;
+  const Eigen::MatrixXd Lt = w0 * (scale.cwiseInverse().asDiagonal() * luenbergerObserverGain(scaled, C, F, G));
+  return sampled ? detail::solve(Eigen::FullPivLU<Eigen::MatrixXd>(Phi), Lt) : Lt;
 }
 
 }  // namespace cablestiff

@@ -84,6 +84,14 @@ struct MechanismIntervalInputs {
   }
 };
 
+namespace detail {
+/// A gain of the right shape for an observer of `model` in drive mode `mode` (the
+/// estimated states, and d more rows with a tip-force estimate; a column per measured
+/// entry), every entry finite.
+/// @throws std::invalid_argument naming the shape wanted or the entry
+CABLESTIFF_INLINE void requireObserverGain(const Mechanism<double>& model, const Eigen::MatrixXd& L, DriveMode mode);
+}  // namespace detail
+
 /// The sampled observer. step() and predict() allocate nothing and throw nothing.
 class MechanismObserver {
  public:
@@ -155,20 +163,39 @@ class MechanismObserver {
   Eigen::VectorXd k_[5];
 };
 
-/// The Jacobian of the observer's one-step map (one RK4 step over Ts under the holding
-/// currents, or with the servos at rest, the cart at 0) at the rest under
-/// `rest_tensions`, in the estimated states (integratedStates), exact by automatic
-/// differentiation; with `tip_force`, with a constant tip force per direction appended
-/// (zero at the rest).
-CABLESTIFF_INLINE Eigen::MatrixXd observerStepJacobian(const Mechanism<double>& model,
-                                                       const Eigen::VectorXd& rest_tensions, double sample_period,
-                                                       bool tip_force = false, DriveMode mode = DriveMode::torque);
+/// The Jacobian of the observer's model at the rest under `rest_tensions`, in the
+/// estimated states (integratedStates), exact by automatic differentiation: of the
+/// one-step map (one RK4 step over Ts under the holding currents, or with the servos at
+/// rest, the cart at 0) for a sample period Ts > 0, of M1-M4 themselves for Ts = 0 (the
+/// continuous observer's); with `tip_force`, with a constant tip force per direction
+/// appended (zero at the rest).
+CABLESTIFF_INLINE Eigen::MatrixXd observerJacobian(const Mechanism<double>& model, const Eigen::VectorXd& rest_tensions,
+                                                   double sample_period, bool tip_force = false,
+                                                   DriveMode mode = DriveMode::torque);
 
-/// The current estimator's gain that places the error poles of MechanismObserver at
-/// `poles` (the file's comment), designed at the rest under `rest_tensions`.
+/// C of y = C z for the estimate z (the estimated states, integratedStates, then with
+/// `tip_force` a force per direction, not measured): what a stand measures (measuredOutputs).
+CABLESTIFF_INLINE Eigen::MatrixXd observerMeasurementMatrix(const Mechanism<double>& model, bool tip_force = false,
+                                                            DriveMode mode = DriveMode::torque);
+
+/// The observer's error dynamics linearised at the rest under `rest_tensions` for the
+/// gain L (with a tip-force estimate where L has its rows): (I - L C) Phi for a sample
+/// period Ts > 0 (the current estimator), A - L C for Ts = 0; their eigenvalues are the
+/// error poles.
+/// @throws std::invalid_argument for a gain of the wrong shape or a bad sample period.
+CABLESTIFF_INLINE Eigen::MatrixXd observerErrorDynamics(const Mechanism<double>& model,
+                                                        const Eigen::VectorXd& rest_tensions, double sample_period,
+                                                        const Eigen::MatrixXd& L, DriveMode mode = DriveMode::torque);
+
+/// The gain that places the observer's error poles at `poles` (the file's comment),
+/// designed at the rest under `rest_tensions`: the current estimator's of
+/// MechanismObserver for a sample period Ts > 0; for Ts = 0 the continuous observer's
+/// (mechanism/continuous_observer.hpp), each pair at s^2 + 2 zeta w s + w^2 itself and the
+/// force at s = -w, the Sylvester design then also in time scaled by the first
+/// direction's w.
 /// @throws std::invalid_argument for pole vectors of the wrong length, a pole frequency
-///         that is not positive and finite, zeta outside [0, 1), a bad sample period, or
-///         poles the state is not observable with.
+///         that is not positive and finite, zeta outside [0, 1), a sample period that is
+///         negative or not finite, or poles the state is not observable with.
 CABLESTIFF_INLINE Eigen::MatrixXd placeMechanismObserverPoles(const Mechanism<double>& model,
                                                               const Eigen::VectorXd& rest_tensions,
                                                               double sample_period,

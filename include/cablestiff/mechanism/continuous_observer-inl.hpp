@@ -1,0 +1,65 @@
+#pragma once
+/// @file mechanism/continuous_observer-inl.hpp
+/// The definitions of mechanism/continuous_observer.hpp: included by that header for
+/// header-only use, compiled once into cablestiff::compiled otherwise (compiled.hpp).
+
+#include <utility>
+
+#include <Eigen/Core>
+
+#include "cablestiff/mechanism/continuous_observer.hpp"
+#include "cablestiff/mechanism/statics.hpp"
+
+namespace cablestiff {
+
+CABLESTIFF_INLINE ContinuousMechanismObserver::ContinuousMechanismObserver(Mechanism<double> model,
+                                                                           const Eigen::VectorXd& rest_tensions,
+                                                                           Eigen::MatrixXd L, DriveMode mode)
+    : model_(std::move(model)), mode_(mode), L_(std::move(L)), data_(model_), input_(model_) {
+  const MechanismRest<double> rest = mechanismRest(model_, rest_tensions);
+  detail::requireObserverGain(model_, L_, mode_);
+  estimated_ = integratedStates(data_.layout, mode_);
+  rest_estimate_ = Eigen::VectorXd::Zero(L_.rows());
+  for (Eigen::Index a = 0; a < estimated_.size(); ++a) rest_estimate_[a] = rest.state[estimated_[a]];
+  input_.drive_mode = mode_;
+  dx_ = Eigen::VectorXd::Zero(data_.layout.states());
+  e_ = Eigen::VectorXd::Zero(L_.cols());
+}
+
+CABLESTIFF_INLINE ContinuousMechanismObserver::ContinuousMechanismObserver(Mechanism<double> model,
+                                                                           const Eigen::VectorXd& rest_tensions,
+                                                                           const MechanismObserverPoles& poles,
+                                                                           DriveMode mode)
+    : ContinuousMechanismObserver(model, rest_tensions,
+                                  placeMechanismObserverPoles(model, rest_tensions, 0.0, poles, mode), mode) {}
+
+CABLESTIFF_INLINE void ContinuousMechanismObserver::rate(const Eigen::Ref<const Eigen::VectorXd>& z,
+                                                         const Eigen::Ref<const Eigen::VectorXd>& y,
+                                                         const Eigen::Ref<const Eigen::VectorXd>& x,
+                                                         const MechanismInput<double>& u,
+                                                         Eigen::Ref<Eigen::VectorXd> dz) const {
+  const MechanismLayout& l = data_.layout;
+  const Eigen::Index ne = estimated_.size();
+  input_.currents = u.currents;
+  input_.cart = u.cart, input_.cart_rate = u.cart_rate, input_.cart_acceleration = u.cart_acceleration;
+  tipForce(z, input_.tip_force);
+  mechanismRhs(model_, data_, x, input_, dx_);
+  measuredOutputs(l, x, e_, mode_);
+  for (Eigen::Index j = 0; j < e_.size(); ++j) e_[j] = y[j] - e_[j];
+  // z' = f + L e, each row summed in the order of the stand's observer; f' = 0.
+  for (Eigen::Index r = 0; r < L_.rows(); ++r) {
+    double s = L_(r, 0) * e_[0];
+    for (Eigen::Index j = 1; j < e_.size(); ++j) s += L_(r, j) * e_[j];
+    dz[r] = (r < ne ? dx_[estimated_[r]] : 0.0) + s;
+  }
+}
+
+CABLESTIFF_INLINE ContinuousMechanismObserver continuousObserverFor(MechanismCascade cascade,
+                                                                    const MechanismObserverPoles& poles,
+                                                                    DriveMode mode) {
+  Eigen::VectorXd T;
+  cascade.restFilter(&T);
+  return ContinuousMechanismObserver(cascade.model(), T, poles, mode);
+}
+
+}  // namespace cablestiff
