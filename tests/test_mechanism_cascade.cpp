@@ -417,6 +417,45 @@ TEST(MechanismLoop, WithAContinuousObserverOnThePapersStandItIsThePapersLoop) {
   }
 }
 
+// The generic continuous loop with the continuous observer on paperStand() along the
+// paper's default moves gives the paper pipeline's continuous tracking figures (simulate
+// with o.continuous: the stand's continuous loop and observer under SUNDIALS), as the
+// frozen summary (tests/data/summary_paper_stand.json) holds them. The generic runs at
+// rtol 1e-12; the frozen figures carry the stand's default integrator, 1.2e-10 m from
+// its rtol 1e-12 run (test_scenarios.cpp), and the bounds are four times that, as
+// there. With the exact model the estimate's error is not excited: the run with the
+// observer is the run without it.
+TEST(MechanismLoop, TheGenericContinuousLoopGivesThePapersTrackingFigures) {
+  using cs::DriveMode;
+  const cs::Mechanism<double> stand = cs::paperStand();
+  cs::MechanismCascadeSettings settings;
+  settings.bounds = {0, 1000, 30};  // the paper's laws have no window
+  const cs::MechanismCascade cascade(stand, settings);
+  const cs::MovesAlong moves{cs::defaultMoves(), Eigen::VectorXd::Ones(1)};
+  cs::IntegratorOptions o;
+  o.rtol = 1e-12;
+  o.atol = 1e-15;
+  const auto peak = [&](auto loop) {
+    return cs::mechanismRunFigures(
+               cs::simulateMechanismLoop(std::move(loop), moves.moves.duration(), moves.moves.breakpoints(), 1e-3, o),
+               stand)
+        .peak_error;
+  };
+  const cs::MechanismObserverPoles poles = cs::observerPolesFor(stand);
+  const double torque = peak(cs::MechanismLoop<6, 3, cs::MovesAlong, DriveMode::torque, 6>(
+      stand, cascade, cs::continuousObserverFor(cascade, poles), moves));
+  const double ideal = peak(cs::MechanismLoop<6, 3, cs::MovesAlong>(stand, cascade, moves));
+  const double position = peak(cs::MechanismLoop<2, 3, cs::MovesAlong, DriveMode::position, 2>(
+      stand, cascade, cs::continuousObserverFor(cascade, poles, DriveMode::position), moves));
+  std::printf("generic continuous loop with the observer, peak TCP error: torque %.10e m (without the observer "
+              "%.10e m), position %.3e m\n", torque, ideal, position);
+  EXPECT_NEAR(torque, 3.59814382e-05, 5e-10);  // 1.15e-11 m measured
+  EXPECT_NEAR(torque, ideal, 1e-13);            // 2e-15 m measured
+  // The exact model in position mode tracks to the integrator's error: the frozen 9.6e-13
+  // m is the stand's default integrator's; 3.0e-16 m measured here (2.7e-15 at rtol 1e-11).
+  EXPECT_LT(position, 2e-15);
+}
+
 // The largest distance, relative to its own size, of a pole of the loop with the
 // continuous observer from the poles of the loop without it and the observer's error
 // poles (each matched to one).
