@@ -411,9 +411,9 @@ TEST(MechanismLoop, WithAContinuousObserverOnThePapersStandItIsThePapersLoop) {
     // The same equations in another order of arithmetic: 2.2e-15 to 2.1e-14 measured.
     EXPECT_LT(rates[k], 1e-13) << names[k];
     // The difference quotients' error against the stand's exact linearisation: 2.2e-7
-    // (torque mode) and 2.8e-10 (position mode) measured; 1e-6 as for the loop without an
-    // observer (ThePapersCascadeOnTheModalBeam).
-    EXPECT_LT(compliance[k], 1e-6) << names[k];
+    // (torque mode, as for the loop without an observer: ThePapersCascadeOnTheModalBeam)
+    // and 2.3e-10, 2.8e-10 (position mode) measured.
+    EXPECT_LT(compliance[k], k < 2 ? 1e-6 : 1e-9) << names[k];
   }
 }
 
@@ -456,6 +456,54 @@ TEST(MechanismLoop, TheGenericContinuousLoopGivesThePapersTrackingFigures) {
   EXPECT_LT(position, 2e-15);
 }
 
+// The quill's loop with the tip-force estimate, the estimate started 1e-5 off the plant
+// in every entry and a constant (1, -0.5) N on the plant's tip: the force estimate finds
+// the force, and the TCP returns to the reference at the rate of the loop's slowest pole
+// (from its linearisation), each second a factor exp(sigma).
+template <int P, cs::DriveMode Mode, int E>
+void findsAConstantTipForce() {
+  const cs::MechanismCascade cascade(cs::quill4(), quillSettings());
+  const cs::ContinuousMechanismObserver observer =
+      cs::continuousObserverFor(cascade, cs::observerPolesFor(cs::quill4(), {}, true), Mode);
+  cs::TipReference r(2);
+  using Loop = cs::MechanismLoop<P, 6, cs::HeldTipReference, Mode, E>;
+  Loop loop(cs::quill4(), cascade, observer, cs::HeldTipReference{&r});
+  typename Loop::State x0 = loop.restState();
+  for (int k = Loop::estimate_index; k < Loop::size - 2; ++k) x0[k] += 1e-5;
+  const Eigen::Vector2d force(1.0, -0.5);  // [N]
+  loop.tipForce() = force;
+  const double sigma = cs::largestRealPart(cs::linearizeMechanismLoop<P, 6, Mode, E>(cs::quill4(), cascade, observer));
+  const cs::MechanismLoopLinearization lin = cs::linearizeMechanismLoop<P, 6, Mode>(cs::quill4(), cascade);
+  cs::IntegratorOptions o;
+  o.rtol = 1e-10;
+  o.atol = 1e-14;
+  std::vector<double> deflection;  // |w| at t = 1..5 s [m]
+  double force_error = 0;          // from t = 2 s [N]
+  cs::integrateObserved(loop, 0.0, x0, {1, 2, 3, 4, 5}, {}, o, [&](double t, const typename Loop::State& x) {
+    deflection.push_back((lin.C * x.template head<P>().template cast<double>().eval()).norm());
+    if (t >= 2) force_error = std::max(force_error, (x.template tail<2>() - force).cwiseAbs().maxCoeff());
+  });
+  ASSERT_EQ(deflection.size(), 5u);
+  double worst_rate = 0;
+  for (int k = 1; k < 4; ++k) worst_rate = std::max(worst_rate, std::abs(deflection[k + 1] / deflection[k] / std::exp(sigma) - 1));
+  std::printf("quill, %s mode, tip force estimated: force estimate within %.2e N from 2 s; |w| %.3e m at 1 s, %.3e m "
+              "at 5 s, each second a factor within %.2e of exp(sigma) = %.6f\n",
+              Mode == cs::DriveMode::torque ? "torque" : "position", force_error, deflection[0], deflection[4],
+              worst_rate, std::exp(sigma));
+  // Measured: the force within 1.3e-14 N (torque) and 9.1e-10 N (position: the
+  // integrator's rtol 1e-10 on it); each second's factor within 8.9e-6 and 2.5e-4 of
+  // exp(sigma) (the faster poles' remainder); |w| 5.0e-11 and 1.6e-10 m at 5 s.
+  const bool torque = Mode == cs::DriveMode::torque;
+  EXPECT_LT(force_error, torque ? 1e-13 : 4e-9);
+  EXPECT_LT(worst_rate, torque ? 4e-5 : 1e-3);
+  EXPECT_LT(deflection[4], torque ? 2e-10 : 6e-10);
+}
+
+TEST(MechanismLoop, TheTipForceEstimateFindsAConstantForce) {
+  findsAConstantTipForce<12, cs::DriveMode::torque, 14>();
+  findsAConstantTipForce<4, cs::DriveMode::position, 6>();
+}
+
 // The largest distance, relative to its own size, of a pole of the loop with the
 // continuous observer from the poles of the loop without it and the observer's error
 // poles (each matched to one).
@@ -493,26 +541,35 @@ TEST(MechanismLoop, WithAnExactModelTheObserverSeparates) {
   using cs::DriveMode;
   const cs::MechanismCascade paper(cs::paperStand()), two(cs::paperStandModal(2)), three(cs::paperStandModal(3));
   const cs::MechanismCascade quill(cs::quill4(), quillSettings());
-  const std::pair<const char*, double> cases[] = {
-      {"stand, torque", separationDistance<6, 3, DriveMode::torque, 6>(cs::paperStand(), paper, false)},
-      {"stand, torque, tip force", separationDistance<6, 3, DriveMode::torque, 7>(cs::paperStand(), paper, true)},
-      {"stand, position", separationDistance<2, 3, DriveMode::position, 2>(cs::paperStand(), paper, false)},
-      {"stand, position, tip force", separationDistance<2, 3, DriveMode::position, 3>(cs::paperStand(), paper, true)},
-      {"2-mode cantilever, torque", separationDistance<8, 3, DriveMode::torque, 8>(cs::paperStandModal(2), two, false)},
+  struct Case {
+    const char* name;
+    double distance, bound;
+  };
+  // The difference quotients' error (1e-9 of the Jacobian's entries) over the poles'
+  // conditioning; each bound about four times what is measured. In torque mode with a
+  // tip-force estimate on the stand's drives the gain's force rows reach 8e7.
+  const Case cases[] = {
+      {"stand, torque", separationDistance<6, 3, DriveMode::torque, 6>(cs::paperStand(), paper, false), 1e-7},  // 2.5e-8
+      {"stand, torque, tip force", separationDistance<6, 3, DriveMode::torque, 7>(cs::paperStand(), paper, true),
+       1e-5},  // 2.9e-6
+      {"stand, position", separationDistance<2, 3, DriveMode::position, 2>(cs::paperStand(), paper, false),
+       2e-10},  // 4.4e-11
+      {"stand, position, tip force", separationDistance<2, 3, DriveMode::position, 3>(cs::paperStand(), paper, true),
+       2e-9},  // 3.9e-10
+      {"2-mode cantilever, torque", separationDistance<8, 3, DriveMode::torque, 8>(cs::paperStandModal(2), two, false),
+       1e-7},  // 2.7e-8
       {"3-mode cantilever, torque, tip force",
-       separationDistance<10, 3, DriveMode::torque, 11>(cs::paperStandModal(3), three, true)},
+       separationDistance<10, 3, DriveMode::torque, 11>(cs::paperStandModal(3), three, true), 1e-4},  // 2.6e-5
       {"3-mode cantilever, position, tip force",
-       separationDistance<6, 3, DriveMode::position, 7>(cs::paperStandModal(3), three, true)},
-      {"quill, torque", separationDistance<12, 6, DriveMode::torque, 12>(cs::quill4(), quill, false)},
-      {"quill, torque, tip force", separationDistance<12, 6, DriveMode::torque, 14>(cs::quill4(), quill, true)},
-      {"quill, position, tip force", separationDistance<4, 6, DriveMode::position, 6>(cs::quill4(), quill, true)}};
-  for (const auto& [name, distance] : cases) {
-    std::printf("separation, %s: poles within %.2e (relative) of the loop's and the observer's\n", name, distance);
-    // The difference quotients' error (1e-9 of the Jacobian's entries) over the poles'
-    // conditioning: up to 2.7e-8 measured; in torque mode with a tip-force estimate, whose
-    // gain's force rows reach 8e7, 2.9e-6 (stand), 2.6e-5 (three modes), 3.4e-8 (quill).
-    const bool stiff = std::string(name).find("torque, tip force") != std::string::npos;
-    EXPECT_LT(distance, stiff ? 1e-4 : 3e-7) << name;
+       separationDistance<6, 3, DriveMode::position, 7>(cs::paperStandModal(3), three, true), 1e-8},  // 2.6e-9
+      {"quill, torque", separationDistance<12, 6, DriveMode::torque, 12>(cs::quill4(), quill, false), 6e-9},  // 1.4e-9
+      {"quill, torque, tip force", separationDistance<12, 6, DriveMode::torque, 14>(cs::quill4(), quill, true),
+       1.5e-7},  // 3.4e-8
+      {"quill, position, tip force", separationDistance<4, 6, DriveMode::position, 6>(cs::quill4(), quill, true),
+       2e-8}};  // 4.2e-9
+  for (const Case& c : cases) {
+    std::printf("separation, %s: poles within %.2e (relative) of the loop's and the observer's\n", c.name, c.distance);
+    EXPECT_LT(c.distance, c.bound) << c.name;
   }
 }
 
@@ -527,8 +584,9 @@ TEST(MechanismLoop, AnObserverThatDoesNotFitNamesItsSizes) {
   const std::string wrong_size = messageOf([&] {
     cs::MechanismLoop<6, 3, cs::HeldTipReference, DriveMode::torque, 7>(stand, cascade, plain, cs::HeldTipReference{&r});
   });
-  EXPECT_NE(wrong_size.find("its observer (torque mode) estimates 6 states from 3 measured; the cascade's model 'paper "
-                            "stand' has 6 (7 with a tip force per direction)"),
+  EXPECT_NE(wrong_size.find("<6, 3, torque, 7>: its observer of 'paper stand' (2 cables, 1 directions, 1 modes; torque "
+                            "mode) estimates 6 states from 3 measured; the cascade's model 'paper stand' (2, 1, 1) has "
+                            "6 (7 with a tip force per direction), the plant 'paper stand' gives 3"),
             std::string::npos)
       << wrong_size;
   const cs::ContinuousMechanismObserver servo =
@@ -536,7 +594,8 @@ TEST(MechanismLoop, AnObserverThatDoesNotFitNamesItsSizes) {
   const std::string wrong_mode = messageOf([&] {
     cs::MechanismLoop<6, 3, cs::HeldTipReference, DriveMode::torque, 2>(stand, cascade, servo, cs::HeldTipReference{&r});
   });
-  EXPECT_NE(wrong_mode.find("its observer (position mode) estimates 2 states from 1 measured"), std::string::npos)
+  EXPECT_NE(wrong_mode.find("(2 cables, 1 directions, 1 modes; position mode) estimates 2 states from 1 measured"),
+            std::string::npos)
       << wrong_mode;
   // An observer of the two-mode model under the lumped cascade: its estimate is not the
   // model the laws see.
@@ -547,15 +606,49 @@ TEST(MechanismLoop, AnObserverThatDoesNotFitNamesItsSizes) {
     cs::MechanismLoop<8, 3, cs::HeldTipReference, DriveMode::torque, 8>(modal, cascade, modal_observer,
                                                                         cs::HeldTipReference{&r});
   });
-  EXPECT_NE(wrong_model.find("estimates 8 states from 3 measured; the cascade's model 'paper stand' has 6"),
+  EXPECT_NE(wrong_model.find("(2 cables, 1 directions, 2 modes; torque mode) estimates 8 states from 3 measured; the "
+                             "cascade's model 'paper stand' (2, 1, 1) has 6"),
             std::string::npos)
       << wrong_model;
+  // An observer of another layout whose sizes match: five cables, one direction and two
+  // modes estimate 14 states from 6 measured, as the quill's with its tip forces.
+  cs::Mechanism<double> five = cs::paperStandModal(2);
+  five.name = "five cables";
+  for (int k = 0; k < 3; ++k) {
+    cs::CableSpec<double> c = five.cables[static_cast<std::size_t>(k % 2)];
+    c.anchor[2] += 0.05 * (k + 1);
+    five.cables.push_back(c);
+    five.drives.push_back(five.drives[static_cast<std::size_t>(k % 2)]);
+  }
+  cs::MechanismCascadeSettings improved;
+  improved.method = cs::TensionMethod::improved;
+  const cs::ContinuousMechanismObserver five_observer =
+      cs::continuousObserverFor(cs::MechanismCascade(five, improved), cs::observerPolesFor(five));
+  const std::string wrong_layout = messageOf([&] {
+    const cs::TipReference r2(2);
+    cs::MechanismLoop<12, 6, cs::HeldTipReference, DriveMode::torque, 14>(
+        cs::quill4(), cs::MechanismCascade(cs::quill4(), quillSettings()), five_observer, cs::HeldTipReference{&r2});
+  });
+  EXPECT_NE(wrong_layout.find("its observer of 'five cables' (5 cables, 1 directions, 2 modes; torque mode) estimates "
+                              "14 states from 6 measured; the cascade's model 'four-cable quill' (4, 2, 1)"),
+            std::string::npos)
+      << wrong_layout;
   Eigen::VectorXd T;
   cs::MechanismCascade(stand).restFilter(&T);
   const std::string gain = messageOf([&] { cs::ContinuousMechanismObserver(stand, T, Eigen::MatrixXd::Zero(6, 2)); });
   EXPECT_NE(gain.find("the observer gain is 6 x 2, its torque-mode states and measurement need 6 x 3"),
             std::string::npos)
       << gain;
+  // rate() on vectors of other lengths.
+  const std::string lengths = messageOf([&] {
+    Eigen::VectorXd dz(6);
+    plain.rate(plain.restEstimate(), Eigen::VectorXd::Zero(2), Eigen::VectorXd::Zero(6), cs::MechanismInput<double>(stand),
+               dz);
+  });
+  EXPECT_NE(lengths.find("the continuous observer's rate takes an estimate and its rate of 6 entries, a measurement of "
+                         "3, a state of 6, 2 currents and the cart along 1 directions; got 6, 6, 2, 6, 2 and 1"),
+            std::string::npos)
+      << lengths;
   const std::string period =
       messageOf([&] { cs::placeMechanismObserverPoles(stand, T, -1e-3, cs::observerPolesFor(stand)); });
   EXPECT_NE(period.find("sample period must be >= 0 (0: continuous) and finite, got -0.001 s"), std::string::npos)

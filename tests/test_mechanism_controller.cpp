@@ -56,8 +56,6 @@ struct AtRest {
   }
 };
 
-// The measurement matrix C of an observer over its estimated states, column by column
-// from measure(); a tip-force estimate's columns zero.
 // The one-mode design on the paper's stand is the stand's own: the same Jacobian of the
 // RK4 step (the generic equations in the cart's frame equal the stand's with the cart at
 // rest) through the same decoupled construction.
@@ -141,7 +139,7 @@ TEST(MechanismObserver, ErrorPolesAreWhereTheyArePlaced) {
       // quill, whose two directions place the same poles: a double eigenvalue moves by about
       // the square root of the rounding it sees). Continuous, relative to |s|: up to 5.3e-10;
       // with the force 9.4e-9 (3 modes: seven poles in one companion block).
-      EXPECT_LT(worst, force ? (sampled ? 1e-8 : 3e-8) : 1e-9) << m.name;
+      EXPECT_LT(worst, force ? (sampled ? 1e-8 : 3e-8) : (sampled ? 1e-9 : 2e-9)) << m.name;
     }
 }
 

@@ -9,6 +9,7 @@
 #elif defined(MECHANISM_OBSERVER_WITHOUT_RATE)
 #include <cablestiff/mechanism/continuous_loop.hpp>
 #include <cablestiff/mechanism/loop_linearization.hpp>
+#include <cablestiff/mechanism/presets.hpp>
 #endif
 
 using namespace cablestiff;
@@ -68,6 +69,8 @@ struct BadLaw {  // its rate is not a template on the scalar: the loop could not
 };
 #elif defined(MECHANISM_OBSERVER_WITHOUT_RATE)
 struct BadMechanismObserver {  // the estimate's layout, but no rate(z, y, x, u, dz)
+  Mechanism<double> m = paperStand();
+  const Mechanism<double>& model() const { return m; }
   int size() const { return 6; }
   int measurementSize() const { return 3; }
   DriveMode driveMode() const { return DriveMode::torque; }

@@ -43,13 +43,15 @@ class MechanismLoop {
  public:
   static constexpr DriveMode mode = Mode;
   static constexpr int size = PlantSize + FilterSize + EstimateSize;
-  static constexpr int estimate = PlantSize + FilterSize;  ///< index of the estimate's first entry
+  static constexpr int estimate_index = PlantSize + FilterSize;  ///< where the estimate starts in the state
   using State = Eigen::Matrix<double, size, 1>;
+  static_assert(PlantSize > 0 && FilterSize > 0 && EstimateSize >= 0,
+                "cablestiff: a mechanism loop's plant and filter sizes are positive, its estimate's >= 0");
   static_assert(isTipReference<ReferenceFn>,
                 "cablestiff: a tip reference is given as reference(t, TipReference& r) or, where it jumps, "
                 "reference(t, Side side, TipReference& r)");
   static_assert(EstimateSize == 0 || isContinuousMechanismObserver<Observer>,
-                "cablestiff: a mechanism loop's observer needs size(), measurementSize(), driveMode(), "
+                "cablestiff: a mechanism loop's observer needs model(), size(), measurementSize(), driveMode(), "
                 "restEstimate(), modelState(z, x) and rate(z, y, x, u, dz), as ContinuousMechanismObserver's");
 
   /// The loop without an observer (EstimateSize 0).
@@ -167,14 +169,18 @@ class MechanismLoop {
     }
     if constexpr (EstimateSize > 0) {
       const Eigen::Index ne = integratedStates(model_layout_, Mode).size(), d = layout_.directions;
-      if (observer_.driveMode() != Mode || observer_.size() != EstimateSize ||
+      const MechanismLayout o(observer_.model());
+      if (o.cables != model_layout_.cables || o.directions != model_layout_.directions ||
+          o.modes != model_layout_.modes || observer_.driveMode() != Mode || observer_.size() != EstimateSize ||
           (EstimateSize != ne && EstimateSize != ne + d) || observer_.measurementSize() != y_.size() ||
           observer_.restEstimate().size() != EstimateSize) {
         std::ostringstream os;
         os << "cablestiff: MechanismLoop<" << PlantSize << ", " << FilterSize << ", " << driveModeName(Mode) << ", "
-           << EstimateSize << ">: its observer (" << driveModeName(observer_.driveMode()) << " mode) estimates "
-           << observer_.size() << " states from " << observer_.measurementSize() << " measured; the cascade's model '"
-           << cascade_.model().name << "' has " << ne << " (" << ne + d
+           << EstimateSize << ">: its observer of '" << observer_.model().name << "' (" << o.cables << " cables, "
+           << o.directions << " directions, " << o.modes << " modes; " << driveModeName(observer_.driveMode())
+           << " mode) estimates " << observer_.size() << " states from " << observer_.measurementSize()
+           << " measured; the cascade's model '" << cascade_.model().name << "' (" << model_layout_.cables << ", "
+           << model_layout_.directions << ", " << model_layout_.modes << ") has " << ne << " (" << ne + d
            << " with a tip force per direction), the plant '" << plant_.name << "' gives " << y_.size();
         throw std::invalid_argument(os.str());
       }

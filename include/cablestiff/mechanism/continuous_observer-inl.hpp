@@ -3,6 +3,8 @@
 /// The definitions of mechanism/continuous_observer.hpp: included by that header for
 /// header-only use, compiled once into cablestiff::compiled otherwise (compiled.hpp).
 
+#include <sstream>
+#include <stdexcept>
 #include <utility>
 
 #include <Eigen/Core>
@@ -39,7 +41,17 @@ CABLESTIFF_INLINE void ContinuousMechanismObserver::rate(const Eigen::Ref<const 
                                                          const MechanismInput<double>& u,
                                                          Eigen::Ref<Eigen::VectorXd> dz) const {
   const MechanismLayout& l = data_.layout;
-  const Eigen::Index ne = estimated_.size();
+  const Eigen::Index ne = estimated_.size(), d = l.directions;
+  if (z.size() != size() || dz.size() != size() || y.size() != measurementSize() || x.size() != l.states() ||
+      u.currents.size() != l.cables || u.cart.size() != d || u.cart_rate.size() != d ||
+      u.cart_acceleration.size() != d) {
+    std::ostringstream os;
+    os << "cablestiff: mechanism '" << model_.name << "': the continuous observer's rate takes an estimate and its "
+       << "rate of " << size() << " entries, a measurement of " << measurementSize() << ", a state of " << l.states()
+       << ", " << l.cables << " currents and the cart along " << d << " directions; got " << z.size() << ", "
+       << dz.size() << ", " << y.size() << ", " << x.size() << ", " << u.currents.size() << " and " << u.cart.size();
+    throw std::invalid_argument(os.str());
+  }
   input_.currents = u.currents;
   input_.cart = u.cart, input_.cart_rate = u.cart_rate, input_.cart_acceleration = u.cart_acceleration;
   tipForce(z, input_.tip_force);

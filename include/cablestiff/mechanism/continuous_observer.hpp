@@ -69,11 +69,13 @@ class ContinuousMechanismObserver {
     for (Eigen::Index j = 0; j < f.size(); ++j) f[j] = estimatesTipForce() ? z[ne + j] : 0.0;
   }
 
-  /// z' at the estimate z for the measurement y and the inputs u (the currents and the
-  /// cart; its tip force is not used: the model's is the estimate's). x is the model's
-  /// state at z (modelState), with the servos (position mode) where the laws put them.
-  /// Allocates nothing.
-  /// @throws std::domain_error where the model's cables have no geometry at x (mechanismRhs)
+  /// z' at the estimate z (size() entries) into dz (as many) for the measurement y
+  /// (measurementSize()) and the inputs u (the currents and the cart, sized for the model;
+  /// its tip force is not used: the model's is the estimate's). x is the model's state at
+  /// z (modelState; MechanismLayout(model()).states() entries), with the servos (position
+  /// mode) where the laws put them. Allocates nothing.
+  /// @throws std::invalid_argument for vectors of other lengths;
+  ///         std::domain_error where the model's cables have no geometry at x (mechanismRhs)
   CABLESTIFF_INLINE void rate(const Eigen::Ref<const Eigen::VectorXd>& z, const Eigen::Ref<const Eigen::VectorXd>& y,
                               const Eigen::Ref<const Eigen::VectorXd>& x, const MechanismInput<double>& u,
                               Eigen::Ref<Eigen::VectorXd> dz) const;
@@ -101,7 +103,8 @@ template <class O, class = void>
 struct hasContinuousMechanismObserverMembers : std::false_type {};
 template <class O>
 struct hasContinuousMechanismObserverMembers<
-    O, std::void_t<decltype(int(std::declval<const O&>().size())),
+    O, std::void_t<decltype(MechanismLayout(std::declval<const O&>().model())),
+                   decltype(int(std::declval<const O&>().size())),
                    decltype(int(std::declval<const O&>().measurementSize())),
                    decltype(DriveMode(std::declval<const O&>().driveMode())),
                    decltype(Eigen::VectorXd(std::declval<const O&>().restEstimate())),
@@ -113,9 +116,10 @@ struct hasContinuousMechanismObserverMembers<
                        std::declval<Eigen::Ref<Eigen::VectorXd>>()))>> : std::true_type {};
 }  // namespace detail
 
-/// Whether O can serve as a mechanism loop's continuous observer: size(),
-/// measurementSize(), driveMode(), restEstimate(), modelState(z, x) and
-/// rate(z, y, x, u, dz), as ContinuousMechanismObserver's.
+/// Whether O can serve as a mechanism loop's continuous observer: model() (the
+/// Mechanism whose state it estimates), size(), measurementSize(), driveMode(),
+/// restEstimate(), modelState(z, x) and rate(z, y, x, u, dz), as
+/// ContinuousMechanismObserver's.
 template <class O>
 inline constexpr bool isContinuousMechanismObserver = detail::hasContinuousMechanismObserverMembers<O>::value;
 
