@@ -450,18 +450,20 @@ TEST(MechanismLoop, TheGenericContinuousLoopGivesThePapersTrackingFigures) {
   std::printf("generic continuous loop with the observer, peak TCP error: torque %.10e m (without the observer "
               "%.10e m), position %.3e m\n", torque, ideal, position);
   EXPECT_NEAR(torque, 3.59814382e-05, 5e-10);  // 1.15e-11 m measured
-  EXPECT_NEAR(torque, ideal, 1e-13);            // 2e-15 m measured
+  EXPECT_NEAR(torque, ideal, 1e-14);            // 2e-15 m measured
   // The exact model in position mode tracks to the integrator's error: the frozen 9.6e-13
   // m is the stand's default integrator's; 3.0e-16 m measured here (2.7e-15 at rtol 1e-11).
   EXPECT_LT(position, 2e-15);
 }
 
 // The quill's loop with the tip-force estimate, the estimate started 1e-5 off the plant
-// in every entry and a constant (1, -0.5) N on the plant's tip: the force estimate finds
+// in every state entry (the force estimate at zero) and a constant (1, -0.5) N on the
+// plant's tip: the force estimate finds
 // the force, and the TCP returns to the reference at the rate of the loop's slowest pole
 // (from its linearisation), each second a factor exp(sigma).
 template <int P, cs::DriveMode Mode, int E>
 void findsAConstantTipForce() {
+  SCOPED_TRACE(cs::driveModeName(Mode));
   const cs::MechanismCascade cascade(cs::quill4(), quillSettings());
   const cs::ContinuousMechanismObserver observer =
       cs::continuousObserverFor(cascade, cs::observerPolesFor(cs::quill4(), {}, true), Mode);
@@ -472,15 +474,15 @@ void findsAConstantTipForce() {
   for (int k = Loop::estimate_index; k < Loop::size - 2; ++k) x0[k] += 1e-5;
   const Eigen::Vector2d force(1.0, -0.5);  // [N]
   loop.tipForce() = force;
-  const double sigma = cs::largestRealPart(cs::linearizeMechanismLoop<P, 6, Mode, E>(cs::quill4(), cascade, observer));
-  const cs::MechanismLoopLinearization lin = cs::linearizeMechanismLoop<P, 6, Mode>(cs::quill4(), cascade);
+  const cs::MechanismLoopLinearization lin = cs::linearizeMechanismLoop<P, 6, Mode, E>(cs::quill4(), cascade, observer);
+  const double sigma = cs::largestRealPart(lin);
   cs::IntegratorOptions o;
   o.rtol = 1e-10;
   o.atol = 1e-14;
   std::vector<double> deflection;  // |w| at t = 1..5 s [m]
   double force_error = 0;          // from t = 2 s [N]
   cs::integrateObserved(loop, 0.0, x0, {1, 2, 3, 4, 5}, {}, o, [&](double t, const typename Loop::State& x) {
-    deflection.push_back((lin.C * x.template head<P>().template cast<double>().eval()).norm());
+    deflection.push_back((lin.C * x).norm());
     if (t >= 2) force_error = std::max(force_error, (x.template tail<2>() - force).cwiseAbs().maxCoeff());
   });
   ASSERT_EQ(deflection.size(), 5u);
@@ -546,8 +548,9 @@ TEST(MechanismLoop, WithAnExactModelTheObserverSeparates) {
     double distance, bound;
   };
   // The difference quotients' error (1e-9 of the Jacobian's entries) over the poles'
-  // conditioning; each bound about four times what is measured. In torque mode with a
-  // tip-force estimate on the stand's drives the gain's force rows reach 8e7.
+  // conditioning; each bound about four times what is measured. The largest: torque mode
+  // with a tip-force estimate on the stand and its cantilevers (one direction), where the
+  // gain's force rows reach 8e7.
   const Case cases[] = {
       {"stand, torque", separationDistance<6, 3, DriveMode::torque, 6>(cs::paperStand(), paper, false), 1e-7},  // 2.5e-8
       {"stand, torque, tip force", separationDistance<6, 3, DriveMode::torque, 7>(cs::paperStand(), paper, true),
@@ -585,8 +588,8 @@ TEST(MechanismLoop, AnObserverThatDoesNotFitNamesItsSizes) {
     cs::MechanismLoop<6, 3, cs::HeldTipReference, DriveMode::torque, 7>(stand, cascade, plain, cs::HeldTipReference{&r});
   });
   EXPECT_NE(wrong_size.find("<6, 3, torque, 7>: its observer of 'paper stand' (2 cables, 1 directions, 1 modes; torque "
-                            "mode) estimates 6 states from 3 measured; the cascade's model 'paper stand' (2, 1, 1) has "
-                            "6 (7 with a tip force per direction), the plant 'paper stand' gives 3"),
+                            "mode) estimates 6 states (rest estimate 6) from 3 measured; the cascade's model 'paper "
+                            "stand' (2, 1, 1) has 6 (7 with a tip force per direction), the plant 'paper stand' gives 3"),
             std::string::npos)
       << wrong_size;
   const cs::ContinuousMechanismObserver servo =
@@ -594,7 +597,8 @@ TEST(MechanismLoop, AnObserverThatDoesNotFitNamesItsSizes) {
   const std::string wrong_mode = messageOf([&] {
     cs::MechanismLoop<6, 3, cs::HeldTipReference, DriveMode::torque, 2>(stand, cascade, servo, cs::HeldTipReference{&r});
   });
-  EXPECT_NE(wrong_mode.find("(2 cables, 1 directions, 1 modes; position mode) estimates 2 states from 1 measured"),
+  EXPECT_NE(wrong_mode.find("(2 cables, 1 directions, 1 modes; position mode) estimates 2 states (rest estimate 2) from "
+                            "1 measured"),
             std::string::npos)
       << wrong_mode;
   // An observer of the two-mode model under the lumped cascade: its estimate is not the
@@ -606,8 +610,8 @@ TEST(MechanismLoop, AnObserverThatDoesNotFitNamesItsSizes) {
     cs::MechanismLoop<8, 3, cs::HeldTipReference, DriveMode::torque, 8>(modal, cascade, modal_observer,
                                                                         cs::HeldTipReference{&r});
   });
-  EXPECT_NE(wrong_model.find("(2 cables, 1 directions, 2 modes; torque mode) estimates 8 states from 3 measured; the "
-                             "cascade's model 'paper stand' (2, 1, 1) has 6"),
+  EXPECT_NE(wrong_model.find("(2 cables, 1 directions, 2 modes; torque mode) estimates 8 states (rest estimate 8) from 3 "
+                             "measured; the cascade's model 'paper stand' (2, 1, 1) has 6"),
             std::string::npos)
       << wrong_model;
   // An observer of another layout whose sizes match: five cables, one direction and two
@@ -630,7 +634,8 @@ TEST(MechanismLoop, AnObserverThatDoesNotFitNamesItsSizes) {
         cs::quill4(), cs::MechanismCascade(cs::quill4(), quillSettings()), five_observer, cs::HeldTipReference{&r2});
   });
   EXPECT_NE(wrong_layout.find("its observer of 'five cables' (5 cables, 1 directions, 2 modes; torque mode) estimates "
-                              "14 states from 6 measured; the cascade's model 'four-cable quill' (4, 2, 1)"),
+                              "14 states (rest estimate 14) from 6 measured; the cascade's model 'four-cable quill' "
+                              "(4, 2, 1)"),
             std::string::npos)
       << wrong_layout;
   Eigen::VectorXd T;
@@ -646,7 +651,8 @@ TEST(MechanismLoop, AnObserverThatDoesNotFitNamesItsSizes) {
                dz);
   });
   EXPECT_NE(lengths.find("the continuous observer's rate takes an estimate and its rate of 6 entries, a measurement of "
-                         "3, a state of 6, 2 currents and the cart along 1 directions; got 6, 6, 2, 6, 2 and 1"),
+                         "3, a state of 6, 2 currents and the cart, its rate and acceleration along 1 directions; got "
+                         "6, 6, 2, 6, 2, 1, 1 and 1"),
             std::string::npos)
       << lengths;
   const std::string period =

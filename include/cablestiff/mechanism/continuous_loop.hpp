@@ -61,10 +61,11 @@ class MechanismLoop {
   MechanismLoop(Mechanism<double> plant, MechanismCascade cascade, ReferenceFn reference)
       : MechanismLoop(std::move(plant), std::move(cascade), ObserverSlot{}, std::move(reference), 0) {}
   /// The loop with a continuous observer of the cascade's model (continuousObserverFor).
-  /// @throws std::invalid_argument as above, and for an observer of another drive mode,
-  ///         an estimate not EstimateSize long or not the cascade model's (its integrated
-  ///         states, with or without a tip force per direction), or a measurement other
-  ///         than the plant's (measuredOutputs).
+  /// @throws std::invalid_argument as above, and for an observer of another drive mode or
+  ///         of another model layout (cables, directions, modes) than the cascade's model,
+  ///         an estimate not EstimateSize long (the model's integrated states, with or
+  ///         without a tip force per direction), or a measurement other than the plant's
+  ///         (measuredOutputs).
   template <int E = EstimateSize, class = std::enable_if_t<(E > 0)>>
   MechanismLoop(Mechanism<double> plant, MechanismCascade cascade, Observer observer, ReferenceFn reference)
       : MechanismLoop(std::move(plant), std::move(cascade), std::move(observer), std::move(reference), 0) {}
@@ -178,8 +179,8 @@ class MechanismLoop {
         os << "cablestiff: MechanismLoop<" << PlantSize << ", " << FilterSize << ", " << driveModeName(Mode) << ", "
            << EstimateSize << ">: its observer of '" << observer_.model().name << "' (" << o.cables << " cables, "
            << o.directions << " directions, " << o.modes << " modes; " << driveModeName(observer_.driveMode())
-           << " mode) estimates " << observer_.size() << " states from " << observer_.measurementSize()
-           << " measured; the cascade's model '" << cascade_.model().name << "' (" << model_layout_.cables << ", "
+           << " mode) estimates " << observer_.size() << " states (rest estimate " << observer_.restEstimate().size()
+           << ") from " << observer_.measurementSize() << " measured; the cascade's model '" << cascade_.model().name << "' (" << model_layout_.cables << ", "
            << model_layout_.directions << ", " << model_layout_.modes << ") has " << ne << " (" << ne + d
            << " with a tip force per direction), the plant '" << plant_.name << "' gives " << y_.size();
         throw std::invalid_argument(os.str());

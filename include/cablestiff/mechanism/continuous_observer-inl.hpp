@@ -48,8 +48,9 @@ CABLESTIFF_INLINE void ContinuousMechanismObserver::rate(const Eigen::Ref<const 
     std::ostringstream os;
     os << "cablestiff: mechanism '" << model_.name << "': the continuous observer's rate takes an estimate and its "
        << "rate of " << size() << " entries, a measurement of " << measurementSize() << ", a state of " << l.states()
-       << ", " << l.cables << " currents and the cart along " << d << " directions; got " << z.size() << ", "
-       << dz.size() << ", " << y.size() << ", " << x.size() << ", " << u.currents.size() << " and " << u.cart.size();
+       << ", " << l.cables << " currents and the cart, its rate and acceleration along " << d << " directions; got "
+       << z.size() << ", " << dz.size() << ", " << y.size() << ", " << x.size() << ", " << u.currents.size() << ", "
+       << u.cart.size() << ", " << u.cart_rate.size() << " and " << u.cart_acceleration.size();
     throw std::invalid_argument(os.str());
   }
   input_.currents = u.currents;

@@ -103,7 +103,7 @@ template <class O, class = void>
 struct hasContinuousMechanismObserverMembers : std::false_type {};
 template <class O>
 struct hasContinuousMechanismObserverMembers<
-    O, std::void_t<decltype(MechanismLayout(std::declval<const O&>().model())),
+    O, std::void_t<decltype(static_cast<const Mechanism<double>&>(std::declval<const O&>().model())),
                    decltype(int(std::declval<const O&>().size())),
                    decltype(int(std::declval<const O&>().measurementSize())),
                    decltype(DriveMode(std::declval<const O&>().driveMode())),
