@@ -18,6 +18,7 @@
 #include "cablestiff/analysis/linear.hpp"
 #include "cablestiff/control/cascade.hpp"
 #include "cablestiff/control/continuous_loop.hpp"
+#include "cablestiff/mechanism/continuous_observer.hpp"
 #include "cablestiff/mechanism/loop_linearization.hpp"
 #include "cablestiff/mechanism/presets.hpp"
 #include "cablestiff/mechanism/tip_paths.hpp"

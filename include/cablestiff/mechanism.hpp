@@ -11,6 +11,7 @@
 #include "cablestiff/mechanism/cantilever.hpp"
 #include "cablestiff/mechanism/cascade.hpp"
 #include "cablestiff/mechanism/continuous_loop.hpp"
+#include "cablestiff/mechanism/continuous_observer.hpp"
 #include "cablestiff/mechanism/controller.hpp"
 #include "cablestiff/mechanism/dynamics.hpp"
 #include "cablestiff/mechanism/energy.hpp"

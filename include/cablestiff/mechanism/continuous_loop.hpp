@@ -21,10 +21,51 @@
 #include <utility>
 
 #include "cablestiff/mechanism/cascade.hpp"
-#include "cablestiff/mechanism/continuous_observer.hpp"
+#include "cablestiff/mechanism/dynamics.hpp"
 #include "cablestiff/mechanism/statics.hpp"
 
 namespace cablestiff {
+
+/// The library's continuous observer (mechanism/continuous_observer.hpp, which a loop
+/// with it includes; a loop without an observer does not need it).
+class ContinuousMechanismObserver;
+
+namespace detail {
+template <class O, class = void>
+struct hasContinuousMechanismObserverMembers : std::false_type {};
+template <class O>
+struct hasContinuousMechanismObserverMembers<
+    O, std::void_t<decltype(static_cast<const Mechanism<double>&>(std::declval<const O&>().model())),
+                   decltype(int(std::declval<const O&>().size())),
+                   decltype(int(std::declval<const O&>().measurementSize())),
+                   decltype(DriveMode(std::declval<const O&>().driveMode())),
+                   decltype(Eigen::VectorXd(std::declval<const O&>().restEstimate())),
+                   decltype(std::declval<const O&>().modelState(std::declval<const Eigen::VectorXd&>(),
+                                                                std::declval<Eigen::VectorXd&>())),
+                   decltype(std::declval<const O&>().rate(
+                       std::declval<const Eigen::VectorXd&>(), std::declval<const Eigen::VectorXd&>(),
+                       std::declval<const Eigen::VectorXd&>(), std::declval<const MechanismInput<double>&>(),
+                       std::declval<Eigen::Ref<Eigen::VectorXd>>()))>> : std::true_type {};
+}  // namespace detail
+
+/// Whether O can serve as a mechanism loop's continuous observer: model() (the
+/// Mechanism whose state it estimates), size(), measurementSize(), driveMode(),
+/// restEstimate(), modelState(z, x) and rate(z, y, x, u, dz), as
+/// ContinuousMechanismObserver's.
+template <class O>
+inline constexpr bool isContinuousMechanismObserver = detail::hasContinuousMechanismObserverMembers<O>::value;
+
+namespace detail {
+/// Whether Observer may serve a loop with an estimate of EstimateSize entries (none: any).
+template <int EstimateSize, class Observer>
+constexpr bool observerFitsLoop() {
+  if constexpr (EstimateSize == 0) {
+    return true;
+  } else {
+    return isContinuousMechanismObserver<Observer>;
+  }
+}
+}  // namespace detail
 
 /// @tparam PlantSize  the plant's state length 2 (N + d M); position mode 2 d M
 /// @tparam FilterSize the cascade's filter length N + d
@@ -50,9 +91,10 @@ class MechanismLoop {
   static_assert(isTipReference<ReferenceFn>,
                 "cablestiff: a tip reference is given as reference(t, TipReference& r) or, where it jumps, "
                 "reference(t, Side side, TipReference& r)");
-  static_assert(EstimateSize == 0 || isContinuousMechanismObserver<Observer>,
+  static_assert(detail::observerFitsLoop<EstimateSize, Observer>(),
                 "cablestiff: a mechanism loop's observer needs model(), size(), measurementSize(), driveMode(), "
-                "restEstimate(), modelState(z, x) and rate(z, y, x, u, dz), as ContinuousMechanismObserver's");
+                "restEstimate(), modelState(z, x) and rate(z, y, x, u, dz), as ContinuousMechanismObserver's "
+                "(mechanism/continuous_observer.hpp)");
 
   /// The loop without an observer (EstimateSize 0).
   /// @throws std::invalid_argument if the sizes do not match the plant and the cascade,

@@ -15,10 +15,8 @@
 /// placeMechanismObserverPoles' for sample period 0 (mechanism/observer.hpp).
 ///
 /// A loop may take an observer of one's own instead: any type with the members of
-/// ContinuousMechanismObserver that isContinuousMechanismObserver lists.
-
-#include <type_traits>
-#include <utility>
+/// ContinuousMechanismObserver that isContinuousMechanismObserver
+/// (mechanism/continuous_loop.hpp) lists.
 
 #include <Eigen/Core>
 
@@ -97,31 +95,6 @@ class ContinuousMechanismObserver {
 CABLESTIFF_INLINE ContinuousMechanismObserver continuousObserverFor(MechanismCascade cascade,
                                                                     const MechanismObserverPoles& poles,
                                                                     DriveMode mode = DriveMode::torque);
-
-namespace detail {
-template <class O, class = void>
-struct hasContinuousMechanismObserverMembers : std::false_type {};
-template <class O>
-struct hasContinuousMechanismObserverMembers<
-    O, std::void_t<decltype(static_cast<const Mechanism<double>&>(std::declval<const O&>().model())),
-                   decltype(int(std::declval<const O&>().size())),
-                   decltype(int(std::declval<const O&>().measurementSize())),
-                   decltype(DriveMode(std::declval<const O&>().driveMode())),
-                   decltype(Eigen::VectorXd(std::declval<const O&>().restEstimate())),
-                   decltype(std::declval<const O&>().modelState(std::declval<const Eigen::VectorXd&>(),
-                                                                std::declval<Eigen::VectorXd&>())),
-                   decltype(std::declval<const O&>().rate(
-                       std::declval<const Eigen::VectorXd&>(), std::declval<const Eigen::VectorXd&>(),
-                       std::declval<const Eigen::VectorXd&>(), std::declval<const MechanismInput<double>&>(),
-                       std::declval<Eigen::Ref<Eigen::VectorXd>>()))>> : std::true_type {};
-}  // namespace detail
-
-/// Whether O can serve as a mechanism loop's continuous observer: model() (the
-/// Mechanism whose state it estimates), size(), measurementSize(), driveMode(),
-/// restEstimate(), modelState(z, x) and rate(z, y, x, u, dz), as
-/// ContinuousMechanismObserver's.
-template <class O>
-inline constexpr bool isContinuousMechanismObserver = detail::hasContinuousMechanismObserverMembers<O>::value;
 
 }  // namespace cablestiff
 
