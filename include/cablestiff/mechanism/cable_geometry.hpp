@@ -135,12 +135,29 @@ Eigen::Matrix<Scalar, 3, 3> cableHessian(const PulleyFrame<Scalar>& f, const Cab
   return R * cableShapeHessian(c, rho) * R.transpose();
 }
 
-/// cableHessian(f, c, rho) x without forming it: R (H (R^T x)) [1/m times x's unit].
+/// cableHessian(f, c, rho) x without forming it: R (H z), z = R^T x, the parts of
+/// cableShapeHessian applied to z one by one (two divisions where forming H takes ten;
+/// the controller's step needs H times the tip's velocity) [1/m times x's unit].
 template <class Scalar>
 Vector3<Scalar> cableHessianTimes(const PulleyFrame<Scalar>& f, const CableShape<Scalar>& c, const Scalar& rho,
                                   const Vector3<Scalar>& x) {
-  const Eigen::Matrix<Scalar, 3, 3> R = pulleyRotation(f);
-  return R * (cableShapeHessian(c, rho) * (R.transpose() * x));
+  const Scalar z0 = f.u.dot(x), z1 = x[1], z2 = f.n.dot(x);
+  // L part: (z - d (d . z) / L^2) / L.
+  const Scalar t = (c.h * z0 + c.v * z1 + c.w * z2) * c.inv_L * c.inv_L;
+  Scalar y0 = (z0 - c.h * t) * c.inv_L, y1 = (z1 - c.v * t) * c.inv_L;
+  const Scalar y2 = (z2 - c.w * t) * c.inv_L;
+  // rho times the angle's parts in the plane, x2 = (h, v).
+  const Scalar s2 = c.h * c.h + c.v * c.v, inv_s2 = Scalar(1) / s2, inv_s4 = inv_s2 * inv_s2;
+  const Scalar inv_Lp = Scalar(1) / c.Lp;
+  const Scalar B1 = Scalar(-0.5) * rho * inv_s2 * inv_Lp;
+  const Scalar B2 = Scalar(0.25) * rho * (Scalar(2) * c.Lp * c.Lp + s2) * inv_s4 * inv_Lp * inv_Lp * inv_Lp;
+  const Scalar a = Scalar(2) * c.h * c.v * inv_s4, b = (c.v * c.v - c.h * c.h) * inv_s4;
+  const Scalar xz = Scalar(4) * B2 * (c.h * z0 + c.v * z1);
+  y0 += rho * (a * z0 + b * z1 + Scalar(2) * B1 * z0 + c.h * xz);
+  y1 += rho * (b * z0 - a * z1 + Scalar(2) * B1 * z1 + c.v * xz);
+  Vector3<Scalar> out = f.u * y0 + f.n * y2;
+  out[1] += y1;
+  return out;
 }
 
 }  // namespace cablestiff

@@ -178,7 +178,7 @@ CABLESTIFF_INLINE const MechanismCommand& MechanismController::update(double t, 
     applied_.infeasible = true;
   } else {
     rates_ = out_.rates;
-    delayed_ = command_;  // computed a sample ago
+    if (settings_.computation_delay) delayed_ = command_;  // computed a sample ago
     emit(out_);
     if (settings_.half_sample_compensation && settings_.drive_mode == DriveMode::torque) compensate();
     applied_ = settings_.computation_delay ? delayed_ : command_;

@@ -3,6 +3,7 @@
 /// The definitions of mechanism/tension_distribution.hpp: included by that header for
 /// header-only use, compiled once into cablestiff::compiled otherwise (compiled.hpp).
 
+#include <cmath>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -55,7 +56,11 @@ CABLESTIFF_INLINE TensionDistributor::TensionDistributor(int cables, int directi
 }
 
 CABLESTIFF_INLINE bool TensionDistributor::factorise(const Eigen::Ref<const Eigen::MatrixXd>& A, int k) {
-  if (k == gram_k_ && free_.head(k) == gram_free_.head(k) && A == gram_A_) return gram_ok_;
+  bool same = k == gram_k_;
+  for (int c = 0; same && c < k; ++c) same = free_[c] == gram_free_[c];
+  for (Eigen::Index i = 0; same && i < A.cols(); ++i)
+    for (Eigen::Index j = 0; same && j < A.rows(); ++j) same = A(j, i) == gram_A_(j, i);
+  if (same) return gram_ok_;
   detail::gramProduct(AF_, AF_, k, G_);
   gram_.compute(G_);
   gram_ok_ = gram_.info() == Eigen::Success;
@@ -79,11 +84,10 @@ CABLESTIFF_INLINE bool TensionDistributor::distribute(const Eigen::Ref<const Eig
                                                       Eigen::Ref<Eigen::VectorXd> f) {
   switch (method_) {
     case TensionMethod::preload:
-      state_.setZero();
-      state_[bounds_.regulated] = 1;  // held at held_
+      for (int i = 0; i < N_; ++i) state_[i] = i == bounds_.regulated;  // held at held_
       return finish(solveWith(A, w, trial_, /*held=*/true) && inside(trial_), f);
     case TensionMethod::closedForm:
-      state_.setZero();
+      for (int i = 0; i < N_; ++i) state_[i] = 0;
       return finish(solveWith(A, w, trial_, false) && inside(trial_), f);
     case TensionMethod::improved:
       return finish(improved(A, w) || exact(A, w), f);
@@ -115,27 +119,41 @@ CABLESTIFF_INLINE bool TensionDistributor::inside(const Eigen::Ref<const Eigen::
 CABLESTIFF_INLINE bool TensionDistributor::solveWith(const Eigen::Ref<const Eigen::MatrixXd>& A,
                                                      const Eigen::Ref<const Eigen::VectorXd>& w,
                                                      Eigen::Ref<Eigen::VectorXd> f, bool held) {
+  // Plain loops at these sizes (d <= 3, N a few): Eigen's dispatch for blocks of a Ref
+  // costs more than the arithmetic.
   int k = 0;
-  r_ = w;
+  for (int j = 0; j < d_; ++j) r_[j] = w[j];
   for (int i = 0; i < N_; ++i) {
+    double fi = bounds_.mean;
     if (state_[i] != 0) {
-      fF_[i] = fixedValue(i, held);
-      r_.noalias() -= A.col(i) * fF_[i];
+      fi = fF_[i] = fixedValue(i, held);
     } else {
       free_[k] = i;
-      AF_.col(k++) = A.col(i);
-      r_.noalias() -= A.col(i) * bounds_.mean;
+      for (int j = 0; j < d_; ++j) AF_(j, k) = A(j, i);
+      ++k;
     }
+    for (int j = 0; j < d_; ++j) r_[j] -= A(j, i) * fi;
   }
   if (k < d_ || !factorise(A, k)) return false;
   y_ = r_;
   detail::solveGram(gram_, y_);
-  for (int c = 0; c < k; ++c) fF_[free_[c]] = bounds_.mean + AF_.col(c).dot(y_);
-  if (!fF_.allFinite()) return false;
-  // A singular system passes the Cholesky test with a tiny pivot: check the balance.
-  r_ = w;
-  r_.noalias() -= A * fF_;
-  if (!(r_.norm() <= 1e-9 * (1 + w.norm() + A.norm() * fF_.norm()))) return false;
+  bool finite = true;
+  for (int c = 0; c < k; ++c) {
+    const double fc = fF_[free_[c]] = bounds_.mean + AF_.col(c).dot(y_);
+    finite = finite && std::isfinite(fc);
+  }
+  if (!finite) return false;
+  // A singular system passes the Cholesky test with a tiny pivot: check the balance,
+  // |w - A f|^2 <= 1e-18 (1 + |w|^2 + |A|^2 |f|^2) (Frobenius |A|; a regular system's
+  // residual is rounding, some 1e-16 of the terms).
+  double residual = 0, wn = 0, An = 0, fn = 0;
+  for (int j = 0; j < d_; ++j) {
+    double rj = w[j];
+    for (int i = 0; i < N_; ++i) rj -= A(j, i) * fF_[i], An += A(j, i) * A(j, i);
+    residual += rj * rj, wn += w[j] * w[j];
+  }
+  for (int i = 0; i < N_; ++i) fn += fF_[i] * fF_[i];
+  if (!(residual <= 1e-18 * (1 + wn + An * fn))) return false;
   f = fF_;
   return true;
 }

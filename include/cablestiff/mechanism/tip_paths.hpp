@@ -49,10 +49,13 @@ struct MovesAlong {
 
   void operator()(double t, Side side, TipReference& r) const {
     const Reference m = moves.evaluate(t, side);
-    r.x = m.x * direction;
-    r.dx = m.dx * direction;
-    r.ddx = m.ddx * direction;
-    r.dddx = m.dddx * direction;
+    if (r.x.size() != direction.size()) r = TipReference(static_cast<int>(direction.size()));
+    for (Eigen::Index j = 0; j < direction.size(); ++j) {
+      r.x[j] = m.x * direction[j];
+      r.dx[j] = m.dx * direction[j];
+      r.ddx[j] = m.ddx * direction[j];
+      r.dddx[j] = m.dddx * direction[j];
+    }
   }
 };
 
