@@ -51,4 +51,13 @@ bool allFinite(const Eigen::MatrixBase<Derived>& m) {
   return true;
 }
 
+/// dst = src entry by entry, resizing dst only where its size differs (a vector). At the
+/// few entries of a mechanism's vectors GCC does not inline Eigen's general assignment,
+/// which then costs several times the copy (the controller's step: 10 % of the observer).
+template <class Dst, class Src>
+EIGEN_ALWAYS_INLINE void copyEntries(Dst&& dst, const Src& src) {
+  if (dst.size() != src.size()) dst.resize(src.size());
+  for (Eigen::Index i = 0; i < src.size(); ++i) dst[i] = src[i];
+}
+
 }  // namespace cablestiff

@@ -64,8 +64,8 @@ CABLESTIFF_INLINE void MechanismCascade::evaluate(const Eigen::Ref<const Eigen::
 
 CABLESTIFF_INLINE void MechanismCascade::prepare(const Eigen::Ref<const Eigen::VectorXd>& m, const TipReference& r) {
   const int N = layout_.cables, d = layout_.directions;
-  m_ = m;
-  r_.x = r.x, r_.dx = r.dx, r_.ddx = r.ddx, r_.dddx = r.dddx;
+  copyEntries(m_, m);
+  r_.assign(r);
   for (int j = 0; j < d; ++j) {
     input_.cart[j] = r.x[j];
     input_.cart_rate[j] = r.dx[j];

@@ -43,6 +43,11 @@ struct TipReference {
   explicit TipReference(int directions)
       : x(Eigen::VectorXd::Zero(directions)), dx(x), ddx(x), dddx(x) {}
 
+  /// *this = o by copyEntries (the controller's step copies references).
+  void assign(const TipReference& o) {
+    copyEntries(x, o.x), copyEntries(dx, o.dx), copyEntries(ddx, o.ddx), copyEntries(dddx, o.dddx);
+  }
+
   bool operator==(const TipReference& o) const { return x == o.x && dx == o.dx && ddx == o.ddx && dddx == o.dddx; }
   bool operator!=(const TipReference& o) const { return !(*this == o); }
 };

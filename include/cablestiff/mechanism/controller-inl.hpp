@@ -155,7 +155,7 @@ CABLESTIFF_INLINE const MechanismCommand& MechanismController::update(double t, 
   for (int i = 0; i < N; ++i)
     windup |= command_.saturated[i] && !(cs.method == TensionMethod::preload && i == cs.bounds.regulated);
   const bool hold = settings_.anti_windup && windup;
-  c_before_ = c_;  // restored if the tensions fail
+  copyEntries(c_before_, c_);  // restored if the tensions fail
   cascade_.prepare(m, r_);
   bool feasible = servosAtCommand() ? servoIteration(h, hold) : trapezoidalStep(h, hold);
   if (feasible) {
@@ -177,7 +177,7 @@ CABLESTIFF_INLINE const MechanismCommand& MechanismController::update(double t, 
     applied_ = command_;
     applied_.infeasible = true;
   } else {
-    rates_ = out_.rates;
+    copyEntries(rates_, out_.rates);
     if (settings_.computation_delay) delayed_ = command_;  // computed a sample ago
     emit(out_);
     if (settings_.half_sample_compensation && settings_.drive_mode == DriveMode::torque) compensate();

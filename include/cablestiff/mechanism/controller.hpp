@@ -165,8 +165,8 @@ class MechanismController {
     StepStatus status;
     const double h = interval(t, status);
     if (status.sample_repeated) return held(status);
-    before_ = observer_.estimate();
-    force_before_ = observer_.tipForce();
+    copyEntries(before_, observer_.estimate());
+    copyEntries(force_before_, observer_.tipForce());
     tipReferenceAt(reference, t, Side::left, r_);
     tipReferenceAt(reference, t, Side::right, r_right_);
     status.measurement_rejected = ideal ? !stateUsable(v) : !measurementUsable(v);
@@ -180,8 +180,8 @@ class MechanismController {
       const int n = h <= Ts ? 1 : static_cast<int>(std::min<double>(kMaxPieces, std::ceil(h / Ts - 1e-9)));
       const double piece = h / n;
       const bool servos = settings_.drive_mode == DriveMode::position;
-      in_.currents = applied_.currents;
-      in_.servo_rates = applied_.servo_rates;
+      copyEntries(in_.currents, applied_.currents);
+      copyEntries(in_.servo_rates, applied_.servo_rates);
       for (int j = 1; j <= n; ++j) {
         const double end = t - (n - j) * piece;
         if (servos) in_.servo_angles = applied_.servo_angles + ((j - 1) * piece) * applied_.servo_rates;
@@ -190,7 +190,7 @@ class MechanismController {
         if (j < n)
           tipReferenceAt(reference, end, Side::left, in_.cart[2]);
         else
-          in_.cart[2] = r_;  // end == t
+          in_.cart[2].assign(r_);  // end == t
         const bool correct = j == n && !status.measurement_rejected;
         if (!(correct ? observer_.step(v, in_, piece) : observer_.predict(in_, piece))) return undo(status);
       }

@@ -311,7 +311,7 @@ template <class S>
 bool worldFrameRhs(const Mechanism<S>& m, MechanismData<S>& data, const StateRef<S>& p, const MechanismInput<S>& u,
                    DynamicVector<S>& cart_frame, StateOut<S> d) {
   const MechanismLayout& l = data.layout;
-  cart_frame = p;
+  copyEntries(cart_frame, p);
   shiftCartFrame(l, cart_frame, u.cart, u.cart_rate, -1);
   if (!reachingMechanismRhs(m, data, cart_frame, u, d)) return false;
   for (int j = 0; j < l.directions; ++j) {

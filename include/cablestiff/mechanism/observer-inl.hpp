@@ -153,10 +153,10 @@ CABLESTIFF_INLINE bool MechanismObserver::propagate(const MechanismIntervalInput
     d.tail(nf).setZero();
     return true;
   };
-  world_.head(n) = x_;
+  copyEntries(world_.head(n), x_);
   if (mode_ == DriveMode::position)  // the servos' ramp from their motion at the start
     placeServos(l, in.servo_angles, in.servo_rates, world_);
-  world_.tail(nf) = f_;
+  copyEntries(world_.tail(nf), f_);
   shiftCartFrame(l, world_.head(n), stage_[0].cart, stage_[0].cart_rate, +1);
   if (!rk4Step(rate, world_, h, k_, pred_)) return false;
   shiftCartFrame(l, pred_.head(n), stage_[2].cart, stage_[2].cart_rate, -1);
@@ -167,8 +167,8 @@ CABLESTIFF_INLINE bool MechanismObserver::propagate(const MechanismIntervalInput
 
 CABLESTIFF_INLINE bool MechanismObserver::predict(const MechanismIntervalInputs& in, double h) {
   if (!propagate(in, h)) return false;
-  x_ = pred_.head(x_.size());
-  f_ = pred_.tail(f_.size());
+  copyEntries(x_, pred_.head(x_.size()));
+  copyEntries(f_, pred_.tail(f_.size()));
   return true;
 }
 

@@ -76,10 +76,10 @@ struct MechanismIntervalInputs {
   void stages(MechanismInput<double> (&u)[3]) const {
     for (int s = 0; s < 3; ++s) {
       u[s].drive_mode = drive_mode;
-      u[s].currents = currents;
-      u[s].cart = cart[s].x;
-      u[s].cart_rate = cart[s].dx;
-      u[s].cart_acceleration = cart[s].ddx;
+      copyEntries(u[s].currents, currents);
+      copyEntries(u[s].cart, cart[s].x);
+      copyEntries(u[s].cart_rate, cart[s].dx);
+      copyEntries(u[s].cart_acceleration, cart[s].ddx);
     }
   }
 };
