@@ -213,7 +213,8 @@ CABLESTIFF_INLINE double MechanismCascade::driveLaw(int i, const Eigen::Ref<cons
 }
 
 CABLESTIFF_INLINE void MechanismCascade::distributionRate(int reg, double regulated_rate) {
-  const int N = layout_.cables;
+  // Plain loops at d <= 3 (as the distribution's solve, mechanism/tension_distribution-inl.hpp).
+  const int N = layout_.cables, d = layout_.directions;
   const Eigen::VectorXi& set = distributor_.activeSet();
   const double mean = settings_.bounds.mean;
   Eigen::VectorXd& dr = rhs_;  // holds w' on entry
@@ -221,9 +222,9 @@ CABLESTIFF_INLINE void MechanismCascade::distributionRate(int reg, double regula
     if (set[i] != 0) {
       const double held = f_[i];
       const double dheld = i == reg ? regulated_rate : 0.0;
-      dr.noalias() -= dA_.col(i) * held + A_.col(i) * dheld;
+      for (int j = 0; j < d; ++j) dr[j] -= dA_(j, i) * held + A_(j, i) * dheld;
     } else {
-      dr.noalias() -= dA_.col(i) * mean;
+      for (int j = 0; j < d; ++j) dr[j] -= dA_(j, i) * mean;
     }
   }
   // G is positive definite: the distribution solved with this set.
@@ -231,20 +232,26 @@ CABLESTIFF_INLINE void MechanismCascade::distributionRate(int reg, double regula
   const int k = distributor_.freeCount();
   const Eigen::VectorXi& free = distributor_.freeCables();
   const Eigen::MatrixXd& AF = distributor_.freeColumns();
-  for (int c = 0; c < k; ++c) dAF_.col(c) = dA_.col(free[c]);
+  for (int c = 0; c < k; ++c)
+    for (int j = 0; j < d; ++j) dAF_(j, c) = dA_(j, free[c]);
   // r = A_F (f_F - f_m) for the answer in f_; y from G y = r.
-  sol_.setZero();
-  for (int c = 0; c < k; ++c) sol_.noalias() += AF.col(c) * (f_[free[c]] - mean);
+  for (int j = 0; j < d; ++j) sol_[j] = 0;
+  for (int c = 0; c < k; ++c)
+    for (int j = 0; j < d; ++j) sol_[j] += AF(j, c) * (f_[free[c]] - mean);
   // G' = A_F' A_F^T + A_F A_F'^T = X + X^T.
   detail::gramProduct(dAF_, AF, k, dG_);
   for (Eigen::Index a = 0; a < dG_.rows(); ++a)
     for (Eigen::Index b = 0; b <= a; ++b) dG_(a, b) = dG_(b, a) = dG_(a, b) + dG_(b, a);
-  y_ = sol_;
+  copyEntries(y_, sol_);
   detail::solveGram(gram, y_);
-  dr.noalias() -= dG_ * y_;
-  dy_ = dr;
+  for (int j = 0; j < d; ++j) {  // dr -= G' y
+    double s = 0;
+    for (int b = 0; b < d; ++b) s += dG_(j, b) * y_[b];
+    dr[j] -= s;
+  }
+  copyEntries(dy_, dr);
   detail::solveGram(gram, dy_);
-  df_.setZero();
+  for (int i = 0; i < N; ++i) df_[i] = 0;
   for (int c = 0; c < k; ++c) df_[free[c]] = dAF_.col(c).dot(y_) + AF.col(c).dot(dy_);
 }
 

@@ -55,10 +55,12 @@ struct TipReference {
 /// A tip reference is a callable that fills a TipReference r (d entries each) at time t:
 /// reference(t, r) where x_d and its first three derivatives are continuous, or
 /// reference(t, side, r) where some of them jump, giving at such a time the limit from
-/// before (Side::left) or after (Side::right).
+/// before (Side::left) or after (Side::right); tipReferenceHasSides tells the second kind.
 template <class ReferenceFn>
-inline constexpr bool isTipReference = std::is_invocable_v<const ReferenceFn&, double, TipReference&> ||
-                                       std::is_invocable_v<const ReferenceFn&, double, Side, TipReference&>;
+inline constexpr bool tipReferenceHasSides = std::is_invocable_v<const ReferenceFn&, double, Side, TipReference&>;
+template <class ReferenceFn>
+inline constexpr bool isTipReference =
+    std::is_invocable_v<const ReferenceFn&, double, TipReference&> || tipReferenceHasSides<ReferenceFn>;
 
 /// r = reference(t) from `side` (a continuous reference has one value).
 template <class ReferenceFn>
@@ -66,7 +68,7 @@ void tipReferenceAt(const ReferenceFn& reference, double t, Side side, TipRefere
   static_assert(isTipReference<ReferenceFn>,
                 "cablestiff: a tip reference is given as reference(t, TipReference& r) or, where it jumps, "
                 "reference(t, Side side, TipReference& r)");
-  if constexpr (std::is_invocable_v<const ReferenceFn&, double, Side, TipReference&>)
+  if constexpr (tipReferenceHasSides<ReferenceFn>)
     reference(t, side, r);
   else
     reference(t, r);

@@ -168,7 +168,10 @@ class MechanismController {
     copyEntries(before_, observer_.estimate());
     copyEntries(force_before_, observer_.tipForce());
     tipReferenceAt(reference, t, Side::left, r_);
-    tipReferenceAt(reference, t, Side::right, r_right_);
+    if constexpr (tipReferenceHasSides<ReferenceFn>)
+      tipReferenceAt(reference, t, Side::right, r_right_);
+    else
+      r_right_.assign(r_);  // one value at t
     status.measurement_rejected = ideal ? !stateUsable(v) : !measurementUsable(v);
     if (ideal && !status.measurement_rejected) {
       seen_ = v;
@@ -200,7 +203,10 @@ class MechanismController {
       half_.cart[0] = r_right_;
       tipReferenceAt(reference, t + half / 2, Side::right, half_.cart[1]);
       tipReferenceAt(reference, t + half, Side::left, half_.cart[2]);
-      tipReferenceAt(reference, t + half, Side::right, half_end_);
+      if constexpr (tipReferenceHasSides<ReferenceFn>)
+        tipReferenceAt(reference, t + half, Side::right, half_end_);
+      else
+        half_end_.assign(half_.cart[2]);
     }
     return update(t, h, status);
   }
