@@ -69,7 +69,7 @@ std::domain_error impossibleCable(const std::string& mechanism, int cable, const
 /// With h, Lp > 0 the two angles of a have (cos, sin) = (h, v)/s and (Lp, rho)/s,
 /// s^2 = h^2 + v^2 = Lp^2 + rho^2, so cos a = (h Lp - v rho)/s^2, sin a = (v Lp + h rho)/s^2.
 template <class Scalar>
-CableShape<Scalar> cableShape(const Scalar& h, const Scalar& v, const Scalar& w, const Scalar& rho) {
+EIGEN_ALWAYS_INLINE CableShape<Scalar> cableShape(const Scalar& h, const Scalar& v, const Scalar& w, const Scalar& rho) {
   using std::sqrt;
   const Scalar s2 = h * h + v * v;
   const Scalar inv_s2 = Scalar(1) / s2;
