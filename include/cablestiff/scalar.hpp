@@ -51,13 +51,18 @@ bool allFinite(const Eigen::MatrixBase<Derived>& m) {
   return true;
 }
 
-/// dst = src entry by entry, resizing dst only where its size differs (a vector). At the
-/// few entries of a mechanism's vectors GCC does not inline Eigen's general assignment,
-/// which then costs several times the copy (the controller's step: 10 % of the observer).
+/// dst = src entry by entry, a dynamic-size vector dst resized only where its size
+/// differs; any other dst (a block) must have src's size. At the few entries of a
+/// mechanism's vectors GCC does not inline Eigen's general assignment, which then costs
+/// several times the copy (the controller's step: 10 % of the observer).
 template <class Dst, class Src>
 EIGEN_ALWAYS_INLINE void copyEntries(Dst&& dst, const Src& src) {
-  if (dst.size() != src.size()) dst.resize(src.size());
-  for (Eigen::Index i = 0; i < src.size(); ++i) dst[i] = src[i];
+  using D = std::decay_t<Dst>;
+  if constexpr (std::is_same_v<D, Eigen::Matrix<typename D::Scalar, Eigen::Dynamic, 1>>) {
+    if (dst.size() != src.size()) dst.resize(src.size());
+  }
+  eigen_assert(dst.size() == src.size());
+  for (Eigen::Index i = 0; i < dst.size(); ++i) dst[i] = src[i];
 }
 
 }  // namespace cablestiff
