@@ -20,7 +20,8 @@
 ///   4. hold them until t_{k+1}.
 /// The reference is a tip reference (isTipReference, mechanism/cascade.hpp); where it
 /// jumps, the observer's stages take it from inside their interval, step 2's rates at t_k
-/// from the left and step 3 from the right (one without sides is called once per instant). Beyond the paper (docs/mechanisms.md, "The
+/// from the left and step 3 from the right (one without sides is called once per
+/// instant). Beyond the paper (docs/mechanisms.md, "The
 /// sampled loop"): a one-sample computation delay (torque mode), and half-sample
 /// compensation, which evaluates step 3 on the state and filters predicted to t_k + Ts/2
 /// (position mode: the ramps' slopes are the chord phi_d' + Ts/2 phi_d''). step()
