@@ -1,15 +1,16 @@
-// The compiled mode's mechanism code that is not a template: the tension distributor, the
-// cascade, the sampled and continuous observers, the controller, and the frequency responses of a
-// mechanism's loop (include/cablestiff/compiled.hpp).
+// The compiled mode's mechanism code: the tension distributor, the cascade, the sampled and
+// continuous observers, the controller with the library's observer, and the frequency
+// responses of a mechanism's loop (include/cablestiff/compiled.hpp).
 #include "cablestiff/mechanism/cascade.hpp"
 #include "cablestiff/mechanism/cascade-inl.hpp"
 #include "cablestiff/mechanism/continuous_observer.hpp"
 #include "cablestiff/mechanism/continuous_observer-inl.hpp"
 #include "cablestiff/mechanism/controller.hpp"
-#include "cablestiff/mechanism/controller-inl.hpp"
 #include "cablestiff/mechanism/loop_linearization.hpp"
 #include "cablestiff/mechanism/loop_linearization-inl.hpp"
 #include "cablestiff/mechanism/observer.hpp"
 #include "cablestiff/mechanism/observer-inl.hpp"
 #include "cablestiff/mechanism/tension_distribution.hpp"
 #include "cablestiff/mechanism/tension_distribution-inl.hpp"
+
+template class cablestiff::BasicMechanismController<cablestiff::MechanismObserver>;

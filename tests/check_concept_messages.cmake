@@ -16,7 +16,8 @@ set(cases
   "LAW_FOR_DOUBLE_ONLY|a continuous law's rate must be a template on the scalar S"
   "NOT_A_TRAJECTORY|a trajectory needs evaluate(t, side) returning Reference"
   "NEITHER_CONTROLLER_NOR_LAW|simulate takes the cascade's options, a sampled controller"
-  "MECHANISM_OBSERVER_WITHOUT_RATE|a mechanism loop's observer needs model(), size(), measurementSize()")
+  "MECHANISM_OBSERVER_WITHOUT_RATE|a mechanism loop's observer needs model(), size(), measurementSize()"
+  "MECHANISM_SAMPLED_OBSERVER_WITHOUT_PREDICT|a mechanism controller's observer needs model(), samplePeriod()")
 if(NOT WORK_DIR)
   message(FATAL_ERROR "check_concept_messages.cmake needs -DWORK_DIR=<folder for the precompiled header>")
 endif()

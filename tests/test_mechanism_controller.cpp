@@ -332,6 +332,118 @@ TEST(MechanismController, TheGenericSampledLoopGivesThePapersTrackingFigures) {
 // What a step reports: a measurement that is not a number is not used (the observer
 // predicts), a time that does not advance computes nothing, a late sample is flagged and
 // integrated over its interval.
+// A user's own observer in the generic controller (isSampledMechanismObserver): the
+// stand's LuenbergerObserver (control/observer.hpp: its own equations, RK4 and design)
+// behind MechanismObserver's members, in the stand's world frame inside, x_n = w + x.
+class StandsObserverInAMechanism {
+ public:
+  explicit StandsObserverInAMechanism(double Ts)
+      : model_(cs::paperStand()),
+        stand_(cs::Parameters<double>{}, cs::ObserverPoles{}, cs::CascadeSettings{}.F2d, Ts),
+        rest_(stand_.restState()),
+        x_(rest_) {}
+  const cs::Mechanism<double>& model() const { return model_; }
+  double samplePeriod() const { return stand_.samplePeriod(); }
+  cs::DriveMode driveMode() const { return cs::DriveMode::torque; }
+  int measurementSize() const { return measured; }
+  const Eigen::VectorXd& estimate() const { return x_; }
+  const Eigen::VectorXd& restState() const { return rest_; }
+  const Eigen::VectorXd& tipForce() const { return no_force_; }
+  void setEstimate(const Eigen::VectorXd& x) { x_ = x; }
+  void setTipForce(const Eigen::VectorXd&) {}
+  void clearTipForce() {}
+  bool step(const Eigen::Ref<const Eigen::VectorXd>& y, const cs::MechanismIntervalInputs& in, double h) {
+    toWorld(in);
+    stand_.step(Eigen::Vector3d(y[0], y[1], y[2] + in.cart[2].x[0]), inputs_, h);
+    return fromWorld(in);
+  }
+  bool predict(const cs::MechanismIntervalInputs& in, double h) {
+    toWorld(in);
+    stand_.predict(inputs_, h);
+    return fromWorld(in);
+  }
+  int steps = 0;     // step() and predict() calls
+  int measured = 3;  // what measurementSize() says
+
+ private:
+  void toWorld(const cs::MechanismIntervalInputs& in) {
+    ++steps;
+    for (int s = 0; s < 3; ++s) {
+      inputs_.cart[s] = {in.cart[s].x[0], in.cart[s].dx[0], 0.0};
+      inputs_.drive[s] = {in.currents[0], in.currents[1]};
+    }
+    cs::PlantState<double> world = x_;
+    world[2] += in.cart[0].x[0];
+    world[5] += in.cart[0].dx[0];
+    stand_.setEstimate(world);
+  }
+  bool fromWorld(const cs::MechanismIntervalInputs& in) {
+    x_ = stand_.estimate();
+    x_[2] -= in.cart[2].x[0];
+    x_[5] -= in.cart[2].dx[0];
+    return x_.allFinite();
+  }
+
+  cs::Mechanism<double> model_;
+  cs::LuenbergerObserver<cs::DriveMode::torque> stand_;
+  cs::IntervalInputs<cs::DriveMode::torque> inputs_;
+  Eigen::VectorXd rest_, x_, no_force_;
+};
+static_assert(cs::isSampledMechanismObserver<StandsObserverInAMechanism>);
+static_assert(cs::isSampledMechanismObserver<cs::MechanismObserver>);
+static_assert(!cs::isSampledMechanismObserver<cs::ContinuousMechanismObserver>);
+
+// The generic controller with that observer is the generic controller with its own: the
+// same design (the gains agree to 6.6e-16, OnThePapersStandItIsTheStandsDesign) by a
+// second implementation. Along the paper's C1 moves (the acceleration jumps) from 0.1 mm
+// off, run by runSampledMechanismLoop, every recorded column agrees to rounding.
+TEST(MechanismController, TakesAnObserverOfOnesOwn) {
+  const cs::Mechanism<double> stand = cs::paperStand();
+  const cs::MechanismControllerSettings s = unbounded();
+  const cs::MovesAlong tip{cs::defaultMoves(cs::MoveProfile::c1), Eigen::VectorXd::Ones(1)};
+  using Own = cs::BasicMechanismController<StandsObserverInAMechanism>;
+  const Own own(stand, s, StandsObserverInAMechanism(1e-3));
+  const cs::Series a = cs::runSampledMechanismLoop(stand, own, tip, 1.7, 8);
+  const cs::Series b = cs::runSampledMechanismLoop(stand, cs::MechanismController(stand, s), tip, 1.7, 8);
+  ASSERT_EQ(a.names(), b.names());
+  ASSERT_EQ(a.rows(), 1701u);
+  double worst = 0;
+  for (std::size_t j = 0; j < a.cols(); ++j) {
+    double diff = 0, scale = 0;
+    for (std::size_t k = 0; k < a.rows(); ++k) {
+      diff = std::max(diff, std::abs(a.column(j)[k] - b.column(j)[k]));
+      scale = std::max(scale, std::abs(b.column(j)[k]));
+    }
+    std::printf("own observer against the library's, %s: %.2e of %.2e\n", a.names()[j].c_str(), diff, scale);
+    worst = std::max(worst, diff / std::max(scale, 1e-300));
+  }
+  EXPECT_LT(worst, 2e-11);  // rounding: 4.6e-12 of the TCP error, 3.1e-12 of the currents
+
+  // Each sample steps the observer once, a late one in pieces of at most Ts.
+  Own ctl = own;
+  ctl.initialise(0.0, tip);
+  const Eigen::VectorXd y = ctl.observer().restState().head(3);
+  EXPECT_TRUE(ctl.step(1e-3, y, tip).status.regular());
+  EXPECT_EQ(ctl.observer().steps, 1);
+  EXPECT_TRUE(ctl.step(3.5e-3, y, tip).status.interval_off);
+  EXPECT_EQ(ctl.observer().steps, 4);
+
+  // One that does not fit the controller is refused, naming what differs.
+  EXPECT_THAT_MESSAGE([&] { Own(stand, unbounded(0.5e-3), StandsObserverInAMechanism(1e-3)); },
+                      "the observer was designed for a sample period of 0.001 s, the controller samples at 0.0005 s");
+  cs::MechanismControllerSettings position = s;
+  position.drive_mode = cs::DriveMode::position;
+  EXPECT_THAT_MESSAGE([&] { Own(stand, position, StandsObserverInAMechanism(1e-3)); },
+                      "the observer is designed for torque mode, the controller runs in position mode");
+  EXPECT_THAT_MESSAGE([&] { Own(cs::paperStandModal(2), s, StandsObserverInAMechanism(1e-3)); },
+                      "has 2 cables, 1 directions and 1 modes, the controller's");
+  StandsObserverInAMechanism short_measurement(1e-3);
+  short_measurement.measured = 2;
+  EXPECT_THAT_MESSAGE([&] { Own(stand, s, short_measurement); },
+                      "measures 2 entries and estimates 6 states (rest state 6) and 0 tip forces; the controller of "
+                      "'paper stand' in torque mode measures 3, estimates 6 states and 1 tip forces or none");
+}
+
 TEST(MechanismController, StepReportsWhatItCouldNotUse) {
   cs::MechanismController ctl(cs::quill4(), settingsFor(cs::quill4()));
   const AtRest rest;

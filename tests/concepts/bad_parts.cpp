@@ -1,6 +1,7 @@
-// Observers (a stand's and a mechanism loop's), a controller, a recorder, a continuous
-// law and a trajectory that do not model their concept (tests/check_concept_messages.cmake
-// compiles this file once per case and expects the library's message for it).
+// Observers (a stand's, a mechanism loop's and a mechanism controller's), a controller, a
+// recorder, a continuous law and a trajectory that do not model their concept
+// (tests/check_concept_messages.cmake compiles this file once per case and expects the
+// library's message for it).
 #include <cablestiff/control/controller.hpp>
 #if defined(RECORDER_WRONG_ARGUMENT) || defined(NEITHER_CONTROLLER_NOR_LAW)
 #include <cablestiff/sim/closed_loop.hpp>
@@ -9,6 +10,9 @@
 #elif defined(MECHANISM_OBSERVER_WITHOUT_RATE)
 #include <cablestiff/mechanism/continuous_loop.hpp>
 #include <cablestiff/mechanism/loop_linearization.hpp>
+#include <cablestiff/mechanism/presets.hpp>
+#elif defined(MECHANISM_SAMPLED_OBSERVER_WITHOUT_PREDICT)
+#include <cablestiff/mechanism/controller.hpp>
 #include <cablestiff/mechanism/presets.hpp>
 #endif
 
@@ -77,6 +81,22 @@ struct BadMechanismObserver {  // the estimate's layout, but no rate(z, y, x, u,
   Eigen::VectorXd restEstimate() const { return Eigen::VectorXd::Zero(6); }
   void modelState(const Eigen::VectorXd&, Eigen::VectorXd&) const {}
 };
+#elif defined(MECHANISM_SAMPLED_OBSERVER_WITHOUT_PREDICT)
+struct BadSampledObserver {  // everything a sampled controller asks of its observer but predict(in, h)
+  Mechanism<double> m = paperStand();
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(6), f;
+  const Mechanism<double>& model() const { return m; }
+  double samplePeriod() const { return 1e-3; }
+  DriveMode driveMode() const { return DriveMode::torque; }
+  int measurementSize() const { return 3; }
+  const Eigen::VectorXd& estimate() const { return x; }
+  const Eigen::VectorXd& restState() const { return x; }
+  const Eigen::VectorXd& tipForce() const { return f; }
+  void setEstimate(const Eigen::VectorXd& v) { x = v; }
+  void setTipForce(const Eigen::VectorXd&) {}
+  void clearTipForce() {}
+  bool step(const Eigen::Ref<const Eigen::VectorXd>&, const MechanismIntervalInputs&, double) { return true; }
+};
 #endif
 
 int main() {
@@ -91,6 +111,8 @@ int main() {
   return simulate(Parameters<double>{}, defaultMoves(), part).t.empty() ? 0 : 1;
 #elif defined(MECHANISM_OBSERVER_WITHOUT_RATE)
   return sizeof(MechanismLoop<6, 3, HeldTipReference, DriveMode::torque, 6, BadMechanismObserver>) > 0 ? 0 : 1;
+#elif defined(MECHANISM_SAMPLED_OBSERVER_WITHOUT_PREDICT)
+  return sizeof(BasicMechanismController<BadSampledObserver>) > 0 ? 0 : 1;
 #elif defined(NOT_A_TRAJECTORY)
   const BadTrajectory bad;
   const TrajectoryRef view = bad;

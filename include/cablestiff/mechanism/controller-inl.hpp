@@ -1,7 +1,8 @@
 #pragma once
 /// @file mechanism/controller-inl.hpp
-/// The definitions of mechanism/controller.hpp: included by that header for header-only
-/// use, compiled once into cablestiff::compiled otherwise (compiled.hpp).
+/// The definitions of mechanism/controller.hpp's class template, included by that header;
+/// in the compiled mode the library holds BasicMechanismController<MechanismObserver>'s
+/// (compiled.hpp), and a translation unit instantiates them for an observer of its own.
 
 #include <algorithm>
 #include <cmath>
@@ -40,11 +41,10 @@ inline const MechanismControllerSettings& checkedControllerSettings(const Mechan
 }
 }  // namespace detail
 
-CABLESTIFF_INLINE MechanismController::MechanismController(Mechanism<double> model, const MechanismControllerSettings& s)
-    : MechanismController(model, s, observerPolesFor(model)) {}
-
-CABLESTIFF_INLINE MechanismController::MechanismController(Mechanism<double> model, const MechanismControllerSettings& s,
-                                                           const MechanismObserverPoles& poles)
+template <class Observer>
+BasicMechanismController<Observer>::BasicMechanismController(Mechanism<double> model,
+                                                             const MechanismControllerSettings& s,
+                                                             const MechanismObserverPoles& poles, PlacedObserver)
     : settings_(detail::checkedControllerSettings(s)),
       cascade_(std::move(model), s.cascade),
       rest_filter_(cascade_.restFilter(&rest_tensions_)),
@@ -53,8 +53,9 @@ CABLESTIFF_INLINE MechanismController::MechanismController(Mechanism<double> mod
   setUp();
 }
 
-CABLESTIFF_INLINE MechanismController::MechanismController(Mechanism<double> model, const MechanismControllerSettings& s,
-                                                           MechanismObserver observer)
+template <class Observer>
+BasicMechanismController<Observer>::BasicMechanismController(Mechanism<double> model,
+                                                             const MechanismControllerSettings& s, Observer observer)
     : settings_(detail::checkedControllerSettings(s)),
       cascade_(std::move(model), s.cascade),
       rest_filter_(cascade_.restFilter(&rest_tensions_)),
@@ -63,7 +64,8 @@ CABLESTIFF_INLINE MechanismController::MechanismController(Mechanism<double> mod
   setUp();
 }
 
-CABLESTIFF_INLINE void MechanismController::setUp() {
+template <class Observer>
+void BasicMechanismController<Observer>::setUp() {
   const MechanismLayout l = data_.layout, o(observer_.model());
   const MechanismControllerSettings& s = settings_;
   if (o.cables != l.cables || o.directions != l.directions || o.modes != l.modes) {
@@ -84,6 +86,18 @@ CABLESTIFF_INLINE void MechanismController::setUp() {
     throw std::invalid_argument(os.str());
   }
   const int N = l.cables, d = l.directions, n = l.states();
+  const int ny = (s.drive_mode == DriveMode::torque ? N : 0) + d;
+  const Eigen::Index nf = observer_.tipForce().size();
+  if (observer_.measurementSize() != ny || observer_.restState().size() != n || observer_.estimate().size() != n ||
+      (nf != 0 && nf != d)) {
+    std::ostringstream os;
+    os << "cablestiff: the observer of '" << observer_.model().name << "' measures " << observer_.measurementSize()
+       << " entries and estimates " << observer_.estimate().size() << " states (rest state "
+       << observer_.restState().size() << ") and " << nf << " tip forces; the controller of '"
+       << cascade_.model().name << "' in " << driveModeName(s.drive_mode) << " mode measures " << ny
+       << ", estimates " << n << " states and " << d << " tip forces or none";
+    throw std::invalid_argument(os.str());
+  }
   in_ = MechanismIntervalInputs(N, d);
   in_.drive_mode = s.drive_mode;
   r_ = TipReference(d);
@@ -114,7 +128,8 @@ CABLESTIFF_INLINE void MechanismController::setUp() {
   start(0.0, observer_.restState(), rest_filter_);
 }
 
-CABLESTIFF_INLINE void MechanismController::start(double t0, const Eigen::Ref<const Eigen::VectorXd>& estimate,
+template <class Observer>
+void BasicMechanismController<Observer>::start(double t0, const Eigen::Ref<const Eigen::VectorXd>& estimate,
                                                   const Eigen::Ref<const Eigen::VectorXd>& filters) {
   const MechanismLayout& l = data_.layout;
   const Eigen::Index n = l.states(), nf = observer_.tipForce().size();
@@ -146,7 +161,8 @@ CABLESTIFF_INLINE void MechanismController::start(double t0, const Eigen::Ref<co
   t_last_ = t0;
 }
 
-CABLESTIFF_INLINE const MechanismCommand& MechanismController::update(double t, double h, const StepStatus& status) {
+template <class Observer>
+const MechanismCommand& BasicMechanismController<Observer>::update(double t, double h, const StepStatus& status) {
   if (!estimateUsable()) return undo(status);
   const int N = data_.layout.cables;
   const Eigen::VectorXd& m = observer_.estimate();
@@ -188,7 +204,8 @@ CABLESTIFF_INLINE const MechanismCommand& MechanismController::update(double t, 
   return applied_;
 }
 
-CABLESTIFF_INLINE bool MechanismController::trapezoidalStep(double h, bool hold_integrals) {
+template <class Observer>
+bool BasicMechanismController<Observer>::trapezoidalStep(double h, bool hold_integrals) {
   const int N = data_.layout.cables, d = data_.layout.directions;
   if (!cascade_.filterRates(c_before_, out_)) return false;  // f(c_{k-1}) at the prepared state
   cascade_.integralSlopes(slopes_);
@@ -204,7 +221,8 @@ CABLESTIFF_INLINE bool MechanismController::trapezoidalStep(double h, bool hold_
   return true;
 }
 
-CABLESTIFF_INLINE bool MechanismController::servoIteration(double h, bool hold_integrals) {
+template <class Observer>
+bool BasicMechanismController<Observer>::servoIteration(double h, bool hold_integrals) {
   // The first iterate sees the drives at the ramps' end (the estimate); on the stand's
   // default moves the second and third agree to 1e-14 at every sample.
   for (int it = 0; it < kMaxServoIterations; ++it) {
@@ -219,18 +237,21 @@ CABLESTIFF_INLINE bool MechanismController::servoIteration(double h, bool hold_i
   return true;
 }
 
-CABLESTIFF_INLINE bool MechanismController::lawsAt(const Eigen::VectorXd& m, const TipReference& r, bool prepared) {
+template <class Observer>
+bool BasicMechanismController<Observer>::lawsAt(const Eigen::VectorXd& m, const TipReference& r, bool prepared) {
   if (!prepared) cascade_.prepare(m, r);
   if (servosAtCommand() && !cascade_.seatServos(c_, out_)) return false;
   cascade_.laws(c_, out_, settings_.drive_mode);
   return out_.feasible;
 }
 
-CABLESTIFF_INLINE void MechanismController::servosAt(double elapsed, Eigen::VectorXd& x) const {
+template <class Observer>
+void BasicMechanismController<Observer>::servosAt(double elapsed, Eigen::VectorXd& x) const {
   placeServos(data_.layout, applied_.servo_angles + elapsed * applied_.servo_rates, applied_.servo_rates, x);
 }
 
-CABLESTIFF_INLINE double MechanismController::interval(double t, StepStatus& status) const {
+template <class Observer>
+double BasicMechanismController<Observer>::interval(double t, StepStatus& status) const {
   const double Ts = settings_.sample_period, h = t - t_last_;
   status.sample_repeated = !(h > 0) || !std::isfinite(h);
   if (std::abs(h - Ts) <= 1e-9 * Ts) return Ts;
@@ -238,19 +259,22 @@ CABLESTIFF_INLINE double MechanismController::interval(double t, StepStatus& sta
   return h;
 }
 
-CABLESTIFF_INLINE const MechanismCommand& MechanismController::held(const StepStatus& status) {
+template <class Observer>
+const MechanismCommand& BasicMechanismController<Observer>::held(const StepStatus& status) {
   applied_.status = status;
   return applied_;
 }
 
-CABLESTIFF_INLINE const MechanismCommand& MechanismController::undo(StepStatus status) {
+template <class Observer>
+const MechanismCommand& BasicMechanismController<Observer>::undo(StepStatus status) {
   observer_.setEstimate(before_);
   observer_.setTipForce(force_before_);
   status.estimate_invalid = true;
   return held(status);
 }
 
-CABLESTIFF_INLINE bool MechanismController::measurementUsable(const Eigen::Ref<const Eigen::VectorXd>& y) {
+template <class Observer>
+bool BasicMechanismController<Observer>::measurementUsable(const Eigen::Ref<const Eigen::VectorXd>& y) {
   const MechanismLayout& l = data_.layout;
   const int ny = observer_.measurementSize(), first = ny - l.directions;  // the deflections last
   if (y.size() != ny || !y.allFinite()) return false;
@@ -259,13 +283,16 @@ CABLESTIFF_INLINE bool MechanismController::measurementUsable(const Eigen::Ref<c
   return cablesReach(cascade_.model(), data_, probe_, r_.x);
 }
 
-CABLESTIFF_INLINE bool MechanismController::estimateUsable() { return stateUsable(observer_.estimate()); }
+template <class Observer>
+bool BasicMechanismController<Observer>::estimateUsable() { return stateUsable(observer_.estimate()); }
 
-CABLESTIFF_INLINE bool MechanismController::stateUsable(const Eigen::Ref<const Eigen::VectorXd>& x) {
+template <class Observer>
+bool BasicMechanismController<Observer>::stateUsable(const Eigen::Ref<const Eigen::VectorXd>& x) {
   return x.size() == data_.layout.states() && x.allFinite() && cablesReach(cascade_.model(), data_, x, r_.x);
 }
 
-CABLESTIFF_INLINE void MechanismController::emit(const MechanismCascadeOutput& out) {
+template <class Observer>
+void BasicMechanismController<Observer>::emit(const MechanismCascadeOutput& out) {
   command_.infeasible = false;
   if (settings_.drive_mode == DriveMode::position) {
     const double chord = settings_.half_sample_compensation ? settings_.sample_period / 2 : 0.0;
@@ -282,7 +309,8 @@ CABLESTIFF_INLINE void MechanismController::emit(const MechanismCascadeOutput& o
   }
 }
 
-CABLESTIFF_INLINE void MechanismController::compensate() {
+template <class Observer>
+void BasicMechanismController<Observer>::compensate() {
   const MechanismLayout& l = data_.layout;
   const Mechanism<double>& model = cascade_.model();
   const int n = l.states(), nc = l.cables + l.directions;

@@ -26,10 +26,14 @@
 /// compensation, which evaluates step 3 on the state and filters predicted to t_k + Ts/2
 /// (position mode: the ramps' slopes are the chord phi_d' + Ts/2 phi_d''). step()
 /// allocates nothing and throws nothing: what it could not use is flagged.
+/// Step 1's observer may be one of one's own: BasicMechanismController<Observer> takes any
+/// type with the members of MechanismObserver that isSampledMechanismObserver lists;
+/// MechanismController is the one with the library's observer.
 
 #include <algorithm>
 #include <cmath>
 #include <type_traits>
+#include <utility>
 
 #include <Eigen/Core>
 
@@ -81,19 +85,81 @@ struct MechanismCommand {
   StepStatus status;  ///< what the step that returned this command found
 };
 
-class MechanismController {
+namespace detail {
+template <class O, class = void>
+struct hasSampledMechanismObserverMembers : std::false_type {};
+template <class O>
+struct hasSampledMechanismObserverMembers<
+    O, std::void_t<decltype(std::declval<const O&>().model()), decltype(std::declval<const O&>().samplePeriod()),
+                   decltype(std::declval<const O&>().driveMode()), decltype(std::declval<const O&>().measurementSize()),
+                   decltype(std::declval<const O&>().estimate()), decltype(std::declval<const O&>().tipForce()),
+                   decltype(std::declval<const O&>().restState()),
+                   decltype(std::declval<O&>().setEstimate(std::declval<const Eigen::VectorXd&>())),
+                   decltype(std::declval<O&>().setTipForce(std::declval<const Eigen::VectorXd&>())),
+                   decltype(std::declval<O&>().clearTipForce()),
+                   decltype(std::declval<O&>().step(std::declval<const Eigen::Ref<const Eigen::VectorXd>&>(),
+                                                    std::declval<const MechanismIntervalInputs&>(), 0.0)),
+                   decltype(std::declval<O&>().predict(std::declval<const MechanismIntervalInputs&>(), 0.0))>>
+    : std::bool_constant<
+          std::is_convertible_v<decltype(std::declval<const O&>().model()), const Mechanism<double>&> &&
+          std::is_convertible_v<decltype(std::declval<const O&>().samplePeriod()), double> &&
+          std::is_same_v<std::decay_t<decltype(std::declval<const O&>().driveMode())>, DriveMode> &&
+          std::is_convertible_v<decltype(std::declval<const O&>().measurementSize()), int> &&
+          std::is_same_v<decltype(std::declval<const O&>().estimate()), const Eigen::VectorXd&> &&
+          std::is_same_v<decltype(std::declval<const O&>().tipForce()), const Eigen::VectorXd&> &&
+          std::is_same_v<decltype(std::declval<const O&>().restState()), const Eigen::VectorXd&> &&
+          std::is_same_v<decltype(std::declval<O&>().step(std::declval<const Eigen::Ref<const Eigen::VectorXd>&>(),
+                                                          std::declval<const MechanismIntervalInputs&>(), 0.0)),
+                         bool> &&
+          std::is_same_v<decltype(std::declval<O&>().predict(std::declval<const MechanismIntervalInputs&>(), 0.0)),
+                         bool>> {};
+}  // namespace detail
+
+/// Whether O can be a sampled controller's observer: MechanismObserver's members, with
+/// its meaning (mechanism/observer.hpp, docs/mechanisms.md "Your own observer"):
+///   model() (const Mechanism<double>&: what it estimates; the cascade's layout),
+///   samplePeriod() [s], driveMode(), measurementSize() (N + d, or d in position mode);
+///   estimate(), restState() (const Eigen::VectorXd&, the model's state as
+///   MechanismLayout in the cart's frame), tipForce() (const Eigen::VectorXd&, d entries
+///   or none);
+///   setEstimate(x), setTipForce(f), clearTipForce();
+///   step(y, in, h) and predict(in, h) (y an Eigen::Ref<const Eigen::VectorXd>, in the
+///   MechanismIntervalInputs, h [s]) returning bool, false with the estimate unchanged
+///   where it could not be used.
+/// The controller's step() is allocation- and exception-free if these are.
+template <class O>
+inline constexpr bool isSampledMechanismObserver = detail::hasSampledMechanismObserverMembers<O>::value;
+
+/// @tparam Observer step 1's observer (isSampledMechanismObserver)
+template <class Observer = MechanismObserver>
+class BasicMechanismController {
+  static_assert(isSampledMechanismObserver<Observer>,
+                "cablestiff: a mechanism controller's observer needs model(), samplePeriod(), driveMode(), "
+                "measurementSize(), estimate(), restState(), tipForce(), setEstimate(x), setTipForce(f), "
+                "clearTipForce(), step(y, in, h) and predict(in, h), as MechanismObserver's "
+                "(mechanism/observer.hpp)");
+  static constexpr bool library_observer = std::is_same_v<Observer, MechanismObserver>;
+
  public:
+  using ObserverType = Observer;
+
   /// The cascade on `model` (what the controller believes: the lumped beam or the
-  /// plant's modes) with its observer's gain placed at `poles` (default: the stand's,
-  /// observerPolesFor).
+  /// plant's modes) with the library's observer, its gain placed at `poles` (default:
+  /// the stand's, observerPolesFor).
   /// @throws std::invalid_argument for an invalid model, settings or poles.
-  CABLESTIFF_INLINE explicit MechanismController(Mechanism<double> model, const MechanismControllerSettings& s = {});
-  CABLESTIFF_INLINE MechanismController(Mechanism<double> model, const MechanismControllerSettings& s,
-                                        const MechanismObserverPoles& poles);
-  /// With a given observer (its gain the user's); its model must have the cascade's layout
-  /// and its sample period must be s.sample_period.
-  CABLESTIFF_INLINE MechanismController(Mechanism<double> model, const MechanismControllerSettings& s,
-                                        MechanismObserver observer);
+  template <bool B = library_observer, class = std::enable_if_t<B>>
+  explicit BasicMechanismController(Mechanism<double> model, const MechanismControllerSettings& s = {})
+      : BasicMechanismController(model, s, observerPolesFor(model)) {}
+  template <bool B = library_observer, class = std::enable_if_t<B>>
+  BasicMechanismController(Mechanism<double> model, const MechanismControllerSettings& s,
+                           const MechanismObserverPoles& poles)
+      : BasicMechanismController(std::move(model), s, poles, PlacedObserver{}) {}
+  /// With a given observer (the library's with the user's gain, or one's own); its model
+  /// must have the cascade's layout, its sample period must be s.sample_period and its
+  /// drive mode s.drive_mode.
+  /// @throws std::invalid_argument for an invalid model or settings, or an observer that
+  ///         does not fit them (naming what differs).
+  BasicMechanismController(Mechanism<double> model, const MechanismControllerSettings& s, Observer observer);
 
   /// Starts at the pre-loaded rest at time t0: filters and estimate there, the command
   /// the cascade computes for the reference at t0.
@@ -145,7 +211,7 @@ class MechanismController {
   /// The cascade's output at the last sample (wrench, targets, rates), before any
   /// half-sample prediction.
   const MechanismCascadeOutput& output() const { return out_; }
-  const MechanismObserver& observer() const { return observer_; }
+  const Observer& observer() const { return observer_; }
   const MechanismCascade& cascade() const { return cascade_; }
   /// The tensions the cascade's distribution gives a zero wrench, which hold the model at
   /// its pre-loaded rest [N], and the filter state there.
@@ -158,6 +224,11 @@ class MechanismController {
  private:
   static constexpr int kMaxPieces = 50;
   static constexpr int kMaxServoIterations = 20;
+
+  /// The library's observer, its gain placed at `poles` at the cascade's rest.
+  struct PlacedObserver {};
+  BasicMechanismController(Mechanism<double> model, const MechanismControllerSettings& s,
+                           const MechanismObserverPoles& poles, PlacedObserver);
 
   /// step() (v the measurement) or stepIdeal() (v the state).
   template <class ReferenceFn>
@@ -213,48 +284,48 @@ class MechanismController {
   }
 
   /// The checks of the observer against the cascade and the workspace, for the constructors.
-  CABLESTIFF_INLINE void setUp();
-  CABLESTIFF_INLINE void start(double t0, const Eigen::Ref<const Eigen::VectorXd>& estimate,
+  void setUp();
+  void start(double t0, const Eigen::Ref<const Eigen::VectorXd>& estimate,
                                const Eigen::Ref<const Eigen::VectorXd>& filters);
   /// Steps 2-4 at t with the estimate updated and the reference r(t) from the left in r_,
   /// from the right in r_right_.
-  CABLESTIFF_INLINE const MechanismCommand& update(double t, double h, const StepStatus& status);
+  const MechanismCommand& update(double t, double h, const StepStatus& status);
   /// Step 2's exact trapezoidal step over h from c_before_ into c_, at the prepared state;
   /// false where its distribution is infeasible.
-  CABLESTIFF_INLINE bool trapezoidalStep(double h, bool hold_integrals);
+  bool trapezoidalStep(double h, bool hold_integrals);
   /// Step 2 in position mode at the command: trapezoidalStep repeated with the servos at
   /// the last iterate (the file's comment).
-  CABLESTIFF_INLINE bool servoIteration(double h, bool hold_integrals);
+  bool servoIteration(double h, bool hold_integrals);
   /// The laws at c_, estimate m and reference r into out_, the drives as the mode and the
   /// servo reading have them (`prepared`: the cascade is prepared at m and r, or at its
   /// tip with other drives).
-  CABLESTIFF_INLINE bool lawsAt(const Eigen::VectorXd& m, const TipReference& r, bool prepared);
+  bool lawsAt(const Eigen::VectorXd& m, const TipReference& r, bool prepared);
   /// Position mode, the servos read at the command: the laws see the drives at the filters.
   bool servosAtCommand() const {
     return settings_.drive_mode == DriveMode::position && settings_.servo_reading == ServoReading::command;
   }
   /// Position mode: x's drive entries where the held ramps are `elapsed` [s] after t_{k-1}.
-  CABLESTIFF_INLINE void servosAt(double elapsed, Eigen::VectorXd& x) const;
+  void servosAt(double elapsed, Eigen::VectorXd& x) const;
   /// command_ from the laws at the estimate and the filters one RK4 half step ahead,
   /// the references of that half step in half_ and half_end_; left as it is where the
   /// half step leaves the cables' reach or the tensions' window.
-  CABLESTIFF_INLINE void compensate();
-  CABLESTIFF_INLINE double interval(double t, StepStatus& status) const;
-  CABLESTIFF_INLINE const MechanismCommand& held(const StepStatus& status);
-  CABLESTIFF_INLINE const MechanismCommand& undo(StepStatus status);
+  void compensate();
+  double interval(double t, StepStatus& status) const;
+  const MechanismCommand& held(const StepStatus& status);
+  const MechanismCommand& undo(StepStatus status);
   /// Whether y can be used: the observer's measurement size, finite, the TCP within the
   /// cables' reach.
-  CABLESTIFF_INLINE bool measurementUsable(const Eigen::Ref<const Eigen::VectorXd>& y);
-  CABLESTIFF_INLINE bool estimateUsable();
+  bool measurementUsable(const Eigen::Ref<const Eigen::VectorXd>& y);
+  bool estimateUsable();
   /// Whether x can be the estimate: the model's length, finite, within the cables' reach.
-  CABLESTIFF_INLINE bool stateUsable(const Eigen::Ref<const Eigen::VectorXd>& x);
+  bool stateUsable(const Eigen::Ref<const Eigen::VectorXd>& x);
   /// The command of `out` into command_: the currents cut at the limits, or the ramps.
-  CABLESTIFF_INLINE void emit(const MechanismCascadeOutput& out);
+  void emit(const MechanismCascadeOutput& out);
 
   MechanismControllerSettings settings_;
   MechanismCascade cascade_;
   Eigen::VectorXd rest_tensions_, rest_filter_;
-  MechanismObserver observer_;
+  Observer observer_;
   MechanismData<double> data_;  // the reach checks and the half step's equations
   MechanismIntervalInputs in_;
   TipReference r_, r_right_;
@@ -274,6 +345,12 @@ class MechanismController {
 
 }  // namespace cablestiff
 
-#ifndef CABLESTIFF_COMPILED
 #include "cablestiff/mechanism/controller-inl.hpp"
+
+namespace cablestiff {
+/// The controller with the library's observer.
+using MechanismController = BasicMechanismController<>;
+#ifdef CABLESTIFF_COMPILED
+extern template class BasicMechanismController<MechanismObserver>;
 #endif
+}  // namespace cablestiff

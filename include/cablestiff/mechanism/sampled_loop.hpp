@@ -115,7 +115,8 @@ Eigen::VectorXd mechanismFlow(const Mechanism<double>& plant, MechanismData<doub
 
 namespace detail {
 /// @throws std::invalid_argument unless `controller` drives `plant`'s cables and directions.
-inline void requireControllerFits(const Mechanism<double>& plant, const MechanismController& controller) {
+template <class Observer>
+void requireControllerFits(const Mechanism<double>& plant, const BasicMechanismController<Observer>& controller) {
   const MechanismLayout p(plant), m(controller.cascade().model());
   if (p.cables != m.cables || p.directions != m.directions) {
     std::ostringstream os;
@@ -135,8 +136,8 @@ inline void requireControllerFits(const Mechanism<double>& plant, const Mechanis
 /// @throws std::invalid_argument for another layout; InfeasibleTensionsAt where the
 ///         controller found no tensions (the time, the wrench and the bounds);
 ///         std::runtime_error naming the time of a sample it did not take regularly.
-template <class ReferenceFn>
-Series runSampledMechanismLoop(const Mechanism<double>& plant, MechanismController controller,
+template <class ReferenceFn, class Observer>
+Series runSampledMechanismLoop(const Mechanism<double>& plant, BasicMechanismController<Observer> controller,
                                const ReferenceFn& reference, double duration, int steps = 128) {
   detail::requireControllerFits(plant, controller);
   MechanismData<double> data(plant);
