@@ -1,5 +1,6 @@
 // The controller step performs no heap allocation (it must fit a real-time loop):
-// a replaced global operator new counts allocations while the step runs.
+// the C library's allocation functions, replaced, count allocations while the step runs
+// (operator new and Eigen's dynamic matrices both reach them).
 #include <cablestiff/control/controller.hpp>
 #include <cablestiff/mechanism/cascade.hpp>
 #include <cablestiff/mechanism/controller.hpp>
@@ -150,11 +151,22 @@ TEST(RealTime, MechanismControllerStepDoesNotAllocate) {
   }
 }
 
+// The counter sees what the steps could allocate: an operator new, and an Eigen vector's
+// storage (Eigen takes it from std::malloc, not operator new).
 TEST(RealTime, TheCounterSeesAnAllocation) {
   allocation_counter::allocations = 0;
   allocation_counter::counting = true;
   void* p = ::operator new(32);  // a direct call, which the compiler may not elide
   allocation_counter::counting = false;
   ::operator delete(p);
-  EXPECT_GE(allocation_counter::allocations, 1);
+  EXPECT_EQ(allocation_counter::allocations, 1);
+  allocation_counter::allocations = 0;
+  allocation_counter::counting = true;
+  {
+    Eigen::VectorXd v = Eigen::VectorXd::Constant(64, 1.0);
+    volatile double sink = v.sum();
+    (void)sink;
+  }
+  allocation_counter::counting = false;
+  EXPECT_EQ(allocation_counter::allocations, 1);
 }

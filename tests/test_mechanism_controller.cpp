@@ -329,9 +329,6 @@ TEST(MechanismController, TheGenericSampledLoopGivesThePapersTrackingFigures) {
   EXPECT_NEAR(ramp_end, 3.131648597e-06, 1e-11);  // 2.7e-12 measured
 }
 
-// What a step reports: a measurement that is not a number is not used (the observer
-// predicts), a time that does not advance computes nothing, a late sample is flagged and
-// integrated over its interval.
 // A user's own observer in the generic controller (isSampledMechanismObserver): the
 // stand's LuenbergerObserver (control/observer.hpp: its own equations, RK4 and design)
 // behind MechanismObserver's members, in the stand's world frame inside, x_n = w + x.
@@ -395,8 +392,8 @@ static_assert(!cs::isSampledMechanismObserver<cs::ContinuousMechanismObserver>);
 
 // The generic controller with that observer is the generic controller with its own: the
 // same design (the gains agree to 6.6e-16, OnThePapersStandItIsTheStandsDesign) by a
-// second implementation. Along the paper's C1 moves (the acceleration jumps) from 0.1 mm
-// off, run by runSampledMechanismLoop, every recorded column agrees to rounding.
+// second implementation. Along the paper's C1 moves (the acceleration jumps), run by
+// runSampledMechanismLoop, every recorded column agrees to rounding.
 TEST(MechanismController, TakesAnObserverOfOnesOwn) {
   const cs::Mechanism<double> stand = cs::paperStand();
   const cs::MechanismControllerSettings s = unbounded();
@@ -444,6 +441,9 @@ TEST(MechanismController, TakesAnObserverOfOnesOwn) {
                       "'paper stand' in torque mode measures 3, estimates 6 states and 1 tip forces or none");
 }
 
+// What a step reports: a measurement that is not a number is not used (the observer
+// predicts), a time that does not advance computes nothing, a late sample is flagged and
+// integrated over its interval.
 TEST(MechanismController, StepReportsWhatItCouldNotUse) {
   cs::MechanismController ctl(cs::quill4(), settingsFor(cs::quill4()));
   const AtRest rest;
@@ -505,6 +505,13 @@ TEST(MechanismController, StepReportsWhatItCouldNotUse) {
   EXPECT_TRUE(out_of_reach.status.estimate_invalid);
   EXPECT_EQ(ctl.filters(), filters);
   EXPECT_DOUBLE_EQ(ctl.lastSampleTime(), 9.5e-3);
+
+  // A reference along one direction on the quill's two: undone, nothing read past its end.
+  const cs::MovesAlong one_direction{cs::defaultMoves(), Eigen::VectorXd::Ones(1)};
+  EXPECT_TRUE(ctl.step(10.5e-3, y0, one_direction).status.estimate_invalid);
+  EXPECT_EQ(ctl.filters(), filters);
+  EXPECT_DOUBLE_EQ(ctl.lastSampleTime(), 9.5e-3);
+  EXPECT_TRUE(ctl.step(10.5e-3, y0, rest).status.regular());  // the right one again
 }
 
 // A tip force the window cannot give: the step says so and holds the filters and the
@@ -560,6 +567,10 @@ TEST(MechanismController, InfeasibleTensionsHoldTheCommand) {
 }
 
 TEST(MechanismController, BadInputNamesTheValue) {
+  cs::MechanismController quill(cs::quill4(), settingsFor(cs::quill4()));
+  EXPECT_THAT_MESSAGE([&] { quill.initialise(0.0, cs::MovesAlong{cs::defaultMoves(), Eigen::VectorXd::Ones(1)}); },
+                      "mechanism 'four-cable quill' moves in 2 directions, the reference at the start gives 1 (x_d), "
+                      "1, 1 and 1 entries");
   const cs::Mechanism<double> stand = cs::paperStand();
   cs::MechanismObserverPoles poles = cs::observerPolesFor(stand);
   Eigen::VectorXd T;

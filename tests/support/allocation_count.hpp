@@ -7,4 +7,8 @@
 namespace allocation_counter {
 inline std::atomic<long> allocations{0};
 inline std::atomic<bool> counting{false};
+/// Called by every allocation function.
+inline void count() noexcept {
+  if (counting.load(std::memory_order_relaxed)) allocations.fetch_add(1, std::memory_order_relaxed);
+}
 }  // namespace allocation_counter

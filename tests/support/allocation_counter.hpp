@@ -1,22 +1,48 @@
 #pragma once
-// Replaces the global operator new/delete to count heap allocations while `counting` is
-// set (the controller step must make none). Include it in exactly one translation unit
-// of a program; not under the sanitizers, which replace these operators themselves.
+// Counts heap allocations while `counting` is set (the controller step must make none):
+// replaces the C library's allocation functions, which operator new and Eigen's dynamic
+// matrices (std::malloc) both reach, so that neither goes unseen. glibc only (it gives
+// the __libc_* originals); include it in exactly one translation unit of a program; not
+// under the sanitizers, which replace these functions themselves.
 
-#include <cstdlib>
-#include <new>
+#include <cerrno>
+#include <cstddef>
 
 #include "allocation_count.hpp"
 
-void* operator new(std::size_t n) {
-  if (allocation_counter::counting) ++allocation_counter::allocations;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
+#ifndef __GLIBC__
+#error "support/allocation_counter.hpp replaces glibc's malloc family"
+#endif
+
+extern "C" {
+void* __libc_malloc(std::size_t n);
+void* __libc_calloc(std::size_t count, std::size_t n);
+void* __libc_realloc(void* p, std::size_t n);
+void* __libc_memalign(std::size_t alignment, std::size_t n);
+
+void* malloc(std::size_t n) noexcept {
+  allocation_counter::count();
+  return __libc_malloc(n);
 }
-// GCC sees free() of a pointer that came from operator new and warns, although the
-// replaced operator new above obtained it from malloc.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-#pragma GCC diagnostic pop
+void* calloc(std::size_t count, std::size_t n) noexcept {
+  allocation_counter::count();
+  return __libc_calloc(count, n);
+}
+void* realloc(void* p, std::size_t n) noexcept {
+  allocation_counter::count();
+  return __libc_realloc(p, n);
+}
+void* aligned_alloc(std::size_t alignment, std::size_t n) noexcept {
+  allocation_counter::count();
+  return __libc_memalign(alignment, n);
+}
+void* memalign(std::size_t alignment, std::size_t n) noexcept {
+  allocation_counter::count();
+  return __libc_memalign(alignment, n);
+}
+int posix_memalign(void** p, std::size_t alignment, std::size_t n) noexcept {
+  allocation_counter::count();
+  *p = __libc_memalign(alignment, n);
+  return *p ? 0 : ENOMEM;
+}
+}

@@ -48,6 +48,9 @@ struct TipReference {
     copyEntries(x, o.x), copyEntries(dx, o.dx), copyEntries(ddx, o.ddx), copyEntries(dddx, o.dddx);
   }
 
+  /// Whether each of the four vectors has d entries.
+  bool hasSize(Eigen::Index d) const { return x.size() == d && dx.size() == d && ddx.size() == d && dddx.size() == d; }
+
   bool operator==(const TipReference& o) const { return x == o.x && dx == o.dx && ddx == o.ddx && dddx == o.dddx; }
   bool operator!=(const TipReference& o) const { return !(*this == o); }
 };

@@ -43,18 +43,6 @@ inline const MechanismControllerSettings& checkedControllerSettings(const Mechan
 
 template <class Observer>
 BasicMechanismController<Observer>::BasicMechanismController(Mechanism<double> model,
-                                                             const MechanismControllerSettings& s,
-                                                             const MechanismObserverPoles& poles, PlacedObserver)
-    : settings_(detail::checkedControllerSettings(s)),
-      cascade_(std::move(model), s.cascade),
-      rest_filter_(cascade_.restFilter(&rest_tensions_)),
-      observer_(cascade_.model(), rest_tensions_, s.sample_period, poles, s.drive_mode),
-      data_(cascade_.model()) {
-  setUp();
-}
-
-template <class Observer>
-BasicMechanismController<Observer>::BasicMechanismController(Mechanism<double> model,
                                                              const MechanismControllerSettings& s, Observer observer)
     : settings_(detail::checkedControllerSettings(s)),
       cascade_(std::move(model), s.cascade),
@@ -98,6 +86,7 @@ void BasicMechanismController<Observer>::setUp() {
        << ", estimates " << n << " states and " << d << " tip forces or none";
     throw std::invalid_argument(os.str());
   }
+  measured_ = ny;
   in_ = MechanismIntervalInputs(N, d);
   in_.drive_mode = s.drive_mode;
   r_ = TipReference(d);
@@ -138,6 +127,13 @@ void BasicMechanismController<Observer>::start(double t0, const Eigen::Ref<const
     os << "cablestiff: mechanism '" << cascade_.model().name << "': a start needs " << n << " estimated states"
        << (nf > 0 ? " (and " + std::to_string(nf) + " for the tip force)" : std::string()) << " and "
        << l.cables + l.directions << " filter states, got " << estimate.size() << " and " << filters.size();
+    throw std::invalid_argument(os.str());
+  }
+  if (!r_.hasSize(l.directions)) {
+    std::ostringstream os;
+    os << "cablestiff: mechanism '" << cascade_.model().name << "' moves in " << l.directions
+       << " directions, the reference at the start gives " << r_.x.size() << " (x_d), " << r_.dx.size() << ", "
+       << r_.ddx.size() << " and " << r_.dddx.size() << " entries";
     throw std::invalid_argument(os.str());
   }
   seen_ = estimate.head(n);
@@ -276,8 +272,8 @@ const MechanismCommand& BasicMechanismController<Observer>::undo(StepStatus stat
 template <class Observer>
 bool BasicMechanismController<Observer>::measurementUsable(const Eigen::Ref<const Eigen::VectorXd>& y) {
   const MechanismLayout& l = data_.layout;
-  const int ny = observer_.measurementSize(), first = ny - l.directions;  // the deflections last
-  if (y.size() != ny || !y.allFinite()) return false;
+  const int first = measured_ - l.directions;  // the deflections last
+  if (y.size() != measured_ || !y.allFinite()) return false;
   probe_.setZero();
   for (int j = 0; j < l.directions; ++j) probe_[l.mode(j, 0)] = y[first + j];
   return cablesReach(cascade_.model(), data_, probe_, r_.x);

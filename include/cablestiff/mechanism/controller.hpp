@@ -115,6 +115,11 @@ struct hasSampledMechanismObserverMembers<
                          bool>> {};
 }  // namespace detail
 
+namespace detail {
+/// s, or std::invalid_argument naming the setting that is out of range.
+inline const MechanismControllerSettings& checkedControllerSettings(const MechanismControllerSettings& s);
+}  // namespace detail
+
 /// Whether O can be a sampled controller's observer: MechanismObserver's members, with
 /// its meaning (mechanism/observer.hpp, docs/mechanisms.md "Your own observer"):
 ///   model() (const Mechanism<double>&: what it estimates; the cascade's layout),
@@ -126,7 +131,9 @@ struct hasSampledMechanismObserverMembers<
 ///   step(y, in, h) and predict(in, h) (y an Eigen::Ref<const Eigen::VectorXd>, in the
 ///   MechanismIntervalInputs, h [s]) returning bool, false with the estimate unchanged
 ///   where it could not be used.
-/// The controller's step() is allocation- and exception-free if these are.
+/// The controller's step() is allocation- and exception-free if these are; step() must
+/// then take y as an Eigen::Ref<const Eigen::VectorXd> (or a template) and `in` by const
+/// reference: an Eigen::VectorXd or a copy of `in` would allocate at every sample.
 template <class O>
 inline constexpr bool isSampledMechanismObserver = detail::hasSampledMechanismObserverMembers<O>::value;
 
@@ -186,7 +193,8 @@ class BasicMechanismController {
   /// throws nothing: a measurement of another length, not finite or out of the cables'
   /// reach is not used (the observer predicts only), a time that does not advance
   /// computes nothing, an estimate the laws cannot use (or a reference whose right limit
-  /// at t leaves the cables' reach) undoes the step; the command's status says which.
+  /// at t leaves the cables' reach, or that has not d entries) undoes the step; the
+  /// command's status says which.
   template <class ReferenceFn>
   const MechanismCommand& step(double t, const Eigen::Ref<const Eigen::VectorXd>& y, const ReferenceFn& reference) {
     return sample(t, y, false, reference);
@@ -225,10 +233,19 @@ class BasicMechanismController {
   static constexpr int kMaxPieces = 50;
   static constexpr int kMaxServoIterations = 20;
 
-  /// The library's observer, its gain placed at `poles` at the cascade's rest.
+  /// The library's observer, its gain placed at `poles` at the cascade's rest (a template,
+  /// so that an explicit instantiation for another observer leaves it out).
   struct PlacedObserver {};
+  template <bool B = library_observer, class = std::enable_if_t<B>>
   BasicMechanismController(Mechanism<double> model, const MechanismControllerSettings& s,
-                           const MechanismObserverPoles& poles, PlacedObserver);
+                           const MechanismObserverPoles& poles, PlacedObserver)
+      : settings_(detail::checkedControllerSettings(s)),
+        cascade_(std::move(model), s.cascade),
+        rest_filter_(cascade_.restFilter(&rest_tensions_)),
+        observer_(cascade_.model(), rest_tensions_, s.sample_period, poles, s.drive_mode),
+        data_(cascade_.model()) {
+    setUp();
+  }
 
   /// step() (v the measurement) or stepIdeal() (v the state).
   template <class ReferenceFn>
@@ -244,6 +261,11 @@ class BasicMechanismController {
       tipReferenceAt(reference, t, Side::right, r_right_);
     else
       r_right_.assign(r_);  // one value at t
+    if (!r_.hasSize(data_.layout.directions) || !r_right_.hasSize(data_.layout.directions)) {
+      r_ = TipReference(data_.layout.directions);  // resized by that reference: back for the next
+      r_right_ = r_;
+      return undo(status);
+    }
     status.measurement_rejected = ideal ? !stateUsable(v) : !measurementUsable(v);
     if (ideal && !status.measurement_rejected) {
       seen_ = v;
@@ -333,6 +355,7 @@ class BasicMechanismController {
   MechanismCommand command_, applied_, delayed_;
   Eigen::VectorXd c_, c_before_, c_iterate_, rates_, before_, force_before_, probe_;
   Eigen::MatrixXd slopes_;
+  int measured_ = 0;  // the measurement's length: N + d, position mode d
   // The half-sample prediction: its references, inputs, output and RK4 workspace of the
   // joint state (estimate in the world frame, filters).
   MechanismIntervalInputs half_;
