@@ -8,6 +8,7 @@
 #include <cablestiff/mechanism/presets.hpp>
 #include <cablestiff/mechanism/tip_paths.hpp>
 #include <cablestiff/sim/closed_loop.hpp>
+#include <cablestiff/sim/mechanism_loop.hpp>
 
 #include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
@@ -212,6 +213,97 @@ TEST(Tracking, DefaultIntegratorEqualsATightToleranceRunTo1e9m) {
       RecordProperty(name + "_difference_m", sci(d));
       EXPECT_LT(d, 1e-9) << name;
     }
+}
+
+// The generic sampled loop (mechanism/controller.hpp on paperStand()) with its plant
+// under the stand's integrator in the stand's coordinates (simulateSampledMechanismLoop:
+// x_n absolute, restarted at the samples and the moves' breakpoints) against simulate()'s
+// sampled loop, in torque mode and in position mode read at the command and at the ramps'
+// end: the peak and rms TCP errors and cable 2's force range.
+// - Under a tight integrator (ARKODE at rtol 1e-12, atol 1e-16) the two are the same loop
+//   to rounding.
+// - Under the default one (rtol 1e-7, atol 1e-10; summary.json's), torque mode's figures
+//   stay within 1e-9 of simulate()'s and of the frozen summary (measured 1.9e-10 to
+//   7.7e-10). In position mode the integrator's own error is 3e-7 to 9e-7 of the errors
+//   (the peak's 1.9e-11 m, DefaultIntegratorEqualsATightToleranceRunTo1e9m), and the two
+//   controllers' rounding (3e-14 rad of the servos) turns some of its accept-or-reject
+//   decisions the other way: the figures then differ by up to 7.6e-8 relative, within a
+//   quarter of that error.
+TEST(Tracking, TheGenericSampledLoopUnderTheStandsIntegratorIsTheStandsLoop) {
+  const MoveSequence moves = defaultMoves();
+  const MovesAlong tip{moves, Eigen::VectorXd::Ones(1)};
+  const Mechanism<double> stand = paperStand();
+  const auto rms = [](const std::vector<double>& e) {
+    double s = 0;
+    for (double v : e) s += v * v;
+    return std::sqrt(s / static_cast<double>(e.size()));
+  };
+  IntegratorOptions tight = ClosedLoopOptions::defaultIntegrator();
+  tight.rtol = 1e-12;
+  tight.atol = 1e-16;
+  tight.max_steps = 1000000;
+  // simulate()'s figures and the generic loop's: peak, rms, F2 min, F2 max.
+  const auto figures = [&](DriveMode mode, ServoReading reading, const IntegratorOptions& io) {
+    ClosedLoopOptions o;
+    o.mode = mode;
+    o.controller.servo_reading = reading;
+    o.integrator = io;
+    const ClosedLoopResult r = simulate(P, moves, o);
+    MechanismControllerSettings s;
+    s.cascade.bounds = {0, 1000, 30};  // the paper's laws have no tension window
+    s.drive_mode = mode;
+    s.servo_reading = reading;
+    const MechanismController controller(stand, s);
+    const Series g = mode == DriveMode::torque
+                         ? simulateSampledMechanismLoop<6>(stand, controller, tip, moves.duration(),
+                                                           moves.breakpoints(), io)
+                         : simulateSampledMechanismLoop<2>(stand, controller, tip, moves.duration(),
+                                                           moves.breakpoints(), io);
+    EXPECT_EQ(g.rows(), r.error.size());
+    const MechanismRunFigures f = mechanismRunFigures(g, stand);
+    return std::pair<std::vector<double>, std::vector<double>>{
+        {r.peakError(), rms(r.error), ClosedLoopResult::minOf(r.F2), ClosedLoopResult::maxOf(r.F2)},
+        {f.peak_error, rms(g["e_x"]), ClosedLoopResult::minOf(g["F2"]), ClosedLoopResult::maxOf(g["F2"])}};
+  };
+  struct Case {
+    const char* name;
+    DriveMode mode;
+    ServoReading reading;
+    std::vector<double> frozen;  // tests/data/summary_paper_stand.json, tracking.sampled.*
+  };
+  const Case cases[] = {
+      {"torque", DriveMode::torque, ServoReading::command, {4.155094327e-05, 9.492326083e-06, 29.88678439, 30.15671669}},
+      {"position", DriveMode::position, ServoReading::command, {3.312109341e-05, 9.418704989e-06}},
+      {"position, ramp end", DriveMode::position, ServoReading::rampEnd, {3.131648597e-06, 7.881988268e-07}}};
+  const char* names[] = {"peak error", "rms error", "F2 min", "F2 max"};
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    const auto [stand_default, generic_default] = figures(c.mode, c.reading, ClosedLoopOptions::defaultIntegrator());
+    const auto [stand_tight, generic_tight] = figures(c.mode, c.reading, tight);
+    for (int k = 0; k < 4; ++k) {
+      const double at_tight = std::abs(generic_tight[k] - stand_tight[k]);
+      const double at_default = std::abs(generic_default[k] / stand_default[k] - 1);
+      const double integrator_error = std::abs(stand_default[k] / stand_tight[k] - 1);
+      std::printf("generic sampled loop against simulate(), %s, %s: %.2e %s apart at rtol 1e-12; at the default "
+                  "integrator %.12e against %.12e, %.2e relative (the integrator's own error %.2e)\n",
+                  c.name, names[k], at_tight, k < 2 ? "m" : "N", generic_default[k], stand_default[k], at_default,
+                  integrator_error);
+      // Rounding: up to 4e-16 m (the errors) and 3.6e-12 N (the forces of 30 N) measured.
+      EXPECT_LT(at_tight, k < 2 ? 1e-15 : 1e-11) << names[k];
+      if (c.mode == DriveMode::torque) {
+        EXPECT_LT(at_default, 1e-9) << names[k];
+      } else {  // measured 0.009 to 0.24 of the integrator's error in the errors, less in the forces
+        EXPECT_LT(at_default, integrator_error / 2) << names[k];
+      }
+      if (k < static_cast<int>(c.frozen.size())) {
+        const double against_frozen = std::abs(generic_default[k] / c.frozen[k] - 1);
+        std::printf("  against the frozen %.9e: %.2e relative\n", c.frozen[k], against_frozen);
+        if (c.mode == DriveMode::torque) {
+          EXPECT_LT(against_frozen, 1e-9) << names[k];
+        }
+      }
+    }
+  }
 }
 
 TEST(Tracking, TheCablesBuyAnOrderOfMagnitude) {

@@ -127,19 +127,14 @@ void requireControllerFits(const Mechanism<double>& plant, const BasicMechanismC
 }
 }  // namespace detail
 
-/// Runs `controller` on `plant` (the same cables and directions; the controller's model
-/// may have other modes) from the plant's rest under the controller's rest tensions,
-/// sampling every Ts for `duration` [s], the plant by `steps` RK4 steps per sample.
-/// Records at every sample, after the controller's step, the columns of
-/// MechanismRunRecord (mechanism/run_record.hpp), the currents those held from then on
-/// (position mode: zero; the drives are the servos').
-/// @throws std::invalid_argument for another layout; InfeasibleTensionsAt where the
-///         controller found no tensions (the time, the wrench and the bounds);
-///         std::runtime_error naming the time of a sample it did not take regularly.
-template <class ReferenceFn, class Observer>
-Series runSampledMechanismLoop(const Mechanism<double>& plant, BasicMechanismController<Observer> controller,
-                               const ReferenceFn& reference, double duration, int steps = 128) {
-  detail::requireControllerFits(plant, controller);
+namespace detail {
+/// The sampled loop of runSampledMechanismLoop with the plant moved over each sample by
+/// `flow(held, t0, t1, x)`: x (MechanismLayout, the cart's frame) from the last sample t0
+/// to the next, t1, under the command `held`.
+template <class ReferenceFn, class Observer, class Flow>
+Series runSampledLoop(const Mechanism<double>& plant, BasicMechanismController<Observer>& controller,
+                      const ReferenceFn& reference, double duration, Flow&& flow) {
+  requireControllerFits(plant, controller);
   MechanismData<double> data(plant);
   const MechanismLayout& l = data.layout;
   Eigen::VectorXd x = mechanismRest(plant, controller.restTensions()).state;
@@ -153,7 +148,7 @@ Series runSampledMechanismLoop(const Mechanism<double>& plant, BasicMechanismCon
   for (int k = 0; k <= samples; ++k) {
     const double t = k * Ts;
     if (k > 0) {
-      x = mechanismFlow(plant, data, controller.command(), reference, t - Ts, std::move(x), Ts, steps);
+      flow(controller.command(), controller.lastSampleTime(), t, x);
       measuredOutputs(l, x, y, controller.settings().drive_mode);  // the plant's modes
       const MechanismCommand& cmd = controller.step(t, y, reference);
       if (cmd.infeasible)
@@ -165,7 +160,7 @@ Series runSampledMechanismLoop(const Mechanism<double>& plant, BasicMechanismCon
         throw std::runtime_error(os.str());
       }
     }
-    detail::holdServos(l, controller.command(), x);
+    holdServos(l, controller.command(), x);
     tipReferenceAt(reference, t, Side::right, r);
     u.cart = r.x;
     u.cart_rate = r.dx;
@@ -173,6 +168,28 @@ Series runSampledMechanismLoop(const Mechanism<double>& plant, BasicMechanismCon
     record.add(t, r, data, controller.command().currents);
   }
   return record.series();
+}
+}  // namespace detail
+
+/// Runs `controller` on `plant` (the same cables and directions; the controller's model
+/// may have other modes) from the plant's rest under the controller's rest tensions,
+/// sampling every Ts for `duration` [s], the plant by `steps` RK4 steps per sample.
+/// Records at every sample, after the controller's step, the columns of
+/// MechanismRunRecord (mechanism/run_record.hpp), the currents those held from then on
+/// (position mode: zero; the drives are the servos'). sim/mechanism_loop.hpp's
+/// simulateSampledMechanismLoop integrates the plant by SUNDIALS instead.
+/// @throws std::invalid_argument for another layout; InfeasibleTensionsAt where the
+///         controller found no tensions (the time, the wrench and the bounds);
+///         std::runtime_error naming the time of a sample it did not take regularly.
+template <class ReferenceFn, class Observer>
+Series runSampledMechanismLoop(const Mechanism<double>& plant, BasicMechanismController<Observer> controller,
+                               const ReferenceFn& reference, double duration, int steps = 128) {
+  MechanismData<double> data(plant);
+  const double Ts = controller.samplePeriod();
+  return detail::runSampledLoop(plant, controller, reference, duration,
+                                [&](const MechanismCommand& held, double /*t0*/, double t1, Eigen::VectorXd& x) {
+                                  x = mechanismFlow(plant, data, held, reference, t1 - Ts, std::move(x), Ts, steps);
+                                });
 }
 
 }  // namespace cablestiff

@@ -52,13 +52,7 @@ struct ClosedLoopOptions : LoopSettings {
   /// loop's 1 ms restarts. Default trajectory, torque mode: within 1.3e-10 m (continuous)
   /// and 5e-12 m (sampled) of an rtol 1e-12 run, the sampled loop 8x faster than CVODE
   /// Adams at rtol 1e-10 (docs/performance.md).
-  static IntegratorOptions defaultIntegrator() {
-    IntegratorOptions o;
-    o.method = IntegratorMethod::rungeKutta;
-    o.rtol = 1e-7;
-    o.atol = 1e-10;
-    return o;
-  }
+  static IntegratorOptions defaultIntegrator() { return loopIntegrator(); }
 };
 
 /// An interval in which a cable's elastic force (eq. 2) was not positive: a tension-only

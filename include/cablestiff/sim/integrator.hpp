@@ -76,6 +76,17 @@ struct IntegratorOptions {
   RungeKuttaTable table = RungeKuttaTable::cashKarp45;          ///< ERKStep only
 };
 
+/// The closed loops' default integrator: ARKODE's explicit Runge-Kutta (Cash-Karp 5(4))
+/// at rtol 1e-7, atol 1e-10 (ClosedLoopOptions::defaultIntegrator, sim/closed_loop.hpp,
+/// says why).
+inline IntegratorOptions loopIntegrator() {
+  IntegratorOptions o;
+  o.method = IntegratorMethod::rungeKutta;
+  o.rtol = 1e-7;
+  o.atol = 1e-10;
+  return o;
+}
+
 /// The integrator failed: carries its flag, the flag's name and the time reached.
 class IntegrationError : public std::runtime_error {
  public:
