@@ -306,6 +306,40 @@ TEST(Tracking, TheGenericSampledLoopUnderTheStandsIntegratorIsTheStandsLoop) {
   }
 }
 
+// simulateSampledMechanismLoop against runSampledMechanismLoop on the four-cable quill
+// along the faded circle, both drive modes: SUNDIALS at rtol 1e-12 in the world frame and
+// 128 fixed RK4 steps per sample in the cart's frame, two integrations of the same loop,
+// agree to rounding in every recorded column (measured: TCP errors 3.6e-16 m of 1.2e-5 m,
+// cable forces 9.2e-12 N of 30 N, currents 3.3e-12 A of 2.3 A).
+TEST(Tracking, TheSampledLoopUnderSundialsIsTheRk4OneOnTheQuill) {
+  const Mechanism<double> quill = quill4();
+  IntegratorOptions tight = loopIntegrator();
+  tight.rtol = 1e-12;
+  tight.atol = 1e-16;
+  tight.max_steps = 1000000;
+  for (DriveMode mode : {DriveMode::torque, DriveMode::position}) {
+    SCOPED_TRACE(driveModeName(mode));
+    MechanismControllerSettings s;
+    s.cascade.method = TensionMethod::improved;
+    s.drive_mode = mode;
+    const MechanismController controller(quill, s);
+    const FadedCircle circle;
+    const Series sundials = mode == DriveMode::torque
+                                ? simulateSampledMechanismLoop<12>(quill, controller, circle, 1.0, {}, tight)
+                                : simulateSampledMechanismLoop<4>(quill, controller, circle, 1.0, {}, tight);
+    const Series rk4 = runSampledMechanismLoop(quill, controller, circle, 1.0);
+    ASSERT_EQ(sundials.names(), rk4.names());
+    ASSERT_EQ(sundials.rows(), 1001u);
+    for (std::size_t j = 0; j < rk4.cols(); ++j) {
+      const std::string& name = rk4.names()[j];
+      double diff = 0;
+      for (std::size_t k = 0; k < rk4.rows(); ++k) diff = std::max(diff, std::abs(sundials.column(j)[k] - rk4.column(j)[k]));
+      const double bound = name[0] == 'e' ? 1e-15 : name[0] == 'F' ? 3e-11 : 1e-11;  // m, N, A
+      EXPECT_LT(diff, bound) << name;
+    }
+  }
+}
+
 TEST(Tracking, TheCablesBuyAnOrderOfMagnitude) {
   // The beam alone with its cart on the same trajectory: x_n lags and rings.
   const MoveSequence traj = defaultMoves();
