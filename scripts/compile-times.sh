@@ -30,6 +30,10 @@ while [ $# -gt 0 ]; do
     *) filters+=("$1"); shift ;;
   esac
 done
+case "$build" in  # one folder per checkout, so that --against's tree gets its own
+  /*|"") echo "compile-times: --build-dir names a folder inside each checkout (a relative path), got '$build'" >&2
+         exit 2 ;;
+esac
 [ -x /usr/bin/time ] || { echo "compile-times: needs GNU time (Debian package: time)" >&2; exit 1; }
 
 scratch=$(mktemp -d)
