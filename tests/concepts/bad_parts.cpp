@@ -1,7 +1,7 @@
 // Observers (a stand's, a mechanism loop's and a mechanism controller's), a controller, a
-// recorder, a continuous law and a trajectory that do not model their concept
-// (tests/check_concept_messages.cmake compiles this file once per case and expects the
-// library's message for it).
+// recorder, a continuous law and a trajectory that do not model their concept, and a
+// mechanism loop whose observer's header is missing (tests/check_concept_messages.cmake
+// compiles this file once per case and expects the library's message for it).
 #include <cablestiff/control/controller.hpp>
 #if defined(RECORDER_WRONG_ARGUMENT) || defined(NEITHER_CONTROLLER_NOR_LAW)
 #include <cablestiff/sim/closed_loop.hpp>
@@ -14,6 +14,8 @@
 #elif defined(MECHANISM_SAMPLED_OBSERVER_WITHOUT_PREDICT)
 #include <cablestiff/mechanism/controller.hpp>
 #include <cablestiff/mechanism/presets.hpp>
+#elif defined(MECHANISM_LOOP_WITHOUT_OBSERVER_HEADER)
+#include <cablestiff/mechanism/continuous_loop.hpp>  // not continuous_observer.hpp
 #endif
 
 using namespace cablestiff;
@@ -113,6 +115,9 @@ int main() {
   return sizeof(MechanismLoop<6, 3, HeldTipReference, DriveMode::torque, 6, BadMechanismObserver>) > 0 ? 0 : 1;
 #elif defined(MECHANISM_SAMPLED_OBSERVER_WITHOUT_PREDICT)
   return sizeof(BasicMechanismController<BadSampledObserver>) > 0 ? 0 : 1;
+#elif defined(MECHANISM_LOOP_WITHOUT_OBSERVER_HEADER)
+  const auto at_rest = [](double, TipReference& r) { r.x.setZero(); };
+  return sizeof(MechanismLoop<6, 3, decltype(at_rest), DriveMode::torque, 6>) > 0 ? 0 : 1;
 #elif defined(NOT_A_TRAJECTORY)
   const BadTrajectory bad;
   const TrajectoryRef view = bad;

@@ -56,6 +56,11 @@ template <class O>
 inline constexpr bool isContinuousMechanismObserver = detail::hasContinuousMechanismObserverMembers<O>::value;
 
 namespace detail {
+template <class T, class = void>
+struct isComplete : std::false_type {};
+template <class T>
+struct isComplete<T, std::void_t<decltype(sizeof(T))>> : std::true_type {};
+
 /// Whether Observer may serve a loop with an estimate of EstimateSize entries (none: any).
 template <int EstimateSize, class Observer>
 constexpr bool observerFitsLoop() {
@@ -91,7 +96,11 @@ class MechanismLoop {
   static_assert(isTipReference<ReferenceFn>,
                 "cablestiff: a tip reference is given as reference(t, TipReference& r) or, where it jumps, "
                 "reference(t, Side side, TipReference& r)");
-  static_assert(detail::observerFitsLoop<EstimateSize, Observer>(),
+  static_assert(EstimateSize == 0 || detail::isComplete<Observer>::value,
+                "cablestiff: a mechanism loop with an observer needs the observer's definition: for the library's, "
+                "include cablestiff/mechanism/continuous_observer.hpp");
+  static_assert(!(EstimateSize > 0 && detail::isComplete<Observer>::value) ||
+                    detail::observerFitsLoop<EstimateSize, Observer>(),
                 "cablestiff: a mechanism loop's observer needs model(), size(), measurementSize(), driveMode(), "
                 "restEstimate(), modelState(z, x) and rate(z, y, x, u, dz), as ContinuousMechanismObserver's "
                 "(mechanism/continuous_observer.hpp)");
