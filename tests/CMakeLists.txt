@@ -45,7 +45,7 @@ cablestiff_add_test(test_closed_loop LABEL unit SUNDIALS)
 cablestiff_add_test(test_chatter LABEL unit SUNDIALS)
 cablestiff_add_test(test_milling LABEL unit)
 cablestiff_add_test(test_regenerative_cutting LABEL unit SUNDIALS)
-# Replaces the global operator new: not under the sanitizers, which replace it too.
+# Replaces glibc's malloc family: not under the sanitizers, which replace it too.
 if(NOT CABLESTIFF_SANITIZE)
   cablestiff_add_test(test_allocation LABEL unit)
 endif()

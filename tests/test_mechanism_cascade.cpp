@@ -14,6 +14,17 @@
 #include <utility>
 #include <vector>
 
+// A loop without an observer compiled before the observer's header is seen leaves the
+// loops with the library's observer below compiling (continuous_loop.hpp asks for the
+// observer's definition of loops with one only).
+#include "cablestiff/mechanism/continuous_loop.hpp"
+namespace before_the_observer {
+struct AtRest {
+  void operator()(double /*t*/, cablestiff::TipReference& r) const { r.x.setZero(); }
+};
+static_assert(sizeof(cablestiff::MechanismLoop<6, 3, AtRest>) > 0);
+}  // namespace before_the_observer
+
 #include "cablestiff/analysis/compliance.hpp"
 #include "cablestiff/analysis/linear.hpp"
 #include "cablestiff/control/cascade.hpp"

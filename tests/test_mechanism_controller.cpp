@@ -386,6 +386,11 @@ class StandsObserverInAMechanism {
   cs::IntervalInputs<cs::DriveMode::torque> inputs_;
   Eigen::VectorXd rest_, x_, no_force_;
 };
+}  // namespace
+// An explicit instantiation for one's own observer compiles: the constructors that build
+// the library's observer are left out of it.
+template class cablestiff::BasicMechanismController<StandsObserverInAMechanism>;
+namespace {
 static_assert(cs::isSampledMechanismObserver<StandsObserverInAMechanism>);
 static_assert(cs::isSampledMechanismObserver<cs::MechanismObserver>);
 static_assert(!cs::isSampledMechanismObserver<cs::ContinuousMechanismObserver>);

@@ -228,7 +228,7 @@ TEST(Tracking, DefaultIntegratorEqualsATightToleranceRunTo1e9m) {
 //   (the peak's 1.9e-11 m, DefaultIntegratorEqualsATightToleranceRunTo1e9m), and the two
 //   controllers' rounding (3e-14 rad of the servos) turns some of its accept-or-reject
 //   decisions the other way: the figures then differ by up to 7.6e-8 relative, within a
-//   quarter of that error.
+//   quarter of that error (bound: half).
 TEST(Tracking, TheGenericSampledLoopUnderTheStandsIntegratorIsTheStandsLoop) {
   const MoveSequence moves = defaultMoves();
   const MovesAlong tip{moves, Eigen::VectorXd::Ones(1)};

@@ -19,6 +19,8 @@ void* __libc_malloc(std::size_t n);
 void* __libc_calloc(std::size_t count, std::size_t n);
 void* __libc_realloc(void* p, std::size_t n);
 void* __libc_memalign(std::size_t alignment, std::size_t n);
+void* __libc_valloc(std::size_t n);
+void* __libc_pvalloc(std::size_t n);
 
 void* malloc(std::size_t n) noexcept {
   allocation_counter::count();
@@ -39,6 +41,14 @@ void* aligned_alloc(std::size_t alignment, std::size_t n) noexcept {
 void* memalign(std::size_t alignment, std::size_t n) noexcept {
   allocation_counter::count();
   return __libc_memalign(alignment, n);
+}
+void* valloc(std::size_t n) noexcept {
+  allocation_counter::count();
+  return __libc_valloc(n);
+}
+void* pvalloc(std::size_t n) noexcept {
+  allocation_counter::count();
+  return __libc_pvalloc(n);
 }
 int posix_memalign(void** p, std::size_t alignment, std::size_t n) noexcept {
   allocation_counter::count();

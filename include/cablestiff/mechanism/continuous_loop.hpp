@@ -61,10 +61,24 @@ struct isComplete : std::false_type {};
 template <class T>
 struct isComplete<T, std::void_t<decltype(sizeof(T))>> : std::true_type {};
 
-/// Whether Observer may serve a loop with an estimate of EstimateSize entries (none: any).
+/// Whether a loop with an estimate of EstimateSize entries sees its observer's definition
+/// (none: no observer to see). Only loops with an observer ask, so that a loop without one
+/// compiled before the observer's header leaves the answer for the library's unset.
+template <int EstimateSize, class Observer>
+constexpr bool observerDefined() {
+  if constexpr (EstimateSize == 0) {
+    return true;
+  } else {
+    return isComplete<Observer>::value;
+  }
+}
+/// Whether Observer may serve a loop with an estimate of EstimateSize entries (none, or an
+/// observer not defined here: observerDefined's message speaks).
 template <int EstimateSize, class Observer>
 constexpr bool observerFitsLoop() {
   if constexpr (EstimateSize == 0) {
+    return true;
+  } else if constexpr (!isComplete<Observer>::value) {
     return true;
   } else {
     return isContinuousMechanismObserver<Observer>;
@@ -96,11 +110,10 @@ class MechanismLoop {
   static_assert(isTipReference<ReferenceFn>,
                 "cablestiff: a tip reference is given as reference(t, TipReference& r) or, where it jumps, "
                 "reference(t, Side side, TipReference& r)");
-  static_assert(EstimateSize == 0 || detail::isComplete<Observer>::value,
+  static_assert(detail::observerDefined<EstimateSize, Observer>(),
                 "cablestiff: a mechanism loop with an observer needs the observer's definition: for the library's, "
                 "include cablestiff/mechanism/continuous_observer.hpp");
-  static_assert(!(EstimateSize > 0 && detail::isComplete<Observer>::value) ||
-                    detail::observerFitsLoop<EstimateSize, Observer>(),
+  static_assert(detail::observerFitsLoop<EstimateSize, Observer>(),
                 "cablestiff: a mechanism loop's observer needs model(), size(), measurementSize(), driveMode(), "
                 "restEstimate(), modelState(z, x) and rate(z, y, x, u, dz), as ContinuousMechanismObserver's "
                 "(mechanism/continuous_observer.hpp)");

@@ -189,12 +189,12 @@ class BasicMechanismController {
 
   /// One sample at t with measurement y = (phi_1..phi_N [rad], w_1..w_d [m]) (position
   /// mode: w alone), w_j the TCP's deflection from the cart (x_n - x along direction j),
-  /// as MechanismObserver::measure. Allocates nothing and
-  /// throws nothing: a measurement of another length, not finite or out of the cables'
-  /// reach is not used (the observer predicts only), a time that does not advance
-  /// computes nothing, an estimate the laws cannot use (or a reference whose right limit
-  /// at t leaves the cables' reach, or that has not d entries) undoes the step; the
-  /// command's status says which.
+  /// as MechanismObserver::measure. Allocates nothing (but where a reference of another
+  /// number of directions resizes what it fills) and throws nothing: a measurement of
+  /// another length, not finite or out of the cables' reach is not used (the observer
+  /// predicts only), a time that does not advance computes nothing, an estimate the laws
+  /// cannot use (or a reference whose right limit at t leaves the cables' reach, or that
+  /// has not d entries) undoes the step; the command's status says which.
   template <class ReferenceFn>
   const MechanismCommand& step(double t, const Eigen::Ref<const Eigen::VectorXd>& y, const ReferenceFn& reference) {
     return sample(t, y, false, reference);
@@ -262,7 +262,7 @@ class BasicMechanismController {
     else
       r_right_.assign(r_);  // one value at t
     if (!r_.hasSize(data_.layout.directions) || !r_right_.hasSize(data_.layout.directions)) {
-      r_ = TipReference(data_.layout.directions);  // resized by that reference: back for the next
+      r_ = TipReference(data_.layout.directions);  // resized by that reference (allocating): back for the next
       r_right_ = r_;
       return undo(status);
     }

@@ -6,6 +6,7 @@
 /// (sim/integrator.hpp).
 
 #include <algorithm>
+#include <cmath>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
@@ -144,6 +145,8 @@ Series simulateSampledMechanismLoop(const Mechanism<double>& plant, BasicMechani
   const MechanismCommand* held = &controller.command();
   double t_held = 0;
   const Plant system(plant, reference, controller.settings().drive_mode, &held, &t_held);
+  breakpoints.erase(std::remove_if(breakpoints.begin(), breakpoints.end(), [](double b) { return !std::isfinite(b); }),
+                    breakpoints.end());
   std::sort(breakpoints.begin(), breakpoints.end());
   auto next_break = breakpoints.begin();
   std::optional<Integrator<Plant>> integrator;
