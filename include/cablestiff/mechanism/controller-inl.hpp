@@ -119,7 +119,7 @@ void BasicMechanismController<Observer>::setUp() {
 
 template <class Observer>
 void BasicMechanismController<Observer>::start(double t0, const Eigen::Ref<const Eigen::VectorXd>& estimate,
-                                                  const Eigen::Ref<const Eigen::VectorXd>& filters) {
+                                               const Eigen::Ref<const Eigen::VectorXd>& filters) {
   const MechanismLayout& l = data_.layout;
   const Eigen::Index n = l.states(), nf = observer_.tipForce().size();
   if ((estimate.size() != n && estimate.size() != n + nf) || filters.size() != l.cables + l.directions) {

@@ -113,9 +113,7 @@ struct hasSampledMechanismObserverMembers<
                          bool> &&
           std::is_same_v<decltype(std::declval<O&>().predict(std::declval<const MechanismIntervalInputs&>(), 0.0)),
                          bool>> {};
-}  // namespace detail
 
-namespace detail {
 /// s, or std::invalid_argument naming the setting that is out of range.
 inline const MechanismControllerSettings& checkedControllerSettings(const MechanismControllerSettings& s);
 }  // namespace detail
@@ -308,7 +306,7 @@ class BasicMechanismController {
   /// The checks of the observer against the cascade and the workspace, for the constructors.
   void setUp();
   void start(double t0, const Eigen::Ref<const Eigen::VectorXd>& estimate,
-                               const Eigen::Ref<const Eigen::VectorXd>& filters);
+             const Eigen::Ref<const Eigen::VectorXd>& filters);
   /// Steps 2-4 at t with the estimate updated and the reference r(t) from the left in r_,
   /// from the right in r_right_.
   const MechanismCommand& update(double t, double h, const StepStatus& status);
