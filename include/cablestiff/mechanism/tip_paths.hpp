@@ -50,8 +50,7 @@ struct MovesAlong {
   void operator()(double t, Side side, TipReference& r) const {
     const Reference m = moves.evaluate(t, side);
     const Eigen::Index d = direction.size();
-    if (r.x.size() != d || r.dx.size() != d || r.ddx.size() != d || r.dddx.size() != d)
-      r = TipReference(static_cast<int>(d));
+    if (!r.hasSize(d)) r = TipReference(static_cast<int>(d));
     for (Eigen::Index j = 0; j < d; ++j) {
       r.x[j] = m.x * direction[j];
       r.dx[j] = m.dx * direction[j];
