@@ -11,6 +11,6 @@
 #include "cablestiff/mechanism/observer.hpp"
 #include "cablestiff/mechanism/observer-inl.hpp"
 #include "cablestiff/mechanism/tension_distribution.hpp"
-#include "cablestiff/mechanism/tension_distribution-inl.hpp"
 
+template class cablestiff::BasicTensionDistributor<double>;
 template class cablestiff::BasicMechanismController<cablestiff::MechanismObserver>;

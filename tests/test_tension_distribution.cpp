@@ -7,6 +7,7 @@
 #include <random>
 #include <vector>
 
+#include "cablestiff/jet.hpp"
 #include "cablestiff/mechanism/presets.hpp"
 #include "cablestiff/mechanism/statics.hpp"
 #include "cablestiff/mechanism/tension_distribution.hpp"
@@ -110,6 +111,115 @@ TEST(TensionDistribution, PreloadIsThePapersRest) {
   cs::TensionDistributor improved(4, 2, cs::TensionMethod::improved);
   const Eigen::VectorXd h = improved.tensionsFor(structureAt(q, Eigen::VectorXd::Zero(2)), Eigen::VectorXd::Zero(2));
   EXPECT_NEAR((h.array() - 30.0).abs().maxCoeff(), 0.0, 1e-12);
+}
+
+// The distributions on jets: their derivatives in the wrench and the structure matrix
+// against two independent truths, for random feasible wrenches on the quill (improved
+// closed form, many of them with cables held at a bound) and the paper's stand (preload,
+// the regulated tension a variable too):
+// - in the wrench, the closed form's own derivative on the active set: df_F/dw =
+//   A_F^T (A_F A_F^T)^-1 for the free cables, zero for the held ones, to rounding
+//   (measured 4.3e-16 of its largest entry; bound 1e-13);
+// - in each entry of A (and in the regulated tension), central differences with a step of
+//   1e-6: measured 3.1e-8 (quill) and 2.1e-10 (stand) of the largest derivative, the
+//   differences' own error (their truncation: a step of 1e-5 gives 3e-6); bound 1e-7;
+// - the value is the double distribution's to rounding (measured 4.4e-16 and 3.1e-15
+//   relative; bound 1e-14).
+TEST(TensionDistribution, DerivativesOnJetsAreTheClosedFormsOnTheActiveSet) {
+  struct Case {
+    cs::Mechanism<double> m;
+    cs::TensionMethod method;
+    cs::TensionBounds bounds;
+    double range;  // of the wrench [N]
+  };
+  const Case cases[] = {{cs::quill4(), cs::TensionMethod::improved, {10, 100, 30}, 150},
+                        {cs::paperStand(), cs::TensionMethod::preload, {0, 1000, 30}, 150}};
+  constexpr int V = 2 + 2 * 4 + 1;  // wrench, A, regulated tension (the most a case uses)
+  using J = cs::Jet<double, V>;
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.m.name);
+    const cs::MechanismLayout l(c.m);
+    const int N = l.cables, d = l.directions;
+    cs::TensionDistributor plain(N, d, c.method, c.bounds);
+    cs::BasicTensionDistributor<J> jets(N, d, c.method, c.bounds);
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> U(-1, 1);
+    int checked = 0, with_held = 0;
+    double worst_w = 0, worst_a = 0, worst_value = 0;
+    for (int k = 0; k < 400 && checked < 60; ++k) {
+      Eigen::VectorXd offset(d), w(d);
+      for (int j = 0; j < d; ++j) offset[j] = 0.02 * U(rng), w[j] = c.range * U(rng);
+      const Eigen::MatrixXd A = structureAt(c.m, offset);
+      const double held = 30 + 5 * U(rng);  // the preload's regulated tension [N]
+      plain.setRegulatedTension(held);
+      Eigen::VectorXd f(N);
+      if (!plain.distribute(A, w, f)) continue;
+      const Eigen::VectorXi set = plain.activeSet();
+      // Nowhere near a change of the active set, where the derivatives jump.
+      bool interior = true;
+      for (int i = 0; i < N; ++i)
+        if (set[i] == 0) interior = interior && f[i] > c.bounds.min + 1 && f[i] < c.bounds.max - 1;
+      if (!interior) continue;
+      ++checked;
+      // The jets: w_j variable j, A(j, i) variable d + i d + j, the regulated tension last.
+      cs::DynamicVector<J> wj(d), fj(N);
+      cs::DynamicMatrix<J> Aj(d, N);
+      for (int j = 0; j < d; ++j) wj[j] = J::variable(w[j], j);
+      for (int i = 0; i < N; ++i)
+        for (int j = 0; j < d; ++j) Aj(j, i) = J::variable(A(j, i), d + i * d + j);
+      jets.setRegulatedTension(J::variable(held, V - 1));
+      ASSERT_TRUE(jets.distribute(Aj, wj, fj)) << k;
+      ASSERT_EQ(jets.activeSet(), set) << k;
+      with_held += (set.array() != 0).any();
+      for (int i = 0; i < N; ++i) worst_value = std::max(worst_value, std::abs(fj[i].value() / f[i] - 1));
+      // In the wrench: the closed form's derivative.
+      std::vector<int> free;
+      for (int i = 0; i < N; ++i)
+        if (set[i] == 0) free.push_back(i);
+      Eigen::MatrixXd AF(d, free.size());
+      for (std::size_t c2 = 0; c2 < free.size(); ++c2) AF.col(static_cast<Eigen::Index>(c2)) = A.col(free[c2]);
+      const Eigen::MatrixXd dFdw_free = AF.transpose() * (AF * AF.transpose()).inverse();
+      Eigen::MatrixXd dfdw = Eigen::MatrixXd::Zero(N, d);
+      for (std::size_t c2 = 0; c2 < free.size(); ++c2) dfdw.row(free[c2]) = dFdw_free.row(static_cast<Eigen::Index>(c2));
+      Eigen::MatrixXd by_jets(N, d);
+      for (int i = 0; i < N; ++i) by_jets.row(i) = fj[i].derivatives().head(d).transpose();
+      worst_w = std::max(worst_w, (by_jets - dfdw).cwiseAbs().maxCoeff() / dfdw.cwiseAbs().maxCoeff());
+      // In A and the regulated tension: central differences.
+      Eigen::MatrixXd by_jets_a(N, V - d), by_differences(N, V - d);
+      for (int v = d; v < V; ++v) {
+        if (v < V - 1 && (v - d) / d >= N) {  // a variable this case does not use
+          by_jets_a.col(v - d).setZero(), by_differences.col(v - d).setZero();
+          continue;
+        }
+        const double h = 1e-6;
+        Eigen::MatrixXd Ap = A, Am = A;
+        double heldp = held, heldm = held;
+        if (v < V - 1)
+          Ap((v - d) % d, (v - d) / d) += h, Am((v - d) % d, (v - d) / d) -= h;
+        else
+          heldp += h, heldm -= h;
+        Eigen::VectorXd fp(N), fm(N);
+        plain.setRegulatedTension(heldp);
+        ASSERT_TRUE(plain.distribute(Ap, w, fp));
+        plain.setRegulatedTension(heldm);
+        ASSERT_TRUE(plain.distribute(Am, w, fm));
+        by_differences.col(v - d) = (fp - fm) / (2 * h);
+        for (int i = 0; i < N; ++i) by_jets_a(i, v - d) = fj[i].derivatives()[v];
+      }
+      worst_a = std::max(worst_a, (by_jets_a - by_differences).cwiseAbs().maxCoeff() /
+                                      by_differences.cwiseAbs().maxCoeff());
+    }
+    std::printf("%s: %d wrenches (%d with cables held), derivatives on jets against the closed form's %.2e, "
+                "against central differences %.2e, values %.2e\n",
+                c.m.name.c_str(), checked, with_held, worst_w, worst_a, worst_value);
+    EXPECT_EQ(checked, 60);
+    if (c.method == cs::TensionMethod::improved) {
+      EXPECT_GT(with_held, 5);
+    }
+    EXPECT_LT(worst_w, 1e-13);
+    EXPECT_LT(worst_a, 1e-7);
+    EXPECT_LT(worst_value, 1e-14);
+  }
 }
 
 TEST(TensionDistribution, InfeasibleWrenchesAndBadSettingsAreNamed) {

@@ -1,12 +1,14 @@
 #pragma once
 /// @file mechanism/tension_distribution-inl.hpp
-/// The definitions of mechanism/tension_distribution.hpp: included by that header for
-/// header-only use, compiled once into cablestiff::compiled otherwise (compiled.hpp).
+/// The definitions of mechanism/tension_distribution.hpp's class template, included by
+/// that header; in the compiled mode the library holds BasicTensionDistributor<double>'s
+/// (compiled.hpp).
 
 #include <cmath>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
+#include <type_traits>
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
@@ -16,7 +18,8 @@
 
 namespace cablestiff {
 
-CABLESTIFF_INLINE TensionDistributor::TensionDistributor(int cables, int directions, TensionMethod method,
+template <class Scalar>
+BasicTensionDistributor<Scalar>::BasicTensionDistributor(int cables, int directions, TensionMethod method,
                                                          TensionBounds bounds)
     : N_(cables), d_(directions), method_(method), bounds_(bounds) {
   if (directions < 1 || cables < directions + 1) {
@@ -48,15 +51,18 @@ CABLESTIFF_INLINE TensionDistributor::TensionDistributor(int cables, int directi
   state_.resize(N_);
   best_state_.resize(N_);
   active_ = Eigen::VectorXi::Zero(N_);
-  held_ = bounds_.mean;
-  gram_ = Eigen::LLT<Eigen::MatrixXd>(d_);
+  held_ = Scalar(bounds_.mean);
+  gram_ = Eigen::LLT<Matrix>(d_);
   G_.resize(d_, d_);
-  gram_A_ = Eigen::MatrixXd::Zero(d_, N_);
+  gram_A_ = Matrix::Zero(d_, N_);
   gram_free_ = Eigen::VectorXi::Zero(N_);
 }
 
-CABLESTIFF_INLINE bool TensionDistributor::factorise(const Eigen::Ref<const Eigen::MatrixXd>& A, int k) {
-  bool same = k == gram_k_;
+template <class Scalar>
+bool BasicTensionDistributor<Scalar>::factorise(const Eigen::Ref<const Matrix>& A, int k) {
+  // The factor is kept for double alone: a jet's derivatives may differ where its value
+  // does not.
+  bool same = std::is_same_v<Scalar, double> && k == gram_k_;
   for (int c = 0; same && c < k; ++c) same = free_[c] == gram_free_[c];
   for (Eigen::Index i = 0; same && i < A.cols(); ++i)
     for (Eigen::Index j = 0; same && j < A.rows(); ++j) same = A(j, i) == gram_A_(j, i);
@@ -70,8 +76,9 @@ CABLESTIFF_INLINE bool TensionDistributor::factorise(const Eigen::Ref<const Eige
   return gram_ok_;
 }
 
-CABLESTIFF_INLINE const Eigen::LLT<Eigen::MatrixXd>& TensionDistributor::activeGram(
-    const Eigen::Ref<const Eigen::MatrixXd>& A) {
+template <class Scalar>
+const Eigen::LLT<typename BasicTensionDistributor<Scalar>::Matrix>& BasicTensionDistributor<Scalar>::activeGram(
+    const Eigen::Ref<const Matrix>& A) {
   int k = 0;
   for (int i = 0; i < N_; ++i)
     if (active_[i] == 0) free_[k] = i, AF_.col(k++) = A.col(i);
@@ -79,9 +86,10 @@ CABLESTIFF_INLINE const Eigen::LLT<Eigen::MatrixXd>& TensionDistributor::activeG
   return gram_;
 }
 
-CABLESTIFF_INLINE bool TensionDistributor::distribute(const Eigen::Ref<const Eigen::MatrixXd>& A,
-                                                      const Eigen::Ref<const Eigen::VectorXd>& w,
-                                                      Eigen::Ref<Eigen::VectorXd> f) {
+template <class Scalar>
+bool BasicTensionDistributor<Scalar>::distribute(const Eigen::Ref<const Matrix>& A,
+                                                      const Eigen::Ref<const Vector>& w,
+                                                      Eigen::Ref<Vector> f) {
   switch (method_) {
     case TensionMethod::preload:
       for (int i = 0; i < N_; ++i) state_[i] = i == bounds_.regulated;  // held at held_
@@ -95,36 +103,42 @@ CABLESTIFF_INLINE bool TensionDistributor::distribute(const Eigen::Ref<const Eig
   return false;
 }
 
-CABLESTIFF_INLINE Eigen::VectorXd TensionDistributor::tensionsFor(const Eigen::Ref<const Eigen::MatrixXd>& A,
-                                                                  const Eigen::Ref<const Eigen::VectorXd>& w) {
-  Eigen::VectorXd f(N_);
+template <class Scalar>
+typename BasicTensionDistributor<Scalar>::Vector BasicTensionDistributor<Scalar>::tensionsFor(const Eigen::Ref<const Matrix>& A,
+                                                                  const Eigen::Ref<const Vector>& w) {
+  Vector f(N_);
   if (distribute(A, w, f)) return f;
-  throw infeasibleTensions(w, bounds_);
+  Eigen::VectorXd wrench(d_);
+  for (int j = 0; j < d_; ++j) wrench[j] = value(w[j]);
+  throw infeasibleTensions(wrench, bounds_);
 }
 
-CABLESTIFF_INLINE bool TensionDistributor::finish(bool found, Eigen::Ref<Eigen::VectorXd> f) {
+template <class Scalar>
+bool BasicTensionDistributor<Scalar>::finish(bool found, Eigen::Ref<Vector> f) {
   if (!found) return false;
   f = trial_;
   active_ = state_;
   return true;
 }
 
-CABLESTIFF_INLINE bool TensionDistributor::inside(const Eigen::Ref<const Eigen::VectorXd>& f) const {
+template <class Scalar>
+bool BasicTensionDistributor<Scalar>::inside(const Eigen::Ref<const Vector>& f) const {
   const double tol = 1e-9 * bounds_.max;
   for (int i = 0; i < N_; ++i)
-    if (!(f[i] >= bounds_.min - tol && f[i] <= bounds_.max + tol)) return false;
+    if (!(value(f[i]) >= bounds_.min - tol && value(f[i]) <= bounds_.max + tol)) return false;
   return true;
 }
 
-CABLESTIFF_INLINE bool TensionDistributor::solveWith(const Eigen::Ref<const Eigen::MatrixXd>& A,
-                                                     const Eigen::Ref<const Eigen::VectorXd>& w,
-                                                     Eigen::Ref<Eigen::VectorXd> f, bool held) {
+template <class Scalar>
+bool BasicTensionDistributor<Scalar>::solveWith(const Eigen::Ref<const Matrix>& A,
+                                                     const Eigen::Ref<const Vector>& w,
+                                                     Eigen::Ref<Vector> f, bool held) {
   // Plain loops at these sizes (d <= 3, N a few): Eigen's dispatch for blocks of a Ref
   // costs more than the arithmetic.
   int k = 0;
   for (int j = 0; j < d_; ++j) r_[j] = w[j];
   for (int i = 0; i < N_; ++i) {
-    double fi = bounds_.mean;
+    Scalar fi(bounds_.mean);
     if (state_[i] != 0) {
       fi = fF_[i] = fixedValue(i, held);
     } else {
@@ -139,8 +153,8 @@ CABLESTIFF_INLINE bool TensionDistributor::solveWith(const Eigen::Ref<const Eige
   detail::solveGram(gram_, y_);
   bool finite = true;
   for (int c = 0; c < k; ++c) {
-    const double fc = fF_[free_[c]] = bounds_.mean + AF_.col(c).dot(y_);
-    finite = finite && std::isfinite(fc);
+    const Scalar fc = fF_[free_[c]] = bounds_.mean + AF_.col(c).dot(y_);
+    finite = finite && isFinite(fc);
   }
   if (!finite) return false;
   // A singular system passes the Cholesky test with a tiny pivot: check the balance,
@@ -148,18 +162,22 @@ CABLESTIFF_INLINE bool TensionDistributor::solveWith(const Eigen::Ref<const Eige
   // residual is rounding, some 1e-16 of the terms).
   double residual = 0, wn = 0, An = 0, fn = 0;
   for (int j = 0; j < d_; ++j) {
-    double rj = w[j];
-    for (int i = 0; i < N_; ++i) rj -= A(j, i) * fF_[i], An += A(j, i) * A(j, i);
-    residual += rj * rj, wn += w[j] * w[j];
+    double rj = value(w[j]);
+    for (int i = 0; i < N_; ++i) {
+      const double a = value(A(j, i));
+      rj -= a * value(fF_[i]), An += a * a;
+    }
+    residual += rj * rj, wn += value(w[j]) * value(w[j]);
   }
-  for (int i = 0; i < N_; ++i) fn += fF_[i] * fF_[i];
+  for (int i = 0; i < N_; ++i) fn += value(fF_[i]) * value(fF_[i]);
   if (!(residual <= 1e-18 * (1 + wn + An * fn))) return false;
   f = fF_;
   return true;
 }
 
-CABLESTIFF_INLINE bool TensionDistributor::improved(const Eigen::Ref<const Eigen::MatrixXd>& A,
-                                                    const Eigen::Ref<const Eigen::VectorXd>& w) {
+template <class Scalar>
+bool BasicTensionDistributor<Scalar>::improved(const Eigen::Ref<const Matrix>& A,
+                                                    const Eigen::Ref<const Vector>& w) {
   state_.setZero();
   for (int free = N_; free >= d_; --free) {
     if (!solveWith(A, w, trial_, false)) return false;
@@ -167,18 +185,19 @@ CABLESTIFF_INLINE bool TensionDistributor::improved(const Eigen::Ref<const Eigen
     double violation = 1e-9 * bounds_.max;
     for (int i = 0; i < N_; ++i) {
       if (state_[i] != 0) continue;
-      const double below = bounds_.min - trial_[i], above = trial_[i] - bounds_.max;
+      const double below = bounds_.min - value(trial_[i]), above = value(trial_[i]) - bounds_.max;
       if (below > violation) worst = i, violation = below;
       if (above > violation) worst = i, violation = above;
     }
     if (worst < 0) return true;
-    state_[worst] = trial_[worst] < bounds_.min ? -1 : 1;
+    state_[worst] = value(trial_[worst]) < bounds_.min ? -1 : 1;
   }
   return false;
 }
 
-CABLESTIFF_INLINE bool TensionDistributor::exact(const Eigen::Ref<const Eigen::MatrixXd>& A,
-                                                 const Eigen::Ref<const Eigen::VectorXd>& w) {
+template <class Scalar>
+bool BasicTensionDistributor<Scalar>::exact(const Eigen::Ref<const Matrix>& A,
+                                                 const Eigen::Ref<const Vector>& w) {
   double best = std::numeric_limits<double>::infinity();
   long combinations = 1;
   for (int i = 0; i < N_; ++i) combinations *= 3;
@@ -191,7 +210,7 @@ CABLESTIFF_INLINE bool TensionDistributor::exact(const Eigen::Ref<const Eigen::M
     }
     if (N_ - fixed < d_) continue;
     if (!solveWith(A, w, trial_, false) || !inside(trial_)) continue;
-    const double cost = (trial_.array() - bounds_.mean).matrix().squaredNorm();
+    const double cost = value((trial_.array() - Scalar(bounds_.mean)).matrix().squaredNorm());
     if (cost < best) best = cost, best_ = trial_, best_state_ = state_;
   }
   if (!(best < std::numeric_limits<double>::infinity())) return false;

@@ -95,10 +95,11 @@ namespace detail {
 /// G = A_k B_k^T for the first k columns of A and B (d x N each), each entry summed over
 /// the columns in order: the Gram products of the distributions, without the dispatch a
 /// dynamic-size product costs at these sizes (d <= 3, N a few).
-inline void gramProduct(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, int k, Eigen::MatrixXd& G) {
+template <class Scalar>
+void gramProduct(const DynamicMatrix<Scalar>& A, const DynamicMatrix<Scalar>& B, int k, DynamicMatrix<Scalar>& G) {
   for (Eigen::Index b = 0; b < G.cols(); ++b)
     for (Eigen::Index a = 0; a < G.rows(); ++a) {
-      double s = 0;
+      Scalar s(0);
       for (int c = 0; c < k; ++c) s += A(a, c) * B(b, c);
       G(a, b) = s;
     }
@@ -107,8 +108,9 @@ inline void gramProduct(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, int 
 /// y = G^-1 y with the Cholesky factor L of G (gram.matrixL()): the forward and the back
 /// substitution as plain loops, column by column as Eigen's triangular solves, without
 /// their dispatch at these sizes.
-inline void solveGram(const Eigen::LLT<Eigen::MatrixXd>& gram, Eigen::VectorXd& y) {
-  const Eigen::MatrixXd& L = gram.matrixLLT();  // L in the lower triangle
+template <class Scalar>
+void solveGram(const Eigen::LLT<DynamicMatrix<Scalar>>& gram, DynamicVector<Scalar>& y) {
+  const DynamicMatrix<Scalar>& L = gram.matrixLLT();  // L in the lower triangle
   const Eigen::Index n = y.size();
   for (Eigen::Index i = 0; i < n; ++i) {
     y[i] /= L(i, i);
@@ -121,12 +123,19 @@ inline void solveGram(const Eigen::LLT<Eigen::MatrixXd>& gram, Eigen::VectorXd& 
 }
 }  // namespace detail
 
-/// Distributes wrenches over N cables for d directions with one method and window.
-class TensionDistributor {
+/// Distributes wrenches over N cables for d directions with one method and window. The
+/// structure matrix, the wrench and the tensions are Scalars: double, or Jet<double, K>
+/// for their derivatives, which follow the choices the values make (the active set); the
+/// window [N] and the balance check's tolerance are double's.
+template <class Scalar = double>
+class BasicTensionDistributor {
  public:
+  using Matrix = DynamicMatrix<Scalar>;
+  using Vector = DynamicVector<Scalar>;
+
   /// @throws std::invalid_argument for d < 1, N < d + 1 (N = d + 1 for preload), bounds
   ///         not finite with 0 <= min < max and mean inside, or a regulated cable out of range.
-  CABLESTIFF_INLINE TensionDistributor(int cables, int directions, TensionMethod method, TensionBounds bounds = {});
+  BasicTensionDistributor(int cables, int directions, TensionMethod method, TensionBounds bounds = {});
 
   int cables() const { return N_; }
   int directions() const { return d_; }
@@ -135,7 +144,7 @@ class TensionDistributor {
 
   /// preload: the regulated cable's tension in the balance [N] (default `mean`; a
   /// controller sets its cable's present force, as the paper's eq. 34 does).
-  void setRegulatedTension(double T) { held_ = T; }
+  void setRegulatedTension(const Scalar& T) { held_ = T; }
 
   /// How the last successful distribute() ended, per cable: 0 free (solved), -1 at
   /// F_min, +1 at F_max or (preload) the regulated cable. The answer is the closed form
@@ -144,76 +153,82 @@ class TensionDistributor {
 
   /// Tensions f (N) with A f = w within the bounds, for A (d x N) and w (d) [N].
   /// @return false, f untouched, where the method finds none. No allocation, no throw.
-  CABLESTIFF_INLINE bool distribute(const Eigen::Ref<const Eigen::MatrixXd>& A,
-                                    const Eigen::Ref<const Eigen::VectorXd>& w, Eigen::Ref<Eigen::VectorXd> f);
+  bool distribute(const Eigen::Ref<const Matrix>& A,
+                                    const Eigen::Ref<const Vector>& w, Eigen::Ref<Vector> f);
 
   /// The Cholesky factor of G = A_F A_F^T for the free cables of the last successful
   /// distribute() (activeSet() == 0) at A (d x N), for a caller that needs the
   /// distribution's derivatives; freeCables() then lists those cables, in order. The
   /// factor distribute() computed is reused where A and the free cables are its own.
   /// No allocation, no throw.
-  CABLESTIFF_INLINE const Eigen::LLT<Eigen::MatrixXd>& activeGram(const Eigen::Ref<const Eigen::MatrixXd>& A);
+  const Eigen::LLT<Matrix>& activeGram(const Eigen::Ref<const Matrix>& A);
   /// The free cables of the last activeGram(): their number, in the first entries of
   /// freeCables() their indices and in the first columns of freeColumns() theirs of A.
   int freeCount() const { return gram_k_; }
   const Eigen::VectorXi& freeCables() const { return gram_free_; }
-  const Eigen::MatrixXd& freeColumns() const { return AF_; }
+  const Matrix& freeColumns() const { return AF_; }
 
   /// distribute(), throwing where it finds nothing.
   /// @throws InfeasibleTensions naming the wrench and the bounds.
-  CABLESTIFF_INLINE Eigen::VectorXd tensionsFor(const Eigen::Ref<const Eigen::MatrixXd>& A,
-                                                const Eigen::Ref<const Eigen::VectorXd>& w);
+  Vector tensionsFor(const Eigen::Ref<const Matrix>& A,
+                                                const Eigen::Ref<const Vector>& w);
 
  private:
   // state_[i]: 0 free, -1 at min, +1 at max (preload: +1 means held at held_).
-  double fixedValue(int i, bool held) const {
+  Scalar fixedValue(int i, bool held) const {
     if (held) return held_;
-    return state_[i] < 0 ? bounds_.min : bounds_.max;
+    return Scalar(state_[i] < 0 ? bounds_.min : bounds_.max);
   }
 
   /// The answer in trial_ with its set in state_, if found, to f and active_.
-  CABLESTIFF_INLINE bool finish(bool found, Eigen::Ref<Eigen::VectorXd> f);
-  CABLESTIFF_INLINE bool inside(const Eigen::Ref<const Eigen::VectorXd>& f) const;
+  bool finish(bool found, Eigen::Ref<Vector> f);
+  bool inside(const Eigen::Ref<const Vector>& f) const;
 
   /// Solves A f = w with the cables of state_ != 0 fixed and the free ones
   /// f_F = mean + A_F^T (A_F A_F^T)^-1 (w - A_fixed f_fixed - A_F mean); false where fewer
   /// than d cables are free or A_F A_F^T is singular.
-  CABLESTIFF_INLINE bool solveWith(const Eigen::Ref<const Eigen::MatrixXd>& A,
-                                   const Eigen::Ref<const Eigen::VectorXd>& w, Eigen::Ref<Eigen::VectorXd> f,
+  bool solveWith(const Eigen::Ref<const Matrix>& A,
+                                   const Eigen::Ref<const Vector>& w, Eigen::Ref<Vector> f,
                                    bool held);
 
   /// G = A_F A_F^T of the first k columns of AF_ (the cables free_ lists) factorised into
   /// gram_, unless gram_ already holds it for these cables and this A.
   /// @return whether G is positive definite
-  CABLESTIFF_INLINE bool factorise(const Eigen::Ref<const Eigen::MatrixXd>& A, int k);
+  bool factorise(const Eigen::Ref<const Matrix>& A, int k);
 
   /// Pott's improved closed form; the answer in trial_, its set in state_.
-  CABLESTIFF_INLINE bool improved(const Eigen::Ref<const Eigen::MatrixXd>& A,
-                                  const Eigen::Ref<const Eigen::VectorXd>& w);
+  bool improved(const Eigen::Ref<const Matrix>& A,
+                                  const Eigen::Ref<const Vector>& w);
 
   /// The tensions closest to the mean (2-norm) among every choice of cables at their
   /// bounds whose free cables' solution stays within them: the minimiser of the convex
   /// problem lies on one such face, so none found means none exists.
-  CABLESTIFF_INLINE bool exact(const Eigen::Ref<const Eigen::MatrixXd>& A,
-                               const Eigen::Ref<const Eigen::VectorXd>& w);
+  bool exact(const Eigen::Ref<const Matrix>& A,
+                               const Eigen::Ref<const Vector>& w);
 
   int N_, d_;
   TensionMethod method_;
   TensionBounds bounds_;
-  double held_ = 0;
+  Scalar held_ = Scalar(0);
   Eigen::VectorXi free_, state_, best_state_, active_;
-  Eigen::MatrixXd AF_, G_;
-  Eigen::VectorXd fF_, r_, y_, best_, trial_;
-  Eigen::LLT<Eigen::MatrixXd> gram_;
+  Matrix AF_, G_;
+  Vector fF_, r_, y_, best_, trial_;
+  Eigen::LLT<Matrix> gram_;
   // What gram_ factorises: the A and the free cables it was computed for (gram_k_ < 0: none).
-  Eigen::MatrixXd gram_A_;
+  Matrix gram_A_;
   Eigen::VectorXi gram_free_;
   int gram_k_ = -1;
   bool gram_ok_ = false;
 };
 
+using TensionDistributor = BasicTensionDistributor<double>;
+
 }  // namespace cablestiff
 
-#ifndef CABLESTIFF_COMPILED
 #include "cablestiff/mechanism/tension_distribution-inl.hpp"
+
+#ifdef CABLESTIFF_COMPILED
+namespace cablestiff {
+extern template class BasicTensionDistributor<double>;
+}  // namespace cablestiff
 #endif
