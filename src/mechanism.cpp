@@ -2,7 +2,6 @@
 // continuous observers, the controller with the library's observer, and the frequency
 // responses of a mechanism's loop (include/cablestiff/compiled.hpp).
 #include "cablestiff/mechanism/cascade.hpp"
-#include "cablestiff/mechanism/cascade-inl.hpp"
 #include "cablestiff/mechanism/continuous_observer.hpp"
 #include "cablestiff/mechanism/continuous_observer-inl.hpp"
 #include "cablestiff/mechanism/controller.hpp"
@@ -13,4 +12,5 @@
 #include "cablestiff/mechanism/tension_distribution.hpp"
 
 template class cablestiff::BasicTensionDistributor<double>;
+template class cablestiff::BasicMechanismCascade<double>;
 template class cablestiff::BasicMechanismController<cablestiff::MechanismObserver>;

@@ -31,6 +31,7 @@ static_assert(sizeof(cablestiff::MechanismLoop<6, 3, AtRest>) > 0);
 #include "cablestiff/control/continuous_loop.hpp"
 #include "cablestiff/mechanism/continuous_observer.hpp"
 #include "cablestiff/mechanism/loop_linearization.hpp"
+#include "cablestiff/jet.hpp"
 #include "cablestiff/mechanism/presets.hpp"
 #include "cablestiff/mechanism/tip_paths.hpp"
 #include "cablestiff/sim/mechanism_loop.hpp"
@@ -83,6 +84,113 @@ cs::MechanismCascadeSettings quillSettings() {
   cs::MechanismCascadeSettings s;
   s.method = cs::TensionMethod::improved;  // [10, 100] N around 30 N
   return s;
+}
+
+// The cascade on jets against its own hand-derived derivatives, in torque mode at a state,
+// filter state and reference off the rest (every state entry moved by up to 1e-4 of its
+// unit, the filters by 1e-3): the paper's stand (preload distribution), the three-mode
+// cantilever (the paper's laws on its modes) and the quill (improved closed form).
+// - The slopes of the filter rates: -kL_i / bL_i in phi_id and integralSlopes() in the
+//   integrals, to rounding (measured 0 and 3.7e-16 of the largest; bound 2e-15).
+// - phi_id'' (out.accelerations: the exact derivative of phi_id' along the model's flow,
+//   from the distribution's rate, the cables' Hessians and the modes' accelerations) is
+//   the chain rule through the jets: d phi_id'/dt = J_x x' + J_c c' + J_r r', with x' the
+//   model's equations (mechanismRhs) under the cascade's currents, c' the filter rates and
+//   r' the reference's next derivatives, to rounding (measured 1.2e-16 to 8.2e-16 of the
+//   largest |phi_id''|; bound 5e-15).
+// - The values on jets are the double cascade's (measured up to 3.2e-15 relative; bound
+//   2e-14).
+TEST(MechanismCascade, OnJetsItsDerivativesAreItsOwnClosedForms) {
+  struct Case {
+    cs::Mechanism<double> model;
+    cs::MechanismCascadeSettings settings;
+    double pull;  // the reference's acceleration along each direction [m/s^2]
+  };
+  cs::MechanismCascadeSettings paper;
+  paper.bounds = {0, 1000, 30};
+  const Case cases[] = {{cs::paperStand(), paper, 0.5},
+                        {cs::paperStandModal(3), paper, 0.5},
+                        {cs::quill4(), quillSettings(), 3.0}};
+  constexpr int K = 12 + 6 + 2;  // the quill's state, filters and one part of the reference
+  using J = cs::Jet<double, K>;
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.model.name);
+    const cs::MechanismLayout l(c.model);
+    const int N = l.cables, d = l.directions, n = l.states(), nc = N + d;
+    ASSERT_LE(n + nc + d, K);
+    cs::MechanismCascade plain(c.model, c.settings);
+    Eigen::VectorXd T;
+    Eigen::VectorXd filters = plain.restFilter(&T);
+    Eigen::VectorXd x = cs::mechanismRest(c.model, T).state;
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> U(-1, 1);
+    for (int k = 0; k < n; ++k) x[k] += 1e-4 * U(rng);
+    for (int k = 0; k < nc; ++k) filters[k] += 1e-3 * U(rng);
+    cs::TipReference r(d);
+    for (int j = 0; j < d; ++j)
+      r.x[j] = 1e-3 * U(rng), r.dx[j] = 1e-2 * U(rng), r.ddx[j] = c.pull * (j == 0 ? 1 : -1), r.dddx[j] = U(rng);
+    cs::MechanismCascadeOutput out(N, d);
+    plain.evaluate(filters, x, r, out);
+    ASSERT_TRUE(out.feasible);
+    Eigen::MatrixXd B(N, d);
+    plain.integralSlopes(B);
+    // The jets: the state's entries, the filters', then one part of the reference (x_d,
+    // x_d' or x_d'') at a time.
+    cs::BasicMechanismCascade<J> jets(c.model.cast<J>(), c.settings);
+    cs::DynamicVector<J> xj(n), cj(nc);
+    for (int k = 0; k < n; ++k) xj[k] = J::variable(x[k], k);
+    for (int k = 0; k < nc; ++k) cj[k] = J::variable(filters[k], n + k);
+    const auto run = [&](int part) {
+      cs::BasicTipReference<J> rj(d);
+      for (int j = 0; j < d; ++j) {
+        rj.x[j] = part == 0 ? J::variable(r.x[j], n + nc + j) : J(r.x[j]);
+        rj.dx[j] = part == 1 ? J::variable(r.dx[j], n + nc + j) : J(r.dx[j]);
+        rj.ddx[j] = part == 2 ? J::variable(r.ddx[j], n + nc + j) : J(r.ddx[j]);
+        rj.dddx[j] = J(r.dddx[j]);
+      }
+      cs::BasicMechanismCascadeOutput<J> o(N, d);
+      jets.evaluate(cj, xj, rj, o);
+      EXPECT_TRUE(o.feasible);
+      return o;
+    };
+    const cs::BasicMechanismCascadeOutput<J> o[3] = {run(0), run(1), run(2)};
+    // The model's flow under the cascade's currents, the cart at the reference.
+    cs::MechanismData<double> data(c.model);
+    cs::MechanismInput<double> u(c.model);
+    u.currents = out.currents;
+    u.cart = r.x, u.cart_rate = r.dx, u.cart_acceleration = r.ddx;
+    Eigen::VectorXd dx(n);
+    cs::mechanismRhs(c.model, data, x, u, dx);
+    const Eigen::VectorXd* next[3] = {&r.dx, &r.ddx, &r.dddx};  // r' part by part
+    double values = 0, own_slope = 0, integral_slope = 0, along = 0, largest_acc = 0, largest_slope = 0;
+    for (int i = 0; i < N; ++i) {
+      const auto& g = o[0].rates[i].derivatives();
+      values = std::max(values, std::abs(o[0].rates[i].value() / out.rates[i] - 1));
+      values = std::max(values, std::abs(o[0].currents[i].value() / out.currents[i] - 1));
+      const cs::CableSpec<double>& spec = c.model.cables[static_cast<std::size_t>(i)];
+      own_slope = std::max(own_slope, std::abs(g[n + i] + spec.kL / spec.bL));
+      largest_slope = std::max(largest_slope, spec.kL / spec.bL);
+      for (int j = 0; j < d; ++j) {
+        integral_slope = std::max(integral_slope, std::abs(g[n + N + j] - B(i, j)));
+        largest_slope = std::max(largest_slope, std::abs(B(i, j)));
+      }
+      double rate = 0;  // d phi_id' / dt by the chain rule
+      for (int k = 0; k < n; ++k) rate += g[k] * dx[k];
+      for (int k = 0; k < nc; ++k) rate += g[n + k] * out.rates[k];
+      for (int part = 0; part < 3; ++part)
+        for (int j = 0; j < d; ++j) rate += o[part].rates[i].derivatives()[n + nc + j] * (*next[part])[j];
+      along = std::max(along, std::abs(rate - out.accelerations[i]));
+      largest_acc = std::max(largest_acc, std::abs(out.accelerations[i]));
+    }
+    std::printf("%s: on jets, the values %.2e relative; the filters' own slopes %.2e and the integrals' %.2e of "
+                "the largest %.3e; phi_d'' against the chain rule %.2e of the largest %.3e rad/s^2\n",
+                c.model.name.c_str(), values, own_slope / largest_slope, integral_slope / largest_slope,
+                largest_slope, along / largest_acc, largest_acc);
+    EXPECT_LT(values, 2e-14);
+    EXPECT_LT(own_slope / largest_slope, 2e-15);
+    EXPECT_LT(integral_slope / largest_slope, 2e-15);
+    EXPECT_LT(along / largest_acc, 5e-15);
+  }
 }
 
 // The quill's continuous loop in drive mode Mode on `reference`; with EstimateSize > 0 the

@@ -1,7 +1,7 @@
 #pragma once
 /// @file mechanism/cascade-inl.hpp
-/// The definitions of mechanism/cascade.hpp: included by that header for header-only use,
-/// compiled once into cablestiff::compiled otherwise (compiled.hpp).
+/// The definitions of mechanism/cascade.hpp's class template, included by that header;
+/// in the compiled mode the library holds BasicMechanismCascade<double>'s (compiled.hpp).
 
 #include <utility>
 
@@ -13,7 +13,8 @@
 
 namespace cablestiff {
 
-CABLESTIFF_INLINE MechanismCascade::MechanismCascade(Mechanism<double> model, const MechanismCascadeSettings& s)
+template <class Scalar>
+BasicMechanismCascade<Scalar>::BasicMechanismCascade(Mechanism<Scalar> model, const MechanismCascadeSettings& s)
     : model_(std::move(model)),
       settings_(s),
       data_(model_),
@@ -22,9 +23,10 @@ CABLESTIFF_INLINE MechanismCascade::MechanismCascade(Mechanism<double> model, co
       input_(model_) {
   validate(s.gains);
   const int N = layout_.cables, d = layout_.directions;
-  inverse_mass_ = Eigen::VectorXd::Zero(d);
+  inverse_mass_ = Vector::Zero(d);
   for (int j = 0; j < d; ++j)
-    for (const StructureMode<double>& b : model_.directions[static_cast<std::size_t>(j)].modes) inverse_mass_[j] += 1 / b.mass;
+    for (const StructureMode<Scalar>& b : model_.directions[static_cast<std::size_t>(j)].modes)
+      inverse_mass_[j] += 1 / b.mass;
   A_.resize(d, N);
   dA_.resize(d, N);
   f_.resize(N);
@@ -36,33 +38,36 @@ CABLESTIFF_INLINE MechanismCascade::MechanismCascade(Mechanism<double> model, co
   Hv_.resize(3, N);
   dAF_.resize(d, N);
   dG_.resize(d, d);
-  m_ = Eigen::VectorXd::Zero(layout_.states());
-  r_ = TipReference(d);
-  tcp_ = Eigen::MatrixXd::Zero(5, d);
-  tip_acc_ = Vector3<double>::Zero();
+  m_ = Vector::Zero(layout_.states());
+  r_ = Reference(d);
+  tcp_ = Matrix::Zero(5, d);
+  tip_acc_ = Vector3<Scalar>::Zero();
 }
 
-CABLESTIFF_INLINE Eigen::VectorXd MechanismCascade::restFilter(Eigen::VectorXd* tensions) {
+template <class Scalar>
+typename BasicMechanismCascade<Scalar>::Vector BasicMechanismCascade<Scalar>::restFilter(Vector* tensions) {
   const int N = layout_.cables, d = layout_.directions;
-  computeCables(model_, data_, DynamicVector<double>::Zero(layout_.states()), MechanismInput<double>(model_));
+  computeCables(model_, data_, DynamicVector<Scalar>::Zero(layout_.states()), MechanismInput<Scalar>(model_));
   structureMatrix(model_, data_, A_);
   distributor_.setRegulatedTension(settings_.bounds.mean);
-  const Eigen::VectorXd T = distributor_.tensionsFor(A_, Eigen::VectorXd::Zero(d));
-  const MechanismRest<double> rest = mechanismRest(model_, T);
-  Eigen::VectorXd c = Eigen::VectorXd::Zero(N + d);
+  const Vector T = distributor_.tensionsFor(A_, Vector::Zero(d));
+  const MechanismRest<Scalar> rest = mechanismRest(model_, T);
+  Vector c = Vector::Zero(N + d);
   c.head(N) = rest.state.head(N);
   if (tensions) *tensions = T;
   return c;
 }
 
-CABLESTIFF_INLINE void MechanismCascade::evaluate(const Eigen::Ref<const Eigen::VectorXd>& c,
-                                                  const Eigen::Ref<const Eigen::VectorXd>& m, const TipReference& r,
-                                                  MechanismCascadeOutput& out) {
+template <class Scalar>
+void BasicMechanismCascade<Scalar>::evaluate(const Eigen::Ref<const Vector>& c,
+                                             const Eigen::Ref<const Vector>& m, const Reference& r,
+                                             Output& out) {
   prepare(m, r);
   laws(c, out);
 }
 
-CABLESTIFF_INLINE void MechanismCascade::prepare(const Eigen::Ref<const Eigen::VectorXd>& m, const TipReference& r) {
+template <class Scalar>
+void BasicMechanismCascade<Scalar>::prepare(const Eigen::Ref<const Vector>& m, const Reference& r) {
   const int N = layout_.cables, d = layout_.directions;
   copyEntries(m_, m);
   r_.assign(r);
@@ -76,29 +81,30 @@ CABLESTIFF_INLINE void MechanismCascade::prepare(const Eigen::Ref<const Eigen::V
   // The Hessians for A' and each cable's chi'' = g . P'' + P'^T H P'.
   for (int i = 0; i < N; ++i) {
     const std::size_t k = static_cast<std::size_t>(i);
-    const MechanismCable<double>& cb = data_.cables[k];
+    const MechanismCable<Scalar>& cb = data_.cables[k];
     Hv_.col(i) = cableHessianTimes(data_.frames[k], cb.shape, data_.rho[k], data_.tip_rate);
     for (int j = 0; j < d; ++j) dA_(j, i) = -Hv_.col(i).dot(model_.directions[static_cast<std::size_t>(j)].axis);
   }
   stateTerms();
 }
 
-CABLESTIFF_INLINE void MechanismCascade::stateTerms() {
+template <class Scalar>
+void BasicMechanismCascade<Scalar>::stateTerms() {
   const int d = layout_.directions;
-  const Eigen::VectorXd& m = m_;
-  const TipReference& r = r_;
+  const Vector& m = m_;
+  const Reference& r = r_;
   // The TCP law's terms of the state; the model's tip acceleration (M1 per mode, the
   // cables' pull at m and the cart at the reference).
   tip_acc_.setZero();
   for (int j = 0; j < d; ++j) {
-    const TipDirection<double>& dir = model_.directions[static_cast<std::size_t>(j)];
+    const TipDirection<Scalar>& dir = model_.directions[static_cast<std::size_t>(j)];
     // w = sum_n q_n; W enters mode n as W / m_n, so w'' = W sum_n 1/m_n - flex with
     // flex = sum_n (c_n q_n' + k_n q_n + Gamma_n x'') / m_n [m/s^2], and dflex its rate.
-    double w = 0, dw = 0, ddw = 0, flex = 0, dflex = 0;
+    Scalar w(0), dw(0), ddw(0), flex(0), dflex(0);
     for (int n = 0; n < layout_.modes; ++n) {
-      const StructureMode<double>& b = dir.modes[static_cast<std::size_t>(n)];
-      const double q = m[layout_.mode(j, n)], dq = m[layout_.rate(layout_.mode(j, n))];
-      const double ddq = modeAcceleration(b, data_.cable_pull[j], q, dq, r.ddx[j]);
+      const StructureMode<Scalar>& b = dir.modes[static_cast<std::size_t>(n)];
+      const Scalar q = m[layout_.mode(j, n)], dq = m[layout_.rate(layout_.mode(j, n))];
+      const Scalar ddq = modeAcceleration(b, data_.cable_pull[j], q, dq, r.ddx[j]);
       w += q, dw += dq, ddw += ddq;
       flex += (b.damping * dq + b.stiffness * q + b.participation * r.ddx[j]) / b.mass;
       dflex += (b.damping * ddq + b.stiffness * dq + b.participation * r.dddx[j]) / b.mass;
@@ -108,19 +114,20 @@ CABLESTIFF_INLINE void MechanismCascade::stateTerms() {
   }
 }
 
-CABLESTIFF_INLINE void MechanismCascade::moveDrives() {
+template <class Scalar>
+void BasicMechanismCascade<Scalar>::moveDrives() {
   recomputeCableForces(model_, data_, m_);
   stateTerms();
 }
 
-CABLESTIFF_INLINE bool MechanismCascade::distributeAt(const Eigen::Ref<const Eigen::VectorXd>& c,
-                                                      MechanismCascadeOutput& out) {
+template <class Scalar>
+bool BasicMechanismCascade<Scalar>::distributeAt(const Eigen::Ref<const Vector>& c, Output& out) {
   const int N = layout_.cables, d = layout_.directions;
   const ControlGains& g = settings_.gains;
   for (int j = 0; j < d; ++j) {
-    const double e = tcp_(0, j), de = tcp_(1, j), dde = tcp_(2, j);
-    const double A = r_.ddx[j] + g.tcp.kp() * e + g.tcp.kd() * de + g.ki * c[N + j];
-    const double dA = r_.dddx[j] + g.tcp.kp() * de + g.tcp.kd() * dde + g.ki * e;
+    const Scalar e = tcp_(0, j), de = tcp_(1, j), dde = tcp_(2, j);
+    const Scalar A = r_.ddx[j] + g.tcp.kp() * e + g.tcp.kd() * de + g.ki * c[N + j];
+    const Scalar dA = r_.dddx[j] + g.tcp.kp() * de + g.tcp.kd() * dde + g.ki * e;
     // w'' = A - x'' solved for the tip force, and its rate.
     out.wrench[j] = (A - r_.ddx[j] + tcp_(3, j)) / inverse_mass_[j];
     rhs_[j] = (dA - r_.dddx[j] + tcp_(4, j)) / inverse_mass_[j];
@@ -136,28 +143,28 @@ CABLESTIFF_INLINE bool MechanismCascade::distributeAt(const Eigen::Ref<const Eig
   return true;
 }
 
-CABLESTIFF_INLINE bool MechanismCascade::filterRates(const Eigen::Ref<const Eigen::VectorXd>& c,
-                                                     MechanismCascadeOutput& out) {
+template <class Scalar>
+bool BasicMechanismCascade<Scalar>::filterRates(const Eigen::Ref<const Vector>& c, Output& out) {
   if (!distributeAt(c, out)) return false;
   for (int i = 0; i < layout_.cables; ++i) out.rates[i] = filterRate(i, c[i], out.targets[i]);
   return true;
 }
 
-CABLESTIFF_INLINE void MechanismCascade::laws(const Eigen::Ref<const Eigen::VectorXd>& c, MechanismCascadeOutput& out,
-                                              DriveMode mode) {
+template <class Scalar>
+void BasicMechanismCascade<Scalar>::laws(const Eigen::Ref<const Vector>& c, Output& out, DriveMode mode) {
   if (!distributeAt(c, out)) return;
   const ControlGains& g = settings_.gains;
   const bool preload = settings_.method == TensionMethod::preload;
   const int reg = distributor_.bounds().regulated;
   // The regulated drive first (its target is constant), then the distribution's rate.
-  const double regulated_rate = preload ? driveLaw(reg, c, out, 0.0, g.preload, mode) : 0.0;
+  const Scalar regulated_rate = preload ? driveLaw(reg, c, out, Scalar(0), g.preload, mode) : Scalar(0);
   distributionRate(preload ? reg : -1, regulated_rate);
   for (int i = 0; i < layout_.cables; ++i)
     if (!(preload && i == reg)) driveLaw(i, c, out, df_[i], g.drive1, mode);
 }
 
-CABLESTIFF_INLINE bool MechanismCascade::seatServos(const Eigen::Ref<const Eigen::VectorXd>& c,
-                                                    MechanismCascadeOutput& out) {
+template <class Scalar>
+bool BasicMechanismCascade<Scalar>::seatServos(const Eigen::Ref<const Vector>& c, Output& out) {
   const int N = layout_.cables;
   for (int i = 0; i < N; ++i) m_[layout_.drive(i)] = c[i];
   if (settings_.method == TensionMethod::preload) {  // its filter rate needs the tip's motion alone
@@ -171,38 +178,40 @@ CABLESTIFF_INLINE bool MechanismCascade::seatServos(const Eigen::Ref<const Eigen
   return true;
 }
 
-CABLESTIFF_INLINE double MechanismCascade::filterRate(int i, double phid, double T) const {
+template <class Scalar>
+Scalar BasicMechanismCascade<Scalar>::filterRate(int i, const Scalar& phid, const Scalar& T) const {
   const std::size_t k = static_cast<std::size_t>(i);
-  const CableSpec<double>& spec = model_.cables[k];
-  const MechanismCable<double>& cb = data_.cables[k];
-  const double sr = spec.winding * spec.radius;
+  const CableSpec<Scalar>& spec = model_.cables[k];
+  const MechanismCable<Scalar>& cb = data_.cables[k];
+  const Scalar sr = spec.winding * spec.radius;
   return ((T * cb.shape.L - spec.kL * cb.chi - spec.bL * cb.dchi) / sr - spec.kL * phid) / spec.bL;
 }
 
-CABLESTIFF_INLINE double MechanismCascade::driveLaw(int i, const Eigen::Ref<const Eigen::VectorXd>& c,
-                                                   MechanismCascadeOutput& out, double dT, const LoopGains& loop,
-                                                   DriveMode mode) {
+template <class Scalar>
+Scalar BasicMechanismCascade<Scalar>::driveLaw(int i, const Eigen::Ref<const Vector>& c,
+                                               Output& out, const Scalar& dT, const LoopGains& loop,
+                                               DriveMode mode) {
   const std::size_t k = static_cast<std::size_t>(i);
-  const CableSpec<double>& spec = model_.cables[k];
-  const DriveSpec<double>& drive = model_.drives[k];
-  const MechanismCable<double>& cb = data_.cables[k];
-  const Eigen::VectorXd& m = m_;
-  const double sr = spec.winding * spec.radius, L = cb.shape.L;
-  const double T = out.targets[i];
-  const double phid = c[i];
-  const double dphid = filterRate(i, phid, T);
-  const double ddchi = cb.pull.dot(tip_acc_) + data_.tip_rate.dot(Hv_.col(i));
-  const double ddphid = ((dT * L + T * cb.dL - spec.kL * cb.dchi - spec.bL * ddchi) / sr - spec.kL * dphid) / spec.bL;
+  const CableSpec<Scalar>& spec = model_.cables[k];
+  const DriveSpec<Scalar>& drive = model_.drives[k];
+  const MechanismCable<Scalar>& cb = data_.cables[k];
+  const Vector& m = m_;
+  const Scalar sr = spec.winding * spec.radius, L = cb.shape.L;
+  const Scalar T = out.targets[i];
+  const Scalar phid = c[i];
+  const Scalar dphid = filterRate(i, phid, T);
+  const Scalar ddchi = cb.pull.dot(tip_acc_) + data_.tip_rate.dot(Hv_.col(i));
+  const Scalar ddphid = ((dT * L + T * cb.dL - spec.kL * cb.dchi - spec.bL * ddchi) / sr - spec.kL * dphid) / spec.bL;
   out.rates[i] = dphid;
   out.accelerations[i] = ddphid;
   // F' = (kL xi' + bL xi'') / L - F L' / L, xi'' = chi'' + s r phi'' (M4; the model's drive
   // under the current, or the servo).
-  double ddphi = ddphid;
+  Scalar ddphi = ddphid;
   if (mode == DriveMode::torque) {
-    const double phi = m[layout_.drive(i)], dphi = m[layout_.rate(layout_.drive(i))];
-    const double e = phid - phi, de = dphid - dphi;
-    const double friction = driveFriction(drive, dphi);
-    const double i_cmd = (drive.inertia * (ddphid + loop.kp() * e + loop.kd() * de) + friction + sr * cb.force) /
+    const Scalar phi = m[layout_.drive(i)], dphi = m[layout_.rate(layout_.drive(i))];
+    const Scalar e = phid - phi, de = dphid - dphi;
+    const Scalar friction = driveFriction(drive, dphi);
+    const Scalar i_cmd = (drive.inertia * (ddphid + loop.kp() * e + loop.kd() * de) + friction + sr * cb.force) /
                          drive.torque_constant;
     out.currents[i] = i_cmd;
     ddphi = (drive.torque_constant * i_cmd - sr * cb.force - friction) / drive.inertia;
@@ -212,26 +221,27 @@ CABLESTIFF_INLINE double MechanismCascade::driveLaw(int i, const Eigen::Ref<cons
   return (spec.kL * cb.dxi + spec.bL * (ddchi + sr * ddphi)) / L - cb.elastic * cb.dL / L;
 }
 
-CABLESTIFF_INLINE void MechanismCascade::distributionRate(int reg, double regulated_rate) {
+template <class Scalar>
+void BasicMechanismCascade<Scalar>::distributionRate(int reg, const Scalar& regulated_rate) {
   // Plain loops at d <= 3 (as the distribution's solve, mechanism/tension_distribution-inl.hpp).
   const int N = layout_.cables, d = layout_.directions;
   const Eigen::VectorXi& set = distributor_.activeSet();
-  const double mean = settings_.bounds.mean;
-  Eigen::VectorXd& dr = rhs_;  // holds w' on entry
+  const double mean = settings_.bounds.mean;  // [N]
+  Vector& dr = rhs_;  // holds w' on entry
   for (int i = 0; i < N; ++i) {
     if (set[i] != 0) {
-      const double held = f_[i];
-      const double dheld = i == reg ? regulated_rate : 0.0;
+      const Scalar held = f_[i];
+      const Scalar dheld = i == reg ? regulated_rate : Scalar(0);
       for (int j = 0; j < d; ++j) dr[j] -= dA_(j, i) * held + A_(j, i) * dheld;
     } else {
       for (int j = 0; j < d; ++j) dr[j] -= dA_(j, i) * mean;
     }
   }
   // G is positive definite: the distribution solved with this set.
-  const Eigen::LLT<Eigen::MatrixXd>& gram = distributor_.activeGram(A_);
+  const Eigen::LLT<Matrix>& gram = distributor_.activeGram(A_);
   const int k = distributor_.freeCount();
   const Eigen::VectorXi& free = distributor_.freeCables();
-  const Eigen::MatrixXd& AF = distributor_.freeColumns();
+  const Matrix& AF = distributor_.freeColumns();
   for (int c = 0; c < k; ++c)
     for (int j = 0; j < d; ++j) dAF_(j, c) = dA_(j, free[c]);
   // r = A_F (f_F - f_m) for the answer in f_; y from G y = r.
@@ -245,7 +255,7 @@ CABLESTIFF_INLINE void MechanismCascade::distributionRate(int reg, double regula
   copyEntries(y_, sol_);
   detail::solveGram(gram, y_);
   for (int j = 0; j < d; ++j) {  // dr -= G' y
-    double s = 0;
+    Scalar s(0);
     for (int b = 0; b < d; ++b) s += dG_(j, b) * y_[b];
     dr[j] -= s;
   }
@@ -255,17 +265,18 @@ CABLESTIFF_INLINE void MechanismCascade::distributionRate(int reg, double regula
   for (int c = 0; c < k; ++c) df_[free[c]] = dAF_.col(c).dot(y_) + AF.col(c).dot(dy_);
 }
 
-CABLESTIFF_INLINE void MechanismCascade::integralSlopes(Eigen::Ref<Eigen::MatrixXd> B) {
+template <class Scalar>
+void BasicMechanismCascade<Scalar>::integralSlopes(Eigen::Ref<Matrix> B) {
   // The free cables of the last distribution and their Gram matrix G = A_F A_F^T.
-  const Eigen::LLT<Eigen::MatrixXd>& gram = distributor_.activeGram(A_);
+  const Eigen::LLT<Matrix>& gram = distributor_.activeGram(A_);
   const Eigen::VectorXi& free = distributor_.freeCables();
   B.setZero();
   for (int c = 0; c < distributor_.freeCount(); ++c) {
     const int i = free[c];
-    const CableSpec<double>& spec = model_.cables[static_cast<std::size_t>(i)];
+    const CableSpec<Scalar>& spec = model_.cables[static_cast<std::size_t>(i)];
     y_ = A_.col(i);
     detail::solveGram(gram, y_);  // row i of dT_F / dW (G symmetric)
-    const double dT = data_.cables[static_cast<std::size_t>(i)].shape.L / (spec.winding * spec.radius * spec.bL);
+    const Scalar dT = data_.cables[static_cast<std::size_t>(i)].shape.L / (spec.winding * spec.radius * spec.bL);
     for (Eigen::Index j = 0; j < B.cols(); ++j) B(i, j) = dT * y_[j] * settings_.gains.ki / inverse_mass_[j];
   }
 }

@@ -35,25 +35,30 @@
 
 namespace cablestiff {
 
-/// The reference of the tip along each direction: x_d and its first three derivatives.
-struct TipReference {
-  Eigen::VectorXd x, dx, ddx, dddx;  ///< [m, m/s, m/s^2, m/s^3], d entries each
+/// The reference of the tip along each direction: x_d and its first three derivatives
+/// (Scalar: double, or a jet for derivatives in them).
+template <class Scalar = double>
+struct BasicTipReference {
+  using Vector = DynamicVector<Scalar>;
+  Vector x, dx, ddx, dddx;  ///< [m, m/s, m/s^2, m/s^3], d entries each
 
-  TipReference() = default;
-  explicit TipReference(int directions)
-      : x(Eigen::VectorXd::Zero(directions)), dx(x), ddx(x), dddx(x) {}
+  BasicTipReference() = default;
+  explicit BasicTipReference(int directions) : x(Vector::Zero(directions)), dx(x), ddx(x), dddx(x) {}
 
   /// *this = o by copyEntries (the controller's step copies references).
-  void assign(const TipReference& o) {
+  void assign(const BasicTipReference& o) {
     copyEntries(x, o.x), copyEntries(dx, o.dx), copyEntries(ddx, o.ddx), copyEntries(dddx, o.dddx);
   }
 
   /// Whether each of the four vectors has d entries.
   bool hasSize(Eigen::Index d) const { return x.size() == d && dx.size() == d && ddx.size() == d && dddx.size() == d; }
 
-  bool operator==(const TipReference& o) const { return x == o.x && dx == o.dx && ddx == o.ddx && dddx == o.dddx; }
-  bool operator!=(const TipReference& o) const { return !(*this == o); }
+  bool operator==(const BasicTipReference& o) const {
+    return x == o.x && dx == o.dx && ddx == o.ddx && dddx == o.dddx;
+  }
+  bool operator!=(const BasicTipReference& o) const { return !(*this == o); }
 };
+using TipReference = BasicTipReference<double>;
 
 /// A tip reference is a callable that fills a TipReference r (d entries each) at time t:
 /// reference(t, r) where x_d and its first three derivatives are continuous, or
@@ -84,55 +89,67 @@ struct MechanismCascadeSettings {
 };
 
 /// What the cascade computes at one instant.
-struct MechanismCascadeOutput {
-  Eigen::VectorXd rates;     ///< filter rates (phi_1d'..phi_Nd', e_1..e_d)
-  Eigen::VectorXd accelerations;  ///< phi_id'' along the model's flow [rad/s^2]
-  Eigen::VectorXd currents;  ///< i_i [A]; position mode: zero
-  Eigen::VectorXd wrench;    ///< the tip force the TCP law asks for, w [N]
-  Eigen::VectorXd targets;   ///< the cable forces the filters aim at, T_i [N]
-  bool feasible = false;     ///< false: no tensions within the bounds give `wrench`
+template <class Scalar = double>
+struct BasicMechanismCascadeOutput {
+  using Vector = DynamicVector<Scalar>;
+  Vector rates;          ///< filter rates (phi_1d'..phi_Nd', e_1..e_d)
+  Vector accelerations;  ///< phi_id'' along the model's flow [rad/s^2]
+  Vector currents;       ///< i_i [A]; position mode: zero
+  Vector wrench;         ///< the tip force the TCP law asks for, w [N]
+  Vector targets;        ///< the cable forces the filters aim at, T_i [N]
+  bool feasible = false;  ///< false: no tensions within the bounds give `wrench`
 
-  MechanismCascadeOutput() = default;
-  MechanismCascadeOutput(int cables, int directions)
-      : rates(Eigen::VectorXd::Zero(cables + directions)),
-        accelerations(Eigen::VectorXd::Zero(cables)),
-        currents(Eigen::VectorXd::Zero(cables)),
-        wrench(Eigen::VectorXd::Zero(directions)),
-        targets(Eigen::VectorXd::Zero(cables)) {}
+  BasicMechanismCascadeOutput() = default;
+  BasicMechanismCascadeOutput(int cables, int directions)
+      : rates(Vector::Zero(cables + directions)),
+        accelerations(Vector::Zero(cables)),
+        currents(Vector::Zero(cables)),
+        wrench(Vector::Zero(directions)),
+        targets(Vector::Zero(cables)) {}
 };
+using MechanismCascadeOutput = BasicMechanismCascadeOutput<double>;
 
 /// The cascade with its model and workspace: evaluate() allocates nothing and throws
-/// nothing. Filter state c = (phi_1d..phi_Nd [rad], integral e_1..e_d [m s]).
-class MechanismCascade {
+/// nothing. Filter state c = (phi_1d..phi_Nd [rad], integral e_1..e_d [m s]). Scalar:
+/// double, or Jet<double, K> for the laws' derivatives in the state, the filters, the
+/// reference and the model (along the choices the values make: the distribution's active
+/// set, the cable laws' branches).
+template <class Scalar = double>
+class BasicMechanismCascade {
  public:
+  using Vector = DynamicVector<Scalar>;
+  using Matrix = DynamicMatrix<Scalar>;
+  using Reference = BasicTipReference<Scalar>;
+  using Output = BasicMechanismCascadeOutput<Scalar>;
+
   /// @param model the controller's belief of the mechanism
   /// @throws std::invalid_argument for an invalid model, bad gains, bounds, or a method
   ///         the cable count does not allow.
-  CABLESTIFF_INLINE MechanismCascade(Mechanism<double> model, const MechanismCascadeSettings& s = {});
+  BasicMechanismCascade(Mechanism<Scalar> model, const MechanismCascadeSettings& s = {});
 
-  const Mechanism<double>& model() const { return model_; }
+  const Mechanism<Scalar>& model() const { return model_; }
   const MechanismCascadeSettings& settings() const { return settings_; }
   int filterSize() const { return layout_.cables + layout_.directions; }
 
   /// The filter state at the pre-loaded rest (phi_id at the rest angles of the tensions
   /// that the distribution gives a zero wrench, no integral), and those tensions.
   /// @throws InfeasibleTensions if even the rest has no tensions within the bounds.
-  CABLESTIFF_INLINE Eigen::VectorXd restFilter(Eigen::VectorXd* tensions = nullptr);
+  Vector restFilter(Vector* tensions = nullptr);
 
   /// The laws at filter state c, measured state m (as MechanismLayout) and reference r;
   /// the cart is taken at the reference. On an infeasible wrench `out.feasible` is false:
   /// the wrench and the integrals' rates are set, the filters' other rates and the
   /// currents are left as they were. The same as prepare(m, r), then laws(c, out).
-  CABLESTIFF_INLINE void evaluate(const Eigen::Ref<const Eigen::VectorXd>& c, const Eigen::Ref<const Eigen::VectorXd>& m,
-                                  const TipReference& r, MechanismCascadeOutput& out);
+  void evaluate(const Eigen::Ref<const Vector>& c, const Eigen::Ref<const Vector>& m,
+                                  const Reference& r, Output& out);
 
   /// What the laws need of the measured state m and the reference r, whatever the filter
   /// state: the cables, the structure matrix, the TCP law's state terms (for a sampled
   /// controller, which evaluates the laws at two filter states of one sample).
-  CABLESTIFF_INLINE void prepare(const Eigen::Ref<const Eigen::VectorXd>& m, const TipReference& r);
+  void prepare(const Eigen::Ref<const Vector>& m, const Reference& r);
   /// The laws at filter state c for the prepared state, as evaluate(). Position mode: the
   /// drives are ideal servos (phi_i'' = phi_id''), no currents.
-  CABLESTIFF_INLINE void laws(const Eigen::Ref<const Eigen::VectorXd>& c, MechanismCascadeOutput& out,
+  void laws(const Eigen::Ref<const Vector>& c, Output& out,
                               DriveMode mode = DriveMode::torque);
   /// Position mode with the servos at the command (ServoReading::command): moves the
   /// prepared state's drives to the filter states, each at its angle phi_id and rate
@@ -141,13 +158,13 @@ class MechanismCascade {
   /// distribution's other targets need the regulated cable's force, so its drive is
   /// placed first.
   /// @return false where the wrench has no tensions within the bounds (`out` as filterRates)
-  CABLESTIFF_INLINE bool seatServos(const Eigen::Ref<const Eigen::VectorXd>& c, MechanismCascadeOutput& out);
+  bool seatServos(const Eigen::Ref<const Vector>& c, Output& out);
   /// The prepared state (seatServos: with the servos at the filter states).
-  const Eigen::VectorXd& preparedState() const { return m_; }
+  const Vector& preparedState() const { return m_; }
   /// The filter rates alone at c for the prepared state (the wrench, the distribution, the
   /// targets and the rates of `out`; its currents left as they were).
   /// @return false where the wrench has no tensions within the bounds
-  CABLESTIFF_INLINE bool filterRates(const Eigen::Ref<const Eigen::VectorXd>& c, MechanismCascadeOutput& out);
+  bool filterRates(const Eigen::Ref<const Vector>& c, Output& out);
 
   /// The slopes of the filter rates in the integrals at the last feasible distribution:
   /// B(i, j) = d phi_id' / d integral(e_j) [rad/s per m s], N x d. At a fixed measured
@@ -155,49 +172,55 @@ class MechanismCascade {
   /// of phi_id' in phi_id, B in the integrals (through the TCP law's KI, the tip force's
   /// 1 / sum_n 1/m_n and the distribution's dT_F / dW = A_F^T (A_F A_F^T)^-1), zero for
   /// the integrals' own rates. Allocates nothing.
-  CABLESTIFF_INLINE void integralSlopes(Eigen::Ref<Eigen::MatrixXd> B);
+  void integralSlopes(Eigen::Ref<Matrix> B);
 
  private:
   /// Cable i's filter rate, its derivative along the flow and drive i's current (torque
   /// mode), with the target's rate dT [N/s] and the inner loop's gains.
   /// @return the cable force's rate F_i' [N/s] with drive i under that current, or at the
   ///         servo's acceleration (the distribution's rate needs the regulated cable's)
-  CABLESTIFF_INLINE double driveLaw(int i, const Eigen::Ref<const Eigen::VectorXd>& c, MechanismCascadeOutput& out,
-                                    double dT, const LoopGains& loop, DriveMode mode);
+  Scalar driveLaw(int i, const Eigen::Ref<const Vector>& c, Output& out,
+                                    const Scalar& dT, const LoopGains& loop, DriveMode mode);
   /// The TCP law's terms of the prepared state and the model's tip acceleration there.
-  CABLESTIFF_INLINE void stateTerms();
+  void stateTerms();
   /// The cables' forces and stateTerms again after the prepared state's drives moved.
-  CABLESTIFF_INLINE void moveDrives();
+  void moveDrives();
   /// Cable i's filter rate phi_id' at phi_id with target T [N] (the inverse filter).
-  CABLESTIFF_INLINE double filterRate(int i, double phid, double T) const;
+  Scalar filterRate(int i, const Scalar& phid, const Scalar& T) const;
   /// The TCP law's tip force at the integrals of c, and the distribution of it into out.
-  CABLESTIFF_INLINE bool distributeAt(const Eigen::Ref<const Eigen::VectorXd>& c, MechanismCascadeOutput& out);
+  bool distributeAt(const Eigen::Ref<const Vector>& c, Output& out);
 
   /// df_ = d f / dt along the flow for the distribution's last active set: the free
   /// cables solve A_F f_F = w - A_B f_B (f_B the held ones) around the mean,
   ///   f_F = f_m + A_F^T y,  G y = r,  G = A_F A_F^T,  r = w - A_B f_B - A_F f_m,
   /// so G y' = r' - G' y and f_F' = A_F'^T y + A_F^T y'. The preload's regulated cable
   /// (index reg) is held at its present force, whose rate is `regulated_rate`.
-  CABLESTIFF_INLINE void distributionRate(int reg, double regulated_rate);
+  void distributionRate(int reg, const Scalar& regulated_rate);
 
-  Mechanism<double> model_;
+  Mechanism<Scalar> model_;
   MechanismCascadeSettings settings_;
-  MechanismData<double> data_;
+  MechanismData<Scalar> data_;
   MechanismLayout layout_;
-  TensionDistributor distributor_;
-  MechanismInput<double> input_;
-  Eigen::MatrixXd A_, dA_, dAF_, dG_;
-  Eigen::VectorXd inverse_mass_;  // per direction sum_n 1/m_n of the model [1/kg]
-  Eigen::VectorXd f_, df_, rhs_, sol_, y_, dy_;
-  Eigen::VectorXd m_;  // the prepared measured state
-  TipReference r_;     // and reference
-  Eigen::MatrixXd tcp_;  // per direction (column): e, e', e'' [m, m/s, m/s^2], flex, flex' [m/s^2, m/s^3]
-  Eigen::Matrix3Xd Hv_;  // column i: cable i's world Hessian times the tip's velocity [1/s]
-  Vector3<double> tip_acc_;
+  BasicTensionDistributor<Scalar> distributor_;
+  MechanismInput<Scalar> input_;
+  Matrix A_, dA_, dAF_, dG_;
+  Vector inverse_mass_;  // per direction sum_n 1/m_n of the model [1/kg]
+  Vector f_, df_, rhs_, sol_, y_, dy_;
+  Vector m_;      // the prepared measured state
+  Reference r_;   // and reference
+  Matrix tcp_;    // per direction (column): e, e', e'' [m, m/s, m/s^2], flex, flex' [m/s^2, m/s^3]
+  Eigen::Matrix<Scalar, 3, Eigen::Dynamic> Hv_;  // column i: cable i's world Hessian times the tip's velocity [1/s]
+  Vector3<Scalar> tip_acc_;
 };
+
+using MechanismCascade = BasicMechanismCascade<double>;
 
 }  // namespace cablestiff
 
-#ifndef CABLESTIFF_COMPILED
 #include "cablestiff/mechanism/cascade-inl.hpp"
+
+#ifdef CABLESTIFF_COMPILED
+namespace cablestiff {
+extern template class BasicMechanismCascade<double>;
+}  // namespace cablestiff
 #endif

@@ -88,8 +88,8 @@ const Eigen::LLT<typename BasicTensionDistributor<Scalar>::Matrix>& BasicTension
 
 template <class Scalar>
 bool BasicTensionDistributor<Scalar>::distribute(const Eigen::Ref<const Matrix>& A,
-                                                      const Eigen::Ref<const Vector>& w,
-                                                      Eigen::Ref<Vector> f) {
+                                                 const Eigen::Ref<const Vector>& w,
+                                                 Eigen::Ref<Vector> f) {
   switch (method_) {
     case TensionMethod::preload:
       for (int i = 0; i < N_; ++i) state_[i] = i == bounds_.regulated;  // held at held_
@@ -104,8 +104,8 @@ bool BasicTensionDistributor<Scalar>::distribute(const Eigen::Ref<const Matrix>&
 }
 
 template <class Scalar>
-typename BasicTensionDistributor<Scalar>::Vector BasicTensionDistributor<Scalar>::tensionsFor(const Eigen::Ref<const Matrix>& A,
-                                                                  const Eigen::Ref<const Vector>& w) {
+typename BasicTensionDistributor<Scalar>::Vector BasicTensionDistributor<Scalar>::tensionsFor(
+    const Eigen::Ref<const Matrix>& A, const Eigen::Ref<const Vector>& w) {
   Vector f(N_);
   if (distribute(A, w, f)) return f;
   Eigen::VectorXd wrench(d_);
@@ -131,8 +131,8 @@ bool BasicTensionDistributor<Scalar>::inside(const Eigen::Ref<const Vector>& f) 
 
 template <class Scalar>
 bool BasicTensionDistributor<Scalar>::solveWith(const Eigen::Ref<const Matrix>& A,
-                                                     const Eigen::Ref<const Vector>& w,
-                                                     Eigen::Ref<Vector> f, bool held) {
+                                                const Eigen::Ref<const Vector>& w,
+                                                Eigen::Ref<Vector> f, bool held) {
   // Plain loops at these sizes (d <= 3, N a few): Eigen's dispatch for blocks of a Ref
   // costs more than the arithmetic.
   int k = 0;
@@ -176,8 +176,7 @@ bool BasicTensionDistributor<Scalar>::solveWith(const Eigen::Ref<const Matrix>& 
 }
 
 template <class Scalar>
-bool BasicTensionDistributor<Scalar>::improved(const Eigen::Ref<const Matrix>& A,
-                                                    const Eigen::Ref<const Vector>& w) {
+bool BasicTensionDistributor<Scalar>::improved(const Eigen::Ref<const Matrix>& A, const Eigen::Ref<const Vector>& w) {
   state_.setZero();
   for (int free = N_; free >= d_; --free) {
     if (!solveWith(A, w, trial_, false)) return false;
@@ -196,8 +195,7 @@ bool BasicTensionDistributor<Scalar>::improved(const Eigen::Ref<const Matrix>& A
 }
 
 template <class Scalar>
-bool BasicTensionDistributor<Scalar>::exact(const Eigen::Ref<const Matrix>& A,
-                                                 const Eigen::Ref<const Vector>& w) {
+bool BasicTensionDistributor<Scalar>::exact(const Eigen::Ref<const Matrix>& A, const Eigen::Ref<const Vector>& w) {
   double best = std::numeric_limits<double>::infinity();
   long combinations = 1;
   for (int i = 0; i < N_; ++i) combinations *= 3;
