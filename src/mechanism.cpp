@@ -3,7 +3,6 @@
 // responses of a mechanism's loop (include/cablestiff/compiled.hpp).
 #include "cablestiff/mechanism/cascade.hpp"
 #include "cablestiff/mechanism/continuous_observer.hpp"
-#include "cablestiff/mechanism/continuous_observer-inl.hpp"
 #include "cablestiff/mechanism/controller.hpp"
 #include "cablestiff/mechanism/loop_linearization.hpp"
 #include "cablestiff/mechanism/loop_linearization-inl.hpp"
@@ -13,4 +12,5 @@
 
 template class cablestiff::BasicTensionDistributor<double>;
 template class cablestiff::BasicMechanismCascade<double>;
+template class cablestiff::BasicContinuousMechanismObserver<double>;
 template class cablestiff::BasicMechanismController<cablestiff::MechanismObserver>;

@@ -321,9 +321,9 @@ TEST(MechanismCascade, QuillFollowsItsReferenceInBothDirections) {
   std::printf("quill reference to TCP, 0.1-20 Hz: diagonal within %.2e dB of 0, off-diagonal |H| %.1e; "
               "position mode %.2e dB, %.1e\n",
               diagonal, off, servo_diagonal, servo_off);
-  EXPECT_LT(diagonal, 5e-6);  // 1.6e-6 dB measured (the bound: 0.01 dB)
+  EXPECT_LT(diagonal, 3e-13);  // 6.2e-14 dB measured, the exact linearisation's rounding (the bound: 0.01 dB)
   EXPECT_LT(off, 1e-12);      // 0 measured (the bound: -60 dB, 1e-3)
-  EXPECT_LT(servo_diagonal, 2e-7);  // 4.8e-8 dB measured
+  EXPECT_LT(servo_diagonal, 5e-14);  // 1.2e-14 dB measured
   EXPECT_LT(servo_off, 1e-12);
   EXPECT_LT(cs::largestRealPart(lin), 0.0);
   EXPECT_LT(cs::largestRealPart(servo), 0.0);
@@ -343,7 +343,7 @@ TEST(MechanismCascade, QuillFollowsItsReferenceInBothDirections) {
     std::printf("  with the continuous observer (%s mode): diagonal within %.2e dB, off-diagonal %.1e; slowest pole "
                 "%.4f 1/s\n", k == 0 ? "torque" : "position", observed_diagonal, observed_off,
                 cs::largestRealPart(observed[k]));
-    EXPECT_LT(observed_diagonal, k == 0 ? 5e-6 : 2e-7) << k;  // as without
+    EXPECT_LT(observed_diagonal, k == 0 ? 1e-12 : 5e-14) << k;  // 2.1e-13 and 7.7e-15 dB measured
     EXPECT_LT(observed_off, 1e-12) << k;
     EXPECT_LT(cs::largestRealPart(observed[k]), 0.0) << k;
   }
@@ -393,7 +393,7 @@ TEST(MechanismLoop, InPositionModeOnThePapersStandItIsThePapersLoop) {
   std::printf("generic continuous position loop against the paper's: %.2e relative; reference to TCP within "
               "%.2e dB of 0\n", worst, diagonal);
   EXPECT_LT(worst, 5e-14);    // the same laws in another order of arithmetic: 1.1e-14 measured
-  EXPECT_LT(diagonal, 1e-6);  // the difference quotients' error: 2.5e-7 dB measured
+  EXPECT_LT(diagonal, 5e-14);  // the exact linearisation's rounding: 7.7e-15 dB measured
 }
 
 // The stand's continuous loop with an observer (control/continuous_loop.hpp) and the
@@ -530,10 +530,10 @@ TEST(MechanismLoop, WithAContinuousObserverOnThePapersStandItIsThePapersLoop) {
     EXPECT_LT(gains[k], 3e-14) << names[k];
     // The same equations in another order of arithmetic: 2.2e-15 to 2.1e-14 measured.
     EXPECT_LT(rates[k], 1e-13) << names[k];
-    // The difference quotients' error against the stand's exact linearisation: 2.2e-7
-    // (torque mode, as for the loop without an observer: ThePapersCascadeOnTheModalBeam)
-    // and 2.3e-10, 2.8e-10 (position mode) measured.
-    EXPECT_LT(compliance[k], k < 2 ? 1e-6 : 1e-9) << names[k];
+    // Two exact linearisations of the same loop, in two codes: 8.0e-13 and 4.7e-13
+    // (torque mode, whose Jacobian reaches 1e8 1/s) and 2.5e-15, 1.7e-14 (position mode)
+    // measured.
+    EXPECT_LT(compliance[k], k < 2 ? 4e-12 : 1e-13) << names[k];
   }
 }
 
@@ -667,29 +667,31 @@ TEST(MechanismLoop, WithAnExactModelTheObserverSeparates) {
     const char* name;
     double distance, bound;
   };
-  // The difference quotients' error (1e-9 of the Jacobian's entries) over the poles'
-  // conditioning; each bound about four times what is measured. The largest: torque mode
-  // with a tip-force estimate on the stand and its cantilevers (one direction), where the
-  // gain's force rows reach 8e7.
+  // The linearisations are exact (jets); what is left is the eigenvalues' rounding: the
+  // observer's error poles come in equal pairs (the drives, the directions share their
+  // w), which a perturbation of 1e-16 of the Jacobian's norm splits by its square root.
+  // Each bound about four times what is measured. The largest: torque mode with a
+  // tip-force estimate on the stand and its cantilevers (one direction), where the gain's
+  // force rows reach 8e7.
   const Case cases[] = {
-      {"stand, torque", separationDistance<6, 3, DriveMode::torque, 6>(cs::paperStand(), paper, false), 1e-7},  // 2.5e-8
+      {"stand, torque", separationDistance<6, 3, DriveMode::torque, 6>(cs::paperStand(), paper, false), 1e-7},  // 2.3e-8
       {"stand, torque, tip force", separationDistance<6, 3, DriveMode::torque, 7>(cs::paperStand(), paper, true),
-       1e-5},  // 2.9e-6
+       6e-6},  // 1.5e-6
       {"stand, position", separationDistance<2, 3, DriveMode::position, 2>(cs::paperStand(), paper, false),
-       2e-10},  // 4.4e-11
+       6e-11},  // 1.5e-11
       {"stand, position, tip force", separationDistance<2, 3, DriveMode::position, 3>(cs::paperStand(), paper, true),
-       2e-9},  // 3.9e-10
+       3e-9},  // 6.9e-10
       {"2-mode cantilever, torque", separationDistance<8, 3, DriveMode::torque, 8>(cs::paperStandModal(2), two, false),
-       1e-7},  // 2.7e-8
+       2e-7},  // 4.6e-8
       {"3-mode cantilever, torque, tip force",
-       separationDistance<10, 3, DriveMode::torque, 11>(cs::paperStandModal(3), three, true), 1e-4},  // 2.6e-5
+       separationDistance<10, 3, DriveMode::torque, 11>(cs::paperStandModal(3), three, true), 6e-5},  // 1.6e-5
       {"3-mode cantilever, position, tip force",
-       separationDistance<6, 3, DriveMode::position, 7>(cs::paperStandModal(3), three, true), 1e-8},  // 2.6e-9
-      {"quill, torque", separationDistance<12, 6, DriveMode::torque, 12>(cs::quill4(), quill, false), 6e-9},  // 1.4e-9
+       separationDistance<6, 3, DriveMode::position, 7>(cs::paperStandModal(3), three, true), 5e-8},  // 1.1e-8
+      {"quill, torque", separationDistance<12, 6, DriveMode::torque, 12>(cs::quill4(), quill, false), 1.2e-8},  // 3.1e-9
       {"quill, torque, tip force", separationDistance<12, 6, DriveMode::torque, 14>(cs::quill4(), quill, true),
-       1.5e-7},  // 3.4e-8
+       3e-7},  // 7.6e-8
       {"quill, position, tip force", separationDistance<4, 6, DriveMode::position, 6>(cs::quill4(), quill, true),
-       2e-8}};  // 4.2e-9
+       1.5e-8}};  // 3.6e-9
   for (const Case& c : cases) {
     std::printf("separation, %s: poles within %.2e (relative) of the loop's and the observer's\n", c.name, c.distance);
     EXPECT_LT(c.distance, c.bound) << c.name;
@@ -800,12 +802,14 @@ TEST(MechanismCascade, ThePapersCascadeOnTheModalBeam) {
     const double high = std::abs(cs::referenceToTcp(lin, 1e6)(0, 0));
     const double at20 = cs::FrequencyResponse::db(cs::referenceToTcp(lin, 20.0)(0, 0));
     const double f2 = 67.7508;  // the cantilever's second mode [Hz]
-    std::printf("spillover M=%d: largest real part %.4f 1/s; |H| at 20 Hz %.4f dB, at %.2f Hz %.4f dB, at 1 MHz %.6f "
-                "(asymptote %.6f); compliance at %.2f Hz %.4e m/N\n",
-                M, cs::largestRealPart(lin), at20, f2, cs::FrequencyResponse::db(cs::referenceToTcp(lin, f2)(0, 0)), high, asymptote, f2,
-                std::abs(cs::tcpCompliance(lin, f2)(0, 0)));
+    std::printf("spillover M=%d: largest real part %.4f 1/s; |H| at 20 Hz %.4f dB (%.2e), at %.2f Hz %.4f dB, at 1 MHz "
+                "%.6f (asymptote %.6f, %.2e apart); compliance at %.2f Hz %.4e m/N\n",
+                M, cs::largestRealPart(lin), at20, at20, f2, cs::FrequencyResponse::db(cs::referenceToTcp(lin, f2)(0, 0)),
+                high, asymptote, std::abs(high / asymptote - 1), f2, std::abs(cs::tcpCompliance(lin, f2)(0, 0)));
     EXPECT_LT(cs::largestRealPart(lin), -2.9) << M;  // stable, the integral's slow pole (-2.91 to -2.95 1/s)
-    EXPECT_NEAR(high / asymptote, 1.0, 2e-6) << M;   // the difference quotients' 1e-6
+    // At 1 MHz the response is within about (f_n / f)^2 of its asymptote, f_n the loop's
+    // fastest poles: 2.2e-16 to 6.2e-9 measured.
+    EXPECT_NEAR(high / asymptote, 1.0, 2e-8) << M;
     // The laws on the estimate of the paper's continuous observer (the lumped model, its
     // w_xn pair for the TCP): stable on every cantilever too, the same slow pole.
     const cs::ContinuousMechanismObserver observer = cs::continuousObserverFor(paper, cs::observerPolesFor(cs::paperStand()));
@@ -819,7 +823,7 @@ TEST(MechanismCascade, ThePapersCascadeOnTheModalBeam) {
                 std::abs(cs::tcpCompliance(observed, f2)(0, 0)));
     EXPECT_LT(cs::largestRealPart(observed), -2.9) << M;  // -2.91 to -2.94 1/s measured
     if (M == 0) {
-      EXPECT_LT(std::abs(at20), 5e-6);  // the exact model: the identity
+      EXPECT_LT(std::abs(at20), 1e-12);  // the exact model: the identity (0 dB measured)
       // The TCP compliance equals the stand's own continuous torque loop with ideal
       // measurement (analysis/compliance.hpp, the paper's equations and cascade).
       cs::LoopSettings ideal;
@@ -829,7 +833,7 @@ TEST(MechanismCascade, ThePapersCascadeOnTheModalBeam) {
       for (double f : {0.1, 1.0, 8.0, 30.0, f2})
         worst = std::max(worst, std::abs(cs::tcpCompliance(lin, f)(0, 0) - stand.at(f)) / std::abs(stand.at(f)));
       std::printf("  compliance against the stand's torque loop (ideal measurement): %.2e\n", worst);
-      EXPECT_LT(worst, 1e-6);  // the difference quotients' 1e-7 steps
+      EXPECT_LT(worst, 5e-13);  // two exact linearisations in two codes: 1.0e-13 measured
     } else {
       EXPECT_GT(at20, 3.7) << M;  // 3.74, 4.76 and 4.84 dB: the identity is lost
     }
@@ -856,11 +860,10 @@ TEST(MechanismCascade, ACascadeThatKnowsTheModesHoldsTheIdentity) {
                 "compliance at %.2f Hz %.4e m/N (lumped cascade %.4e)\n",
                 M, cs::largestRealPart(lin), worst, f2, std::abs(cs::tcpCompliance(lin, f2)(0, 0)),
                 std::abs(cs::tcpCompliance(blind, f2)(0, 0)));
-    EXPECT_LT(worst, 1e-4) << M;  // the difference quotients' error: 1.4e-5 and 2.5e-5 dB measured
+    EXPECT_LT(worst, 5e-11) << M;  // the exact linearisation's rounding: 1.1e-11 and 6.0e-12 dB measured
     // The price: the TCP compliance at the second mode, 1.8279e-5 (M = 2) and 4.1011e-5 m/N
     // (M = 3) against the lumped cascade's 6.2389e-6 (docs/mechanisms.md, "Spillover");
-    // linear figures (the difference quotients' error is 1e-6), held to the 1e-4 that
-    // these five-digit values carry.
+    // exact linear figures, held to the 1e-4 that these five-digit values carry.
     const double g_modal = std::abs(cs::tcpCompliance(lin, f2)(0, 0));
     EXPECT_NEAR(g_modal, M == 2 ? 1.8279e-5 : 4.1011e-5, 1e-4 * g_modal) << M;
     EXPECT_NEAR(std::abs(cs::tcpCompliance(blind, f2)(0, 0)), 6.2389e-6, 1e-4 * 6.2389e-6) << M;
@@ -887,7 +890,7 @@ TEST(MechanismCascade, ACascadeThatKnowsTheModesHoldsTheIdentity) {
       for (Eigen::Index l = 0; l < loop.size(); ++l) nearest = std::min(nearest, std::abs(loop[l] - held[k]));
       std::printf("  tip held: pole %.4f %+.4fi 1/s (%.3f Hz), nearest loop pole %.2e away\n", held[k].real(),
                   held[k].imag(), std::abs(held[k]) / (2 * 3.14159265358979), nearest / std::abs(held[k]));
-      EXPECT_LT(nearest, 1e-8 * std::abs(held[k])) << M;  // the difference quotients: 1.8e-9 measured
+      EXPECT_LT(nearest, 1e-10 * std::abs(held[k])) << M;  // eigenvalues' rounding: 1.0e-11 to 2.9e-11 measured
     }
     EXPECT_NEAR(cs::largestRealPart(lin), held.real().maxCoeff(), 1e-6) << M;  // the slowest: a held-tip mode
   }

@@ -28,7 +28,9 @@ namespace cablestiff {
 
 /// The library's continuous observer (mechanism/continuous_observer.hpp, which a loop
 /// with it includes; a loop without an observer does not need it).
-class ContinuousMechanismObserver;
+template <class Scalar>
+class BasicContinuousMechanismObserver;
+using ContinuousMechanismObserver = BasicContinuousMechanismObserver<double>;
 
 namespace detail {
 template <class O, class = void>
@@ -94,8 +96,10 @@ constexpr bool observerFitsLoop() {
 /// @tparam EstimateSize the observer's estimate length (0: no observer, the laws see the
 ///         plant's state)
 /// @tparam Observer its type (isContinuousMechanismObserver)
+/// @tparam Scalar double; a jet for the loop's rate() and its derivatives (the
+///         linearisation: mechanism/loop_linearization.hpp), with the observer on jets
 template <int PlantSize, int FilterSize, class ReferenceFn, DriveMode Mode = DriveMode::torque, int EstimateSize = 0,
-          class Observer = ContinuousMechanismObserver>
+          class Observer = ContinuousMechanismObserver, class Scalar = double>
 class MechanismLoop {
   struct NoObserver {};
   using ObserverSlot = std::conditional_t<(EstimateSize > 0), Observer, NoObserver>;
@@ -104,7 +108,10 @@ class MechanismLoop {
   static constexpr DriveMode mode = Mode;
   static constexpr int size = PlantSize + FilterSize + EstimateSize;
   static constexpr int estimate_index = PlantSize + FilterSize;  ///< where the estimate starts in the state
-  using State = Eigen::Matrix<double, size, 1>;
+  using State = Eigen::Matrix<Scalar, size, 1>;
+  using Plant = Mechanism<Scalar>;
+  using Cascade = BasicMechanismCascade<Scalar>;
+  using Reference = BasicTipReference<Scalar>;
   static_assert(PlantSize > 0 && FilterSize > 0 && EstimateSize >= 0,
                 "cablestiff: a mechanism loop's plant and filter sizes are positive, its estimate's >= 0");
   static_assert(isTipReference<ReferenceFn>,
@@ -113,7 +120,7 @@ class MechanismLoop {
   static_assert(detail::observerDefined<EstimateSize, Observer>(),
                 "cablestiff: a mechanism loop with an observer needs the observer's definition: for the library's, "
                 "include cablestiff/mechanism/continuous_observer.hpp");
-  static_assert(detail::observerFitsLoop<EstimateSize, Observer>(),
+  static_assert(!std::is_same_v<Scalar, double> || detail::observerFitsLoop<EstimateSize, Observer>(),
                 "cablestiff: a mechanism loop's observer needs model(), size(), measurementSize(), driveMode(), "
                 "restEstimate(), modelState(z, x) and rate(z, y, x, u, dz), as ContinuousMechanismObserver's "
                 "(mechanism/continuous_observer.hpp)");
@@ -122,7 +129,7 @@ class MechanismLoop {
   /// @throws std::invalid_argument if the sizes do not match the plant and the cascade,
   ///         or the cascade's model has other cables or directions than the plant.
   template <int E = EstimateSize, class = std::enable_if_t<E == 0>>
-  MechanismLoop(Mechanism<double> plant, MechanismCascade cascade, ReferenceFn reference)
+  MechanismLoop(Plant plant, Cascade cascade, ReferenceFn reference)
       : MechanismLoop(std::move(plant), std::move(cascade), ObserverSlot{}, std::move(reference), 0) {}
   /// The loop with a continuous observer of the cascade's model (continuousObserverFor).
   /// @throws std::invalid_argument as above, and for an observer of another drive mode or
@@ -131,19 +138,20 @@ class MechanismLoop {
   ///         without a tip force per direction), or a measurement other than the plant's
   ///         (measuredOutputs).
   template <int E = EstimateSize, class = std::enable_if_t<(E > 0)>>
-  MechanismLoop(Mechanism<double> plant, MechanismCascade cascade, Observer observer, ReferenceFn reference)
+  MechanismLoop(Plant plant, Cascade cascade, Observer observer, ReferenceFn reference)
       : MechanismLoop(std::move(plant), std::move(cascade), std::move(observer), std::move(reference), 0) {}
 
   /// The plant at the pre-loaded rest of the tensions the cascade's distribution gives a
   /// zero wrench, the filters at theirs, the estimate at the observer's rest.
   State restState() {
-    Eigen::VectorXd T;
-    const Eigen::VectorXd c = cascade_.restFilter(&T);
-    const Eigen::VectorXd rest = mechanismRest(plant_, T).state;
+    DynamicVector<Scalar> T;
+    const DynamicVector<Scalar> c = cascade_.restFilter(&T);
+    const DynamicVector<Scalar> rest = mechanismRest(plant_, T).state;
     State x;
     for (int k = 0; k < PlantSize; ++k) x[k] = rest[plant_states_[k]];
     x.template segment<FilterSize>(PlantSize) = c;
-    if constexpr (EstimateSize > 0) x.template tail<EstimateSize>() = observer_.restEstimate();
+    if constexpr (EstimateSize > 0)
+      for (int k = 0; k < EstimateSize; ++k) x[PlantSize + FilterSize + k] = Scalar(observer_.restEstimate()[k]);
     return x;
   }
 
@@ -151,18 +159,24 @@ class MechanismLoop {
   ///         std::domain_error where a cable has no geometry (mechanismRhs).
   void rhs(double t, const State& x, State& dxdt) const {
     tipReferenceAt(reference_, t, Side::right, r_);
+    if (!rate(x, r_, dxdt)) throw InfeasibleTensionsAt(t, infeasibleTensions(out_.wrench, cascade_.settings().bounds));
+  }
+
+  /// The loop's rate at x with the reference at r (rhs's at r = reference(t)).
+  /// @return false where no tensions within the bounds give the wrench (out_ holds it)
+  /// @throws std::domain_error where a cable has no geometry (mechanismRhs).
+  bool rate(const State& x, const Reference& r, State& dxdt) const {
     const auto c = x.template segment<FilterSize>(PlantSize);
     for (int k = 0; k < PlantSize; ++k) full_[plant_states_[k]] = x[k];
     if constexpr (EstimateSize > 0)
       observer_.modelState(x.template tail<EstimateSize>(), seen_);
     else
       seen(full_);
-    cascade_.prepare(seen_, r_);
+    cascade_.prepare(seen_, r);
     const bool feasible = Mode == DriveMode::torque || cascade_.seatServos(c, out_);
     if (feasible) cascade_.laws(c, out_, Mode);
-    if (!feasible || !out_.feasible)
-      throw InfeasibleTensionsAt(t, infeasibleTensions(out_.wrench, cascade_.settings().bounds));
-    const Eigen::VectorXd& at = cascade_.preparedState();  // what the laws saw (the model's layout)
+    if (!feasible || !out_.feasible) return false;
+    const DynamicVector<Scalar>& at = cascade_.preparedState();  // what the laws saw (the model's layout)
     if constexpr (Mode == DriveMode::position) {  // the plant's servos where the laws saw them
       const int N = layout_.cables;
       placeServos(layout_, at.segment(model_layout_.drive(0), N), at.segment(model_layout_.rate(model_layout_.drive(0)), N),
@@ -170,9 +184,9 @@ class MechanismLoop {
     }
     input_.currents = out_.currents;
     input_.tip_force = tip_force_;
-    input_.cart = r_.x;
-    input_.cart_rate = r_.dx;
-    input_.cart_acceleration = r_.ddx;
+    input_.cart = r.x;
+    input_.cart_rate = r.dx;
+    input_.cart_acceleration = r.ddx;
     mechanismRhs(plant_, data_, full_, input_, dfull_);
     for (int k = 0; k < PlantSize; ++k) dxdt[k] = dfull_[plant_states_[k]];
     dxdt.template segment<FilterSize>(PlantSize) = out_.rates;
@@ -180,16 +194,18 @@ class MechanismLoop {
       measuredOutputs(layout_, full_, y_, Mode);
       observer_.rate(x.template tail<EstimateSize>(), y_, at, input_, dxdt.template tail<EstimateSize>());
     }
+    return true;
   }
 
   /// The external force on the tip along each direction [N] (zero unless set): a
   /// disturbance the controller does not know of.
-  Eigen::VectorXd& tipForce() { return tip_force_; }
+  DynamicVector<Scalar>& tipForce() { return tip_force_; }
 
   /// The last evaluation's cascade output and plant workspace (cable forces).
-  const MechanismCascadeOutput& output() const { return out_; }
-  const MechanismData<double>& plantData() const { return data_; }
-  const Mechanism<double>& plant() const { return plant_; }
+  const BasicMechanismCascadeOutput<Scalar>& output() const { return out_; }
+  const MechanismData<Scalar>& plantData() const { return data_; }
+  const Plant& plant() const { return plant_; }
+  const Cascade& cascade() const { return cascade_; }
   /// The tip reference at time t.
   const TipReference& reference(double t) const {
     tipReferenceAt(reference_, t, Side::right, r_);
@@ -202,7 +218,7 @@ class MechanismLoop {
   }
 
  private:
-  MechanismLoop(Mechanism<double> plant, MechanismCascade cascade, ObserverSlot observer, ReferenceFn reference, int)
+  MechanismLoop(Plant plant, Cascade cascade, ObserverSlot observer, ReferenceFn reference, int)
       : plant_(std::move(plant)),
         cascade_(std::move(cascade)),
         observer_(std::move(observer)),
@@ -213,12 +229,12 @@ class MechanismLoop {
         input_(plant_),
         r_(plant_.directionCount()),
         out_(plant_.cableCount(), plant_.directionCount()),
-        seen_(Eigen::VectorXd::Zero(model_layout_.states())),
-        tip_force_(Eigen::VectorXd::Zero(layout_.directions)),
+        seen_(DynamicVector<Scalar>::Zero(model_layout_.states())),
+        tip_force_(DynamicVector<Scalar>::Zero(layout_.directions)),
         plant_states_(integratedStates(layout_, Mode)),
-        full_(Eigen::VectorXd::Zero(layout_.states())),
+        full_(DynamicVector<Scalar>::Zero(layout_.states())),
         dfull_(full_),
-        y_(Eigen::VectorXd::Zero((Mode == DriveMode::torque ? layout_.cables : 0) + layout_.directions)) {
+        y_(DynamicVector<Scalar>::Zero((Mode == DriveMode::torque ? layout_.cables : 0) + layout_.directions)) {
     input_.drive_mode = Mode;
     if (plant_states_.size() != PlantSize || cascade_.filterSize() != FilterSize ||
         model_layout_.cables != layout_.cables || model_layout_.directions != layout_.directions ||
@@ -256,7 +272,7 @@ class MechanismLoop {
   /// observer: the drives, and per direction either every modal coordinate and its rate
   /// (a model with the plant's modes) or, for a one-mode model, the TCP deflection
   /// sum_n q_n and its rate.
-  void seen(const Eigen::VectorXd& x) const {
+  void seen(const DynamicVector<Scalar>& x) const {
     for (int i = 0; i < layout_.cables; ++i) {
       seen_[model_layout_.drive(i)] = x[layout_.drive(i)];
       seen_[model_layout_.rate(model_layout_.drive(i))] = x[layout_.rate(layout_.drive(i))];
@@ -275,20 +291,20 @@ class MechanismLoop {
     }
   }
 
-  Mechanism<double> plant_;
-  mutable MechanismCascade cascade_;
+  Plant plant_;
+  mutable Cascade cascade_;
   ObserverSlot observer_;
   ReferenceFn reference_;
-  mutable MechanismData<double> data_;
+  mutable MechanismData<Scalar> data_;
   MechanismLayout layout_, model_layout_;
-  mutable MechanismInput<double> input_;
+  mutable MechanismInput<Scalar> input_;
   mutable TipReference r_;
-  mutable MechanismCascadeOutput out_;
-  mutable Eigen::VectorXd seen_;
-  Eigen::VectorXd tip_force_;
+  mutable BasicMechanismCascadeOutput<Scalar> out_;
+  mutable DynamicVector<Scalar> seen_;
+  DynamicVector<Scalar> tip_force_;
   Eigen::VectorXi plant_states_;  // the entries of MechanismLayout the loop's plant state holds
-  mutable Eigen::VectorXd full_, dfull_;  // the plant's state in MechanismLayout, its rate
-  mutable Eigen::VectorXd y_;             // what the observer measures of the plant
+  mutable DynamicVector<Scalar> full_, dfull_;  // the plant's state in MechanismLayout, its rate
+  mutable DynamicVector<Scalar> y_;             // what the observer measures of the plant
 };
 
 }  // namespace cablestiff

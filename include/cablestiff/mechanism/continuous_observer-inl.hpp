@@ -1,7 +1,8 @@
 #pragma once
 /// @file mechanism/continuous_observer-inl.hpp
-/// The definitions of mechanism/continuous_observer.hpp: included by that header for
-/// header-only use, compiled once into cablestiff::compiled otherwise (compiled.hpp).
+/// The definitions of mechanism/continuous_observer.hpp's class template, included by that
+/// header; in the compiled mode the library holds BasicContinuousMechanismObserver<double>'s
+/// (compiled.hpp).
 
 #include <sstream>
 #include <stdexcept>
@@ -14,32 +15,41 @@
 
 namespace cablestiff {
 
-CABLESTIFF_INLINE ContinuousMechanismObserver::ContinuousMechanismObserver(Mechanism<double> model,
-                                                                           const Eigen::VectorXd& rest_tensions,
+template <class Scalar>
+BasicContinuousMechanismObserver<Scalar>::BasicContinuousMechanismObserver(Mechanism<Scalar> model,
+                                                                           const Vector& rest_tensions,
                                                                            Eigen::MatrixXd L, DriveMode mode)
     : model_(std::move(model)), mode_(mode), L_(std::move(L)), data_(model_), input_(model_) {
-  const MechanismRest<double> rest = mechanismRest(model_, rest_tensions);
+  const MechanismRest<Scalar> rest = mechanismRest(model_, rest_tensions);
   detail::requireObserverGain(model_, L_, mode_);
   estimated_ = integratedStates(data_.layout, mode_);
   rest_estimate_ = Eigen::VectorXd::Zero(L_.rows());
-  for (Eigen::Index a = 0; a < estimated_.size(); ++a) rest_estimate_[a] = rest.state[estimated_[a]];
+  for (Eigen::Index a = 0; a < estimated_.size(); ++a) rest_estimate_[a] = value(rest.state[estimated_[a]]);
   input_.drive_mode = mode_;
-  dx_ = Eigen::VectorXd::Zero(data_.layout.states());
-  e_ = Eigen::VectorXd::Zero(L_.cols());
+  dx_ = Vector::Zero(data_.layout.states());
+  e_ = Vector::Zero(L_.cols());
 }
 
-CABLESTIFF_INLINE ContinuousMechanismObserver::ContinuousMechanismObserver(Mechanism<double> model,
-                                                                           const Eigen::VectorXd& rest_tensions,
-                                                                           const MechanismObserverPoles& poles,
-                                                                           DriveMode mode)
-    : ContinuousMechanismObserver(model, rest_tensions,
-                                  placeMechanismObserverPoles(model, rest_tensions, 0.0, poles, mode), mode) {}
+template <class Scalar>
+template <class Other>
+BasicContinuousMechanismObserver<Scalar>::BasicContinuousMechanismObserver(
+    Mechanism<Scalar> model, const BasicContinuousMechanismObserver<Other>& o)
+    : model_(std::move(model)),
+      mode_(o.mode_),
+      L_(o.L_),
+      estimated_(o.estimated_),
+      rest_estimate_(o.rest_estimate_),
+      data_(model_),
+      input_(model_) {
+  input_.drive_mode = mode_;
+  dx_ = Vector::Zero(data_.layout.states());
+  e_ = Vector::Zero(L_.cols());
+}
 
-CABLESTIFF_INLINE void ContinuousMechanismObserver::rate(const Eigen::Ref<const Eigen::VectorXd>& z,
-                                                         const Eigen::Ref<const Eigen::VectorXd>& y,
-                                                         const Eigen::Ref<const Eigen::VectorXd>& x,
-                                                         const MechanismInput<double>& u,
-                                                         Eigen::Ref<Eigen::VectorXd> dz) const {
+template <class Scalar>
+void BasicContinuousMechanismObserver<Scalar>::rate(const Eigen::Ref<const Vector>& z, const Eigen::Ref<const Vector>& y,
+                                                    const Eigen::Ref<const Vector>& x, const MechanismInput<Scalar>& u,
+                                                    Eigen::Ref<Vector> dz) const {
   const MechanismLayout& l = data_.layout;
   const Eigen::Index ne = estimated_.size(), d = l.directions;
   if (z.size() != size() || dz.size() != size() || y.size() != measurementSize() || x.size() != l.states() ||
@@ -61,18 +71,10 @@ CABLESTIFF_INLINE void ContinuousMechanismObserver::rate(const Eigen::Ref<const 
   for (Eigen::Index j = 0; j < e_.size(); ++j) e_[j] = y[j] - e_[j];
   // z' = f + L e, each row summed in the order of the stand's observer; f' = 0.
   for (Eigen::Index r = 0; r < L_.rows(); ++r) {
-    double s = L_(r, 0) * e_[0];
+    Scalar s = L_(r, 0) * e_[0];
     for (Eigen::Index j = 1; j < e_.size(); ++j) s += L_(r, j) * e_[j];
-    dz[r] = (r < ne ? dx_[estimated_[r]] : 0.0) + s;
+    dz[r] = (r < ne ? dx_[estimated_[r]] : Scalar(0)) + s;
   }
-}
-
-CABLESTIFF_INLINE ContinuousMechanismObserver continuousObserverFor(MechanismCascade cascade,
-                                                                    const MechanismObserverPoles& poles,
-                                                                    DriveMode mode) {
-  Eigen::VectorXd T;
-  cascade.restFilter(&T);
-  return ContinuousMechanismObserver(cascade.model(), T, poles, mode);
 }
 
 }  // namespace cablestiff

@@ -18,6 +18,8 @@
 /// ContinuousMechanismObserver that isContinuousMechanismObserver
 /// (mechanism/continuous_loop.hpp) lists.
 
+#include <type_traits>
+
 #include <Eigen/Core>
 
 #include "cablestiff/compiled.hpp"
@@ -28,23 +30,36 @@
 namespace cablestiff {
 
 /// The library's continuous observer. A const object may be used by one thread at a time
-/// (rate() fills a workspace); copies are independent.
-class ContinuousMechanismObserver {
+/// (rate() fills a workspace); copies are independent. Scalar: double, or Jet<double, K>
+/// for the rate's derivatives (the gain stays double).
+template <class Scalar = double>
+class BasicContinuousMechanismObserver {
  public:
+  using Vector = DynamicVector<Scalar>;
+
   /// An observer of `model` with the gain L (one column per measured entry, N + d in
   /// torque mode and d in position mode; one row per estimated state, in the order of
   /// integratedStates(), and d more for a tip-force estimate), resting at the model's
   /// rest under `rest_tensions` [N] with no tip force.
   /// @throws std::invalid_argument for an invalid model, rest tensions that leave the tip
   ///         a net force, or a gain of the wrong size or not finite.
-  CABLESTIFF_INLINE ContinuousMechanismObserver(Mechanism<double> model, const Eigen::VectorXd& rest_tensions,
-                                                Eigen::MatrixXd L, DriveMode mode = DriveMode::torque);
+  BasicContinuousMechanismObserver(Mechanism<Scalar> model, const Vector& rest_tensions, Eigen::MatrixXd L,
+                                   DriveMode mode = DriveMode::torque);
   /// With the gain of placeMechanismObserverPoles(model, rest_tensions, 0, poles, mode).
-  CABLESTIFF_INLINE ContinuousMechanismObserver(Mechanism<double> model, const Eigen::VectorXd& rest_tensions,
-                                                const MechanismObserverPoles& poles,
-                                                DriveMode mode = DriveMode::torque);
+  template <class S = Scalar, class = std::enable_if_t<std::is_same_v<S, double>>>
+  BasicContinuousMechanismObserver(Mechanism<double> model, const Eigen::VectorXd& rest_tensions,
+                                   const MechanismObserverPoles& poles, DriveMode mode = DriveMode::torque)
+      : BasicContinuousMechanismObserver(model, rest_tensions,
+                                         placeMechanismObserverPoles(model, rest_tensions, 0.0, poles, mode), mode) {}
 
-  const Mechanism<double>& model() const { return model_; }
+  /// The same observer on another scalar (its model cast, the gain and rest estimate as
+  /// they are): for a jet to differentiate a loop with it.
+  template <class Other>
+  BasicContinuousMechanismObserver<Other> cast() const {
+    return BasicContinuousMechanismObserver<Other>(model_.template cast<Other>(), *this);
+  }
+
+  const Mechanism<Scalar>& model() const { return model_; }
   const Eigen::MatrixXd& gain() const { return L_; }
   DriveMode driveMode() const { return mode_; }
   /// The estimate's length: the estimated states, and d more with a tip-force estimate.
@@ -64,7 +79,7 @@ class ContinuousMechanismObserver {
   template <class Z, class F>
   void tipForce(const Z& z, F&& f) const {
     const Eigen::Index ne = estimated_.size();
-    for (Eigen::Index j = 0; j < f.size(); ++j) f[j] = estimatesTipForce() ? z[ne + j] : 0.0;
+    for (Eigen::Index j = 0; j < f.size(); ++j) f[j] = estimatesTipForce() ? z[ne + j] : Scalar(0);
   }
 
   /// z' at the estimate z (size() entries) into dz (as many) for the measurement y
@@ -74,30 +89,44 @@ class ContinuousMechanismObserver {
   /// mode) where the laws put them. Allocates nothing.
   /// @throws std::invalid_argument for vectors of other lengths;
   ///         std::domain_error where the model's cables have no geometry at x (mechanismRhs)
-  CABLESTIFF_INLINE void rate(const Eigen::Ref<const Eigen::VectorXd>& z, const Eigen::Ref<const Eigen::VectorXd>& y,
-                              const Eigen::Ref<const Eigen::VectorXd>& x, const MechanismInput<double>& u,
-                              Eigen::Ref<Eigen::VectorXd> dz) const;
+  void rate(const Eigen::Ref<const Vector>& z, const Eigen::Ref<const Vector>& y, const Eigen::Ref<const Vector>& x,
+            const MechanismInput<Scalar>& u, Eigen::Ref<Vector> dz) const;
 
  private:
-  Mechanism<double> model_;
+  template <class Other>
+  friend class BasicContinuousMechanismObserver;
+  /// `model` (o's cast) with o's gain and rest estimate.
+  template <class Other>
+  BasicContinuousMechanismObserver(Mechanism<Scalar> model, const BasicContinuousMechanismObserver<Other>& o);
+
+  Mechanism<Scalar> model_;
   DriveMode mode_;
   Eigen::MatrixXd L_;
   Eigen::VectorXi estimated_;  // integratedStates(layout, mode)
   Eigen::VectorXd rest_estimate_;
-  mutable MechanismData<double> data_;
-  mutable MechanismInput<double> input_;
-  mutable Eigen::VectorXd dx_, e_;
+  mutable MechanismData<Scalar> data_;
+  mutable MechanismInput<Scalar> input_;
+  mutable Vector dx_, e_;
 };
+
+using ContinuousMechanismObserver = BasicContinuousMechanismObserver<double>;
 
 /// The continuous observer of `cascade`'s model at the rest of its distribution (the
 /// tensions it gives a zero wrench), its error poles at `poles`.
 /// @throws as ContinuousMechanismObserver and MechanismCascade::restFilter.
-CABLESTIFF_INLINE ContinuousMechanismObserver continuousObserverFor(MechanismCascade cascade,
-                                                                    const MechanismObserverPoles& poles,
-                                                                    DriveMode mode = DriveMode::torque);
+inline ContinuousMechanismObserver continuousObserverFor(MechanismCascade cascade, const MechanismObserverPoles& poles,
+                                                         DriveMode mode = DriveMode::torque) {
+  Eigen::VectorXd T;
+  cascade.restFilter(&T);
+  return ContinuousMechanismObserver(cascade.model(), T, poles, mode);
+}
 
 }  // namespace cablestiff
 
-#ifndef CABLESTIFF_COMPILED
 #include "cablestiff/mechanism/continuous_observer-inl.hpp"
+
+#ifdef CABLESTIFF_COMPILED
+namespace cablestiff {
+extern template class BasicContinuousMechanismObserver<double>;
+}  // namespace cablestiff
 #endif

@@ -4,26 +4,31 @@
 /// pre-loaded rest (docs/mechanisms.md, "Frequency responses"):
 ///   x' = A x + sum_k B_k r^(k) + B_f f_tip,   TCP = x_d + C x,
 /// with r^(k) the reference's k-th derivative (k = 0..3) and f_tip an external tip force,
-/// all d-vectors. The Jacobians are central differences of the loop's right-hand side (the
-/// cascade is written in double): steps of 1e-7 max(1, |x|), whose truncation and
-/// rounding errors stay below 1e-9 relative here. From it, as d x d matrices at
-/// s = j 2 pi f:
+/// all d-vectors. The Jacobians are exact: the loop's rate on jets (its plant, cascade
+/// and observer cast to Jet<double, n>), each state entry, each entry of the reference's
+/// parts and of the tip force one of the variables, n at a time. From it, as d x d
+/// matrices at s = j 2 pi f:
 ///   reference to TCP   H(s) = I + C (sI - A)^-1 (B_0 + s B_1 + s^2 B_2 + s^3 B_3),
 ///   TCP compliance     G(s) = C (sI - A)^-1 B_f [m/N].
 /// The state is the loop's: the plant's, the filters', and a continuous observer's
 /// estimate where the laws see one.
 
+#include <algorithm>
 #include <complex>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
 
 #include "cablestiff/compiled.hpp"
+#include "cablestiff/jet.hpp"
 #include "cablestiff/mechanism/continuous_loop.hpp"
+#include "cablestiff/mechanism/tension_distribution.hpp"
 
 namespace cablestiff {
 
-/// A reference held at given values (the linearisation perturbs them).
+/// A reference held at given values (the loops a linearisation holds at the rest).
 struct HeldTipReference {
   const TipReference* held;
   void operator()(double /*t*/, TipReference& r) const { r = *held; }
@@ -37,56 +42,46 @@ struct MechanismLoopLinearization {
 };
 
 namespace detail {
-/// The linearisation of `loop` (a MechanismLoop on the reference `r`, held at zero) at
-/// its rest.
-template <class Loop>
-MechanismLoopLinearization linearizeLoop(Loop& loop, TipReference& r, int plant_size) {
-  using State = typename Loop::State;
+/// Whether O is an observer a loop on jets can take: O::cast<J>() gives it on jets, as
+/// ContinuousMechanismObserver's.
+template <class O, class J, class = void>
+struct castsToJets : std::false_type {};
+template <class O, class J>
+struct castsToJets<O, J, std::void_t<decltype(std::declval<const O&>().template cast<J>())>> : std::true_type {};
+
+/// The loop's linearisation at its rest: `loop` on doubles gives the rest, `jets` (the
+/// same loop on Jet<double, n>) the derivatives.
+template <class Loop, class JetLoop>
+MechanismLoopLinearization linearizeLoop(Loop& loop, JetLoop& jets) {
+  using J = typename JetLoop::State::Scalar;
   constexpr int n = Loop::size;
   const MechanismLayout l(loop.plant());
-  const int d = l.directions;
-  const State x0 = loop.restState();
-  auto f = [&](const State& x) {
-    State dx;
-    loop.rhs(0.0, x, dx);
-    return dx;
-  };
-  auto step = [](double v) { return 1e-7 * std::max(1.0, std::abs(v)); };
+  const int d = l.directions, extra = 5 * d;  // x_d and its three derivatives, the tip force
+  const typename Loop::State x0 = loop.restState();
+  Eigen::MatrixXd jacobian(n, n + extra);
+  for (int first = 0; first < n + extra; first += n) {  // the variables first..first + n - 1
+    const auto variable = [&](double v, int index) {
+      return index >= first && index < first + n ? J::variable(v, index - first) : J(v);
+    };
+    typename JetLoop::State x;
+    for (int k = 0; k < n; ++k) x[k] = variable(x0[k], k);
+    typename JetLoop::Reference r(d);
+    DynamicVector<J>* parts[4] = {&r.x, &r.dx, &r.ddx, &r.dddx};
+    for (int p = 0; p < 4; ++p)
+      for (int j = 0; j < d; ++j) (*parts[p])[j] = variable(0.0, n + p * d + j);
+    for (int j = 0; j < d; ++j) jets.tipForce()[j] = variable(0.0, n + 4 * d + j);
+    typename JetLoop::State dx;
+    if (!jets.rate(x, r, dx)) throw InfeasibleTensions("cablestiff: no tensions hold the loop's rest", {}, {});
+    for (int v = first; v < std::min(first + n, n + extra); ++v)
+      for (int k = 0; k < n; ++k) jacobian(k, v) = dx[k].derivatives()[v - first];
+  }
   MechanismLoopLinearization lin;
-  lin.A.resize(n, n);
-  for (int k = 0; k < n; ++k) {
-    State xp = x0, xm = x0;
-    const double h = step(x0[k]);
-    xp[k] += h, xm[k] -= h;
-    lin.A.col(k) = (f(xp) - f(xm)) / (2 * h);
-  }
-  Eigen::VectorXd* parts[4] = {&r.x, &r.dx, &r.ddx, &r.dddx};
-  for (Eigen::VectorXd* part : parts) {
-    Eigen::MatrixXd Bk(n, d);
-    for (int j = 0; j < d; ++j) {
-      const double h = 1e-7;
-      (*part)[j] = h;
-      const State fp = f(x0);
-      (*part)[j] = -h;
-      const State fm = f(x0);
-      (*part)[j] = 0;
-      Bk.col(j) = (fp - fm) / (2 * h);
-    }
-    lin.B.push_back(Bk);
-  }
-  lin.B_force.resize(n, d);
-  for (int j = 0; j < d; ++j) {
-    const double h = 1e-4;  // [N]: the tip force enters linearly
-    loop.tipForce()[j] = h;
-    const State fp = f(x0);
-    loop.tipForce()[j] = -h;
-    const State fm = f(x0);
-    loop.tipForce()[j] = 0;
-    lin.B_force.col(j) = (fp - fm) / (2 * h);
-  }
+  lin.A = jacobian.leftCols(n);
+  for (int p = 0; p < 4; ++p) lin.B.push_back(jacobian.middleCols(n + p * d, d));
+  lin.B_force = jacobian.rightCols(d);
   lin.C = Eigen::MatrixXd::Zero(d, n);
   const Eigen::VectorXi states = integratedStates(l, Loop::mode);
-  for (int k = 0; k < plant_size; ++k)
+  for (Eigen::Index k = 0; k < states.size(); ++k)
     if (states[k] >= l.cables && states[k] < l.positions()) lin.C((states[k] - l.cables) / l.modes, k) = 1.0;
   return lin;
 }
@@ -96,21 +91,33 @@ MechanismLoopLinearization linearizeLoop(Loop& loop, TipReference& r, int plant_
 /// @tparam PlantSize, FilterSize, Mode as MechanismLoop.
 template <int PlantSize, int FilterSize, DriveMode Mode = DriveMode::torque>
 MechanismLoopLinearization linearizeMechanismLoop(const Mechanism<double>& plant, const MechanismCascade& cascade) {
+  using J = Jet<double, PlantSize + FilterSize>;
   TipReference r(plant.directionCount());
   MechanismLoop<PlantSize, FilterSize, HeldTipReference, Mode> loop(plant, cascade, HeldTipReference{&r});
-  return detail::linearizeLoop(loop, r, PlantSize);
+  MechanismLoop<PlantSize, FilterSize, HeldTipReference, Mode, 0, ContinuousMechanismObserver, J> jets(
+      plant.cast<J>(), BasicMechanismCascade<J>(cascade.model().cast<J>(), cascade.settings()), HeldTipReference{&r});
+  return detail::linearizeLoop(loop, jets);
 }
 
 /// The same with the laws on the estimate of a continuous observer (the loop's state then
-/// ends in the estimate, at the observer's rest).
+/// ends in the estimate, at the observer's rest); the observer is differentiated on jets
+/// (its cast<J>(), as ContinuousMechanismObserver's).
 /// @tparam PlantSize, FilterSize, Mode, EstimateSize as MechanismLoop.
 template <int PlantSize, int FilterSize, DriveMode Mode, int EstimateSize, class Observer>
 MechanismLoopLinearization linearizeMechanismLoop(const Mechanism<double>& plant, const MechanismCascade& cascade,
                                                   const Observer& observer) {
+  using J = Jet<double, PlantSize + FilterSize + EstimateSize>;
+  static_assert(detail::castsToJets<Observer, J>::value,
+                "cablestiff: linearizeMechanismLoop differentiates the loop on jets: its observer needs cast<J>() "
+                "giving the observer on Jet<double, n>, as ContinuousMechanismObserver's");
+  using JetObserver = decltype(observer.template cast<J>());
   TipReference r(plant.directionCount());
   MechanismLoop<PlantSize, FilterSize, HeldTipReference, Mode, EstimateSize, Observer> loop(plant, cascade, observer,
                                                                                            HeldTipReference{&r});
-  return detail::linearizeLoop(loop, r, PlantSize);
+  MechanismLoop<PlantSize, FilterSize, HeldTipReference, Mode, EstimateSize, JetObserver, J> jets(
+      plant.cast<J>(), BasicMechanismCascade<J>(cascade.model().cast<J>(), cascade.settings()),
+      observer.template cast<J>(), HeldTipReference{&r});
+  return detail::linearizeLoop(loop, jets);
 }
 
 /// H(j 2 pi f), reference to TCP, d x d.
