@@ -5,8 +5,9 @@
 ///   x' = A x + sum_k B_k r^(k) + B_f f_tip,   TCP = x_d + C x,
 /// with r^(k) the reference's k-th derivative (k = 0..3) and f_tip an external tip force,
 /// all d-vectors. The Jacobians are exact: the loop's rate on jets (its plant, cascade
-/// and observer cast to Jet<double, n>), each state entry, each entry of the reference's
-/// parts and of the tip force one of the variables, n at a time. From it, as d x d
+/// and observer cast to Jet<double, K>, K the loop's n states rounded up to a multiple of
+/// 8), each state entry, each entry of the reference's parts and of the tip force one of
+/// the variables, K at a time. From it, as d x d
 /// matrices at s = j 2 pi f:
 ///   reference to TCP   H(s) = I + C (sI - A)^-1 (B_0 + s B_1 + s^2 B_2 + s^3 B_3),
 ///   TCP compliance     G(s) = C (sI - A)^-1 B_f [m/N].
@@ -49,19 +50,24 @@ struct castsToJets : std::false_type {};
 template <class O, class J>
 struct castsToJets<O, J, std::void_t<decltype(std::declval<const O&>().template cast<J>())>> : std::true_type {};
 
+/// The jets a loop of n states is differentiated on: n rounded up to a multiple of 8, so
+/// that loops of similar size share one instantiation of the laws on jets.
+template <int n>
+using LoopJet = Jet<double, (n + 7) / 8 * 8>;
+
 /// The loop's linearisation at its rest: `loop` on doubles gives the rest, `jets` (the
-/// same loop on Jet<double, n>) the derivatives.
+/// same loop on LoopJet) the derivatives.
 template <class Loop, class JetLoop>
 MechanismLoopLinearization linearizeLoop(Loop& loop, JetLoop& jets) {
   using J = typename JetLoop::State::Scalar;
-  constexpr int n = Loop::size;
+  constexpr int n = Loop::size, K = J::Derivatives::RowsAtCompileTime;
   const MechanismLayout l(loop.plant());
   const int d = l.directions, extra = 5 * d;  // x_d and its three derivatives, the tip force
   const typename Loop::State x0 = loop.restState();
   Eigen::MatrixXd jacobian(n, n + extra);
-  for (int first = 0; first < n + extra; first += n) {  // the variables first..first + n - 1
+  for (int first = 0; first < n + extra; first += K) {  // the variables first..first + K - 1
     const auto variable = [&](double v, int index) {
-      return index >= first && index < first + n ? J::variable(v, index - first) : J(v);
+      return index >= first && index < first + K ? J::variable(v, index - first) : J(v);
     };
     typename JetLoop::State x;
     for (int k = 0; k < n; ++k) x[k] = variable(x0[k], k);
@@ -72,7 +78,7 @@ MechanismLoopLinearization linearizeLoop(Loop& loop, JetLoop& jets) {
     for (int j = 0; j < d; ++j) jets.tipForce()[j] = variable(0.0, n + 4 * d + j);
     typename JetLoop::State dx;
     if (!jets.rate(x, r, dx)) throw InfeasibleTensions("cablestiff: no tensions hold the loop's rest", {}, {});
-    for (int v = first; v < std::min(first + n, n + extra); ++v)
+    for (int v = first; v < std::min(first + K, n + extra); ++v)
       for (int k = 0; k < n; ++k) jacobian(k, v) = dx[k].derivatives()[v - first];
   }
   MechanismLoopLinearization lin;
@@ -91,7 +97,7 @@ MechanismLoopLinearization linearizeLoop(Loop& loop, JetLoop& jets) {
 /// @tparam PlantSize, FilterSize, Mode as MechanismLoop.
 template <int PlantSize, int FilterSize, DriveMode Mode = DriveMode::torque>
 MechanismLoopLinearization linearizeMechanismLoop(const Mechanism<double>& plant, const MechanismCascade& cascade) {
-  using J = Jet<double, PlantSize + FilterSize>;
+  using J = detail::LoopJet<PlantSize + FilterSize>;
   TipReference r(plant.directionCount());
   MechanismLoop<PlantSize, FilterSize, HeldTipReference, Mode> loop(plant, cascade, HeldTipReference{&r});
   MechanismLoop<PlantSize, FilterSize, HeldTipReference, Mode, 0, ContinuousMechanismObserver, J> jets(
@@ -106,10 +112,10 @@ MechanismLoopLinearization linearizeMechanismLoop(const Mechanism<double>& plant
 template <int PlantSize, int FilterSize, DriveMode Mode, int EstimateSize, class Observer>
 MechanismLoopLinearization linearizeMechanismLoop(const Mechanism<double>& plant, const MechanismCascade& cascade,
                                                   const Observer& observer) {
-  using J = Jet<double, PlantSize + FilterSize + EstimateSize>;
+  using J = detail::LoopJet<PlantSize + FilterSize + EstimateSize>;
   static_assert(detail::castsToJets<Observer, J>::value,
                 "cablestiff: linearizeMechanismLoop differentiates the loop on jets: its observer needs cast<J>() "
-                "giving the observer on Jet<double, n>, as ContinuousMechanismObserver's");
+                "giving the observer on Jet<double, K>, as ContinuousMechanismObserver's");
   using JetObserver = decltype(observer.template cast<J>());
   TipReference r(plant.directionCount());
   MechanismLoop<PlantSize, FilterSize, HeldTipReference, Mode, EstimateSize, Observer> loop(plant, cascade, observer,
