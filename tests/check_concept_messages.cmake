@@ -17,6 +17,7 @@ set(cases
   "NOT_A_TRAJECTORY|a trajectory needs evaluate(t, side) returning Reference"
   "NEITHER_CONTROLLER_NOR_LAW|simulate takes the cascade's options, a sampled controller"
   "MECHANISM_OBSERVER_WITHOUT_RATE|a mechanism loop's observer needs model(), size(), measurementSize()"
+  "MECHANISM_OBSERVER_WITHOUT_CAST|linearizeMechanismLoop differentiates the loop on jets: its observer needs cast<J>()"
   "MECHANISM_SAMPLED_OBSERVER_WITHOUT_PREDICT|a mechanism controller's observer needs model(), samplePeriod()"
   "MECHANISM_LOOP_WITHOUT_OBSERVER_HEADER|a mechanism loop with an observer needs the observer's definition")
 if(NOT WORK_DIR)

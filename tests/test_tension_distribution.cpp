@@ -214,7 +214,7 @@ TEST(TensionDistribution, DerivativesOnJetsAreTheClosedFormsOnTheActiveSet) {
                 c.m.name.c_str(), checked, with_held, worst_w, worst_a, worst_value);
     EXPECT_EQ(checked, 60);
     if (c.method == cs::TensionMethod::improved) {
-      EXPECT_GT(with_held, 5);
+      EXPECT_GT(with_held, 40);  // 50 of the 60 measured
     }
     EXPECT_LT(worst_w, 1e-13);
     EXPECT_LT(worst_a, 1e-7);

@@ -6,12 +6,16 @@
 /// frequency responses in every translation unit that calls them. Linking the target
 /// cablestiff::compiled (CMake option CABLESTIFF_COMPILED) defines CABLESTIFF_COMPILED: the headers then declare those
 /// instantiations `extern template` for double, and the library holds them once
-/// (docs/performance.md, "Build cost"). Each header lists its own instances in a macro
+/// (docs/performance.md, "Build cost"). Function templates list their instances in a macro
 /// INSTANCES(EXTERN, ...) that expands to `EXTERN template ...;` declarations: with EXTERN
-/// = extern in the header, with EXTERN empty in the library's sources. Heavy functions that
-/// are not templates are declared CABLESTIFF_INLINE in their header and defined in a
-/// companion `-inl.hpp`, which the header includes for header-only use and the library
-/// compiles once otherwise (the scheme of fmt and spdlog).
+/// = extern in the header, with EXTERN empty in the library's sources. A class template
+/// on its scalar (the mechanism's distributor, cascade, continuous observer and
+/// controller) has its definitions in a companion `-inl.hpp` that its header always
+/// includes, and `extern template class ...<double>;` after it, the library's sources
+/// instantiating it. Heavy functions that are not templates are declared CABLESTIFF_INLINE
+/// in their header and defined in a companion `-inl.hpp`, which the header includes for
+/// header-only use and the library compiles once otherwise (the scheme of fmt and
+/// spdlog).
 
 #ifdef CABLESTIFF_COMPILED
 #define CABLESTIFF_INLINE

@@ -7,7 +7,7 @@
 #include <cablestiff/sim/closed_loop.hpp>
 #elif defined(LAW_FOR_DOUBLE_ONLY)
 #include <cablestiff/control/continuous_law.hpp>
-#elif defined(MECHANISM_OBSERVER_WITHOUT_RATE)
+#elif defined(MECHANISM_OBSERVER_WITHOUT_RATE) || defined(MECHANISM_OBSERVER_WITHOUT_CAST)
 #include <cablestiff/mechanism/continuous_loop.hpp>
 #include <cablestiff/mechanism/loop_linearization.hpp>
 #include <cablestiff/mechanism/presets.hpp>
@@ -83,6 +83,18 @@ struct BadMechanismObserver {  // the estimate's layout, but no rate(z, y, x, u,
   Eigen::VectorXd restEstimate() const { return Eigen::VectorXd::Zero(6); }
   void modelState(const Eigen::VectorXd&, Eigen::VectorXd&) const {}
 };
+#elif defined(MECHANISM_OBSERVER_WITHOUT_CAST)
+struct OwnMechanismObserver {  // a loop's observer, which a linearisation cannot cast to jets
+  Mechanism<double> m = paperStand();
+  const Mechanism<double>& model() const { return m; }
+  int size() const { return 6; }
+  int measurementSize() const { return 3; }
+  DriveMode driveMode() const { return DriveMode::torque; }
+  Eigen::VectorXd restEstimate() const { return Eigen::VectorXd::Zero(6); }
+  void modelState(const Eigen::VectorXd&, Eigen::VectorXd&) const {}
+  void rate(const Eigen::Ref<const Eigen::VectorXd>&, const Eigen::Ref<const Eigen::VectorXd>&,
+            const Eigen::Ref<const Eigen::VectorXd>&, const MechanismInput<double>&, Eigen::Ref<Eigen::VectorXd>) const {}
+};
 #elif defined(MECHANISM_SAMPLED_OBSERVER_WITHOUT_PREDICT)
 struct BadSampledObserver {  // everything a sampled controller asks of its observer but predict(in, h)
   Mechanism<double> m = paperStand();
@@ -113,6 +125,11 @@ int main() {
   return simulate(Parameters<double>{}, defaultMoves(), part).t.empty() ? 0 : 1;
 #elif defined(MECHANISM_OBSERVER_WITHOUT_RATE)
   return sizeof(MechanismLoop<6, 3, HeldTipReference, DriveMode::torque, 6, BadMechanismObserver>) > 0 ? 0 : 1;
+#elif defined(MECHANISM_OBSERVER_WITHOUT_CAST)
+  const MechanismCascade cascade(paperStand());
+  return linearizeMechanismLoop<6, 3, DriveMode::torque, 6>(paperStand(), cascade, OwnMechanismObserver{}).A.size() > 0
+             ? 0
+             : 1;
 #elif defined(MECHANISM_SAMPLED_OBSERVER_WITHOUT_PREDICT)
   return sizeof(BasicMechanismController<BadSampledObserver>) > 0 ? 0 : 1;
 #elif defined(MECHANISM_LOOP_WITHOUT_OBSERVER_HEADER)

@@ -158,6 +158,8 @@ class MechanismLoop {
   /// @throws InfeasibleTensionsAt where no tensions within the bounds give the wrench;
   ///         std::domain_error where a cable has no geometry (mechanismRhs).
   void rhs(double t, const State& x, State& dxdt) const {
+    static_assert(std::is_same_v<Scalar, double>,
+                  "cablestiff: a mechanism loop on jets is differentiated (rate(x, r, dx)), not integrated");
     tipReferenceAt(reference_, t, Side::right, r_);
     if (!rate(x, r_, dxdt)) throw InfeasibleTensionsAt(t, infeasibleTensions(out_.wrench, cascade_.settings().bounds));
   }

@@ -31,7 +31,8 @@ namespace cablestiff {
 
 /// The library's continuous observer. A const object may be used by one thread at a time
 /// (rate() fills a workspace); copies are independent. Scalar: double, or Jet<double, K>
-/// for the rate's derivatives (the gain stays double).
+/// for the rate's derivatives, reached by cast() from the double observer (the gain
+/// stays double; the constructors are double's).
 template <class Scalar = double>
 class BasicContinuousMechanismObserver {
  public:

@@ -55,15 +55,18 @@ struct castsToJets<O, J, std::void_t<decltype(std::declval<const O&>().template 
 template <int n>
 using LoopJet = Jet<double, (n + 7) / 8 * 8>;
 
-/// The loop's linearisation at its rest: `loop` on doubles gives the rest, `jets` (the
-/// same loop on LoopJet) the derivatives.
-template <class Loop, class JetLoop>
-MechanismLoopLinearization linearizeLoop(Loop& loop, JetLoop& jets) {
+/// The linearisation of `jets` (a MechanismLoop on LoopJet) at its rest.
+template <class JetLoop>
+MechanismLoopLinearization linearizeLoop(JetLoop& jets) {
   using J = typename JetLoop::State::Scalar;
-  constexpr int n = Loop::size, K = J::Derivatives::RowsAtCompileTime;
-  const MechanismLayout l(loop.plant());
+  constexpr int n = JetLoop::size, K = J::Derivatives::RowsAtCompileTime;
+  const MechanismLayout l(jets.plant());
   const int d = l.directions, extra = 5 * d;  // x_d and its three derivatives, the tip force
-  const typename Loop::State x0 = loop.restState();
+  Eigen::Matrix<double, n, 1> x0;
+  {
+    const typename JetLoop::State rest = jets.restState();
+    for (int k = 0; k < n; ++k) x0[k] = rest[k].value();
+  }
   Eigen::MatrixXd jacobian(n, n + extra);
   for (int first = 0; first < n + extra; first += K) {  // the variables first..first + K - 1
     const auto variable = [&](double v, int index) {
@@ -77,7 +80,11 @@ MechanismLoopLinearization linearizeLoop(Loop& loop, JetLoop& jets) {
       for (int j = 0; j < d; ++j) (*parts[p])[j] = variable(0.0, n + p * d + j);
     for (int j = 0; j < d; ++j) jets.tipForce()[j] = variable(0.0, n + 4 * d + j);
     typename JetLoop::State dx;
-    if (!jets.rate(x, r, dx)) throw InfeasibleTensions("cablestiff: no tensions hold the loop's rest", {}, {});
+    if (!jets.rate(x, r, dx)) {
+      Eigen::VectorXd w(d);
+      for (int j = 0; j < d; ++j) w[j] = jets.output().wrench[j].value();
+      throw infeasibleTensions(w, jets.cascade().settings().bounds);
+    }
     for (int v = first; v < std::min(first + K, n + extra); ++v)
       for (int k = 0; k < n; ++k) jacobian(k, v) = dx[k].derivatives()[v - first];
   }
@@ -86,7 +93,7 @@ MechanismLoopLinearization linearizeLoop(Loop& loop, JetLoop& jets) {
   for (int p = 0; p < 4; ++p) lin.B.push_back(jacobian.middleCols(n + p * d, d));
   lin.B_force = jacobian.rightCols(d);
   lin.C = Eigen::MatrixXd::Zero(d, n);
-  const Eigen::VectorXi states = integratedStates(l, Loop::mode);
+  const Eigen::VectorXi states = integratedStates(l, JetLoop::mode);
   for (Eigen::Index k = 0; k < states.size(); ++k)
     if (states[k] >= l.cables && states[k] < l.positions()) lin.C((states[k] - l.cables) / l.modes, k) = 1.0;
   return lin;
@@ -98,11 +105,11 @@ MechanismLoopLinearization linearizeLoop(Loop& loop, JetLoop& jets) {
 template <int PlantSize, int FilterSize, DriveMode Mode = DriveMode::torque>
 MechanismLoopLinearization linearizeMechanismLoop(const Mechanism<double>& plant, const MechanismCascade& cascade) {
   using J = detail::LoopJet<PlantSize + FilterSize>;
-  TipReference r(plant.directionCount());
-  MechanismLoop<PlantSize, FilterSize, HeldTipReference, Mode> loop(plant, cascade, HeldTipReference{&r});
+  const TipReference unused(plant.directionCount());  // the loop's rate takes the reference on jets
   MechanismLoop<PlantSize, FilterSize, HeldTipReference, Mode, 0, ContinuousMechanismObserver, J> jets(
-      plant.cast<J>(), BasicMechanismCascade<J>(cascade.model().cast<J>(), cascade.settings()), HeldTipReference{&r});
-  return detail::linearizeLoop(loop, jets);
+      plant.cast<J>(), BasicMechanismCascade<J>(cascade.model().cast<J>(), cascade.settings()),
+      HeldTipReference{&unused});
+  return detail::linearizeLoop(jets);
 }
 
 /// The same with the laws on the estimate of a continuous observer (the loop's state then
@@ -117,13 +124,11 @@ MechanismLoopLinearization linearizeMechanismLoop(const Mechanism<double>& plant
                 "cablestiff: linearizeMechanismLoop differentiates the loop on jets: its observer needs cast<J>() "
                 "giving the observer on Jet<double, K>, as ContinuousMechanismObserver's");
   using JetObserver = decltype(observer.template cast<J>());
-  TipReference r(plant.directionCount());
-  MechanismLoop<PlantSize, FilterSize, HeldTipReference, Mode, EstimateSize, Observer> loop(plant, cascade, observer,
-                                                                                           HeldTipReference{&r});
+  const TipReference unused(plant.directionCount());  // the loop's rate takes the reference on jets
   MechanismLoop<PlantSize, FilterSize, HeldTipReference, Mode, EstimateSize, JetObserver, J> jets(
       plant.cast<J>(), BasicMechanismCascade<J>(cascade.model().cast<J>(), cascade.settings()),
-      observer.template cast<J>(), HeldTipReference{&r});
-  return detail::linearizeLoop(loop, jets);
+      observer.template cast<J>(), HeldTipReference{&unused});
+  return detail::linearizeLoop(jets);
 }
 
 /// H(j 2 pi f), reference to TCP, d x d.
