@@ -6,7 +6,7 @@
 /// with r^(k) the reference's k-th derivative (k = 0..3) and f_tip an external tip force,
 /// all d-vectors. The Jacobians are exact: the loop's rate on jets (its plant, cascade
 /// and observer cast to Jet<double, K>, K the loop's n states rounded up to a multiple of
-/// 8), each state entry, each entry of the reference's parts and of the tip force one of
+/// 16), each state entry, each entry of the reference's parts and of the tip force one of
 /// the variables, K at a time. From it, as d x d
 /// matrices at s = j 2 pi f:
 ///   reference to TCP   H(s) = I + C (sI - A)^-1 (B_0 + s B_1 + s^2 B_2 + s^3 B_3),
@@ -50,10 +50,10 @@ struct castsToJets : std::false_type {};
 template <class O, class J>
 struct castsToJets<O, J, std::void_t<decltype(std::declval<const O&>().template cast<J>())>> : std::true_type {};
 
-/// The jets a loop of n states is differentiated on: n rounded up to a multiple of 8, so
+/// The jets a loop of n states is differentiated on: n rounded up to a multiple of 16, so
 /// that loops of similar size share one instantiation of the laws on jets.
 template <int n>
-using LoopJet = Jet<double, (n + 7) / 8 * 8>;
+using LoopJet = Jet<double, (n + 15) / 16 * 16>;
 
 /// The linearisation of `jets` (a MechanismLoop on LoopJet) at its rest.
 template <class JetLoop>
