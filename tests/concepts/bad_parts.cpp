@@ -73,7 +73,7 @@ struct BadLaw {  // its rate is not a template on the scalar: the loop could not
   }
   Eigen::Matrix<double, 0, 1> restState() const { return {}; }
 };
-#elif defined(MECHANISM_OBSERVER_WITHOUT_RATE)
+#elif defined(MECHANISM_OBSERVER_WITHOUT_RATE) || defined(MECHANISM_OBSERVER_WITHOUT_CAST)
 struct BadMechanismObserver {  // the estimate's layout, but no rate(z, y, x, u, dz)
   Mechanism<double> m = paperStand();
   const Mechanism<double>& model() const { return m; }
@@ -83,18 +83,12 @@ struct BadMechanismObserver {  // the estimate's layout, but no rate(z, y, x, u,
   Eigen::VectorXd restEstimate() const { return Eigen::VectorXd::Zero(6); }
   void modelState(const Eigen::VectorXd&, Eigen::VectorXd&) const {}
 };
-#elif defined(MECHANISM_OBSERVER_WITHOUT_CAST)
-struct OwnMechanismObserver {  // a loop's observer, which a linearisation cannot cast to jets
-  Mechanism<double> m = paperStand();
-  const Mechanism<double>& model() const { return m; }
-  int size() const { return 6; }
-  int measurementSize() const { return 3; }
-  DriveMode driveMode() const { return DriveMode::torque; }
-  Eigen::VectorXd restEstimate() const { return Eigen::VectorXd::Zero(6); }
-  void modelState(const Eigen::VectorXd&, Eigen::VectorXd&) const {}
+#if defined(MECHANISM_OBSERVER_WITHOUT_CAST)
+struct OwnMechanismObserver : BadMechanismObserver {  // a loop's observer, which a linearisation cannot cast to jets
   void rate(const Eigen::Ref<const Eigen::VectorXd>&, const Eigen::Ref<const Eigen::VectorXd>&,
             const Eigen::Ref<const Eigen::VectorXd>&, const MechanismInput<double>&, Eigen::Ref<Eigen::VectorXd>) const {}
 };
+#endif
 #elif defined(MECHANISM_SAMPLED_OBSERVER_WITHOUT_PREDICT)
 struct BadSampledObserver {  // everything a sampled controller asks of its observer but predict(in, h)
   Mechanism<double> m = paperStand();
