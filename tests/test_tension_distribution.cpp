@@ -3,7 +3,12 @@
 // enumeration of the feasible polytope agreeing that none do.
 #include <gtest/gtest.h>
 
+#include <Eigen/Cholesky>
+#include <Eigen/QR>
+
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <random>
 #include <vector>
 
@@ -220,6 +225,42 @@ TEST(TensionDistribution, DerivativesOnJetsAreTheClosedFormsOnTheActiveSet) {
     EXPECT_LT(worst_a, 1e-7);
     EXPECT_LT(worst_value, 1e-14);
   }
+}
+
+// The distributions' Cholesky factor against Eigen's LDLT (a second method) on random
+// symmetric positive definite G of the sizes a mechanism has and beyond, with condition
+// numbers up to 1e6; and its refusal of a G that is not positive definite.
+TEST(TensionDistribution, TheGramFactorSolvesAsEigensLdlt) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-1, 1);
+  double worst = 0;
+  for (int d = 1; d <= 5; ++d)
+    for (int trial = 0; trial < 40; ++trial) {
+      Eigen::MatrixXd Q(d, d);
+      for (Eigen::Index i = 0; i < Q.size(); ++i) Q(i) = u(rng);
+      Q = Eigen::HouseholderQR<Eigen::MatrixXd>(Q).householderQ();
+      Eigen::VectorXd lambda(d);
+      for (int i = 0; i < d; ++i) lambda[i] = std::pow(10.0, 6.0 * (u(rng) + 1) / 2);  // 1 to 1e6
+      const Eigen::MatrixXd G = Q * lambda.asDiagonal() * Q.transpose();
+      Eigen::VectorXd y(d);
+      for (int i = 0; i < d; ++i) y[i] = u(rng);
+      const Eigen::VectorXd expected = G.ldlt().solve(y);
+      cs::GramFactor<double> factor(d);
+      ASSERT_TRUE(factor.compute(G)) << d;
+      factor.solveInPlace(y);
+      worst = std::max(worst, (y - expected).norm() / expected.norm() / (lambda.maxCoeff() / lambda.minCoeff()));
+    }
+  std::printf("Gram factor against Eigen's LDLT: relative difference %.2e per unit of condition number\n", worst);
+  // Two backward-stable solves differ by a few eps times the condition number: 3.9e-16
+  // measured.
+  EXPECT_LT(worst, 1e-15);
+  cs::GramFactor<double> factor(2);
+  Eigen::Matrix2d indefinite, nan;
+  indefinite << 1, 2, 2, 1;
+  nan << 1, 0, 0, std::nan("");
+  EXPECT_FALSE(factor.compute(indefinite));
+  EXPECT_FALSE(factor.compute(nan));
+  EXPECT_FALSE(factor.compute(Eigen::Matrix2d::Zero()));
 }
 
 TEST(TensionDistribution, InfeasibleWrenchesAndBadSettingsAreNamed) {

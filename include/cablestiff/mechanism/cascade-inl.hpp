@@ -6,7 +6,6 @@
 #include <utility>
 
 #include <Eigen/Core>
-#include <Eigen/Cholesky>
 
 #include "cablestiff/mechanism/cascade.hpp"
 #include "cablestiff/mechanism/statics.hpp"
@@ -238,7 +237,7 @@ void BasicMechanismCascade<Scalar>::distributionRate(int reg, const Scalar& regu
     }
   }
   // G is positive definite: the distribution solved with this set.
-  const Eigen::LLT<Matrix>& gram = distributor_.activeGram(A_);
+  const GramFactor<Scalar>& gram = distributor_.activeGram(A_);
   const int k = distributor_.freeCount();
   const Eigen::VectorXi& free = distributor_.freeCables();
   const Matrix& AF = distributor_.freeColumns();
@@ -253,14 +252,14 @@ void BasicMechanismCascade<Scalar>::distributionRate(int reg, const Scalar& regu
   for (Eigen::Index a = 0; a < dG_.rows(); ++a)
     for (Eigen::Index b = 0; b <= a; ++b) dG_(a, b) = dG_(b, a) = dG_(a, b) + dG_(b, a);
   copyEntries(y_, sol_);
-  detail::solveGram(gram, y_);
+  gram.solveInPlace(y_);
   for (int j = 0; j < d; ++j) {  // dr -= G' y
     Scalar s(0);
     for (int b = 0; b < d; ++b) s += dG_(j, b) * y_[b];
     dr[j] -= s;
   }
   copyEntries(dy_, dr);
-  detail::solveGram(gram, dy_);
+  gram.solveInPlace(dy_);
   for (int i = 0; i < N; ++i) df_[i] = 0;
   for (int c = 0; c < k; ++c) df_[free[c]] = dAF_.col(c).dot(y_) + AF.col(c).dot(dy_);
 }
@@ -268,14 +267,14 @@ void BasicMechanismCascade<Scalar>::distributionRate(int reg, const Scalar& regu
 template <class Scalar>
 void BasicMechanismCascade<Scalar>::integralSlopes(Eigen::Ref<Matrix> B) {
   // The free cables of the last distribution and their Gram matrix G = A_F A_F^T.
-  const Eigen::LLT<Matrix>& gram = distributor_.activeGram(A_);
+  const GramFactor<Scalar>& gram = distributor_.activeGram(A_);
   const Eigen::VectorXi& free = distributor_.freeCables();
   B.setZero();
   for (int c = 0; c < distributor_.freeCount(); ++c) {
     const int i = free[c];
     const CableSpec<Scalar>& spec = model_.cables[static_cast<std::size_t>(i)];
     y_ = A_.col(i);
-    detail::solveGram(gram, y_);  // row i of dT_F / dW (G symmetric)
+    gram.solveInPlace(y_);  // row i of dT_F / dW (G symmetric)
     const Scalar dT = data_.cables[static_cast<std::size_t>(i)].shape.L / (spec.winding * spec.radius * spec.bL);
     for (Eigen::Index j = 0; j < B.cols(); ++j) B(i, j) = dT * y_[j] * settings_.gains.ki / inverse_mass_[j];
   }

@@ -25,7 +25,6 @@
 #include <type_traits>
 
 #include <Eigen/Core>
-#include <Eigen/Cholesky>
 
 #include "cablestiff/compiled.hpp"
 #include "cablestiff/control/drive_mode.hpp"

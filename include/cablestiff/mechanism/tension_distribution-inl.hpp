@@ -10,7 +10,6 @@
 #include <stdexcept>
 #include <type_traits>
 
-#include <Eigen/Cholesky>
 #include <Eigen/Core>
 
 #include "cablestiff/mechanism/tension_distribution.hpp"
@@ -52,7 +51,7 @@ BasicTensionDistributor<Scalar>::BasicTensionDistributor(int cables, int directi
   best_state_.resize(N_);
   active_ = Eigen::VectorXi::Zero(N_);
   held_ = Scalar(bounds_.mean);
-  gram_ = Eigen::LLT<Matrix>(d_);
+  gram_ = GramFactor<Scalar>(d_);
   G_.resize(d_, d_);
   gram_A_ = Matrix::Zero(d_, N_);
   gram_free_ = Eigen::VectorXi::Zero(N_);
@@ -68,8 +67,7 @@ bool BasicTensionDistributor<Scalar>::factorise(const Eigen::Ref<const Matrix>& 
     for (Eigen::Index j = 0; same && j < A.rows(); ++j) same = A(j, i) == gram_A_(j, i);
   if (same) return gram_ok_;
   detail::gramProduct(AF_, AF_, k, G_);
-  gram_.compute(G_);
-  gram_ok_ = gram_.info() == Eigen::Success;
+  gram_ok_ = gram_.compute(G_);
   gram_A_ = A;
   gram_free_.head(k) = free_.head(k);
   gram_k_ = k;
@@ -77,7 +75,7 @@ bool BasicTensionDistributor<Scalar>::factorise(const Eigen::Ref<const Matrix>& 
 }
 
 template <class Scalar>
-const Eigen::LLT<typename BasicTensionDistributor<Scalar>::Matrix>& BasicTensionDistributor<Scalar>::activeGram(
+const GramFactor<Scalar>& BasicTensionDistributor<Scalar>::activeGram(
     const Eigen::Ref<const Matrix>& A) {
   int k = 0;
   for (int i = 0; i < N_; ++i)
@@ -150,7 +148,7 @@ bool BasicTensionDistributor<Scalar>::solveWith(const Eigen::Ref<const Matrix>& 
   }
   if (k < d_ || !factorise(A, k)) return false;
   y_ = r_;
-  detail::solveGram(gram_, y_);
+  gram_.solveInPlace(y_);
   bool finite = true;
   for (int c = 0; c < k; ++c) {
     const Scalar fc = fF_[free_[c]] = bounds_.mean + AF_.col(c).dot(y_);

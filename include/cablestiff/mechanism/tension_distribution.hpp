@@ -19,12 +19,12 @@
 /// nothing and throws nothing (the controller's real-time step); tensionsFor() is the
 /// throwing form for analysis.
 
+#include <cmath>
 #include <sstream>
 #include <stdexcept>
 #include <string>
 #include <utility>
 
-#include <Eigen/Cholesky>
 #include <Eigen/Core>
 
 #include "cablestiff/compiled.hpp"
@@ -104,24 +104,56 @@ void gramProduct(const DynamicMatrix<Scalar>& A, const DynamicMatrix<Scalar>& B,
       G(a, b) = s;
     }
 }
-
-/// y = G^-1 y with the Cholesky factor L of G (gram.matrixL()): the forward and the back
-/// substitution as plain loops, column by column as Eigen's triangular solves, without
-/// their dispatch at these sizes.
-template <class Scalar>
-void solveGram(const Eigen::LLT<DynamicMatrix<Scalar>>& gram, DynamicVector<Scalar>& y) {
-  const DynamicMatrix<Scalar>& L = gram.matrixLLT();  // L in the lower triangle
-  const Eigen::Index n = y.size();
-  for (Eigen::Index i = 0; i < n; ++i) {
-    y[i] /= L(i, i);
-    for (Eigen::Index r = i + 1; r < n; ++r) y[r] -= L(r, i) * y[i];
-  }
-  for (Eigen::Index i = n - 1; i >= 0; --i) {
-    y[i] /= L(i, i);
-    for (Eigen::Index r = 0; r < i; ++r) y[r] -= L(i, r) * y[i];
-  }
-}
 }  // namespace detail
+
+/// The Cholesky factor G = L L^T of a distribution's Gram matrix G = A_F A_F^T (d x d,
+/// symmetric positive definite where A_F has full rank), as plain loops with the
+/// reciprocals of L's diagonal kept: each solve multiplies where a triangular solve
+/// divides, and neither pays a dynamic-size decomposition's dispatch at d <= 3 (the
+/// controller's step solves with one factor up to five times). No allocation after
+/// construction for its size.
+template <class Scalar>
+class GramFactor {
+ public:
+  using Matrix = DynamicMatrix<Scalar>;
+  using Vector = DynamicVector<Scalar>;
+  explicit GramFactor(int d = 0) : L_(Matrix::Zero(d, d)), inv_diag_(Vector::Zero(d)) {}
+  /// Factorises the d x d matrix G. @return false where a pivot is not > 0 (G not
+  /// positive definite, or not a number).
+  bool compute(const Matrix& G) {
+    using std::sqrt;
+    const Eigen::Index n = L_.rows();
+    for (Eigen::Index j = 0; j < n; ++j) {
+      Scalar p = G(j, j);
+      for (Eigen::Index k = 0; k < j; ++k) p -= L_(j, k) * L_(j, k);
+      if (!(value(p) > 0.0)) return false;
+      L_(j, j) = sqrt(p);
+      inv_diag_[j] = Scalar(1) / L_(j, j);
+      for (Eigen::Index i = j + 1; i < n; ++i) {
+        Scalar s = G(i, j);
+        for (Eigen::Index k = 0; k < j; ++k) s -= L_(i, k) * L_(j, k);
+        L_(i, j) = s * inv_diag_[j];
+      }
+    }
+    return true;
+  }
+  /// y = G^-1 y: the forward and the back substitution, column by column.
+  void solveInPlace(Vector& y) const {
+    const Eigen::Index n = y.size();
+    for (Eigen::Index i = 0; i < n; ++i) {
+      y[i] *= inv_diag_[i];
+      for (Eigen::Index r = i + 1; r < n; ++r) y[r] -= L_(r, i) * y[i];
+    }
+    for (Eigen::Index i = n - 1; i >= 0; --i) {
+      y[i] *= inv_diag_[i];
+      for (Eigen::Index r = 0; r < i; ++r) y[r] -= L_(i, r) * y[i];
+    }
+  }
+ private:
+  Matrix L_;
+  Vector inv_diag_;
+};
+
 
 /// Distributes wrenches over N cables for d directions with one method and window. The
 /// structure matrix, the wrench and the tensions are Scalars: double, or Jet<double, K>
@@ -161,7 +193,7 @@ class BasicTensionDistributor {
   /// distribution's derivatives; freeCables() then lists those cables, in order. The
   /// factor distribute() computed is reused where A and the free cables are its own.
   /// No allocation, no throw.
-  const Eigen::LLT<Matrix>& activeGram(const Eigen::Ref<const Matrix>& A);
+  const GramFactor<Scalar>& activeGram(const Eigen::Ref<const Matrix>& A);
   /// The free cables of the last activeGram(): their number, in the first entries of
   /// freeCables() their indices and in the first columns of freeColumns() theirs of A.
   int freeCount() const { return gram_k_; }
@@ -213,7 +245,7 @@ class BasicTensionDistributor {
   Eigen::VectorXi free_, state_, best_state_, active_;
   Matrix AF_, G_;
   Vector fF_, r_, y_, best_, trial_;
-  Eigen::LLT<Matrix> gram_;
+  GramFactor<Scalar> gram_;
   // What gram_ factorises: the A and the free cables it was computed for (gram_k_ < 0: none).
   Matrix gram_A_;
   Eigen::VectorXi gram_free_;
