@@ -8,12 +8,14 @@
 // a table paper against library with the figures. --quick shortens the chirp (20 s
 // sweep) for tests.
 #include <cablestiff/analysis/chatter.hpp>
+#include <cablestiff/analysis/mechanism_compliance.hpp>
 #include <cablestiff/analysis/spillover.hpp>
 #include <cablestiff/analysis/stiffness.hpp>
 #include <cablestiff/identification/beam.hpp>
 #include <cablestiff/identification/drives.hpp>
 #include <cablestiff/identification/experiments.hpp>
 #include <cablestiff/io/csv.hpp>
+#include <cablestiff/mechanism/continuous_observer.hpp>
 #include <cablestiff/mechanism/presets.hpp>
 #include <cablestiff/mechanism/tip_paths.hpp>
 #include <cablestiff/sim/mechanism_loop.hpp>
@@ -197,22 +199,40 @@ int main(int argc, char** argv) {
     // Stiffness: the controlled static stiffness over the beam's k. Where the integral
     // holds the true tip (ideal measurement, disturbance observer) it is unbounded; the
     // summary then gives the value at 0.01 Hz and says so in static_unbounded.
+    // The controlled loops are the generic cascade on paperStand() in continuous time,
+    // exactly linearised (docs/mechanisms.md, "Frequency responses"): with the true state,
+    // with the continuous observer of the stand's poles, and with the one that estimates
+    // the tip force too.
+    const Mechanism<double> stand = paperStand(paper);
+    const MechanismCascade cascade(stand, MechanismCascadeSettings{});  // at rest the window does not bind
+    const auto observer = [&](bool tip_force, DriveMode mode) {
+      return continuousObserverFor(cascade, observerPolesFor(stand, {}, tip_force), mode);
+    };
+    constexpr MechanismLayout l = paperStandLayout;
+    constexpr DriveMode T = DriveMode::torque, P = DriveMode::position;
+    const LinearModel torque_ideal =
+        tcpComplianceModel(linearizeMechanismLoop<l.plantStates(T), l.filters()>(stand, cascade));
+    const LinearModel torque_observed =
+        tcpComplianceModel(linearizeMechanismLoop<l.plantStates(T), l.filters(), T, l.estimate(T, false)>(
+            stand, cascade, observer(false, T)));
+    const LinearModel torque_force_observed =
+        tcpComplianceModel(linearizeMechanismLoop<l.plantStates(T), l.filters(), T, l.estimate(T, true)>(
+            stand, cascade, observer(true, T)));
+    const LinearModel position_observed =
+        tcpComplianceModel(linearizeMechanismLoop<l.plantStates(P), l.filters(), P, l.estimate(P, false)>(
+            stand, cascade, observer(false, P)));
     const double k = paper.k;
-    const auto gain = [&](bool ideal, bool disturbance_observer, const std::string& name) {
-      ClosedLoopOptions o;
-      o.ideal_measurement = ideal;
-      const StiffnessFigures f =
-          stiffnessFigures(disturbance_observer ? complianceModel<DisturbanceObserver>(Variant::torque_mode, paper, o)
-                                                : complianceModel(Variant::torque_mode, paper, o));
+    const auto gain = [&](const LinearModel& compliance, const std::string& name) {
+      const StiffnessFigures f = stiffnessFigures(compliance);
       const bool unbounded = f.static_stiffness > 1e9 * k;
       s.set("stiffness.static_gain." + name, (unbounded ? f.quasi_static_stiffness : f.static_stiffness) / k);
       s.set("stiffness.static_unbounded." + name, unbounded ? 1.0 : 0.0);
       s.set("stiffness.gain_at_0_01_hz." + name, f.quasi_static_stiffness / k);
       s.set("stiffness.min_dynamic_n_per_m." + name, f.min_dynamic_stiffness);
     };
-    gain(true, false, "ideal");
-    gain(false, false, "observer");
-    gain(false, true, "disturbance_observer");
+    gain(torque_ideal, "ideal");
+    gain(torque_observed, "observer");
+    gain(torque_force_observed, "disturbance_observer");
     s.set("stiffness.beam_alone.min_dynamic_n_per_m",
           stiffnessFigures(complianceModel(Variant::beam_alone, paper)).min_dynamic_stiffness);
 
@@ -223,11 +243,15 @@ int main(int argc, char** argv) {
     const std::vector<double> chatter_grid = logGrid(0.1, 200, 4000);
     double b_beam = 0, b_torque = 0;
     for (Variant v : {Variant::beam_alone, Variant::prestressed, Variant::torque_mode, Variant::position_mode}) {
-      const StabilityLobes l = orthogonalCuttingLobes(complianceModel(v, paper), chatter_grid, K_f);
-      s.set(std::string("chatter.") + variantName(v) + ".b_lim_abs_m", l.b_lim_abs_m);
-      if (v == Variant::beam_alone) b_beam = l.b_lim_abs_m;
-      if (v == Variant::torque_mode) b_torque = l.b_lim_abs_m;
-      std::printf("chatter, %s: absolute limit %.4g m at %.3f Hz\n", variantName(v), l.b_lim_abs_m, l.f_abs_hz);
+      const LinearModel G = v == Variant::torque_mode     ? torque_observed
+                            : v == Variant::position_mode ? position_observed
+                                                          : complianceModel(v, paper);
+      const StabilityLobes lobes = orthogonalCuttingLobes(G, chatter_grid, K_f);
+      s.set(std::string("chatter.") + variantName(v) + ".b_lim_abs_m", lobes.b_lim_abs_m);
+      if (v == Variant::beam_alone) b_beam = lobes.b_lim_abs_m;
+      if (v == Variant::torque_mode) b_torque = lobes.b_lim_abs_m;
+      std::printf("chatter, %s: absolute limit %.4g m at %.3f Hz\n", variantName(v), lobes.b_lim_abs_m,
+                  lobes.f_abs_hz);
     }
     s.set("chatter.controlled_over_beam", b_torque / b_beam);
 
@@ -246,8 +270,9 @@ int main(int argc, char** argv) {
       quill_options.rtol = 1e-10;
       quill_options.atol = 1e-13;
       const Series circle = simulateMechanismLoop(
-          MechanismLoop<12, 6, FadedCircle>(quill4(), MechanismCascade(quill4(), quill_settings), FadedCircle{}), 2.0,
-          {}, 1e-3, quill_options);
+          MechanismLoop<quill4Layout.plantStates(T), quill4Layout.filters(), FadedCircle>(
+              quill4(), MechanismCascade(quill4(), quill_settings), FadedCircle{}),
+          2.0, {}, 1e-3, quill_options);
       const MechanismRunFigures run = mechanismRunFigures(circle, quill4());
       s.set("mechanisms.quill4.circle.peak_error_m", run.peak_error);
       s.set("mechanisms.quill4.F_min_n", run.force_min);

@@ -5,9 +5,11 @@
 
 #include <cmath>
 #include <random>
+#include <utility>
 
 #include "cablestiff/jacobian.hpp"
 #include "cablestiff/mechanism/cable_geometry.hpp"
+#include "cablestiff/mechanism/continuous_observer.hpp"
 #include "cablestiff/mechanism/energy.hpp"
 #include "cablestiff/mechanism/presets.hpp"
 #include "cablestiff/mechanism/statics.hpp"
@@ -432,6 +434,35 @@ TEST(Mechanism, LayoutNamesAndUnitsDeriveFromTheDescription) {
   const cs::Mechanism<double> c = cs::paperStandModal(2);
   EXPECT_EQ(cs::stateName(c, 3), "q_x2");
   EXPECT_THROW(cs::MechanismSystem<6>{c}, std::invalid_argument);
+}
+
+// The presets' layouts at compile time are their descriptions', and the loop sizes they
+// give are the ones the equations integrate (the loops' constructors check the rest).
+TEST(Mechanism, ThePresetsCompileTimeLayoutsAreTheirDescriptions) {
+  using cs::DriveMode;
+  static_assert(cs::paperStandLayout.plantStates(DriveMode::torque) == 6 &&
+                    cs::paperStandLayout.plantStates(DriveMode::position) == 2 && cs::paperStandLayout.filters() == 3,
+                "the stand's loop sizes at compile time");
+  const std::pair<cs::Mechanism<double>, cs::MechanismLayout> presets[] = {
+      {cs::paperStand(), cs::paperStandLayout},
+      {cs::paperStandModal(3), cs::paperStandModalLayout(3)},
+      {cs::quill4(), cs::quill4Layout}};
+  for (const auto& [m, layout] : presets) {
+    const cs::MechanismLayout l(m);
+    EXPECT_TRUE(l == layout) << m.name;
+    for (const DriveMode mode : {DriveMode::torque, DriveMode::position})
+      EXPECT_EQ(layout.plantStates(mode), cs::integratedStates(l, mode).size()) << m.name;
+    cs::MechanismCascadeSettings settings;
+    settings.method = cs::TensionMethod::improved;
+    const cs::MechanismCascade cascade(m, settings);
+    EXPECT_EQ(layout.filters(), cascade.filterSize()) << m.name;
+    for (const DriveMode mode : {DriveMode::torque, DriveMode::position})
+      for (const bool tip_force : {false, true})
+        EXPECT_EQ(layout.estimate(mode, tip_force),
+                  cs::continuousObserverFor(cascade, cs::observerPolesFor(m, {}, tip_force), mode).size())
+            << m.name;
+  }
+  EXPECT_TRUE(cs::paperStandModalLayout(2) != cs::paperStandLayout);
 }
 
 void expectMessage(const cs::Mechanism<double>& m, const std::string& part) {

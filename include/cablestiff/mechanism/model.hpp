@@ -119,19 +119,39 @@ struct Mechanism {
   }
 };
 
-/// Where each coordinate sits in a mechanism's state, and its name and unit.
+/// Where each coordinate sits in a mechanism's state, and the sizes of its loops. Known at
+/// compile time where the counts are (a preset's layout, e.g. paperStandLayout), it gives
+/// the fixed-size loops' template arguments: MechanismLoop<l.plantStates(mode),
+/// l.filters(), ...>.
 struct MechanismLayout {
   int cables = 0, directions = 0, modes = 0;
 
+  /// N cables, d directions, M modes per direction.
+  constexpr MechanismLayout(int N, int d, int M) : cables(N), directions(d), modes(M) {}
   template <class Scalar>
   explicit MechanismLayout(const Mechanism<Scalar>& m)
       : cables(m.cableCount()), directions(m.directionCount()), modes(m.modeCount()) {}
 
-  int positions() const { return cables + directions * modes; }  ///< N + d M
-  int states() const { return 2 * positions(); }
-  int drive(int i) const { return i; }  ///< phi_i, i in [0, N)
-  int mode(int j, int n) const { return cables + j * modes + n; }  ///< q_jn
-  int rate(int position) const { return positions() + position; }  ///< its time derivative
+  constexpr int positions() const { return cables + directions * modes; }  ///< N + d M
+  constexpr int states() const { return 2 * positions(); }
+  constexpr int drive(int i) const { return i; }  ///< phi_i, i in [0, N)
+  constexpr int mode(int j, int n) const { return cables + j * modes + n; }  ///< q_jn
+  constexpr int rate(int position) const { return positions() + position; }  ///< its time derivative
+
+  /// The states a drive mode's plant integrates (integratedStates): all 2 (N + d M) in
+  /// torque mode, the structure's 2 d M in position mode.
+  constexpr int plantStates(DriveMode m) const { return m == DriveMode::torque ? states() : 2 * directions * modes; }
+  /// The cascade's filters: N drive angles and d integrals.
+  constexpr int filters() const { return cables + directions; }
+  /// A continuous observer's estimate: the plant's states, and d tip forces where it
+  /// estimates them.
+  constexpr int estimate(DriveMode m, bool tip_force) const {
+    return plantStates(m) + (tip_force ? directions : 0);
+  }
+  constexpr bool operator==(const MechanismLayout& o) const {
+    return cables == o.cables && directions == o.directions && modes == o.modes;
+  }
+  constexpr bool operator!=(const MechanismLayout& o) const { return !(*this == o); }
 };
 
 /// The entries of MechanismLayout that a drive mode's equations integrate: torque mode all

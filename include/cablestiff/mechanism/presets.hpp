@@ -42,6 +42,9 @@ Mechanism<Scalar> paperStand(const Parameters<Scalar>& p = {}) {
   return m;
 }
 
+/// paperStand()'s layout at compile time: 2 cables, 1 direction, 1 mode.
+inline constexpr MechanismLayout paperStandLayout{2, 1, 1};
+
 /// The paper's stand on the first M modes of the uniform cantilever `beam` (its first
 /// mode at beam.f_undamped, every mode with damping ratio beam.zeta).
 /// @throws std::invalid_argument for M < 1 or a non-physical beam.
@@ -51,6 +54,9 @@ inline Mechanism<double> paperStandModal(int M, const CantileverData& beam = {},
   m.directions[0].modes = cantileverModes(beam, M);
   return m;
 }
+
+/// paperStandModal(M)'s layout.
+constexpr MechanismLayout paperStandModalLayout(int M) { return {2, 1, M}; }
 
 /// The two-direction quill: directions x and z, each with the paper's lumped beam; four
 /// drives at (-0.6, 0.8, 0), (0.6, 0.8, 0), (0, 0.8, -0.6), (0, 0.8, 0.6) m with 10 mm
@@ -73,5 +79,8 @@ inline Mechanism<double> quill4(const Parameters<double>& p = {}) {
   }
   return m;
 }
+
+/// quill4()'s layout: 4 cables, 2 directions, 1 mode each.
+inline constexpr MechanismLayout quill4Layout{4, 2, 1};
 
 }  // namespace cablestiff
