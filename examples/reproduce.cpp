@@ -16,6 +16,7 @@
 #include <cablestiff/identification/experiments.hpp>
 #include <cablestiff/io/csv.hpp>
 #include <cablestiff/mechanism/continuous_observer.hpp>
+#include <cablestiff/mechanism/plant_linearization.hpp>
 #include <cablestiff/mechanism/presets.hpp>
 #include <cablestiff/mechanism/tip_paths.hpp>
 #include <cablestiff/sim/mechanism_loop.hpp>
@@ -199,10 +200,10 @@ int main(int argc, char** argv) {
     // Stiffness: the controlled static stiffness over the beam's k. Where the integral
     // holds the true tip (ideal measurement, disturbance observer) it is unbounded; the
     // summary then gives the value at 0.01 Hz and says so in static_unbounded.
-    // The controlled loops are the generic cascade on paperStand() in continuous time,
-    // exactly linearised (docs/mechanisms.md, "Frequency responses"): with the true state,
-    // with the continuous observer of the stand's poles, and with the one that estimates
-    // the tip force too.
+    // The variants are paperStand() exactly linearised (docs/mechanisms.md, "Frequency
+    // responses"): the beam alone, the cables pre-stressed with the drives held, and the
+    // generic cascade in continuous time with the true state, with the continuous
+    // observer of the stand's poles, and with the one that estimates the tip force too.
     const Mechanism<double> stand = paperStand(paper);
     const MechanismCascade cascade(stand, MechanismCascadeSettings{});  // at rest the window does not bind
     const auto observer = [&](bool tip_force, DriveMode mode) {
@@ -221,6 +222,10 @@ int main(int argc, char** argv) {
     const LinearModel position_observed =
         tcpComplianceModel(linearizeMechanismLoop<l.plantStates(P), l.filters(), P, l.estimate(P, false)>(
             stand, cascade, observer(false, P)));
+    Eigen::VectorXd preload;  // the tensions of the rest [N]
+    MechanismCascade(cascade).restFilter(&preload);
+    const LinearModel beam_alone = tcpComplianceModel(linearizeStructure(stand));
+    const LinearModel prestressed = tcpComplianceModel(linearizeHeldDrives(stand, preload));
     const double k = paper.k;
     const auto gain = [&](const LinearModel& compliance, const std::string& name) {
       const StiffnessFigures f = stiffnessFigures(compliance);
@@ -233,8 +238,7 @@ int main(int argc, char** argv) {
     gain(torque_ideal, "ideal");
     gain(torque_observed, "observer");
     gain(torque_force_observed, "disturbance_observer");
-    s.set("stiffness.beam_alone.min_dynamic_n_per_m",
-          stiffnessFigures(complianceModel(Variant::beam_alone, paper)).min_dynamic_stiffness);
+    s.set("stiffness.beam_alone.min_dynamic_n_per_m", stiffnessFigures(beam_alone).min_dynamic_stiffness);
 
     // Chatter in orthogonal cutting at the TCP (K_f = 1e9 N/m^2, a light-alloy cut; the
     // widths scale with 1 / K_f): the absolute stability limit of each variant's
@@ -243,9 +247,10 @@ int main(int argc, char** argv) {
     const std::vector<double> chatter_grid = logGrid(0.1, 200, 4000);
     double b_beam = 0, b_torque = 0;
     for (Variant v : {Variant::beam_alone, Variant::prestressed, Variant::torque_mode, Variant::position_mode}) {
-      const LinearModel G = v == Variant::torque_mode     ? torque_observed
-                            : v == Variant::position_mode ? position_observed
-                                                          : complianceModel(v, paper);
+      const LinearModel& G = v == Variant::beam_alone    ? beam_alone
+                             : v == Variant::prestressed   ? prestressed
+                             : v == Variant::torque_mode   ? torque_observed
+                                                           : position_observed;
       const StabilityLobes lobes = orthogonalCuttingLobes(G, chatter_grid, K_f);
       s.set(std::string("chatter.") + variantName(v) + ".b_lim_abs_m", lobes.b_lim_abs_m);
       if (v == Variant::beam_alone) b_beam = lobes.b_lim_abs_m;

@@ -1,6 +1,7 @@
 // The compiled mode's mechanism code: the tension distributor, the cascade, the sampled and
 // continuous observers, the controller with the library's observer, and the frequency
-// responses of a mechanism's loop (include/cablestiff/compiled.hpp).
+// responses of a mechanism's loop and of its plant without control
+// (include/cablestiff/compiled.hpp).
 #include "cablestiff/mechanism/cascade.hpp"
 #include "cablestiff/mechanism/continuous_observer.hpp"
 #include "cablestiff/mechanism/controller.hpp"
@@ -8,6 +9,8 @@
 #include "cablestiff/mechanism/loop_linearization-inl.hpp"
 #include "cablestiff/mechanism/observer.hpp"
 #include "cablestiff/mechanism/observer-inl.hpp"
+#include "cablestiff/mechanism/plant_linearization.hpp"
+#include "cablestiff/mechanism/plant_linearization-inl.hpp"
 #include "cablestiff/mechanism/tension_distribution.hpp"
 
 template class cablestiff::BasicTensionDistributor<double>;

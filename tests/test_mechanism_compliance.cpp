@@ -1,13 +1,14 @@
 // The stand's stiffness figures and chatter limits (analysis/compliance.hpp,
-// analysis/chatter.hpp) from the generic continuous loop on paperStand(), exactly
-// linearised on jets (analysis/mechanism_compliance.hpp), against the stand's own loops
-// linearised by the stand's code (complianceModel): two codes of the same equations,
-// whose compliances agree to 1e-12 (test_mechanism_cascade.cpp). These are the figures
-// reproduce writes as stiffness.* and chatter.torque, chatter.position.
+// analysis/chatter.hpp) from the generic mechanism on paperStand(), exactly linearised on
+// jets (analysis/mechanism_compliance.hpp, mechanism/plant_linearization.hpp), against
+// the stand's own variants linearised by the stand's code (complianceModel, linearModel):
+// two codes of the same equations. These are the figures reproduce writes as stiffness.*
+// and chatter.*. The plant without control on every preset against its statics.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
+#include <complex>
 #include <cstdio>
 #include <stdexcept>
 #include <string>
@@ -17,7 +18,10 @@
 #include "cablestiff/analysis/compliance.hpp"
 #include "cablestiff/analysis/mechanism_compliance.hpp"
 #include "cablestiff/mechanism/continuous_observer.hpp"
+#include "cablestiff/mechanism/plant_linearization.hpp"
 #include "cablestiff/mechanism/presets.hpp"
+#include "cablestiff/mechanism/statics.hpp"
+#include "cablestiff/mechanism/tension_distribution.hpp"
 #include "support/error_message.hpp"
 
 namespace cs = cablestiff;
@@ -106,6 +110,99 @@ TEST(MechanismCompliance, TheStandsChatterLimitsFromTheGenericLoop) {
     // (reproduce writes the limit alone).
     EXPECT_LT(width, 3e-13) << v.name;
     EXPECT_LT(where, 5e-7) << v.name;
+  }
+}
+
+// The paper's preload distribution of no tip force: the tensions of the rest [N].
+Eigen::VectorXd restTensions(const cs::Mechanism<double>& m) {
+  cs::MechanismData<double> data(m);
+  const cs::MechanismLayout l(m);
+  cs::computeCables(m, data, Eigen::VectorXd::Zero(l.states()), cs::MechanismInput<double>(m));
+  Eigen::MatrixXd A(l.directions, l.cables);
+  cs::structureMatrix(m, data, A);
+  const bool square = l.cables == l.directions + 1;
+  return cs::TensionDistributor(l.cables, l.directions, square ? cs::TensionMethod::preload
+                                                               : cs::TensionMethod::closedForm)
+      .tensionsFor(A, Eigen::VectorXd::Zero(l.directions));
+}
+
+// The variants without control on paperStand(): the structure alone is the beam alone,
+// the drives held the pre-stressed cables with the drives locked (plant.hpp's equations,
+// analysis/linear.hpp), in compliance and in the response to the cart's motion.
+TEST(MechanismCompliance, WithoutControlThePapersStandIsTheStandsVariants) {
+  const cs::Parameters<double> p;
+  const cs::Mechanism<double> stand = cs::paperStand(p);
+  const cs::MechanismLoopLinearization held = cs::linearizeHeldDrives(stand, restTensions(stand));
+  const cs::MechanismLoopLinearization alone = cs::linearizeStructure(stand);
+  struct Pair {
+    const char* name;
+    const cs::MechanismLoopLinearization& generic;
+    cs::Variant variant;
+  };
+  for (const Pair& v : {Pair{"beam alone", alone, cs::Variant::beam_alone},
+                        Pair{"drives held", held, cs::Variant::prestressed}}) {
+    const cs::LinearModel G = cs::complianceModel(v.variant, p), H = cs::linearModel(v.variant, p);
+    double compliance = 0, response = 0;
+    for (double f : {0.0, 0.1, 1.0, 10.8, 30.0, 61.1, 200.0}) {
+      compliance = std::max(compliance, std::abs(cs::tcpCompliance(v.generic, f)(0, 0) / G.at(f) - 1.0));
+      // Against the larger of |H| and 1: the generic response is 1 + C (sI - A)^-1 B (the
+      // TCP on the cart), which cancels to |H| << 1 above the resonances.
+      const std::complex<double> h = H.at(f);
+      response = std::max(response, std::abs(cs::referenceToTcp(v.generic, f)(0, 0) - h) / std::max(1.0, std::abs(h)));
+    }
+    std::printf("%s: compliance %.2e relative, response to the cart %.2e from the stand's\n", v.name, compliance,
+                response);
+    // The same equations, the structure's in closed form in both; the held drives' on
+    // jets against the stand's automatic differentiation: 1.6e-15 and 7.1e-15 measured
+    // in the compliance, 1.8e-15 and 3.3e-15 in the response.
+    EXPECT_LT(compliance, 3e-14) << v.name;
+    EXPECT_LT(response, 1.5e-14) << v.name;
+  }
+  // The figures reproduce writes from them.
+  const double stiffness = relative(cs::stiffnessFigures(cs::tcpComplianceModel(alone)).min_dynamic_stiffness,
+                                    cs::stiffnessFigures(cs::complianceModel(cs::Variant::beam_alone, p))
+                                        .min_dynamic_stiffness);
+  const std::vector<double> grid = cs::logGrid(0.1, 200, 4000);
+  const auto limit = [&](const cs::LinearModel& G) { return cs::orthogonalCuttingLobes(G, grid, 1e9).b_lim_abs_m; };
+  const double beam = relative(limit(cs::tcpComplianceModel(alone)),
+                               limit(cs::complianceModel(cs::Variant::beam_alone, p)));
+  const double cables = relative(limit(cs::tcpComplianceModel(held)),
+                                 limit(cs::complianceModel(cs::Variant::prestressed, p)));
+  std::printf("beam alone's least stiffness %.2e, chatter limits %.2e (beam alone), %.2e (drives held)\n", stiffness,
+              beam, cables);
+  // 0, 0 and 3.3e-16 measured.
+  EXPECT_LT(stiffness, 2e-15);
+  EXPECT_LT(beam, 2e-15);
+  EXPECT_LT(cables, 2e-15);
+}
+
+// On every preset the drives-held compliance at 0 Hz, -C A^-1 B_f from the equations on
+// jets, is the inverse of the statics' tip stiffness (mechanism/statics.hpp: the cables'
+// elastic and tension-dependent terms from their hand-derived Hessians, the modes in
+// series), d x d; the structure alone's is diag(sum_n 1/k_n).
+TEST(MechanismCompliance, HeldDrivesStaticComplianceIsTheStaticsStiffness) {
+  for (const cs::Mechanism<double>& m : {cs::paperStand(), cs::paperStandModal(3), cs::quill4()}) {
+    const Eigen::VectorXd T = restTensions(m);
+    const cs::MechanismLoopLinearization held = cs::linearizeHeldDrives(m, T);
+    const cs::MechanismRest<double> rest = cs::mechanismRest(m, T);
+    cs::MechanismData<double> data(m);
+    cs::computeCables(m, data, rest.state, cs::MechanismInput<double>(m));
+    const Eigen::MatrixXd K = cs::tipStiffness(m, data).total();
+    const Eigen::MatrixXd static_compliance = cs::tcpCompliance(held, 0.0).real();
+    const double statics = (static_compliance * K - Eigen::MatrixXd::Identity(K.rows(), K.cols())).cwiseAbs().maxCoeff();
+    const cs::MechanismLoopLinearization alone = cs::linearizeStructure(m);
+    double structure = 0;
+    for (int j = 0; j < m.directionCount(); ++j) {
+      double c = 0;  // [m/N]
+      for (const cs::StructureMode<double>& q : m.directions[static_cast<std::size_t>(j)].modes) c += 1 / q.stiffness;
+      structure = std::max(structure, std::abs(cs::tcpCompliance(alone, 0.0)(j, j).real() / c - 1));
+    }
+    std::printf("%s: held drives' static compliance times the statics' stiffness within %.2e of I; the structure's "
+                "within %.2e of sum 1/k_n\n", m.name.c_str(), statics, structure);
+    // Two derivations of the same stiffness: 0 to 2.2e-16 measured; the structure's
+    // compliance 0.
+    EXPECT_LT(statics, 1e-15) << m.name;
+    EXPECT_LT(structure, 1e-15) << m.name;
   }
 }
 

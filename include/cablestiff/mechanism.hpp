@@ -19,6 +19,7 @@
 #include "cablestiff/mechanism/model.hpp"
 #include "cablestiff/mechanism/observer.hpp"
 #include "cablestiff/mechanism/parameter_table.hpp"
+#include "cablestiff/mechanism/plant_linearization.hpp"
 #include "cablestiff/mechanism/presets.hpp"
 #include "cablestiff/mechanism/sampled_loop.hpp"
 #include "cablestiff/mechanism/statics.hpp"
