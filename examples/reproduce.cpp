@@ -157,6 +157,33 @@ int main(int argc, char** argv) {
                    "plot " + tcsv + " using 1:5 skip 1 with lines lw 1.4 title 'torque mode', " + pcsv +
                    " using 1:5 skip 1 with lines lw 1.4 title 'position mode'\n");
 
+    // The variants linearised: paperStand() exactly linearised (docs/mechanisms.md,
+    // "Frequency responses"): the beam alone, the cables pre-stressed with the drives held,
+    // and the generic cascade in continuous time with the true state, with the continuous
+    // observer of the stand's poles, and with the one that estimates the tip force too.
+    const Mechanism<double> stand = paperStand(paper);
+    const MechanismCascade cascade(stand, MechanismCascadeSettings{});  // at rest the window does not bind
+    const auto observer = [&](bool tip_force, DriveMode mode) {
+      return continuousObserverFor(cascade, observerPolesFor(stand, {}, tip_force), mode);
+    };
+    constexpr MechanismLayout l = paperStandLayout;
+    constexpr DriveMode T = DriveMode::torque, P = DriveMode::position;
+    const MechanismLoopLinearization torque_ideal =
+        linearizeMechanismLoop<l.plantStates(T), l.filters()>(stand, cascade);
+    const MechanismLoopLinearization torque_observed =
+        linearizeMechanismLoop<l.plantStates(T), l.filters(), T, l.estimate(T, false)>(stand, cascade,
+                                                                                        observer(false, T));
+    const MechanismLoopLinearization torque_force_observed =
+        linearizeMechanismLoop<l.plantStates(T), l.filters(), T, l.estimate(T, true)>(stand, cascade,
+                                                                                       observer(true, T));
+    const MechanismLoopLinearization position_observed =
+        linearizeMechanismLoop<l.plantStates(P), l.filters(), P, l.estimate(P, false)>(stand, cascade,
+                                                                                        observer(false, P));
+    Eigen::VectorXd preload;  // the tensions of the rest [N]
+    MechanismCascade(cascade).restFilter(&preload);
+    const MechanismLoopLinearization beam_alone = linearizeStructure(stand);
+    const MechanismLoopLinearization prestressed = linearizeHeldDrives(stand, preload);
+
     // Figs. 9, 11: the log chirp of docs/frequency-response.md on the variants.
     LogChirp chirp;
     if (quick) chirp.sweep = 20, chirp.rest = 5;
@@ -178,8 +205,8 @@ int main(int argc, char** argv) {
     s.set("frf.prestressed.low_frequency_db", FrequencyResponse::db(hp.H.front()));
     s.set("frf.continuous.torque.max_abs_db", htc.maxAbsDb());
     s.set("frf.continuous.position.max_abs_db", hpc.maxAbsDb());
-    const FrequencyResponse lin = linearModel(Variant::torque_mode, paper, ClosedLoopOptions{}).on(htc.f);
-    s.set("frf.continuous.torque.chirp_max_abs_db_diff", htc.maxDbDifference(lin));
+    s.set("frf.continuous.torque.chirp_max_abs_db_diff",
+          htc.maxDbDifference(referenceToTcpResponse(torque_observed, htc.f)));
     Series ft;
     ft.add("f [Hz]", hb.f).add("beam alone [dB]", hb.magnitudeDb()).add("pre-stressed [dB]", hp.magnitudeDb());
     ft.add("torque continuous [dB]", htc.magnitudeDb()).add("torque sampled [dB]", hts.magnitudeDb());
@@ -200,32 +227,6 @@ int main(int argc, char** argv) {
     // Stiffness: the controlled static stiffness over the beam's k. Where the integral
     // holds the true tip (ideal measurement, disturbance observer) it is unbounded; the
     // summary then gives the value at 0.01 Hz and says so in static_unbounded.
-    // The variants are paperStand() exactly linearised (docs/mechanisms.md, "Frequency
-    // responses"): the beam alone, the cables pre-stressed with the drives held, and the
-    // generic cascade in continuous time with the true state, with the continuous
-    // observer of the stand's poles, and with the one that estimates the tip force too.
-    const Mechanism<double> stand = paperStand(paper);
-    const MechanismCascade cascade(stand, MechanismCascadeSettings{});  // at rest the window does not bind
-    const auto observer = [&](bool tip_force, DriveMode mode) {
-      return continuousObserverFor(cascade, observerPolesFor(stand, {}, tip_force), mode);
-    };
-    constexpr MechanismLayout l = paperStandLayout;
-    constexpr DriveMode T = DriveMode::torque, P = DriveMode::position;
-    const LinearModel torque_ideal =
-        tcpComplianceModel(linearizeMechanismLoop<l.plantStates(T), l.filters()>(stand, cascade));
-    const LinearModel torque_observed =
-        tcpComplianceModel(linearizeMechanismLoop<l.plantStates(T), l.filters(), T, l.estimate(T, false)>(
-            stand, cascade, observer(false, T)));
-    const LinearModel torque_force_observed =
-        tcpComplianceModel(linearizeMechanismLoop<l.plantStates(T), l.filters(), T, l.estimate(T, true)>(
-            stand, cascade, observer(true, T)));
-    const LinearModel position_observed =
-        tcpComplianceModel(linearizeMechanismLoop<l.plantStates(P), l.filters(), P, l.estimate(P, false)>(
-            stand, cascade, observer(false, P)));
-    Eigen::VectorXd preload;  // the tensions of the rest [N]
-    MechanismCascade(cascade).restFilter(&preload);
-    const LinearModel beam_alone = tcpComplianceModel(linearizeStructure(stand));
-    const LinearModel prestressed = tcpComplianceModel(linearizeHeldDrives(stand, preload));
     const double k = paper.k;
     const auto gain = [&](const LinearModel& compliance, const std::string& name) {
       const StiffnessFigures f = stiffnessFigures(compliance);
@@ -235,10 +236,11 @@ int main(int argc, char** argv) {
       s.set("stiffness.gain_at_0_01_hz." + name, f.quasi_static_stiffness / k);
       s.set("stiffness.min_dynamic_n_per_m." + name, f.min_dynamic_stiffness);
     };
-    gain(torque_ideal, "ideal");
-    gain(torque_observed, "observer");
-    gain(torque_force_observed, "disturbance_observer");
-    s.set("stiffness.beam_alone.min_dynamic_n_per_m", stiffnessFigures(beam_alone).min_dynamic_stiffness);
+    gain(tcpComplianceModel(torque_ideal), "ideal");
+    gain(tcpComplianceModel(torque_observed), "observer");
+    gain(tcpComplianceModel(torque_force_observed), "disturbance_observer");
+    s.set("stiffness.beam_alone.min_dynamic_n_per_m",
+          stiffnessFigures(tcpComplianceModel(beam_alone)).min_dynamic_stiffness);
 
     // Chatter in orthogonal cutting at the TCP (K_f = 1e9 N/m^2, a light-alloy cut; the
     // widths scale with 1 / K_f): the absolute stability limit of each variant's
@@ -247,11 +249,11 @@ int main(int argc, char** argv) {
     const std::vector<double> chatter_grid = logGrid(0.1, 200, 4000);
     double b_beam = 0, b_torque = 0;
     for (Variant v : {Variant::beam_alone, Variant::prestressed, Variant::torque_mode, Variant::position_mode}) {
-      const LinearModel& G = v == Variant::beam_alone    ? beam_alone
-                             : v == Variant::prestressed   ? prestressed
-                             : v == Variant::torque_mode   ? torque_observed
-                                                           : position_observed;
-      const StabilityLobes lobes = orthogonalCuttingLobes(G, chatter_grid, K_f);
+      const MechanismLoopLinearization& G = v == Variant::beam_alone    ? beam_alone
+                                            : v == Variant::prestressed   ? prestressed
+                                            : v == Variant::torque_mode   ? torque_observed
+                                                                          : position_observed;
+      const StabilityLobes lobes = orthogonalCuttingLobes(tcpComplianceModel(G), chatter_grid, K_f);
       s.set(std::string("chatter.") + variantName(v) + ".b_lim_abs_m", lobes.b_lim_abs_m);
       if (v == Variant::beam_alone) b_beam = lobes.b_lim_abs_m;
       if (v == Variant::torque_mode) b_torque = lobes.b_lim_abs_m;

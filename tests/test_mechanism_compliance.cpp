@@ -28,9 +28,13 @@ namespace cs = cablestiff;
 
 namespace {
 
+// A controlled variant: the generic loop's linearisation; the stand's compliance and
+// reference-to-TCP response.
 struct Variant {
   const char* name;
-  cs::LinearModel generic, stand;
+  cs::MechanismLoopLinearization loop;
+  cs::LinearModel stand, stand_response;
+  cs::LinearModel generic() const { return cs::tcpComplianceModel(loop); }
 };
 
 double relative(double a, double b) { return std::abs(a / b - 1); }
@@ -48,25 +52,23 @@ std::vector<Variant> variants() {
   };
   cs::LoopSettings ideal;
   ideal.ideal_measurement = true;
-  cs::LoopSettings position;
-  position.mode = DriveMode::position;
   constexpr cs::MechanismLayout l = cs::paperStandLayout;
   constexpr DriveMode T = DriveMode::torque, P = DriveMode::position;
-  return {{"torque, true state",
-           cs::tcpComplianceModel(cs::linearizeMechanismLoop<l.plantStates(T), l.filters()>(stand, cascade)),
-           cs::complianceModel(cs::Variant::torque_mode, p, ideal)},
+  const cs::Variant torque = cs::Variant::torque_mode, position = cs::Variant::position_mode;
+  return {{"torque, true state", cs::linearizeMechanismLoop<l.plantStates(T), l.filters()>(stand, cascade),
+           cs::complianceModel(torque, p, ideal), cs::linearModel(torque, p, ideal)},
           {"torque, observer",
-           cs::tcpComplianceModel(cs::linearizeMechanismLoop<l.plantStates(T), l.filters(), T, l.estimate(T, false)>(
-               stand, cascade, observer(false, T))),
-           cs::complianceModel(cs::Variant::torque_mode, p)},
+           cs::linearizeMechanismLoop<l.plantStates(T), l.filters(), T, l.estimate(T, false)>(stand, cascade,
+                                                                                                observer(false, T)),
+           cs::complianceModel(torque, p), cs::linearModel(torque, p)},
           {"torque, tip-force observer",
-           cs::tcpComplianceModel(cs::linearizeMechanismLoop<l.plantStates(T), l.filters(), T, l.estimate(T, true)>(
-               stand, cascade, observer(true, T))),
-           cs::complianceModel<cs::DisturbanceObserver>(cs::Variant::torque_mode, p)},
+           cs::linearizeMechanismLoop<l.plantStates(T), l.filters(), T, l.estimate(T, true)>(stand, cascade,
+                                                                                               observer(true, T)),
+           cs::complianceModel<cs::DisturbanceObserver>(torque, p), cs::linearModel<cs::DisturbanceObserver>(torque, p)},
           {"position, observer",
-           cs::tcpComplianceModel(cs::linearizeMechanismLoop<l.plantStates(P), l.filters(), P, l.estimate(P, false)>(
-               stand, cascade, observer(false, P))),
-           cs::complianceModel(cs::Variant::position_mode, p, position)}};
+           cs::linearizeMechanismLoop<l.plantStates(P), l.filters(), P, l.estimate(P, false)>(stand, cascade,
+                                                                                                observer(false, P)),
+           cs::complianceModel(position, p), cs::linearModel(position, p)}};
 }
 
 }  // namespace
@@ -74,7 +76,7 @@ std::vector<Variant> variants() {
 TEST(MechanismCompliance, TheStandsStiffnessFiguresFromTheGenericLoop) {
   const double k = cs::Parameters<double>{}.k;  // [N/m]
   for (const Variant& v : variants()) {
-    const cs::StiffnessFigures g = cs::stiffnessFigures(v.generic), s = cs::stiffnessFigures(v.stand);
+    const cs::StiffnessFigures g = cs::stiffnessFigures(v.generic()), s = cs::stiffnessFigures(v.stand);
     const double quasi = relative(g.quasi_static_stiffness, s.quasi_static_stiffness);
     const double least = relative(g.min_dynamic_stiffness, s.min_dynamic_stiffness);
     std::printf("%s: quasi-static %.2e, least dynamic %.2e relative to the stand's; static %.4g and %.4g N/m "
@@ -100,7 +102,7 @@ TEST(MechanismCompliance, TheStandsStiffnessFiguresFromTheGenericLoop) {
 TEST(MechanismCompliance, TheStandsChatterLimitsFromTheGenericLoop) {
   const std::vector<double> grid = cs::logGrid(0.1, 200, 4000);  // reproduce's
   for (const Variant& v : variants()) {
-    const cs::StabilityLobes g = cs::orthogonalCuttingLobes(v.generic, grid, 1e9);
+    const cs::StabilityLobes g = cs::orthogonalCuttingLobes(v.generic(), grid, 1e9);
     const cs::StabilityLobes s = cs::orthogonalCuttingLobes(v.stand, grid, 1e9);
     const double width = relative(g.b_lim_abs_m, s.b_lim_abs_m), where = relative(g.f_abs_hz, s.f_abs_hz);
     std::printf("%s: absolute limit %.2e, its frequency %.2e relative to the stand's\n", v.name, width, where);
@@ -110,6 +112,18 @@ TEST(MechanismCompliance, TheStandsChatterLimitsFromTheGenericLoop) {
     // (reproduce writes the limit alone).
     EXPECT_LT(width, 3e-13) << v.name;
     EXPECT_LT(where, 5e-7) << v.name;
+  }
+}
+
+// reproduce's frf.continuous.torque.chirp_max_abs_db_diff compares a chirp's response
+// with the torque loop's with the observer: the generic's against the stand's.
+TEST(MechanismCompliance, TheStandsReferenceResponsesFromTheGenericLoop) {
+  const std::vector<double> grid = cs::logGrid(0.1, 50, 400);
+  for (const Variant& v : variants()) {
+    const double db = cs::referenceToTcpResponse(v.loop, grid).maxDbDifference(v.stand_response.on(grid));
+    std::printf("%s: reference to TCP within %.2e dB of the stand's\n", v.name, db);
+    // The same loops in two codes: 1.9e-14 to 6.4e-13 dB measured.
+    EXPECT_LT(db, 3e-12) << v.name;
   }
 }
 
@@ -215,4 +229,6 @@ TEST(MechanismCompliance, ADirectionOutsideTheLoopIsNamed) {
             "cablestiff: tcpComplianceModel: direction 1 outside the loop's 0..0");
   EXPECT_EQ(messageOf([&] { cs::tcpComplianceModel(lin, 0, -1); }),
             "cablestiff: tcpComplianceModel: direction -1 outside the loop's 0..0");
+  EXPECT_EQ(messageOf([&] { cs::referenceToTcpResponse(lin, {1.0}, 0, 1); }),
+            "cablestiff: referenceToTcpResponse: direction 1 outside the loop's 0..0");
 }
