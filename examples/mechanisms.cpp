@@ -135,21 +135,29 @@ int main(int argc, char** argv) {
   const MovesAlong along_x{c3, Eigen::VectorXd::Ones(1)};
   const MovesAlong diagonal{c3, Eigen::Vector2d(1.0, -0.5)};
 
+  // The loops' sizes from the presets' layouts.
+  constexpr DriveMode T = DriveMode::torque;
+  constexpr MechanismLayout S = paperStandLayout, C = paperStandModalLayout(3), Q = quill4Layout;
   std::vector<PresetResult> presets;
-  presets.push_back(runPreset<6, 3>("stand", "paper stand", stand, stand, TensionMethod::preload, along_x,
-                                    c3.duration(), c3.breakpoints(), opt.out));
-  presets.push_back(runPreset<10, 3>("cantilever3", "stand on the 3-mode cantilever", cantilever, stand,
-                                     TensionMethod::preload, along_x, c3.duration(), c3.breakpoints(), opt.out));
-  presets.push_back(runPreset<12, 6>("quill4", "four-cable quill", quill, quill, TensionMethod::improved, diagonal,
-                                     c3.duration(), c3.breakpoints(), opt.out));
-  presets.push_back(runPreset<10, 3>("cantilever3_modal", "3-mode cantilever, modal cascade", cantilever, cantilever,
-                                     TensionMethod::preload, along_x, c3.duration(), c3.breakpoints(), opt.out));
+  presets.push_back(runPreset<S.plantStates(T), S.filters()>("stand", "paper stand", stand, stand,
+                                                              TensionMethod::preload, along_x, c3.duration(),
+                                                              c3.breakpoints(), opt.out));
+  presets.push_back(runPreset<C.plantStates(T), C.filters()>("cantilever3", "stand on the 3-mode cantilever",
+                                                              cantilever, stand, TensionMethod::preload, along_x,
+                                                              c3.duration(), c3.breakpoints(), opt.out));
+  presets.push_back(runPreset<Q.plantStates(T), Q.filters()>("quill4", "four-cable quill", quill, quill,
+                                                              TensionMethod::improved, diagonal, c3.duration(),
+                                                              c3.breakpoints(), opt.out));
+  presets.push_back(runPreset<C.plantStates(T), C.filters()>("cantilever3_modal", "3-mode cantilever, modal cascade",
+                                                              cantilever, cantilever, TensionMethod::preload, along_x,
+                                                              c3.duration(), c3.breakpoints(), opt.out));
 
   // The quill's circle (C3 fade-in over 0.5 s, then 1 mm radius at 2 Hz).
   MechanismCascadeSettings improved;
   improved.method = TensionMethod::improved;
   const Series circle =
-      simulateMechanismLoop(MechanismLoop<12, 6, FadedCircle>(quill, MechanismCascade(quill, improved), FadedCircle{}),
+      simulateMechanismLoop(MechanismLoop<Q.plantStates(T), Q.filters(), FadedCircle>(
+                                quill, MechanismCascade(quill, improved), FadedCircle{}),
                             2.0, {}, 1e-3);
   writeCsv(circle, opt.out + "/mechanisms_tracking_quill4_circle.csv");
   const MechanismRunFigures circle_figures = mechanismRunFigures(circle, quill);
