@@ -157,29 +157,30 @@ int main(int argc, char** argv) {
                    "plot " + tcsv + " using 1:5 skip 1 with lines lw 1.4 title 'torque mode', " + pcsv +
                    " using 1:5 skip 1 with lines lw 1.4 title 'position mode'\n");
 
-    // The variants linearised: paperStand() exactly linearised (docs/mechanisms.md,
-    // "Frequency responses"): the beam alone, the cables pre-stressed with the drives held,
-    // and the generic cascade in continuous time with the true state, with the continuous
-    // observer of the stand's poles, and with the one that estimates the tip force too.
+    // The variants, paperStand() exactly linearised (docs/mechanisms.md, "Frequency
+    // responses"): the beam alone, the cables pre-stressed with the drives held, and the
+    // generic cascade in continuous time with the true state, with the continuous observer
+    // of the stand's poles, and with the one that estimates the tip force too.
     const Mechanism<double> stand = paperStand(paper);
     const MechanismCascade cascade(stand, MechanismCascadeSettings{});  // at rest the window does not bind
     const auto observer = [&](bool tip_force, DriveMode mode) {
       return continuousObserverFor(cascade, observerPolesFor(stand, {}, tip_force), mode);
     };
-    constexpr MechanismLayout l = paperStandLayout;
-    constexpr DriveMode T = DriveMode::torque, P = DriveMode::position;
-    const MechanismLoopLinearization torque_ideal =
-        linearizeMechanismLoop<l.plantStates(T), l.filters()>(stand, cascade);
+    constexpr MechanismLayout sizes = paperStandLayout;
+    constexpr DriveMode torque = DriveMode::torque, position = DriveMode::position;
+    constexpr int torque_plant = sizes.plantStates(torque), position_plant = sizes.plantStates(position);
+    constexpr int filters = sizes.filters();
+    const MechanismLoopLinearization torque_ideal = linearizeMechanismLoop<torque_plant, filters>(stand, cascade);
     const MechanismLoopLinearization torque_observed =
-        linearizeMechanismLoop<l.plantStates(T), l.filters(), T, l.estimate(T, false)>(stand, cascade,
-                                                                                        observer(false, T));
+        linearizeMechanismLoop<torque_plant, filters, torque, sizes.estimate(torque, false)>(stand, cascade,
+                                                                                              observer(false, torque));
     const MechanismLoopLinearization torque_force_observed =
-        linearizeMechanismLoop<l.plantStates(T), l.filters(), T, l.estimate(T, true)>(stand, cascade,
-                                                                                       observer(true, T));
+        linearizeMechanismLoop<torque_plant, filters, torque, sizes.estimate(torque, true)>(stand, cascade,
+                                                                                             observer(true, torque));
     const MechanismLoopLinearization position_observed =
-        linearizeMechanismLoop<l.plantStates(P), l.filters(), P, l.estimate(P, false)>(stand, cascade,
-                                                                                        observer(false, P));
-    Eigen::VectorXd preload;  // the tensions of the rest [N]
+        linearizeMechanismLoop<position_plant, filters, position, sizes.estimate(position, false)>(
+            stand, cascade, observer(false, position));
+    Eigen::VectorXd preload;  // the tensions of the rest [N], from a copy (restFilter uses the distributor)
     MechanismCascade(cascade).restFilter(&preload);
     const MechanismLoopLinearization beam_alone = linearizeStructure(stand);
     const MechanismLoopLinearization prestressed = linearizeHeldDrives(stand, preload);
@@ -249,11 +250,11 @@ int main(int argc, char** argv) {
     const std::vector<double> chatter_grid = logGrid(0.1, 200, 4000);
     double b_beam = 0, b_torque = 0;
     for (Variant v : {Variant::beam_alone, Variant::prestressed, Variant::torque_mode, Variant::position_mode}) {
-      const MechanismLoopLinearization& G = v == Variant::beam_alone    ? beam_alone
-                                            : v == Variant::prestressed   ? prestressed
-                                            : v == Variant::torque_mode   ? torque_observed
-                                                                          : position_observed;
-      const StabilityLobes lobes = orthogonalCuttingLobes(tcpComplianceModel(G), chatter_grid, K_f);
+      const MechanismLoopLinearization& lin = v == Variant::beam_alone    ? beam_alone
+                                              : v == Variant::prestressed   ? prestressed
+                                              : v == Variant::torque_mode   ? torque_observed
+                                                                            : position_observed;
+      const StabilityLobes lobes = orthogonalCuttingLobes(tcpComplianceModel(lin), chatter_grid, K_f);
       s.set(std::string("chatter.") + variantName(v) + ".b_lim_abs_m", lobes.b_lim_abs_m);
       if (v == Variant::beam_alone) b_beam = lobes.b_lim_abs_m;
       if (v == Variant::torque_mode) b_torque = lobes.b_lim_abs_m;
@@ -277,7 +278,7 @@ int main(int argc, char** argv) {
       quill_options.rtol = 1e-10;
       quill_options.atol = 1e-13;
       const Series circle = simulateMechanismLoop(
-          MechanismLoop<quill4Layout.plantStates(T), quill4Layout.filters(), FadedCircle>(
+          MechanismLoop<quill4Layout.plantStates(torque), quill4Layout.filters(), FadedCircle>(
               quill4(), MechanismCascade(quill4(), quill_settings), FadedCircle{}),
           2.0, {}, 1e-3, quill_options);
       const MechanismRunFigures run = mechanismRunFigures(circle, quill4());

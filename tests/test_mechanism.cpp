@@ -437,32 +437,37 @@ TEST(Mechanism, LayoutNamesAndUnitsDeriveFromTheDescription) {
 }
 
 // The presets' layouts at compile time are their descriptions', and the loop sizes they
-// give are the ones the equations integrate (the loops' constructors check the rest).
+// give are the ones counted by hand: 2 (N + d M) plant states in torque mode, 2 d M in
+// position mode, N + d filters; a continuous observer's estimate as long as its gain.
 TEST(Mechanism, ThePresetsCompileTimeLayoutsAreTheirDescriptions) {
   using cs::DriveMode;
   static_assert(cs::paperStandLayout.plantStates(DriveMode::torque) == 6 &&
                     cs::paperStandLayout.plantStates(DriveMode::position) == 2 && cs::paperStandLayout.filters() == 3,
                 "the stand's loop sizes at compile time");
-  const std::pair<cs::Mechanism<double>, cs::MechanismLayout> presets[] = {
-      {cs::paperStand(), cs::paperStandLayout},
-      {cs::paperStandModal(3), cs::paperStandModalLayout(3)},
-      {cs::quill4(), cs::quill4Layout}};
-  for (const auto& [m, layout] : presets) {
-    const cs::MechanismLayout l(m);
-    EXPECT_TRUE(l == layout) << m.name;
-    for (const DriveMode mode : {DriveMode::torque, DriveMode::position})
-      EXPECT_EQ(layout.plantStates(mode), cs::integratedStates(l, mode).size()) << m.name;
+  struct Preset {
+    cs::Mechanism<double> m;
+    cs::MechanismLayout layout;
+    int torque, position, filters;
+  };
+  const Preset presets[] = {{cs::paperStand(), cs::paperStandLayout, 6, 2, 3},
+                            {cs::paperStandModal(3), cs::paperStandModalLayout(3), 10, 6, 3},
+                            {cs::quill4(), cs::quill4Layout, 12, 4, 6}};
+  for (const Preset& p : presets) {
+    EXPECT_TRUE(cs::MechanismLayout(p.m) == p.layout) << p.m.name;
+    EXPECT_EQ(p.layout.plantStates(DriveMode::torque), p.torque) << p.m.name;
+    EXPECT_EQ(p.layout.plantStates(DriveMode::position), p.position) << p.m.name;
+    EXPECT_EQ(p.layout.filters(), p.filters) << p.m.name;
     cs::MechanismCascadeSettings settings;
     settings.method = cs::TensionMethod::improved;
-    const cs::MechanismCascade cascade(m, settings);
-    EXPECT_EQ(layout.filters(), cascade.filterSize()) << m.name;
+    const cs::MechanismCascade cascade(p.m, settings);
     for (const DriveMode mode : {DriveMode::torque, DriveMode::position})
       for (const bool tip_force : {false, true})
-        EXPECT_EQ(layout.estimate(mode, tip_force),
-                  cs::continuousObserverFor(cascade, cs::observerPolesFor(m, {}, tip_force), mode).size())
-            << m.name;
+        EXPECT_EQ(p.layout.estimate(mode, tip_force),
+                  cs::continuousObserverFor(cascade, cs::observerPolesFor(p.m, {}, tip_force), mode).gain().rows())
+            << p.m.name;
   }
   EXPECT_TRUE(cs::paperStandModalLayout(2) != cs::paperStandLayout);
+  EXPECT_THROW(cs::paperStandModalLayout(0), std::invalid_argument);
 }
 
 void expectMessage(const cs::Mechanism<double>& m, const std::string& part) {

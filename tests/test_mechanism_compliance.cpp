@@ -30,7 +30,7 @@ namespace {
 
 // A controlled variant: the generic loop's linearisation; the stand's compliance and
 // reference-to-TCP response.
-struct Variant {
+struct LoopVariant {
   const char* name;
   cs::MechanismLoopLinearization loop;
   cs::LinearModel stand, stand_response;
@@ -41,7 +41,7 @@ double relative(double a, double b) { return std::abs(a / b - 1); }
 
 // The torque-mode loop with the true state, with the observer and with the observer that
 // estimates the tip force; the position-mode loop with the observer.
-std::vector<Variant> variants() {
+std::vector<LoopVariant> variants() {
   using cs::DriveMode;
   const cs::Parameters<double> p;
   const cs::Mechanism<double> stand = cs::paperStand(p);
@@ -64,7 +64,8 @@ std::vector<Variant> variants() {
           {"torque, tip-force observer",
            cs::linearizeMechanismLoop<l.plantStates(T), l.filters(), T, l.estimate(T, true)>(stand, cascade,
                                                                                                observer(true, T)),
-           cs::complianceModel<cs::DisturbanceObserver>(torque, p), cs::linearModel<cs::DisturbanceObserver>(torque, p)},
+           cs::complianceModel<cs::DisturbanceObserver>(torque, p),
+           cs::linearModel<cs::DisturbanceObserver>(torque, p)},
           {"position, observer",
            cs::linearizeMechanismLoop<l.plantStates(P), l.filters(), P, l.estimate(P, false)>(stand, cascade,
                                                                                                 observer(false, P)),
@@ -75,7 +76,7 @@ std::vector<Variant> variants() {
 
 TEST(MechanismCompliance, TheStandsStiffnessFiguresFromTheGenericLoop) {
   const double k = cs::Parameters<double>{}.k;  // [N/m]
-  for (const Variant& v : variants()) {
+  for (const LoopVariant& v : variants()) {
     const cs::StiffnessFigures g = cs::stiffnessFigures(v.generic()), s = cs::stiffnessFigures(v.stand);
     const double quasi = relative(g.quasi_static_stiffness, s.quasi_static_stiffness);
     const double least = relative(g.min_dynamic_stiffness, s.min_dynamic_stiffness);
@@ -101,7 +102,7 @@ TEST(MechanismCompliance, TheStandsStiffnessFiguresFromTheGenericLoop) {
 
 TEST(MechanismCompliance, TheStandsChatterLimitsFromTheGenericLoop) {
   const std::vector<double> grid = cs::logGrid(0.1, 200, 4000);  // reproduce's
-  for (const Variant& v : variants()) {
+  for (const LoopVariant& v : variants()) {
     const cs::StabilityLobes g = cs::orthogonalCuttingLobes(v.generic(), grid, 1e9);
     const cs::StabilityLobes s = cs::orthogonalCuttingLobes(v.stand, grid, 1e9);
     const double width = relative(g.b_lim_abs_m, s.b_lim_abs_m), where = relative(g.f_abs_hz, s.f_abs_hz);
@@ -119,7 +120,7 @@ TEST(MechanismCompliance, TheStandsChatterLimitsFromTheGenericLoop) {
 // with the torque loop's with the observer: the generic's against the stand's.
 TEST(MechanismCompliance, TheStandsReferenceResponsesFromTheGenericLoop) {
   const std::vector<double> grid = cs::logGrid(0.1, 50, 400);
-  for (const Variant& v : variants()) {
+  for (const LoopVariant& v : variants()) {
     const double db = cs::referenceToTcpResponse(v.loop, grid).maxDbDifference(v.stand_response.on(grid));
     std::printf("%s: reference to TCP within %.2e dB of the stand's\n", v.name, db);
     // The same loops in two codes: 1.9e-14 to 6.4e-13 dB measured.
@@ -127,6 +128,7 @@ TEST(MechanismCompliance, TheStandsReferenceResponsesFromTheGenericLoop) {
   }
 }
 
+namespace {
 // The paper's preload distribution of no tip force: the tensions of the rest [N].
 Eigen::VectorXd restTensions(const cs::Mechanism<double>& m) {
   cs::MechanismData<double> data(m);
@@ -139,6 +141,7 @@ Eigen::VectorXd restTensions(const cs::Mechanism<double>& m) {
                                                                : cs::TensionMethod::closedForm)
       .tensionsFor(A, Eigen::VectorXd::Zero(l.directions));
 }
+}  // namespace
 
 // The variants without control on paperStand(): the structure alone is the beam alone,
 // the drives held the pre-stressed cables with the drives locked (plant.hpp's equations,
@@ -203,7 +206,8 @@ TEST(MechanismCompliance, HeldDrivesStaticComplianceIsTheStaticsStiffness) {
     cs::computeCables(m, data, rest.state, cs::MechanismInput<double>(m));
     const Eigen::MatrixXd K = cs::tipStiffness(m, data).total();
     const Eigen::MatrixXd static_compliance = cs::tcpCompliance(held, 0.0).real();
-    const double statics = (static_compliance * K - Eigen::MatrixXd::Identity(K.rows(), K.cols())).cwiseAbs().maxCoeff();
+    const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(K.rows(), K.cols());
+    const double statics = (static_compliance * K - I).cwiseAbs().maxCoeff();
     const cs::MechanismLoopLinearization alone = cs::linearizeStructure(m);
     double structure = 0;
     for (int j = 0; j < m.directionCount(); ++j) {
@@ -226,9 +230,9 @@ TEST(MechanismCompliance, ADirectionOutsideTheLoopIsNamed) {
   lin.B_force = Eigen::MatrixXd::Zero(2, 1);
   lin.C = Eigen::MatrixXd::Zero(1, 2);
   EXPECT_EQ(messageOf([&] { cs::tcpComplianceModel(lin, 1, 0); }),
-            "cablestiff: tcpComplianceModel: direction 1 outside the loop's 0..0");
+            "cablestiff: tcpComplianceModel: direction 1 outside the linearisation's directions [0, 1)");
   EXPECT_EQ(messageOf([&] { cs::tcpComplianceModel(lin, 0, -1); }),
-            "cablestiff: tcpComplianceModel: direction -1 outside the loop's 0..0");
+            "cablestiff: tcpComplianceModel: direction -1 outside the linearisation's directions [0, 1)");
   EXPECT_EQ(messageOf([&] { cs::referenceToTcpResponse(lin, {1.0}, 0, 1); }),
-            "cablestiff: referenceToTcpResponse: direction 1 outside the loop's 0..0");
+            "cablestiff: referenceToTcpResponse: direction 1 outside the linearisation's directions [0, 1)");
 }

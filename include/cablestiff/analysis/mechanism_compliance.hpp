@@ -7,7 +7,8 @@
 ///                          model of the stiffness figures (analysis/compliance.hpp) and
 ///                          the chatter lobes (analysis/chatter.hpp);
 ///   reference to TCP       H(s) on a frequency grid, as a measured response
-///                          (analysis/frequency_response.hpp).
+///                          (analysis/frequency_response.hpp): H = I + C (sI - A)^-1 (...)
+///                          has a direct term, which a LinearModel does not hold.
 
 #include <sstream>
 #include <stdexcept>
@@ -25,7 +26,8 @@ inline void requireDirections(const MechanismLoopLinearization& lin, int to, int
   for (const int j : {to, from})
     if (j < 0 || j >= d) {
       std::ostringstream os;
-      os << "cablestiff: " << function << ": direction " << j << " outside the loop's 0.." << d - 1;
+      os << "cablestiff: " << function << ": direction " << j << " outside the linearisation's directions [0, " << d
+         << ")";
       throw std::invalid_argument(os.str());
     }
 }

@@ -128,7 +128,7 @@ class BasicMechanismCascade {
 
   const Mechanism<Scalar>& model() const { return model_; }
   const MechanismCascadeSettings& settings() const { return settings_; }
-  int filterSize() const { return layout_.cables + layout_.directions; }
+  int filterSize() const { return layout_.filters(); }
 
   /// The filter state at the pre-loaded rest (phi_id at the rest angles of the tensions
   /// that the distribution gives a zero wrench, no integral), and those tensions.

@@ -25,9 +25,7 @@ BasicContinuousMechanismObserver<Scalar>::BasicContinuousMechanismObserver(Mecha
   estimated_ = integratedStates(data_.layout, mode_);
   rest_estimate_ = Eigen::VectorXd::Zero(L_.rows());
   for (Eigen::Index a = 0; a < estimated_.size(); ++a) rest_estimate_[a] = value(rest.state[estimated_[a]]);
-  input_.drive_mode = mode_;
-  dx_ = Vector::Zero(data_.layout.states());
-  e_ = Vector::Zero(L_.cols());
+  sizeWorkspace();
 }
 
 template <class Scalar>
@@ -41,6 +39,11 @@ BasicContinuousMechanismObserver<Scalar>::BasicContinuousMechanismObserver(
       rest_estimate_(o.rest_estimate_),
       data_(model_),
       input_(model_) {
+  sizeWorkspace();
+}
+
+template <class Scalar>
+void BasicContinuousMechanismObserver<Scalar>::sizeWorkspace() {
   input_.drive_mode = mode_;
   dx_ = Vector::Zero(data_.layout.states());
   e_ = Vector::Zero(L_.cols());

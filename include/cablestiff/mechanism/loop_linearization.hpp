@@ -50,6 +50,16 @@ struct castsToJets : std::false_type {};
 template <class O, class J>
 struct castsToJets<O, J, std::void_t<decltype(std::declval<const O&>().template cast<J>())>> : std::true_type {};
 
+/// C (d x n): the TCP's deflection from the cart, w_j = sum_n q_jn, for a linearisation
+/// whose state entry k is the layout's entry states[k] (its other entries: none of the
+/// modes' positions).
+inline Eigen::MatrixXd tcpDeflectionRows(const MechanismLayout& l, const Eigen::VectorXi& states, int n) {
+  Eigen::MatrixXd C = Eigen::MatrixXd::Zero(l.directions, n);
+  for (Eigen::Index k = 0; k < states.size(); ++k)
+    if (states[k] >= l.cables && states[k] < l.positions()) C((states[k] - l.cables) / l.modes, k) = 1.0;
+  return C;
+}
+
 /// The jets a loop of n states is differentiated on: n rounded up to a multiple of 16, so
 /// that loops of similar size share one instantiation of the laws on jets.
 template <int n>
@@ -92,10 +102,7 @@ MechanismLoopLinearization linearizeLoop(JetLoop& jets) {
   lin.A = jacobian.leftCols(n);
   for (int p = 0; p < 4; ++p) lin.B.push_back(jacobian.middleCols(n + p * d, d));
   lin.B_force = jacobian.rightCols(d);
-  lin.C = Eigen::MatrixXd::Zero(d, n);
-  const Eigen::VectorXi states = integratedStates(l, JetLoop::mode);
-  for (Eigen::Index k = 0; k < states.size(); ++k)
-    if (states[k] >= l.cables && states[k] < l.positions()) lin.C((states[k] - l.cables) / l.modes, k) = 1.0;
+  lin.C = tcpDeflectionRows(l, integratedStates(l, JetLoop::mode), n);
   return lin;
 }
 }  // namespace detail

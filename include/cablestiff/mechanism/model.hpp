@@ -158,7 +158,7 @@ struct MechanismLayout {
 /// of them; position mode the structure's positions, then their rates (the servos' are
 /// their commands). What a sampled observer estimates and a continuous loop integrates.
 inline Eigen::VectorXi integratedStates(const MechanismLayout& l, DriveMode mode) {
-  const int first = mode == DriveMode::torque ? 0 : l.cables, count = l.positions() - first;
+  const int first = mode == DriveMode::torque ? 0 : l.cables, count = l.plantStates(mode) / 2;
   Eigen::VectorXi k(2 * count);
   for (int p = 0; p < count; ++p) {
     k[p] = first + p;

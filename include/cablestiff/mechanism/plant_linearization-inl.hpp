@@ -15,16 +15,15 @@
 namespace cablestiff {
 
 namespace detail {
-/// A linearisation of 2 d M structure states with every matrix zero, C summing each
-/// direction's modes.
+/// A linearisation of the structure's states (integratedStates in position mode: the
+/// modes' positions, then their rates) with every matrix zero but C.
 inline MechanismLoopLinearization structureShaped(const MechanismLayout& l) {
-  const int n = 2 * l.directions * l.modes, d = l.directions;
+  const int n = l.plantStates(DriveMode::position), d = l.directions;
   MechanismLoopLinearization lin;
   lin.A = Eigen::MatrixXd::Zero(n, n);
   lin.B.assign(4, Eigen::MatrixXd::Zero(n, d));
   lin.B_force = Eigen::MatrixXd::Zero(n, d);
-  lin.C = Eigen::MatrixXd::Zero(d, n);
-  for (int p = 0; p < d * l.modes; ++p) lin.C(p / l.modes, p) = 1.0;
+  lin.C = tcpDeflectionRows(l, integratedStates(l, DriveMode::position), n);
   return lin;
 }
 }  // namespace detail
@@ -50,7 +49,7 @@ CABLESTIFF_INLINE MechanismLoopLinearization linearizeStructure(const Mechanism<
 CABLESTIFF_INLINE MechanismLoopLinearization linearizeHeldDrives(const Mechanism<double>& m,
                                                                  const Eigen::VectorXd& tensions) {
   using J = Jet<double, 16>;
-  constexpr int K = 16;
+  constexpr int K = J::Derivatives::RowsAtCompileTime;
   const MechanismRest<double> rest = mechanismRest(m, tensions);
   const MechanismLayout l(m);
   const Eigen::VectorXi states = integratedStates(l, DriveMode::position);

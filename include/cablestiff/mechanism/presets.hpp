@@ -56,7 +56,11 @@ inline Mechanism<double> paperStandModal(int M, const CantileverData& beam = {},
 }
 
 /// paperStandModal(M)'s layout.
-constexpr MechanismLayout paperStandModalLayout(int M) { return {2, 1, M}; }
+/// @throws std::invalid_argument for M < 1 (as paperStandModal).
+constexpr MechanismLayout paperStandModalLayout(int M) {
+  if (M < 1) detail::throwInvalid("M", "number of cantilever modes", ">= 1", M);
+  return {2, 1, M};
+}
 
 /// The two-direction quill: directions x and z, each with the paper's lumped beam; four
 /// drives at (-0.6, 0.8, 0), (0.6, 0.8, 0), (0, 0.8, -0.6), (0, 0.8, 0.6) m with 10 mm

@@ -107,11 +107,11 @@ void gramProduct(const DynamicMatrix<Scalar>& A, const DynamicMatrix<Scalar>& B,
 }  // namespace detail
 
 /// The Cholesky factor G = L L^T of a distribution's Gram matrix G = A_F A_F^T (d x d,
-/// symmetric positive definite where A_F has full rank), as plain loops with the
-/// reciprocals of L's diagonal kept: each solve multiplies where a triangular solve
-/// divides, and neither pays a dynamic-size decomposition's dispatch at d <= 3 (the
-/// controller's step solves with one factor up to five times). No allocation after
-/// construction for its size.
+/// symmetric positive definite where A_F has full rank; its lower triangle is read), as
+/// plain loops with the reciprocals of L's diagonal kept: each solve multiplies where a
+/// triangular solve divides, and neither pays a dynamic-size decomposition's dispatch at
+/// d <= 3 (the controller's step solves with one factor up to five times). No allocation
+/// after construction for its size.
 template <class Scalar>
 class GramFactor {
  public:
@@ -119,10 +119,12 @@ class GramFactor {
   using Vector = DynamicVector<Scalar>;
   explicit GramFactor(int d = 0) : L_(Matrix::Zero(d, d)), inv_diag_(Vector::Zero(d)) {}
   /// Factorises the d x d matrix G. @return false where a pivot is not > 0 (G not
-  /// positive definite, or not a number).
-  bool compute(const Matrix& G) {
+  /// positive definite, or not a number); an infinite pivot passes, its reciprocal 0 (the
+  /// distributor checks its answer's finiteness and balance).
+  bool compute(const Eigen::Ref<const Matrix>& G) {
     using std::sqrt;
     const Eigen::Index n = L_.rows();
+    eigen_assert(G.rows() == n && G.cols() == n);
     for (Eigen::Index j = 0; j < n; ++j) {
       Scalar p = G(j, j);
       for (Eigen::Index k = 0; k < j; ++k) p -= L_(j, k) * L_(j, k);
@@ -140,6 +142,7 @@ class GramFactor {
   /// y = G^-1 y: the forward and the back substitution, column by column.
   void solveInPlace(Vector& y) const {
     const Eigen::Index n = y.size();
+    eigen_assert(n == L_.rows());
     for (Eigen::Index i = 0; i < n; ++i) {
       y[i] *= inv_diag_[i];
       for (Eigen::Index r = i + 1; r < n; ++r) y[r] -= L_(r, i) * y[i];
@@ -153,7 +156,6 @@ class GramFactor {
   Matrix L_;
   Vector inv_diag_;
 };
-
 
 /// Distributes wrenches over N cables for d directions with one method and window. The
 /// structure matrix, the wrench and the tensions are Scalars: double, or Jet<double, K>
