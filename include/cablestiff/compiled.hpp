@@ -12,7 +12,8 @@
 /// on its scalar (the mechanism's distributor, cascade, continuous observer and
 /// controller) has its definitions in a companion `-inl.hpp` that its header always
 /// includes, and `extern template class ...<double>;` after it, the library's sources
-/// instantiating it. Heavy functions that are not templates are declared CABLESTIFF_INLINE
+/// instantiating it (the distributor and the cascade also on Jet<double, 16>, the jets
+/// of the loops of up to 16 states that linearizeMechanismLoop differentiates). Heavy functions that are not templates are declared CABLESTIFF_INLINE
 /// in their header and defined in a companion `-inl.hpp`, which the header includes for
 /// header-only use and the library compiles once otherwise (the scheme of fmt and
 /// spdlog).

@@ -27,6 +27,7 @@
 #include <Eigen/Core>
 
 #include "cablestiff/compiled.hpp"
+#include "cablestiff/jet.hpp"
 #include "cablestiff/control/drive_mode.hpp"
 #include "cablestiff/control/gains.hpp"
 #include "cablestiff/mechanism/tension_distribution.hpp"
@@ -221,5 +222,6 @@ using MechanismCascade = BasicMechanismCascade<double>;
 #ifdef CABLESTIFF_COMPILED
 namespace cablestiff {
 extern template class BasicMechanismCascade<double>;
+extern template class BasicMechanismCascade<Jet<double, 16>>;  // the jets of the stand-sized loops (LoopJet)
 }  // namespace cablestiff
 #endif

@@ -28,6 +28,7 @@
 #include <Eigen/Core>
 
 #include "cablestiff/compiled.hpp"
+#include "cablestiff/jet.hpp"
 #include "cablestiff/mechanism/dynamics.hpp"
 
 namespace cablestiff {
@@ -264,5 +265,6 @@ using TensionDistributor = BasicTensionDistributor<double>;
 #ifdef CABLESTIFF_COMPILED
 namespace cablestiff {
 extern template class BasicTensionDistributor<double>;
+extern template class BasicTensionDistributor<Jet<double, 16>>;  // the jets of the stand-sized loops (LoopJet)
 }  // namespace cablestiff
 #endif
