@@ -5,7 +5,7 @@
 
 #include <cmath>
 #include <random>
-#include <utility>
+#include <stdexcept>
 
 #include "cablestiff/jacobian.hpp"
 #include "cablestiff/mechanism/cable_geometry.hpp"

@@ -1,7 +1,8 @@
 #pragma once
 /// @file mechanism/cascade-inl.hpp
 /// The definitions of mechanism/cascade.hpp's class template, included by that header;
-/// in the compiled mode the library holds BasicMechanismCascade<double>'s (compiled.hpp).
+/// in the compiled mode the library holds BasicMechanismCascade<double>'s and those on
+/// Jet<double, 16> (compiled.hpp).
 
 #include <utility>
 

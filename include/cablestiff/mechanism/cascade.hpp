@@ -222,6 +222,6 @@ using MechanismCascade = BasicMechanismCascade<double>;
 #ifdef CABLESTIFF_COMPILED
 namespace cablestiff {
 extern template class BasicMechanismCascade<double>;
-extern template class BasicMechanismCascade<Jet<double, 16>>;  // the jets of the stand-sized loops (LoopJet)
+extern template class BasicMechanismCascade<Jet<double, 16>>;  // the jets of loops of up to 16 states (LoopJet)
 }  // namespace cablestiff
 #endif

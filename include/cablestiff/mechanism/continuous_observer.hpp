@@ -99,7 +99,8 @@ class BasicContinuousMechanismObserver {
   /// `model` (o's cast) with o's gain and rest estimate.
   template <class Other>
   BasicContinuousMechanismObserver(Mechanism<Scalar> model, const BasicContinuousMechanismObserver<Other>& o);
-  /// The workspace rate() fills, sized for the model and the gain.
+  /// The workspace rate() fills, sized for the model and the gain, its inputs in the
+  /// observer's drive mode.
   void sizeWorkspace();
 
   Mechanism<Scalar> model_;

@@ -2,7 +2,7 @@
 /// @file mechanism/tension_distribution-inl.hpp
 /// The definitions of mechanism/tension_distribution.hpp's class template, included by
 /// that header; in the compiled mode the library holds BasicTensionDistributor<double>'s
-/// (compiled.hpp).
+/// and those on Jet<double, 16> (compiled.hpp).
 
 #include <cmath>
 #include <limits>

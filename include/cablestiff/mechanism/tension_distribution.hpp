@@ -265,6 +265,6 @@ using TensionDistributor = BasicTensionDistributor<double>;
 #ifdef CABLESTIFF_COMPILED
 namespace cablestiff {
 extern template class BasicTensionDistributor<double>;
-extern template class BasicTensionDistributor<Jet<double, 16>>;  // the jets of the stand-sized loops (LoopJet)
+extern template class BasicTensionDistributor<Jet<double, 16>>;  // the jets of loops of up to 16 states (LoopJet)
 }  // namespace cablestiff
 #endif
