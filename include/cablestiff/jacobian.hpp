@@ -2,7 +2,7 @@
 /// @file jacobian.hpp
 /// Jacobians of vector functions written for any scalar, by forward-mode automatic
 /// differentiation with fixed-size derivative vectors: exact to round-off, no heap
-/// allocation.
+/// allocation for fixed-size inputs and outputs.
 
 #include <algorithm>
 #include <utility>
@@ -21,7 +21,8 @@ inline constexpr int jacobianChunk = 8;
 using JacobianScalar = AutoDiff<jacobianChunk>;
 
 /// Jacobian df/dx at x (M entries) from passes of K derivative directions each: the
-/// entries first .. first + K - 1 are the variables of a pass, the others constants.
+/// entries first .. first + K - 1 are the variables of a pass, the others constants. M
+/// and f's output length R may be Eigen::Dynamic (the sizes then the vectors').
 /// @param f  callable `f(const Eigen::Matrix<AutoDiff<K>, M, 1>&) -> Eigen::Matrix<AutoDiff<K>, R,
 /// 1>`
 template <int K, int M, class F>
@@ -29,14 +30,17 @@ auto jacobianInPasses(F&& f, const Eigen::Matrix<double, M, 1>& x) {
   using AD = AutoDiff<K>;
   using Out = decltype(f(std::declval<const Eigen::Matrix<AD, M, 1>&>()));
   constexpr int R = Out::RowsAtCompileTime;
+  const Eigen::Index m = x.size();
   Eigen::Matrix<double, R, M> J;
-  for (int first = 0; first < M; first += K) {
+  for (Eigen::Index first = 0; first < m; first += K) {
     Eigen::Matrix<AD, M, 1> xa;
-    for (int i = 0; i < M; ++i)
-      xa[i] = i >= first && i < first + K ? AD::variable(x[i], i - first) : AD(x[i]);
+    xa.resize(m);
+    for (Eigen::Index i = 0; i < m; ++i)
+      xa[i] = i >= first && i < first + K ? AD::variable(x[i], static_cast<int>(i - first)) : AD(x[i]);
     const Out ya = f(xa);
-    for (int j = first; j < std::min(M, first + K); ++j)
-      for (int i = 0; i < R; ++i) J(i, j) = ya[i].derivatives()[j - first];
+    if (first == 0) J.resize(ya.size(), m);
+    for (Eigen::Index j = first; j < std::min<Eigen::Index>(m, first + K); ++j)
+      for (Eigen::Index i = 0; i < ya.size(); ++i) J(i, j) = ya[i].derivatives()[j - first];
   }
   return J;
 }

@@ -14,7 +14,6 @@
 /// The state is the loop's: the plant's, the filters', and a continuous observer's
 /// estimate where the laws see one.
 
-#include <algorithm>
 #include <complex>
 #include <type_traits>
 #include <utility>
@@ -23,6 +22,7 @@
 #include <Eigen/Core>
 
 #include "cablestiff/compiled.hpp"
+#include "cablestiff/jacobian.hpp"
 #include "cablestiff/jet.hpp"
 #include "cablestiff/mechanism/continuous_loop.hpp"
 #include "cablestiff/mechanism/tension_distribution.hpp"
@@ -72,32 +72,28 @@ MechanismLoopLinearization linearizeLoop(JetLoop& jets) {
   constexpr int n = JetLoop::size, K = J::Derivatives::RowsAtCompileTime;
   const MechanismLayout l(jets.plant());
   const int d = l.directions, extra = 5 * d;  // x_d and its three derivatives, the tip force
-  Eigen::Matrix<double, n, 1> x0;
+  // The variables: the loop's state, the reference's four parts, the tip force.
+  Eigen::VectorXd v0 = Eigen::VectorXd::Zero(n + extra);
   {
     const typename JetLoop::State rest = jets.restState();
-    for (int k = 0; k < n; ++k) x0[k] = rest[k].value();
+    for (int k = 0; k < n; ++k) v0[k] = rest[k].value();
   }
-  Eigen::MatrixXd jacobian(n, n + extra);
-  for (int first = 0; first < n + extra; first += K) {  // the variables first..first + K - 1
-    const auto variable = [&](double v, int index) {
-      return index >= first && index < first + K ? J::variable(v, index - first) : J(v);
-    };
-    typename JetLoop::State x;
-    for (int k = 0; k < n; ++k) x[k] = variable(x0[k], k);
+  const auto rate = [&](const DynamicVector<J>& v) {
+    const typename JetLoop::State x = v.template head<n>();
     typename JetLoop::Reference r(d);
     DynamicVector<J>* parts[4] = {&r.x, &r.dx, &r.ddx, &r.dddx};
     for (int p = 0; p < 4; ++p)
-      for (int j = 0; j < d; ++j) (*parts[p])[j] = variable(0.0, n + p * d + j);
-    for (int j = 0; j < d; ++j) jets.tipForce()[j] = variable(0.0, n + 4 * d + j);
+      for (int j = 0; j < d; ++j) (*parts[p])[j] = v[n + p * d + j];
+    for (int j = 0; j < d; ++j) jets.tipForce()[j] = v[n + 4 * d + j];
     typename JetLoop::State dx;
     if (!jets.rate(x, r, dx)) {
       Eigen::VectorXd w(d);
       for (int j = 0; j < d; ++j) w[j] = jets.output().wrench[j].value();
       throw infeasibleTensions(w, jets.cascade().settings().bounds);
     }
-    for (int v = first; v < std::min(first + K, n + extra); ++v)
-      for (int k = 0; k < n; ++k) jacobian(k, v) = dx[k].derivatives()[v - first];
-  }
+    return dx;
+  };
+  const Eigen::MatrixXd jacobian = jacobianInPasses<K>(rate, v0);
   MechanismLoopLinearization lin;
   lin.A = jacobian.leftCols(n);
   for (int p = 0; p < 4; ++p) lin.B.push_back(jacobian.middleCols(n + p * d, d));

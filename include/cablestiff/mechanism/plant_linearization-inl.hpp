@@ -3,11 +3,9 @@
 /// The definitions of mechanism/plant_linearization.hpp: included by that header for
 /// header-only use, compiled once into cablestiff::compiled otherwise (compiled.hpp).
 
-#include <algorithm>
-
 #include <Eigen/Core>
 
-#include "cablestiff/jet.hpp"
+#include "cablestiff/jacobian.hpp"
 #include "cablestiff/mechanism/dynamics.hpp"
 #include "cablestiff/mechanism/plant_linearization.hpp"
 #include "cablestiff/mechanism/statics.hpp"
@@ -48,8 +46,7 @@ CABLESTIFF_INLINE MechanismLoopLinearization linearizeStructure(const Mechanism<
 
 CABLESTIFF_INLINE MechanismLoopLinearization linearizeHeldDrives(const Mechanism<double>& m,
                                                                  const Eigen::VectorXd& tensions) {
-  using J = Jet<double, 16>;
-  constexpr int K = J::Derivatives::RowsAtCompileTime;
+  using J = AutoDiff<16>;
   const MechanismRest<double> rest = mechanismRest(m, tensions);
   const MechanismLayout l(m);
   const Eigen::VectorXi states = integratedStates(l, DriveMode::position);
@@ -61,20 +58,20 @@ CABLESTIFF_INLINE MechanismLoopLinearization linearizeHeldDrives(const Mechanism
   DynamicVector<J> s(l.states()), ds(l.states());
   // The variables: the structure's states, then the cart's position, rate and
   // acceleration, then the tip force.
+  Eigen::VectorXd v0 = Eigen::VectorXd::Zero(n + 4 * d);
+  for (int k = 0; k < n; ++k) v0[k] = rest.state[states[k]];
   DynamicVector<J>* inputs[4] = {&u.cart, &u.cart_rate, &u.cart_acceleration, &u.tip_force};
-  Eigen::MatrixXd jacobian(n, n + 4 * d);
-  for (int first = 0; first < n + 4 * d; first += K) {
-    const auto variable = [&](double v, int index) {
-      return index >= first && index < first + K ? J::variable(v, index - first) : J(v);
-    };
+  const auto rate = [&](const DynamicVector<J>& v) {
     for (int k = 0; k < l.states(); ++k) s[k] = J(rest.state[k]);
-    for (int k = 0; k < n; ++k) s[states[k]] = variable(rest.state[states[k]], k);
+    for (int k = 0; k < n; ++k) s[states[k]] = v[k];
     for (int p = 0; p < 4; ++p)
-      for (int j = 0; j < d; ++j) (*inputs[p])[j] = variable(0.0, n + p * d + j);
+      for (int j = 0; j < d; ++j) (*inputs[p])[j] = v[n + p * d + j];
     mechanismRhs(mj, data, s, u, ds);
-    for (int v = first; v < std::min(first + K, n + 4 * d); ++v)
-      for (int k = 0; k < n; ++k) jacobian(k, v) = ds[states[k]].derivatives()[v - first];
-  }
+    DynamicVector<J> structure(n);
+    for (int k = 0; k < n; ++k) structure[k] = ds[states[k]];
+    return structure;
+  };
+  const Eigen::MatrixXd jacobian = jacobianInPasses<16>(rate, v0);
   MechanismLoopLinearization lin = detail::structureShaped(l);
   lin.A = jacobian.leftCols(n);
   for (int p = 0; p < 3; ++p) lin.B[static_cast<std::size_t>(p)] = jacobian.middleCols(n + p * d, d);
